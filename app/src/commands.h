@@ -1,0 +1,32 @@
+// The limbus subcommands. Each Register* adds its subcommand to the CLI11 app
+// and returns it with the action to run when it is chosen; actions return
+// the exit status and throw limbus::UsageError (or MetadataError) for bad input.
+#pragma once
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace limbus::app {
+
+// Bad command-line input: the message is printed and the exit status is 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A registered subcommand and what runs when it is chosen.
+struct Command {
+  CLI::App* subcommand = nullptr;
+  std::function<int()> run;
+};
+
+Command RegisterGeo(CLI::App& app);
+std::string VersionReport();
+
+// "A,B" -> two finite numbers; `what` names the option in the message.
+std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);
+
+}  // namespace limbus::app

@@ -1,0 +1,12 @@
+# Warnings and sanitizers for limbus's own targets (not for dependencies).
+add_library(limbus_warnings INTERFACE)
+target_compile_options(limbus_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
+  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  $<$<BOOL:${LIMBUS_WERROR}>:-Werror>)
+
+if(LIMBUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

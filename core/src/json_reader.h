@@ -1,0 +1,155 @@
+// Internal: typed, range-checked reading of JSON documents. Every failure
+// names the file, the dotted field path, what was expected and what was found.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <initializer_list>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace limbus::internal {
+
+// What a number must satisfy, and how to say so ("a number > 0").
+struct NumberRule {
+  std::function<bool(double)> ok;
+  std::string text;
+};
+inline NumberRule AnyFinite() { return {[](double) { return true; }, "a finite number"}; }
+inline NumberRule Positive() { return {[](double v) { return v > 0.0; }, "a finite number > 0"}; }
+inline NumberRule NonZero() { return {[](double v) { return v != 0.0; }, "a non-zero finite number"}; }
+inline NumberRule NonNegative() { return {[](double v) { return v >= 0.0; }, "a finite number >= 0"}; }
+inline NumberRule InRange(double lo, double hi) {
+  std::ostringstream s;
+  s << "a finite number in [" << lo << ", " << hi << "]";
+  return {[lo, hi](double v) { return v >= lo && v <= hi; }, s.str()};
+}
+
+template <typename Error>
+class JsonReader {
+ public:
+  JsonReader(const nlohmann::json& node, std::string source, std::string path = "")
+      : node_(&node), source_(std::move(source)), path_(std::move(path)) {
+    if (!node_->is_object()) Fail("", "a JSON object", *node_);
+  }
+
+  static nlohmann::json ParseText(const std::string& text, const std::string& source) {
+    try {
+      return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {  // parse errors and number overflow
+      throw Error(source + ": not valid JSON: " + e.what());
+    }
+  }
+
+  bool Has(const std::string& key) const { return node_->contains(key) && !(*node_)[key].is_null(); }
+  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& source() const { return source_; }
+
+  JsonReader Child(const std::string& key) const {
+    const nlohmann::json& v = Get(key, "an object");
+    if (!v.is_object()) Fail(key, "an object", v);
+    return JsonReader(v, source_, Path(key));
+  }
+  std::optional<JsonReader> OptionalChild(const std::string& key) const {
+    if (!Has(key)) return std::nullopt;
+    return Child(key);
+  }
+
+  double Number(const std::string& key, const NumberRule& rule) const {
+    return CheckNumber(key, Get(key, rule.text), rule);
+  }
+  double NumberOr(const std::string& key, double fallback, const NumberRule& rule) const {
+    return Has(key) ? Number(key, rule) : fallback;
+  }
+  int Integer(const std::string& key, int lo, int hi) const {
+    const std::string text = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
+      Fail(key, text, v);
+    const double d = v.get<double>();
+    if (!(d >= lo && d <= hi)) Fail(key, text, v);
+    return static_cast<int>(d);
+  }
+  int IntegerOr(const std::string& key, int fallback, int lo, int hi) const {
+    return Has(key) ? Integer(key, lo, hi) : fallback;
+  }
+  std::string String(const std::string& key, std::initializer_list<const char*> allowed = {}) const {
+    std::string text = "a string";
+    if (allowed.size() > 0) {
+      text = "one of";
+      for (const char* a : allowed) text += std::string(" \"") + a + "\"";
+    }
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_string()) Fail(key, text, v);
+    const std::string s = v.get<std::string>();
+    if (allowed.size() > 0) {
+      bool found = false;
+      for (const char* a : allowed) found = found || s == a;
+      if (!found) Fail(key, text, v);
+    }
+    return s;
+  }
+  std::string StringOr(const std::string& key, const std::string& fallback,
+                       std::initializer_list<const char*> allowed = {}) const {
+    return Has(key) ? String(key, allowed) : fallback;
+  }
+  Eigen::Vector3d Vector3(const std::string& key, const NumberRule& rule) const {
+    const std::string text = "an array of 3 numbers, each " + rule.text;
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_array() || v.size() != 3) Fail(key, text, v);
+    Eigen::Vector3d out;
+    for (int i = 0; i < 3; ++i) out[i] = CheckNumber(key + "[" + std::to_string(i) + "]", v[i], rule);
+    return out;
+  }
+  Eigen::Vector2d Vector2(const std::string& key, const NumberRule& rule) const {
+    const std::string text = "an array of 2 numbers, each " + rule.text;
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_array() || v.size() != 2) Fail(key, text, v);
+    return {CheckNumber(key + "[0]", v[0], rule), CheckNumber(key + "[1]", v[1], rule)};
+  }
+
+  // Fails on a field the reader does not know, so a typo is not silently ignored.
+  void RejectUnknown(std::initializer_list<const char*> known) const {
+    for (auto it = node_->begin(); it != node_->end(); ++it) {
+      bool ok = false;
+      for (const char* k : known) ok = ok || it.key() == k;
+      if (!ok) {
+        std::string list;
+        for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+        throw Error(source_ + ": field '" + Path(it.key()) + "' is not part of the schema (known here: " + list + ")");
+      }
+    }
+  }
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& expected, const nlohmann::json& got) const {
+    throw Error(source_ + ": field '" + (key.empty() ? (path_.empty() ? "<root>" : path_) : Path(key)) +
+                "': expected " + expected + ", got " + got.dump());
+  }
+  [[noreturn]] void FailMessage(const std::string& key, const std::string& message) const {
+    throw Error(source_ + ": field '" + Path(key) + "': " + message);
+  }
+
+ private:
+  const nlohmann::json& Get(const std::string& key, const std::string& expected) const {
+    if (!node_->contains(key) || (*node_)[key].is_null())
+      throw Error(source_ + ": field '" + Path(key) + "' is missing (expected " + expected + ")");
+    return (*node_)[key];
+  }
+  double CheckNumber(const std::string& key, const nlohmann::json& v, const NumberRule& rule) const {
+    if (!v.is_number()) Fail(key, rule.text, v);
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) FailMessage(key, "expected " + rule.text + ", got a non-finite number");
+    if (!rule.ok(d)) Fail(key, rule.text, v);
+    return d;
+  }
+
+  const nlohmann::json* node_;
+  std::string source_;
+  std::string path_;
+};
+
+}  // namespace limbus::internal

@@ -1,0 +1,254 @@
+#include "limbus/metadata.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "json_reader.h"
+#include "limbus/conventions.h"
+
+namespace limbus {
+namespace {
+
+using Reader = internal::JsonReader<MetadataError>;
+using namespace internal;
+
+constexpr const char* kFormat = "limbus-image-metadata";
+constexpr int kVersion = 1;
+
+// Days from 1970-01-01 to a proleptic Gregorian date (H. Hinnant's algorithm).
+long long DaysFromCivil(long long y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const long long era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<long long>(doe) - 719468;
+}
+
+void CivilFromDays(long long z, int& y, unsigned& m, unsigned& d) {
+  z += 719468;
+  const long long era = (z >= 0 ? z : z - 146096) / 146097;
+  const unsigned doe = static_cast<unsigned>(z - era * 146097);
+  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const unsigned mp = (5 * doy + 2) / 153;
+  d = doy - (153 * mp + 2) / 5 + 1;
+  m = mp < 10 ? mp + 3 : mp - 9;
+  y = static_cast<int>(static_cast<long long>(yoe) + era * 400 + (m <= 2));
+}
+
+RollPitchYaw ReadAngles(const std::optional<Reader>& r) {
+  RollPitchYaw a;
+  if (!r) return a;
+  r->RejectUnknown({"roll_arcsec", "pitch_arcsec", "yaw_arcsec"});
+  const auto rule = InRange(-648000.0, 648000.0);  // +-180 deg
+  a.roll_rad = RadFromArcsec(r->NumberOr("roll_arcsec", 0.0, rule));
+  a.pitch_rad = RadFromArcsec(r->NumberOr("pitch_arcsec", 0.0, rule));
+  a.yaw_rad = RadFromArcsec(r->NumberOr("yaw_arcsec", 0.0, rule));
+  return a;
+}
+
+nlohmann::json AnglesToJson(const RollPitchYaw& a) {
+  return {{"roll_arcsec", ArcsecFromRad(a.roll_rad)},
+          {"pitch_arcsec", ArcsecFromRad(a.pitch_rad)},
+          {"yaw_arcsec", ArcsecFromRad(a.yaw_rad)}};
+}
+
+}  // namespace
+
+std::string ToString(Band band) { return band == Band::kVisible ? "visible" : "infrared"; }
+
+UtcTime UtcTime::Parse(std::string_view text) {
+  int year = 0, month = 0, day = 0, hour = 0, minute = 0, consumed = 0;
+  double second = 0.0;
+  const std::string s(text);
+  const int n = std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &year, &month, &day, &hour, &minute,
+                            &second, &consumed);
+  const bool shape_ok = n == 6 && consumed > 0 && static_cast<size_t>(consumed) + 1 == s.size() &&
+                        s.back() == 'Z' && s.size() >= 20 && s[4] == '-' && s[7] == '-' && s[10] == 'T';
+  const bool range_ok = month >= 1 && month <= 12 && day >= 1 && day <= 31 && hour >= 0 && hour <= 23 &&
+                        minute >= 0 && minute <= 59 && second >= 0.0 && second < 61.0;
+  if (!shape_ok || !range_ok) {
+    throw std::invalid_argument("expected a UTC time as YYYY-MM-DDThh:mm:ss[.fff]Z, got \"" + s + "\"");
+  }
+  static constexpr int kDaysInMonth[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  if (day > kDaysInMonth[month - 1] || (month == 2 && day == 29 && !leap)) {
+    throw std::invalid_argument("no such date: \"" + s + "\"");
+  }
+  UtcTime t;
+  const double whole = std::floor(second);
+  t.unix_seconds = DaysFromCivil(year, static_cast<unsigned>(month), static_cast<unsigned>(day)) * 86400LL +
+                   hour * 3600LL + minute * 60LL + static_cast<long long>(whole);
+  t.fraction_s = second - whole;
+  return t;
+}
+
+std::string UtcTime::ToIso8601() const {
+  long long days = unix_seconds / 86400, rem = unix_seconds % 86400;
+  if (rem < 0) {
+    rem += 86400;
+    --days;
+  }
+  int y = 0;
+  unsigned m = 0, d = 0;
+  CivilFromDays(days, y, m, d);
+  char buf[64];
+  const int hh = static_cast<int>(rem / 3600), mm = static_cast<int>(rem % 3600 / 60), ss = static_cast<int>(rem % 60);
+  if (fraction_s > 0.0) {
+    std::snprintf(buf, sizeof buf, "%04d-%02u-%02uT%02d:%02d:%06.3fZ", y, m, d, hh, mm, ss + fraction_s);
+  } else {
+    std::snprintf(buf, sizeof buf, "%04d-%02u-%02uT%02d:%02d:%02dZ", y, m, d, hh, mm, ss);
+  }
+  return buf;
+}
+
+double UtcTime::DaysSinceJ2000() const {
+  constexpr long long kJ2000Unix = 946728000LL;  // 2000-01-01T12:00:00Z
+  return (static_cast<double>(unix_seconds - kJ2000Unix) + fraction_s) / 86400.0;
+}
+
+ImageMetadata ParseImageMetadata(std::string_view json_text, const std::string& source) {
+  const nlohmann::json doc = Reader::ParseText(std::string(json_text), source);
+  if (!doc.is_object()) throw MetadataError(source + ": expected a JSON object at the top level");
+  Reader root(doc, source);
+  root.RejectUnknown({"format", "version", "image", "body", "sensor", "satellite", "scans", "comment"});
+  if (root.String("format") != kFormat)
+    root.Fail("format", std::string("\"") + kFormat + "\"", doc["format"]);
+  root.Integer("version", kVersion, kVersion);
+
+  ImageMetadata m;
+  m.source = source;
+
+  const Reader image = root.Child("image");
+  image.RejectUnknown({"width_px", "height_px", "band", "utc"});
+  m.width_px = image.Integer("width_px", 1, 1 << 20);
+  m.height_px = image.Integer("height_px", 1, 1 << 20);
+  m.band = image.String("band", {"visible", "infrared"}) == "visible" ? Band::kVisible : Band::kInfrared;
+  try {
+    m.utc = UtcTime::Parse(image.String("utc"));
+  } catch (const std::invalid_argument& e) {
+    image.FailMessage("utc", e.what());
+  }
+
+  if (const auto body = root.OptionalChild("body")) {
+    body->RejectUnknown({"name", "equatorial_radius_m", "polar_radius_m"});
+    const std::string name = body->StringOr("name", "custom");
+    if (name == "WGS84" && !body->Has("equatorial_radius_m") && !body->Has("polar_radius_m")) {
+      m.body = BodyEllipsoid::Wgs84();
+    } else {
+      const double a = body->Number("equatorial_radius_m", Positive());
+      const double b = body->Number("polar_radius_m", Positive());
+      if (b > a) body->FailMessage("polar_radius_m", "must not exceed equatorial_radius_m (an oblate body or a sphere)");
+      m.body = BodyEllipsoid(a, b, name);
+    }
+  }
+
+  const Reader sensor = root.Child("sensor");
+  const std::string model = sensor.String("model", {"cgms_geos", "frame"});
+  if (model == "cgms_geos") {
+    sensor.RejectUnknown({"model", "sweep", "coff", "loff", "cfac", "lfac"});
+    CgmsParameters p;
+    p.sweep = sensor.String("sweep", {"x", "y"}) == "x" ? Sweep::kX : Sweep::kY;
+    p.coff = sensor.Number("coff", AnyFinite());
+    p.loff = sensor.Number("loff", AnyFinite());
+    p.cfac = sensor.Number("cfac", NonZero());
+    p.lfac = sensor.Number("lfac", NonZero());
+    m.sensor = std::make_shared<CgmsGeosSensor>(p);
+  } else {
+    sensor.RejectUnknown({"model", "focal_length_px", "principal_point_px"});
+    FrameCameraParameters p;
+    p.focal_length_px = sensor.Number("focal_length_px", Positive());
+    p.principal_point_px = sensor.Vector2("principal_point_px", AnyFinite());
+    m.sensor = std::make_shared<FrameCamera>(p);
+  }
+
+  const Reader sat = root.Child("satellite");
+  sat.RejectUnknown({"subsatellite_lon_deg", "distance_m", "position_ecef_m", "attitude", "mounting"});
+  const bool by_position = sat.Has("position_ecef_m");
+  if (by_position && (sat.Has("subsatellite_lon_deg") || sat.Has("distance_m")))
+    sat.FailMessage("position_ecef_m", "give either position_ecef_m or subsatellite_lon_deg with distance_m, not both");
+  const std::string where = by_position ? "position_ecef_m" : "distance_m";
+  if (by_position) {
+    m.satellite.position_in_ecef_m = sat.Vector3("position_ecef_m", AnyFinite());
+  } else {
+    const double lon_deg = sat.Number("subsatellite_lon_deg", InRange(-180.0, 360.0));
+    const double distance_m = sat.Number("distance_m", Positive());
+    m.satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), distance_m);
+  }
+  m.satellite.attitude = ReadAngles(sat.OptionalChild("attitude"));
+  m.satellite.mounting = ReadAngles(sat.OptionalChild("mounting"));
+  if (m.body.Implicit(m.satellite.position_in_ecef_m) <= 0.0) {
+    std::ostringstream msg;
+    msg << std::fixed << std::setprecision(1) << "the satellite is inside or on the body: it is " << m.satellite.distance_m()
+        << " m from the centre, expected more than the body's radius there (equatorial radius "
+        << m.body.equatorial_radius_m() << " m)";
+    sat.FailMessage(where, msg.str());
+  }
+  try {
+    m.satellite.Check(m.body);
+  } catch (const std::invalid_argument& e) {
+    sat.FailMessage(where, e.what());
+  }
+
+  if (const auto scans = root.OptionalChild("scans")) {
+    scans->RejectUnknown({"lines_per_scan", "overlap_lines"});
+    m.scans.lines_per_scan = scans->Integer("lines_per_scan", 0, m.height_px);
+    m.scans.overlap_lines = scans->IntegerOr("overlap_lines", 0, 0, std::max(0, m.scans.lines_per_scan - 1));
+  }
+  return m;
+}
+
+ImageMetadata LoadImageMetadata(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MetadataError(path.string() + ": cannot open the metadata file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseImageMetadata(text.str(), path.string());
+}
+
+std::string ImageMetadataToJson(const ImageMetadata& m) {
+  nlohmann::ordered_json j;
+  j["format"] = kFormat;
+  j["version"] = kVersion;
+  j["image"] = {{"width_px", m.width_px}, {"height_px", m.height_px}, {"band", ToString(m.band)},
+                {"utc", m.utc.ToIso8601()}};
+  if (m.body.name() == "WGS84") {
+    j["body"] = {{"name", "WGS84"}};
+  } else {
+    j["body"] = {{"name", m.body.name()},
+                 {"equatorial_radius_m", m.body.equatorial_radius_m()},
+                 {"polar_radius_m", m.body.polar_radius_m()}};
+  }
+  if (const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(m.sensor.get())) {
+    const auto& p = cgms->parameters();
+    j["sensor"] = {{"model", "cgms_geos"}, {"sweep", ToString(p.sweep)}, {"coff", p.coff},
+                   {"loff", p.loff}, {"cfac", p.cfac}, {"lfac", p.lfac}};
+  } else if (const auto* frame = dynamic_cast<const FrameCamera*>(m.sensor.get())) {
+    const auto& p = frame->parameters();
+    j["sensor"] = {{"model", "frame"}, {"focal_length_px", p.focal_length_px},
+                   {"principal_point_px", {p.principal_point_px.x(), p.principal_point_px.y()}}};
+  } else {
+    throw MetadataError("cannot write metadata for sensor model: " + (m.sensor ? m.sensor->Describe() : "none"));
+  }
+  const Eigen::Vector3d& p = m.satellite.position_in_ecef_m;
+  nlohmann::ordered_json sat;
+  sat["position_ecef_m"] = {p.x(), p.y(), p.z()};
+  sat["attitude"] = AnglesToJson(m.satellite.attitude);
+  sat["mounting"] = AnglesToJson(m.satellite.mounting);
+  j["satellite"] = sat;
+  j["scans"] = {{"lines_per_scan", m.scans.lines_per_scan}, {"overlap_lines", m.scans.overlap_lines}};
+  return j.dump(2) + "\n";
+}
+
+void SaveImageMetadata(const ImageMetadata& m, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw MetadataError(path.string() + ": cannot write the metadata file");
+  out << ImageMetadataToJson(m);
+  if (!out) throw MetadataError(path.string() + ": writing the metadata file failed");
+}
+
+}  // namespace limbus

@@ -1,0 +1,30 @@
+include(GoogleTest)
+
+add_executable(limbus_core_tests
+  conventions_test.cc
+  imaging_geometry_test.cc
+  metadata_test.cc
+  reference_ellipse_test.cc
+  sensor_model_test.cc)
+target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ
+                      nlohmann_json::nlohmann_json limbus_warnings)
+gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
+
+if(LIMBUS_BUILD_APP)
+  add_executable(limbus_cli_tests cli_test.cc)
+  target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             LIMBUS_EXE="$<TARGET_FILE:limbus>")
+  target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json limbus_warnings)
+  add_dependencies(limbus_cli_tests limbus)
+  gtest_discover_tests(limbus_cli_tests DISCOVERY_MODE PRE_TEST)
+endif()
+
+# The installed package works for a project outside this tree. Not under the
+# sanitizers: the consumer is built without them and could not load the core.
+if(NOT LIMBUS_SANITIZE)
+  add_test(NAME install.find_package_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
+endif()

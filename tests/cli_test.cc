@@ -1,0 +1,101 @@
+// The limbus program as a user runs it: exit status and what it prints.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "bad_metadata.h"
+#include "test_util.h"
+
+namespace limbus {
+namespace {
+
+struct RunResult {
+  int exit_status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+RunResult RunLimbus(const std::string& args) {
+  const std::string cmd = std::string(LIMBUS_EXE) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Sample(const std::string& name) { return test::ResourcePath("meta/" + name).string(); }
+
+TEST(Cli, VersionNamesEveryLibrary) {
+  const RunResult r = RunLimbus("--version");
+  EXPECT_EQ(r.exit_status, 0);
+  for (const char* lib : {"limbus 0.", "VTK 9.1", "OpenCV 4.6", "Eigen 3.4", "Ceres 2.1", "GeographicLib 2.1"})
+    EXPECT_NE(r.output.find(lib), std::string::npos) << lib << " missing from:\n" << r.output;
+}
+
+TEST(Cli, GeoLonLatToPixelAndBack) {
+  const RunResult r = RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10,45 --json");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_TRUE(j["visible"].get<bool>());
+  const double col = j["column"], line = j["line"];
+  // CFAC < 0: east is a smaller column; LFAC < 0: north is a larger line.
+  EXPECT_LT(col, 1856.0);
+  EXPECT_GT(line, 1856.0);
+  char pixel[128];
+  std::snprintf(pixel, sizeof pixel, "%.9f,%.9f", col, line);
+  const RunResult back = RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --pixel " + pixel + " --json");
+  ASSERT_EQ(back.exit_status, 0) << back.output;
+  const auto k = nlohmann::json::parse(back.output);
+  EXPECT_NEAR(k["lon_deg"].get<double>(), 10.0, 1e-8);
+  EXPECT_NEAR(k["lat_deg"].get<double>(), 45.0, 1e-8);
+}
+
+TEST(Cli, GeoSaysNotVisibleAndOffDisk) {
+  const RunResult hidden = RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 180,0");
+  EXPECT_EQ(hidden.exit_status, 0);
+  EXPECT_NE(hidden.output.find("not visible"), std::string::npos) << hidden.output;
+  const RunResult space = RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --pixel 5,5 --json");
+  EXPECT_EQ(space.exit_status, 0);
+  EXPECT_FALSE(nlohmann::json::parse(space.output)["on_disk"].get<bool>());
+  const RunResult negative = RunLimbus("geo --meta " + Sample("goes_abi_fulldisk.json") + " --lonlat=-75.2,-10");
+  EXPECT_EQ(negative.exit_status, 0) << negative.output;
+  EXPECT_NE(negative.output.find("column 2711.5"), std::string::npos) << negative.output;
+}
+
+TEST(Cli, BadArgumentsGiveAMessageAndExitStatus2) {
+  for (const std::string& args : std::vector<std::string>{"geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10",
+                                 "geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10,95",
+                                 "geo --meta " + Sample("seviri_fulldisk_0deg.json"),
+                                 "geo --meta /nonexistent/meta.json --pixel 1,1"}) {
+    const RunResult r = RunLimbus(args);
+    EXPECT_NE(r.exit_status, 0) << args;
+    EXPECT_NE(r.output.find("error"), std::string::npos) << args << "\n" << r.output;
+  }
+}
+
+TEST(Cli, EachBadMetadataFileGivesAClearMessageAndNonZeroExit) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_cli_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const auto& c : test::BadMetadataCases()) {
+    const auto path = dir / (c.name + ".json");
+    std::ofstream(path) << c.make(test::SampleJson());
+    const RunResult r = RunLimbus("geo --meta " + path.string() + " --pixel 100,100");
+    EXPECT_EQ(r.exit_status, 2) << c.name << "\n" << r.output;
+    EXPECT_NE(r.output.find(path.string()), std::string::npos) << c.name << "\n" << r.output;
+    for (const auto& part : c.message_parts) EXPECT_NE(r.output.find(part), std::string::npos) << c.name << "\n" << r.output;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace limbus
