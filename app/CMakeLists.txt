@@ -2,6 +2,7 @@
 add_executable(limbus
   src/main.cc
   src/geo_command.cc
+  src/simulate_command.cc
   src/version_command.cc)
 target_link_libraries(limbus PRIVATE limbus::core CLI11::CLI11 nlohmann_json::nlohmann_json
                       VTK::CommonCore limbus_warnings)

@@ -2,12 +2,16 @@
 configure_file(src/limbus_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/limbus_config.h @ONLY)
 
 add_library(limbus_core SHARED
+  src/conic.cc
+  src/disk_simulator.cc
   src/ellipsoid.cc
   src/imaging_geometry.cc
   src/metadata.cc
   src/reference_ellipse.cc
   src/satellite.cc
   src/sensor_model.cc
+  src/sun.cc
+  src/utc_time.cc
   src/version.cc
 )
 add_library(limbus::core ALIAS limbus_core)

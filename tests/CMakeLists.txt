@@ -1,11 +1,14 @@
 include(GoogleTest)
 
 add_executable(limbus_core_tests
+  conic_test.cc
   conventions_test.cc
+  disk_simulator_test.cc
   imaging_geometry_test.cc
   metadata_test.cc
   reference_ellipse_test.cc
-  sensor_model_test.cc)
+  sensor_model_test.cc
+  sun_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ
                       nlohmann_json::nlohmann_json limbus_warnings)

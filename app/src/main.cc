@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   bool show_version = false;
   app.add_flag("--version", show_version, "Print limbus's version and the versions of its libraries");
 
-  const std::vector<limbus::app::Command> commands = {limbus::app::RegisterGeo(app)};
+  const std::vector<limbus::app::Command> commands = {limbus::app::RegisterGeo(app),
+                                                       limbus::app::RegisterSimulateDisk(app)};
 
   try {
     app.parse(argc, argv);
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   } catch (const limbus::app::UsageError& e) {
     std::cerr << "limbus: error: " << e.what() << "\n";
     return 2;
-  } catch (const limbus::MetadataError& e) {
+  } catch (const limbus::InputError& e) {
     std::cerr << "limbus: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

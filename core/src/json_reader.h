@@ -8,6 +8,8 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -111,6 +113,38 @@ class JsonReader {
     if (!v.is_array() || v.size() != 2) Fail(key, text, v);
     return {CheckNumber(key + "[0]", v[0], rule), CheckNumber(key + "[1]", v[1], rule)};
   }
+
+  bool BoolOr(const std::string& key, bool fallback) const {
+    if (!Has(key)) return fallback;
+    const nlohmann::json& v = Get(key, "true or false");
+    if (!v.is_boolean()) Fail(key, "true or false", v);
+    return v.template get<bool>();
+  }
+  // The elements of an array field, each with its own path ("key[i]").
+  std::vector<std::pair<std::string, const nlohmann::json*>> Array(const std::string& key, size_t max_size) const {
+    const std::string text = "an array of at most " + std::to_string(max_size) + " elements";
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_array() || v.size() > max_size) Fail(key, text, v);
+    std::vector<std::pair<std::string, const nlohmann::json*>> out;
+    for (size_t i = 0; i < v.size(); ++i) out.emplace_back(Path(key) + "[" + std::to_string(i) + "]", &v[i]);
+    return out;
+  }
+  // A reader for one element returned by Array().
+  JsonReader Element(const std::pair<std::string, const nlohmann::json*>& element) const {
+    return JsonReader(*element.second, source_, element.first);
+  }
+  // Two numbers [a, b] at an element path.
+  Eigen::Vector2d PairAt(const std::pair<std::string, const nlohmann::json*>& element, const NumberRule& rule) const {
+    const nlohmann::json& v = *element.second;
+    const std::string text = "an array of 2 numbers, each " + rule.text;
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      throw Error(source_ + ": field '" + element.first + "': expected " + text + ", got " + v.dump());
+    Eigen::Vector2d out(v[0].template get<double>(), v[1].template get<double>());
+    if (!out.allFinite() || !rule.ok(out.x()) || !rule.ok(out.y()))
+      throw Error(source_ + ": field '" + element.first + "': expected " + text + ", got " + v.dump());
+    return out;
+  }
+  const nlohmann::json& Raw(const std::string& key) const { return Get(key, "a value"); }
 
   // Fails on a field the reader does not know, so a typo is not silently ignored.
   void RejectUnknown(std::initializer_list<const char*> known) const {

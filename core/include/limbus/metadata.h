@@ -17,27 +17,24 @@
 #include "limbus/imaging_geometry.h"
 #include "limbus/satellite.h"
 #include "limbus/sensor_model.h"
+#include "limbus/utc_time.h"
 
 namespace limbus {
 
-class MetadataError : public std::runtime_error {
+// Bad input from a file the user gave (metadata, scenario, image): the
+// message names the file and the field. The CLI exits with status 2 on it.
+class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
+class MetadataError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 enum class Band { kVisible, kInfrared };
 std::string ToString(Band band);
-
-// UTC instant: whole seconds since 1970-01-01T00:00:00Z plus a fraction.
-struct UtcTime {
-  long long unix_seconds = 0;
-  double fraction_s = 0.0;
-  // Parses "YYYY-MM-DDThh:mm:ss[.fff]Z"; throws std::invalid_argument otherwise.
-  static UtcTime Parse(std::string_view iso8601);
-  std::string ToIso8601() const;
-  // Days since J2000.0 (2000-01-01T12:00:00 UTC), as used by solar ephemerides.
-  double DaysSinceJ2000() const;
-};
 
 // Which image lines belong to which scan (swath) of a scanning imager.
 struct ScanStructure {

@@ -1,0 +1,262 @@
+// The simulator on scenes whose answer is known: edge position, lighting,
+// impulses, cropping, scan offsets, determinism and bad scenario files.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "limbus/conventions.h"
+#include "limbus/disk_simulator.h"
+#include "limbus/sun.h"
+#include "test_util.h"
+
+namespace limbus {
+namespace {
+
+// A SEVIRI-like geometry at a quarter of the resolution (928 x 928, 69 arcsec
+// pixels): the same projection, small enough to render in a fraction of a second.
+DiskScenario SmallScenario(Band band = Band::kInfrared) {
+  DiskScenario sc;
+  sc.source = "small-test-scenario";
+  sc.nominal = test::LoadSample("seviri_fulldisk_0deg.json");
+  sc.nominal.width_px = sc.nominal.height_px = 928;
+  sc.nominal.sensor = std::make_shared<CgmsGeosSensor>(CgmsParameters{463.5, 463.5, -13642337.0 / 4, -13642337.0 / 4, Sweep::kY});
+  sc.nominal.scans.lines_per_scan = 3;
+  sc.nominal.band = band;
+  sc.truth.attitude_error = {RadFromArcsec(100), RadFromArcsec(-60), RadFromArcsec(300)};
+  sc.truth.distance_error_m = 5000;
+  return sc;
+}
+
+DiskScenario FlatBrightDisk() {
+  DiskScenario sc = SmallScenario();
+  sc.scene.space_level = 0.0;
+  sc.scene.disk_level = 1.0;
+  sc.scene.limb_darkening = 0.0;
+  return sc;
+}
+
+double Value(const cv::Mat& im, int col, int line) {
+  return im.depth() == CV_16U ? im.at<std::uint16_t>(line, col) / 65535.0 : im.at<std::uint8_t>(line, col) / 255.0;
+}
+
+// The 50 % crossing of a box-filtered edge, located by area: along a line of
+// pixels from fully inside (value 1) to fully outside (value 0), the summed
+// values measure how far the edge lies from the first pixel's outer side.
+double EdgeByArea(const cv::Mat& im, int fixed, int from, int to, bool along_row) {
+  const int dir = to > from ? 1 : -1;
+  double sum = 0.0;
+  for (int k = from; k != to; k += dir) sum += along_row ? Value(im, k, fixed) : Value(im, fixed, k);
+  return from - 0.5 * dir + dir * sum;
+}
+
+TEST(DiskSimulator, FlatDiskEdgeLiesWithinTwoHundredthsOfAPixelOfTheTrueLimbAllAround) {
+  const DiskScenario sc = FlatBrightDisk();
+  const SimulatedDisk sim = SimulateDisk(sc);
+  const ImagingGeometry truth = sim.truth.true_metadata.Geometry();
+  const Ellipse limb = sim.truth.apparent_limb_px.ellipse;
+  double worst = 0.0;
+  int measured = 0;
+  for (int k = 0; k < 720; ++k) {
+    const double t = 2 * kPi * k / 720;
+    const Eigen::Vector2d p = limb.PointAt(t);
+    const Eigen::Vector2d out = p - limb.centre;
+    const bool along_row = std::abs(out.x()) > std::abs(out.y());  // edge within 45 deg of a column
+    const int fixed = static_cast<int>(std::lround(along_row ? p.y() : p.x()));
+    const int dir = (along_row ? out.x() : out.y()) > 0 ? 1 : -1;
+    const int start = static_cast<int>(std::lround(along_row ? p.x() : p.y())) - 4 * dir;
+    const double edge = EdgeByArea(sim.image, fixed, start, start + 9 * dir, along_row);
+    const Eigen::Vector2d a = along_row ? Eigen::Vector2d(start, fixed) : Eigen::Vector2d(fixed, start);
+    const Eigen::Vector2d b = along_row ? Eigen::Vector2d(start + 9 * dir, fixed) : Eigen::Vector2d(fixed, start + 9 * dir);
+    // Independent check of the true limb: bisection on "does this pixel's ray
+    // meet the body" in the TRUE geometry.
+    Eigen::Vector2d in = a, outside = b;
+    for (int it = 0; it < 60; ++it) {
+      const Eigen::Vector2d mid = 0.5 * (in + outside);
+      (truth.GroundPointFromPixel(mid) ? in : outside) = mid;
+    }
+    const double true_edge = along_row ? in.x() : in.y();
+    worst = std::max(worst, std::abs(edge - true_edge));
+    ++measured;
+  }
+  EXPECT_EQ(measured, 720);
+  EXPECT_LT(worst, 0.02);
+  std::printf("[ edge     ] flat disk, 4x4 + analytic limb: worst |50%% crossing - true limb| = %.4f px over %d places\n",
+              worst, measured);
+}
+
+TEST(DiskSimulator, TruthCorrectionsAreTheTrueErrors) {
+  const SimulatedDisk sim = SimulateDisk(FlatBrightDisk());
+  EXPECT_DOUBLE_EQ(sim.truth.roll_arcsec, 100.0);
+  EXPECT_DOUBLE_EQ(sim.truth.pitch_arcsec, -60.0);
+  EXPECT_DOUBLE_EQ(sim.truth.yaw_arcsec, 300.0);
+  EXPECT_DOUBLE_EQ(sim.truth.altitude_m, 5000.0);
+  EXPECT_DOUBLE_EQ(sim.truth.scale_epsilon, 1.0);
+  // Pitch -60" moves the Earth east (+X'); roll +100" moves it south (-Y'); yaw tilts the ellipse.
+  const Ellipse& aux = sim.truth.apparent_limb_aux_m.ellipse;
+  EXPECT_GT(aux.centre.x(), 0.0);
+  EXPECT_LT(aux.centre.y(), 0.0);
+  EXPECT_NEAR(ArcsecFromRad(aux.tilt_rad), 300.0, 10.0);
+  // A farther satellite sees a smaller disk in the nominal auxiliary plane.
+  EXPECT_LT(aux.semi_major, sim.truth.reference_aux_m.ellipse.semi_major);
+  EXPECT_LT(sim.truth.apparent_limb_aux_m.max_deviation, 1e-3);  // exactly a conic
+}
+
+TEST(DiskSimulator, LitShareMatchesTheSunGeometryAtThreeTimesOfDay) {
+  for (const char* utc : {"2024-03-20T12:00:00Z", "2024-03-20T17:30:00Z", "2024-03-20T20:10:00Z"}) {
+    DiskScenario sc = SmallScenario(Band::kVisible);
+    sc.nominal.utc = UtcTime::Parse(utc);
+    sc.scene.night_level = 0.0;
+    sc.scene.space_level = 0.0;
+    const SimulatedDisk sim = SimulateDisk(sc);
+    // Independent: pixel centres of the true geometry, lit where the surface normal faces the Sun.
+    const ImagingGeometry truth = sim.truth.true_metadata.Geometry();
+    const Eigen::Vector3d sun = SunDirectionInEcef(sc.nominal.utc);
+    long long disk = 0, lit = 0, bright = 0;
+    for (int n = 0; n < sim.image.rows; ++n) {
+      for (int m = 0; m < sim.image.cols; ++m) {
+        const auto g = truth.GroundPointFromPixel(Eigen::Vector2d(m, n));
+        if (!g) continue;
+        ++disk;
+        lit += truth.body().Normal(*g).dot(sun) > 0.0;
+        bright += Value(sim.image, m, n) > 0.0;
+      }
+    }
+    const double expected = static_cast<double>(lit) / static_cast<double>(disk);
+    EXPECT_NEAR(sim.truth.lit_share, expected, 1e-3) << utc;
+    // The image itself: lit pixels are the non-black ones (within the terminator's pixel width).
+    EXPECT_NEAR(static_cast<double>(bright) / static_cast<double>(disk), expected, 0.01) << utc;
+    std::printf("[ lit      ] %s: lit share %.4f (independent %.4f), angle to Sun %.1f deg\n", utc,
+                sim.truth.lit_share, expected, DegFromRad(sim.truth.sun_satellite_angle_rad));
+  }
+}
+
+TEST(DiskSimulator, ImpulseCountMatchesTheRequest) {
+  DiskScenario sc = SmallScenario();
+  sc.scene.space_level = 0.05;
+  sc.noise.impulse_share = 0.0123;
+  const SimulatedDisk sim = SimulateDisk(sc);
+  const long long expected = std::llround(0.0123 * 928 * 928);
+  EXPECT_EQ(sim.truth.impulse_pixels, expected);
+  long long extreme = 0;
+  for (int n = 0; n < sim.image.rows; ++n)
+    for (int m = 0; m < sim.image.cols; ++m) {
+      const auto v = sim.image.at<std::uint16_t>(n, m);
+      extreme += v == 0 || v == 65535;
+    }
+  EXPECT_EQ(extreme, expected);
+}
+
+TEST(DiskSimulator, CropIsTheSameWindowOfTheFullImage) {
+  DiskScenario full = SmallScenario();
+  const SimulatedDisk a = SimulateDisk(full);
+  DiskScenario cropped = full;
+  cropped.crop = CropWindow{300, 150, 600, 500};  // clips the disk on the east and south sides
+  const SimulatedDisk b = SimulateDisk(cropped);
+  ASSERT_EQ(b.image.cols, 600);
+  ASSERT_EQ(b.image.rows, 500);
+  EXPECT_EQ(cv::norm(b.image, a.image(cv::Rect(300, 150, 600, 500)), cv::NORM_INF), 0.0);
+  EXPECT_EQ(b.metadata.width_px, 600);
+  const Eigen::Vector2d shift = a.truth.apparent_limb_px.ellipse.centre - b.truth.apparent_limb_px.ellipse.centre;
+  EXPECT_NEAR(shift.x(), 300.0, 1e-6);
+  EXPECT_NEAR(shift.y(), 150.0, 1e-6);
+  // The cropped metadata describes the same rays for the same scene points.
+  const Eigen::Vector2d p(40.25, 60.5);
+  EXPECT_TRUE(b.metadata.Geometry().ViewDirectionInEcef(p).isApprox(
+      a.metadata.Geometry().ViewDirectionInEcef(p + Eigen::Vector2d(300, 150)), 1e-14));
+  cropped.crop = CropWindow{0, 1, 10, 10};
+  EXPECT_THROW(SimulateDisk(cropped), ScenarioError);  // line not on a scan boundary
+}
+
+TEST(DiskSimulator, ScanOffsetsMoveTheirScansOnly) {
+  DiskScenario sc = FlatBrightDisk();
+  sc.truth.attitude_error = {};
+  const SimulatedDisk plain = SimulateDisk(sc);
+  const int scan = 100;  // lines 300..302, near the disk's widest part
+  sc.truth.scan_offsets_px.assign(scan + 1, Eigen::Vector2d::Zero());
+  sc.truth.scan_offsets_px[scan] = Eigen::Vector2d(0.75, 0.0);
+  const SimulatedDisk shifted = SimulateDisk(sc);
+  for (int line : {299, 300, 302, 303}) {
+    // West-side edge (columns grow westward): find it from inside.
+    const int from = 470, to = 928 - 1;
+    int start = from;
+    while (start < to && Value(plain.image, start + 5, line) > 0.999) ++start;
+    const double e0 = EdgeByArea(plain.image, line, start, start + 10, true);
+    const double e1 = EdgeByArea(shifted.image, line, start, start + 10, true);
+    const bool in_scan = line / 3 == scan;
+    // The scan looks 0.75 px further along +column, so the edge lands 0.75 px earlier.
+    EXPECT_NEAR(e1 - e0, in_scan ? -0.75 : 0.0, 0.02) << "line " << line;
+  }
+}
+
+TEST(DiskSimulator, SameSeedSameBytesOtherSeedOtherBytes) {
+  DiskScenario sc = SmallScenario();
+  sc.noise = {0.01, 0.02, 0.05, {{30.0, 4.0, 1.0}}};
+  sc.scene.stars = 10;
+  const SimulatedDisk a = SimulateDisk(sc), b = SimulateDisk(sc);
+  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.truth.ToJson(), b.truth.ToJson());
+  sc.seed = 2;
+  EXPECT_GT(cv::norm(a.image, SimulateDisk(sc).image, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.truth.stars_placed, 10);
+  ASSERT_EQ(a.truth.clutter_centres_px.size(), 1u);
+  // The clutter square straddles the limb: its centre is on the true limb.
+  const Eigen::Vector2d c = a.truth.clutter_centres_px[0];
+  EXPECT_LT(std::abs(a.truth.apparent_limb_px.ellipse.Implicit(c)), 1e-3);
+}
+
+TEST(DiskSimulator, AtmosphereRaisesTheApparentLimb) {
+  DiskScenario sc = FlatBrightDisk();
+  sc.scene.atmosphere_height_m = 10000.0;
+  const SimulatedDisk sim = SimulateDisk(sc);
+  const double grow = sim.truth.apparent_limb_aux_m.ellipse.semi_major - sim.truth.body_limb_aux_m.ellipse.semi_major;
+  // The aux-plane semi-axis is a D / sqrt(D^2 - a^2); raising a by h adds
+  // h D^3 / (D^2 - a^2)^1.5 to first order (the second-order term is < 2 m).
+  const double d = sim.truth.true_distance_m, a = 6378137.0;
+  EXPECT_NEAR(grow, 10000.0 * d * d * d / std::pow(d * d - a * a, 1.5), 5.0);
+}
+
+TEST(DiskScenario, SampleScenariosLoad) {
+  for (const char* name : {"seviri_ir_scenario.json", "seviri_vis_scenario.json", "goes_scenario.json",
+                           "elektro_l_scenario.json"}) {
+    const DiskScenario sc = LoadDiskScenario(test::ResourcePath(std::string("scenarios/") + name));
+    EXPECT_GT(sc.nominal.width_px, 1000) << name;
+  }
+  EXPECT_EQ(LoadDiskScenario(test::ResourcePath("scenarios/seviri_vis_scenario.json")).nominal.band, Band::kVisible);
+}
+
+TEST(DiskScenario, BadFilesNameTheField) {
+  const std::string good = R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "../meta/seviri_fulldisk_0deg.json")";
+  const auto base = test::ResourcePath("scenarios");
+  struct Case {
+    std::string text;
+    std::vector<std::string> parts;
+  };
+  const std::vector<Case> cases = {
+      {good + R"(, "truth": {"roll_arcsec": "a lot"}})", {"'truth.roll_arcsec'", "a finite number"}},
+      {good + R"(, "truth": {"scale_epsilon": 1.5}})", {"'truth.scale_epsilon'", "[0.9, 1.1]"}},
+      {good + R"(, "noise": {"impulse_share": 0.9}})", {"'noise.impulse_share'", "[0, 0.5]"}},
+      {good + R"(, "render": {"bits": 12}})", {"'render.bits'", "8 or 16"}},
+      {good + R"(, "render": {"supersampling": 0}})", {"'render.supersampling'"}},
+      {good + R"(, "crop": {"column": 3000, "line": 0, "width_px": 1000, "height_px": 10}})", {"'crop.width_px'"}},
+      {good + R"(, "noise": {"clutter": [{"size_px": 3}]}})", {"'noise.clutter[0].position_angle_deg'", "missing"}},
+      {good + R"(, "scene": {"stars": -1}})", {"'scene.stars'"}},
+      {good + R"(, "sceen": {}})", {"'sceen'", "not part of the schema"}},
+      {R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "nowhere.json"})", {"'metadata'", "cannot open"}},
+      {R"({"format": "limbus-disk-scenario", "version": 1})", {"'metadata'", "missing"}},
+  };
+  for (const auto& c : cases) {
+    try {
+      ParseDiskScenario(c.text, "bad_scenario.json", base);
+      ADD_FAILURE() << "no error for " << c.text;
+    } catch (const ScenarioError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("bad_scenario.json"), std::string::npos) << msg;
+      for (const auto& p : c.parts) EXPECT_NE(msg.find(p), std::string::npos) << msg;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace limbus
