@@ -31,3 +31,7 @@ if(NOT LIMBUS_SANITIZE)
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
 endif()
+
+if(LIMBUS_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bad_metadata.h"
+#include "limbus/metadata.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -94,6 +95,46 @@ TEST(Cli, EachBadMetadataFileGivesAClearMessageAndNonZeroExit) {
     EXPECT_NE(r.output.find(path.string()), std::string::npos) << c.name << "\n" << r.output;
     for (const auto& part : c.message_parts) EXPECT_NE(r.output.find(part), std::string::npos) << c.name << "\n" << r.output;
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, SimulateDiskWritesImageMetadataAndTruthWithOverrides) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_sim_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // A small scenario next to the outputs, pointing at the sample metadata by absolute path.
+  const std::string scenario = (dir / "small_scenario.json").string();
+  std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
+    "metadata": {"format": "limbus-image-metadata", "version": 1,
+      "image": {"width_px": 300, "height_px": 300, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
+      "sensor": {"model": "frame", "focal_length_px": 900, "principal_point_px": [149.5, 149.5]},
+      "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
+    "noise": {"impulse_share": 0.01}})";
+  const std::string image = (dir / "disk.png").string(), meta = (dir / "disk.meta.json").string(),
+                    truth = (dir / "disk.truth.json").string();
+  const RunResult r = RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta +
+                                " --truth " + truth + " --roll-arcsec 30 --pitch-arcsec=-20 --yaw-arcsec 5 " +
+                                "--altitude-error-m 1500 --seed 9 --utc 2024-03-20T18:00:00Z");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::file_size(image) > 1000);
+  const auto t = nlohmann::json::parse(std::ifstream(truth));
+  EXPECT_DOUBLE_EQ(t["corrections"]["roll_arcsec"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(t["corrections"]["pitch_arcsec"].get<double>(), -20.0);
+  EXPECT_DOUBLE_EQ(t["corrections"]["altitude_m"].get<double>(), 1500.0);
+  EXPECT_EQ(t["impulse_pixels"].get<long long>(), 900);
+  // The nominal metadata keeps the nominal state: no errors leak into it.
+  const ImageMetadata m = LoadImageMetadata(meta);
+  EXPECT_EQ(m.satellite.attitude.roll_rad, 0.0);
+  EXPECT_EQ(m.utc.ToIso8601(), "2024-03-20T18:00:00Z");
+  EXPECT_NEAR(m.satellite.distance_m(), 42164000.0, 1e-6);
+  // Bad input: exit status 2 and a message naming the problem.
+  const RunResult bad = RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta +
+                                  " --truth " + truth + " --roll-arcsec 99999");
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_NE(bad.output.find("--roll-arcsec"), std::string::npos) << bad.output;
+  const RunResult bad_ext = RunLimbus("simulate-disk --scenario " + scenario + " --image " + (dir / "x.jpg").string() +
+                                      " --meta " + meta + " --truth " + truth);
+  EXPECT_EQ(bad_ext.exit_status, 2);
+  EXPECT_NE(bad_ext.output.find("unsupported image type"), std::string::npos) << bad_ext.output;
   std::filesystem::remove_all(dir);
 }
 

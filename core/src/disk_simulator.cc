@@ -35,19 +35,21 @@ class Rng {
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
   double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   std::uint64_t Below(std::uint64_t n) { return engine_() % n; }
-  double Gaussian() {  // Box-Muller, one value per call
+  double Gaussian() {  // Marsaglia's polar method, two values per draw
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
     }
-    double u1 = 0.0;
-    do u1 = Uniform();
-    while (u1 <= 0.0);
-    const double u2 = Uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2 * kPi * u2);
+    double u = 0.0, v = 0.0, s = 0.0;
+    do {
+      u = 2.0 * Uniform() - 1.0;
+      v = 2.0 * Uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * m;
     has_spare_ = true;
-    return r * std::cos(2 * kPi * u2);
+    return u * m;
   }
 
  private:
@@ -126,6 +128,13 @@ class TrueView {
     return ecef_from_sensor_ * r.normalized();
   }
 
+  // The same ray from precomputed sines and cosines of CGMS scan angles.
+  Eigen::Vector3d RayFromScanTrig(Sweep sweep, double sx, double cx, double sy, double cy) const {
+    Eigen::Vector3d r = sweep == Sweep::kY ? Eigen::Vector3d(sx * cy, sy, cx * cy) : Eigen::Vector3d(sx, cx * sy, cx * cy);
+    r.y() *= eps_;
+    return ecef_from_sensor_ * r.normalized();
+  }
+
   // Approximate signed distance (pixels) from the apparent limb: > 0 in space.
   double LimbDistancePx(const Eigen::Vector3d& d) const {
     const Eigen::Vector3d ds = d.cwiseProduct(inv_scale_);
@@ -200,6 +209,68 @@ class TrueView {
   cv::Mat texture_;
 };
 
+// The rays of one image row: pixel centres and the N x N sample grid. For the
+// CGMS model the scan angles are separable (x from the column, y from the
+// line), so their sines and cosines are computed once per column and per
+// row instead of once per sample; other models go through the sensor.
+class RowRays {
+ public:
+  RowRays(const TrueView& view, const SensorModel& sensor, int n, int width, int first_column)
+      : view_(view), cgms_(dynamic_cast<const CgmsGeosSensor*>(&sensor)), n_(n), width_(width), first_column_(first_column) {
+    for (int k = 0; k < n_; ++k) offsets_.push_back((k + 0.5) / n_ - 0.5);
+    offsets_.push_back(0.0);  // the centre, last
+  }
+
+  // Row of output pixels whose centres look at true line `line`, columns shifted by `column_shift`.
+  void SetRow(double line, double column_shift) {
+    line_ = line;
+    if (!cgms_) {
+      column_shift_ = column_shift;
+      return;
+    }
+    if (!columns_ready_ || column_shift != column_shift_) {
+      column_shift_ = column_shift;
+      columns_ready_ = true;
+      const size_t k = offsets_.size();
+      col_sin_.resize(static_cast<size_t>(width_) * k);
+      col_cos_.resize(col_sin_.size());
+      for (int i = 0; i < width_; ++i) {
+        for (size_t a = 0; a < k; ++a) {
+          const double x = cgms_->ScanAnglesFromPixel({first_column_ + i + column_shift_ + offsets_[a], 0.0}).x();
+          col_sin_[static_cast<size_t>(i) * k + a] = std::sin(x);
+          col_cos_[static_cast<size_t>(i) * k + a] = std::cos(x);
+        }
+      }
+    }
+    row_sin_.clear();
+    row_cos_.clear();
+    for (const double b : offsets_) {
+      const double y = cgms_->ScanAnglesFromPixel({0.0, line_ + b}).y();
+      row_sin_.push_back(std::sin(y));
+      row_cos_.push_back(std::cos(y));
+    }
+  }
+
+  Eigen::Vector2d Centre(int i) const { return {first_column_ + i + column_shift_, line_}; }
+  Eigen::Vector3d CentreRay(int i) const { return Sample(i, n_, n_); }
+  // Sample (a, b) of pixel i; a, b in [0, n), or n for the centre.
+  Eigen::Vector3d Sample(int i, int a, int b) const {
+    if (!cgms_) return view_.Ray(Centre(i) + Eigen::Vector2d(offsets_[static_cast<size_t>(a)], offsets_[static_cast<size_t>(b)]));
+    const size_t k = offsets_.size(), ia = static_cast<size_t>(i) * k + static_cast<size_t>(a);
+    return view_.RayFromScanTrig(cgms_->parameters().sweep, col_sin_[ia], col_cos_[ia], row_sin_[static_cast<size_t>(b)],
+                                 row_cos_[static_cast<size_t>(b)]);
+  }
+
+ private:
+  const TrueView& view_;
+  const CgmsGeosSensor* cgms_;
+  int n_, width_, first_column_;
+  std::vector<double> offsets_;
+  double line_ = 0.0, column_shift_ = 0.0;
+  bool columns_ready_ = false;
+  std::vector<double> col_sin_, col_cos_, row_sin_, row_cos_;
+};
+
 // Integrates one pixel footprint (see the header): analytic limb coverage,
 // N x N samples where the scene varies within the pixel.
 class PixelIntegrator {
@@ -213,16 +284,17 @@ class PixelIntegrator {
     double sun_cosine = 0.0;
   };
 
-  Result Integrate(const Eigen::Vector2d& c) const {
+  Result Integrate(const RowRays& rays, int i) const {
     Result r;
-    const Eigen::Vector3d d = view_.Ray(c);
+    const Eigen::Vector2d c = rays.Centre(i);
+    const Eigen::Vector3d d = rays.CentreRay(i);
     const double f = view_.LimbDistancePx(d);
     const double centre_value = view_.Radiance(d, &r.centre_hit, &r.sun_cosine);
     if (std::abs(f) < kLimbBandPx) {
-      r.value = LimbPixel(c, f);
+      r.value = LimbPixel(rays, i, c, f);
     } else if (n_ > 1 && (everywhere_ || (r.centre_hit && view_.has_texture()) ||
                           (!r.centre_hit && f < view_.halo_extent_px() + kLimbBandPx))) {
-      r.value = GridMean(c);
+      r.value = GridMean(rays, i);
     } else {
       r.value = centre_value;
     }
@@ -230,16 +302,14 @@ class PixelIntegrator {
   }
 
  private:
-  double GridMean(const Eigen::Vector2d& c) const {
+  double GridMean(const RowRays& rays, int i) const {
     double sum = 0.0;
-    for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) sum += view_.Radiance(view_.Ray(c + Offset(i, j)));
+    for (int a = 0; a < n_; ++a)
+      for (int b = 0; b < n_; ++b) sum += view_.Radiance(rays.Sample(i, a, b));
     return sum / (n_ * n_);
   }
 
-  Eigen::Vector2d Offset(int i, int j) const { return {(i + 0.5) / n_ - 0.5, (j + 0.5) / n_ - 0.5}; }
-
-  double LimbPixel(const Eigen::Vector2d& c, double f) const {
+  double LimbPixel(const RowRays& rays, int pixel, const Eigen::Vector2d& c, double f) const {
     constexpr double h = 0.5;
     const double fx = (view_.LimbDistancePx(view_.Ray(c + Eigen::Vector2d(h, 0))) -
                        view_.LimbDistancePx(view_.Ray(c - Eigen::Vector2d(h, 0)))) / (2 * h);
@@ -252,10 +322,10 @@ class PixelIntegrator {
     const double inside_share = HalfPlaneShare(-s, normal);
     double in_sum = 0.0, out_sum = 0.0;
     int in_count = 0, out_count = 0;
-    for (int i = 0; i < n_; ++i) {
-      for (int j = 0; j < n_; ++j) {
+    for (int a = 0; a < n_; ++a) {
+      for (int b = 0; b < n_; ++b) {
         bool hit = false;
-        const double v = view_.Radiance(view_.Ray(c + Offset(i, j)), &hit);
+        const double v = view_.Radiance(rays.Sample(pixel, a, b), &hit);
         (hit ? in_sum : out_sum) += v;
         ++(hit ? in_count : out_count);
       }
@@ -497,6 +567,7 @@ SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progr
 
   const TrueView view(sc, true_geometry, truth.sun_direction_in_ecef);
   const PixelIntegrator integrator(view, sc.render);
+  RowRays rays(view, true_geometry.sensor(), sc.render.supersampling, crop.width_px, crop.column);
 
   // --- render -----------------------------------------------------------------
   cv::Mat radiance(crop.height_px, crop.width_px, CV_32F);
@@ -507,8 +578,9 @@ SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progr
     const int line = j + crop.line;
     const Eigen::Vector2d off = offset_of_line(line);
     float* row = radiance.ptr<float>(j);
+    rays.SetRow(line + off.y(), off.x());
     for (int i = 0; i < crop.width_px; ++i) {
-      const auto r = integrator.Integrate(Eigen::Vector2d(i + crop.column, line) + off);
+      const auto r = integrator.Integrate(rays, i);
       row[i] = static_cast<float>(r.value);
       if (r.centre_hit) {
         ++disk;
