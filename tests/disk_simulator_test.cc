@@ -1,10 +1,13 @@
 // The simulator on scenes whose answer is known: edge position, lighting,
 // impulses, cropping, scan offsets, determinism and bad scenario files.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "limbus/conventions.h"
 #include "limbus/disk_simulator.h"
@@ -215,6 +218,43 @@ TEST(DiskSimulator, AtmosphereRaisesTheApparentLimb) {
   // h D^3 / (D^2 - a^2)^1.5 to first order (the second-order term is < 2 m).
   const double d = sim.truth.true_distance_m, a = 6378137.0;
   EXPECT_NEAR(grow, 10000.0 * d * d * d / std::pow(d * d - a * a, 1.5), 5.0);
+}
+
+TEST(DiskSimulator, TextureModulatesTheDiskByLongitude) {
+  // Equirectangular texture: west hemisphere 0, east hemisphere 1.
+  const auto path = std::filesystem::temp_directory_path() / ("limbus_texture_" + std::to_string(::getpid()) + ".png");
+  cv::Mat tex(90, 180, CV_8U, cv::Scalar(0));
+  tex(cv::Rect(90, 0, 90, 90)).setTo(255);
+  ASSERT_TRUE(cv::imwrite(path.string(), tex));
+  DiskScenario sc = FlatBrightDisk();
+  sc.truth = {};
+  sc.scene.disk_level = 0.8;
+  sc.scene.texture_path = path.string();
+  sc.scene.texture_strength = 0.75;
+  sc.render.bits = 8;
+  sc.render.supersampling = 2;  // a texture asks for the grid in every disk pixel
+  const SimulatedDisk sim = SimulateDisk(sc);
+  std::filesystem::remove(path);
+  EXPECT_EQ(sim.image.depth(), CV_8U);
+  const ImagingGeometry g = sim.metadata.Geometry();
+  const Eigen::Vector2d east = g.PixelFromGeodetic({RadFromDeg(30), RadFromDeg(10), 0}).pixel;
+  const Eigen::Vector2d west = g.PixelFromGeodetic({RadFromDeg(-30), RadFromDeg(10), 0}).pixel;
+  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(east.x())), static_cast<int>(std::lround(east.y()))), 0.8, 1.0 / 255);
+  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(west.x())), static_cast<int>(std::lround(west.y()))), 0.2, 1.0 / 255);
+}
+
+TEST(DiskSimulator, WritesPngAndTiffAndRefusesOtherTypes) {
+  const SimulatedDisk sim = SimulateDisk(SmallScenario());
+  const auto dir = std::filesystem::temp_directory_path();
+  for (const char* ext : {".png", ".tif"}) {
+    const auto path = dir / ("limbus_write_" + std::to_string(::getpid()) + ext);
+    WriteImage(sim.image, path);
+    const cv::Mat back = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    std::filesystem::remove(path);
+    ASSERT_EQ(back.depth(), CV_16U) << ext;
+    EXPECT_EQ(cv::norm(back, sim.image, cv::NORM_INF), 0.0) << ext;
+  }
+  EXPECT_THROW(WriteImage(sim.image, dir / "x.bmp"), InputError);
 }
 
 TEST(DiskScenario, SampleScenariosLoad) {
