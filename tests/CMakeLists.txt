@@ -4,6 +4,7 @@ add_executable(limbus_core_tests
   conic_test.cc
   conventions_test.cc
   disk_simulator_test.cc
+  ellipse_fit_test.cc
   imaging_geometry_test.cc
   metadata_test.cc
   reference_ellipse_test.cc

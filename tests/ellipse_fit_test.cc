@@ -1,0 +1,117 @@
+// Every fit recovers a known ellipse exactly without noise; the known-ratio
+// fit and its tilt fallback; the paper's printed formulas checked.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "limbus/conventions.h"
+#include "limbus/ellipse_fit.h"
+
+namespace limbus {
+namespace {
+
+// An Earth-disk-like ellipse in the auxiliary plane (metres).
+const Ellipse kTruth{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(-400.0)};
+
+std::vector<Eigen::Vector2d> Arc(const Ellipse& e, double from, double to, int n, double sigma = 0.0, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Eigen::Vector2d> out;
+  for (int i = 0; i < n; ++i) {
+    const double t = from + (to - from) * i / n;
+    const Eigen::Vector2d p = e.PointAt(t);
+    const Eigen::Vector2d normal = (p - e.centre).normalized();
+    out.push_back(p + sigma * noise(rng) * normal);
+  }
+  return out;
+}
+
+TEST(EllipseFit, EveryMethodRecoversAKnownEllipseWithoutNoise) {
+  const auto pts = Arc(kTruth, 0.0, 2 * kPi, 2000);
+  EllipseFitOptions o;
+  o.known_axis_ratio = kTruth.semi_major / kTruth.semi_minor;
+  for (FitMethod m : AllFitMethods()) {
+    const EllipseFit f = FitEllipse(pts, m, o);
+    ASSERT_TRUE(f.ok) << ToString(m) << ": " << f.message;
+    EXPECT_NEAR(f.ellipse.centre.x(), kTruth.centre.x(), 1e-3) << ToString(m);
+    EXPECT_NEAR(f.ellipse.centre.y(), kTruth.centre.y(), 1e-3) << ToString(m);
+    EXPECT_NEAR(f.ellipse.semi_major, kTruth.semi_major, 1e-3) << ToString(m);
+    EXPECT_NEAR(f.ellipse.semi_minor, kTruth.semi_minor, 1e-3) << ToString(m);
+    EXPECT_NEAR(ArcsecFromRad(f.ellipse.tilt_rad), ArcsecFromRad(kTruth.tilt_rad), 1e-3) << ToString(m);
+    EXPECT_LT(f.rms_residual, 1e-3) << ToString(m);
+  }
+}
+
+TEST(EllipseFit, NoisyFitsAreUnbiasedAndNearTheCramerRaoBound) {
+  // 3.5 km of noise along the normal (a SEVIRI pixel at the limb), 3000 points.
+  const double sigma = 3500.0;
+  const auto clean = Arc(kTruth, 0.0, 2 * kPi, 3000);
+  const Eigen::Matrix<double, 5, 5> crb = EllipseCramerRaoBound(kTruth, clean, sigma);
+  const double crb_centre = std::sqrt(crb(0, 0));
+  double sum_sq = 0.0;
+  const int trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    const EllipseFit f = FitEllipse(Arc(kTruth, 0.0, 2 * kPi, 3000, sigma, 100 + t), FitMethod::kGeometric);
+    ASSERT_TRUE(f.ok);
+    sum_sq += std::pow(f.ellipse.centre.x() - kTruth.centre.x(), 2);
+    if (t == 0) {
+      ASSERT_TRUE(f.covariance.has_value());
+      EXPECT_NEAR(std::sqrt((*f.covariance)(0, 0)) / crb_centre, 1.0, 0.1);  // its own covariance agrees
+    }
+  }
+  const double rms = std::sqrt(sum_sq / trials);
+  // 40 trials: the RMS itself scatters by about 1/sqrt(80) = 11 %.
+  EXPECT_LT(rms / crb_centre, 1.4);
+  EXPECT_GT(rms / crb_centre, 0.6);
+}
+
+TEST(EllipseFit, KnownRatioFixesTheTiltWhenCoverageIsShort) {
+  EllipseFitOptions o;
+  o.known_axis_ratio = kTruth.semi_major / kTruth.semi_minor;
+  const auto short_arc = Arc(kTruth, 0.2, 0.2 + RadFromDeg(120), 800);
+  const EllipseFit f = FitEllipse(short_arc, FitMethod::kKnownRatio, o);
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_TRUE(f.tilt_fixed);
+  EXPECT_EQ(f.ellipse.tilt_rad, 0.0);
+  EXPECT_NE(f.message.find("tilt fixed to 0"), std::string::npos);
+  EXPECT_NEAR(f.coverage_rad, RadFromDeg(120), RadFromDeg(1));
+  EXPECT_NEAR(f.ellipse.semi_major / f.ellipse.semi_minor, o.known_axis_ratio, 1e-12);
+  const EllipseFit full = FitEllipse(Arc(kTruth, 0.0, 2 * kPi, 800), FitMethod::kKnownRatio, o);
+  EXPECT_FALSE(full.tilt_fixed);
+}
+
+TEST(EllipseFit, PaperFormulas21And26To27AsPrinted) {
+  const Conic conic = kTruth.ToConic();
+  const auto& k = conic.coefficients;
+  const double g = k[1] / k[0], c = k[2] / k[0], d = k[3] / k[0], e = k[4] / k[0], f = k[5] / k[0];
+  // (20): centre.
+  EXPECT_NEAR((e * g - 2 * c * d) / (4 * c - g * g), kTruth.centre.x(), 1e-3);
+  EXPECT_NEAR((d * g - 2 * e) / (4 * c - g * g), kTruth.centre.y(), 1e-3);
+  // (21): the "+" root is the minor semi-axis, the "-" root the major.
+  const auto [plus, minus] = PaperSemiAxesPlusMinus(g, c, d, e, f);
+  EXPECT_NEAR(plus, kTruth.semi_minor, 1e-3);
+  EXPECT_NEAR(minus, kTruth.semi_major, 1e-3);
+  // (21): phi = 0.5 atan(g / (1 - c)) -- right up to the branch of atan.
+  EXPECT_NEAR(std::remainder(0.5 * std::atan(g / (1 - c)) - kTruth.tilt_rad, kPi / 2), 0.0, 1e-12);
+  // (25) holds; (27) holds with tan(2 phi), not with tan(phi) as printed.
+  const double ratio = kTruth.semi_major / kTruth.semi_minor;
+  const double lambda = std::pow((ratio * ratio - 1) / (ratio * ratio + 1), 2);
+  EXPECT_NEAR((1 - c) * (1 - c) + g * g, (1 + c) * (1 + c) * lambda, 1e-15);
+  EXPECT_NEAR(g, (1 - c) * std::tan(2 * kTruth.tilt_rad), 1e-15);
+  EXPECT_GT(std::abs(g - (1 - c) * std::tan(kTruth.tilt_rad)), 0.4 * std::abs(g));
+}
+
+TEST(EllipseFit, DegenerateCasesReportInsteadOfThrowing) {
+  EXPECT_FALSE(FitEllipse({{0, 0}, {1, 0}}, FitMethod::kGeometric).ok);
+  // Points on a hyperbola: the paper's conic fit says it is not an ellipse.
+  std::vector<Eigen::Vector2d> hyperbola;
+  for (double t = -2; t <= 2; t += 0.1) hyperbola.push_back({std::cosh(t), std::sinh(t)});
+  const EllipseFit f = FitEllipse(hyperbola, FitMethod::kPaperConic);
+  EXPECT_FALSE(f.ok);
+  EXPECT_NE(f.message.find("not an ellipse"), std::string::npos);
+  // Halir-Flusser always returns an ellipse, even here.
+  EXPECT_TRUE(FitEllipse(hyperbola, FitMethod::kHalirFlusser).ok);
+}
+
+}  // namespace
+}  // namespace limbus
