@@ -1,6 +1,7 @@
 # The limbus command-line program (and, later, the VTK viewer).
 add_executable(limbus
   src/main.cc
+  src/disk_command.cc
   src/geo_command.cc
   src/simulate_command.cc
   src/version_command.cc)

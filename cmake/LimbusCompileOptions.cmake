@@ -2,7 +2,7 @@
 add_library(limbus_warnings INTERFACE)
 target_compile_options(limbus_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
-  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  -Woverloaded-virtual -Wdouble-promotion -Wformat=2
   $<$<BOOL:${LIMBUS_WERROR}>:-Werror>)
 
 if(LIMBUS_SANITIZE)

@@ -3,6 +3,7 @@ configure_file(src/limbus_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/limb
 
 add_library(limbus_core SHARED
   src/conic.cc
+  src/disk_pipeline.cc
   src/disk_simulator.cc
   src/ellipse_fit.cc
   src/ellipsoid.cc

@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   app.add_flag("--version", show_version, "Print limbus's version and the versions of its libraries");
 
   const std::vector<limbus::app::Command> commands = {limbus::app::RegisterGeo(app),
-                                                       limbus::app::RegisterSimulateDisk(app)};
+                                                       limbus::app::RegisterSimulateDisk(app),
+                                                       limbus::app::RegisterDisk(app)};
 
   try {
     app.parse(argc, argv);

@@ -278,7 +278,68 @@ struct SampsonResidual {
   Eigen::Vector2d p_;
 };
 
-EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n) {
+struct SampsonResidualKnownRatio {
+  SampsonResidualKnownRatio(const Eigen::Vector2d& p, double ratio) : p_(p), ratio_(ratio) {}
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {  // x = (xc, yc, a); b = a / k, tilt 0
+    const T full[5] = {x[0], x[1], x[2], x[2] / T(ratio_), T(0.0)};
+    return SampsonResidual(p_)(full, residual);
+  }
+  Eigen::Vector2d p_;
+  double ratio_;
+};
+
+// With too little of the limb, only the centre and the scale are asked of the
+// points: b = a / k and tilt 0 (the paper's advice for a mostly unlit disk).
+EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o,
+                                  double coverage) {
+  EllipseFit fit;
+  fit.method = FitMethod::kGeometric;
+  fit.tilt_fixed = true;
+  fit.coverage_rad = coverage;
+  EllipseFitOptions ko = o;
+  ko.fix_tilt_to_zero = true;
+  const EllipseFit start = FitKnownRatio(pts, n, ko);
+  if (!start.ok) {
+    fit.message = "geometric fit: no starting ellipse (" + start.message + ")";
+    return fit;
+  }
+  double x[3] = {(start.ellipse.centre.x() - n.mean.x()) * n.scale, (start.ellipse.centre.y() - n.mean.y()) * n.scale,
+                 start.ellipse.semi_major * n.scale};
+  ceres::Problem problem;
+  for (const auto& q : n.points)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidualKnownRatio, 1, 3>(
+                                 new SampsonResidualKnownRatio(q, o.known_axis_ratio)),
+                             nullptr, x);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.function_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    fit.message = "geometric fit did not converge: " + summary.BriefReport();
+    return fit;
+  }
+  const double a = std::abs(x[2]) / n.scale;
+  fit.ok = true;
+  fit.ellipse = {{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, a, a / o.known_axis_ratio, 0.0};
+  fit.rms_residual = RmsResidual(fit.ellipse, pts);
+  const double dof = static_cast<double>(pts.size()) - 3.0;
+  fit.covariance = GeometricCovariance(fit.ellipse, pts, {0, 1, 2}, o.known_axis_ratio,
+                                       fit.rms_residual * std::sqrt(static_cast<double>(pts.size()) / dof));
+  std::ostringstream msg;
+  msg << "axis ratio fixed to the reference's and tilt to 0: the points cover " << DegFromRad(coverage)
+      << " deg of position angle (< " << DegFromRad(o.min_coverage_for_tilt_rad) << " deg needed)";
+  fit.message = msg.str();
+  return fit;
+}
+
+EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o) {
+  const double coverage = PositionAngleCoverage(pts, o.coverage_centre);
+  if (o.fix_tilt_to_zero || coverage < o.min_coverage_for_tilt_rad) return FitGeometricKnownRatio(pts, n, o, coverage);
   EllipseFit start = FitHalirFlusser(pts, n);
   EllipseFit fit;
   fit.method = FitMethod::kGeometric;
@@ -393,7 +454,7 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
       out = FitKnownRatio(points, *n, options);
       break;
     case FitMethod::kHalirFlusser: out = FitHalirFlusser(points, *n); break;
-    case FitMethod::kGeometric: out = FitGeometric(points, *n); break;
+    case FitMethod::kGeometric: out = FitGeometric(points, *n, options); break;
   }
   if (out.coverage_rad == 0.0) out.coverage_rad = PositionAngleCoverage(points, options.coverage_centre);
   return out;

@@ -13,7 +13,9 @@
 //  - kHalirFlusser: the numerically stable direct least-squares ellipse fit
 //    (Halir & Flusser 1998, after Fitzgibbon et al.), always an ellipse;
 //  - kGeometric: minimises the Sampson (first-order orthogonal) distance with
-//    Ceres, started from Halir-Flusser; Gauss-Newton covariance.
+//    Ceres, started from Halir-Flusser; Gauss-Newton covariance. With less
+//    than `min_coverage_for_tilt_rad` of position angle it fits the centre and
+//    scale only (axis ratio k, tilt 0), as kKnownRatio does.
 // Each result carries the ellipse, the RMS point residual (orthogonal distance,
 // metres), a 5x5 covariance of (xc, yc, a, b, tilt) when it can be had, and a
 // status message instead of throwing when a fit fails.
