@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(limbus_core_tests
   conic_test.cc
   conventions_test.cc
+  disk_pipeline_test.cc
   disk_simulator_test.cc
   ellipse_fit_test.cc
   imaging_geometry_test.cc

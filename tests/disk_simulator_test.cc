@@ -12,33 +12,14 @@
 #include "limbus/conventions.h"
 #include "limbus/disk_simulator.h"
 #include "limbus/sun.h"
+#include "small_scenarios.h"
 #include "test_util.h"
 
 namespace limbus {
 namespace {
 
-// A SEVIRI-like geometry at a quarter of the resolution (928 x 928, 69 arcsec
-// pixels): the same projection, small enough to render in a fraction of a second.
-DiskScenario SmallScenario(Band band = Band::kInfrared) {
-  DiskScenario sc;
-  sc.source = "small-test-scenario";
-  sc.nominal = test::LoadSample("seviri_fulldisk_0deg.json");
-  sc.nominal.width_px = sc.nominal.height_px = 928;
-  sc.nominal.sensor = std::make_shared<CgmsGeosSensor>(CgmsParameters{463.5, 463.5, -13642337.0 / 4, -13642337.0 / 4, Sweep::kY});
-  sc.nominal.scans.lines_per_scan = 3;
-  sc.nominal.band = band;
-  sc.truth.attitude_error = {RadFromArcsec(100), RadFromArcsec(-60), RadFromArcsec(300)};
-  sc.truth.distance_error_m = 5000;
-  return sc;
-}
-
-DiskScenario FlatBrightDisk() {
-  DiskScenario sc = SmallScenario();
-  sc.scene.space_level = 0.0;
-  sc.scene.disk_level = 1.0;
-  sc.scene.limb_darkening = 0.0;
-  return sc;
-}
+using test::FlatBrightDisk;
+using test::SmallScenario;
 
 double Value(const cv::Mat& im, int col, int line) {
   return im.depth() == CV_16U ? im.at<std::uint16_t>(line, col) / 65535.0 : im.at<std::uint8_t>(line, col) / 255.0;

@@ -12,7 +12,7 @@ namespace limbus::app {
 namespace {
 
 struct DiskOptions {
-  std::string image, meta, report, points, fit = "geometric", edge_mode = "marching-squares";
+  std::string image, meta, report, points, fit = "geometric", edge_mode = "area", local_level = "visible";
   double limb_height_m = 0.0;
   int polynomial_degree = 1;
 };
@@ -26,8 +26,19 @@ int RunDisk(const DiskOptions& o) {
     po.edge_mode = EdgeMode::kPaper;
   } else if (o.edge_mode == "marching-squares") {
     po.edge_mode = EdgeMode::kMarchingSquares;
+  } else if (o.edge_mode == "area") {
+    po.edge_mode = EdgeMode::kArea;
   } else {
-    throw UsageError("--edge-mode: expected paper or marching-squares; got \"" + o.edge_mode + "\"");
+    throw UsageError("--edge-mode: expected area, marching-squares or paper; got \"" + o.edge_mode + "\"");
+  }
+  if (o.local_level == "always") {
+    po.local_level = LocalLevel::kAlways;
+  } else if (o.local_level == "never") {
+    po.local_level = LocalLevel::kNever;
+  } else if (o.local_level == "visible") {
+    po.local_level = LocalLevel::kVisibleOnly;
+  } else {
+    throw UsageError("--local-level: expected visible, always or never; got \"" + o.local_level + "\"");
   }
   if (!(o.limb_height_m >= 0.0 && o.limb_height_m <= 200e3)) throw UsageError("--limb-height-m: expected a number in [0, 200000]");
   if (o.polynomial_degree < 1 || o.polynomial_degree > 5) throw UsageError("--degree: expected 1 to 5");
@@ -72,7 +83,9 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--report", o->report, "Output report JSON")->required();
   sub->add_option("--points", o->points, "Output CSV of every edge point with its flag and residual");
   sub->add_option("--fit", o->fit, "Ellipse fit: paper, known-ratio, halir-flusser, geometric (default)");
-  sub->add_option("--edge-mode", o->edge_mode, "Edge points: marching-squares (default) or paper");
+  sub->add_option("--edge-mode", o->edge_mode, "Edge points: area (default), marching-squares or paper");
+  sub->add_option("--local-level", o->local_level,
+                  "Edge level per point from the pixels either side: visible (default: visible bands only), always, never");
   sub->add_option("--limb-height-m", o->limb_height_m, "Apparent limb height of the atmosphere to compensate, m");
   sub->add_option("--degree", o->polynomial_degree, "Degree of the geo-referencing polynomial (default 1)");
   return {sub, [o] { return RunDisk(*o); }};

@@ -208,13 +208,14 @@ Segmentation Segment(const cv::Mat& image, const ImageMetadata& meta, const Imag
 // --- edge points (1.5) ---------------------------------------------------------------
 
 std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
-                                            EdgeMode mode, double level, bool local_level, const Eigen::Vector2d& centre_px) {
+                                            EdgeMode mode, double level, bool local_level, const Eigen::Vector2d& centre_px,
+                                            double contrast_share) {
   std::vector<EdgePointRecord> out;
   const int w = image.cols, h = image.rows;
   const cv::Mat& lab = seg.labels;
-  if (mode == EdgeMode::kMarchingSquares) {
+  if (mode == EdgeMode::kMarchingSquares || mode == EdgeMode::kArea) {
     const cv::Mat& band = seg.near_boundary;
-    const double min_contrast = 0.25 * (seg.summary.limb_level - seg.summary.space_level);
+    const double min_contrast = contrast_share * (seg.summary.limb_level - seg.summary.space_level);
     for (int n = 0; n < h; ++n) {
       const std::uint8_t* band_row = band.ptr<std::uint8_t>(n);
       for (int m = 0; m < w; ++m) {
@@ -227,7 +228,7 @@ std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmenta
           if (m2 >= w || n2 >= h || !band.at<std::uint8_t>(n2, m2)) continue;
           if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
           const double v2 = PixelValue(image, m2, n2);
-          double lv = level;
+          double lv = level, lv_in = 0.0, lv_out = 0.0;
           bool limb_like = true;
           if (local_level) {
             // The level halfway between space and the disk 3-5 px either side along the radius.
@@ -244,13 +245,57 @@ std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmenta
             // A limb has the disk inside and space outside along the radius, with
             // contrast; a terminator (night inside) or a dim cusp does not.
             limb_like = ni >= 2 && no >= 2 && (in_sum / ni - out_sum / no) >= min_contrast;
-            if (limb_like) lv = 0.5 * (in_sum / ni + out_sum / no);
+            if (limb_like) {
+              lv_in = in_sum / ni;
+              lv_out = out_sum / no;
+              lv = 0.5 * (lv_in + lv_out);
+            }
           }
           if ((v - lv) * (v2 - lv) >= 0.0) continue;
           const std::uint8_t l2 = lab.at<std::uint8_t>(n2, m2);
           const double t = (lv - v) / (v2 - v);
           EdgePointRecord p;
           p.pixel = {m + t * (m2 - m), n + t * (n2 - n)};
+          if (mode == EdgeMode::kArea) {
+            // Only pairs within 45 deg of the radius: there the transition
+            // spans at most two pixels along the pair.
+            const Eigen::Vector2d step(m2 - m, n2 - n);
+            const Eigen::Vector2d radial = (p.pixel - centre_px).normalized();
+            if (std::abs(step.dot(radial)) < std::sqrt(0.5)) continue;
+            double l_in = local_level && limb_like ? lv_in : seg.summary.limb_level;
+            double l_out = local_level && limb_like ? lv_out : seg.summary.space_level;
+            // The window: the pair and one more pixel each side when usable.
+            auto usable = [&](int mm, int nn) {
+              return mm >= 0 && nn >= 0 && mm < w && nn < h && lab.at<std::uint8_t>(nn, mm) != kFlagged &&
+                     (step.y() == 0 || scans.ScanOfLine(nn) == scans.ScanOfLine(n));
+            };
+            int first = 0, last = 1;
+            if (usable(m - (m2 - m), n - (n2 - n))) first = -1;
+            if (usable(m2 + (m2 - m), n2 + (n2 - n))) last = 2;
+            // Levels from the two pixels just beyond the window on each side
+            // (closer than the radial samples, so a brightness gradient at a lit
+            // limb biases less), when usable.
+            if (local_level && limb_like) {
+              double in2 = 0, out2 = 0;
+              int ci = 0, co = 0;
+              const bool inside_low = v > v2;
+              for (int k = 1; k <= 2; ++k) {
+                const int ki = inside_low ? first - k : last + k, ko = inside_low ? last + k : first - k;
+                const int mi = m + ki * (m2 - m), ni_ = n + ki * (n2 - n), mo = m + ko * (m2 - m), no_ = n + ko * (n2 - n);
+                if (usable(mi, ni_) && lab.at<std::uint8_t>(ni_, mi) == kDisk) in2 += PixelValue(image, mi, ni_), ++ci;
+                if (usable(mo, no_) && lab.at<std::uint8_t>(no_, mo) == kSpace) out2 += PixelValue(image, mo, no_), ++co;
+              }
+              if (ci > 0 && co > 0 && in2 / ci - out2 / co >= min_contrast) l_in = in2 / ci, l_out = out2 / co;
+            }
+            if (!(l_in - l_out > 0)) continue;
+            double sum = 0.0;
+            for (int k = first; k <= last; ++k)
+              sum += (PixelValue(image, m + k * (m2 - m), n + k * (n2 - n)) - l_out) / (l_in - l_out);
+            // Inside (bright) toward the lower index: the edge lies sum pixels past the window's start.
+            const double along = v > v2 ? first - 0.5 + sum : last + 0.5 - sum;
+            if (along < first - 0.5 || along > last + 0.5) continue;
+            p.pixel = Eigen::Vector2d(m, n) + along * step;
+          }
           p.flag = (l == kFlagged || l2 == kFlagged || !limb_like) ? PointFlag::kSegmentation : PointFlag::kKept;
           out.push_back(p);
         }
@@ -298,7 +343,9 @@ std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmenta
 
 // --- outlier rejection (1.6) ------------------------------------------------------------
 
-void RejectByRadius(std::vector<EdgePointRecord>& pts, double r_lo, double r_hi) {
+}  // namespace
+
+void RejectByRadius16(std::vector<EdgePointRecord>& pts, double r_lo, double r_hi) {
   for (auto& p : pts) {
     if (p.flag != PointFlag::kKept) continue;
     const double r = p.aux_m.norm();
@@ -306,7 +353,7 @@ void RejectByRadius(std::vector<EdgePointRecord>& pts, double r_lo, double r_hi)
   }
 }
 
-void RejectByLocalCircle(std::vector<EdgePointRecord>& pts, double r_o) {
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o) {
   std::vector<size_t> idx;
   for (size_t i = 0; i < pts.size(); ++i)
     if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
@@ -378,7 +425,7 @@ void RejectByLocalCircle(std::vector<EdgePointRecord>& pts, double r_o) {
   }
 }
 
-void RejectByFourier(std::vector<EdgePointRecord>& pts, int terms, int passes) {
+void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes) {
   for (int pass = 0; pass < passes; ++pass) {
     std::vector<size_t> idx;
     for (size_t i = 0; i < pts.size(); ++i)
@@ -423,6 +470,8 @@ void RejectByFourier(std::vector<EdgePointRecord>& pts, int terms, int passes) {
   }
 }
 
+namespace {
+
 // --- corrections (1.8) ---------------------------------------------------------------
 
 // Tilt alpha of a cone of half-angle theta whose cut with the plane at
@@ -447,6 +496,28 @@ double DistanceFromAngularSemiAxis(const BodyEllipsoid& body, const Eigen::Vecto
   }
   return 0.5 * (lo + hi);
 }
+
+}  // namespace
+
+Corrections ComputeCorrections(const Ellipse& e, bool tilt_fixed, const Eigen::Vector3d& p0, const ReferenceEllipse& ref,
+                               const BodyEllipsoid& apparent) {
+  Corrections c;
+  const double plane_distance_m = ref.S().dot(p0);
+  const double theta_x = std::atan(ref.semi_major_m / plane_distance_m), theta_y = std::atan(ref.semi_minor_m / plane_distance_m);
+  c.pitch_arcsec = ArcsecFromRad(-ConeTiltFromCentre(e.centre.x(), plane_distance_m, theta_x));
+  c.roll_arcsec = ArcsecFromRad(-ConeTiltFromCentre(e.centre.y(), plane_distance_m, theta_y));
+  c.yaw_arcsec = ArcsecFromRad(tilt_fixed ? 0.0 : e.tilt_rad);
+  c.pitch_paper_arcsec = ArcsecFromRad(-std::atan(e.centre.x() / p0.norm()));
+  c.roll_paper_arcsec = ArcsecFromRad(-std::atan(e.centre.y() / p0.norm()));
+  const double d_major = DistanceFromAngularSemiAxis(apparent, p0, e.semi_major / plane_distance_m, true);
+  const double d_minor = DistanceFromAngularSemiAxis(apparent, p0, e.semi_minor / plane_distance_m, false);
+  c.altitude_m = 0.5 * (d_major + d_minor) - p0.norm();
+  c.altitude_paper_m = p0.norm() * (0.5 * (ref.semi_major_m / e.semi_major + ref.semi_minor_m / e.semi_minor) - 1.0);
+  c.scale_epsilon = (e.semi_major / e.semi_minor) / ref.AxisRatio();
+  return c;
+}
+
+namespace {
 
 Eigen::Vector2d TwinOnReference(const Eigen::Vector2d& p, const Ellipse& fitted, const ReferenceEllipse& ref) {
   // (22): undo the fitted centre and tilt, rescale each axis to the reference.
@@ -497,7 +568,14 @@ std::optional<Ellipse> FitImageEllipse(const std::vector<Eigen::Vector2d>& px) {
 
 }  // namespace
 
-std::string ToString(EdgeMode mode) { return mode == EdgeMode::kPaper ? "paper" : "marching-squares"; }
+std::string ToString(EdgeMode mode) {
+  switch (mode) {
+    case EdgeMode::kPaper: return "paper";
+    case EdgeMode::kMarchingSquares: return "marching-squares";
+    case EdgeMode::kArea: return "area";
+  }
+  return "unknown";
+}
 
 std::string ToString(PointFlag flag) {
   switch (flag) {
@@ -570,9 +648,9 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   // The reference disk centre in pixels (the nominal view of the body centre).
   const Eigen::Vector2d centre_px = geometry.sensor().PixelFromViewDirection(geometry.ecef_from_sensor().transpose() * (-p0))
                                         .value_or(seg.disk_centroid_px);
-  const bool local_level = o.edge_mode == EdgeMode::kMarchingSquares &&
+  const bool local_level = o.edge_mode != EdgeMode::kPaper &&
                            (o.local_level == LocalLevel::kAlways || (o.local_level == LocalLevel::kVisibleOnly && meta.band == Band::kVisible));
-  report.points = FindEdgePoints(image, seg, meta.scans, o.edge_mode, level, local_level, centre_px);
+  report.points = FindEdgePoints(image, seg, meta.scans, o.edge_mode, level, local_level, centre_px, o.min_local_contrast);
   timer.Mark("edge_points");
 
   // 3. Auxiliary plane.
@@ -595,16 +673,18 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
     const double r = p.aux_m.norm();
     return p.flag == PointFlag::kSegmentation && (r < r_lo || r > r_hi);
   });
-  RejectByRadius(report.points, r_lo, r_hi);
+  RejectByRadius16(report.points, r_lo, r_hi);
   // Pixel size at the limb in metres on the plane: spacing of neighbouring pixels' aux points.
   const Eigen::Vector2d probe = geometry.sensor().PixelFromViewDirection(geometry.ecef_from_sensor().transpose() *
                                                                          (ref.aux_from_ecef.transpose() * Eigen::Vector3d(ref.semi_major_m, 0, 0) - p0))
                                     .value_or(Eigen::Vector2d(meta.width_px / 2.0, meta.height_px / 2.0));
   const auto q0 = geometry.AuxFromPixel(probe), q1 = geometry.AuxFromPixel(probe + Eigen::Vector2d(1, 0));
   const double pixel_m = (q0 && q1) ? (*q1 - *q0).norm() : 1.0;
-  RejectByLocalCircle(report.points, o.neighbourhood_px * pixel_m);
-  RejectByFourier(report.points, o.fourier_terms, o.fourier_passes);
+  RejectByLocalCircle17(report.points, o.neighbourhood_px * pixel_m);
+  RejectByFourier18(report.points, o.fourier_terms, o.fourier_passes);
   timer.Mark("outliers");
+  for (PointFlag f : {PointFlag::kKept, PointFlag::kSegmentation, PointFlag::kRadius16, PointFlag::kLocalCircle17, PointFlag::kFourier18})
+    report.counts[f] = 0;
   for (const auto& p : report.points) ++report.counts[p.flag];
   const long long kept = report.counts[PointFlag::kKept];
   if (kept < o.min_points) {
@@ -626,18 +706,8 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   timer.Mark("ellipse_fit");
 
   // 6. Corrections.
+  report.corrections = ComputeCorrections(e, report.fit.tilt_fixed, p0, ref, apparent);
   Corrections& c = report.corrections;
-  const double theta_x = std::atan(ref.semi_major_m / plane_distance_m), theta_y = std::atan(ref.semi_minor_m / plane_distance_m);
-  c.pitch_arcsec = ArcsecFromRad(-ConeTiltFromCentre(e.centre.x(), plane_distance_m, theta_x));
-  c.roll_arcsec = ArcsecFromRad(-ConeTiltFromCentre(e.centre.y(), plane_distance_m, theta_y));
-  c.yaw_arcsec = ArcsecFromRad(report.fit.tilt_fixed ? 0.0 : e.tilt_rad);
-  c.pitch_paper_arcsec = ArcsecFromRad(-std::atan(e.centre.x() / p0.norm()));
-  c.roll_paper_arcsec = ArcsecFromRad(-std::atan(e.centre.y() / p0.norm()));
-  const double d_major = DistanceFromAngularSemiAxis(apparent, p0, e.semi_major / plane_distance_m, true);
-  const double d_minor = DistanceFromAngularSemiAxis(apparent, p0, e.semi_minor / plane_distance_m, false);
-  c.altitude_m = 0.5 * (d_major + d_minor) - p0.norm();
-  c.altitude_paper_m = p0.norm() * (0.5 * (ref.semi_major_m / e.semi_major + ref.semi_minor_m / e.semi_minor) - 1.0);
-  c.scale_epsilon = (e.semi_major / e.semi_minor) / ref.AxisRatio();
 
   // Control points (22) and the geo-referencing polynomial: observed pixel ->
   // the pixel its twin on the reference ellipse has in the nominal geometry.

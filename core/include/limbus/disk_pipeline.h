@@ -41,6 +41,10 @@ class DiskPipelineError : public std::runtime_error {
 enum class EdgeMode {
   kPaper,           // (2)-(3): bilinear surface of each tetrad, steps of 0.1, at the threshold level
   kMarchingSquares, // level crossings on the tetrads' sides, at the midpoint between space and limb
+  // Along each pair within 45 deg of the radius, the summed normalised values
+  // of the pair and one pixel each side: the edge of a box-filtered step,
+  // exact where linear interpolation errs by up to 0.09 px.
+  kArea,
 };
 std::string ToString(EdgeMode mode);
 
@@ -59,15 +63,22 @@ std::string ToString(PointFlag flag);
 enum class LocalLevel { kNever, kVisibleOnly, kAlways };
 
 struct DiskPipelineOptions {
-  EdgeMode edge_mode = EdgeMode::kMarchingSquares;
+  EdgeMode edge_mode = EdgeMode::kArea;
   LocalLevel local_level = LocalLevel::kVisibleOnly;
+  // With local levels, a point whose local disk-space contrast is below this
+  // share of the image's (median limb minus median space) is not a limb point
+  // (a terminator, a dim cusp): flagged as segmentation.
+  double min_local_contrast = 0.5;
   FitMethod fit_method = FitMethod::kGeometric;
   // (16): admissible centre offset R_c = D tan(apriori_pointing_rad); radius
   // range [b_ref (1 - dD/D), a_ref (1 + dD/D)] with dD = distance_uncertainty_m.
   double apriori_pointing_rad = 600.0 / 206264.80624709636;  // 10 arcmin
   double distance_uncertainty_m = 50e3;
   // (17): neighbourhood radius r_o, in pixels at the limb (converted to metres).
-  double neighbourhood_px = 8.0;
+  // The local circle only tells the limb's curvature from noise when its
+  // sagitta r_o^2 / 2R is well above the point noise: at GEO with 0.1 px of
+  // noise that needs r_o > ~20 px, hence 40.
+  double neighbourhood_px = 40.0;
   // (18): Fourier terms L of r(phi), and how many passes.
   int fourier_terms = 4;
   int fourier_passes = 3;
@@ -131,6 +142,20 @@ struct DiskReport {
   std::vector<std::pair<std::string, double>> stage_ms;
   std::vector<Eigen::Vector2d> KeptAux() const;
 };
+
+// The stages, for tests and tools; RunDiskPipeline calls them in order.
+// (16): flags kept points whose radius |(X, Y)| is outside [r_lo, r_hi].
+void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
+// (17): local circle through the neighbours within r_o; 3-sigma on the
+// direction cosine G and on the local radius R.
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m);
+// (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
+// up to `passes` times while it rejects anything.
+void RejectByFourier18(std::vector<EdgePointRecord>& points, int terms, int passes);
+// (24) and the altitude and scale corrections from an auxiliary-plane ellipse,
+// exact for the oblique limb cone (see the header's first paragraph).
+Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, const Eigen::Vector3d& satellite_in_ecef_m,
+                               const ReferenceEllipse& reference, const BodyEllipsoid& apparent_body);
 
 DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& metadata, const DiskPipelineOptions& options = {});
 

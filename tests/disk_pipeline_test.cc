@@ -1,0 +1,179 @@
+// The disk pipeline stage by stage on synthetic truth, its failure modes, and
+// end to end on the sample scenarios.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "limbus/conventions.h"
+#include "limbus/disk_pipeline.h"
+#include "limbus/disk_simulator.h"
+#include "small_scenarios.h"
+#include "test_util.h"
+
+namespace limbus {
+namespace {
+
+// Metres per pixel at the limb in the auxiliary plane of a geometry.
+double PixelMetres(const ImagingGeometry& g, const Eigen::Vector2d& near_limb_px) {
+  return (*g.AuxFromPixel(near_limb_px + Eigen::Vector2d(1, 0)) - *g.AuxFromPixel(near_limb_px)).norm();
+}
+
+double DistanceToTruthPx(const EdgePointRecord& p, const SimulatedDisk& sim, double pixel_m) {
+  return std::abs(SampsonDistance(sim.truth.apparent_limb_aux_m.ellipse, p.aux_m)) / pixel_m;
+}
+
+TEST(DiskPipeline, AreaEdgePointsOfANoiseFreeRenderAreWithinFiveHundredthsOfAPixel) {
+  const DiskScenario sc = test::FlatBrightDisk();
+  const SimulatedDisk sim = SimulateDisk(sc);
+  const DiskReport r = RunDiskPipeline(sim.image, sim.metadata);
+  const double pixel_m = PixelMetres(sim.metadata.Geometry(), sim.truth.apparent_limb_px.ellipse.PointAt(0.0));
+  double worst = 0.0;
+  long long n = 0;
+  for (const auto& p : r.points) {
+    if (p.flag != PointFlag::kKept) continue;
+    worst = std::max(worst, DistanceToTruthPx(p, sim, pixel_m));
+    ++n;
+  }
+  EXPECT_GT(n, 2000);
+  EXPECT_LT(worst, 0.05);
+  std::printf("[ edges    ] area mode, noise-free flat disk: %lld points, worst %.4f px from the true limb\n", n, worst);
+  // Marching squares (linear interpolation) errs by up to 0.09 px on the same box-filtered edge.
+  DiskPipelineOptions o;
+  o.edge_mode = EdgeMode::kMarchingSquares;
+  const DiskReport ms = RunDiskPipeline(sim.image, sim.metadata, o);
+  double worst_ms = 0.0, mean_ms = 0.0;
+  long long k = 0;
+  for (const auto& p : ms.points) {
+    if (p.flag != PointFlag::kKept) continue;
+    const double d = SampsonDistance(sim.truth.apparent_limb_aux_m.ellipse, p.aux_m) / pixel_m;
+    worst_ms = std::max(worst_ms, std::abs(d));
+    mean_ms += d;
+    ++k;
+  }
+  EXPECT_GT(worst_ms, 0.06);
+  EXPECT_LT(worst_ms, 0.1);
+  EXPECT_LT(std::abs(mean_ms / k), 0.005);  // but without bias on average
+}
+
+TEST(DiskPipeline, NoiseFreeCorrectionsMatchTheTruth) {
+  const SimulatedDisk sim = SimulateDisk(test::FlatBrightDisk());
+  const DiskReport r = RunDiskPipeline(sim.image, sim.metadata);
+  EXPECT_NEAR(r.corrections.pitch_arcsec, sim.truth.pitch_arcsec, 0.1);
+  EXPECT_NEAR(r.corrections.roll_arcsec, sim.truth.roll_arcsec, 0.1);
+  EXPECT_NEAR(r.corrections.altitude_m, sim.truth.altitude_m, 200.0);
+  EXPECT_NEAR(r.corrections.scale_epsilon, 1.0, 1e-5);
+  // The paper's (24) is off by the oblique-cone factor 1 / cos^2 theta = 1.023.
+  EXPECT_NEAR(r.corrections.pitch_paper_arcsec / sim.truth.pitch_arcsec, 1.023, 0.003);
+  EXPECT_EQ(r.counts.at(PointFlag::kRadius16), 0);
+}
+
+std::vector<EdgePointRecord> CleanLimb(const Ellipse& e, int n, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, sigma);
+  std::vector<EdgePointRecord> out;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = e.PointAt(2 * kPi * i / n);
+    EdgePointRecord r;
+    r.aux_m = p + noise(rng) * (p - e.centre).normalized();
+    out.push_back(r);
+  }
+  return out;
+}
+
+const Ellipse kLimb{{3000.0, -2000.0}, 6452000.0, 6430000.0, 0.0};
+
+TEST(OutlierRules, Radius16RejectsPointsOutsideTheAnnulus) {
+  auto pts = CleanLimb(kLimb, 4000, 300.0, 1);
+  pts[10].aux_m *= 0.9;   // 645 km inside: a terminator or a cloud edge
+  pts[20].aux_m *= 1.05;  // outside: a star
+  RejectByRadius16(pts, 6.3e6, 6.6e6);
+  EXPECT_EQ(pts[10].flag, PointFlag::kRadius16);
+  EXPECT_EQ(pts[20].flag, PointFlag::kRadius16);
+  EXPECT_EQ(std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kKept; }), 3998);
+}
+
+TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
+  auto pts = CleanLimb(kLimb, 6000, 200.0, 2);
+  // A short arc of a small circle (a cloud top on the limb, 40 km across) replaces 20 points.
+  const Eigen::Vector2d at = kLimb.PointAt(1.0);
+  const Eigen::Vector2d out = (at - kLimb.centre).normalized(), along(-out.y(), out.x());
+  for (int k = 0; k < 20; ++k) {
+    const double t = -1.2 + 2.4 * k / 19.0;
+    pts[static_cast<size_t>(950 + k)].aux_m = at + 20e3 * (std::sin(t) * along + (std::cos(t) - 0.5) * out);
+  }
+  // r_o = 150 km: the limb's sagitta over it (1.7 km) stands well above the 200 m noise.
+  RejectByLocalCircle17(pts, 150e3);
+  int bump_rejected = 0;
+  for (int k = 0; k < 20; ++k) bump_rejected += pts[static_cast<size_t>(950 + k)].flag == PointFlag::kLocalCircle17;
+  const auto kept = std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kKept; });
+  EXPECT_GE(bump_rejected, 15);
+  EXPECT_GT(kept, 5900);  // clean limb points stay
+}
+
+TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
+  auto pts = CleanLimb(kLimb, 5000, 300.0, 3);
+  for (int k = 0; k < 30; ++k) pts[static_cast<size_t>(100 * k + 7)].aux_m *= 1.0 + 4000.0 / 6.45e6;  // 4 km spikes
+  RejectByFourier18(pts, 4, 3);
+  int spikes = 0;
+  for (int k = 0; k < 30; ++k) spikes += pts[static_cast<size_t>(100 * k + 7)].flag == PointFlag::kFourier18;
+  EXPECT_EQ(spikes, 30);
+  const auto rejected = std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kFourier18; });
+  EXPECT_LT(rejected, 30 + 50);  // about 0.3 % of clean Gaussian points per pass at 3 sigma
+}
+
+TEST(DiskPipeline, FailureModesGiveTheirMessages) {
+  // No disk: an empty (dark) image with valid metadata.
+  {
+    const DiskScenario sc = test::SmallScenario();
+    const cv::Mat dark(928, 928, CV_16U, cv::Scalar(500));
+    try {
+      RunDiskPipeline(dark, sc.nominal);
+      ADD_FAILURE() << "no error for a dark image";
+    } catch (const DiskPipelineError& e) {
+      EXPECT_NE(std::string(e.what()).find("no disk found"), std::string::npos) << e.what();
+    }
+  }
+  // Disk out of frame: a corner crop that the model says holds no disk.
+  {
+    DiskScenario sc = test::SmallScenario();
+    sc.crop = CropWindow{0, 0, 60, 60};
+    const SimulatedDisk sim = SimulateDisk(sc);
+    try {
+      RunDiskPipeline(sim.image, sim.metadata);
+      ADD_FAILURE() << "no error for a frame without the disk";
+    } catch (const DiskPipelineError& e) {
+      EXPECT_NE(std::string(e.what()).find("out of frame"), std::string::npos) << e.what();
+    }
+  }
+  // Night: a visible image at local midnight.
+  {
+    DiskScenario sc = test::SmallScenario(Band::kVisible);
+    sc.nominal.utc = UtcTime::Parse("2024-03-20T00:07:00Z");
+    const SimulatedDisk sim = SimulateDisk(sc);
+    try {
+      RunDiskPipeline(sim.image, sim.metadata);
+      ADD_FAILURE() << "no error at night";
+    } catch (const DiskPipelineError& e) {
+      EXPECT_NE(std::string(e.what()).find("night image"), std::string::npos) << e.what();
+    }
+  }
+  // Too few points: a crop holding a short piece of the limb.
+  {
+    DiskScenario sc = test::SmallScenario();
+    sc.crop = CropWindow{440, 0, 40, 30};
+    const SimulatedDisk sim = SimulateDisk(sc);
+    DiskPipelineOptions o;
+    o.min_points = 200;
+    try {
+      RunDiskPipeline(sim.image, sim.metadata, o);
+      ADD_FAILURE() << "no error for a few points";
+    } catch (const DiskPipelineError& e) {
+      EXPECT_NE(std::string(e.what()).find("too few edge points"), std::string::npos) << e.what();
+    }
+  }
+  // Size mismatch: the file and its metadata disagree.
+  EXPECT_THROW(RunDiskPipeline(cv::Mat(10, 10, CV_8U, cv::Scalar(0)), test::SmallScenario().nominal), InputError);
+}
+
+}  // namespace
+}  // namespace limbus
