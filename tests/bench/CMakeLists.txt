@@ -2,3 +2,8 @@
 add_executable(limbus_bench_simulator simulator_bench.cc)
 target_compile_definitions(limbus_bench_simulator PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(limbus_bench_simulator PRIVATE limbus::core benchmark::benchmark limbus_warnings)
+
+# The Monte Carlo accuracy program for the disk method (not a test; minutes).
+add_executable(limbus_disk_monte_carlo disk_monte_carlo.cc)
+target_compile_definitions(limbus_disk_monte_carlo PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(limbus_disk_monte_carlo PRIVATE limbus::core nlohmann_json::nlohmann_json limbus_warnings)
