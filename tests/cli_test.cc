@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "bad_metadata.h"
 #include "limbus/metadata.h"
@@ -135,6 +136,47 @@ TEST(Cli, SimulateDiskWritesImageMetadataAndTruthWithOverrides) {
                                       " --meta " + meta + " --truth " + truth);
   EXPECT_EQ(bad_ext.exit_status, 2);
   EXPECT_NE(bad_ext.output.find("unsupported image type"), std::string::npos) << bad_ext.output;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_disk_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string scenario = (dir / "s_scenario.json").string();
+  std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
+    "metadata": {"format": "limbus-image-metadata", "version": 1,
+      "image": {"width_px": 400, "height_px": 400, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
+      "sensor": {"model": "frame", "focal_length_px": 1100, "principal_point_px": [199.5, 199.5]},
+      "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
+    "truth": {"roll_arcsec": 50, "pitch_arcsec": -80}})";
+  const std::string image = (dir / "d.png").string(), meta = (dir / "d.meta.json").string(), truth = (dir / "t.json").string();
+  ASSERT_EQ(RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta + " --truth " + truth).exit_status, 0);
+  const std::string report = (dir / "r.json").string(), points = (dir / "p.csv").string();
+  const RunResult r = RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --points " + points + " --fit known-ratio");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(report));
+  for (const char* key : {"fitted_ellipse_aux", "reference_ellipse_aux", "fitted_ellipse_image", "reference_ellipse_image",
+                          "corrections", "points", "polynomial", "time_ms"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["fit"]["method"], "known-ratio");
+  EXPECT_NEAR(j["corrections"]["roll_arcsec"].get<double>(), 50.0, 2.0);
+  EXPECT_NEAR(j["corrections"]["pitch_arcsec"].get<double>(), -80.0, 2.0);
+  std::ifstream csv(points);
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "column,line,aux_x_m,aux_y_m,flag,residual_m");
+  long long rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, j["points"]["found"].get<long long>());
+  // A blank image the method cannot handle: exit status 3 and the reason.
+  const std::string blank = (dir / "blank.png").string();
+  ASSERT_TRUE(cv::imwrite(blank, cv::Mat(400, 400, CV_8U, cv::Scalar(3))));
+  const RunResult no_disk = RunLimbus("disk " + blank + " --meta " + meta + " --report " + report);
+  EXPECT_EQ(no_disk.exit_status, 3) << no_disk.output;
+  EXPECT_NE(no_disk.output.find("no disk found"), std::string::npos) << no_disk.output;
+  // Bad input: exit status 2.
+  EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status, 2);
+  EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
   std::filesystem::remove_all(dir);
 }
 

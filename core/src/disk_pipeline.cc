@@ -118,55 +118,67 @@ Segmentation Segment(const cv::Mat& image, const ImageMetadata& meta, const Imag
   s.b_max = b_max;
   s.threshold = 0.5 * (b_min + b_max);
 
-  // Binary image and connected components: O_k = background touching the
-  // border (4-connected), O_d = the largest foreground component (8-connected).
-  cv::Mat fg;
-  cv::compare(image, cv::Scalar(s.threshold), fg, cv::CMP_GT);  // 255 where V > b_P
-  cv::Mat fg_labels, fg_stats, fg_centroids;
-  const int fg_count = cv::connectedComponentsWithStats(fg, fg_labels, fg_stats, fg_centroids, 8, CV_32S);
-  int disk_label = -1, disk_area = 0;
-  for (int k = 1; k < fg_count; ++k) {
-    const int area = fg_stats.at<int>(k, cv::CC_STAT_AREA);
-    if (area > disk_area) disk_area = area, disk_label = k;
+  // Binary image and connected components: O_d = the largest foreground
+  // component (8-connected), O_k = the background components touching the
+  // border (4-connected); the rest is flagged. Done with flood fills on one
+  // 8-bit image instead of full-size 32-bit label images: the largest
+  // component is found on a 4x subsampled copy, then filled at full size.
+  cv::Mat lab;
+  cv::compare(image, cv::Scalar(s.threshold), lab, cv::CMP_GT);  // 255 where V > b_P
+  constexpr std::uint8_t kForeground = 255, kBackground = 0, kFillDisk = 2, kFillSpace = 1;
+  cv::Mat small, small_labels, small_stats, small_centroids;
+  cv::resize(lab, small, cv::Size(), 0.25, 0.25, cv::INTER_NEAREST);
+  const int small_count = cv::connectedComponentsWithStats(small, small_labels, small_stats, small_centroids, 8, CV_32S);
+  int best = -1, best_area = 0;
+  for (int k = 1; k < small_count; ++k) {
+    const int area = small_stats.at<int>(k, cv::CC_STAT_AREA);
+    if (area > best_area) best_area = area, best = k;
+  }
+  int disk_area = 0;
+  if (best > 0) {
+    // A full-size foreground pixel under the best subsampled component.
+    cv::Point seed(-1, -1);
+    for (int y = 0; y < small.rows && seed.x < 0; ++y)
+      for (int x = 0; x < small.cols && seed.x < 0; ++x)
+        if (small_labels.at<int>(y, x) == best) {
+          for (int dy = 0; dy < 4 && seed.x < 0; ++dy)
+            for (int dx = 0; dx < 4 && seed.x < 0; ++dx) {
+              const int fx = std::min(w - 1, 4 * x + dx), fy = std::min(h - 1, 4 * y + dy);
+              if (lab.at<std::uint8_t>(fy, fx) == kForeground) seed = {fx, fy};
+            }
+        }
+    if (seed.x >= 0) disk_area = cv::floodFill(lab, seed, cv::Scalar(kFillDisk), nullptr, cv::Scalar(), cv::Scalar(), 8);
   }
   const double expected_lit_px = disk_px * s.lit_share_model;
-  if (disk_label < 0 || disk_area < 0.1 * expected_lit_px) {
+  if (disk_area < 0.1 * expected_lit_px) {
     std::ostringstream msg;
     msg << meta.source << ": no disk found: the largest bright region has " << disk_area << " px where the model expects about "
         << static_cast<long long>(expected_lit_px) << " (threshold " << s.threshold << ")";
     throw DiskPipelineError(msg.str());
   }
-  cv::Mat bg, bg_labels;
-  cv::bitwise_not(fg, bg);
-  const int bg_count = cv::connectedComponents(bg, bg_labels, 4, CV_32S);
-  std::vector<char> touches_border(static_cast<size_t>(bg_count), 0);
-  auto mark = [&](int m, int n) {
-    const int l = bg_labels.at<int>(n, m);
-    if (l > 0) touches_border[static_cast<size_t>(l)] = 1;
+  auto fill_space = [&](int m, int n) {
+    if (lab.at<std::uint8_t>(n, m) == kBackground) cv::floodFill(lab, cv::Point(m, n), cv::Scalar(kFillSpace), nullptr, cv::Scalar(), cv::Scalar(), 4);
   };
-  for (int m = 0; m < w; ++m) mark(m, 0), mark(m, h - 1);
-  for (int n = 0; n < h; ++n) mark(0, n), mark(w - 1, n);
-  seg.labels = cv::Mat(h, w, CV_8U, cv::Scalar(kFlagged));
-  std::vector<double> space_values;
-  space_values.reserve(4096);
-  long long flagged = 0;
+  for (int m = 0; m < w; ++m) fill_space(m, 0), fill_space(m, h - 1);
+  for (int n = 0; n < h; ++n) fill_space(0, n), fill_space(w - 1, n);
+  // Anything not filled is flagged; the fills' values are the label values.
+  static_assert(kFillDisk == kDisk && kFillSpace == kSpace && kBackground == kFlagged);
+  long long flagged = 0, centroid_n = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (int n = 0; n < h; ++n) {
-    const int* fl = fg_labels.ptr<int>(n);
-    const int* bl = bg_labels.ptr<int>(n);
-    std::uint8_t* out = seg.labels.ptr<std::uint8_t>(n);
+    std::uint8_t* row = lab.ptr<std::uint8_t>(n);
     for (int m = 0; m < w; ++m) {
-      if (fl[m] == disk_label) {
-        out[m] = kDisk;
-      } else if (bl[m] > 0 && touches_border[static_cast<size_t>(bl[m])]) {
-        out[m] = kSpace;
-      } else {
-        ++flagged;
-      }
+      if (row[m] == kForeground) row[m] = kFlagged;
+      if (row[m] == kFlagged) ++flagged;
+      if (row[m] == kDisk && (m % 8 == 0) && (n % 8 == 0)) centroid += Eigen::Vector2d(m, n), ++centroid_n;
     }
   }
+  seg.labels = lab;
   s.disk_pixels = disk_area;
   s.flagged_pixels = flagged;
-  seg.disk_centroid_px = {fg_centroids.at<double>(disk_label, 0), fg_centroids.at<double>(disk_label, 1)};
+  seg.disk_centroid_px = centroid_n > 0 ? Eigen::Vector2d(centroid / static_cast<double>(centroid_n)) : Eigen::Vector2d::Zero();
+  std::vector<double> space_values;
+  space_values.reserve(4096);
 
   // Levels: space (O_k pixels 3 px outside the disk) and the disk at the limb
   // (O_d pixels 3 px inside), sampled along rows and columns at the boundary.
@@ -197,11 +209,25 @@ Segmentation Segment(const cv::Mat& image, const ImageMetadata& meta, const Imag
   };
   s.space_level = median(space_values);
   s.limb_level = median(limb_values);
-  cv::Mat disk_near, space_near;
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
-  cv::dilate(seg.labels == kDisk, disk_near, kernel);
-  cv::dilate(seg.labels == kSpace, space_near, kernel);
-  cv::bitwise_and(disk_near, space_near, seg.near_boundary);
+  // Pixels within 2 px (chessboard) of a disk-space boundary: a 5 x 5 square
+  // painted around each boundary pixel (cheaper than two full-image dilations).
+  seg.near_boundary = cv::Mat::zeros(h, w, CV_8U);
+  auto paint = [&](int m, int n) {
+    for (int y = std::max(0, n - 2); y <= std::min(h - 1, n + 2); ++y) {
+      std::uint8_t* row = seg.near_boundary.ptr<std::uint8_t>(y);
+      for (int x = std::max(0, m - 2); x <= std::min(w - 1, m + 2); ++x) row[x] = 255;
+    }
+  };
+  for (int n = 0; n < h; ++n) {
+    const std::uint8_t* row = seg.labels.ptr<std::uint8_t>(n);
+    const std::uint8_t* below = n + 1 < h ? seg.labels.ptr<std::uint8_t>(n + 1) : nullptr;
+    for (int m = 0; m < w; ++m) {
+      const std::uint8_t v = row[m];
+      if (v == kFlagged) continue;
+      if (m + 1 < w && row[m + 1] != kFlagged && row[m + 1] != v) paint(m, n), paint(m + 1, n);
+      if (below && below[m] != kFlagged && below[m] != v) paint(m, n), paint(m, n + 1);
+    }
+  }
   return seg;
 }
 

@@ -7,3 +7,7 @@ target_link_libraries(limbus_bench_simulator PRIVATE limbus::core benchmark::ben
 add_executable(limbus_disk_monte_carlo disk_monte_carlo.cc)
 target_compile_definitions(limbus_disk_monte_carlo PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(limbus_disk_monte_carlo PRIVATE limbus::core nlohmann_json::nlohmann_json limbus_warnings)
+
+add_executable(limbus_bench_pipeline pipeline_bench.cc)
+target_compile_definitions(limbus_bench_pipeline PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(limbus_bench_pipeline PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} limbus_warnings)
