@@ -22,7 +22,7 @@ if(LIMBUS_BUILD_APP)
   # Components listed: VTK 9.1's config fails messily without them.
   find_package(VTK 9.1 REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersSources FiltersGeneral
-    ImagingCore IOImage RenderingCore RenderingOpenGL2 RenderingFreeType
+    ImagingCore ImagingColor IOImage RenderingCore RenderingOpenGL2 RenderingFreeType
     RenderingAnnotation InteractionStyle ChartsCore ViewsContext2D
     RenderingContextOpenGL2)
 endif()

@@ -22,8 +22,8 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-RunResult RunLimbus(const std::string& args) {
-  const std::string cmd = std::string(LIMBUS_EXE) + " " + args + " 2>&1";
+RunResult RunLimbus(const std::string& args, bool without_display = false) {
+  const std::string cmd = std::string(without_display ? "env -u DISPLAY " : "") + LIMBUS_EXE + " " + args + " 2>&1";
   RunResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -168,6 +168,28 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   long long rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, j["points"]["found"].get<long long>());
+  // The QA screenshot with no display: the app starts its own Xvfb.
+  const std::string shot = (dir / "qa.png").string();
+  const RunResult qa = RunLimbus("view " + report + " --screenshot " + shot + " --size 400x300", /*without_display=*/true);
+  ASSERT_EQ(qa.exit_status, 0) << qa.output;
+  const cv::Mat png = cv::imread(shot, cv::IMREAD_COLOR);
+  ASSERT_EQ(png.cols, 400);
+  ASSERT_EQ(png.rows, 300);
+  // Not blank: the grey disk and the coloured overlays are there.
+  long long yellow = 0, green = 0, grey = 0;
+  for (int n = 0; n < png.rows; ++n)
+    for (int m = 0; m < png.cols; ++m) {
+      const cv::Vec3b c = png.at<cv::Vec3b>(n, m);  // BGR
+      yellow += c[2] > 200 && c[1] > 180 && c[0] < 80;
+      green += c[1] > 180 && c[2] < 120 && c[0] < 120;
+      grey += std::abs(c[0] - c[1]) < 8 && std::abs(c[1] - c[2]) < 8 && c[1] > 60 && c[1] < 250;
+    }
+  EXPECT_GT(grey, 20000);   // the disk
+  EXPECT_GT(green, 200);    // kept edge points
+  EXPECT_GT(yellow, 50);    // the fitted ellipse and legend text
+  // A bad size is a usage error.
+  EXPECT_EQ(RunLimbus("view " + report + " --screenshot " + shot + " --size 10x10").exit_status, 2);
+
   // A blank image the method cannot handle: exit status 3 and the reason.
   const std::string blank = (dir / "blank.png").string();
   ASSERT_TRUE(cv::imwrite(blank, cv::Mat(400, 400, CV_8U, cv::Scalar(3))));
@@ -177,7 +199,7 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   // Bad input: exit status 2.
   EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status, 2);
   EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
-  std::filesystem::remove_all(dir);
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ struct Command {
 Command RegisterGeo(CLI::App& app);
 Command RegisterSimulateDisk(CLI::App& app);
 Command RegisterDisk(CLI::App& app);
+Command RegisterView(CLI::App& app);
 std::string VersionReport();
 
 // "A,B" -> two finite numbers; `what` names the option in the message.

@@ -7,12 +7,13 @@
 #include "commands.h"
 #include "limbus/conventions.h"
 #include "limbus/disk_pipeline.h"
+#include "viewer.h"
 
 namespace limbus::app {
 namespace {
 
 struct DiskOptions {
-  std::string image, meta, report, points, fit = "geometric", edge_mode = "area", local_level = "visible";
+  std::string image, meta, report, points, screenshot, size = "1024x1024", fit = "geometric", edge_mode = "area", local_level = "visible";
   double limb_height_m = 0.0;
   int polynomial_degree = 1;
 };
@@ -56,7 +57,7 @@ int RunDisk(const DiskOptions& o) {
   }
   std::ofstream out(o.report, std::ios::binary);
   if (!out) throw InputError(o.report + ": cannot write the report");
-  out << DiskReportToJson(report, meta, po, o.image);
+  out << DiskReportToJson(report, meta, po, o.image, o.points);
   if (!out) throw InputError(o.report + ": writing the report failed");
   if (!o.points.empty()) WritePointsCsv(report, o.points);
 
@@ -70,6 +71,12 @@ int RunDisk(const DiskOptions& o) {
   double total = 0;
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
   std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report << (o.points.empty() ? "" : ", " + o.points) << "\n";
+  if (!o.screenshot.empty()) {
+    ViewOptions v;
+    v.screenshot = o.screenshot;
+    ParseSize(o.size, &v);
+    return ShowDiskScene(SceneInputFromReport(report, image, o.image), v);
+  }
   return 0;
 }
 
@@ -87,6 +94,8 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--local-level", o->local_level,
                   "Edge level per point from the pixels either side: visible (default: visible bands only), always, never");
   sub->add_option("--limb-height-m", o->limb_height_m, "Apparent limb height of the atmosphere to compensate, m");
+  sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
+  sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
   sub->add_option("--degree", o->polynomial_degree, "Degree of the geo-referencing polynomial (default 1)");
   return {sub, [o] { return RunDisk(*o); }};
 }

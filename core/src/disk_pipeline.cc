@@ -767,13 +767,15 @@ nlohmann::ordered_json EllipseJson(const Ellipse& e, const std::string& unit) {
 }
 }  // namespace
 
-std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o, const std::string& image_path) {
+std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o, const std::string& image_path,
+                             const std::string& points_path) {
   nlohmann::ordered_json j;
   j["format"] = "limbus-disk-report";
   j["version"] = 1;
   j["limbus_version"] = Version();
   j["image"] = image_path;
   j["metadata"] = meta.source;
+  if (!points_path.empty()) j["points_file"] = points_path;
   j["options"] = {{"edge_mode", ToString(o.edge_mode)},
                   {"fit_method", ToString(o.fit_method)},
                   {"apriori_pointing_arcsec", ArcsecFromRad(o.apriori_pointing_rad)},

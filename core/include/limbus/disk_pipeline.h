@@ -163,7 +163,7 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& metadata, 
 cv::Mat ReadGreyImage(const std::filesystem::path& path);
 
 std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata, const DiskPipelineOptions& options,
-                             const std::string& image_path);
+                             const std::string& image_path, const std::string& points_path = "");
 void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
 
 }  // namespace limbus

@@ -1,0 +1,215 @@
+#include "viewer.h"
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkInteractorStyleImage.h>
+#include <vtkPNGWriter.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkTextProperty.h>
+#include <vtkWindowToImageFilter.h>
+
+#include "commands.h"
+#include "headless.h"
+#include "limbus/conventions.h"
+
+namespace limbus::app {
+namespace {
+
+std::vector<std::string> CorrectionLines(const nlohmann::json& r) {
+  const auto& c = r["corrections"];
+  char buf[200];
+  std::vector<std::string> lines;
+  std::snprintf(buf, sizeof buf, "fit %s, edges %s", r["fit"]["method"].get<std::string>().c_str(),
+                r["options"]["edge_mode"].get<std::string>().c_str());
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "pitch %+9.2f\"  roll %+9.2f\"  yaw %+8.1f\"%s", c["pitch_arcsec"].get<double>(),
+                c["roll_arcsec"].get<double>(), c["yaw_arcsec"].get<double>(), r["fit"]["tilt_fixed"].get<bool>() ? " (tilt fixed)" : "");
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "altitude %+9.0f m  scale eps %.6f  centre shift %.3f px", c["altitude_m"].get<double>(),
+                c["scale_epsilon"].get<double>(), r["centre_shift_px"].get<double>());
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "points: %lld found, %lld kept, rms %.1f m", r["points"]["found"].get<long long>(),
+                r["points"]["kept"].get<long long>(), r["fit"]["rms_residual_m"].get<double>());
+  lines.emplace_back(buf);
+  return lines;
+}
+
+Ellipse EllipseFromJson(const nlohmann::json& j) {
+  return {{j["centre_px"][0].get<double>(), j["centre_px"][1].get<double>()}, j["semi_major_px"].get<double>(),
+          j["semi_minor_px"].get<double>(), RadFromDeg(j["tilt_deg"].get<double>())};
+}
+
+}  // namespace
+
+void ParseSize(const std::string& text, ViewOptions* o) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192 || !in.eof())
+    throw UsageError("--size: expected WxH with each side from 64 to 8192, got \"" + text + "\"");
+  o->width_px = w;
+  o->height_px = h;
+}
+
+DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& image, const std::string& title) {
+  DiskSceneInput in;
+  in.image = image;
+  in.fitted_px = report.fitted_image_px;
+  in.reference_px = report.reference_image_px;
+  for (const auto& p : report.points) in.points.push_back({p.pixel, ToString(p.flag), p.residual_m});
+  const auto& c = report.corrections;
+  char buf[200];
+  in.text_lines.push_back(title);
+  std::snprintf(buf, sizeof buf, "fit %s", ToString(report.fit.method).c_str());
+  in.text_lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "pitch %+9.2f\"  roll %+9.2f\"  yaw %+8.1f\"%s", c.pitch_arcsec, c.roll_arcsec, c.yaw_arcsec,
+                report.fit.tilt_fixed ? " (tilt fixed)" : "");
+  in.text_lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "altitude %+9.0f m  scale eps %.6f  centre shift %.3f px", c.altitude_m, c.scale_epsilon,
+                c.centre_shift_px);
+  in.text_lines.emplace_back(buf);
+  return in;
+}
+
+DiskSceneInput SceneInputFromReportFile(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot open the report");
+  nlohmann::json r;
+  try {
+    r = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  if (!r.is_object() || r.value("format", "") != "limbus-disk-report")
+    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (a report written by limbus disk)");
+  DiskSceneInput in;
+  try {
+    in.image = ReadGreyImage(r["image"].get<std::string>());
+    in.fitted_px = EllipseFromJson(r["fitted_ellipse_image"]);
+    in.reference_px = EllipseFromJson(r["reference_ellipse_image"]);
+    in.text_lines.push_back(r["image"].get<std::string>());
+    for (const auto& line : CorrectionLines(r)) in.text_lines.push_back(line);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": a field of the report is missing or of the wrong type: " + e.what());
+  }
+  if (r.contains("points_file")) {
+    const std::string pf = r["points_file"].get<std::string>();
+    std::ifstream csv(pf);
+    if (!csv) throw InputError(path + ": field 'points_file': cannot open " + pf);
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      std::stringstream ss(line);
+      std::string cell[6];
+      for (auto& c : cell) std::getline(ss, c, ',');
+      in.points.push_back({{std::stod(cell[0]), std::stod(cell[1])}, cell[4], std::stod(cell[5])});
+    }
+  } else {
+    std::cerr << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
+  }
+  return in;
+}
+
+int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
+  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  DiskScene scene = BuildDiskScene(input);
+  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetMultiSamples(0);
+  window->SetSize(o.width_px, o.height_px);
+  window->AddRenderer(scene.renderer);
+  window->SetWindowName("limbus: disk result");
+  // Fixed camera: the whole image, parallel projection.
+  const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
+  vtkCamera* camera = scene.renderer->GetActiveCamera();
+  camera->ParallelProjectionOn();
+  camera->SetFocalPoint(0.5 * (w - 1), -0.5 * (h - 1), 0.0);
+  camera->SetPosition(0.5 * (w - 1), -0.5 * (h - 1), 1000.0);
+  camera->SetViewUp(0, 1, 0);
+  const double aspect = static_cast<double>(o.width_px) / o.height_px;
+  camera->SetParallelScale(0.51 * std::max(h, w / aspect));
+  scene.renderer->ResetCameraClippingRange();
+
+  if (!o.screenshot.empty()) {
+    window->SetOffScreenRendering(1);
+    window->Render();
+    auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+    grab->SetInput(window);
+    grab->ReadFrontBufferOff();
+    grab->SetInputBufferTypeToRGB();
+    grab->Update();
+    auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+    writer->SetFileName(o.screenshot.c_str());
+    writer->SetInputConnection(grab->GetOutputPort());
+    writer->Write();
+    if (writer->GetErrorCode() != 0) throw InputError(o.screenshot + ": cannot write the screenshot");
+    std::cout << "wrote " << o.screenshot << " (" << o.width_px << " x " << o.height_px << ")"
+              << (display.started_xvfb() ? ", rendered on a private Xvfb " + display.display() : "") << "\n";
+    return 0;
+  }
+
+  // Interactive: keys toggle layers, 'p' prints the point under the mouse.
+  auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  interactor->SetRenderWindow(window);
+  auto style = vtkSmartPointer<vtkInteractorStyleImage>::New();
+  interactor->SetInteractorStyle(style);
+  struct Context {
+    DiskScene* scene;
+    const DiskSceneInput* input;
+    vtkRenderWindow* window;
+  } ctx{&scene, &input, window};
+  auto keys = vtkSmartPointer<vtkCallbackCommand>::New();
+  keys->SetClientData(&ctx);
+  keys->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+    auto* c = static_cast<Context*>(data);
+    auto* iren = static_cast<vtkRenderWindowInteractor*>(caller);
+    const std::string key = iren->GetKeySym() ? iren->GetKeySym() : "";
+    static const std::map<std::string, std::vector<std::string>> layers = {
+        {"1", {"fitted", "fitted_centre"}}, {"2", {"reference", "reference_centre"}}, {"3", {"correction"}},
+        {"4", {"kept"}}, {"5", {"segmentation"}}, {"6", {"radius16"}}, {"7", {"circle17"}}, {"8", {"fourier18"}}};
+    if (const auto it = layers.find(key); it != layers.end()) {
+      for (const auto& name : it->second) {
+        auto& a = c->scene->layer_actors.at(name);
+        a->SetVisibility(!a->GetVisibility());
+      }
+    } else if (key == "9") {
+      c->scene->legend->SetVisibility(!c->scene->legend->GetVisibility());
+    } else if (key == "0") {
+      c->scene->text->SetVisibility(!c->scene->text->GetVisibility());
+    } else if (key == "p") {
+      int* pos = iren->GetEventPosition();
+      vtkRenderer* ren = c->scene->renderer;
+      ren->SetDisplayPoint(pos[0], pos[1], 0);
+      ren->DisplayToWorld();
+      const double* wp = ren->GetWorldPoint();
+      const Eigen::Vector2d at(wp[0] / wp[3], -wp[1] / wp[3]);
+      const ScenePoint* best = nullptr;
+      double best_d = 1e300;
+      for (const auto& p : c->input->points) {
+        const double d = (p.pixel - at).squaredNorm();
+        if (d < best_d) best_d = d, best = &p;
+      }
+      if (best)
+        std::printf("point at column %.3f, line %.3f: flag %s, residual %.1f m (%.2f px from the mouse)\n", best->pixel.x(),
+                    best->pixel.y(), best->flag.c_str(), best->residual_m, std::sqrt(best_d));
+    } else {
+      return;
+    }
+    c->window->Render();
+  });
+  interactor->AddObserver(vtkCommand::KeyPressEvent, keys);
+  std::cout << "keys: 1 fitted, 2 reference, 3 correction vector, 4 kept, 5-8 rejected by segmentation/(16)/(17)/(18), "
+               "9 legend, 0 text, p: print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
+  window->Render();
+  interactor->Start();
+  return 0;
+}
+
+}  // namespace limbus::app

@@ -1,0 +1,28 @@
+// Showing a disk result: offscreen to PNG (deterministic: fixed size and
+// camera, no multisampling) or in an interactive window.
+#pragma once
+
+#include <string>
+
+#include "disk_scene.h"
+#include "limbus/disk_pipeline.h"
+#include "limbus/metadata.h"
+
+namespace limbus::app {
+
+struct ViewOptions {
+  std::string screenshot;  // empty: interactive window
+  int width_px = 1024, height_px = 1024;
+};
+
+// "WxH" -> width, height; UsageError otherwise.
+void ParseSize(const std::string& text, ViewOptions* options);
+
+DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& image, const std::string& title);
+// Reads a report written by `limbus disk` and the image and points it names.
+DiskSceneInput SceneInputFromReportFile(const std::string& report_path);
+
+// Renders (starting Xvfb when there is no display); returns the exit status.
+int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
+
+}  // namespace limbus::app
