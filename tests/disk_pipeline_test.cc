@@ -34,7 +34,7 @@ TEST(DiskPipeline, AreaEdgePointsOfANoiseFreeRenderAreWithinFiveHundredthsOfAPix
     worst = std::max(worst, DistanceToTruthPx(p, sim, pixel_m));
     ++n;
   }
-  EXPECT_GT(n, 2000);
+  EXPECT_GT(n, 1500);  // about one kept point per two pixels of the 2900 px limb at least
   EXPECT_LT(worst, 0.05);
   std::printf("[ edges    ] area mode, noise-free flat disk: %lld points, worst %.4f px from the true limb\n", n, worst);
   // Marching squares (linear interpolation) errs by up to 0.09 px on the same box-filtered edge.

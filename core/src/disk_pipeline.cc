@@ -136,17 +136,24 @@ Segmentation Segment(const cv::Mat& image, const ImageMetadata& meta, const Imag
   }
   int disk_area = 0;
   if (best > 0) {
-    // A full-size foreground pixel under the best subsampled component.
-    cv::Point seed(-1, -1);
-    for (int y = 0; y < small.rows && seed.x < 0; ++y)
-      for (int x = 0; x < small.cols && seed.x < 0; ++x)
-        if (small_labels.at<int>(y, x) == best) {
-          for (int dy = 0; dy < 4 && seed.x < 0; ++dy)
-            for (int dx = 0; dx < 4 && seed.x < 0; ++dx) {
-              const int fx = std::min(w - 1, 4 * x + dx), fy = std::min(h - 1, 4 * y + dy);
-              if (lab.at<std::uint8_t>(fy, fx) == kForeground) seed = {fx, fy};
-            }
-        }
+    // A full-size seed well inside the best subsampled component: a 4 x 4
+    // block that is all foreground (an isolated noisy pixel would not do).
+    cv::Point seed(-1, -1), fallback(-1, -1);
+    for (int y = 0; y < small.rows && seed.x < 0; ++y) {
+      for (int x = 0; x < small.cols && seed.x < 0; ++x) {
+        if (small_labels.at<int>(y, x) != best) continue;
+        bool full = true;
+        for (int dy = 0; dy < 4 && full; ++dy)
+          for (int dx = 0; dx < 4 && full; ++dx) {
+            const int fx = std::min(w - 1, 4 * x + dx), fy = std::min(h - 1, 4 * y + dy);
+            full = lab.at<std::uint8_t>(fy, fx) == kForeground;
+          }
+        if (full) seed = {4 * x, 4 * y};
+        if (fallback.x < 0 && lab.at<std::uint8_t>(std::min(h - 1, 4 * y), std::min(w - 1, 4 * x)) == kForeground)
+          fallback = {std::min(w - 1, 4 * x), std::min(h - 1, 4 * y)};
+      }
+    }
+    if (seed.x < 0) seed = fallback;
     if (seed.x >= 0) disk_area = cv::floodFill(lab, seed, cv::Scalar(kFillDisk), nullptr, cv::Scalar(), cv::Scalar(), 8);
   }
   const double expected_lit_px = disk_px * s.lit_share_model;
@@ -233,9 +240,15 @@ Segmentation Segment(const cv::Mat& image, const ImageMetadata& meta, const Imag
 
 // --- edge points (1.5) ---------------------------------------------------------------
 
+// The pixels an area-mode point was measured from, for the profile refinement.
+struct AreaWindow {
+  int m = 0, n = 0, dm = 0, dn = 0, first = 0, last = 1;
+  bool inside_low = true;  // the disk is toward the lower index
+};
+
 std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
                                             EdgeMode mode, double level, bool local_level, const Eigen::Vector2d& centre_px,
-                                            double contrast_share) {
+                                            double contrast_share, std::vector<AreaWindow>* windows) {
   std::vector<EdgePointRecord> out;
   const int w = image.cols, h = image.rows;
   const cv::Mat& lab = seg.labels;
@@ -321,8 +334,10 @@ std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmenta
             const double along = v > v2 ? first - 0.5 + sum : last + 0.5 - sum;
             if (along < first - 0.5 || along > last + 0.5) continue;
             p.pixel = Eigen::Vector2d(m, n) + along * step;
+            if (windows) windows->push_back({m, n, m2 - m, n2 - n, first, last, v > v2});
           }
           p.flag = (l == kFlagged || l2 == kFlagged || !limb_like) ? PointFlag::kSegmentation : PointFlag::kKept;
+          if (mode == EdgeMode::kMarchingSquares && windows) windows->push_back({});
           out.push_back(p);
         }
       }
@@ -367,7 +382,114 @@ std::vector<EdgePointRecord> FindEdgePoints(const cv::Mat& image, const Segmenta
   return out;
 }
 
+// The radiance just inside a limb is lower than a few pixels further in
+// (limb darkening in infrared, the Sun's angle in visible bands): near the
+// limb both follow L(d) = A + B sqrt(d) at depth d, since the view or Sun
+// angle of the surface changes as sqrt(d). Normalising the window by the
+// level measured pixels deeper biases the edge. This pass fits A and B per
+// sector of position angle from the medians of pixels 2 to 6 px inside, takes
+// the space level from pixels 2 to 6 px outside, and redoes each window's sum
+// with the level each pixel's covered part really has.
+void RefineAreaEdges(std::vector<EdgePointRecord>& pts, const std::vector<AreaWindow>& windows, const cv::Mat& image,
+                     const cv::Mat& labels, const Eigen::Vector2d& centre_px, int bins) {
+  const int w = image.cols, h = image.rows;
+  const int kBins = bins;
+  auto bin_of = [&](const Eigen::Vector2d& p) {
+    const double a = std::atan2(p.y() - centre_px.y(), p.x() - centre_px.x());
+    return std::clamp(static_cast<int>((a + kPi) / (2 * kPi) * kBins), 0, kBins - 1);
+  };
+  auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
+    const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
+    if (m < 0 || n < 0 || m >= w || n >= h || labels.at<std::uint8_t>(n, m) != want) return false;
+    *v = PixelValue(image, m, n);
+    return true;
+  };
+  // Samples per bin: inside at depths 2..6, outside at 2..6.
+  std::vector<std::array<std::vector<double>, 5>> inside(kBins);
+  std::vector<std::vector<double>> outside(kBins);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (pts[i].flag != PointFlag::kKept || (windows[i].dm == 0 && windows[i].dn == 0)) continue;
+    const Eigen::Vector2d u = (pts[i].pixel - centre_px).normalized();
+    const int b = bin_of(pts[i].pixel);
+    for (int d = 2; d <= 6; ++d) {
+      double v = 0;
+      if (sample(pts[i].pixel - d * u, kDisk, &v)) inside[static_cast<size_t>(b)][static_cast<size_t>(d - 2)].push_back(v);
+      if (sample(pts[i].pixel + d * u, kSpace, &v)) outside[static_cast<size_t>(b)].push_back(v);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return std::nan("");
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<double> a_coef(kBins, std::nan("")), b_coef(kBins, std::nan("")), out_level(kBins, std::nan(""));
+  for (int b = 0; b < kBins; ++b) {
+    // Least squares of the five medians on sqrt(depth).
+    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int d = 2; d <= 6; ++d) {
+      const auto& v = inside[static_cast<size_t>(b)][static_cast<size_t>(d - 2)];
+      if (v.size() < 3) continue;
+      const double x = std::sqrt(static_cast<double>(d)), y = median(v);
+      s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    if (s1 >= 3 && outside[static_cast<size_t>(b)].size() >= 5) {
+      const double det = s1 * sxx - sx * sx;
+      b_coef[static_cast<size_t>(b)] = (s1 * sxy - sx * sy) / det;
+      a_coef[static_cast<size_t>(b)] = (sy - b_coef[static_cast<size_t>(b)] * sx) / s1;
+      out_level[static_cast<size_t>(b)] = median(outside[static_cast<size_t>(b)]);
+    }
+  }
+  // Mean of A + B sqrt(t) over the depths [t0, t1] a pixel's covered part spans.
+  auto mean_level = [](double a, double b, double t0, double t1) {
+    t0 = std::max(0.0, t0);
+    if (t1 <= t0 + 1e-9) return a + b * std::sqrt(std::max(0.0, t0));
+    return a + b * (2.0 / 3.0) * (std::pow(t1, 1.5) - std::pow(t0, 1.5)) / (t1 - t0);
+  };
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const AreaWindow& win = windows[i];
+    if (pts[i].flag != PointFlag::kKept || (win.dm == 0 && win.dn == 0)) continue;
+    const int b = bin_of(pts[i].pixel);
+    const double a = a_coef[static_cast<size_t>(b)], bb = b_coef[static_cast<size_t>(b)], lo = out_level[static_cast<size_t>(b)];
+    if (!std::isfinite(a) || !std::isfinite(bb) || !std::isfinite(lo)) continue;
+    const Eigen::Vector2d step(win.dm, win.dn);
+    const Eigen::Vector2d u = (pts[i].pixel - centre_px).normalized();
+    const double half = 0.5 * (std::abs(u.x()) + std::abs(u.y()));  // half the pixel's extent along u
+    Eigen::Vector2d edge = pts[i].pixel;
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      double sum = 0.0;
+      bool ok = true;
+      for (int k = win.first; k <= win.last; ++k) {
+        const Eigen::Vector2d x(win.m + k * win.dm, win.n + k * win.dn);
+        const double depth = (edge - x).dot(u);  // > 0: the pixel centre is inside
+        const double l_in = mean_level(a, bb, depth - half, depth + half);
+        if (!(l_in - lo > 0)) {
+          ok = false;
+          break;
+        }
+        sum += (PixelValue(image, static_cast<int>(x.x()), static_cast<int>(x.y())) - lo) / (l_in - lo);
+      }
+      if (!ok) break;
+      const double along = win.inside_low ? win.first - 0.5 + sum : win.last + 0.5 - sum;
+      if (along < win.first - 0.5 || along > win.last + 0.5) break;
+      edge = Eigen::Vector2d(win.m, win.n) + along * step;
+    }
+    pts[i].pixel = edge;
+  }
+}
+
 // --- outlier rejection (1.6) ------------------------------------------------------------
+
+// Median and 1.4826 x the median absolute deviation: the centre and sigma of
+// the clean part of a sample that outliers cannot inflate.
+void RobustCentreAndScale(std::vector<double> v, double* centre, double* scale) {
+  if (v.empty()) return;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  *centre = *mid;
+  for (double& x : v) x = std::abs(x - *centre);
+  std::nth_element(v.begin(), mid, v.end());
+  *scale = 1.4826 * *mid;
+}
 
 }  // namespace
 
@@ -379,7 +501,7 @@ void RejectByRadius16(std::vector<EdgePointRecord>& pts, double r_lo, double r_h
   }
 }
 
-void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o) {
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust) {
   std::vector<size_t> idx;
   for (size_t i = 0; i < pts.size(); ++i)
     if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
@@ -445,13 +567,20 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o) {
   double g_mean = 0, g_sd = 0, r_mean = 0, r_sd = 0;
   stats(g, &g_mean, &g_sd);
   stats(radius, &r_mean, &r_sd);
+  if (robust) {
+    std::vector<double> gf, rf;
+    for (size_t i = 0; i < n; ++i)
+      if (std::isfinite(g[i])) gf.push_back(g[i]), rf.push_back(radius[i]);
+    RobustCentreAndScale(gf, &g_mean, &g_sd);
+    RobustCentreAndScale(rf, &r_mean, &r_sd);
+  }
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(g[i])) continue;
     if (std::abs(g[i] - g_mean) > 3 * g_sd || std::abs(radius[i] - r_mean) > 3 * r_sd) pts[idx[i]].flag = PointFlag::kLocalCircle17;
   }
 }
 
-void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes) {
+void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes, bool robust) {
   for (int pass = 0; pass < passes; ++pass) {
     std::vector<size_t> idx;
     for (size_t i = 0; i < pts.size(); ++i)
@@ -483,8 +612,9 @@ void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes)
       s += d[k];
       s2 += d[k] * d[k];
     }
-    const double mean = s / static_cast<double>(idx.size());
-    const double sd = std::sqrt(std::max(0.0, s2 / static_cast<double>(idx.size()) - mean * mean));
+    double mean = s / static_cast<double>(idx.size());
+    double sd = std::sqrt(std::max(0.0, s2 / static_cast<double>(idx.size()) - mean * mean));
+    if (robust) RobustCentreAndScale(d, &mean, &sd);
     int rejected = 0;
     for (size_t k = 0; k < idx.size(); ++k) {
       if (std::abs(d[k] - mean) > 3 * sd) {
@@ -676,7 +806,14 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
                                         .value_or(seg.disk_centroid_px);
   const bool local_level = o.edge_mode != EdgeMode::kPaper &&
                            (o.local_level == LocalLevel::kAlways || (o.local_level == LocalLevel::kVisibleOnly && meta.band == Band::kVisible));
-  report.points = FindEdgePoints(image, seg, meta.scans, o.edge_mode, level, local_level, centre_px, o.min_local_contrast);
+  std::vector<AreaWindow> windows;
+  report.points = FindEdgePoints(image, seg, meta.scans, o.edge_mode, level, local_level, centre_px, o.min_local_contrast,
+                                 o.edge_mode == EdgeMode::kPaper ? nullptr : &windows);
+  // One profile for the whole limb in infrared (its brightness does not depend
+  // on position angle, and per-sector profiles would add noise with a cos 2phi
+  // part that the tilt picks up); per 10 deg in visible bands, where it does.
+  if (o.edge_mode == EdgeMode::kArea && o.limb_profile)
+    RefineAreaEdges(report.points, windows, image, seg.labels, centre_px, meta.band == Band::kVisible ? 36 : 1);
   timer.Mark("edge_points");
 
   // 3. Auxiliary plane.
@@ -706,8 +843,8 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
                                     .value_or(Eigen::Vector2d(meta.width_px / 2.0, meta.height_px / 2.0));
   const auto q0 = geometry.AuxFromPixel(probe), q1 = geometry.AuxFromPixel(probe + Eigen::Vector2d(1, 0));
   const double pixel_m = (q0 && q1) ? (*q1 - *q0).norm() : 1.0;
-  RejectByLocalCircle17(report.points, o.neighbourhood_px * pixel_m);
-  RejectByFourier18(report.points, o.fourier_terms, o.fourier_passes);
+  RejectByLocalCircle17(report.points, o.neighbourhood_px * pixel_m, o.robust_statistics);
+  RejectByFourier18(report.points, o.fourier_terms, o.fourier_passes, o.robust_statistics);
   timer.Mark("outliers");
   for (PointFlag f : {PointFlag::kKept, PointFlag::kSegmentation, PointFlag::kRadius16, PointFlag::kLocalCircle17, PointFlag::kFourier18})
     report.counts[f] = 0;

@@ -69,6 +69,9 @@ struct DiskPipelineOptions {
   // share of the image's (median limb minus median space) is not a limb point
   // (a terminator, a dim cusp): flagged as segmentation.
   double min_local_contrast = 0.5;
+  // Area mode: normalise each window by the limb's brightness profile
+  // A + B sqrt(depth), fitted per 10 deg of position angle (see the source).
+  bool limb_profile = true;
   FitMethod fit_method = FitMethod::kGeometric;
   // (16): admissible centre offset R_c = D tan(apriori_pointing_rad); radius
   // range [b_ref (1 - dD/D), a_ref (1 + dD/D)] with dD = distance_uncertainty_m.
@@ -82,6 +85,10 @@ struct DiskPipelineOptions {
   // (18): Fourier terms L of r(phi), and how many passes.
   int fourier_terms = 4;
   int fourier_passes = 3;
+  // The 3-sigma tests of (17) and (18) about the median with sigma = 1.4826 MAD
+  // (true), or, as in the paper, about the mean with the standard deviation,
+  // which the outliers themselves inflate (false).
+  bool robust_statistics = true;
   // Apparent limb height of the atmosphere: the reference ellipse is computed
   // for the body raised by it (compensates the altitude bias).
   double limb_height_m = 0.0;
@@ -147,11 +154,11 @@ struct DiskReport {
 // (16): flags kept points whose radius |(X, Y)| is outside [r_lo, r_hi].
 void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
 // (17): local circle through the neighbours within r_o; 3-sigma on the
-// direction cosine G and on the local radius R.
-void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m);
+// direction cosine G and on the local radius R (robust: median and MAD).
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true);
 // (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
 // up to `passes` times while it rejects anything.
-void RejectByFourier18(std::vector<EdgePointRecord>& points, int terms, int passes);
+void RejectByFourier18(std::vector<EdgePointRecord>& points, int terms, int passes, bool robust = true);
 // (24) and the altitude and scale corrections from an auxiliary-plane ellipse,
 // exact for the oblique limb cone (see the header's first paragraph).
 Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, const Eigen::Vector3d& satellite_in_ecef_m,
