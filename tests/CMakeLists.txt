@@ -4,6 +4,7 @@ add_executable(limbus_core_tests
   conic_test.cc
   conventions_test.cc
   disk_pipeline_test.cc
+  disk_end_to_end_test.cc
   disk_simulator_test.cc
   ellipse_fit_test.cc
   imaging_geometry_test.cc

@@ -278,6 +278,22 @@ struct SampsonResidual {
   Eigen::Vector2d p_;
 };
 
+// Small dense problems (3 or 5 parameters): QR, tight tolerances, one thread.
+bool SolveGeometric(ceres::Problem& problem, std::string* message) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.function_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-16;
+  options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (summary.IsSolutionUsable()) return true;
+  *message = "geometric fit did not converge: " + summary.BriefReport();
+  return false;
+}
+
 struct SampsonResidualKnownRatio {
   SampsonResidualKnownRatio(const Eigen::Vector2d& p, double ratio) : p_(p), ratio_(ratio) {}
   template <typename T>
@@ -311,18 +327,7 @@ EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidualKnownRatio, 1, 3>(
                                  new SampsonResidualKnownRatio(q, o.known_axis_ratio)),
                              nullptr, x);
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 50;
-  options.function_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-14;
-  options.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) {
-    fit.message = "geometric fit did not converge: " + summary.BriefReport();
-    return fit;
-  }
+  if (!SolveGeometric(problem, &fit.message)) return fit;
   const double a = std::abs(x[2]) / n.scale;
   fit.ok = true;
   fit.ellipse = {{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, a, a / o.known_axis_ratio, 0.0};
@@ -354,19 +359,7 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   ceres::Problem problem;
   for (const auto& q : n.points)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidual, 1, 5>(new SampsonResidual(q)), nullptr, x);
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 50;
-  options.function_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-14;
-  options.gradient_tolerance = 1e-16;
-  options.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) {
-    fit.message = "geometric fit did not converge: " + summary.BriefReport();
-    return fit;
-  }
+  if (!SolveGeometric(problem, &fit.message)) return fit;
   Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, std::abs(x[2]) / n.scale, std::abs(x[3]) / n.scale, x[4]};
   if (e.semi_minor > e.semi_major) {
     std::swap(e.semi_major, e.semi_minor);

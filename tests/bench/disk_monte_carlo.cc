@@ -4,6 +4,7 @@
 // Kanatani-Cramer-Rao bound for the same point noise.
 //
 //   build/tests/bench/limbus_disk_monte_carlo --case a --images 100 [--threads 2] [--json out.json]
+//   (--case may also name a scenario file: its own noise, with random true errors)
 //
 // Cases: a) SEVIRI-like infrared full disk, strong impulse and additive-
 // multiplicative noise; b) visible, 80 % of the disk unlit; c) visible, 90 %
@@ -14,6 +15,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -105,8 +107,13 @@ Case MakeCase(const std::string& id, const std::string& source_dir) {
     c.scenario = LoadDiskScenario(ir);
     c.scenario.scene.atmosphere_height_m = 10000.0;
     c.limb_heights_m = {0.0, 10000.0};
+  } else if (id.size() > 5 && id.substr(id.size() - 5) == ".json") {
+    c.description = "scenario " + id;
+    c.name = std::filesystem::path(id).stem().string();
+    c.scenario = LoadDiskScenario(id);
+    c.limb_heights_m = {c.scenario.scene.atmosphere_height_m};
   } else {
-    std::fprintf(stderr, "unknown case '%s' (a, b, c, d)\n", id.c_str());
+    std::fprintf(stderr, "unknown case '%s' (a, b, c, d, or a scenario file)\n", id.c_str());
     std::exit(2);
   }
   return c;
@@ -186,7 +193,10 @@ int main(int argc, char** argv) {
     }
   }
   const Case c = MakeCase(case_id, LIMBUS_SOURCE_DIR);
-  const double px_arcsec = 65536.0 / 13642337.0 * 3600.0;  // SEVIRI-like pixel
+  // Angular size of a pixel at the image centre, for the centre error in pixels.
+  const ImagingGeometry g0 = c.scenario.nominal.Geometry();
+  const Eigen::Vector2d mid(0.5 * c.scenario.nominal.width_px, 0.5 * c.scenario.nominal.height_px);
+  const double px_arcsec = ArcsecFromRad(std::acos(g0.ViewDirectionInEcef(mid).dot(g0.ViewDirectionInEcef(mid + Eigen::Vector2d(1, 0)))));
   std::printf("case %s: %s; %d images\n", c.name.c_str(), c.description.c_str(), images);
 
   const std::vector<std::string> methods = {"paper", "known-ratio", "halir-flusser", "geometric", "opencv-fitEllipse",
@@ -208,7 +218,7 @@ int main(int argc, char** argv) {
       const SimulatedDisk sim = SimulateDisk(sc);
       const DiskTruth& t = sim.truth;
       for (double limb_height : c.limb_heights_m) {
-        const std::string run = c.name + (limb_height > 0 ? "+" : "");
+        const std::string run = c.limb_heights_m.size() > 1 && limb_height > 0 ? c.name + "+" : c.name;
         DiskPipelineOptions o;
         o.limb_height_m = limb_height;
         std::map<std::string, std::optional<Corrections>> results;
