@@ -20,7 +20,7 @@ gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 if(LIMBUS_BUILD_APP)
   add_executable(limbus_cli_tests cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                             LIMBUS_EXE="$<TARGET_FILE:limbus>")
+                             LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<BOOL:${LIMBUS_SANITIZE}>:LIMBUS_SANITIZE_BUILD>)
   target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
   gtest_discover_tests(limbus_cli_tests DISCOVERY_MODE PRE_TEST)

@@ -22,8 +22,16 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
+// Renders run with DISPLAY unset. Under the sanitizers, leak checking is off
+// for them: Mesa's software GL driver, which VTK's X window dlopens, leaks
+// 112 bytes at exit and is unloaded, so LeakSanitizer cannot even name it.
 RunResult RunLimbus(const std::string& args, bool without_display = false) {
-  const std::string cmd = std::string(without_display ? "env -u DISPLAY " : "") + LIMBUS_EXE + " " + args + " 2>&1";
+#ifdef LIMBUS_SANITIZE_BUILD
+  const char* render_env = "env -u DISPLAY ASAN_OPTIONS=detect_leaks=0 ";
+#else
+  const char* render_env = "env -u DISPLAY ";
+#endif
+  const std::string cmd = std::string(without_display ? render_env : "") + LIMBUS_EXE + " " + args + " 2>&1";
   RunResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
