@@ -63,6 +63,18 @@ TEST(DiskScene, EachFlagHasItsPointsColourAndLegendEntry) {
   EXPECT_NEAR(s.correction_magnification, 15.0 / std::hypot(2.0, 1.5), 1e-9);
 }
 
+TEST(DiskScene, InsetsSitOnTheLimbAndAtTheWorstPoint) {
+  const DiskSceneInput in = KnownInput();
+  const DiskScene s = BuildDiskScene(in);
+  ASSERT_EQ(s.insets.size(), 5u);
+  // Top of the display is the smallest line; right the largest column.
+  EXPECT_NEAR(s.insets[0].centre_px.y(), in.fitted_px.centre.y() - 149.1, 0.5);
+  EXPECT_NEAR(s.insets[1].centre_px.x(), in.fitted_px.centre.x() + 150.2, 0.5);
+  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(in.fitted_px.Implicit(s.insets[i].centre_px), 0.0, 1e-9);
+  // The worst kept point has the largest |residual|: kept point 49, 490 m.
+  EXPECT_NE(s.insets[4].label.find("490 m"), std::string::npos) << s.insets[4].label;
+}
+
 TEST(DiskScene, WindowLevelComesFromTheHistogram) {
   cv::Mat im(100, 100, CV_16U, cv::Scalar(1000));
   im(cv::Rect(0, 0, 50, 100)).setTo(30000);

@@ -175,6 +175,26 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   }
   for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
 
+  // Insets: top, right, bottom, left as shown (line 0 at the top), and the worst kept point.
+  const Ellipse& f = in.fitted_px;
+  auto extreme = [&](const Eigen::Vector2d& towards) {  // the ellipse point furthest that way
+    Eigen::Vector2d best = f.PointAt(0.0);
+    for (int i = 1; i < 720; ++i) {
+      const Eigen::Vector2d p = f.PointAt(2 * kPi * i / 720);
+      if (p.dot(towards) > best.dot(towards)) best = p;
+    }
+    return best;
+  };
+  scene.insets = {{"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
+  const ScenePoint* worst = nullptr;
+  for (const auto& p : in.points)
+    if (p.flag == "kept" && (!worst || std::abs(p.residual_m) > std::abs(worst->residual_m))) worst = &p;
+  if (worst) {
+    char label[96];
+    std::snprintf(label, sizeof label, "worst kept: %.0f m", worst->residual_m);
+    scene.insets.push_back({label, worst->pixel});
+  }
+
   // Legend: the two ellipses, the vector, then each point layer with its count.
   struct Entry {
     std::string text;

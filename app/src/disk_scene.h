@@ -60,6 +60,14 @@ struct DiskScene {
   double correction_magnification = 1.0;
   std::map<std::string, vtkSmartPointer<vtkPolyData>> points;  // by flag
   std::map<std::string, vtkSmartPointer<vtkActor>> layer_actors;  // "fitted", "reference", "correction", flags
+  // Magnified views of the limb where sub-pixel differences show: the top,
+  // right, bottom and left of the fitted ellipse and the kept point with the
+  // largest residual (pixel coordinates).
+  struct Inset {
+    std::string label;
+    Eigen::Vector2d centre_px;
+  };
+  std::vector<Inset> insets;
   vtkSmartPointer<vtkLegendBoxActor> legend;
   vtkSmartPointer<vtkTextActor> text;
   std::vector<std::string> legend_entries;

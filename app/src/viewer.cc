@@ -126,16 +126,41 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   window->SetSize(o.width_px, o.height_px);
   window->AddRenderer(scene.renderer);
   window->SetWindowName("limbus: disk result");
+  // Layout: the whole image above, a row of magnified limb insets below.
+  constexpr double kInsetRow = 0.2;
+  scene.renderer->SetViewport(0.0, kInsetRow, 1.0, 1.0);
+  auto aim = [](vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height) {
+    vtkCamera* camera = r->GetActiveCamera();
+    camera->ParallelProjectionOn();
+    camera->SetFocalPoint(centre_world.x(), centre_world.y(), 0.0);
+    camera->SetPosition(centre_world.x(), centre_world.y(), 1000.0);
+    camera->SetViewUp(0, 1, 0);
+    camera->SetParallelScale(half_height);
+    r->ResetCameraClippingRange();
+  };
   // Fixed camera: the whole image, parallel projection.
   const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
-  vtkCamera* camera = scene.renderer->GetActiveCamera();
-  camera->ParallelProjectionOn();
-  camera->SetFocalPoint(0.5 * (w - 1), -0.5 * (h - 1), 0.0);
-  camera->SetPosition(0.5 * (w - 1), -0.5 * (h - 1), 1000.0);
-  camera->SetViewUp(0, 1, 0);
-  const double aspect = static_cast<double>(o.width_px) / o.height_px;
-  camera->SetParallelScale(0.51 * std::max(h, w / aspect));
-  scene.renderer->ResetCameraClippingRange();
+  const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
+  aim(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
+  const int n_insets = static_cast<int>(scene.insets.size());
+  std::vector<vtkSmartPointer<vtkRenderer>> insets;
+  for (int i = 0; i < n_insets; ++i) {
+    auto r = vtkSmartPointer<vtkRenderer>::New();
+    r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, kInsetRow);
+    r->SetBackground(0.12, 0.12, 0.16);
+    if (scene.image_actor) r->AddActor(scene.image_actor);
+    for (const auto& [name, actor] : scene.layer_actors) r->AddActor(actor);
+    auto label = vtkSmartPointer<vtkTextActor>::New();
+    label->SetInput(scene.insets[static_cast<size_t>(i)].label.c_str());
+    label->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 80));
+    label->GetTextProperty()->SetColor(1, 1, 1);
+    label->SetPosition(4, 4);
+    r->AddActor2D(label);
+    const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
+    aim(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
+    window->AddRenderer(r);
+    insets.push_back(r);
+  }
 
   if (!o.screenshot.empty()) {
     window->SetOffScreenRendering(1);
