@@ -23,7 +23,7 @@ if(LIMBUS_BUILD_APP)
   find_package(VTK 9.1 REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersSources FiltersGeneral
     ImagingCore ImagingColor IOImage RenderingCore RenderingOpenGL2 RenderingFreeType
-    RenderingAnnotation InteractionStyle ChartsCore ViewsContext2D
+    RenderingAnnotation InteractionStyle ChartsCore ViewsContext2D RenderingContext2D
     RenderingContextOpenGL2)
 endif()
 

@@ -5,7 +5,16 @@
 #include <set>
 #include <vtkProperty.h>
 
+#include <vtkPropCollection.h>
+#include <vtkAxis.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkPlot.h>
+#include <vtkTable.h>
+
 #include "disk_scene.h"
+#include "viewer.h"
 #include "limbus/conventions.h"
 
 namespace limbus::app {
@@ -73,6 +82,22 @@ TEST(DiskScene, InsetsSitOnTheLimbAndAtTheWorstPoint) {
   for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(in.fitted_px.Implicit(s.insets[i].centre_px), 0.0, 1e-9);
   // The worst kept point has the largest |residual|: kept point 49, 490 m.
   EXPECT_NE(s.insets[4].label.find("490 m"), std::string::npos) << s.insets[4].label;
+}
+
+TEST(ResidualChart, OneSeriesPerRuleWithPointsAndTheKeptRangeFixed) {
+  const DiskSceneInput in = KnownInput();
+  const vtkSmartPointer<vtkRenderer> r = ResidualChartRenderer(in, ViewOptions{});
+  auto* actor = vtkContextActor::SafeDownCast(r->GetViewProps()->GetLastProp());
+  ASSERT_NE(actor, nullptr);
+  auto* chart = vtkChartXY::SafeDownCast(actor->GetScene()->GetItem(0));
+  ASSERT_NE(chart, nullptr);
+  EXPECT_EQ(chart->GetNumberOfPlots(), 5);  // every rule has points in this input
+  EXPECT_EQ(chart->GetPlot(0)->GetInput()->GetNumberOfRows(), 50);
+  // +-6 RMS of the kept residuals (0, 10, ..., 490 m): RMS 284.5 m.
+  double rms = 0;
+  for (int i = 0; i < 50; ++i) rms += 100.0 * i * i;
+  rms = std::sqrt(rms / 50);
+  EXPECT_NEAR(chart->GetAxis(vtkAxis::LEFT)->GetMaximum(), 6 * rms, 1e-9);
 }
 
 TEST(DiskScene, WindowLevelComesFromTheHistogram) {

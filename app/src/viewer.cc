@@ -6,7 +6,16 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <vtkAxis.h>
+#include <vtkBrush.h>
 #include <vtkCallbackCommand.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkFloatArray.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkTable.h>
 #include <vtkCamera.h>
 #include <vtkInteractorStyleImage.h>
 #include <vtkPNGWriter.h>
@@ -47,6 +56,61 @@ Ellipse EllipseFromJson(const nlohmann::json& j) {
 }
 
 }  // namespace
+
+vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& o) {
+  // Residual (m) against position angle about the fitted centre (deg), one
+  // point series per rule; the y range is +-6 RMS of the kept points so that
+  // the rejected ones pile up at the borders instead of flattening the rest.
+  double sum = 0;
+  int kept = 0;
+  for (const auto& p : input.points)
+    if (p.flag == "kept") sum += p.residual_m * p.residual_m, ++kept;
+  const double range = kept > 0 ? 6.0 * std::sqrt(sum / kept) : 1000.0;
+  auto chart = vtkSmartPointer<vtkChartXY>::New();
+  chart->SetTitle("residual (m) vs position angle (deg)");
+  chart->GetBackgroundBrush()->SetColor(0, 0, 0, 210);  // the layer above the image is not cleared
+  chart->GetTitleProperties()->SetFontSize(std::max(9, o.height_px / 80));
+  chart->GetTitleProperties()->SetColor(1, 1, 1);
+  for (int axis : {vtkAxis::BOTTOM, vtkAxis::LEFT}) {
+    chart->GetAxis(axis)->GetLabelProperties()->SetColor(1, 1, 1);
+    chart->GetAxis(axis)->GetLabelProperties()->SetFontSize(std::max(8, o.height_px / 90));
+    chart->GetAxis(axis)->SetTitle("");
+  }
+  chart->GetAxis(vtkAxis::BOTTOM)->SetRange(-180, 180);
+  chart->GetAxis(vtkAxis::BOTTOM)->SetBehavior(vtkAxis::FIXED);
+  chart->GetAxis(vtkAxis::LEFT)->SetRange(-range, range);
+  chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+  for (const auto& style : PointLayerStyles()) {
+    auto table = vtkSmartPointer<vtkTable>::New();
+    auto x = vtkSmartPointer<vtkFloatArray>::New();
+    auto y = vtkSmartPointer<vtkFloatArray>::New();
+    x->SetName("angle");
+    y->SetName(style.flag.c_str());
+    for (const auto& p : input.points) {
+      if (p.flag != style.flag) continue;
+      const Eigen::Vector2d d = p.pixel - input.fitted_px.centre;
+      x->InsertNextValue(static_cast<float>(DegFromRad(std::atan2(-d.y(), d.x()))));
+      y->InsertNextValue(static_cast<float>(std::clamp(p.residual_m, -range, range)));
+    }
+    if (x->GetNumberOfTuples() == 0) continue;
+    table->AddColumn(x);
+    table->AddColumn(y);
+    vtkPlot* plot = chart->AddPlot(vtkChart::POINTS);
+    plot->SetInputData(table, 0, 1);
+    plot->SetColor(static_cast<unsigned char>(255 * style.colour.r), static_cast<unsigned char>(255 * style.colour.g),
+                   static_cast<unsigned char>(255 * style.colour.b), 255);
+    static_cast<vtkPlotPoints*>(plot)->SetMarkerSize(style.flag == "kept" ? 2.0f : 4.0f);
+  }
+  auto scene2d = vtkSmartPointer<vtkContextScene>::New();
+  scene2d->AddItem(chart);
+  auto actor = vtkSmartPointer<vtkContextActor>::New();
+  actor->SetScene(scene2d);
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->SetBackground(0.0, 0.0, 0.0);
+  renderer->AddActor(actor);
+  scene2d->SetRenderer(renderer);
+  return renderer;
+}
 
 void ParseSize(const std::string& text, ViewOptions* o) {
   int w = 0, h = 0;
@@ -142,6 +206,12 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
   const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
   aim(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
+  // Residual against position angle, kept and rejected points, over the main view's lower right.
+  vtkSmartPointer<vtkRenderer> chart_renderer = ResidualChartRenderer(input, o);
+  chart_renderer->SetViewport(0.58, kInsetRow + 0.01, 0.995, kInsetRow + 0.30);
+  chart_renderer->SetLayer(1);
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(chart_renderer);
   const int n_insets = static_cast<int>(scene.insets.size());
   std::vector<vtkSmartPointer<vtkRenderer>> insets;
   for (int i = 0; i < n_insets; ++i) {

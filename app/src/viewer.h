@@ -22,6 +22,9 @@ DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& ima
 // Reads a report written by `limbus disk` and the image and points it names.
 DiskSceneInput SceneInputFromReportFile(const std::string& report_path);
 
+// The residual-against-position-angle chart (VTK charts), in its own renderer.
+vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);
+
 // Renders (starting Xvfb when there is no display); returns the exit status.
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
 
