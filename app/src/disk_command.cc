@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "commands.h"
@@ -13,39 +14,12 @@ namespace limbus::app {
 namespace {
 
 struct DiskOptions {
-  std::string image, meta, report, points, screenshot, size = "1024x1024", fit = "geometric", edge_mode = "area", local_level = "visible";
-  double limb_height_m = 0.0;
-  int polynomial_degree = 1;
+  std::string image, meta, report, points, screenshot, size = "1024x1024";
+  DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
 };
 
 int RunDisk(const DiskOptions& o) {
-  DiskPipelineOptions po;
-  const auto method = FitMethodFromString(o.fit);
-  if (!method) throw UsageError("--fit: expected one of paper, known-ratio, halir-flusser, geometric; got \"" + o.fit + "\"");
-  po.fit_method = *method;
-  if (o.edge_mode == "paper") {
-    po.edge_mode = EdgeMode::kPaper;
-  } else if (o.edge_mode == "marching-squares") {
-    po.edge_mode = EdgeMode::kMarchingSquares;
-  } else if (o.edge_mode == "area") {
-    po.edge_mode = EdgeMode::kArea;
-  } else {
-    throw UsageError("--edge-mode: expected area, marching-squares or paper; got \"" + o.edge_mode + "\"");
-  }
-  if (o.local_level == "always") {
-    po.local_level = LocalLevel::kAlways;
-  } else if (o.local_level == "never") {
-    po.local_level = LocalLevel::kNever;
-  } else if (o.local_level == "visible") {
-    po.local_level = LocalLevel::kVisibleOnly;
-  } else {
-    throw UsageError("--local-level: expected visible, always or never; got \"" + o.local_level + "\"");
-  }
-  if (!(o.limb_height_m >= 0.0 && o.limb_height_m <= 200e3)) throw UsageError("--limb-height-m: expected a number in [0, 200000]");
-  if (o.polynomial_degree < 1 || o.polynomial_degree > 5) throw UsageError("--degree: expected 1 to 5");
-  po.limb_height_m = o.limb_height_m;
-  po.polynomial_degree = o.polynomial_degree;
-
+  const DiskPipelineOptions& po = o.pipeline;
   const ImageMetadata meta = LoadImageMetadata(o.meta);
   const cv::Mat image = ReadGreyImage(o.image);
   DiskReport report;
@@ -89,14 +63,25 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--meta", o->meta, "Nominal image metadata JSON")->required();
   sub->add_option("--report", o->report, "Output report JSON")->required();
   sub->add_option("--points", o->points, "Output CSV of every edge point with its flag and residual");
-  sub->add_option("--fit", o->fit, "Ellipse fit: paper, known-ratio, halir-flusser, geometric (default)");
-  sub->add_option("--edge-mode", o->edge_mode, "Edge points: area (default), marching-squares or paper");
-  sub->add_option("--local-level", o->local_level,
-                  "Edge level per point from the pixels either side: visible (default: visible bands only), always, never");
-  sub->add_option("--limb-height-m", o->limb_height_m, "Apparent limb height of the atmosphere to compensate, m");
+  const std::map<std::string, FitMethod> fits = {{"paper", FitMethod::kPaperConic}, {"known-ratio", FitMethod::kKnownRatio},
+                                                 {"halir-flusser", FitMethod::kHalirFlusser}, {"geometric", FitMethod::kGeometric}};
+  const std::map<std::string, EdgeMode> edges = {{"area", EdgeMode::kArea}, {"marching-squares", EdgeMode::kMarchingSquares},
+                                                 {"paper", EdgeMode::kPaper}};
+  const std::map<std::string, LocalLevel> levels = {{"visible", LocalLevel::kVisibleOnly}, {"always", LocalLevel::kAlways},
+                                                    {"never", LocalLevel::kNever}};
+  sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
+      ->transform(CLI::CheckedTransformer(fits, CLI::ignore_case));
+  sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")
+      ->transform(CLI::CheckedTransformer(edges, CLI::ignore_case));
+  sub->add_option("--local-level", o->pipeline.local_level,
+                  "Edge level per point from the pixels either side (default: visible bands only)")
+      ->transform(CLI::CheckedTransformer(levels, CLI::ignore_case));
+  sub->add_option("--limb-height-m", o->pipeline.limb_height_m, "Apparent limb height of the atmosphere to compensate, m")
+      ->check(CLI::Range(0.0, 200e3));
   sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
-  sub->add_option("--degree", o->polynomial_degree, "Degree of the geo-referencing polynomial (default 1)");
+  sub->add_option("--degree", o->pipeline.polynomial_degree, "Degree of the geo-referencing polynomial (default 1)")
+      ->check(CLI::Range(1, 5));
   return {sub, [o] { return RunDisk(*o); }};
 }
 

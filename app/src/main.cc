@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Help and version print and exit 0; every other parse or validation error is bad input: 2.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
   }
   if (show_version) {
     std::cout << limbus::app::VersionReport();
