@@ -4,7 +4,8 @@
 // Kanatani-Cramer-Rao bound for the same point noise.
 //
 //   build/tests/bench/limbus_disk_monte_carlo --case a --images 100 [--threads 2] [--json out.json]
-//   (--case may also name a scenario file: its own noise, with random true errors)
+//   (--case may also name a scenario file: its own noise, with random true errors;
+//   --min-coverage-deg sets the coverage below which the tilt is fixed, default 180)
 //
 // Cases: a) SEVIRI-like infrared full disk, strong impulse and additive-
 // multiplicative noise; b) visible, 80 % of the disk unlit; c) visible, 90 %
@@ -179,6 +180,7 @@ int main(int argc, char** argv) {
   std::string case_id = "a", json_path;
   int images = 100, threads = 2;
   unsigned seed = 20241212;
+  double min_coverage_deg = 180.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -187,8 +189,10 @@ int main(int argc, char** argv) {
     else if (a == "--threads") threads = std::stoi(next());
     else if (a == "--seed") seed = static_cast<unsigned>(std::stoul(next()));
     else if (a == "--json") json_path = next();
+    else if (a == "--min-coverage-deg") min_coverage_deg = std::stod(next());
     else {
-      std::fprintf(stderr, "usage: %s --case a|b|c|d [--images N] [--threads T] [--seed S] [--json FILE]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
+                   " [--min-coverage-deg D]\n", argv[0]);
       return 2;
     }
   }
@@ -221,6 +225,7 @@ int main(int argc, char** argv) {
         const std::string run = c.limb_heights_m.size() > 1 && limb_height > 0 ? c.name + "+" : c.name;
         DiskPipelineOptions o;
         o.limb_height_m = limb_height;
+        o.min_coverage_for_tilt_rad = RadFromDeg(min_coverage_deg);
         std::map<std::string, std::optional<Corrections>> results;
         std::optional<DiskReport> report;
         try {
@@ -238,6 +243,7 @@ int main(int argc, char** argv) {
         const ReferenceEllipse& ref = report->reference;
         EllipseFitOptions fo;
         fo.known_axis_ratio = ref.AxisRatio();
+        fo.min_coverage_for_tilt_rad = o.min_coverage_for_tilt_rad;
         bool constrained = false;
         for (FitMethod m : AllFitMethods()) {
           const EllipseFit f = FitEllipse(kept, m, fo);
