@@ -35,13 +35,11 @@ double EdgeByArea(const cv::Mat& im, int fixed, int from, int to, bool along_row
   return from - 0.5 * dir + dir * sum;
 }
 
-TEST(DiskSimulator, FlatDiskEdgeLiesWithinTwoHundredthsOfAPixelOfTheTrueLimbAllAround) {
-  const DiskScenario sc = FlatBrightDisk();
-  const SimulatedDisk sim = SimulateDisk(sc);
+// Worst distance of the 50 % crossing from the true limb at 720 places.
+double WorstEdgeError(const SimulatedDisk& sim) {
   const ImagingGeometry truth = sim.truth.true_metadata.Geometry();
   const Ellipse limb = sim.truth.apparent_limb_px.ellipse;
   double worst = 0.0;
-  int measured = 0;
   for (int k = 0; k < 720; ++k) {
     const double t = 2 * kPi * k / 720;
     const Eigen::Vector2d p = limb.PointAt(t);
@@ -60,14 +58,22 @@ TEST(DiskSimulator, FlatDiskEdgeLiesWithinTwoHundredthsOfAPixelOfTheTrueLimbAllA
       const Eigen::Vector2d mid = 0.5 * (in + outside);
       (truth.GroundPointFromPixel(mid) ? in : outside) = mid;
     }
-    const double true_edge = along_row ? in.x() : in.y();
-    worst = std::max(worst, std::abs(edge - true_edge));
-    ++measured;
+    worst = std::max(worst, std::abs(edge - (along_row ? in.x() : in.y())));
   }
-  EXPECT_EQ(measured, 720);
+  return worst;
+}
+
+TEST(DiskSimulator, FlatDiskEdgeLiesWithinTwoHundredthsOfAPixelOfTheTrueLimbAllAround) {
+  DiskScenario sc = FlatBrightDisk();
+  const double worst = WorstEdgeError(SimulateDisk(sc));
   EXPECT_LT(worst, 0.02);
-  std::printf("[ edge     ] flat disk, 4x4 + analytic limb: worst |50%% crossing - true limb| = %.4f px over %d places\n",
-              worst, measured);
+  // Why the limb is integrated analytically: the 4 x 4 grid alone quantises
+  // an axis-aligned edge to a quarter pixel.
+  sc.render.analytic_limb = false;
+  const double worst_grid = WorstEdgeError(SimulateDisk(sc));
+  EXPECT_GT(worst_grid, 0.05);
+  std::printf("[ edge     ] flat disk: worst |50%% crossing - true limb| = %.4f px with the analytic limb, %.4f px with 4x4 only\n",
+              worst, worst_grid);
 }
 
 TEST(DiskSimulator, TruthCorrectionsAreTheTrueErrors) {

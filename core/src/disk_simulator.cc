@@ -276,7 +276,7 @@ class RowRays {
 class PixelIntegrator {
  public:
   PixelIntegrator(const TrueView& view, const RenderOptions& render)
-      : view_(view), n_(render.supersampling), everywhere_(render.supersample_everywhere) {}
+      : view_(view), n_(render.supersampling), everywhere_(render.supersample_everywhere), analytic_(render.analytic_limb) {}
 
   struct Result {
     double value = 0.0;
@@ -291,7 +291,7 @@ class PixelIntegrator {
     const double f = view_.LimbDistancePx(d);
     const double centre_value = view_.Radiance(d, &r.centre_hit, &r.sun_cosine);
     if (std::abs(f) < kLimbBandPx) {
-      r.value = LimbPixel(rays, i, c, f);
+      r.value = analytic_ ? LimbPixel(rays, i, c, f) : GridMean(rays, i);
     } else if (n_ > 1 && (everywhere_ || (r.centre_hit && view_.has_texture()) ||
                           (!r.centre_hit && f < view_.halo_extent_px() + kLimbBandPx))) {
       r.value = GridMean(rays, i);
@@ -339,6 +339,7 @@ class PixelIntegrator {
   const TrueView& view_;
   int n_;
   bool everywhere_;
+  bool analytic_;
 };
 
 Ellipse ReferenceAsEllipse(const ReferenceEllipse& r) { return {Eigen::Vector2d::Zero(), r.semi_major_m, r.semi_minor_m, 0.0}; }

@@ -77,6 +77,9 @@ struct RenderOptions {
   int bits = 16;                      // 8 or 16
   int supersampling = 4;              // N of the N x N sample grid, 1..16
   bool supersample_everywhere = false;
+  // Integrate the limb analytically (true) or with the N x N grid only, for
+  // comparison: a 4 x 4 grid alone leaves up to 0.11 px of edge error.
+  bool analytic_limb = true;
   double psf_sigma_px = 0.0;          // Gaussian point-spread function, 0 = none
 };
 
