@@ -1,5 +1,6 @@
 // The disk pipeline stage by stage on synthetic truth, its failure modes, and
 // end to end on the sample scenarios.
+#include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -58,13 +59,17 @@ TEST(DiskPipeline, AreaEdgePointsOfANoiseFreeRenderAreWithinFiveHundredthsOfAPix
 TEST(DiskPipeline, NoiseFreeCorrectionsMatchTheTruth) {
   const SimulatedDisk sim = SimulateDisk(test::FlatBrightDisk());
   const DiskReport r = RunDiskPipeline(sim.image, sim.metadata);
-  EXPECT_NEAR(r.corrections.pitch_arcsec, sim.truth.pitch_arcsec, 0.1);
-  EXPECT_NEAR(r.corrections.roll_arcsec, sim.truth.roll_arcsec, 0.1);
-  EXPECT_NEAR(r.corrections.altitude_m, sim.truth.altitude_m, 200.0);
+  // Measured: 0.0001" and 0.0009", 8 m.
+  EXPECT_NEAR(r.corrections.pitch_arcsec, sim.truth.pitch_arcsec, 0.01);
+  EXPECT_NEAR(r.corrections.roll_arcsec, sim.truth.roll_arcsec, 0.01);
+  EXPECT_NEAR(r.corrections.altitude_m, sim.truth.altitude_m, 30.0);
   EXPECT_NEAR(r.corrections.scale_epsilon, 1.0, 1e-5);
   // The paper's (24) is off by the oblique-cone factor 1 / cos^2 theta = 1.023.
   EXPECT_NEAR(r.corrections.pitch_paper_arcsec / sim.truth.pitch_arcsec, 1.023, 0.003);
   EXPECT_EQ(r.counts.at(PointFlag::kRadius16), 0);
+  std::printf("[ noisefree] pitch %+.4f roll %+.4f arcsec, altitude %+.1f m off the truth\n",
+              r.corrections.pitch_arcsec - sim.truth.pitch_arcsec, r.corrections.roll_arcsec - sim.truth.roll_arcsec,
+              r.corrections.altitude_m - sim.truth.altitude_m);
 }
 
 std::vector<EdgePointRecord> CleanLimb(const Ellipse& e, int n, double sigma, unsigned seed) {
@@ -121,41 +126,35 @@ TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
   EXPECT_LT(rejected, 30 + 50);  // about 0.3 % of clean Gaussian points per pass at 3 sigma
 }
 
+void ExpectPipelineError(const std::function<void()>& run, const std::string& message, const std::string& what) {
+  try {
+    run();
+    ADD_FAILURE() << "no error for " << what;
+  } catch (const DiskPipelineError& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
 TEST(DiskPipeline, FailureModesGiveTheirMessages) {
   // No disk: an empty (dark) image with valid metadata.
   {
     const DiskScenario sc = test::SmallScenario();
     const cv::Mat dark(928, 928, CV_16U, cv::Scalar(500));
-    try {
-      RunDiskPipeline(dark, sc.nominal);
-      ADD_FAILURE() << "no error for a dark image";
-    } catch (const DiskPipelineError& e) {
-      EXPECT_NE(std::string(e.what()).find("no disk found"), std::string::npos) << e.what();
-    }
+    ExpectPipelineError([&] { RunDiskPipeline(dark, sc.nominal); }, "no disk found", "no error for a dark image");
   }
   // Disk out of frame: a corner crop that the model says holds no disk.
   {
     DiskScenario sc = test::SmallScenario();
     sc.crop = CropWindow{0, 0, 60, 60};
     const SimulatedDisk sim = SimulateDisk(sc);
-    try {
-      RunDiskPipeline(sim.image, sim.metadata);
-      ADD_FAILURE() << "no error for a frame without the disk";
-    } catch (const DiskPipelineError& e) {
-      EXPECT_NE(std::string(e.what()).find("out of frame"), std::string::npos) << e.what();
-    }
+    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata); }, "out of frame", "no error for a frame without the disk");
   }
   // Night: a visible image at local midnight.
   {
     DiskScenario sc = test::SmallScenario(Band::kVisible);
     sc.nominal.utc = UtcTime::Parse("2024-03-20T00:07:00Z");
     const SimulatedDisk sim = SimulateDisk(sc);
-    try {
-      RunDiskPipeline(sim.image, sim.metadata);
-      ADD_FAILURE() << "no error at night";
-    } catch (const DiskPipelineError& e) {
-      EXPECT_NE(std::string(e.what()).find("night image"), std::string::npos) << e.what();
-    }
+    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata); }, "night image", "no error at night");
   }
   // Too few points: a crop holding a short piece of the limb.
   {
@@ -164,12 +163,7 @@ TEST(DiskPipeline, FailureModesGiveTheirMessages) {
     const SimulatedDisk sim = SimulateDisk(sc);
     DiskPipelineOptions o;
     o.min_points = 200;
-    try {
-      RunDiskPipeline(sim.image, sim.metadata, o);
-      ADD_FAILURE() << "no error for a few points";
-    } catch (const DiskPipelineError& e) {
-      EXPECT_NE(std::string(e.what()).find("too few edge points"), std::string::npos) << e.what();
-    }
+    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata, o); }, "too few edge points", "no error for a few points");
   }
   // Size mismatch: the file and its metadata disagree.
   EXPECT_THROW(RunDiskPipeline(cv::Mat(10, 10, CV_8U, cv::Scalar(0)), test::SmallScenario().nominal), InputError);

@@ -104,7 +104,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   // The image, flipped so that line 0 is at the top (y = 0) and line n at y = -n.
   if (!in.image.empty()) {
     cv::Mat grey16;
-    in.image.convertTo(grey16, CV_16U, in.image.depth() == CV_8U ? 1.0 : 1.0);
+    in.image.convertTo(grey16, CV_16U);  // 8-bit values stay 0..255; window/level comes from the same values
     auto data = vtkSmartPointer<vtkImageData>::New();
     data->SetDimensions(grey16.cols, grey16.rows, 1);
     data->SetOrigin(0.0, -(grey16.rows - 1.0), 0.0);

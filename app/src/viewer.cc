@@ -213,7 +213,6 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   window->SetNumberOfLayers(2);
   window->AddRenderer(chart_renderer);
   const int n_insets = static_cast<int>(scene.insets.size());
-  std::vector<vtkSmartPointer<vtkRenderer>> insets;
   for (int i = 0; i < n_insets; ++i) {
     auto r = vtkSmartPointer<vtkRenderer>::New();
     r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, kInsetRow);
@@ -228,8 +227,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     r->AddActor2D(label);
     const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
     aim(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
-    window->AddRenderer(r);
-    insets.push_back(r);
+    window->AddRenderer(r);  // the window keeps a reference
   }
 
   if (!o.screenshot.empty()) {

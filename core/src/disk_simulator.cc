@@ -522,11 +522,7 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
 }
 
 DiskScenario LoadDiskScenario(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path.string() + ": cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseDiskScenario(text.str(), path.string(), path.parent_path());
+  return ParseDiskScenario(internal::ReadTextFile<ScenarioError>(path, "scenario file"), path.string(), path.parent_path());
 }
 
 SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progress) {

@@ -66,11 +66,13 @@ double RmsResidual(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
 
 // Gauss-Newton covariance of the geometric residuals at `e`, for the free
 // parameters in `free` (the rest held); b tied to a / ratio when ratio > 0.
+// The point sigma is the residual RMS corrected for the degrees of freedom.
 std::optional<Matrix5d> GeometricCovariance(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts,
-                                            const std::vector<int>& free, double ratio, double sigma) {
+                                            const std::vector<int>& free, double ratio, double rms_residual) {
   const int p = static_cast<int>(free.size());
   const int n = static_cast<int>(pts.size());
   if (n <= p) return std::nullopt;
+  const double sigma = rms_residual * std::sqrt(static_cast<double>(n) / static_cast<double>(n - p));
   Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
   const Vector5d x0 = Pack(e);
   const double scale = std::max(e.semi_major, 1e-300);
@@ -114,9 +116,7 @@ EllipseFit Finish(EllipseFit fit, const Conic& conic, const std::vector<Eigen::V
   fit.ok = true;
   fit.ellipse = *e;
   fit.rms_residual = RmsResidual(*e, pts);
-  const double dof = static_cast<double>(pts.size()) - 5.0;
-  fit.covariance = GeometricCovariance(*e, pts, {0, 1, 2, 3, 4}, 0.0,
-                                       fit.rms_residual * std::sqrt(static_cast<double>(pts.size()) / dof));
+  fit.covariance = GeometricCovariance(*e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual);
   return fit;
 }
 
@@ -213,8 +213,7 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
     if (f.tilt_fixed) f.ellipse.tilt_rad = 0.0;
     f.rms_residual = RmsResidual(f.ellipse, pts);
     const std::vector<int> free = f.tilt_fixed ? std::vector<int>{0, 1, 2} : std::vector<int>{0, 1, 2, 4};
-    const double dof = static_cast<double>(pts.size()) - static_cast<double>(free.size());
-    f.covariance = GeometricCovariance(f.ellipse, pts, free, k, f.rms_residual * std::sqrt(static_cast<double>(pts.size()) / dof));
+    f.covariance = GeometricCovariance(f.ellipse, pts, free, k, f.rms_residual);
     if (f.tilt_fixed) {
       std::ostringstream msg;
       msg << "tilt fixed to 0: the points cover " << DegFromRad(f.coverage_rad) << " deg of position angle (< "
@@ -332,9 +331,7 @@ EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const
   fit.ok = true;
   fit.ellipse = {{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, a, a / o.known_axis_ratio, 0.0};
   fit.rms_residual = RmsResidual(fit.ellipse, pts);
-  const double dof = static_cast<double>(pts.size()) - 3.0;
-  fit.covariance = GeometricCovariance(fit.ellipse, pts, {0, 1, 2}, o.known_axis_ratio,
-                                       fit.rms_residual * std::sqrt(static_cast<double>(pts.size()) / dof));
+  fit.covariance = GeometricCovariance(fit.ellipse, pts, {0, 1, 2}, o.known_axis_ratio, fit.rms_residual);
   std::ostringstream msg;
   msg << "axis ratio fixed to the reference's and tilt to 0: the points cover " << DegFromRad(coverage)
       << " deg of position angle (< " << DegFromRad(o.min_coverage_for_tilt_rad) << " deg needed)";
@@ -370,8 +367,7 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   fit.ok = true;
   fit.ellipse = e;
   fit.rms_residual = RmsResidual(e, pts);
-  const double dof = static_cast<double>(pts.size()) - 5.0;
-  fit.covariance = GeometricCovariance(e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual * std::sqrt(static_cast<double>(pts.size()) / dof));
+  fit.covariance = GeometricCovariance(e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual);
   return fit;
 }
 

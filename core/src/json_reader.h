@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <initializer_list>
 #include <optional>
@@ -29,6 +31,16 @@ inline NumberRule InRange(double lo, double hi) {
   std::ostringstream s;
   s << "a finite number in [" << lo << ", " << hi << "]";
   return {[lo, hi](double v) { return v >= lo && v <= hi; }, s.str()};
+}
+
+// The whole file as text; throws Error("<path>: cannot open the <what>").
+template <typename Error>
+std::string ReadTextFile(const std::filesystem::path& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot open the " + what);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 template <typename Error>

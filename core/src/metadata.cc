@@ -135,11 +135,7 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
 }
 
 ImageMetadata LoadImageMetadata(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MetadataError(path.string() + ": cannot open the metadata file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseImageMetadata(text.str(), path.string());
+  return ParseImageMetadata(internal::ReadTextFile<MetadataError>(path, "metadata file"), path.string());
 }
 
 std::string ImageMetadataToJson(const ImageMetadata& m) {

@@ -60,7 +60,7 @@ std::string UtcForLitShare(const ImageMetadata& meta, double target) {
   // The lit share seen from the satellite falls through the evening; search minutes after 18:00.
   const ImagingGeometry g = meta.Geometry();
   auto lit_share = [&](const UtcTime& t) {
-    const Eigen::Vector3d sun = SunDirectionInEcef(t), p0 = g.satellite().position_in_ecef_m;
+    const Eigen::Vector3d sun = SunDirectionInEcef(t);
     long long hits = 0, lit = 0;
     for (int n = 0; n < meta.height_px; n += 16)
       for (int m = 0; m < meta.width_px; m += 16) {
@@ -69,7 +69,6 @@ std::string UtcForLitShare(const ImageMetadata& meta, double target) {
         ++hits;
         lit += g.body().Normal(*x).dot(sun) > 0;
       }
-    (void)p0;
     return static_cast<double>(lit) / static_cast<double>(hits);
   };
   UtcTime t = UtcTime::Parse("2024-03-20T18:00:00Z");
