@@ -13,6 +13,9 @@ add_library(limbus_core SHARED
   src/satellite.cc
   src/sensor_model.cc
   src/sun.cc
+  src/target_geolocation.cc
+  src/target_observations.cc
+  src/target_simulation.cc
   src/utc_time.cc
   src/version.cc
 )

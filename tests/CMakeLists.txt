@@ -11,7 +11,9 @@ add_executable(limbus_core_tests
   metadata_test.cc
   reference_ellipse_test.cc
   sensor_model_test.cc
-  sun_test.cc)
+  sun_test.cc
+  target_geolocation_test.cc
+  target_simulation_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ
                       nlohmann_json::nlohmann_json limbus_warnings)

@@ -126,6 +126,20 @@ class JsonReader {
     return {CheckNumber(key + "[0]", v[0], rule), CheckNumber(key + "[1]", v[1], rule)};
   }
 
+  // A 3x3 matrix as an array of 3 rows of 3 numbers.
+  Eigen::Matrix3d Matrix3(const std::string& key) const {
+    const std::string text = "an array of 3 rows, each an array of 3 finite numbers";
+    const nlohmann::json& v = Get(key, text);
+    if (!v.is_array() || v.size() != 3) Fail(key, text, v);
+    Eigen::Matrix3d out;
+    for (int r = 0; r < 3; ++r) {
+      if (!v[r].is_array() || v[r].size() != 3) Fail(key + "[" + std::to_string(r) + "]", "an array of 3 numbers", v[r]);
+      for (int c = 0; c < 3; ++c)
+        out(r, c) = CheckNumber(key + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", v[r][c], AnyFinite());
+    }
+    return out;
+  }
+
   bool BoolOr(const std::string& key, bool fallback) const {
     if (!Has(key)) return fallback;
     const nlohmann::json& v = Get(key, "true or false");
