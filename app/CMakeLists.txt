@@ -16,6 +16,7 @@ add_executable(limbus
   src/disk_command.cc
   src/geo_command.cc
   src/simulate_command.cc
+  src/targets_command.cc
   src/version_command.cc
   src/view_command.cc)
 target_link_libraries(limbus PRIVATE limbus_viewer limbus_warnings)

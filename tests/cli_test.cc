@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -207,6 +208,62 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   // Bad input: exit status 2.
   EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status, 2);
   EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_targets_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string report = (dir / "t2.json").string(), obs = (dir / "obs.json").string();
+  const RunResult r = RunLimbus("targets simulate --table 2 --variants 20 --seed 5 --report " + report +
+                                " --write-obs " + obs + " --obs-area B --obs-target 13");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  for (const char* text : {"Table 2 of Tkachenko 2018: 20 Monte Carlo variants, seed 5", "Area A (10 km), sines",
+                           "Area B (20 km), optimal", "ratio limbus/paper", "at target 7"})
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << " missing from:\n" << r.output;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  for (const char* area : {"A", "B"})
+    for (const char* method : {"collinearity", "sines", "optimal"})
+      for (const char* axis : {"sigma_x", "sigma_y", "sigma_z"}) {
+        const auto& m = j["areas"][area][method][axis];
+        ASSERT_EQ(m.size(), 4u) << area << " " << method << " " << axis;
+        for (const auto& row : m) {
+          ASSERT_EQ(row.size(), 4u);
+          for (const auto& v : row) EXPECT_GT(v.get<double>(), 0.5);
+        }
+      }
+  // The paper's numbers travel beside ours, in the same layout.
+  EXPECT_DOUBLE_EQ(j["areas"]["B"]["paper"]["sigma_z"][0][3].get<double>(), 45.1);
+
+  const std::string solved = (dir / "solved.json").string();
+  const RunResult s = RunLimbus("targets solve " + obs + " --report " + solved);
+  ASSERT_EQ(s.exit_status, 0) << s.output;
+  EXPECT_NE(s.output.find("area B, target 13, variant 1"), std::string::npos) << s.output;
+  std::ifstream sin(solved);
+  const auto k = nlohmann::json::parse(sin);
+  ASSERT_EQ(k["rays"].size(), 12u);
+  for (const char* method : {"collinearity", "sines", "optimal"}) {
+    Eigen::Vector3d p, t;
+    for (int i = 0; i < 3; ++i) {
+      p[i] = k["estimates"][method]["position_m"][i].get<double>();
+      t[i] = k["truth_m"][i].get<double>();
+    }
+    EXPECT_LT((p - t).norm(), 100.0) << method;  // ~5 sigma of table 2's errors
+  }
+  EXPECT_EQ(k["estimates"]["optimal"]["covariance_m2"].size(), 3u);
+
+  // Bad input: the file and the field are named, exit status 2.
+  const std::string bad = (dir / "bad.json").string();
+  std::ofstream(bad) << R"({"exposures": [{"camera_position_m": [7e6, 0, 0], "direction": [1, 0, 0], "direction_sigma_arcsec": 5}]})";
+  const RunResult b = RunLimbus("targets solve " + bad);
+  EXPECT_EQ(b.exit_status, 2);
+  EXPECT_NE(b.output.find("exposures[0].position_sigma_m"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find(bad), std::string::npos) << b.output;
+  EXPECT_EQ(RunLimbus("targets solve " + (dir / "missing.json").string()).exit_status, 2);
+  EXPECT_EQ(RunLimbus("targets simulate --table 3").exit_status, 2);
+  EXPECT_EQ(RunLimbus("targets simulate --variants 0").exit_status, 2);
+  EXPECT_EQ(RunLimbus("targets solve " + obs + " --method best").exit_status, 2);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 
