@@ -277,6 +277,8 @@ void TargetSimulationConfig::Validate() const {
   if (!(calibration_star_field_deg > 0.0 && calibration_star_field_deg <= 20.0))
     fail("calibration_star_field_deg", "a number in (0, 20]", calibration_star_field_deg);
   if (!(gps_sigma_m >= 0.0 && gps_sigma_m <= 1e4)) fail("gps_sigma_m", "a number in [0, 1e4]", gps_sigma_m);
+  if (!(pointing_sigma_arcsec >= 0.0 && pointing_sigma_arcsec <= 3600.0))
+    fail("pointing_sigma_arcsec", "a number in [0, 3600]", pointing_sigma_arcsec);
   if (!(focal_length_rel_sigma >= 0.0 && focal_length_rel_sigma <= 0.1))
     fail("focal_length_rel_sigma", "a number in [0, 0.1]", focal_length_rel_sigma);
   if (!(variants >= 1 && variants <= 1000000)) fail("variants", "an integer in [1, 1e6]", variants);
@@ -379,10 +381,12 @@ SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int varian
   for (const ExposureGeometry& e : pass.geometry.exposures) {
     const Eigen::Vector3d delta = Normal3(rng, tracker_sigma) + variant_errors.tracker_bias_rad;
     const Eigen::Vector3d gps = Normal3(rng, gps_sigma);
+    const Eigen::Matrix3d j_from_camera_true =
+        e.j_from_camera * ExpRotation(Normal3(rng, Eigen::Vector3d::Constant(c.pointing_sigma_arcsec * kRadPerArcsec)));
     // C_JK as processed: C_JE (star tracker, with its error) C_EK (calibrated).
-    const Eigen::Matrix3d j_from_camera_used = e.j_from_camera * ExpRotation(delta) * calibration;
+    const Eigen::Matrix3d j_from_camera_used = j_from_camera_true * ExpRotation(delta) * calibration;
     for (int t = 0; t < 16; ++t) {
-      const Eigen::Vector3d toward_target = e.j_from_camera.transpose() * (pass.geometry.targets_m[t] - e.camera_position_m);
+      const Eigen::Vector3d toward_target = j_from_camera_true.transpose() * (pass.geometry.targets_m[t] - e.camera_position_m);
       const Eigen::Vector3d image = ImageDirection(c, toward_target.normalized(), variant_errors.focal_scale);
       const Eigen::Vector3d e_camera = -image;  // paper's e: target -> camera
       TargetRay ray;

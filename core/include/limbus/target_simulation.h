@@ -32,6 +32,8 @@
 //     tracker's accuracy; its defaults give the paper's residual with Table
 //     1's tracker). README: why the given residual is the default;
 //   - GPS: 3 m per axis, per exposure;
+//   - aiming: exact on average, with a per-exposure control error
+//     (pointing_sigma_arcsec) that only moves the targets on the detector;
 //   - pixel quantisation: the image point rounds to the centre of its 9 um
 //     pixel (focal length a parameter, 0.75 m by default: 8 m on the ground
 //     at nadir from 670 km);
@@ -80,6 +82,11 @@ struct TargetSimulationConfig {
   int calibration_stars_per_frame = 4;  // evenly on a ring, random angle and sub-pixel offset per frame
   double calibration_star_field_deg = 0.218;  // ring radius (field angle)
   double gps_sigma_m = 3.0;
+  // Attitude-control error of the aiming, per exposure: the true attitude
+  // differs from exact aiming by this (known through the star tracker), so
+  // target 7 lands at a random sub-pixel place instead of exactly on the
+  // centre of the boresight pixel, where it would have no quantisation error.
+  double pointing_sigma_arcsec = 30.0;
   double focal_length_rel_sigma = 0.0;  // extra term, per variant; 0 = the paper's budget
   // Monte Carlo.
   int variants = 100;
