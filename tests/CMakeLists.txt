@@ -22,6 +22,7 @@ gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 if(LIMBUS_BUILD_APP)
   add_executable(limbus_cli_tests cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<BOOL:${LIMBUS_SANITIZE}>:LIMBUS_SANITIZE_BUILD>)
   target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
@@ -42,7 +43,21 @@ if(LIMBUS_BUILD_BENCHMARKS)
 endif()
 
 if(LIMBUS_BUILD_APP)
+  # Plugins for the loader's tests, in one directory with a file that is not a library.
+  set(TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_plugins)
+  foreach(name abi_mismatch missing_symbol failing)
+    add_library(limbus_test_${name} MODULE plugins/${name}_plugin.c)
+    target_link_libraries(limbus_test_${name} PRIVATE limbus::plugin_api)
+    set_target_properties(limbus_test_${name} PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
+                          LIBRARY_OUTPUT_DIRECTORY ${TEST_PLUGIN_DIR})
+  endforeach()
+  file(WRITE ${TEST_PLUGIN_DIR}/not_a_library.so "This is a text file with a .so name.\n")
+
   add_executable(limbus_viewer_tests viewer_test.cc)
+  target_compile_definitions(limbus_viewer_tests PRIVATE TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+                             EXAMPLE_PLUGIN_DIR="$<TARGET_FILE_DIR:limbus_example_plugin>")
+  add_dependencies(limbus_viewer_tests limbus_test_abi_mismatch limbus_test_missing_symbol limbus_test_failing
+                   limbus_example_plugin)
   target_link_libraries(limbus_viewer_tests PRIVATE limbus_viewer GTest::gtest_main limbus_warnings)
   vtk_module_autoinit(TARGETS limbus_viewer_tests MODULES ${VTK_LIBRARIES})
   gtest_discover_tests(limbus_viewer_tests DISCOVERY_MODE PRE_TEST)

@@ -18,3 +18,15 @@ run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build"
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/consumer")
+
+# The example plugin, the template to copy, built out of tree against the
+# installed package; the installed limbus loads it from $LIMBUS_PLUGIN_PATH.
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/plugins/example" -B "${WORK_DIR}/plugin"
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/plugin")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env LIMBUS_PLUGIN_PATH=${WORK_DIR}/plugin "${WORK_DIR}/prefix/bin/limbus" plugins
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "example 1.0 \\(ABI 1\\) [^\n]*/plugin/limbus_example_plugin.so: example.limb-ticks")
+  message(FATAL_ERROR "the installed limbus did not load the out-of-tree example plugin (${rc}):\n${out}\n${err}")
+endif()
+message(STATUS "${out}")

@@ -2,6 +2,8 @@
 // with no display needed; the screenshot itself is tested through the CLI.
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <filesystem>
+#include <map>
 #include <set>
 #include <vtkProperty.h>
 
@@ -14,6 +16,9 @@
 #include <vtkTable.h>
 
 #include "disk_scene.h"
+#include "commands.h"
+#include "overlays.h"
+#include "plugins.h"
 #include "viewer.h"
 #include "limbus/conventions.h"
 
@@ -106,6 +111,70 @@ TEST(DiskScene, WindowLevelComesFromTheHistogram) {
   const auto [window, level] = WindowLevelFromHistogram(im);
   EXPECT_DOUBLE_EQ(window, 29000.0);
   EXPECT_DOUBLE_EQ(level, 15500.0);
+}
+
+// Plugins: the example (a good plugin), an ABI mismatch, a missing entry
+// point, a file that is not a library, and a plugin whose overlay fails.
+TEST(Plugins, LoaderAcceptsTheGoodAndReportsEachRejection) {
+  const PluginRegistry r = PluginRegistry::Load({EXAMPLE_PLUGIN_DIR, TEST_PLUGIN_DIR});
+  std::set<std::string> names;
+  for (const auto& p : r.loaded()) names.insert(p.descriptor->name);
+  EXPECT_EQ(names, (std::set<std::string>{"limbus.builtin", "example", "test"}));
+  std::map<std::string, std::string> reasons;
+  for (const auto& rej : r.rejected())
+    reasons[std::filesystem::path(rej.path).filename().string()] = rej.reason;
+  ASSERT_EQ(reasons.size(), 3u);
+  EXPECT_NE(reasons["limbus_test_abi_mismatch.so"].find("ABI version mismatch: expected 1, found 2"), std::string::npos)
+      << reasons["limbus_test_abi_mismatch.so"];
+  EXPECT_NE(reasons["limbus_test_missing_symbol.so"].find("missing symbol limbus_plugin_entry"), std::string::npos)
+      << reasons["limbus_test_missing_symbol.so"];
+  EXPECT_NE(reasons["not_a_library.so"].find("cannot load"), std::string::npos) << reasons["not_a_library.so"];
+  for (const auto& rej : r.rejected())
+    if (rej.path.find("abi_mismatch") != std::string::npos) {
+      EXPECT_EQ(rej.found_abi, 2);
+    }
+  // Loading the same directory twice loads each plugin once.
+  const PluginRegistry twice = PluginRegistry::Load({EXAMPLE_PLUGIN_DIR, EXAMPLE_PLUGIN_DIR});
+  EXPECT_EQ(twice.loaded().size(), 2u);
+  EXPECT_TRUE(twice.rejected().empty());
+}
+
+TEST(Plugins, OverlaysDrawIntoTheSceneAndFailuresAreReported) {
+  const PluginRegistry r = PluginRegistry::Load({EXAMPLE_PLUGIN_DIR, TEST_PLUGIN_DIR});
+  const DiskSceneInput in = KnownInput();
+  const auto results = RunOverlays(in, r, {"test.cross", "test.fail", "example.limb-ticks", "example.quadrant-rms",
+                                           "limbus.residual-whiskers", "limbus.limb-coverage"});
+  ASSERT_EQ(results.size(), 6u);
+  // test.cross: two polylines and three points at the fitted centre.
+  EXPECT_EQ(results[0].polylines, 2);
+  EXPECT_EQ(results[0].points, 3);
+  ASSERT_TRUE(results[0].geometry);
+  EXPECT_EQ(results[0].geometry->GetNumberOfPoints(), 7);
+  double p[3];
+  results[0].geometry->GetPoint(0, p);
+  EXPECT_NEAR(p[0], in.fitted_px.centre.x() - 10, 1e-4);
+  EXPECT_NEAR(p[1], -in.fitted_px.centre.y(), 1e-4);
+  EXPECT_EQ(results[0].text, std::vector<std::string>{"test: cross drawn"});
+  // test.fail: its message, nothing drawn.
+  EXPECT_EQ(results[1].error, "deliberate failure for the test");
+  EXPECT_FALSE(results[1].actor);
+  // The example: 12 ticks; 4 quadrant lines.
+  EXPECT_EQ(results[2].polylines, 12);
+  EXPECT_EQ(results[3].text.size(), 4u);
+  // Built in: one whisker per kept point (50), and the coverage line.
+  EXPECT_EQ(results[4].polylines, 50);
+  ASSERT_EQ(results[5].text.size(), 1u);
+  EXPECT_NE(results[5].text[0].find("coverage: kept points in"), std::string::npos);
+
+  DiskScene scene = BuildDiskScene(in);
+  AddOverlaysToScene(scene, results);
+  EXPECT_TRUE(scene.layer_actors.count("overlay:test.cross"));
+  EXPECT_TRUE(scene.layer_actors.count("overlay:example.limb-ticks"));
+  const std::string text = scene.text->GetInput();
+  EXPECT_NE(text.find("test.fail failed: deliberate failure for the test"), std::string::npos) << text;
+  EXPECT_NE(text.find("example: east quadrant"), std::string::npos) << text;
+
+  EXPECT_THROW(RunOverlays(in, r, {"no.such-overlay"}), UsageError);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ Command RegisterSimulateDisk(CLI::App& app);
 Command RegisterDisk(CLI::App& app);
 Command RegisterView(CLI::App& app);
 Command RegisterTargets(CLI::App& app);
+Command RegisterPlugins(CLI::App& app);
 std::string VersionReport();
 
 // "A,B" -> two finite numbers; `what` names the option in the message.

@@ -16,6 +16,7 @@ namespace {
 struct DiskOptions {
   std::string image, meta, report, points, screenshot, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
+  ViewOptions view;              // --overlay, --no-default-overlays
 };
 
 int RunDisk(const DiskOptions& o) {
@@ -46,7 +47,7 @@ int RunDisk(const DiskOptions& o) {
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
   std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report << (o.points.empty() ? "" : ", " + o.points) << "\n";
   if (!o.screenshot.empty()) {
-    ViewOptions v;
+    ViewOptions v = o.view;
     v.screenshot = o.screenshot;
     ParseSize(o.size, &v);
     return ShowDiskScene(SceneInputFromReport(report, image, o.image), v);
@@ -80,6 +81,7 @@ Command RegisterDisk(CLI::App& app) {
       ->check(CLI::Range(0.0, 200e3));
   sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
+  AddOverlayOptions(sub, &o->view);
   sub->add_option("--degree", o->pipeline.polynomial_degree, "Degree of the geo-referencing polynomial (default 1)")
       ->check(CLI::Range(1, 5));
   return {sub, [o] { return RunDisk(*o); }};

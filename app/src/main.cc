@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
                                                        limbus::app::RegisterSimulateDisk(app),
                                                        limbus::app::RegisterDisk(app),
                                                        limbus::app::RegisterView(app),
-                                                       limbus::app::RegisterTargets(app)};
+                                                       limbus::app::RegisterTargets(app),
+                                                       limbus::app::RegisterPlugins(app)};
 
   try {
     app.parse(argc, argv);

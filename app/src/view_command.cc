@@ -11,15 +11,16 @@ Command RegisterView(CLI::App& app) {
     std::string report, screenshot, size = "1024x1024";
   };
   auto o = std::make_shared<Options>();
+  auto v = std::make_shared<ViewOptions>();
   CLI::App* sub = app.add_subcommand("view", "Show a limbus disk report over its image (window, or --screenshot PNG)");
   sub->add_option("report", o->report, "Report JSON written by limbus disk (with --points for the edge points)")->required();
   sub->add_option("--screenshot", o->screenshot, "Render offscreen to this PNG instead of opening a window");
   sub->add_option("--size", o->size, "Window or screenshot size WxH (default 1024x1024)");
-  return {sub, [o] {
-            ViewOptions v;
-            v.screenshot = o->screenshot;
-            ParseSize(o->size, &v);
-            return ShowDiskScene(SceneInputFromReportFile(o->report), v);
+  AddOverlayOptions(sub, v.get());
+  return {sub, [o, v] {
+            v->screenshot = o->screenshot;
+            ParseSize(o->size, v.get());
+            return ShowDiskScene(SceneInputFromReportFile(o->report), *v);
           }};
 }
 

@@ -26,6 +26,7 @@
 
 #include "commands.h"
 #include "headless.h"
+#include "overlays.h"
 #include "limbus/conventions.h"
 
 namespace limbus::app {
@@ -112,6 +113,12 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
   return renderer;
 }
 
+void AddOverlayOptions(CLI::App* command, ViewOptions* o) {
+  command->add_option("--overlay", o->overlays, "Add an overlay or analysis from a plugin, by name (repeatable; see limbus plugins)");
+  command->add_flag("--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
+                    "Leave out the built-in overlays (residual whiskers, limb coverage)");
+}
+
 void ParseSize(const std::string& text, ViewOptions* o) {
   int w = 0, h = 0;
   char x = 0;
@@ -183,7 +190,13 @@ DiskSceneInput SceneInputFromReportFile(const std::string& path) {
 
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  const PluginRegistry plugins = PluginRegistry::LoadDefault();
+  for (const auto& r : plugins.rejected()) std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
+  std::vector<std::string> overlay_names = o.default_overlays ? plugins.DefaultOverlays() : std::vector<std::string>{};
+  overlay_names.insert(overlay_names.end(), o.overlays.begin(), o.overlays.end());
+  const std::vector<OverlayResult> overlays = RunOverlays(input, plugins, overlay_names);  // UsageError before any window
   DiskScene scene = BuildDiskScene(input);
+  AddOverlaysToScene(scene, overlays);
   scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
   window->SetMultiSamples(0);
@@ -276,6 +289,9 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
       c->scene->legend->SetVisibility(!c->scene->legend->GetVisibility());
     } else if (key == "0") {
       c->scene->text->SetVisibility(!c->scene->text->GetVisibility());
+    } else if (key == "o") {
+      for (auto& [name, actor] : c->scene->layer_actors)
+        if (name.rfind("overlay:", 0) == 0) actor->SetVisibility(!actor->GetVisibility());
     } else if (key == "p") {
       int* pos = iren->GetEventPosition();
       vtkRenderer* ren = c->scene->renderer;
@@ -299,7 +315,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   });
   interactor->AddObserver(vtkCommand::KeyPressEvent, keys);
   std::cout << "keys: 1 fitted, 2 reference, 3 correction vector, 4 kept, 5-8 rejected by segmentation/(16)/(17)/(18), "
-               "9 legend, 0 text, p: print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
+               "9 legend, 0 text, o overlays, p: print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
   window->Render();
   interactor->Start();
   return 0;

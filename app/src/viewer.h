@@ -3,6 +3,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "disk_scene.h"
 #include "limbus/disk_pipeline.h"
@@ -13,7 +16,12 @@ namespace limbus::app {
 struct ViewOptions {
   std::string screenshot;  // empty: interactive window
   int width_px = 1024, height_px = 1024;
+  bool default_overlays = true;       // the built-in plugin's overlays and analyses
+  std::vector<std::string> overlays;  // more, by name, from any loaded plugin
 };
+
+// Adds --overlay and --no-default-overlays to a command.
+void AddOverlayOptions(CLI::App* command, ViewOptions* options);
 
 // "WxH" -> width, height; UsageError otherwise.
 void ParseSize(const std::string& text, ViewOptions* options);
