@@ -7,6 +7,7 @@ add_library(limbus_viewer STATIC
   src/disk_scene.cc
   src/overlays.cc
   src/plugins.cc
+  src/target_scene.cc
   src/headless.cc
   src/viewer.cc)
 target_include_directories(limbus_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

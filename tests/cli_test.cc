@@ -26,13 +26,14 @@ struct RunResult {
 // Renders run with DISPLAY unset. Under the sanitizers, leak checking is off
 // for them: Mesa's software GL driver, which VTK's X window dlopens, leaks
 // 112 bytes at exit and is unloaded, so LeakSanitizer cannot even name it.
-RunResult RunLimbus(const std::string& args, bool without_display = false) {
+RunResult RunLimbus(const std::string& args, bool without_display = false, const std::string& env = "") {
 #ifdef LIMBUS_SANITIZE_BUILD
   const char* render_env = "env -u DISPLAY ASAN_OPTIONS=detect_leaks=0 ";
 #else
   const char* render_env = "env -u DISPLAY ";
 #endif
-  const std::string cmd = std::string(without_display ? render_env : "") + LIMBUS_EXE + " " + args + " 2>&1";
+  const std::string cmd = std::string(without_display ? render_env : "") + (env.empty() ? "" : "env " + env + " ") +
+                          LIMBUS_EXE + " " + args + " 2>&1";
   RunResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -196,6 +197,18 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   EXPECT_GT(grey, 20000);   // the disk
   EXPECT_GT(green, 200);    // kept edge points
   EXPECT_GT(yellow, 50);    // the fitted ellipse and legend text
+  // The built-in analyses print their lines; a plugin's overlay is added by name.
+  EXPECT_NE(qa.output.find("coverage: kept points in "), std::string::npos) << qa.output;
+  EXPECT_NE(qa.output.find("whiskers: residual x"), std::string::npos) << qa.output;
+  const RunResult with_plugin = RunLimbus("view " + report + " --screenshot " + shot +
+                                              " --size 400x300 --overlay example.quadrant-rms --no-default-overlays",
+                                          /*without_display=*/true);
+  ASSERT_EQ(with_plugin.exit_status, 0) << with_plugin.output;
+  EXPECT_NE(with_plugin.output.find("example: north quadrant"), std::string::npos) << with_plugin.output;
+  EXPECT_EQ(with_plugin.output.find("coverage:"), std::string::npos) << with_plugin.output;
+  const RunResult unknown = RunLimbus("view " + report + " --screenshot " + shot + " --overlay no.such", true);
+  EXPECT_EQ(unknown.exit_status, 2);
+  EXPECT_NE(unknown.output.find("no loaded plugin provides \"no.such\""), std::string::npos) << unknown.output;
   // A bad size is a usage error.
   EXPECT_EQ(RunLimbus("view " + report + " --screenshot " + shot + " --size 10x10").exit_status, 2);
 
@@ -209,6 +222,18 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status, 2);
   EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, PluginsListsWhatIsLoadedAndEachRejection) {
+  const RunResult r = RunLimbus("plugins", false, std::string("LIMBUS_PLUGIN_PATH=") + TEST_PLUGIN_DIR);
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  for (const char* text :
+       {"limbus.builtin 1 (ABI 1) (built in): limbus.residual-whiskers [overlay], limbus.limb-coverage [analysis]",
+        "example 1.0 (ABI 1) ", "test 0 (ABI 1) ", "limbus_test_abi_mismatch.so: ABI version mismatch: expected 1, found 2",
+        "limbus_test_missing_symbol.so: missing symbol limbus_plugin_entry", "not_a_library.so: cannot load: "})
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << " missing from:\n" << r.output;
+  // A missing directory in the path is not an error.
+  EXPECT_EQ(RunLimbus("plugins", false, "LIMBUS_PLUGIN_PATH=/nonexistent:").exit_status, 0);
 }
 
 TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {

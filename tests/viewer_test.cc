@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
 #include <vtkProperty.h>
 
 #include <vtkPropCollection.h>
@@ -19,6 +21,8 @@
 #include "commands.h"
 #include "overlays.h"
 #include "plugins.h"
+#include "target_scene.h"
+#include "limbus/ellipsoid.h"
 #include "viewer.h"
 #include "limbus/conventions.h"
 
@@ -175,6 +179,60 @@ TEST(Plugins, OverlaysDrawIntoTheSceneAndFailuresAreReported) {
   EXPECT_NE(text.find("example: east quadrant"), std::string::npos) << text;
 
   EXPECT_THROW(RunOverlays(in, r, {"no.such-overlay"}), UsageError);
+}
+
+// The target scene: one ray line per exposure carrying its residual, markers
+// at each estimate in local east-north-up metres, the ellipsoid's axes equal
+// to the covariance's.
+TEST(TargetScene, RaysMarkersAndEllipsoidSitWhereTheReportPutsThem) {
+  const BodyEllipsoid wgs84 = BodyEllipsoid::Wgs84();
+  const Eigen::Vector3d target = wgs84.EcefFromGeodetic({RadFromDeg(30.5), RadFromDeg(50.0), 0.0});
+  const Eigen::Vector3d up = wgs84.Normal(target).normalized();  // geodetic up, as the scene's frame
+  const Eigen::Vector3d east_axis = Eigen::Vector3d::UnitZ().cross(up).normalized();
+  const Eigen::Vector3d north = up.cross(east_axis);
+  TargetSceneInput in;
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Vector3d cam = target + 670e3 * up + (i - 5.5) * 60e3 * north;
+    in.camera_positions_m.push_back(cam);
+    in.directions.push_back((cam - target).normalized());
+    in.whitened_residuals.push_back(0.25 * i);
+  }
+  const Eigen::Vector3d east = east_axis;
+  in.estimates_m["optimal"] = target + 3.0 * east;
+  in.estimates_m["collinearity"] = target + 3.0 * east + 4.0 * north;
+  in.truth_m = target;
+  const Eigen::Vector3d sigma(4.0, 9.0, 16.0);  // east, north, up
+  Eigen::Matrix3d basis;
+  basis << east, north, up;
+  in.covariance_m2 = basis * sigma.cwiseProduct(sigma).asDiagonal() * basis.transpose();
+
+  const TargetScene s = BuildTargetScene(in);
+  ASSERT_EQ(s.rays->GetNumberOfLines(), 12);
+  ASSERT_EQ(s.near_rays->GetNumberOfLines(), 12);
+  ASSERT_EQ(s.track->GetNumberOfPoints(), 12);
+  vtkDataArray* res = s.rays->GetCellData()->GetScalars();
+  for (int i = 0; i < 12; ++i) EXPECT_DOUBLE_EQ(res->GetTuple1(i), 0.25 * i);
+  // Origin at the optimal estimate: the truth is 3 m west of it, collinearity
+  // 4 m north (to 1e-5 m: the scene's frame is the one 3 m east, whose up
+  // differs by 5e-7 rad).
+  EXPECT_LT((s.marker_enu_m.at("optimal")).norm(), 1e-9);
+  EXPECT_LT((s.marker_enu_m.at("truth") - Eigen::Vector3d(-3, 0, 0)).norm(), 1e-5);
+  EXPECT_LT((s.marker_enu_m.at("collinearity") - Eigen::Vector3d(0, 4, 0)).norm(), 1e-5);
+  // Camera 0 in the overview, in km: 330 km south, 670 km up (a straight line in ENU).
+  double p[3];
+  s.track->GetPoint(0, p);
+  EXPECT_NEAR(p[0], -0.003, 1e-3);  // the origin is 3 m east of the target
+  EXPECT_NEAR(p[1], -330.0, 1e-3);
+  EXPECT_NEAR(p[2], 670.0, 1e-3);
+  // The ellipsoid: extents along east, north, up are the sigmas.
+  double bounds[6];
+  s.ellipsoid->GetBounds(bounds);
+  EXPECT_NEAR(bounds[1] - bounds[0], 2 * sigma.x(), 0.02 * sigma.x());
+  EXPECT_NEAR(bounds[3] - bounds[2], 2 * sigma.y(), 0.02 * sigma.y());
+  EXPECT_NEAR(bounds[5] - bounds[4], 2 * sigma.z(), 0.02 * sigma.z());
+  EXPECT_EQ(s.legend_entries, (std::vector<std::string>{"collinearity", "optimal", "truth", "optimal 1-sigma ellipsoid"}));
+  TargetSceneInput empty;
+  EXPECT_THROW(BuildTargetScene(empty), InputError);
 }
 
 }  // namespace

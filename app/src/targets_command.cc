@@ -1,6 +1,7 @@
 // `limbus targets simulate|solve`: ground-target geolocation from a sequence
 // of low-orbit exposures (paper 001, SPEC part 2).
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "limbus/ellipsoid.h"
 #include "limbus/target_geolocation.h"
 #include "limbus/target_simulation.h"
+#include "viewer.h"
 
 namespace limbus::app {
 namespace {
@@ -35,7 +37,7 @@ struct SimulateTargetsOptions {
 };
 
 struct SolveOptions {
-  std::string obs, report, method = "all";
+  std::string obs, report, method = "all", screenshot, size = "1024x512";
 };
 
 nlohmann::json MatrixJson(const Eigen::Matrix4d& m) {
@@ -227,6 +229,8 @@ int RunSolve(const SolveOptions& o) {
   std::ostream& os = std::cout;
   os << o.obs << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
   nlohmann::json report;
+  report["format"] = "limbus-target-report";
+  report["version"] = 1;
   report["observations"] = o.obs;
   report["frame"] = "ecef";
   const bool all = o.method == "all";
@@ -277,6 +281,16 @@ int RunSolve(const SolveOptions& o) {
     WriteText(o.report, report.dump(2) + "\n", "report");
     os << "wrote " << o.report << "\n";
   }
+  if (!o.screenshot.empty()) {
+    ViewOptions v;
+    v.screenshot = o.screenshot;
+    ParseSize(o.size, &v);
+    const std::string tmp = o.report.empty() ? o.screenshot + ".report.json" : o.report;
+    if (o.report.empty()) WriteText(tmp, report.dump(2) + "\n", "report");
+    const TargetSceneInput in = TargetSceneInputFromReportFile(tmp);
+    if (o.report.empty()) std::filesystem::remove(tmp);
+    return ShowTargetScene(in, v);
+  }
   return 0;
 }
 
@@ -322,7 +336,9 @@ Command RegisterTargets(CLI::App& app) {
   solve->add_option("observations", v->obs, "Observation JSON (docs/targets.md)")->required();
   solve->add_option("--method", v->method, "collinearity, sines, optimal or all (default)")
       ->check(CLI::IsMember({"collinearity", "sines", "optimal", "all"}));
-  solve->add_option("--report", v->report, "Output JSON: estimates, covariance, rays");
+  solve->add_option("--report", v->report, "Output JSON: estimates, covariance, rays (limbus view shows it)");
+  solve->add_option("--screenshot", v->screenshot, "Also render the target scene offscreen to this PNG");
+  solve->add_option("--size", v->size, "Screenshot size WxH (default 1024x512)");
 
   return {targets, [s, v, sim, solve] {
             if (sim->parsed()) return RunSimulateTargets(*s);

@@ -18,6 +18,7 @@
 #include <vtkTable.h>
 #include <vtkCamera.h>
 #include <vtkInteractorStyleImage.h>
+#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkPNGWriter.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
@@ -149,6 +150,22 @@ DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& ima
   return in;
 }
 
+std::string ReportFormat(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot open the report");
+  nlohmann::json r;
+  try {
+    r = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  const std::string format = r.is_object() ? r.value("format", "") : "";
+  if (format != "limbus-disk-report" && format != "limbus-target-report")
+    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk) or \"limbus-target-report\" "
+                     "(limbus targets solve)");
+  return format;
+}
+
 DiskSceneInput SceneInputFromReportFile(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw InputError(path + ": cannot open the report");
@@ -186,6 +203,52 @@ DiskSceneInput SceneInputFromReportFile(const std::string& path) {
     std::cerr << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
   }
   return in;
+}
+
+namespace {
+
+// Renders the window offscreen and writes it to o.screenshot.
+int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
+  window->SetOffScreenRendering(1);
+  window->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window);
+  grab->ReadFrontBufferOff();
+  grab->SetInputBufferTypeToRGB();
+  grab->Update();
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  writer->SetFileName(o.screenshot.c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  if (writer->GetErrorCode() != 0) throw InputError(o.screenshot + ": cannot write the screenshot");
+  std::cout << "wrote " << o.screenshot << " (" << o.width_px << " x " << o.height_px << ")"
+            << (display.started_xvfb() ? ", rendered on a private Xvfb " + display.display() : "") << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
+  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  TargetScene scene = BuildTargetScene(input);
+  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 60));
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetMultiSamples(0);
+  window->SetSize(o.width_px, o.height_px);
+  window->SetWindowName("limbus: target geolocation");
+  scene.overview->SetViewport(0.0, 0.0, 0.5, 1.0);
+  scene.zoom->SetViewport(0.5, 0.0, 1.0, 1.0);
+  window->AddRenderer(scene.overview);
+  window->AddRenderer(scene.zoom);
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
+  auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  interactor->SetRenderWindow(window);
+  auto style = vtkSmartPointer<vtkInteractorStyleTrackballCamera>::New();
+  interactor->SetInteractorStyle(style);
+  std::cout << "drag to rotate, right-drag or wheel to zoom, shift-drag to pan (in either half); q quits\n";
+  window->Render();
+  interactor->Start();
+  return 0;
 }
 
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
@@ -243,23 +306,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     window->AddRenderer(r);  // the window keeps a reference
   }
 
-  if (!o.screenshot.empty()) {
-    window->SetOffScreenRendering(1);
-    window->Render();
-    auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
-    grab->SetInput(window);
-    grab->ReadFrontBufferOff();
-    grab->SetInputBufferTypeToRGB();
-    grab->Update();
-    auto writer = vtkSmartPointer<vtkPNGWriter>::New();
-    writer->SetFileName(o.screenshot.c_str());
-    writer->SetInputConnection(grab->GetOutputPort());
-    writer->Write();
-    if (writer->GetErrorCode() != 0) throw InputError(o.screenshot + ": cannot write the screenshot");
-    std::cout << "wrote " << o.screenshot << " (" << o.width_px << " x " << o.height_px << ")"
-              << (display.started_xvfb() ? ", rendered on a private Xvfb " + display.display() : "") << "\n";
-    return 0;
-  }
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
 
   // Interactive: keys toggle layers, 'p' prints the point under the mouse.
   auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "disk_scene.h"
+#include "target_scene.h"
 #include "limbus/disk_pipeline.h"
 #include "limbus/metadata.h"
 
@@ -35,5 +36,9 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
 
 // Renders (starting Xvfb when there is no display); returns the exit status.
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
+int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& options);
+
+// "limbus-disk-report" or "limbus-target-report" (the report's format field); InputError otherwise.
+std::string ReportFormat(const std::string& report_path);
 
 }  // namespace limbus::app
