@@ -3,12 +3,14 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "bad_metadata.h"
@@ -234,6 +236,72 @@ TEST(Cli, PluginsListsWhatIsLoadedAndEachRejection) {
     EXPECT_NE(r.output.find(text), std::string::npos) << text << " missing from:\n" << r.output;
   // A missing directory in the path is not an error.
   EXPECT_EQ(RunLimbus("plugins", false, "LIMBUS_PLUGIN_PATH=/nonexistent:").exit_status, 0);
+}
+
+// Baseline images, rendered headless (the app starts Xvfb) and compared as
+// the count of pixels whose largest channel difference exceeds 30 of 255.
+// Threshold 250 pixels, measured (512 x 512 disk view): the same render
+// repeated, and with llvmpipe forced to 128-bit vectors
+// (LP_NATIVE_VECTOR_WIDTH=128, as on an older CPU), differ in 0 pixels (the
+// target view too); moving the fitted ellipse by 0.25 px changes 2290, by
+// 1 px 4986; Mesa's other rasteriser (GALLIUM_DRIVER=softpipe) 2788. So 250 is 10x below the
+// smallest change worth catching and far above the noise seen; the
+// baselines belong to Debian 12's Mesa llvmpipe. Regenerate them with
+// LIMBUS_UPDATE_BASELINES=1 and look at them before committing.
+struct PixelDiff {
+  long long differing = -1;  // -1: the sizes differ or an image is missing
+};
+PixelDiff ComparePng(const std::string& a_path, const std::string& b_path) {
+  const cv::Mat a = cv::imread(a_path, cv::IMREAD_COLOR), b = cv::imread(b_path, cv::IMREAD_COLOR);
+  PixelDiff d;
+  if (a.empty() || b.empty() || a.size() != b.size()) return d;
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  std::vector<cv::Mat> channels;
+  cv::split(diff, channels);
+  cv::Mat worst = cv::max(cv::max(channels[0], channels[1]), channels[2]);
+  d.differing = cv::countNonZero(worst > 30);
+  return d;
+}
+constexpr long long kBaselineThresholdPx = 250;
+
+TEST(RenderBaseline, DiskAndTargetScenesMatchTheirBaselines) {
+  const auto data = test::SourceDir() / "tests" / "data" / "baselines";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_baseline_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const bool update = std::getenv("LIMBUS_UPDATE_BASELINES") != nullptr;
+  struct Case {
+    const char *report, *size, *baseline;
+  };
+  for (const Case& c : {Case{"disk_report.json", "512x512", "disk_view.png"},
+                        Case{"target_report.json", "800x400", "target_view.png"}}) {
+    const std::string out = (dir / c.baseline).string();
+    const RunResult r = RunLimbus("view " + (data / c.report).string() + " --screenshot " + out + " --size " + c.size,
+                                  /*without_display=*/true);
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    if (update) {
+      std::filesystem::copy_file(out, data / c.baseline, std::filesystem::copy_options::overwrite_existing);
+      continue;
+    }
+    const PixelDiff d = ComparePng(out, (data / c.baseline).string());
+    EXPECT_GE(d.differing, 0) << c.baseline << ": missing or of another size";
+    EXPECT_LE(d.differing, kBaselineThresholdPx) << c.baseline << ": " << d.differing << " pixels differ; see " << out;
+  }
+  // The comparison can fail: the fitted ellipse moved by a quarter pixel.
+  nlohmann::json report = nlohmann::json::parse(std::ifstream(data / "disk_report.json"));
+  report["fitted_ellipse_image"]["centre_px"][0] = report["fitted_ellipse_image"]["centre_px"][0].get<double>() + 0.25;
+  report["image"] = (data / "disk_input.png").string();
+  report["points_file"] = (data / "disk_points.csv").string();
+  const std::string moved = (dir / "moved.json").string(), moved_png = (dir / "moved.png").string();
+  std::ofstream(moved) << report.dump();
+  ASSERT_EQ(RunLimbus("view " + moved + " --screenshot " + moved_png + " --size 512x512", true).exit_status, 0);
+  if (!update) {
+    const PixelDiff d = ComparePng(moved_png, (data / "disk_view.png").string());
+    EXPECT_GT(d.differing, kBaselineThresholdPx) << "a 0.25 px shift of the fitted ellipse went unnoticed";
+    std::cout << "0.25 px shift of the fitted ellipse: " << d.differing << " pixels differ (threshold "
+              << kBaselineThresholdPx << ")\n";
+  }
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 
 TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {

@@ -172,8 +172,10 @@ TEST(Plugins, OverlaysDrawIntoTheSceneAndFailuresAreReported) {
 
   DiskScene scene = BuildDiskScene(in);
   AddOverlaysToScene(scene, results);
-  EXPECT_TRUE(scene.layer_actors.count("overlay:test.cross"));
-  EXPECT_TRUE(scene.layer_actors.count("overlay:example.limb-ticks"));
+  EXPECT_TRUE(scene.overlay_actors.count("test.cross"));
+  EXPECT_TRUE(scene.overlay_actors.count("example.limb-ticks"));
+  EXPECT_FALSE(scene.overlay_actors.count("test.fail"));
+  EXPECT_TRUE(scene.renderer->GetActors()->IsItemPresent(scene.overlay_actors.at("test.cross")));
   const std::string text = scene.text->GetInput();
   EXPECT_NE(text.find("test.fail failed: deliberate failure for the test"), std::string::npos) << text;
   EXPECT_NE(text.find("example: east quadrant"), std::string::npos) << text;

@@ -60,6 +60,9 @@ struct DiskScene {
   double correction_magnification = 1.0;
   std::map<std::string, vtkSmartPointer<vtkPolyData>> points;  // by flag
   std::map<std::string, vtkSmartPointer<vtkActor>> layer_actors;  // "fitted", "reference", "correction", flags
+  // Plugin overlays, by overlay name: on the full view only (at the insets'
+  // pixel scale they would hide what the insets are for).
+  std::map<std::string, vtkSmartPointer<vtkActor>> overlay_actors;
   // Magnified views of the limb where sub-pixel differences show: the top,
   // right, bottom and left of the fitted ellipse and the kept point with the
   // largest residual (pixel coordinates).

@@ -143,7 +143,7 @@ void AddOverlaysToScene(DiskScene& scene, const std::vector<OverlayResult>& over
   for (const auto& o : overlays) {
     if (o.actor) {
       scene.renderer->AddActor(o.actor);
-      scene.layer_actors["overlay:" + o.name] = o.actor;
+      scene.overlay_actors[o.name] = o.actor;
     }
     for (const auto& line : o.text) extra += line + "\n";
     if (!o.error.empty()) extra += o.name + " failed: " + o.error + "\n";

@@ -1,6 +1,7 @@
 #include "viewer.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -178,8 +179,15 @@ DiskSceneInput SceneInputFromReportFile(const std::string& path) {
   if (!r.is_object() || r.value("format", "") != "limbus-disk-report")
     throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (a report written by limbus disk)");
   DiskSceneInput in;
+  // A relative path is taken from the working directory, as limbus disk wrote
+  // it, or else from the report's own directory (a report moved with its files).
+  const auto locate = [&path](const std::string& file) {
+    const std::filesystem::path given(file);
+    if (given.is_absolute() || std::filesystem::exists(given)) return given.string();
+    return (std::filesystem::path(path).parent_path() / given).string();
+  };
   try {
-    in.image = ReadGreyImage(r["image"].get<std::string>());
+    in.image = ReadGreyImage(locate(r["image"].get<std::string>()));
     in.fitted_px = EllipseFromJson(r["fitted_ellipse_image"]);
     in.reference_px = EllipseFromJson(r["reference_ellipse_image"]);
     in.text_lines.push_back(r["image"].get<std::string>());
@@ -188,7 +196,7 @@ DiskSceneInput SceneInputFromReportFile(const std::string& path) {
     throw InputError(path + ": a field of the report is missing or of the wrong type: " + e.what());
   }
   if (r.contains("points_file")) {
-    const std::string pf = r["points_file"].get<std::string>();
+    const std::string pf = locate(r["points_file"].get<std::string>());
     std::ifstream csv(pf);
     if (!csv) throw InputError(path + ": field 'points_file': cannot open " + pf);
     std::string line;
@@ -337,8 +345,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     } else if (key == "0") {
       c->scene->text->SetVisibility(!c->scene->text->GetVisibility());
     } else if (key == "o") {
-      for (auto& [name, actor] : c->scene->layer_actors)
-        if (name.rfind("overlay:", 0) == 0) actor->SetVisibility(!actor->GetVisibility());
+      for (auto& [name, actor] : c->scene->overlay_actors) actor->SetVisibility(!actor->GetVisibility());
     } else if (key == "p") {
       int* pos = iren->GetEventPosition();
       vtkRenderer* ren = c->scene->renderer;
