@@ -80,6 +80,10 @@ TargetSceneInput TargetSceneInputFromReportFile(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
+  return TargetSceneInputFromReport(r, path);
+}
+
+TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& r, const std::string& path) {
   if (!r.is_object() || r.value("format", "") != "limbus-target-report")
     throw InputError(path + ": field 'format': expected \"limbus-target-report\" (written by limbus targets solve)");
   TargetSceneInput in;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <vtkActor.h>
 #include <vtkLegendBoxActor.h>
 #include <vtkPolyData.h>
@@ -35,6 +36,8 @@ struct TargetSceneInput {
 
 // Reads a report written by `limbus targets solve --report`.
 TargetSceneInput TargetSceneInputFromReportFile(const std::string& path);
+// The same from the report's JSON; `source` names it in messages.
+TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& report, const std::string& source);
 
 struct TargetScene {
   vtkSmartPointer<vtkRenderer> overview, zoom;

@@ -1,7 +1,6 @@
 // `limbus targets simulate|solve`: ground-target geolocation from a sequence
 // of low-orbit exposures (paper 001, SPEC part 2).
 #include <chrono>
-#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -285,11 +284,7 @@ int RunSolve(const SolveOptions& o) {
     ViewOptions v;
     v.screenshot = o.screenshot;
     ParseSize(o.size, &v);
-    const std::string tmp = o.report.empty() ? o.screenshot + ".report.json" : o.report;
-    if (o.report.empty()) WriteText(tmp, report.dump(2) + "\n", "report");
-    const TargetSceneInput in = TargetSceneInputFromReportFile(tmp);
-    if (o.report.empty()) std::filesystem::remove(tmp);
-    return ShowTargetScene(in, v);
+    return ShowTargetScene(TargetSceneInputFromReport(report, o.obs), v);
   }
   return 0;
 }
