@@ -345,6 +345,16 @@ TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {
     EXPECT_LT((p - t).norm(), 100.0) << method;  // ~5 sigma of table 2's errors
   }
   EXPECT_EQ(k["estimates"]["optimal"]["covariance_m2"].size(), 3u);
+  // The viewer takes the report, or the observations themselves, headless.
+  for (const std::string& input : {solved, obs}) {
+    const std::string png = (dir / "scene.png").string();
+    const RunResult v = RunLimbus("view " + input + " --screenshot " + png + " --size 400x200", true);
+    ASSERT_EQ(v.exit_status, 0) << v.output;
+    const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
+    EXPECT_EQ(img.cols, 400);
+    EXPECT_EQ(img.rows, 200);
+    std::filesystem::remove(png);
+  }
 
   // Bad input: the file and the field are named, exit status 2.
   const std::string bad = (dir / "bad.json").string();

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <functional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace limbus::app {
 
@@ -30,6 +32,11 @@ Command RegisterView(CLI::App& app);
 Command RegisterTargets(CLI::App& app);
 Command RegisterPlugins(CLI::App& app);
 std::string VersionReport();
+
+// Runs the target estimators (`method`: collinearity, sines, optimal or all)
+// on an observation file, prints each estimate to `os` and returns the
+// report `targets solve --report` writes (format "limbus-target-report").
+nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
 
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);

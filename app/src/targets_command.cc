@@ -223,22 +223,23 @@ void PrintEstimate(std::ostream& os, const std::string& name, const Eigen::Vecto
   os << "\n";
 }
 
-int RunSolve(const SolveOptions& o) {
-  const TargetObservations obs = LoadTargetObservations(o.obs);
-  std::ostream& os = std::cout;
-  os << o.obs << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
+}  // namespace
+
+nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os) {
+  const TargetObservations obs = LoadTargetObservations(obs_path);
+  os << obs_path << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
   nlohmann::json report;
   report["format"] = "limbus-target-report";
   report["version"] = 1;
-  report["observations"] = o.obs;
+  report["observations"] = obs_path;
   report["frame"] = "ecef";
-  const bool all = o.method == "all";
-  if (all || o.method == "collinearity") {
+  const bool all = method == "all";
+  if (all || method == "collinearity") {
     const CollinearityResult r = EstimateByCollinearity(obs.rays);
     PrintEstimate(os, "collinearity", r.position_m, obs.truth_m);
     report["estimates"]["collinearity"] = {{"position_m", Vector3Json(r.position_m)}, {"rays_used", r.rays_used}};
   }
-  if (all || o.method == "sines") {
+  if (all || method == "sines") {
     const SinesResult r = EstimateByLawOfSines(obs.rays);
     PrintEstimate(os, "sines", r.position_m, obs.truth_m);
     os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate << " degenerate skipped\n";
@@ -246,7 +247,7 @@ int RunSolve(const SolveOptions& o) {
                                     {"pairs_used", r.pairs_used},
                                     {"pairs_degenerate", r.pairs_degenerate}};
   }
-  if (all || o.method == "optimal") {
+  if (all || method == "optimal") {
     const OptimalResult r = EstimateOptimal(obs.rays, obs.model);
     PrintEstimate(os, "optimal", r.position_m, obs.truth_m);
     const Eigen::Vector3d sigma = r.covariance_m2.diagonal().cwiseSqrt();
@@ -276,6 +277,14 @@ int RunSolve(const SolveOptions& o) {
     rays.push_back(r);
   }
   report["rays"] = rays;
+  return report;
+}
+
+namespace {
+
+int RunSolve(const SolveOptions& o) {
+  std::ostream& os = std::cout;
+  const nlohmann::json report = SolveTargetObservations(o.obs, o.method, os);
   if (!o.report.empty()) {
     WriteText(o.report, report.dump(2) + "\n", "report");
     os << "wrote " << o.report << "\n";

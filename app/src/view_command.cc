@@ -13,15 +13,18 @@ Command RegisterView(CLI::App& app) {
   auto o = std::make_shared<Options>();
   auto v = std::make_shared<ViewOptions>();
   CLI::App* sub = app.add_subcommand("view", "Show a disk report over its image, or a target report in 3-D (window, or --screenshot PNG)");
-  sub->add_option("report", o->report, "Report JSON written by limbus disk (with --points for the edge points) or limbus targets solve")->required();
+  sub->add_option("report", o->report, "A limbus disk report (with --points for the edge points), a targets solve report, or a target observation file")->required();
   sub->add_option("--screenshot", o->screenshot, "Render offscreen to this PNG instead of opening a window");
   sub->add_option("--size", o->size, "Window or screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, v.get());
   return {sub, [o, v] {
             v->screenshot = o->screenshot;
             ParseSize(o->size, v.get());
-            if (ReportFormat(o->report) == "limbus-target-report")
-              return ShowTargetScene(TargetSceneInputFromReportFile(o->report), *v);
+            const std::string format = ReportFormat(o->report);
+            if (format == "limbus-target-report") return ShowTargetScene(TargetSceneInputFromReportFile(o->report), *v);
+            if (format == "limbus-target-observations")  // a JSON of rays: solve it first
+              return ShowTargetScene(
+                  TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout), o->report), *v);
             return ShowDiskScene(SceneInputFromReportFile(o->report), *v);
           }};
 }

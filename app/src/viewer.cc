@@ -161,9 +161,9 @@ std::string ReportFormat(const std::string& path) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
   const std::string format = r.is_object() ? r.value("format", "") : "";
-  if (format != "limbus-disk-report" && format != "limbus-target-report")
-    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk) or \"limbus-target-report\" "
-                     "(limbus targets solve)");
+  if (format != "limbus-disk-report" && format != "limbus-target-report" && format != "limbus-target-observations")
+    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
+                     "(limbus targets solve) or \"limbus-target-observations\" (docs/targets.md)");
   return format;
 }
 

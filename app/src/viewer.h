@@ -38,7 +38,8 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& options);
 
-// "limbus-disk-report" or "limbus-target-report" (the report's format field); InputError otherwise.
+// "limbus-disk-report", "limbus-target-report" or "limbus-target-observations"
+// (the file's format field); InputError otherwise.
 std::string ReportFormat(const std::string& report_path);
 
 }  // namespace limbus::app
