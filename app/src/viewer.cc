@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -20,6 +21,7 @@
 #include <vtkCamera.h>
 #include <vtkInteractorStyleImage.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkObjectFactory.h>
 #include <vtkPNGWriter.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
@@ -234,6 +236,50 @@ int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const Display
   return 0;
 }
 
+// Prints the edge point nearest to a display position of the main view.
+void PrintPointNear(const DiskScene& scene, const DiskSceneInput& input, const int* display_xy) {
+  vtkRenderer* ren = scene.renderer;
+  ren->SetDisplayPoint(display_xy[0], display_xy[1], 0);
+  ren->DisplayToWorld();
+  const double* wp = ren->GetWorldPoint();
+  const Eigen::Vector2d at(wp[0] / wp[3], -wp[1] / wp[3]);
+  const ScenePoint* best = nullptr;
+  double best_d = 1e300;
+  for (const auto& p : input.points) {
+    const double d = (p.pixel - at).squaredNorm();
+    if (d < best_d) best_d = d, best = &p;
+  }
+  if (best)
+    std::printf("point at column %.3f, line %.3f: flag %s, residual %.1f m (%.2f px from the mouse)\n", best->pixel.x(),
+                best->pixel.y(), best->flag.c_str(), best->residual_m, std::sqrt(best_d));
+  std::fflush(stdout);
+}
+
+// The image interaction style, plus a callback for a click (press and
+// release within 3 px). A subclass because the style grabs the event focus
+// between press and release, so an observer would never see the release.
+class ClickImageStyle : public vtkInteractorStyleImage {
+ public:
+  static ClickImageStyle* New();
+  vtkTypeMacro(ClickImageStyle, vtkInteractorStyleImage)
+  std::function<void(const int*)> on_click;
+  void OnLeftButtonDown() override {
+    const int* pos = this->Interactor->GetEventPosition();
+    press_[0] = pos[0];
+    press_[1] = pos[1];
+    vtkInteractorStyleImage::OnLeftButtonDown();
+  }
+  void OnLeftButtonUp() override {
+    vtkInteractorStyleImage::OnLeftButtonUp();
+    const int* pos = this->Interactor->GetEventPosition();
+    if (on_click && std::abs(pos[0] - press_[0]) <= 3 && std::abs(pos[1] - press_[1]) <= 3) on_click(pos);
+  }
+
+ private:
+  int press_[2] = {0, 0};
+};
+vtkStandardNewMacro(ClickImageStyle)
+
 }  // namespace
 
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
@@ -319,13 +365,16 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   // Interactive: keys toggle layers, 'p' prints the point under the mouse.
   auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
   interactor->SetRenderWindow(window);
-  auto style = vtkSmartPointer<vtkInteractorStyleImage>::New();
+  auto style = vtkSmartPointer<ClickImageStyle>::New();
   interactor->SetInteractorStyle(style);
   struct Context {
     DiskScene* scene;
     const DiskSceneInput* input;
     vtkRenderWindow* window;
   } ctx{&scene, &input, window};
+  // A click (press and release within 3 px) prints the point under it; a
+  // drag keeps its usual meaning (window/level in an image view).
+  style->on_click = [&ctx](const int* display_xy) { PrintPointNear(*ctx.scene, *ctx.input, display_xy); };
   auto keys = vtkSmartPointer<vtkCallbackCommand>::New();
   keys->SetClientData(&ctx);
   keys->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
@@ -347,21 +396,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     } else if (key == "o") {
       for (auto& [name, actor] : c->scene->overlay_actors) actor->SetVisibility(!actor->GetVisibility());
     } else if (key == "p") {
-      int* pos = iren->GetEventPosition();
-      vtkRenderer* ren = c->scene->renderer;
-      ren->SetDisplayPoint(pos[0], pos[1], 0);
-      ren->DisplayToWorld();
-      const double* wp = ren->GetWorldPoint();
-      const Eigen::Vector2d at(wp[0] / wp[3], -wp[1] / wp[3]);
-      const ScenePoint* best = nullptr;
-      double best_d = 1e300;
-      for (const auto& p : c->input->points) {
-        const double d = (p.pixel - at).squaredNorm();
-        if (d < best_d) best_d = d, best = &p;
-      }
-      if (best)
-        std::printf("point at column %.3f, line %.3f: flag %s, residual %.1f m (%.2f px from the mouse)\n", best->pixel.x(),
-                    best->pixel.y(), best->flag.c_str(), best->residual_m, std::sqrt(best_d));
+      PrintPointNear(*c->scene, *c->input, iren->GetEventPosition());
     } else {
       return;
     }
@@ -369,7 +404,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   });
   interactor->AddObserver(vtkCommand::KeyPressEvent, keys);
   std::cout << "keys: 1 fitted, 2 reference, 3 correction vector, 4 kept, 5-8 rejected by segmentation/(16)/(17)/(18), "
-               "9 legend, 0 text, o overlays, p: print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
+               "9 legend, 0 text, o overlays; click (or p): print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
   window->Render();
   interactor->Start();
   return 0;
