@@ -142,6 +142,11 @@ TEST(TargetGeolocation, BadInputIsAClearError) {
     r.position_cov_m2.setZero();
   }
   EXPECT_THROW(EstimateOptimal(no_model), TargetGeolocationError);
+  // A shared camera rotation needs each ray's camera frame.
+  TargetErrorModel shared;
+  shared.shared_rotation_cov_rad2 = Eigen::Matrix3d::Identity() * 1e-10;
+  EXPECT_THROW(EstimateOptimal(rays, shared), TargetGeolocationError);
+  EXPECT_THROW(TargetCramerRaoBound(rays, kTarget, shared), TargetGeolocationError);
   auto bad_cov = rays;
   bad_cov[0].direction_cov_rad2(0, 1) = 1.0;  // not symmetric
   EXPECT_THROW(EstimateOptimal(bad_cov), TargetGeolocationError);

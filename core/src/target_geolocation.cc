@@ -89,6 +89,14 @@ RayResidual MakeRayResidual(const TargetRay& ray, const Eigen::Vector3d& positio
   return {ray.camera_position_m, ray.direction, w * t, ray.j_from_camera.value_or(Eigen::Matrix3d::Identity())};
 }
 
+// A shared rotation is about the camera axes: every ray needs its camera frame.
+void RequireCameraFrames(const std::vector<TargetRay>& rays) {
+  for (size_t i = 0; i < rays.size(); ++i)
+    if (!rays[i].j_from_camera)
+      throw TargetGeolocationError(RayName("rays", i) +
+                                   ": j_from_camera is needed when a shared camera rotation is modelled");
+}
+
 bool HasSharedRotation(const TargetErrorModel& model) {
   return model.shared_rotation_cov_rad2.cwiseAbs().maxCoeff() > 0.0;
 }
@@ -252,10 +260,7 @@ OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetEr
   if (shared) {
     if (!IsPsd(model.shared_rotation_cov_rad2))
       throw TargetGeolocationError("error model: shared_rotation_cov is not a finite symmetric PSD matrix");
-    for (size_t i = 0; i < rays.size(); ++i)
-      if (!rays[i].j_from_camera)
-        throw TargetGeolocationError(RayName("rays", i) +
-                                     ": j_from_camera is needed when a shared camera rotation is estimated");
+    RequireCameraFrames(rays);
   }
   const Eigen::Matrix3d prior_w = shared ? PriorWhitening(model) : Eigen::Matrix3d::Identity();
 
@@ -341,6 +346,7 @@ Eigen::Matrix3d TargetCramerRaoBound(const std::vector<TargetRay>& rays, const E
                                      const TargetErrorModel& model) {
   ValidateTargetRays(rays);
   const bool shared = HasSharedRotation(model);
+  if (shared) RequireCameraFrames(rays);
   std::vector<RayResidual> residuals;
   for (size_t i = 0; i < rays.size(); ++i) {
     TargetRay truth_ray = rays[i];
