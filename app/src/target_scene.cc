@@ -268,13 +268,13 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
 
   s.scalar_bar = vtkSmartPointer<vtkScalarBarActor>::New();
   s.scalar_bar->SetLookupTable(lut);
-  s.scalar_bar->SetTitle("ray residual (sigma)");
+  s.scalar_bar->SetTitle("residual (sigma)");
   s.scalar_bar->SetNumberOfLabels(4);
   s.scalar_bar->SetUnconstrainedFontSize(true);
-  s.scalar_bar->GetTitleTextProperty()->SetFontSize(14);
+  s.scalar_bar->GetTitleTextProperty()->SetFontSize(12);
   s.scalar_bar->GetLabelTextProperty()->SetFontSize(12);
-  s.scalar_bar->SetPosition(0.88, 0.1);
-  s.scalar_bar->SetWidth(0.1);
+  s.scalar_bar->SetPosition(0.70, 0.1);
+  s.scalar_bar->SetWidth(0.26);
   s.scalar_bar->SetHeight(0.5);
   s.overview->AddActor2D(s.scalar_bar);
 
