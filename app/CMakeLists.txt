@@ -7,6 +7,7 @@ add_library(limbus_viewer STATIC
   src/disk_scene.cc
   src/overlays.cc
   src/plugins.cc
+  src/scene_parts.cc
   src/target_scene.cc
   src/headless.cc
   src/viewer.cc)

@@ -20,6 +20,17 @@ Eigen::Vector2d SubsatellitePixel(const ImageMetadata& meta) {
   return hit.pixel;
 }
 
+TEST(Conventions, CrossMatrixAndRotationVectorAreRightHanded) {
+  const Eigen::Vector3d a(0.3, -1.2, 2.0), b(-0.7, 0.4, 1.1);
+  EXPECT_LT((CrossMatrix(a) * b - a.cross(b)).norm(), 1e-15);
+  // A quarter turn about +z takes +x to +y.
+  EXPECT_LT((RotationFromVector({0, 0, kPi / 2}) * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-15);
+  // Small rotations: u + w x u to second order.
+  const Eigen::Vector3d w = Eigen::Vector3d(2.0, -1.0, 3.0) * 1e-6;
+  EXPECT_LT((RotationFromVector(w) * b - (b + w.cross(b))).norm(), 1e-11);
+  EXPECT_EQ(RotationFromVector(Eigen::Vector3d::Zero()), Eigen::Matrix3d::Identity());
+}
+
 TEST(Conventions, OrbitFrameAtLongitudeZeroIsEastSouthNadir) {
   const SatelliteState s = SatelliteState::FromSubsatellitePoint(0.0, 42164e3);
   const Eigen::Matrix3d ecef_from_orbit = s.EcefFromOrbit();

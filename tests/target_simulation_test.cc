@@ -35,7 +35,7 @@ TEST(TargetSimulation, PassGeometryFollowsTheSetUp) {
       EXPECT_NEAR(e.camera_position_m.norm() - 6378137.0, 670e3, 1e-3);
       // Aimed exactly at target 7 (index 6), camera x along the flight.
       EXPECT_LT(AngleDeg(e.j_from_camera.col(2), g.targets_m[6] - e.camera_position_m), 1e-9);
-      EXPECT_LT(std::abs(e.roll_deg), 3.0);  // the area is on the track: little roll
+      EXPECT_LT(std::abs(e.roll_deg), 2.0);  // on the track: only the Earth's rotation rolls it (1.4 deg at most)
     }
     // Grid: Fortran order, cells side / 3, on the ellipsoid.
     const double cell = g.side_m / 3.0;
@@ -58,7 +58,11 @@ TEST(TargetSimulation, PassGeometryFollowsTheSetUp) {
     const Geodetic geo = wgs84.GeodeticFromEcef(centre);
     EXPECT_NEAR(DegFromRad(geo.lat_rad), c.area_lat_deg, 1e-6);
     EXPECT_NEAR(DegFromRad(geo.lon_rad), c.area_lon_deg, 1e-6);
-    EXPECT_GT(g.first_last_angle_deg, 50.0);  // +-25 deg pitch, plus the Earth's curvature
+    // The rays' angle at the target is the pitch range plus the Earth-central
+    // angle between the first and last camera positions (exact for a target in
+    // the orbit plane; target 7 is half a cell off it).
+    const double central_deg = AngleDeg(g.exposures.front().camera_position_m, g.exposures.back().camera_position_m);
+    EXPECT_NEAR(g.first_last_angle_deg, 50.0 + central_deg, 0.1);
   }
   TargetSimulationConfig seven = c;
   seven.schedule = ExposureSchedule::kKeepInterval;
@@ -104,9 +108,13 @@ TEST(TargetSimulation, SimulatedCalibrationResidualFollowsItsModel) {
             << ", model " << r.calibration_predicted_arcsec.transpose() << ", paper 2.7 3.1 54.6\n";
   for (int a = 0; a < 3; ++a)  // 400 draws: an RMS is known to +-3.5 % (1 sigma)
     EXPECT_NEAR(r.calibration_rms_arcsec[a] / r.calibration_predicted_arcsec[a], 1.0, 0.12) << "axis " << a;
-  // The default pass reproduces the paper's stated residual with Table 1's tracker.
-  EXPECT_NEAR(r.calibration_predicted_arcsec[0], 2.9, 0.25);
-  EXPECT_NEAR(r.calibration_predicted_arcsec[2], 54.6, 3.0);
+  // The default pass reproduces the paper's stated residual with Table 1's
+  // tracker: the cross axes between its 2.7" and 3.1", the boresight 54.6".
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_GE(r.calibration_predicted_arcsec[a], 2.7);
+    EXPECT_LE(r.calibration_predicted_arcsec[a], 3.1);
+  }
+  EXPECT_NEAR(r.calibration_predicted_arcsec[2], 54.6, 0.5);
 }
 
 double Median(std::vector<double> v) {
@@ -132,7 +140,8 @@ TEST(TargetSimulation, ReproducesThePapersTablesWhereTheBudgetAllows) {
           // The optimal estimator is no worse than either (within the Monte Carlo noise)
           // and meets the Cramer-Rao floor of its model.
           EXPECT_LT(opt(r, c), 1.05 * std::min(sines(r, c), col(r, c)));
-          EXPECT_NEAR(opt(r, c) / ar.cramer_rao.Total()(r, c), 1.0, 0.2);
+          // 100 variants know a total RMS to about +-4 % (1 sigma); 7 % is the most seen over 64 targets.
+          EXPECT_NEAR(opt(r, c) / ar.cramer_rao.Total()(r, c), 1.0, 0.15);
           ratios.push_back(sines(r, c) / paper(r, c));
         }
       at7[t][area] = sines(2, 1);

@@ -229,9 +229,11 @@ TEST(TargetScene, RaysMarkersAndEllipsoidSitWhereTheReportPutsThem) {
   // The ellipsoid: extents along east, north, up are the sigmas.
   double bounds[6];
   s.ellipsoid->GetBounds(bounds);
-  EXPECT_NEAR(bounds[1] - bounds[0], 2 * sigma.x(), 0.02 * sigma.x());
-  EXPECT_NEAR(bounds[3] - bounds[2], 2 * sigma.y(), 0.02 * sigma.y());
-  EXPECT_NEAR(bounds[5] - bounds[4], 2 * sigma.z(), 0.02 * sigma.z());
+  // The tessellated sphere (32 x 16: no vertex on the equator) falls short
+  // across by 1 - cos(pi / 30) = 0.55 % (measured 0.548 %); up is exact.
+  EXPECT_NEAR(bounds[1] - bounds[0], 2 * sigma.x(), 0.012 * sigma.x());
+  EXPECT_NEAR(bounds[3] - bounds[2], 2 * sigma.y(), 0.012 * sigma.y());
+  EXPECT_NEAR(bounds[5] - bounds[4], 2 * sigma.z(), 0.012 * sigma.z());
   EXPECT_EQ(s.legend_entries, (std::vector<std::string>{"collinearity", "optimal", "truth", "optimal 1-sigma ellipsoid"}));
   TargetSceneInput empty;
   EXPECT_THROW(BuildTargetScene(empty), InputError);

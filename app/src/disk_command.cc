@@ -1,5 +1,4 @@
 // `limbus disk`: the disk pipeline on one image, with a JSON report.
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -30,10 +29,7 @@ int RunDisk(const DiskOptions& o) {
     std::cerr << "limbus disk: cannot geo-reference " << o.image << ": " << e.what() << "\n";
     return 3;
   }
-  std::ofstream out(o.report, std::ios::binary);
-  if (!out) throw InputError(o.report + ": cannot write the report");
-  out << DiskReportToJson(report, meta, po, o.image, o.points);
-  if (!out) throw InputError(o.report + ": writing the report failed");
+  WriteTextFile(o.report, DiskReportToJson(report, meta, po, o.image, o.points), "report");
   if (!o.points.empty()) WritePointsCsv(report, o.points);
 
   const auto& c = report.corrections;

@@ -43,18 +43,6 @@ vtkSmartPointer<vtkPolyData> Polyline(const std::vector<Eigen::Vector2d>& pixels
   return poly;
 }
 
-vtkSmartPointer<vtkActor> Actor(vtkPolyData* poly, const SceneColour& c, double width, double point_size = 1.0) {
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(poly);
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetColor(c.r, c.g, c.b);
-  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
-  actor->GetProperty()->SetPointSize(static_cast<float>(point_size));
-  actor->GetProperty()->LightingOff();
-  return actor;
-}
-
 std::vector<Eigen::Vector2d> EllipsePixels(const Ellipse& e, int n = 720) {
   std::vector<Eigen::Vector2d> out;
   for (int i = 0; i < n; ++i) out.push_back(e.PointAt(2 * kPi * i / n));
@@ -129,8 +117,8 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   // Ellipses: fitted solid yellow, reference dashed cyan.
   scene.fitted_ellipse = Polyline(EllipsePixels(in.fitted_px), true);
   scene.reference_ellipse = Polyline(EllipsePixels(in.reference_px), true, 6);
-  scene.layer_actors["fitted"] = Actor(scene.fitted_ellipse, {1.0, 0.9, 0.1}, 2.0);
-  scene.layer_actors["reference"] = Actor(scene.reference_ellipse, {0.2, 0.85, 1.0}, 2.0);
+  scene.layer_actors["fitted"] = FlatActor(scene.fitted_ellipse, {1.0, 0.9, 0.1}, 2.0);
+  scene.layer_actors["reference"] = FlatActor(scene.reference_ellipse, {0.2, 0.85, 1.0}, 2.0);
 
   // Centres and the correction vector (reference -> fitted), magnified to a
   // tenth of the disk radius so that a sub-pixel shift can be seen.
@@ -143,7 +131,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   const double head = 0.015 * in.reference_px.semi_major;
   std::vector<Eigen::Vector2d> arrow = {in.reference_px.centre, tip, tip - head * (dir + 0.5 * side), tip, tip - head * (dir - 0.5 * side)};
   scene.correction_vector = Polyline(arrow, false);
-  scene.layer_actors["correction"] = Actor(scene.correction_vector, {1.0, 1.0, 1.0}, 2.0);
+  scene.layer_actors["correction"] = FlatActor(scene.correction_vector, {1.0, 1.0, 1.0}, 2.0);
   const double cross = 0.02 * in.reference_px.semi_major;
   for (const auto& [name, c, colour] : {std::tuple{"fitted_centre", in.fitted_px.centre, SceneColour{1.0, 0.9, 0.1}},
                                          std::tuple{"reference_centre", in.reference_px.centre, SceneColour{0.2, 0.85, 1.0}}}) {
@@ -154,7 +142,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     const vtkIdType a = pts->InsertNextPoint(v->GetPoint(0)), b = pts->InsertNextPoint(v->GetPoint(1));
     const vtkIdType ids[2] = {a, b};
     poly->GetLines()->InsertNextCell(2, ids);
-    scene.layer_actors[name] = Actor(poly, colour, 2.0);
+    scene.layer_actors[name] = FlatActor(poly, colour, 2.0);
   }
 
   // Edge points, one layer per flag.
@@ -171,7 +159,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     poly->SetPoints(points);
     poly->SetVerts(verts);
     scene.points[style.flag] = poly;
-    scene.layer_actors[style.flag] = Actor(poly, style.colour, 1.0, style.flag == "kept" ? 2.0 : 3.0);
+    scene.layer_actors[style.flag] = FlatActor(poly, style.colour, 1.0, style.flag == "kept" ? 2.0 : 3.0);
   }
   for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
 
@@ -196,11 +184,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   }
 
   // Legend: the two ellipses, the vector, then each point layer with its count.
-  struct Entry {
-    std::string text;
-    SceneColour colour;
-  };
-  std::vector<Entry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}}, {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
+  std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}}, {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
   char buf[160];
   std::snprintf(buf, sizeof buf, "correction vector x%.0f", scene.correction_magnification);
   entries.push_back({buf, {1.0, 1.0, 1.0}});
@@ -208,24 +192,8 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     std::snprintf(buf, sizeof buf, "%s (%lld)", style.label.c_str(), static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
     entries.push_back({buf, style.colour});
   }
-  scene.legend = vtkSmartPointer<vtkLegendBoxActor>::New();
-  scene.legend->SetNumberOfEntries(static_cast<int>(entries.size()));
-  auto square = vtkSmartPointer<vtkGlyphSource2D>::New();
-  square->SetGlyphTypeToSquare();
-  square->FilledOn();
-  square->Update();
-  for (size_t i = 0; i < entries.size(); ++i) {
-    double rgb[3] = {entries[i].colour.r, entries[i].colour.g, entries[i].colour.b};
-    scene.legend->SetEntry(static_cast<int>(i), square->GetOutput(), entries[i].text.c_str(), rgb);
-    scene.legend_entries.push_back(entries[i].text);
-  }
-  scene.legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  scene.legend->GetPositionCoordinate()->SetValue(0.70, 0.80);
-  scene.legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-  scene.legend->GetPosition2Coordinate()->SetValue(0.29, 0.19);
-  scene.legend->UseBackgroundOn();
-  scene.legend->SetBackgroundColor(0.0, 0.0, 0.0);
-  scene.legend->SetBackgroundOpacity(0.6);
+  scene.legend = MakeLegend(entries, 0.70, 0.80, 0.29, 0.19);
+  for (const auto& e : entries) scene.legend_entries.push_back(e.text);
   scene.renderer->AddActor2D(scene.legend);
 
   std::string text;

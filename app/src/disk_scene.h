@@ -24,12 +24,9 @@
 #include <vtkTextActor.h>
 
 #include "limbus/conic.h"
+#include "scene_parts.h"
 
 namespace limbus::app {
-
-struct SceneColour {
-  double r, g, b;
-};
 
 // One layer per edge-point flag, in legend order.
 struct PointLayerStyle {

@@ -1,6 +1,7 @@
 // `limbus geo`: pixel <-> longitude/latitude for one image's metadata.
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -13,6 +14,13 @@
 #include "limbus/metadata.h"
 
 namespace limbus::app {
+
+void WriteTextFile(const std::string& path, const std::string& text, const std::string& what) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path + ": cannot write the " + what);
+  out << text;
+  if (!out) throw InputError(path + ": writing the " + what + " failed");
+}
 
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what) {
   const auto comma = text.find(',');

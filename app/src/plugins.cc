@@ -37,26 +37,11 @@ std::vector<std::filesystem::path> DefaultPluginSearchPath() {
   return dirs;
 }
 
-PluginRegistry::~PluginRegistry() {
-  for (auto& p : loaded_)
-    if (p.handle) dlclose(p.handle);
-}
-PluginRegistry::PluginRegistry(PluginRegistry&& o) noexcept
-    : loaded_(std::move(o.loaded_)), rejected_(std::move(o.rejected_)) {
-  o.loaded_.clear();
-}
-PluginRegistry& PluginRegistry::operator=(PluginRegistry&& o) noexcept {
-  if (this != &o) {
-    for (auto& p : loaded_)
-      if (p.handle) dlclose(p.handle);
-    loaded_ = std::move(o.loaded_);
-    rejected_ = std::move(o.rejected_);
-    o.loaded_.clear();
-  }
-  return *this;
+void LibraryCloser::operator()(void* handle) const {
+  if (handle) dlclose(handle);
 }
 
-bool PluginRegistry::Accept(const std::string& path, const limbus_plugin_descriptor* d, void* handle) {
+bool PluginRegistry::Accept(const std::string& path, const limbus_plugin_descriptor* d, LibraryHandle handle) {
   auto reject = [&](const std::string& reason, int abi) {
     rejected_.push_back({path, reason, abi});
     return false;
@@ -82,34 +67,32 @@ bool PluginRegistry::Accept(const std::string& path, const limbus_plugin_descrip
     if (!names.insert(o.name).second || FindOverlay(o.name))
       return reject(std::string("overlay name \"") + o.name + "\" is already taken", d->abi_version);
   }
-  loaded_.push_back({path, d, handle});
+  loaded_.push_back({path, d, std::move(handle)});
   return true;
 }
 
 void PluginRegistry::TryLoad(const std::filesystem::path& path) {
   dlerror();
-  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  LibraryHandle handle(dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL));
   if (!handle) {
     rejected_.push_back({path.string(), "cannot load: " + DlError(), -1});
     return;
   }
   dlerror();
-  void* symbol = dlsym(handle, LIMBUS_PLUGIN_ENTRY_SYMBOL);
+  void* symbol = dlsym(handle.get(), LIMBUS_PLUGIN_ENTRY_SYMBOL);
   if (!symbol) {
     rejected_.push_back({path.string(), std::string("missing symbol ") + LIMBUS_PLUGIN_ENTRY_SYMBOL + ": " + DlError(), -1});
-    dlclose(handle);
     return;
   }
   limbus_plugin_entry_fn entry = nullptr;
   static_assert(sizeof(entry) == sizeof(symbol));
   std::memcpy(&entry, &symbol, sizeof entry);
-  const limbus_plugin_descriptor* d = entry();
-  if (!Accept(path.string(), d, handle)) dlclose(handle);
+  Accept(path.string(), entry(), std::move(handle));
 }
 
 PluginRegistry PluginRegistry::Load(const std::vector<std::filesystem::path>& dirs) {
   PluginRegistry r;
-  r.Accept("(built in)", BuiltinPluginDescriptor(), nullptr);
+  r.Accept("(built in)", BuiltinPluginDescriptor(), LibraryHandle());
   std::set<std::filesystem::path> seen;
   for (const auto& dir : dirs) {
     std::error_code ec;

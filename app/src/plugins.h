@@ -11,6 +11,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,10 +19,16 @@
 
 namespace limbus::app {
 
+// Closes a dlopen handle.
+struct LibraryCloser {
+  void operator()(void* handle) const;
+};
+using LibraryHandle = std::unique_ptr<void, LibraryCloser>;
+
 struct LoadedPlugin {
   std::string path;  // "(built in)" for the built-in plugin
   const limbus_plugin_descriptor* descriptor = nullptr;
-  void* handle = nullptr;  // dlopen handle; null for the built-in plugin
+  LibraryHandle handle;  // null for the built-in plugin; keeps the descriptor's library loaded
 };
 
 struct RejectedPlugin {
@@ -32,13 +39,6 @@ struct RejectedPlugin {
 
 class PluginRegistry {
  public:
-  PluginRegistry() = default;
-  ~PluginRegistry();
-  PluginRegistry(const PluginRegistry&) = delete;
-  PluginRegistry& operator=(const PluginRegistry&) = delete;
-  PluginRegistry(PluginRegistry&&) noexcept;
-  PluginRegistry& operator=(PluginRegistry&&) noexcept;
-
   // The built-in plugin and every plugin in `dirs`.
   static PluginRegistry Load(const std::vector<std::filesystem::path>& dirs);
   // Load(DefaultSearchPath()).
@@ -53,7 +53,8 @@ class PluginRegistry {
 
  private:
   void TryLoad(const std::filesystem::path& path);
-  bool Accept(const std::string& path, const limbus_plugin_descriptor* d, void* handle);
+  // Takes the handle when it accepts the plugin; otherwise the handle closes the library.
+  bool Accept(const std::string& path, const limbus_plugin_descriptor* d, LibraryHandle handle);
   std::vector<LoadedPlugin> loaded_;
   std::vector<RejectedPlugin> rejected_;
 };

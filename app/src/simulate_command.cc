@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -67,10 +66,7 @@ int RunSimulate(const SimulateOptions& o) {
 
   WriteImage(result.image, o.image);
   SaveImageMetadata(result.metadata, o.meta);
-  std::ofstream truth(o.truth, std::ios::binary);
-  if (!truth) throw InputError(o.truth + ": cannot write the truth file");
-  truth << result.truth.ToJson();
-  if (!truth) throw InputError(o.truth + ": writing the truth file failed");
+  WriteTextFile(o.truth, result.truth.ToJson(), "truth file");
   std::cout << "wrote " << o.image << " (" << result.image.cols << " x " << result.image.rows << ", "
             << (result.image.depth() == CV_16U ? 16 : 8) << "-bit), " << o.meta << ", " << o.truth << "\n";
   std::cout << std::fixed << std::setprecision(2) << "lit share " << result.truth.lit_share << ", impulse pixels "

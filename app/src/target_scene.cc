@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
@@ -11,7 +10,6 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
-#include <vtkGlyphSource2D.h>
 #include <vtkLookupTable.h>
 #include <vtkPoints.h>
 #include <vtkPolyDataMapper.h>
@@ -23,28 +21,19 @@
 
 #include "limbus/ellipsoid.h"
 #include "limbus/metadata.h"
+#include "scene_parts.h"
 
 namespace limbus::app {
 namespace {
 
 struct MarkerStyle {
   const char* name;
-  double r, g, b;
+  SceneColour colour;
 };
-const MarkerStyle kMarkers[] = {{"collinearity", 1.0, 0.6, 0.1}, {"sines", 0.9, 0.3, 0.9},
-                                {"optimal", 0.2, 1.0, 0.3},      {"truth", 1.0, 1.0, 1.0}};
-
-vtkSmartPointer<vtkActor> MakeActor(vtkPolyData* poly, double r, double g, double b, double width = 1.0) {
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(poly);
-  mapper->ScalarVisibilityOff();
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetColor(r, g, b);
-  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
-  actor->GetProperty()->LightingOff();
-  return actor;
-}
+const MarkerStyle kMarkers[] = {{"collinearity", {1.0, 0.6, 0.1}}, {"sines", {0.9, 0.3, 0.9}},
+                                {"optimal", {0.2, 1.0, 0.3}},      {"truth", {1.0, 1.0, 1.0}}};
+// The optimal estimate, its ellipsoid and the target in the overview share its colour.
+constexpr SceneColour kOptimalColour = {0.2, 1.0, 0.3};
 
 vtkSmartPointer<vtkLookupTable> ResidualColours(double max_residual) {
   auto lut = vtkSmartPointer<vtkLookupTable>::New();
@@ -70,18 +59,6 @@ void AimCamera(vtkRenderer* r, const Eigen::Vector3d& focus, const Eigen::Vector
 Eigen::Vector3d Vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 
 }  // namespace
-
-TargetSceneInput TargetSceneInputFromReportFile(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open the report");
-  nlohmann::json r;
-  try {
-    r = nlohmann::json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
-  return TargetSceneInputFromReport(r, path);
-}
 
 TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& r, const std::string& path) {
   if (!r.is_object() || r.value("format", "") != "limbus-target-report")
@@ -217,14 +194,13 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
 
   s.overview = vtkSmartPointer<vtkRenderer>::New();
   s.overview->SetBackground(0.05, 0.05, 0.08);
-  auto track_actor = MakeActor(s.track, 1.0, 1.0, 1.0, 2.0);
-  track_actor->GetProperty()->SetPointSize(6.0f);
+  auto track_actor = FlatActor(s.track, {1.0, 1.0, 1.0}, 2.0, 6.0);
   s.overview->AddActor(track_actor);
   s.overview->AddActor(ray_actor(s.rays));
   auto target_glyph = vtkSmartPointer<vtkSphereSource>::New();
   target_glyph->SetRadius(5.0);  // km
   target_glyph->Update();
-  s.overview->AddActor(MakeActor(target_glyph->GetOutput(), 0.2, 1.0, 0.3));
+  s.overview->AddActor(FlatActor(target_glyph->GetOutput(), kOptimalColour));
 
   s.zoom = vtkSmartPointer<vtkRenderer>::New();
   s.zoom->SetBackground(0.08, 0.08, 0.1);
@@ -239,7 +215,7 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
     sphere->SetThetaResolution(16);
     sphere->SetPhiResolution(16);
     sphere->Update();
-    s.zoom->AddActor(MakeActor(sphere->GetOutput(), m.r, m.g, m.b));
+    s.zoom->AddActor(FlatActor(sphere->GetOutput(), m.colour));
   }
   if (in.covariance_m2) {
     // 1-sigma ellipsoid of the optimal estimate, in the local frame.
@@ -260,7 +236,7 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
     filter->SetTransform(transform);
     filter->Update();
     s.ellipsoid = filter->GetOutput();
-    auto actor = MakeActor(s.ellipsoid, 0.2, 1.0, 0.3);
+    auto actor = FlatActor(s.ellipsoid, kOptimalColour);
     actor->GetProperty()->SetRepresentationToWireframe();
     actor->GetProperty()->SetOpacity(0.5);
     s.zoom->AddActor(actor);
@@ -278,34 +254,12 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
   s.scalar_bar->SetHeight(0.5);
   s.overview->AddActor2D(s.scalar_bar);
 
-  s.legend = vtkSmartPointer<vtkLegendBoxActor>::New();
-  auto square = vtkSmartPointer<vtkGlyphSource2D>::New();
-  square->SetGlyphTypeToSquare();
-  square->FilledOn();
-  square->Update();
-  std::vector<const MarkerStyle*> present;
+  std::vector<LegendEntry> entries;
   for (const MarkerStyle& m : kMarkers)
-    if (s.marker_enu_m.count(m.name)) present.push_back(&m);
-  const bool has_ellipsoid = static_cast<bool>(s.ellipsoid);
-  s.legend->SetNumberOfEntries(static_cast<int>(present.size()) + (has_ellipsoid ? 1 : 0));
-  int k = 0;
-  for (const MarkerStyle* m : present) {
-    double rgb[3] = {m->r, m->g, m->b};
-    s.legend->SetEntry(k++, square->GetOutput(), m->name, rgb);
-    s.legend_entries.emplace_back(m->name);
-  }
-  if (has_ellipsoid) {
-    double rgb[3] = {0.2, 1.0, 0.3};
-    s.legend->SetEntry(k, square->GetOutput(), "optimal 1-sigma ellipsoid", rgb);
-    s.legend_entries.emplace_back("optimal 1-sigma ellipsoid");
-  }
-  s.legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  s.legend->GetPositionCoordinate()->SetValue(0.62, 0.78);
-  s.legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-  s.legend->GetPosition2Coordinate()->SetValue(0.37, 0.21);
-  s.legend->UseBackgroundOn();
-  s.legend->SetBackgroundColor(0, 0, 0);
-  s.legend->SetBackgroundOpacity(0.6);
+    if (s.marker_enu_m.count(m.name)) entries.push_back({m.name, m.colour});
+  if (s.ellipsoid) entries.push_back({"optimal 1-sigma ellipsoid", kOptimalColour});
+  s.legend = MakeLegend(entries, 0.62, 0.78, 0.37, 0.21);
+  for (const auto& e : entries) s.legend_entries.push_back(e.text);
   s.zoom->AddActor2D(s.legend);
 
   std::string text;

@@ -34,9 +34,7 @@ struct TargetSceneInput {
   std::vector<std::string> text_lines;
 };
 
-// Reads a report written by `limbus targets solve --report`.
-TargetSceneInput TargetSceneInputFromReportFile(const std::string& path);
-// The same from the report's JSON; `source` names it in messages.
+// From a report written by `limbus targets solve --report`; `source` names it in messages.
 TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& report, const std::string& source);
 
 struct TargetScene {

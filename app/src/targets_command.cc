@@ -1,10 +1,9 @@
 // `limbus targets simulate|solve`: ground-target geolocation from a sequence
 // of low-orbit exposures (paper 001, SPEC part 2).
+#include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <sstream>
 
@@ -54,13 +53,6 @@ nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z
 nlohmann::json TableJson(const TargetSigmaTable& t) {
   return {{"sigma_x", MatrixJson(t.sigma_m[0])}, {"sigma_y", MatrixJson(t.sigma_m[1])},
           {"sigma_z", MatrixJson(t.sigma_m[2])}, {"total", MatrixJson(t.Total())}};
-}
-
-void WriteText(const std::string& path, const std::string& text, const std::string& what) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot write the " + what);
-  out << text;
-  if (!out) throw InputError(path + ": writing the " + what + " failed");
 }
 
 const char* kAxis[3] = {"sigma_x", "sigma_y", "sigma_z"};
@@ -151,28 +143,35 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
                       {"calibration_model_arcsec", Vector3Json(result.calibration_predicted_arcsec)},
                       {"gps_sigma_m", c.gps_sigma_m},
                       {"focal_length_rel_sigma", c.focal_length_rel_sigma}};
+  std::vector<double> ratios;  // total error, law of sines / paper, both areas
   for (int area = 0; area < 2; ++area) {
     const AreaResult& ar = result.areas[area];
     const TargetSigmaTable paper = PaperSigmaTable(o.table, area);
-    const std::map<std::string, const TargetSigmaTable*> estimators = {
+    const std::pair<const char*, const TargetSigmaTable*> estimators[] = {
         {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
-    for (const char* name : {"collinearity", "sines", "optimal"}) {
+    for (const auto& [name, table] : estimators) {
       os << "\nArea " << ar.geometry.name << " (" << std::setprecision(0) << ar.geometry.side_m / 1e3 << " km), "
          << name << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(o.table) + " is this method)" : "")
          << "\n";
-      PrintComparison(os, *estimators.at(name), paper);
+      PrintComparison(os, *table, paper);
     }
     const Eigen::Matrix4d total_sines = ar.sines.Total(), total_paper = paper.Total();
+    const Eigen::Matrix4d total_ratio = total_sines.cwiseQuotient(total_paper);
+    ratios.insert(ratios.end(), total_ratio.data(), total_ratio.data() + 16);
+    const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
     os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
        << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal " << ar.optimal.Total()(2, 1)
        << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao " << ar.cramer_rao.Total()(2, 1)
        << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines " << total_sines(0, 3) << " m, paper "
        << total_paper(0, 3) << " m\n";
+    os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
+       << " % (total error, over the 16 targets)\n";
     os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
        << ar.sines_degenerate_pairs << ", rays the optimal estimator rejected " << ar.optimal_rejected_rays << "\n";
 
     nlohmann::json a;
     a["side_m"] = ar.geometry.side_m;
+    a["collinearity_sines_max_relative_difference"] = estimator_gap;
     a["collinearity"] = TableJson(ar.collinearity);
     a["sines"] = TableJson(ar.sines);
     a["optimal"] = TableJson(ar.optimal);
@@ -193,8 +192,13 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     a["exposures"] = exposures;
     report["areas"][ar.geometry.name] = a;
   }
+  std::sort(ratios.begin(), ratios.end());
+  const double median_ratio = 0.5 * (ratios[15] + ratios[16]);
+  os << "\nMedian ratio limbus/paper over the 32 targets (total error, law of sines): " << std::setprecision(2)
+     << median_ratio << "\n";
+  report["median_ratio_sines_to_paper"] = median_ratio;
   if (!o.report.empty()) {
-    WriteText(o.report, report.dump(2) + "\n", "report");
+    WriteTextFile(o.report, report.dump(2) + "\n", "report");
     os << "\nwrote " << o.report << "\n";
   }
   if (!o.write_obs.empty()) {
@@ -207,7 +211,7 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
     obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " + std::to_string(o.obs_target) +
                ", variant " + std::to_string(o.obs_variant);
-    WriteText(o.write_obs, TargetObservationsToJson(obs), "observation file");
+    WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
     os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
   }
   return 0;
@@ -286,7 +290,7 @@ int RunSolve(const SolveOptions& o) {
   std::ostream& os = std::cout;
   const nlohmann::json report = SolveTargetObservations(o.obs, o.method, os);
   if (!o.report.empty()) {
-    WriteText(o.report, report.dump(2) + "\n", "report");
+    WriteTextFile(o.report, report.dump(2) + "\n", "report");
     os << "wrote " << o.report << "\n";
   }
   if (!o.screenshot.empty()) {

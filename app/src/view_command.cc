@@ -20,12 +20,13 @@ Command RegisterView(CLI::App& app) {
   return {sub, [o, v] {
             v->screenshot = o->screenshot;
             ParseSize(o->size, v.get());
-            const std::string format = ReportFormat(o->report);
-            if (format == "limbus-target-report") return ShowTargetScene(TargetSceneInputFromReportFile(o->report), *v);
+            const nlohmann::json document = ReadJsonFile(o->report, "report");
+            const std::string format = ReportFormat(document, o->report);
+            if (format == "limbus-target-report") return ShowTargetScene(TargetSceneInputFromReport(document, o->report), *v);
             if (format == "limbus-target-observations")  // a JSON of rays: solve it first
               return ShowTargetScene(
                   TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout), o->report), *v);
-            return ShowDiskScene(SceneInputFromReportFile(o->report), *v);
+            return ShowDiskScene(SceneInputFromReportJson(document, o->report), *v);
           }};
 }
 

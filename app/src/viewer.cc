@@ -153,15 +153,17 @@ DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& ima
   return in;
 }
 
-std::string ReportFormat(const std::string& path) {
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
   std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open the report");
-  nlohmann::json r;
+  if (!f) throw InputError(path + ": cannot open the " + what);
   try {
-    r = nlohmann::json::parse(f);
+    return nlohmann::json::parse(f);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
+}
+
+std::string ReportFormat(const nlohmann::json& r, const std::string& path) {
   const std::string format = r.is_object() ? r.value("format", "") : "";
   if (format != "limbus-disk-report" && format != "limbus-target-report" && format != "limbus-target-observations")
     throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
@@ -169,15 +171,7 @@ std::string ReportFormat(const std::string& path) {
   return format;
 }
 
-DiskSceneInput SceneInputFromReportFile(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open the report");
-  nlohmann::json r;
-  try {
-    r = nlohmann::json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::string& path) {
   if (!r.is_object() || r.value("format", "") != "limbus-disk-report")
     throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (a report written by limbus disk)");
   DiskSceneInput in;

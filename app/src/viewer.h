@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "disk_scene.h"
 #include "target_scene.h"
@@ -28,8 +29,11 @@ void AddOverlayOptions(CLI::App* command, ViewOptions* options);
 void ParseSize(const std::string& text, ViewOptions* options);
 
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const cv::Mat& image, const std::string& title);
-// Reads a report written by `limbus disk` and the image and points it names.
-DiskSceneInput SceneInputFromReportFile(const std::string& report_path);
+// A JSON file; InputError naming the file (and `what` it should be) otherwise.
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
+// A report written by `limbus disk` (read from `report_path`), and the image
+// and points it names.
+DiskSceneInput SceneInputFromReportJson(const nlohmann::json& report, const std::string& report_path);
 
 // The residual-against-position-angle chart (VTK charts), in its own renderer.
 vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);
@@ -39,7 +43,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& options);
 
 // "limbus-disk-report", "limbus-target-report" or "limbus-target-observations"
-// (the file's format field); InputError otherwise.
-std::string ReportFormat(const std::string& report_path);
+// (the document's format field); InputError naming `path` otherwise.
+std::string ReportFormat(const nlohmann::json& document, const std::string& path);
 
 }  // namespace limbus::app

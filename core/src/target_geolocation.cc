@@ -9,6 +9,8 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "limbus/conventions.h"
+
 namespace limbus {
 namespace {
 
@@ -179,8 +181,10 @@ void ValidateTargetRays(const std::vector<TargetRay>& rays, const std::string& s
   }
 }
 
-CollinearityResult EstimateByCollinearity(const std::vector<TargetRay>& rays) {
-  ValidateTargetRays(rays);
+namespace {
+
+// Paper (2) on rays already validated.
+CollinearityResult SolveCollinearity(const std::vector<TargetRay>& rays) {
   const int n = static_cast<int>(rays.size());
   // Paper (2), one 3-vector equation per exposure: [e_i x] r = [e_i x] R_i.
   Eigen::MatrixXd a(3 * n, 3);
@@ -188,8 +192,7 @@ CollinearityResult EstimateByCollinearity(const std::vector<TargetRay>& rays) {
   Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d& e = rays[i].direction;
-    Eigen::Matrix3d ex;
-    ex << 0, -e.z(), e.y(), e.z(), 0, -e.x(), -e.y(), e.x(), 0;
+    const Eigen::Matrix3d ex = CrossMatrix(e);
     a.middleRows<3>(3 * i) = ex;
     rhs.segment<3>(3 * i) = ex * rays[i].camera_position_m;
     normal += Eigen::Matrix3d::Identity() - e * e.transpose();
@@ -199,6 +202,13 @@ CollinearityResult EstimateByCollinearity(const std::vector<TargetRay>& rays) {
   out.rays_used = n;
   out.min_eigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(normal, Eigen::EigenvaluesOnly).eigenvalues()[0];
   return out;
+}
+
+}  // namespace
+
+CollinearityResult EstimateByCollinearity(const std::vector<TargetRay>& rays) {
+  ValidateTargetRays(rays);
+  return SolveCollinearity(rays);
 }
 
 std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, const SinesOptions& options) {
@@ -265,7 +275,7 @@ OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetEr
   const Eigen::Matrix3d prior_w = shared ? PriorWhitening(model) : Eigen::Matrix3d::Identity();
 
   OptimalResult out;
-  Eigen::Vector3d position = EstimateByCollinearity(rays).position_m;
+  Eigen::Vector3d position = SolveCollinearity(rays).position_m;  // validated above
   Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
   std::vector<bool> kept(rays.size(), true);
 

@@ -18,18 +18,6 @@ constexpr double kEarthRate = 7.2921150e-5;     // rad/s, WGS84
 constexpr double kJ2 = 1.08262668e-3;
 constexpr double kSunSyncRate = 2.0 * kPi / (365.2422 * 86400.0);  // rad/s, nodal precession of an SSO
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle == 0.0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
 // A circular orbit whose geocentric nadir passes over `centre` at t = 0,
 // descending; J = ECEF coincides with the inertial frame at t = 0.
 struct CircularOrbit {
@@ -147,7 +135,7 @@ Eigen::Vector3d SimulateCalibration(const TargetSimulationConfig& c, std::mt1993
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (int f = 0; f < c.calibration_frames; ++f) {
     const Eigen::Vector3d delta = Normal3(rng, tracker_sigma);
-    const Eigen::Matrix3d tracker_error = ExpRotation(-delta);
+    const Eigen::Matrix3d tracker_error = RotationFromVector(-delta);
     // Stars evenly spaced on a ring about the boresight (so that the
     // boresight rotation separates from the cross axes), at a random position
     // angle and a random sub-pixel offset of the whole field (without it the
@@ -163,7 +151,7 @@ Eigen::Vector3d SimulateCalibration(const TargetSimulationConfig& c, std::mt1993
           Eigen::Vector3d(ring_m * std::cos(psi) + du, ring_m * std::sin(psi) + dv, c.focal_length_m).normalized();
       const Eigen::Vector3d measured = ImageDirection(c, star, 1.0);
       const Eigen::Vector3d predicted = tracker_error * star;  // w
-      const Eigen::Matrix3d h = Skew(predicted);
+      const Eigen::Matrix3d h = CrossMatrix(predicted);
       normal += h.transpose() * h;
       rhs += h.transpose() * (measured - predicted);
     }
@@ -184,7 +172,7 @@ Eigen::Matrix3d CalibrationCovariance(const TargetSimulationConfig& c) {
   for (int s = 0; s < c.calibration_stars_per_frame; ++s) {
     const double psi = 2.0 * kPi * s / c.calibration_stars_per_frame;
     const Eigen::Vector3d star(std::sin(field) * std::cos(psi), std::sin(field) * std::sin(psi), std::cos(field));
-    const Eigen::Matrix3d h = Skew(star);
+    const Eigen::Matrix3d h = CrossMatrix(star);
     frame_normal += h.transpose() * h;
     frame_quant += h.transpose() * quant_cov * h;
   }
@@ -194,9 +182,15 @@ Eigen::Matrix3d CalibrationCovariance(const TargetSimulationConfig& c) {
   return inv * middle * inv.transpose();
 }
 
+// The calibration residual's covariance: as given, or that of the simulated pass.
+Eigen::Matrix3d CalibrationModelCovariance(const TargetSimulationConfig& c) {
+  return c.calibration == CalibrationMode::kGiven ? DiagArcsec2(c.calibration_sigma_arcsec) : CalibrationCovariance(c);
+}
+
+// The prior of the rotation shared by a pass's rays: the calibration residual,
+// plus the star tracker's error when it is drawn once per variant.
 Eigen::Matrix3d SharedRotationPrior(const TargetSimulationConfig& c) {
-  Eigen::Matrix3d cov = c.calibration == CalibrationMode::kGiven ? DiagArcsec2(c.calibration_sigma_arcsec)
-                                                                 : CalibrationCovariance(c);
+  Eigen::Matrix3d cov = CalibrationModelCovariance(c);
   if (c.tracker_draw == ErrorDraw::kPerVariant) cov += DiagArcsec2(c.tracker_sigma_arcsec);
   return cov;
 }
@@ -363,10 +357,15 @@ AreaGeometry BuildAreaGeometry(const TargetSimulationConfig& c, int area) {
   return g;
 }
 
-SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int variant) {
+namespace {
+
+// One pass of one variant over an area whose geometry, variant errors and
+// shared-rotation prior are already known (they do not change from pass to pass).
+SimulatedPass SimulatePassWith(const TargetSimulationConfig& c, const AreaGeometry& geometry,
+                               const VariantErrors& variant_errors, const Eigen::Matrix3d& shared_prior, int area,
+                               int variant) {
   SimulatedPass pass;
-  pass.geometry = BuildAreaGeometry(c, area);
-  const VariantErrors variant_errors = DrawVariant(c, variant);
+  pass.geometry = geometry;
   std::mt19937_64 rng = Stream(c.seed, variant, 1 + area);
   const Eigen::Vector3d tracker_sigma =
       c.tracker_draw == ErrorDraw::kPerExposure ? Eigen::Vector3d(c.tracker_sigma_arcsec * kRadPerArcsec)
@@ -374,17 +373,17 @@ SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int varian
   const Eigen::Matrix3d tracker_cov = tracker_sigma.cwiseProduct(tracker_sigma).asDiagonal();
   const double q = QuantisationSigmaRad(c);
   const Eigen::Matrix3d quant_cov = Eigen::Vector3d(q * q, q * q, 0.0).asDiagonal();
-  const Eigen::Matrix3d calibration = ExpRotation(variant_errors.calibration_rad);
+  const Eigen::Matrix3d calibration = RotationFromVector(variant_errors.calibration_rad);
   const Eigen::Vector3d gps_sigma = Eigen::Vector3d::Constant(c.gps_sigma_m);
-  pass.model.shared_rotation_cov_rad2 = SharedRotationPrior(c);
+  pass.model.shared_rotation_cov_rad2 = shared_prior;
 
   for (const ExposureGeometry& e : pass.geometry.exposures) {
     const Eigen::Vector3d delta = Normal3(rng, tracker_sigma) + variant_errors.tracker_bias_rad;
     const Eigen::Vector3d gps = Normal3(rng, gps_sigma);
-    const Eigen::Matrix3d j_from_camera_true =
-        e.j_from_camera * ExpRotation(Normal3(rng, Eigen::Vector3d::Constant(c.pointing_sigma_arcsec * kRadPerArcsec)));
+    const Eigen::Vector3d pointing_error = Normal3(rng, Eigen::Vector3d::Constant(c.pointing_sigma_arcsec * kRadPerArcsec));
+    const Eigen::Matrix3d j_from_camera_true = e.j_from_camera * RotationFromVector(pointing_error);
     // C_JK as processed: C_JE (star tracker, with its error) C_EK (calibrated).
-    const Eigen::Matrix3d j_from_camera_used = j_from_camera_true * ExpRotation(delta) * calibration;
+    const Eigen::Matrix3d j_from_camera_used = j_from_camera_true * RotationFromVector(delta) * calibration;
     for (int t = 0; t < 16; ++t) {
       const Eigen::Vector3d toward_target = j_from_camera_true.transpose() * (pass.geometry.targets_m[t] - e.camera_position_m);
       const Eigen::Vector3d image = ImageDirection(c, toward_target.normalized(), variant_errors.focal_scale);
@@ -392,7 +391,7 @@ SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int varian
       TargetRay ray;
       ray.camera_position_m = e.camera_position_m + gps;
       ray.direction = (j_from_camera_used * e_camera).normalized();
-      const Eigen::Matrix3d ex = Skew(e_camera);
+      const Eigen::Matrix3d ex = CrossMatrix(e_camera);
       ray.direction_cov_rad2 =
           j_from_camera_used * (ex * tracker_cov * ex.transpose() + quant_cov) * j_from_camera_used.transpose();
       ray.position_cov_m2 = Eigen::Matrix3d::Identity() * c.gps_sigma_m * c.gps_sigma_m;
@@ -403,14 +402,19 @@ SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int varian
   return pass;
 }
 
+}  // namespace
+
+SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int variant) {
+  return SimulatePassWith(c, BuildAreaGeometry(c, area), DrawVariant(c, variant), SharedRotationPrior(c), area, variant);
+}
+
 TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
                                             const std::function<void(int, int)>& progress) {
   c.Validate();
   TargetSimulationResult result;
   result.config = c;
-  const Eigen::Matrix3d calibration_cov =
-      c.calibration == CalibrationMode::kGiven ? DiagArcsec2(c.calibration_sigma_arcsec) : CalibrationCovariance(c);
-  result.calibration_predicted_arcsec = calibration_cov.diagonal().cwiseSqrt() / kRadPerArcsec;
+  result.calibration_predicted_arcsec = CalibrationModelCovariance(c).diagonal().cwiseSqrt() / kRadPerArcsec;
+  const Eigen::Matrix3d shared_prior = SharedRotationPrior(c);
 
   struct Errors {
     std::array<std::vector<Eigen::Vector3d>, 16> collinearity, sines, optimal, optimal_sigma;
@@ -420,23 +424,23 @@ TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
   for (int area = 0; area < 2; ++area) {
     result.areas[area].geometry = BuildAreaGeometry(c, area);
     // The floor: Cramer-Rao for the modelled errors at the true geometry.
-    const SimulatedPass nominal = SimulatePass(c, area, 0);
+    const SimulatedPass nominal =
+        SimulatePassWith(c, result.areas[area].geometry, DrawVariant(c, 0), shared_prior, area, 0);
     std::array<std::vector<Eigen::Vector3d>, 16> floor;
-    for (int t = 0; t < 16; ++t) {
+    for (int t = 0; t < 16; ++t)
       floor[t].push_back(
           TargetCramerRaoBound(nominal.rays[t], result.areas[area].geometry.targets_m[t], nominal.model)
               .diagonal()
               .cwiseSqrt());
-      result.areas[area].sines_pairs_per_target = static_cast<int>(SinesPairs(nominal.rays[t], c.sines).size());
-    }
     result.areas[area].cramer_rao = RmsTable(floor);
+    result.areas[area].sines_pairs_per_target = static_cast<int>(SinesPairs(nominal.rays[0], c.sines).size());
   }
   for (int v = 0; v < c.variants; ++v) {
     const VariantErrors ve = DrawVariant(c, v);
     calibration_sum += ve.calibration_rad.cwiseProduct(ve.calibration_rad);
     for (int area = 0; area < 2; ++area) {
-      const SimulatedPass pass = SimulatePass(c, area, v);
       AreaResult& ar = result.areas[area];
+      const SimulatedPass pass = SimulatePassWith(c, ar.geometry, ve, shared_prior, area, v);
       for (int t = 0; t < 16; ++t) {
         const Eigen::Vector3d truth = pass.geometry.targets_m[t];
         errors[area].collinearity[t].push_back(EstimateByCollinearity(pass.rays[t]).position_m - truth);

@@ -94,4 +94,19 @@ inline Eigen::Matrix3d ParentFromChild(const RollPitchYaw& angles) {
       .toRotationMatrix();
 }
 
+// [v x]: the matrix with CrossMatrix(v) * u = v.cross(u).
+inline Eigen::Matrix3d CrossMatrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// The right-hand rotation by |w| radians about w (a rotation vector), so that
+// to first order RotationFromVector(w) * u = u + w x u.
+inline Eigen::Matrix3d RotationFromVector(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle == 0.0) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
 }  // namespace limbus
