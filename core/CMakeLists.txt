@@ -2,21 +2,28 @@
 configure_file(src/limbus_config.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/limbus_config.h @ONLY)
 
 add_library(limbus_core SHARED
-  src/conic.cc
-  src/disk_pipeline.cc
-  src/disk_simulator.cc
-  src/ellipse_fit.cc
-  src/ellipsoid.cc
-  src/imaging_geometry.cc
-  src/metadata.cc
-  src/reference_ellipse.cc
-  src/satellite.cc
-  src/sensor_model.cc
-  src/sun.cc
-  src/target_geolocation.cc
-  src/target_observations.cc
-  src/target_simulation.cc
-  src/utc_time.cc
+  src/geometry/conic.cc
+  src/geometry/ellipsoid.cc
+  src/geometry/imaging_geometry.cc
+  src/geometry/reference_ellipse.cc
+  src/geometry/satellite.cc
+  src/geometry/sensor_model.cc
+  src/geometry/sun.cc
+  src/geometry/utc_time.cc
+  src/common/statistics.cc
+  src/disk/segmentation.cc
+  src/disk/limb_edge_points.cc
+  src/disk/outlier_rules.cc
+  src/disk/ellipse_fit.cc
+  src/disk/corrections.cc
+  src/disk/disk_pipeline.cc
+  src/targets/target_geolocation.cc
+  src/io/disk_report.cc
+  src/io/image_file.cc
+  src/io/metadata.cc
+  src/io/target_observations.cc
+  src/simulation/disk_simulator.cc
+  src/simulation/target_simulation.cc
   src/version.cc
 )
 add_library(limbus::core ALIAS limbus_core)

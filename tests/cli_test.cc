@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bad_metadata.h"
-#include "limbus/metadata.h"
+#include "limbus/io/metadata.h"
 #include "test_util.h"
 
 namespace limbus {

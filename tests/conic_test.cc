@@ -1,7 +1,7 @@
 // Conic <-> ellipse conversions and the exact algebraic fit.
 #include <gtest/gtest.h>
 
-#include "limbus/conic.h"
+#include "limbus/geometry/conic.h"
 #include "limbus/conventions.h"
 
 namespace limbus {

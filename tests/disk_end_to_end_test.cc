@@ -6,8 +6,8 @@
 // means the method got worse, not bad luck (p < 1e-4 per value).
 #include <gtest/gtest.h>
 
-#include "limbus/disk_pipeline.h"
-#include "limbus/disk_simulator.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/simulation/disk_simulator.h"
 #include "test_util.h"
 
 namespace limbus {

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/disk_pipeline.h"
-#include "limbus/disk_simulator.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
 #include "test_util.h"
 

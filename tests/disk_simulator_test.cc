@@ -10,8 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "limbus/conventions.h"
-#include "limbus/disk_simulator.h"
-#include "limbus/sun.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "limbus/geometry/sun.h"
 #include "small_scenarios.h"
 #include "test_util.h"
 

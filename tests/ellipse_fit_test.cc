@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/ellipse_fit.h"
+#include "limbus/disk/ellipse_fit.h"
 
 namespace limbus {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "bad_metadata.h"
 #include "limbus/conventions.h"
-#include "limbus/metadata.h"
+#include "limbus/io/metadata.h"
 #include "test_util.h"
 
 namespace limbus {

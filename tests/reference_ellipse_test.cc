@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/imaging_geometry.h"
+#include "limbus/geometry/imaging_geometry.h"
 
 namespace limbus {
 namespace {

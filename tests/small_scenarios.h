@@ -2,7 +2,7 @@
 #pragma once
 
 #include "limbus/conventions.h"
-#include "limbus/disk_simulator.h"
+#include "limbus/simulation/disk_simulator.h"
 #include "test_util.h"
 
 namespace limbus::test {

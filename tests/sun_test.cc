@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/sun.h"
+#include "limbus/geometry/sun.h"
 
 namespace limbus {
 namespace {

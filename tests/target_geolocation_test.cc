@@ -1,5 +1,5 @@
 // The three target estimators of paper 001 on rays with known truth.
-#include "limbus/target_geolocation.h"
+#include "limbus/targets/target_geolocation.h"
 
 #include <cmath>
 #include <random>

@@ -1,6 +1,6 @@
 // The Monte Carlo of paper 001: geometry, error sources and the reproduction
 // of its Tables 1 and 2 (the figures are in README.md and issue 6's note).
-#include "limbus/target_simulation.h"
+#include "limbus/simulation/target_simulation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/ellipsoid.h"
+#include "limbus/geometry/ellipsoid.h"
 
 namespace limbus {
 namespace {

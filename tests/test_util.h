@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "limbus/metadata.h"
+#include "limbus/io/metadata.h"
 
 namespace limbus::test {
 

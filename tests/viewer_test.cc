@@ -17,13 +17,12 @@
 #include <vtkPlot.h>
 #include <vtkTable.h>
 
-#include "disk_scene.h"
-#include "commands.h"
-#include "overlays.h"
-#include "plugins.h"
-#include "target_scene.h"
-#include "limbus/ellipsoid.h"
-#include "viewer.h"
+#include "viewer/disk_scene.h"
+#include "viewer/overlays.h"
+#include "viewer/plugins.h"
+#include "viewer/target_scene.h"
+#include "limbus/geometry/ellipsoid.h"
+#include "viewer/viewer.h"
 #include "limbus/conventions.h"
 
 namespace limbus::app {
@@ -180,7 +179,7 @@ TEST(Plugins, OverlaysDrawIntoTheSceneAndFailuresAreReported) {
   EXPECT_NE(text.find("test.fail failed: deliberate failure for the test"), std::string::npos) << text;
   EXPECT_NE(text.find("example: east quadrant"), std::string::npos) << text;
 
-  EXPECT_THROW(RunOverlays(in, r, {"no.such-overlay"}), UsageError);
+  EXPECT_THROW(RunOverlays(in, r, {"no.such-overlay"}), InputError);
 }
 
 // The target scene: one ray line per exposure carrying its residual, markers

@@ -29,9 +29,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "limbus/conventions.h"
-#include "limbus/disk_pipeline.h"
-#include "limbus/disk_simulator.h"
-#include "limbus/sun.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "limbus/geometry/sun.h"
 
 using namespace limbus;
 

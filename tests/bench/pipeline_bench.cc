@@ -6,8 +6,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "limbus/disk_pipeline.h"
-#include "limbus/disk_simulator.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/simulation/disk_simulator.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 //   build/tests/bench/limbus_bench_simulator --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
-#include "limbus/disk_simulator.h"
+#include "limbus/simulation/disk_simulator.h"
 
 namespace {
 

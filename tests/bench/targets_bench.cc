@@ -3,7 +3,7 @@
 // one target's 12 rays, so the table's cost can be read off.
 #include <benchmark/benchmark.h>
 
-#include "limbus/target_simulation.h"
+#include "limbus/simulation/target_simulation.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "limbus/imaging_geometry.h"
+#include "limbus/geometry/imaging_geometry.h"
 #include "limbus/version.h"
 
 int main() {

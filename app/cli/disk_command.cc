@@ -1,0 +1,81 @@
+// `limbus disk`: the disk pipeline on one image, with a JSON report.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "limbus/conventions.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/disk_report.h"
+#include "limbus/io/image_file.h"
+#include "viewer/viewer.h"
+
+namespace limbus::app {
+namespace {
+
+struct DiskOptions {
+  std::string image, meta, report, points, screenshot, size = "1024x1024";
+  DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
+  ViewOptions view;              // --overlay, --no-default-overlays
+};
+
+int RunDisk(const DiskOptions& o) {
+  const DiskPipelineOptions& po = o.pipeline;
+  po.Check();
+  const ImageMetadata meta = LoadImageMetadata(o.meta);
+  const cv::Mat image = ReadGreyImage(o.image);
+  DiskReport report;
+  try {
+    report = RunDiskPipeline(image, meta, po);
+  } catch (const DiskPipelineError& e) {
+    std::cerr << "limbus disk: cannot geo-reference " << o.image << ": " << e.what() << "\n";
+    return 3;
+  }
+  WriteTextFile(o.report, DiskReportToJson(report, meta, po, o.image, o.points), "report");
+  if (!o.points.empty()) WritePointsCsv(report, o.points);
+
+  const auto& c = report.corrections;
+  std::cout << std::fixed << std::setprecision(2) << "points: " << report.points.size() << " found, "
+            << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
+            << report.fit.rms_residual << " m\n"
+            << "corrections: pitch " << c.pitch_arcsec << " arcsec, roll " << c.roll_arcsec << " arcsec, yaw "
+            << c.yaw_arcsec << " arcsec" << (report.fit.tilt_fixed ? " (tilt fixed)" : "") << ", altitude " << c.altitude_m
+            << " m, scale epsilon " << std::setprecision(6) << c.scale_epsilon << "\n";
+  double total = 0;
+  for (const auto& [stage, ms] : report.stage_ms) total += ms;
+  std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report << (o.points.empty() ? "" : ", " + o.points) << "\n";
+  if (!o.screenshot.empty()) {
+    ViewOptions v = o.view;
+    v.screenshot = o.screenshot;
+    ParseSize(o.size, &v);
+    return ShowDiskScene(SceneInputFromReport(report, po, image, o.image), v);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterDisk(CLI::App& app) {
+  auto o = std::make_shared<DiskOptions>();
+  CLI::App* sub = app.add_subcommand("disk", "Geo-reference a full-disk image from its limb");
+  sub->add_option("image", o->image, "Image (8- or 16-bit PNG or TIFF)")->required();
+  sub->add_option("--meta", o->meta, "Nominal image metadata JSON")->required();
+  sub->add_option("--report", o->report, "Output report JSON")->required();
+  sub->add_option("--points", o->points, "Output CSV of every edge point with its flag and residual");
+  sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
+      ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
+  sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")
+      ->transform(CLI::CheckedTransformer(EdgeModeNames(), CLI::ignore_case));
+  sub->add_option("--local-level", o->pipeline.local_level,
+                  "Edge level per point from the pixels either side (default: visible bands only)")
+      ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
+  sub->add_option("--limb-height-m", o->pipeline.limb_height_m,
+                  "Apparent limb height of the atmosphere to compensate, 0 to 200000 m");
+  sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
+  sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
+  AddOverlayOptions(sub, &o->view);
+  sub->add_option("--degree", o->pipeline.polynomial_degree, "Degree of the geo-referencing polynomial, 1 to 5 (default 1)");
+  return {sub, [o] { return RunDisk(*o); }};
+}
+
+}  // namespace limbus::app

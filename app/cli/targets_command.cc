@@ -1,0 +1,358 @@
+// `limbus targets simulate|solve`: ground-target geolocation from a sequence
+// of low-orbit exposures (paper 001, SPEC part 2).
+#include <algorithm>
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "limbus/conventions.h"
+#include "limbus/geometry/ellipsoid.h"
+#include "limbus/targets/target_geolocation.h"
+#include "limbus/simulation/target_simulation.h"
+#include "viewer/viewer.h"
+
+namespace limbus::app {
+namespace {
+
+struct SimulateTargetsOptions {
+  int table = 1;
+  int variants = 100;
+  std::optional<std::uint64_t> seed;
+  std::string report, write_obs;
+  CalibrationMode calibration = CalibrationMode::kGiven;
+  ErrorDraw tracker_draw = ErrorDraw::kPerExposure;
+  ExposureSchedule schedule = ExposureSchedule::kKeepPitch;
+  std::optional<double> focal_length_m;
+  double focal_length_error = 0.0;
+  std::string obs_area = "A";
+  int obs_target = 7;
+  int obs_variant = 1;
+};
+
+struct SolveOptions {
+  std::string obs, report, method = "all", screenshot, size = "1024x512";
+};
+
+nlohmann::json MatrixJson(const Eigen::Matrix4d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+  return rows;
+}
+nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json TableJson(const TargetSigmaTable& t) {
+  return {{"sigma_x", MatrixJson(t.sigma_m[0])}, {"sigma_y", MatrixJson(t.sigma_m[1])},
+          {"sigma_z", MatrixJson(t.sigma_m[2])}, {"total", MatrixJson(t.Total())}};
+}
+
+const char* kAxis[3] = {"sigma_x", "sigma_y", "sigma_z"};
+
+// Three 4x4 matrices side by side: limbus, the paper, their ratio.
+void PrintComparison(std::ostream& os, const TargetSigmaTable& ours, const TargetSigmaTable& paper) {
+  os << "            limbus, m                    paper, m                     ratio limbus/paper\n";
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int r = 0; r < 4; ++r) {
+      os << "  " << std::left << std::setw(9) << (r == 0 ? kAxis[axis] : "") << std::right << std::fixed;
+      for (int c = 0; c < 4; ++c) os << std::setw(6) << std::setprecision(1) << ours.sigma_m[axis](r, c);
+      os << "   ";
+      for (int c = 0; c < 4; ++c) os << std::setw(6) << std::setprecision(1) << paper.sigma_m[axis](r, c);
+      os << "   ";
+      for (int c = 0; c < 4; ++c) os << std::setw(6) << std::setprecision(2) << ours.sigma_m[axis](r, c) / paper.sigma_m[axis](r, c);
+      os << "\n";
+    }
+  }
+}
+
+int RunSimulateTargets(const SimulateTargetsOptions& o) {
+  TargetSimulationConfig c = TargetSimulationConfig::PaperTable(o.table);
+  c.variants = o.variants;
+  if (o.seed) c.seed = *o.seed;
+  c.calibration = o.calibration;
+  c.tracker_draw = o.tracker_draw;
+  c.schedule = o.schedule;
+  if (o.focal_length_m) c.focal_length_m = *o.focal_length_m;
+  c.focal_length_rel_sigma = o.focal_length_error;
+  try {
+    c.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  int last_decile = -1;
+  const TargetSimulationResult result = SimulateTargetTables(c, [&](int done, int total) {
+    const int decile = 10 * done / total;
+    if (total >= 1000 && decile != last_decile) {
+      std::cerr << "targets simulate: " << done << " / " << total << " variants\n";
+      last_decile = decile;
+    }
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::ostream& os = std::cout;
+  const auto& ex = result.areas[0].geometry.exposures;
+  os << "Table " << o.table << " of Tkachenko 2018: " << c.variants << " Monte Carlo variants, seed " << c.seed << ", "
+     << std::fixed << std::setprecision(2) << seconds << " s\n";
+  os << std::setprecision(2) << "orbit: circular, " << c.altitude_m / 1e3 << " km, sun-synchronous (inclination "
+     << result.inclination_deg << " deg), descending over " << c.area_lat_deg << " N " << c.area_lon_deg << " E\n";
+  os << "exposures: " << c.exposures << ", " << result.interval_s << " s apart, pitch " << ex.front().pitch_deg << " to "
+     << ex.back().pitch_deg << " deg ("
+     << (c.schedule == ExposureSchedule::kKeepPitch ? "pitch range kept; 7 s spacing would give +-21.2 deg"
+                                                    : "7 s spacing kept")
+     << "), aimed at target 7\n";
+  os << std::setprecision(1) << "star tracker: " << c.tracker_sigma_arcsec.transpose() << " arcsec, "
+     << (c.tracker_draw == ErrorDraw::kPerExposure ? "per exposure" : "per variant") << "; GPS " << c.gps_sigma_m
+     << " m per exposure; pixel " << c.pixel_pitch_m * 1e6 << " um, focal length " << std::setprecision(3)
+     << c.focal_length_m << " m\n";
+  os << std::setprecision(2) << "calibration residual ("
+     << (c.calibration == CalibrationMode::kGiven ? "given" : "simulated calibration pass")
+     << "), arcsec RMS over the variants: " << result.calibration_rms_arcsec.transpose() << " (model "
+     << result.calibration_predicted_arcsec.transpose() << ")\n";
+  if (c.focal_length_rel_sigma > 0.0)
+    os << "extra term, not in the paper's budget: focal-length error " << c.focal_length_rel_sigma * 100 << " % per variant\n";
+
+  nlohmann::json report;
+  report["table"] = o.table;
+  report["variants"] = c.variants;
+  report["seed"] = c.seed;
+  report["seconds"] = seconds;
+  report["units"] = "metres; sigma_* are RMS errors in J (ECEF) over the variants; [r][c] is target 4c + r + 1";
+  report["config"] = {{"altitude_m", c.altitude_m},
+                      {"inclination_deg", result.inclination_deg},
+                      {"area_lat_deg", c.area_lat_deg},
+                      {"area_lon_deg", c.area_lon_deg},
+                      {"exposures", c.exposures},
+                      {"interval_s", result.interval_s},
+                      {"schedule", c.schedule == ExposureSchedule::kKeepPitch ? "keep-pitch" : "keep-interval"},
+                      {"focal_length_m", c.focal_length_m},
+                      {"pixel_pitch_m", c.pixel_pitch_m},
+                      {"tracker_sigma_arcsec", Vector3Json(c.tracker_sigma_arcsec)},
+                      {"tracker_draw", c.tracker_draw == ErrorDraw::kPerExposure ? "per-exposure" : "per-variant"},
+                      {"calibration", c.calibration == CalibrationMode::kGiven ? "given" : "simulated"},
+                      {"calibration_rms_arcsec", Vector3Json(result.calibration_rms_arcsec)},
+                      {"calibration_model_arcsec", Vector3Json(result.calibration_predicted_arcsec)},
+                      {"gps_sigma_m", c.gps_sigma_m},
+                      {"focal_length_rel_sigma", c.focal_length_rel_sigma}};
+  std::vector<double> ratios;  // total error, law of sines / paper, both areas
+  for (int area = 0; area < 2; ++area) {
+    const AreaResult& ar = result.areas[area];
+    const TargetSigmaTable paper = PaperSigmaTable(o.table, area);
+    const std::pair<const char*, const TargetSigmaTable*> estimators[] = {
+        {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
+    for (const auto& [name, table] : estimators) {
+      os << "\nArea " << ar.geometry.name << " (" << std::setprecision(0) << ar.geometry.side_m / 1e3 << " km), "
+         << name << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(o.table) + " is this method)" : "")
+         << "\n";
+      PrintComparison(os, *table, paper);
+    }
+    const Eigen::Matrix4d total_sines = ar.sines.Total(), total_paper = paper.Total();
+    const Eigen::Matrix4d total_ratio = total_sines.cwiseQuotient(total_paper);
+    ratios.insert(ratios.end(), total_ratio.data(), total_ratio.data() + 16);
+    const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
+    os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
+       << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal " << ar.optimal.Total()(2, 1)
+       << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao " << ar.cramer_rao.Total()(2, 1)
+       << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines " << total_sines(0, 3) << " m, paper "
+       << total_paper(0, 3) << " m\n";
+    os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
+       << " % (total error, over the 16 targets)\n";
+    os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
+       << ar.sines_degenerate_pairs << ", rays the optimal estimator rejected " << ar.optimal_rejected_rays << "\n";
+
+    nlohmann::json a;
+    a["side_m"] = ar.geometry.side_m;
+    a["collinearity_sines_max_relative_difference"] = estimator_gap;
+    a["collinearity"] = TableJson(ar.collinearity);
+    a["sines"] = TableJson(ar.sines);
+    a["optimal"] = TableJson(ar.optimal);
+    a["optimal_predicted"] = TableJson(ar.optimal_predicted);
+    a["cramer_rao"] = TableJson(ar.cramer_rao);
+    a["paper"] = TableJson(paper);
+    a["sines_pairs_per_target"] = ar.sines_pairs_per_target;
+    a["sines_degenerate_pairs"] = ar.sines_degenerate_pairs;
+    a["optimal_rejected_rays"] = ar.optimal_rejected_rays;
+    a["first_last_ray_angle_deg"] = ar.geometry.first_last_angle_deg;
+    nlohmann::json targets = nlohmann::json::array();
+    for (const auto& t : ar.geometry.targets_m) targets.push_back(Vector3Json(t));
+    a["targets_m"] = targets;
+    nlohmann::json exposures = nlohmann::json::array();
+    for (const auto& e : ar.geometry.exposures)
+      exposures.push_back({{"time_s", e.time_s}, {"pitch_deg", e.pitch_deg}, {"roll_deg", e.roll_deg},
+                           {"camera_position_m", Vector3Json(e.camera_position_m)}});
+    a["exposures"] = exposures;
+    report["areas"][ar.geometry.name] = a;
+  }
+  std::sort(ratios.begin(), ratios.end());
+  const double median_ratio = 0.5 * (ratios[15] + ratios[16]);
+  os << "\nMedian ratio limbus/paper over the 32 targets (total error, law of sines): " << std::setprecision(2)
+     << median_ratio << "\n";
+  report["median_ratio_sines_to_paper"] = median_ratio;
+  if (!o.report.empty()) {
+    WriteTextFile(o.report, report.dump(2) + "\n", "report");
+    os << "\nwrote " << o.report << "\n";
+  }
+  if (!o.write_obs.empty()) {
+    const int area = o.obs_area == "A" ? 0 : 1;
+    const SimulatedPass pass = SimulatePass(c, area, o.obs_variant - 1);
+    TargetObservations obs;
+    obs.rays = pass.rays[o.obs_target - 1];
+    obs.model = pass.model;
+    obs.truth_m = pass.geometry.targets_m[o.obs_target - 1];
+    for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
+    obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " + std::to_string(o.obs_target) +
+               ", variant " + std::to_string(o.obs_variant);
+    WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
+    os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
+  }
+  return 0;
+}
+
+void PrintEstimate(std::ostream& os, const std::string& name, const Eigen::Vector3d& p,
+                   const std::optional<Eigen::Vector3d>& truth) {
+  const Geodetic g = BodyEllipsoid::Wgs84().GeodeticFromEcef(p);
+  os << std::left << std::setw(13) << name << std::right << std::fixed << std::setprecision(2) << " x " << std::setw(13)
+     << p.x() << "  y " << std::setw(13) << p.y() << "  z " << std::setw(13) << p.z() << " m   lat " << std::setprecision(6)
+     << DegFromRad(g.lat_rad) << "  lon " << DegFromRad(g.lon_rad) << "  h " << std::setprecision(1) << g.height_m << " m";
+  if (truth) os << "   error " << std::setprecision(2) << (p - *truth).norm() << " m";
+  os << "\n";
+}
+
+}  // namespace
+
+nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os) {
+  const TargetObservations obs = LoadTargetObservations(obs_path);
+  os << obs_path << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
+  nlohmann::json report;
+  report["format"] = "limbus-target-report";
+  report["version"] = 1;
+  report["observations"] = obs_path;
+  report["frame"] = "ecef";
+  const bool all = method == "all";
+  if (all || method == "collinearity") {
+    const CollinearityResult r = EstimateByCollinearity(obs.rays);
+    PrintEstimate(os, "collinearity", r.position_m, obs.truth_m);
+    report["estimates"]["collinearity"] = {{"position_m", Vector3Json(r.position_m)}, {"rays_used", r.rays_used}};
+  }
+  if (all || method == "sines") {
+    const SinesResult r = EstimateByLawOfSines(obs.rays);
+    PrintEstimate(os, "sines", r.position_m, obs.truth_m);
+    os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate << " degenerate skipped\n";
+    report["estimates"]["sines"] = {{"position_m", Vector3Json(r.position_m)},
+                                    {"pairs_used", r.pairs_used},
+                                    {"pairs_degenerate", r.pairs_degenerate}};
+  }
+  if (all || method == "optimal") {
+    const OptimalResult r = EstimateOptimal(obs.rays, obs.model);
+    PrintEstimate(os, "optimal", r.position_m, obs.truth_m);
+    const Eigen::Vector3d sigma = r.covariance_m2.diagonal().cwiseSqrt();
+    os << std::setprecision(2) << "              sigma x " << sigma.x() << "  y " << sigma.y() << "  z " << sigma.z()
+       << " m (covariance in the report), chi2 " << r.chi2 << "\n";
+    if (!r.rejected_rays.empty()) {
+      os << "              rejected rays (whitened residual):";
+      for (int i : r.rejected_rays) os << " " << i << " (" << std::setprecision(1) << r.whitened_residuals[i] << ")";
+      os << "\n";
+    }
+    report["estimates"]["optimal"] = {{"position_m", Vector3Json(r.position_m)},
+                                      {"covariance_m2", Matrix3Json(r.covariance_m2)},
+                                      {"shared_rotation_arcsec", Vector3Json(r.shared_rotation_rad / kRadPerArcsec)},
+                                      {"rejected_rays", r.rejected_rays},
+                                      {"whitened_residuals", r.whitened_residuals},
+                                      {"chi2", r.chi2}};
+  }
+  if (obs.truth_m) report["truth_m"] = Vector3Json(*obs.truth_m);
+  // The rays, for the viewer: where each camera was and where its ray points.
+  nlohmann::json rays = nlohmann::json::array();
+  for (size_t i = 0; i < obs.rays.size(); ++i) {
+    nlohmann::json r = {{"camera_position_m", Vector3Json(obs.rays[i].camera_position_m)},
+                        {"direction", Vector3Json(obs.rays[i].direction)}};
+    if (i < obs.time_s.size()) r["time_s"] = obs.time_s[i];
+    if (report["estimates"].contains("optimal"))
+      r["whitened_residual"] = report["estimates"]["optimal"]["whitened_residuals"][i];
+    rays.push_back(r);
+  }
+  report["rays"] = rays;
+  return report;
+}
+
+namespace {
+
+int RunSolve(const SolveOptions& o) {
+  std::ostream& os = std::cout;
+  const nlohmann::json report = SolveTargetObservations(o.obs, o.method, os);
+  if (!o.report.empty()) {
+    WriteTextFile(o.report, report.dump(2) + "\n", "report");
+    os << "wrote " << o.report << "\n";
+  }
+  if (!o.screenshot.empty()) {
+    ViewOptions v;
+    v.screenshot = o.screenshot;
+    ParseSize(o.size, &v);
+    return ShowTargetScene(TargetSceneInputFromReport(report, o.obs), v);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterTargets(CLI::App& app) {
+  CLI::App* targets = app.add_subcommand("targets", "Geolocation of ground targets from low-orbit image sequences");
+  targets->require_subcommand(1);
+
+  auto s = std::make_shared<SimulateTargetsOptions>();
+  CLI::App* sim = targets->add_subcommand("simulate", "The paper's Monte Carlo (Tables 1 and 2) beside its figures");
+  sim->add_option("--table", s->table, "Paper table: 1 (star tracker 5, 5, 12 arcsec) or 2 (1, 1, 20)")
+      ->check(CLI::IsMember({1, 2}));
+  sim->add_option("--variants", s->variants, "Monte Carlo variants (default 100)")->check(CLI::Range(1, 1000000));
+  sim->add_option("--seed", s->seed, "Random seed");
+  sim->add_option("--report", s->report, "Output report JSON (areas.A|B.collinearity|sines|optimal.sigma_x|y|z)");
+  const std::map<std::string, CalibrationMode> calibrations = {{"given", CalibrationMode::kGiven},
+                                                               {"simulated", CalibrationMode::kSimulated}};
+  sim->add_option("--calibration", s->calibration,
+                  "Calibration residual: given (2.7, 3.1, 54.6 arcsec) or simulated (a star calibration pass)")
+      ->transform(CLI::CheckedTransformer(calibrations, CLI::ignore_case));
+  const std::map<std::string, ErrorDraw> draws = {{"per-exposure", ErrorDraw::kPerExposure},
+                                                  {"per-variant", ErrorDraw::kPerVariant}};
+  sim->add_option("--tracker-draw", s->tracker_draw, "Star-tracker errors drawn per exposure (default) or per variant")
+      ->transform(CLI::CheckedTransformer(draws, CLI::ignore_case));
+  const std::map<std::string, ExposureSchedule> schedules = {{"keep-pitch", ExposureSchedule::kKeepPitch},
+                                                             {"keep-interval", ExposureSchedule::kKeepInterval}};
+  sim->add_option("--schedule", s->schedule, "keep-pitch (+-25 deg, default) or keep-interval (7 s)")
+      ->transform(CLI::CheckedTransformer(schedules, CLI::ignore_case));
+  sim->add_option("--focal-length-m", s->focal_length_m, "Camera focal length, m (default 0.75)")
+      ->check(CLI::Range(1e-3, 100.0));
+  sim->add_option("--focal-length-error", s->focal_length_error,
+                  "Extra error term: relative focal-length error sigma per variant (default 0)")
+      ->check(CLI::Range(0.0, 0.1));
+  sim->add_option("--write-obs", s->write_obs, "Also write one target's observations (for `targets solve` and the viewer)");
+  sim->add_option("--obs-area", s->obs_area, "Area of --write-obs: A or B (default A)")->check(CLI::IsMember({"A", "B"}));
+  sim->add_option("--obs-target", s->obs_target, "Target of --write-obs, 1..16 (default 7)")->check(CLI::Range(1, 16));
+  sim->add_option("--obs-variant", s->obs_variant, "Variant of --write-obs, 1-based (default 1)")
+      ->check(CLI::Range(1, 1000000));
+
+  auto v = std::make_shared<SolveOptions>();
+  CLI::App* solve = targets->add_subcommand("solve", "Estimate a target's position from its observations");
+  solve->add_option("observations", v->obs, "Observation JSON (docs/targets.md)")->required();
+  solve->add_option("--method", v->method, "collinearity, sines, optimal or all (default)")
+      ->check(CLI::IsMember({"collinearity", "sines", "optimal", "all"}));
+  solve->add_option("--report", v->report, "Output JSON: estimates, covariance, rays (limbus view shows it)");
+  solve->add_option("--screenshot", v->screenshot, "Also render the target scene offscreen to this PNG");
+  solve->add_option("--size", v->size, "Screenshot size WxH (default 1024x512)");
+
+  return {targets, [s, v, sim, solve] {
+            if (sim->parsed()) return RunSimulateTargets(*s);
+            if (solve->parsed()) return RunSolve(*v);
+            return 2;
+          }};
+}
+
+}  // namespace limbus::app

@@ -1,0 +1,33 @@
+// `limbus view`: look at a disk result, in a window or as a PNG.
+#include <memory>
+
+#include "cli/commands.h"
+#include "viewer/viewer.h"
+
+namespace limbus::app {
+
+Command RegisterView(CLI::App& app) {
+  struct Options {
+    std::string report, screenshot, size = "1024x1024";
+  };
+  auto o = std::make_shared<Options>();
+  auto v = std::make_shared<ViewOptions>();
+  CLI::App* sub = app.add_subcommand("view", "Show a disk report over its image, or a target report in 3-D (window, or --screenshot PNG)");
+  sub->add_option("report", o->report, "A limbus disk report (with --points for the edge points), a targets solve report, or a target observation file")->required();
+  sub->add_option("--screenshot", o->screenshot, "Render offscreen to this PNG instead of opening a window");
+  sub->add_option("--size", o->size, "Window or screenshot size WxH (default 1024x1024)");
+  AddOverlayOptions(sub, v.get());
+  return {sub, [o, v] {
+            v->screenshot = o->screenshot;
+            ParseSize(o->size, v.get());
+            const nlohmann::json document = ReadJsonFile(o->report, "report");
+            const std::string format = ReportFormat(document, o->report);
+            if (format == "limbus-target-report") return ShowTargetScene(TargetSceneInputFromReport(document, o->report), *v);
+            if (format == "limbus-target-observations")  // a JSON of rays: solve it first
+              return ShowTargetScene(
+                  TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout), o->report), *v);
+            return ShowDiskScene(SceneInputFromReportJson(document, o->report), *v);
+          }};
+}
+
+}  // namespace limbus::app

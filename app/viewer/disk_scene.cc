@@ -1,0 +1,211 @@
+#include "viewer/disk_scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <vtkCellArray.h>
+#include <vtkGlyphSource2D.h>
+#include <vtkImageData.h>
+#include <vtkImageMapToWindowLevelColors.h>
+#include <vtkImageMapper3D.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkProperty2D.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedShortArray.h>
+
+#include "limbus/conventions.h"
+
+namespace limbus::app {
+namespace {
+
+Eigen::Vector2d World(const Eigen::Vector2d& pixel) { return {pixel.x(), -pixel.y()}; }
+
+vtkSmartPointer<vtkPolyData> Polyline(const std::vector<Eigen::Vector2d>& pixels, bool closed, int dash_every = 0) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  for (const auto& p : pixels) {
+    const Eigen::Vector2d w = World(p);
+    points->InsertNextPoint(w.x(), w.y(), 0.3);  // lines above the points (0.2)
+  }
+  const vtkIdType n = static_cast<vtkIdType>(pixels.size());
+  const vtkIdType segments = closed ? n : n - 1;
+  for (vtkIdType i = 0; i < segments; ++i) {
+    if (dash_every > 0 && (i / dash_every) % 2 == 1) continue;  // gaps make a dashed line
+    const vtkIdType ids[2] = {i, (i + 1) % n};
+    lines->InsertNextCell(2, ids);
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  return poly;
+}
+
+std::vector<Eigen::Vector2d> EllipsePixels(const Ellipse& e, int n = 720) {
+  std::vector<Eigen::Vector2d> out;
+  for (int i = 0; i < n; ++i) out.push_back(e.PointAt(2 * kPi * i / n));
+  return out;
+}
+
+}  // namespace
+
+const std::vector<PointLayerStyle>& PointLayerStyles() {
+  static const std::vector<PointLayerStyle> styles = {
+      {"kept", "kept edge points", {0.2, 0.9, 0.2}},
+      {"segmentation", "rejected: segmentation", {0.6, 0.6, 0.6}},
+      {"radius16", "rejected: radius (16)", {1.0, 0.2, 0.2}},
+      {"circle17", "rejected: local circle (17)", {1.0, 0.2, 1.0}},
+      {"fourier18", "rejected: Fourier (18)", {1.0, 0.6, 0.1}},
+  };
+  return styles;
+}
+
+std::pair<double, double> WindowLevelFromHistogram(const cv::Mat& image) {
+  const int bins = image.depth() == CV_16U ? 65536 : 256;
+  std::vector<long long> hist(static_cast<size_t>(bins), 0);
+  for (int n = 0; n < image.rows; ++n)
+    for (int m = 0; m < image.cols; ++m)
+      ++hist[image.depth() == CV_16U ? image.at<std::uint16_t>(n, m) : image.at<std::uint8_t>(n, m)];
+  const double total = static_cast<double>(image.total());
+  double lo = 0, hi = bins - 1;
+  long long cum = 0;
+  bool have_lo = false;
+  for (int b = 0; b < bins; ++b) {
+    cum += hist[static_cast<size_t>(b)];
+    if (!have_lo && cum >= 0.005 * total) lo = b, have_lo = true;
+    if (cum >= 0.998 * total) {
+      hi = b;
+      break;
+    }
+  }
+  if (hi <= lo) hi = lo + 1;
+  return {hi - lo, 0.5 * (hi + lo)};
+}
+
+DiskScene BuildDiskScene(const DiskSceneInput& in) {
+  DiskScene scene;
+  scene.renderer = vtkSmartPointer<vtkRenderer>::New();
+  scene.renderer->SetBackground(0.05, 0.05, 0.08);
+
+  // The image, flipped so that line 0 is at the top (y = 0) and line n at y = -n.
+  if (!in.image.empty()) {
+    cv::Mat grey16;
+    in.image.convertTo(grey16, CV_16U);  // 8-bit values stay 0..255; window/level comes from the same values
+    auto data = vtkSmartPointer<vtkImageData>::New();
+    data->SetDimensions(grey16.cols, grey16.rows, 1);
+    data->SetOrigin(0.0, -(grey16.rows - 1.0), 0.0);
+    data->AllocateScalars(VTK_UNSIGNED_SHORT, 1);
+    auto* dst = static_cast<std::uint16_t*>(data->GetScalarPointer());
+    for (int r = 0; r < grey16.rows; ++r) {
+      const std::uint16_t* src = grey16.ptr<std::uint16_t>(grey16.rows - 1 - r);
+      std::copy(src, src + grey16.cols, dst + static_cast<size_t>(r) * static_cast<size_t>(grey16.cols));
+    }
+    std::tie(scene.window, scene.level) = WindowLevelFromHistogram(in.image);
+    auto wl = vtkSmartPointer<vtkImageMapToWindowLevelColors>::New();
+    wl->SetInputData(data);
+    wl->SetWindow(scene.window);
+    wl->SetLevel(scene.level);
+    wl->SetOutputFormatToRGB();
+    scene.image_actor = vtkSmartPointer<vtkImageActor>::New();
+    scene.image_actor->GetMapper()->SetInputConnection(wl->GetOutputPort());
+    scene.image_actor->InterpolateOff();
+    scene.renderer->AddActor(scene.image_actor);
+  }
+
+  // Ellipses: fitted solid yellow, reference dashed cyan.
+  scene.fitted_ellipse = Polyline(EllipsePixels(in.fitted_px), true);
+  scene.reference_ellipse = Polyline(EllipsePixels(in.reference_px), true, 6);
+  scene.layer_actors["fitted"] = FlatActor(scene.fitted_ellipse, {1.0, 0.9, 0.1}, 2.0);
+  scene.layer_actors["reference"] = FlatActor(scene.reference_ellipse, {0.2, 0.85, 1.0}, 2.0);
+
+  // Centres and the correction vector (reference -> fitted), magnified to a
+  // tenth of the disk radius so that a sub-pixel shift can be seen.
+  const Eigen::Vector2d shift = in.fitted_px.centre - in.reference_px.centre;
+  const double target = 0.1 * in.reference_px.semi_major;
+  scene.correction_magnification = shift.norm() > 1e-9 ? std::max(1.0, target / shift.norm()) : 1.0;
+  const Eigen::Vector2d tip = in.reference_px.centre + scene.correction_magnification * shift;
+  const Eigen::Vector2d dir = shift.norm() > 1e-9 ? Eigen::Vector2d(shift.normalized()) : Eigen::Vector2d(1, 0);
+  const Eigen::Vector2d side(-dir.y(), dir.x());
+  const double head = 0.015 * in.reference_px.semi_major;
+  std::vector<Eigen::Vector2d> arrow = {in.reference_px.centre, tip, tip - head * (dir + 0.5 * side), tip, tip - head * (dir - 0.5 * side)};
+  scene.correction_vector = Polyline(arrow, false);
+  scene.layer_actors["correction"] = FlatActor(scene.correction_vector, {1.0, 1.0, 1.0}, 2.0);
+  const double cross = 0.02 * in.reference_px.semi_major;
+  for (const auto& [name, c, colour] : {std::tuple{"fitted_centre", in.fitted_px.centre, SceneColour{1.0, 0.9, 0.1}},
+                                         std::tuple{"reference_centre", in.reference_px.centre, SceneColour{0.2, 0.85, 1.0}}}) {
+    auto poly = Polyline({c - Eigen::Vector2d(cross, 0), c + Eigen::Vector2d(cross, 0)}, false);
+    auto v = Polyline({c - Eigen::Vector2d(0, cross), c + Eigen::Vector2d(0, cross)}, false);
+    poly->GetLines()->InsertNextCell(2, std::array<vtkIdType, 2>{0, 1}.data());
+    auto pts = poly->GetPoints();
+    const vtkIdType a = pts->InsertNextPoint(v->GetPoint(0)), b = pts->InsertNextPoint(v->GetPoint(1));
+    const vtkIdType ids[2] = {a, b};
+    poly->GetLines()->InsertNextCell(2, ids);
+    scene.layer_actors[name] = FlatActor(poly, colour, 2.0);
+  }
+
+  // Edge points, one layer per flag.
+  for (const auto& style : PointLayerStyles()) {
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    for (const auto& point : in.points) {
+      if (point.flag != style.flag) continue;
+      const Eigen::Vector2d w = World(point.pixel);
+      const vtkIdType id = points->InsertNextPoint(w.x(), w.y(), 0.2);
+      verts->InsertNextCell(1, &id);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetVerts(verts);
+    scene.points[style.flag] = poly;
+    scene.layer_actors[style.flag] = FlatActor(poly, style.colour, 1.0, style.flag == "kept" ? 2.0 : 3.0);
+  }
+  for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
+
+  // Insets: top, right, bottom, left as shown (line 0 at the top), and the worst kept point.
+  const Ellipse& f = in.fitted_px;
+  auto extreme = [&](const Eigen::Vector2d& towards) {  // the ellipse point furthest that way
+    Eigen::Vector2d best = f.PointAt(0.0);
+    for (int i = 1; i < 720; ++i) {
+      const Eigen::Vector2d p = f.PointAt(2 * kPi * i / 720);
+      if (p.dot(towards) > best.dot(towards)) best = p;
+    }
+    return best;
+  };
+  scene.insets = {{"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
+  const ScenePoint* worst = nullptr;
+  for (const auto& p : in.points)
+    if (p.flag == "kept" && (!worst || std::abs(p.residual_m) > std::abs(worst->residual_m))) worst = &p;
+  if (worst) {
+    char label[96];
+    std::snprintf(label, sizeof label, "worst kept: %.0f m", worst->residual_m);
+    scene.insets.push_back({label, worst->pixel});
+  }
+
+  // Legend: the two ellipses, the vector, then each point layer with its count.
+  std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}}, {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "correction vector x%.0f", scene.correction_magnification);
+  entries.push_back({buf, {1.0, 1.0, 1.0}});
+  for (const auto& style : PointLayerStyles()) {
+    std::snprintf(buf, sizeof buf, "%s (%lld)", style.label.c_str(), static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
+    entries.push_back({buf, style.colour});
+  }
+  scene.legend = MakeLegend(entries, 0.70, 0.80, 0.29, 0.19);
+  for (const auto& e : entries) scene.legend_entries.push_back(e.text);
+  scene.renderer->AddActor2D(scene.legend);
+
+  std::string text;
+  for (const auto& line : in.text_lines) text += line + "\n";
+  scene.text = vtkSmartPointer<vtkTextActor>::New();
+  scene.text->SetInput(text.c_str());
+  scene.text->GetTextProperty()->SetFontSize(14);
+  scene.text->GetTextProperty()->SetColor(1, 1, 1);
+  scene.text->GetTextProperty()->SetFontFamilyToCourier();
+  scene.text->SetPosition(10, 10);
+  scene.renderer->AddActor2D(scene.text);
+  return scene;
+}
+
+}  // namespace limbus::app

@@ -1,0 +1,365 @@
+#include "viewer/viewer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <vtkAxis.h>
+#include <vtkBrush.h>
+#include <vtkCallbackCommand.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkFloatArray.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkTable.h>
+#include <vtkCamera.h>
+#include <vtkInteractorStyleImage.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkObjectFactory.h>
+#include <vtkPNGWriter.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkTextProperty.h>
+#include <vtkWindowToImageFilter.h>
+
+#include "viewer/headless.h"
+#include "viewer/overlays.h"
+#include "limbus/conventions.h"
+#include "limbus/io/disk_report.h"
+#include "limbus/io/image_file.h"
+
+namespace limbus::app {
+namespace {
+
+}  // namespace
+
+vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& o) {
+  // Residual (m) against position angle about the fitted centre (deg), one
+  // point series per rule; the y range is +-6 RMS of the kept points so that
+  // the rejected ones pile up at the borders instead of flattening the rest.
+  double sum = 0;
+  int kept = 0;
+  for (const auto& p : input.points)
+    if (p.flag == "kept") sum += p.residual_m * p.residual_m, ++kept;
+  const double range = kept > 0 ? 6.0 * std::sqrt(sum / kept) : 1000.0;
+  auto chart = vtkSmartPointer<vtkChartXY>::New();
+  chart->SetTitle("residual (m) vs position angle (deg)");
+  chart->GetBackgroundBrush()->SetColor(0, 0, 0, 210);  // the layer above the image is not cleared
+  chart->GetTitleProperties()->SetFontSize(std::max(9, o.height_px / 80));
+  chart->GetTitleProperties()->SetColor(1, 1, 1);
+  for (int axis : {vtkAxis::BOTTOM, vtkAxis::LEFT}) {
+    chart->GetAxis(axis)->GetLabelProperties()->SetColor(1, 1, 1);
+    chart->GetAxis(axis)->GetLabelProperties()->SetFontSize(std::max(8, o.height_px / 90));
+    chart->GetAxis(axis)->SetTitle("");
+  }
+  chart->GetAxis(vtkAxis::BOTTOM)->SetRange(-180, 180);
+  chart->GetAxis(vtkAxis::BOTTOM)->SetBehavior(vtkAxis::FIXED);
+  chart->GetAxis(vtkAxis::LEFT)->SetRange(-range, range);
+  chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+  for (const auto& style : PointLayerStyles()) {
+    auto table = vtkSmartPointer<vtkTable>::New();
+    auto x = vtkSmartPointer<vtkFloatArray>::New();
+    auto y = vtkSmartPointer<vtkFloatArray>::New();
+    x->SetName("angle");
+    y->SetName(style.flag.c_str());
+    for (const auto& p : input.points) {
+      if (p.flag != style.flag) continue;
+      const Eigen::Vector2d d = p.pixel - input.fitted_px.centre;
+      x->InsertNextValue(static_cast<float>(DegFromRad(std::atan2(-d.y(), d.x()))));
+      y->InsertNextValue(static_cast<float>(std::clamp(p.residual_m, -range, range)));
+    }
+    if (x->GetNumberOfTuples() == 0) continue;
+    table->AddColumn(x);
+    table->AddColumn(y);
+    vtkPlot* plot = chart->AddPlot(vtkChart::POINTS);
+    plot->SetInputData(table, 0, 1);
+    plot->SetColor(static_cast<unsigned char>(255 * style.colour.r), static_cast<unsigned char>(255 * style.colour.g),
+                   static_cast<unsigned char>(255 * style.colour.b), 255);
+    static_cast<vtkPlotPoints*>(plot)->SetMarkerSize(style.flag == "kept" ? 2.0f : 4.0f);
+  }
+  auto scene2d = vtkSmartPointer<vtkContextScene>::New();
+  scene2d->AddItem(chart);
+  auto actor = vtkSmartPointer<vtkContextActor>::New();
+  actor->SetScene(scene2d);
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->SetBackground(0.0, 0.0, 0.0);
+  renderer->AddActor(actor);
+  scene2d->SetRenderer(renderer);
+  return renderer;
+}
+
+void AddOverlayOptions(CLI::App* command, ViewOptions* o) {
+  command->add_option("--overlay", o->overlays, "Add an overlay or analysis from a plugin, by name (repeatable; see limbus plugins)");
+  command->add_flag("--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
+                    "Leave out the built-in overlays (residual whiskers, limb coverage)");
+}
+
+void ParseSize(const std::string& text, ViewOptions* o) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192 || !in.eof())
+    throw InputError("--size: expected WxH with each side from 64 to 8192, got \"" + text + "\"");
+  o->width_px = w;
+  o->height_px = h;
+}
+
+namespace {
+
+DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<EdgePointRecord>& points, const cv::Mat& image,
+                          const std::string& title) {
+  DiskSceneInput in;
+  in.image = image;
+  in.fitted_px = summary.fitted_image_px;
+  in.reference_px = summary.reference_image_px;
+  for (const auto& p : points) in.points.push_back({p.pixel, ToString(p.flag), p.residual_m});
+  in.text_lines.push_back(title);
+  for (const auto& line : CorrectionTextLines(summary)) in.text_lines.push_back(line);
+  return in;
+}
+
+}  // namespace
+
+DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
+                                    const std::string& title) {
+  return SceneInput(SummariseDiskReport(report, options, title), report.points, image, title);
+}
+
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot open the " + what);
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+std::string ReportFormat(const nlohmann::json& r, const std::string& path) {
+  const std::string format = r.is_object() ? r.value("format", "") : "";
+  if (format != "limbus-disk-report" && format != "limbus-target-report" && format != "limbus-target-observations")
+    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
+                     "(limbus targets solve) or \"limbus-target-observations\" (docs/targets.md)");
+  return format;
+}
+
+DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::string& path) {
+  const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
+  // A relative path is taken from the working directory, as limbus disk wrote
+  // it, or else from the report's own directory (a report moved with its files).
+  const auto locate = [&path](const std::string& file) {
+    const std::filesystem::path given(file);
+    if (given.is_absolute() || std::filesystem::exists(given)) return given.string();
+    return (std::filesystem::path(path).parent_path() / given).string();
+  };
+  std::vector<EdgePointRecord> points;
+  if (!summary.points_path.empty()) {
+    points = ReadPointsCsv(locate(summary.points_path));
+  } else {
+    std::cerr << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
+  }
+  return SceneInput(summary, points, ReadGreyImage(locate(summary.image_path)), summary.image_path);
+}
+
+namespace {
+
+// Renders the window offscreen and writes it to o.screenshot.
+int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
+  window->SetOffScreenRendering(1);
+  window->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window);
+  grab->ReadFrontBufferOff();
+  grab->SetInputBufferTypeToRGB();
+  grab->Update();
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  writer->SetFileName(o.screenshot.c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  if (writer->GetErrorCode() != 0) throw InputError(o.screenshot + ": cannot write the screenshot");
+  std::cout << "wrote " << o.screenshot << " (" << o.width_px << " x " << o.height_px << ")"
+            << (display.started_xvfb() ? ", rendered on a private Xvfb " + display.display() : "") << "\n";
+  return 0;
+}
+
+// Prints the edge point nearest to a display position of the main view.
+void PrintPointNear(const DiskScene& scene, const DiskSceneInput& input, const int* display_xy) {
+  vtkRenderer* ren = scene.renderer;
+  ren->SetDisplayPoint(display_xy[0], display_xy[1], 0);
+  ren->DisplayToWorld();
+  const double* wp = ren->GetWorldPoint();
+  const Eigen::Vector2d at(wp[0] / wp[3], -wp[1] / wp[3]);
+  const ScenePoint* best = nullptr;
+  double best_d = 1e300;
+  for (const auto& p : input.points) {
+    const double d = (p.pixel - at).squaredNorm();
+    if (d < best_d) best_d = d, best = &p;
+  }
+  if (best)
+    std::printf("point at column %.3f, line %.3f: flag %s, residual %.1f m (%.2f px from the mouse)\n", best->pixel.x(),
+                best->pixel.y(), best->flag.c_str(), best->residual_m, std::sqrt(best_d));
+  std::fflush(stdout);
+}
+
+// The image interaction style, plus a callback for a click (press and
+// release within 3 px). A subclass because the style grabs the event focus
+// between press and release, so an observer would never see the release.
+class ClickImageStyle : public vtkInteractorStyleImage {
+ public:
+  static ClickImageStyle* New();
+  vtkTypeMacro(ClickImageStyle, vtkInteractorStyleImage)
+  std::function<void(const int*)> on_click;
+  void OnLeftButtonDown() override {
+    const int* pos = this->Interactor->GetEventPosition();
+    press_[0] = pos[0];
+    press_[1] = pos[1];
+    vtkInteractorStyleImage::OnLeftButtonDown();
+  }
+  void OnLeftButtonUp() override {
+    vtkInteractorStyleImage::OnLeftButtonUp();
+    const int* pos = this->Interactor->GetEventPosition();
+    if (on_click && std::abs(pos[0] - press_[0]) <= 3 && std::abs(pos[1] - press_[1]) <= 3) on_click(pos);
+  }
+
+ private:
+  int press_[2] = {0, 0};
+};
+vtkStandardNewMacro(ClickImageStyle)
+
+}  // namespace
+
+int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
+  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  TargetScene scene = BuildTargetScene(input);
+  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 60));
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetMultiSamples(0);
+  window->SetSize(o.width_px, o.height_px);
+  window->SetWindowName("limbus: target geolocation");
+  scene.overview->SetViewport(0.0, 0.0, 0.5, 1.0);
+  scene.zoom->SetViewport(0.5, 0.0, 1.0, 1.0);
+  window->AddRenderer(scene.overview);
+  window->AddRenderer(scene.zoom);
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
+  auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  interactor->SetRenderWindow(window);
+  auto style = vtkSmartPointer<vtkInteractorStyleTrackballCamera>::New();
+  interactor->SetInteractorStyle(style);
+  std::cout << "drag to rotate, right-drag or wheel to zoom, shift-drag to pan (in either half); q quits\n";
+  window->Render();
+  interactor->Start();
+  return 0;
+}
+
+int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
+  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  const PluginRegistry plugins = PluginRegistry::LoadDefault();
+  for (const auto& r : plugins.rejected()) std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
+  std::vector<std::string> overlay_names = o.default_overlays ? plugins.DefaultOverlays() : std::vector<std::string>{};
+  overlay_names.insert(overlay_names.end(), o.overlays.begin(), o.overlays.end());
+  const std::vector<OverlayResult> overlays = RunOverlays(input, plugins, overlay_names);  // InputError before any window
+  DiskScene scene = BuildDiskScene(input);
+  AddOverlaysToScene(scene, overlays);
+  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetMultiSamples(0);
+  window->SetSize(o.width_px, o.height_px);
+  window->AddRenderer(scene.renderer);
+  window->SetWindowName("limbus: disk result");
+  // Layout: the whole image above, a row of magnified limb insets below.
+  constexpr double kInsetRow = 0.2;
+  scene.renderer->SetViewport(0.0, kInsetRow, 1.0, 1.0);
+  auto aim = [](vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height) {
+    vtkCamera* camera = r->GetActiveCamera();
+    camera->ParallelProjectionOn();
+    camera->SetFocalPoint(centre_world.x(), centre_world.y(), 0.0);
+    camera->SetPosition(centre_world.x(), centre_world.y(), 1000.0);
+    camera->SetViewUp(0, 1, 0);
+    camera->SetParallelScale(half_height);
+    r->ResetCameraClippingRange();
+  };
+  // Fixed camera: the whole image, parallel projection.
+  const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
+  const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
+  aim(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
+  // Residual against position angle, kept and rejected points, over the main view's lower right.
+  vtkSmartPointer<vtkRenderer> chart_renderer = ResidualChartRenderer(input, o);
+  chart_renderer->SetViewport(0.58, kInsetRow + 0.01, 0.995, kInsetRow + 0.30);
+  chart_renderer->SetLayer(1);
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(chart_renderer);
+  const int n_insets = static_cast<int>(scene.insets.size());
+  for (int i = 0; i < n_insets; ++i) {
+    auto r = vtkSmartPointer<vtkRenderer>::New();
+    r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, kInsetRow);
+    r->SetBackground(0.12, 0.12, 0.16);
+    if (scene.image_actor) r->AddActor(scene.image_actor);
+    for (const auto& [name, actor] : scene.layer_actors) r->AddActor(actor);
+    auto label = vtkSmartPointer<vtkTextActor>::New();
+    label->SetInput(scene.insets[static_cast<size_t>(i)].label.c_str());
+    label->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 80));
+    label->GetTextProperty()->SetColor(1, 1, 1);
+    label->SetPosition(4, 4);
+    r->AddActor2D(label);
+    const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
+    aim(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
+    window->AddRenderer(r);  // the window keeps a reference
+  }
+
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
+
+  // Interactive: keys toggle layers, 'p' prints the point under the mouse.
+  auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  interactor->SetRenderWindow(window);
+  auto style = vtkSmartPointer<ClickImageStyle>::New();
+  interactor->SetInteractorStyle(style);
+  struct Context {
+    DiskScene* scene;
+    const DiskSceneInput* input;
+    vtkRenderWindow* window;
+  } ctx{&scene, &input, window};
+  // A click (press and release within 3 px) prints the point under it; a
+  // drag keeps its usual meaning (window/level in an image view).
+  style->on_click = [&ctx](const int* display_xy) { PrintPointNear(*ctx.scene, *ctx.input, display_xy); };
+  auto keys = vtkSmartPointer<vtkCallbackCommand>::New();
+  keys->SetClientData(&ctx);
+  keys->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+    auto* c = static_cast<Context*>(data);
+    auto* iren = static_cast<vtkRenderWindowInteractor*>(caller);
+    const std::string key = iren->GetKeySym() ? iren->GetKeySym() : "";
+    static const std::map<std::string, std::vector<std::string>> layers = {
+        {"1", {"fitted", "fitted_centre"}}, {"2", {"reference", "reference_centre"}}, {"3", {"correction"}},
+        {"4", {"kept"}}, {"5", {"segmentation"}}, {"6", {"radius16"}}, {"7", {"circle17"}}, {"8", {"fourier18"}}};
+    if (const auto it = layers.find(key); it != layers.end()) {
+      for (const auto& name : it->second) {
+        auto& a = c->scene->layer_actors.at(name);
+        a->SetVisibility(!a->GetVisibility());
+      }
+    } else if (key == "9") {
+      c->scene->legend->SetVisibility(!c->scene->legend->GetVisibility());
+    } else if (key == "0") {
+      c->scene->text->SetVisibility(!c->scene->text->GetVisibility());
+    } else if (key == "o") {
+      for (auto& [name, actor] : c->scene->overlay_actors) actor->SetVisibility(!actor->GetVisibility());
+    } else if (key == "p") {
+      PrintPointNear(*c->scene, *c->input, iren->GetEventPosition());
+    } else {
+      return;
+    }
+    c->window->Render();
+  });
+  interactor->AddObserver(vtkCommand::KeyPressEvent, keys);
+  std::cout << "keys: 1 fitted, 2 reference, 3 correction vector, 4 kept, 5-8 rejected by segmentation/(16)/(17)/(18), "
+               "9 legend, 0 text, o overlays; click (or p): print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
+  window->Render();
+  interactor->Start();
+  return 0;
+}
+
+}  // namespace limbus::app

@@ -1,0 +1,51 @@
+// Showing a disk result: offscreen to PNG (deterministic: fixed size and
+// camera, no multisampling) or in an interactive window.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "viewer/disk_scene.h"
+#include "viewer/target_scene.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/metadata.h"
+
+namespace limbus::app {
+
+struct ViewOptions {
+  std::string screenshot;  // empty: interactive window
+  int width_px = 1024, height_px = 1024;
+  bool default_overlays = true;       // the built-in plugin's overlays and analyses
+  std::vector<std::string> overlays;  // more, by name, from any loaded plugin
+};
+
+// Adds --overlay and --no-default-overlays to a command.
+void AddOverlayOptions(CLI::App* command, ViewOptions* options);
+
+// "WxH" -> width, height; InputError otherwise.
+void ParseSize(const std::string& text, ViewOptions* options);
+
+// The scene of a result in memory (`limbus disk --screenshot`), with the same text a report's view shows.
+DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
+                                    const std::string& title);
+// A JSON file; InputError naming the file (and `what` it should be) otherwise.
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
+// A report written by `limbus disk` (read from `report_path`), and the image
+// and points it names.
+DiskSceneInput SceneInputFromReportJson(const nlohmann::json& report, const std::string& report_path);
+
+// The residual-against-position-angle chart (VTK charts), in its own renderer.
+vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);
+
+// Renders (starting Xvfb when there is no display); returns the exit status.
+int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
+int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& options);
+
+// "limbus-disk-report", "limbus-target-report" or "limbus-target-observations"
+// (the document's format field); InputError naming `path` otherwise.
+std::string ReportFormat(const nlohmann::json& document, const std::string& path);
+
+}  // namespace limbus::app

@@ -1,0 +1,92 @@
+// limbus/disk/disk_pipeline.h -- the disk method end to end (SPEC 1.4 to 1.8).
+//
+// image + nominal metadata -> segmentation (1.4, disk/segmentation.h) ->
+// sub-pixel edge points (1.5, disk/limb_edge_points.h) -> auxiliary plane
+// (1.3, geometry/imaging_geometry.h) -> outlier rules (16)-(18) (1.6,
+// disk/outlier_rules.h) -> ellipse (1.7, disk/ellipse_fit.h) -> corrections,
+// control points and a geo-referencing polynomial (1.8, disk/corrections.h).
+// Every edge point is kept with the rule that rejected it, and each stage's
+// time is recorded. The report's files are written and read by io/disk_report.h.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "limbus/conventions.h"
+#include "limbus/disk/corrections.h"
+#include "limbus/disk/ellipse_fit.h"
+#include "limbus/disk/limb_edge_points.h"
+#include "limbus/disk/outlier_rules.h"
+#include "limbus/disk/segmentation.h"
+#include "limbus/geometry/reference_ellipse.h"
+#include "limbus/io/metadata.h"
+
+namespace limbus {
+
+struct DiskPipelineOptions {
+  EdgeMode edge_mode = EdgeMode::kArea;
+  LocalLevel local_level = LocalLevel::kVisibleOnly;
+  // With local levels, a point whose local disk-space contrast is below this
+  // share of the image's (median limb minus median space) is not a limb point
+  // (a terminator, a dim cusp): flagged as segmentation. [0, 1].
+  double min_local_contrast = 0.5;
+  // Area mode: normalise each window by the limb's brightness profile
+  // A + B sqrt(depth) (RefineAreaEdges).
+  bool limb_profile = true;
+  FitMethod fit_method = FitMethod::kGeometric;
+  // (16): admissible centre offset R_c = D tan(apriori_pointing_rad), (0, 0.1] rad;
+  // radius range [b_ref (1 - dD/D), a_ref (1 + dD/D)] with dD = distance_uncertainty_m, [0, 1e7] m.
+  double apriori_pointing_rad = RadFromArcsec(600.0);  // 10 arcmin
+  double distance_uncertainty_m = 50e3;
+  // (17): neighbourhood radius r_o, in pixels at the limb (converted to
+  // metres), [3, 1000]. The local circle only tells the limb's curvature from
+  // noise when its sagitta r_o^2 / 2R is well above the point noise: at GEO
+  // with 0.1 px of noise that needs r_o > ~20 px, hence 40.
+  double neighbourhood_px = 40.0;
+  // (18): Fourier terms L of r(phi), [1, 20], and how many passes, [0, 20].
+  int fourier_terms = 4;
+  int fourier_passes = 3;
+  // The 3-sigma tests of (17) and (18) about the median with sigma = 1.4826 MAD
+  // (true), or, as in the paper, about the mean with the standard deviation (false).
+  bool robust_statistics = true;
+  // Apparent limb height of the atmosphere, [0, 200e3] m: the reference
+  // ellipse is computed for the body raised by it (compensates the altitude bias).
+  double limb_height_m = 0.0;
+  // Segmentation epsilon (share of pixels), [0, 0.5); 0: a 2-pixel band along the model limb.
+  double segmentation_epsilon = 0.0;
+  // Below this position-angle coverage, [0, 2 pi], the fit holds the tilt (yaw) at 0.
+  double min_coverage_for_tilt_rad = kPi;
+  int polynomial_degree = 1;    // [1, 5]
+  double min_lit_share = 0.03;  // visible images less lit than this are "night", [0, 1]
+  int min_points = 100;         // kept points needed, [6, 10^7]
+
+  // InputError naming the field, its range and the value, for the first field out of range.
+  void Check() const;
+};
+
+struct DiskReport {
+  SegmentationSummary segmentation;
+  std::vector<EdgePointRecord> points;
+  std::map<PointFlag, long long> counts;  // every flag, 0 included
+  EllipseFit fit;                         // on the auxiliary plane: ellipse in metres
+  ReferenceEllipse reference;             // with the limb height
+  Ellipse fitted_image_px, reference_image_px;
+  Corrections corrections;
+  GeoreferencingPolynomial polynomial;
+  std::vector<std::pair<std::string, double>> stage_ms;
+  std::vector<Eigen::Vector2d> KeptAux() const;
+};
+
+// InputError for an image that does not match the metadata; DiskPipelineError
+// when the method cannot handle it (see limbus/common/errors.h).
+DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& metadata, const DiskPipelineOptions& options = {});
+
+std::string ToString(LocalLevel level);  // "never", "visible", "always"
+std::vector<std::pair<std::string, LocalLevel>> LocalLevelNames();
+
+}  // namespace limbus

@@ -1,0 +1,26 @@
+// limbus/disk/outlier_rules.h -- SPEC 1.6: outlier rejection (16)-(18), on
+// edge points already moved to the auxiliary plane (metres).
+//
+// Each rule flags kept points only, so a point carries the first rule that
+// rejected it. (16) is a hard admissible range; (17) and (18) are 3-sigma
+// tests about the median with sigma = 1.4826 MAD (robust) or, as in the
+// paper, about the mean with the standard deviation, which the outliers
+// themselves inflate.
+#pragma once
+
+#include <vector>
+
+#include "limbus/disk/limb_edge_points.h"
+
+namespace limbus {
+
+// (16): flags kept points whose radius |(X, Y)| is outside [r_lo_m, r_hi_m].
+void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
+// (17): local circle through the neighbours within r_o_m along the limb; 3-sigma
+// on the direction cosine G and on the local radius R.
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true);
+// (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
+// up to `passes` times while it rejects anything.
+void RejectByFourier18(std::vector<EdgePointRecord>& points, int terms, int passes, bool robust = true);
+
+}  // namespace limbus

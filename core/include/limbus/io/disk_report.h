@@ -1,0 +1,46 @@
+// limbus/io/disk_report.h -- the files of a disk result, written and read.
+//
+// The report JSON ("limbus-disk-report", version 1) and the points CSV
+// (column,line,aux_x_m,aux_y_m,flag,residual_m: one row per edge point, every
+// flag). Both are written here and read back here: the viewer and other tools
+// read them through DiskReportSummary and ReadPointsCsv, never by hand.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/metadata.h"
+
+namespace limbus {
+
+std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata, const DiskPipelineOptions& options,
+                             const std::string& image_path, const std::string& points_path = "");
+void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
+
+// One row of the points CSV as read back (aux_m and residual_m as written).
+std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path);
+
+// What a report says that a reader shows: the image and points it names, the
+// fit, the counts, the corrections and the image-space ellipses.
+struct DiskReportSummary {
+  std::string image_path;   // as written (relative to the working directory of limbus disk)
+  std::string points_path;  // empty when the report names none
+  std::string fit_method, edge_mode;
+  bool tilt_fixed = false;
+  long long points_found = 0, points_kept = 0;
+  double rms_residual_m = 0.0;
+  Corrections corrections;  // pitch, roll, yaw, altitude, scale epsilon and the centre shift
+  Ellipse fitted_image_px, reference_image_px;
+};
+
+DiskReportSummary SummariseDiskReport(const DiskReport& report, const DiskPipelineOptions& options,
+                                      const std::string& image_path, const std::string& points_path = "");
+// The report JSON's text; InputError naming `source` and the field otherwise.
+DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source);
+
+// The lines of text a view shows for a result (fit, corrections, counts).
+std::vector<std::string> CorrectionTextLines(const DiskReportSummary& summary);
+
+}  // namespace limbus

@@ -1,0 +1,241 @@
+// The orchestrator: runs the stages of SPEC 1.4-1.8 in order and times them.
+#include "limbus/disk/disk_pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "limbus/common/enum_names.h"
+
+namespace limbus {
+namespace {
+
+class StageTimer {
+ public:
+  explicit StageTimer(std::vector<std::pair<std::string, double>>* out) : out_(out), last_(Clock::now()) {}
+  void Mark(const std::string& stage) {
+    const auto now = Clock::now();
+    out_->emplace_back(stage, std::chrono::duration<double, std::milli>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::vector<std::pair<std::string, double>>* out_;
+  Clock::time_point last_;
+};
+
+constexpr EnumName<LocalLevel> kLocalLevelNames[] = {
+    {"visible", LocalLevel::kVisibleOnly}, {"always", LocalLevel::kAlways}, {"never", LocalLevel::kNever}};
+
+void CheckImage(const cv::Mat& image, const ImageMetadata& meta) {
+  if (image.empty()) throw InputError("empty image");
+  if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U))
+    throw InputError("the disk pipeline needs an 8- or 16-bit single-channel image");
+  if (image.cols != meta.width_px || image.rows != meta.height_px) {
+    std::ostringstream msg;
+    msg << meta.source << ": the image is " << image.cols << " x " << image.rows << " px but the metadata says "
+        << meta.width_px << " x " << meta.height_px << " (fields 'image.width_px', 'image.height_px')";
+    throw InputError(msg.str());
+  }
+}
+
+// What every stage needs: the nominal geometry and the body the limb belongs to.
+struct PipelineContext {
+  const cv::Mat& image;
+  const ImageMetadata& meta;
+  const DiskPipelineOptions& options;
+  const ImagingGeometry& geometry;
+  BodyEllipsoid apparent;  // raised by the limb height
+  Eigen::Vector3d p0;      // satellite in ECEF, m
+};
+
+// 1.5: the level, the reference centre, the edge points, and (area mode) the profile refinement.
+void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskReport* report) {
+  const DiskPipelineOptions& o = ctx.options;
+  EdgePointOptions eo;
+  eo.mode = o.edge_mode;
+  eo.level = o.edge_mode == EdgeMode::kPaper ? seg.summary.threshold
+                                             : 0.5 * (seg.summary.space_level + seg.summary.limb_level);
+  if (eo.level == std::floor(eo.level)) eo.level += 0.5;  // never an integer (the paper's remark)
+  report->segmentation.edge_level = eo.level;
+  // The reference disk centre in pixels (the nominal view of the body centre).
+  const ImagingGeometry& g = ctx.geometry;
+  eo.centre_px = g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (-ctx.p0)).value_or(seg.disk_centroid_px);
+  eo.local_level = o.edge_mode != EdgeMode::kPaper &&
+                   (o.local_level == LocalLevel::kAlways ||
+                    (o.local_level == LocalLevel::kVisibleOnly && ctx.meta.band == Band::kVisible));
+  eo.min_local_contrast = o.min_local_contrast;
+  LimbEdgePoints edges = FindLimbEdgePoints(ctx.image, seg, ctx.meta.scans, eo);
+  // One profile for the whole limb in infrared (its brightness does not depend
+  // on position angle, and per-sector profiles would add noise with a cos 2phi
+  // part that the tilt picks up); per 10 deg in visible bands, where it does.
+  if (o.edge_mode == EdgeMode::kArea && o.limb_profile)
+    RefineAreaEdges(edges, ctx.image, seg.labels, eo.centre_px, ctx.meta.band == Band::kVisible ? 36 : 1);
+  report->points = std::move(edges.points);
+}
+
+// 1.3: every point to the auxiliary plane; one the model cannot place is a segmentation reject.
+void AuxPlaneStage(const PipelineContext& ctx, DiskReport* report) {
+  for (auto& p : report->points) {
+    const auto q = ctx.geometry.AuxFromPixel(p.pixel);
+    if (q) {
+      p.aux_m = *q;
+    } else {
+      p.flag = PointFlag::kSegmentation;
+    }
+  }
+}
+
+// Pixel size at the limb in metres on the plane: spacing of neighbouring pixels' aux points.
+double PixelSizeAtLimb_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
+  const ImagingGeometry& g = ctx.geometry;
+  const Eigen::Vector3d limb_point = ref.aux_from_ecef.transpose() * Eigen::Vector3d(ref.semi_major_m, 0, 0);
+  const Eigen::Vector2d probe = g.sensor()
+                                    .PixelFromViewDirection(g.ecef_from_sensor().transpose() * (limb_point - ctx.p0))
+                                    .value_or(Eigen::Vector2d(ctx.meta.width_px / 2.0, ctx.meta.height_px / 2.0));
+  const auto q0 = g.AuxFromPixel(probe), q1 = g.AuxFromPixel(probe + Eigen::Vector2d(1, 0));
+  return (q0 && q1) ? (*q1 - *q0).norm() : 1.0;
+}
+
+// 1.6: (16), (17), (18), then the counts; DiskPipelineError with too few kept points.
+void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
+  const DiskPipelineOptions& o = ctx.options;
+  const ReferenceEllipse& ref = report->reference;
+  const double r_c = ref.S().dot(ctx.p0) * std::tan(o.apriori_pointing_rad);
+  const double rel = o.distance_uncertainty_m / ctx.p0.norm();
+  const double r_lo = ref.semi_minor_m * (1 - rel) - r_c, r_hi = ref.semi_major_m * (1 + rel) + r_c;
+  // Candidates the segmentation rejected are kept for the record only near the limb.
+  std::erase_if(report->points, [&](const EdgePointRecord& p) {
+    const double r = p.aux_m.norm();
+    return p.flag == PointFlag::kSegmentation && (r < r_lo || r > r_hi);
+  });
+  RejectByRadius16(report->points, r_lo, r_hi);
+  RejectByLocalCircle17(report->points, o.neighbourhood_px * PixelSizeAtLimb_m(ctx, ref), o.robust_statistics);
+  RejectByFourier18(report->points, o.fourier_terms, o.fourier_passes, o.robust_statistics);
+  for (PointFlag f : kAllPointFlags) report->counts[f] = 0;
+  for (const auto& p : report->points) ++report->counts[p.flag];
+  const long long kept = report->counts[PointFlag::kKept];
+  if (kept < o.min_points) {
+    std::ostringstream msg;
+    msg << ctx.meta.source << ": too few edge points: " << kept << " kept of " << report->points.size() << " found (need "
+        << o.min_points << "); is the disk in the frame and lit?";
+    throw DiskPipelineError(msg.str());
+  }
+}
+
+// 1.7: the ellipse on the kept points, and every point's residual from it.
+void EllipseStage(const PipelineContext& ctx, DiskReport* report) {
+  EllipseFitOptions fo;
+  fo.known_axis_ratio = report->reference.AxisRatio();
+  fo.min_coverage_for_tilt_rad = ctx.options.min_coverage_for_tilt_rad;
+  report->fit = FitEllipse(report->KeptAux(), ctx.options.fit_method, fo);
+  if (!report->fit.ok) throw DiskPipelineError(ctx.meta.source + ": the ellipse fit failed: " + report->fit.message);
+  for (auto& p : report->points) p.residual_m = SampsonDistance(report->fit.ellipse, p.aux_m);
+}
+
+std::optional<Ellipse> FitImageEllipse(const std::vector<Eigen::Vector2d>& px) {
+  const auto c = FitConicAlgebraic(px);
+  return c ? EllipseFromConic(*c) : std::nullopt;
+}
+
+// 1.8: corrections; control points (22) and the geo-referencing polynomial
+// (observed pixel -> the pixel its twin on the reference ellipse has in the
+// nominal geometry); the image-space ellipses (the limb in pixels is close
+// to, not exactly, an ellipse).
+void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
+  const ImagingGeometry& g = ctx.geometry;
+  const Ellipse& e = report->fit.ellipse;
+  report->corrections = ComputeCorrections(e, report->fit.tilt_fixed, ctx.p0, report->reference, ctx.apparent);
+  std::vector<Eigen::Vector2d> from, to, kept_px;
+  for (const auto& p : report->points) {
+    if (p.flag != PointFlag::kKept) continue;
+    kept_px.push_back(p.pixel);
+    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, report->reference));
+    if (!twin_px) continue;
+    from.push_back(p.pixel);
+    to.push_back(*twin_px);
+  }
+  report->polynomial = FitGeoreferencingPolynomial(from, to, ctx.options.polynomial_degree);
+  if (const auto fe = FitImageEllipse(kept_px)) report->fitted_image_px = *fe;
+  std::vector<Eigen::Vector2d> ref_px;
+  for (const auto& x : LimbTangencyPoints(ctx.apparent, ctx.p0, 720)) {
+    const auto px = g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (x - ctx.p0));
+    if (px) ref_px.push_back(*px);
+  }
+  if (const auto re = FitImageEllipse(ref_px)) report->reference_image_px = *re;
+  report->corrections.centre_shift_px = (report->fitted_image_px.centre - report->reference_image_px.centre).norm();
+}
+
+}  // namespace
+
+DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, const DiskPipelineOptions& o) {
+  o.Check();
+  CheckImage(image, meta);
+  DiskReport report;
+  StageTimer timer(&report.stage_ms);
+  const double h = o.limb_height_m;
+  const ImagingGeometry geometry = meta.Geometry();
+  const PipelineContext ctx{image, meta, o, geometry,
+                            BodyEllipsoid(meta.body.equatorial_radius_m() + h, meta.body.polar_radius_m() + h,
+                                          meta.body.name() + (h > 0 ? "+limb" : "")),
+                            geometry.satellite().position_in_ecef_m};
+  report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
+
+  const Segmentation seg =
+      SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent, {o.segmentation_epsilon, o.min_lit_share});
+  report.segmentation = seg.summary;
+  timer.Mark("segmentation");
+  EdgePointStage(ctx, seg, &report);
+  timer.Mark("edge_points");
+  AuxPlaneStage(ctx, &report);
+  timer.Mark("aux_plane");
+  OutlierStage(ctx, &report);
+  timer.Mark("outliers");
+  EllipseStage(ctx, &report);
+  timer.Mark("ellipse_fit");
+  CorrectionStage(ctx, &report);
+  timer.Mark("corrections");
+  return report;
+}
+
+std::vector<Eigen::Vector2d> DiskReport::KeptAux() const {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : points)
+    if (p.flag == PointFlag::kKept) out.push_back(p.aux_m);
+  return out;
+}
+
+void DiskPipelineOptions::Check() const {
+  auto fail = [](const std::string& field, const std::string& expected, double value) {
+    std::ostringstream msg;
+    msg << "disk pipeline option '" << field << "': expected " << expected << ", got " << value;
+    throw InputError(msg.str());
+  };
+  auto in = [&](const char* field, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream range;
+      range << "a number in [" << lo << ", " << hi << "]" << unit;
+      fail(field, range.str(), v);
+    }
+  };
+  in("min_local_contrast", min_local_contrast, 0.0, 1.0, "");
+  if (!(apriori_pointing_rad > 0.0 && apriori_pointing_rad <= 0.1))
+    fail("apriori_pointing_rad", "a number in (0, 0.1] rad", apriori_pointing_rad);
+  in("distance_uncertainty_m", distance_uncertainty_m, 0.0, 1e7, " m");
+  in("neighbourhood_px", neighbourhood_px, 3.0, 1000.0, " px");
+  in("fourier_terms", fourier_terms, 1, 20, "");
+  in("fourier_passes", fourier_passes, 0, 20, "");
+  in("limb_height_m", limb_height_m, 0.0, 200e3, " m");
+  if (!(segmentation_epsilon >= 0.0 && segmentation_epsilon < 0.5))
+    fail("segmentation_epsilon", "a share in [0, 0.5)", segmentation_epsilon);
+  in("min_coverage_for_tilt_rad", min_coverage_for_tilt_rad, 0.0, 2 * kPi, " rad");
+  in("polynomial_degree", polynomial_degree, 1, 5, "");
+  in("min_lit_share", min_lit_share, 0.0, 1.0, "");
+  in("min_points", min_points, 6, 1e7, "");
+}
+
+std::string ToString(LocalLevel level) { return NameOf(kLocalLevelNames, level); }
+std::vector<std::pair<std::string, LocalLevel>> LocalLevelNames() { return NamesOf(kLocalLevelNames); }
+
+}  // namespace limbus

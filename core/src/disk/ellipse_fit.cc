@@ -1,0 +1,421 @@
+#include "limbus/disk/ellipse_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <ceres/ceres.h>
+
+#include "limbus/common/enum_names.h"
+#include "limbus/common/numeric_diff.h"
+#include "limbus/conventions.h"
+
+namespace limbus {
+namespace {
+
+using Vector5d = Eigen::Matrix<double, 5, 1>;
+using Matrix5d = Eigen::Matrix<double, 5, 5>;
+
+// Fits run on points moved to their centroid and scaled to unit mean
+// distance (NormalisePoints), for conditioning; conics are mapped back.
+using Normalisation = NormalisedPoints;
+
+Vector5d Pack(const Ellipse& e) { return (Vector5d() << e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad).finished(); }
+Ellipse Unpack(const Vector5d& v) { return {{v[0], v[1]}, v[2], v[3], v[4]}; }
+
+Eigen::VectorXd SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
+  Eigen::VectorXd d(static_cast<Eigen::Index>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) d[static_cast<Eigen::Index>(i)] = SampsonDistance(e, pts[i]);
+  return d;
+}
+
+double RmsResidual(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
+  double sum = 0.0;
+  for (const auto& p : pts) sum += std::pow(SampsonDistance(e, p), 2);
+  return std::sqrt(sum / static_cast<double>(pts.size()));
+}
+
+// Gauss-Newton covariance of the geometric residuals at `e`, for the free
+// parameters in `free` (the rest held); b tied to a / ratio when ratio > 0.
+// The point sigma is the residual RMS corrected for the degrees of freedom.
+std::optional<Matrix5d> GeometricCovariance(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts,
+                                            const std::vector<int>& free, double ratio, double rms_residual) {
+  const int p = static_cast<int>(free.size());
+  const int n = static_cast<int>(pts.size());
+  if (n <= p) return std::nullopt;
+  const double sigma = rms_residual * std::sqrt(static_cast<double>(n) / static_cast<double>(n - p));
+  const double scale = std::max(e.semi_major, 1e-300);
+  std::vector<double> steps;
+  for (int idx : free) steps.push_back(idx == 4 ? 1e-6 : 1e-6 * scale);
+  const Eigen::MatrixXd jacobian = CentralDifferenceJacobian(
+      Pack(e), free, steps, [&](const Vector5d& x) { return SampsonDistances(Unpack(x), pts); },
+      [&](Vector5d& x, int idx, double delta) {
+        x[idx] += delta;
+        if (ratio > 0 && idx == 2) x[3] = x[2] / ratio;
+      });
+  // Columns copied out: the products then sum in the same order for any point count.
+  std::vector<Eigen::VectorXd> columns;
+  for (int k = 0; k < p; ++k) columns.emplace_back(jacobian.col(k));
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b) jtj(a, b) = columns[static_cast<size_t>(a)].dot(columns[static_cast<size_t>(b)]);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(jtj);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::MatrixXd inv = lu.inverse() * sigma * sigma;
+  Matrix5d out = Matrix5d::Zero();
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b) out(free[static_cast<size_t>(a)], free[static_cast<size_t>(b)]) = inv(a, b);
+  if (ratio > 0) {  // b = a / k
+    out.row(3) = out.row(2) / ratio;
+    out.col(3) = out.col(2) / ratio;
+    out(3, 3) = out(2, 2) / (ratio * ratio);
+  }
+  return out;
+}
+
+EllipseFit Finish(EllipseFit fit, const Conic& conic, const std::vector<Eigen::Vector2d>& pts) {
+  const auto e = EllipseFromConic(conic);
+  if (!e) {
+    fit.ok = false;
+    fit.message = "the fitted conic is not an ellipse (hyperbola, parabola or empty)";
+    return fit;
+  }
+  fit.ok = true;
+  fit.ellipse = *e;
+  fit.rms_residual = RmsResidual(*e, pts);
+  fit.covariance = GeometricCovariance(*e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual);
+  return fit;
+}
+
+EllipseFit FitPaperConic(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n) {
+  // (19) with the X^2 coefficient fixed to 1: rows [xy, y^2, x, y, 1] . (g c d e f) = -x^2.
+  const int rows = static_cast<int>(n.points.size());
+  Eigen::MatrixXd a(rows, 5);
+  Eigen::VectorXd rhs(rows);
+  for (int i = 0; i < rows; ++i) {
+    const Eigen::Vector2d& q = n.points[static_cast<size_t>(i)];
+    a.row(i) << q.x() * q.y(), q.y() * q.y(), q.x(), q.y(), 1.0;
+    rhs[i] = -q.x() * q.x();
+  }
+  const Eigen::VectorXd sol = a.colPivHouseholderQr().solve(rhs);
+  Eigen::Matrix<double, 6, 1> c;
+  c << 1.0, sol[0], sol[1], sol[2], sol[3], sol[4];
+  EllipseFit fit;
+  fit.method = FitMethod::kPaperConic;
+  return Finish(fit, DenormaliseConic(c, n), pts);
+}
+
+// (c, g) of (19) for axis ratio k and tilt phi, exactly.
+std::pair<double, double> KnownRatioCoefficients(double k, double phi) {
+  const double cs = std::cos(phi), sn = std::sin(phi), k2 = k * k;
+  const double den = cs * cs + k2 * sn * sn;
+  return {(sn * sn + k2 * cs * cs) / den, (1.0 - k2) * std::sin(2 * phi) / den};
+}
+
+EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o) {
+  EllipseFit fit;
+  fit.method = FitMethod::kKnownRatio;
+  const double k = o.known_axis_ratio;
+  const int rows = static_cast<int>(n.points.size());
+  Eigen::MatrixXd a(rows, 3);
+  for (int i = 0; i < rows; ++i) a.row(i) << n.points[static_cast<size_t>(i)].x(), n.points[static_cast<size_t>(i)].y(), 1.0;
+  const Eigen::Matrix3d ata = a.transpose() * a;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+  Eigen::VectorXd xx(rows), xy(rows), yy(rows);
+  for (int i = 0; i < rows; ++i) {
+    const Eigen::Vector2d& q = n.points[static_cast<size_t>(i)];
+    xx[i] = q.x() * q.x();
+    xy[i] = q.x() * q.y();
+    yy[i] = q.y() * q.y();
+  }
+  const Eigen::Vector3d at_xx = a.transpose() * xx, at_xy = a.transpose() * xy, at_yy = a.transpose() * yy;
+  auto solve = [&](double phi, Eigen::Vector3d* def) {
+    const auto [c, g] = KnownRatioCoefficients(k, phi);
+    const Eigen::Vector3d d = ldlt.solve(-(at_xx + g * at_xy + c * at_yy));
+    if (def) *def = d;
+    return (xx + g * xy + c * yy + a * d).squaredNorm();  // f(phi), the paper's residual sum
+  };
+  // Coverage decides whether the tilt can be estimated at all.
+  fit.coverage_rad = PositionAngleCoverage(pts, o.coverage_centre);
+  double phi = 0.0;
+  if (o.fix_tilt_to_zero || fit.coverage_rad < o.min_coverage_for_tilt_rad || k <= 1.0 + 1e-12) {
+    fit.tilt_fixed = true;
+  } else {
+    // f(phi) has period pi: a coarse scan, then golden-section refinement.
+    const int steps = 180;
+    int best = 0;
+    double best_value = solve(-kPi / 2, nullptr);
+    for (int i = 1; i < steps; ++i) {
+      const double v = solve(-kPi / 2 + kPi * i / steps, nullptr);
+      if (v < best_value) best_value = v, best = i;
+    }
+    double lo = -kPi / 2 + kPi * (best - 1) / steps, hi = -kPi / 2 + kPi * (best + 1) / steps;
+    const double r = (std::sqrt(5.0) - 1) / 2;
+    double m1 = hi - r * (hi - lo), m2 = lo + r * (hi - lo), f1 = solve(m1, nullptr), f2 = solve(m2, nullptr);
+    for (int it = 0; it < 80; ++it) {
+      if (f1 < f2) {
+        hi = m2, m2 = m1, f2 = f1, m1 = hi - r * (hi - lo), f1 = solve(m1, nullptr);
+      } else {
+        lo = m1, m1 = m2, f1 = f2, m2 = lo + r * (hi - lo), f2 = solve(m2, nullptr);
+      }
+    }
+    phi = 0.5 * (lo + hi);
+    if (phi <= -kPi / 2) phi += kPi;
+  }
+  Eigen::Vector3d d;
+  solve(phi, &d);
+  const auto [c, g] = KnownRatioCoefficients(k, phi);
+  Eigen::Matrix<double, 6, 1> coeffs;
+  coeffs << 1.0, g, c, d[0], d[1], d[2];
+  fit = [&] {
+    EllipseFit f = fit;
+    const auto e = EllipseFromConic(DenormaliseConic(coeffs, n));
+    if (!e) {
+      f.ok = false;
+      f.message = "the known-ratio conic is not an ellipse";
+      return f;
+    }
+    f.ok = true;
+    f.ellipse = *e;
+    if (f.tilt_fixed) f.ellipse.tilt_rad = 0.0;
+    f.rms_residual = RmsResidual(f.ellipse, pts);
+    const std::vector<int> free = f.tilt_fixed ? std::vector<int>{0, 1, 2} : std::vector<int>{0, 1, 2, 4};
+    f.covariance = GeometricCovariance(f.ellipse, pts, free, k, f.rms_residual);
+    if (f.tilt_fixed) {
+      std::ostringstream msg;
+      msg << "tilt fixed to 0: the points cover " << DegFromRad(f.coverage_rad) << " deg of position angle (< "
+          << DegFromRad(o.min_coverage_for_tilt_rad) << " deg needed)";
+      f.message = msg.str();
+    }
+    return f;
+  }();
+  return fit;
+}
+
+EllipseFit FitHalirFlusser(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n) {
+  EllipseFit fit;
+  fit.method = FitMethod::kHalirFlusser;
+  Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero(), s2 = Eigen::Matrix3d::Zero(), s3 = Eigen::Matrix3d::Zero();
+  for (const auto& q : n.points) {
+    const Eigen::Vector3d d1(q.x() * q.x(), q.x() * q.y(), q.y() * q.y()), d2(q.x(), q.y(), 1.0);
+    s1 += d1 * d1.transpose();
+    s2 += d1 * d2.transpose();
+    s3 += d2 * d2.transpose();
+  }
+  const Eigen::Matrix3d t = -s3.inverse() * s2.transpose();
+  const Eigen::Matrix3d m = s1 + s2 * t;
+  Eigen::Matrix3d reduced;  // C1^-1 M with C1 = [[0 0 2], [0 -1 0], [2 0 0]]
+  reduced.row(0) = m.row(2) / 2.0;
+  reduced.row(1) = -m.row(1);
+  reduced.row(2) = m.row(0) / 2.0;
+  const Eigen::EigenSolver<Eigen::Matrix3d> eig(reduced);
+  int chosen = -1;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d v = eig.eigenvectors().col(i).real();
+    if (4 * v[0] * v[2] - v[1] * v[1] > 0) chosen = i;
+  }
+  if (chosen < 0) {
+    fit.message = "Halir-Flusser: no elliptic eigenvector (degenerate points)";
+    return fit;
+  }
+  const Eigen::Vector3d a1 = eig.eigenvectors().col(chosen).real();
+  const Eigen::Vector3d a2 = t * a1;
+  Eigen::Matrix<double, 6, 1> c;
+  c << a1, a2;
+  return Finish(fit, DenormaliseConic(c, n), pts);
+}
+
+struct SampsonResidual {
+  explicit SampsonResidual(const Eigen::Vector2d& p) : p_(p) {}
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const T c = cos(x[4]), s = sin(x[4]);
+    const T dx = T(p_.x()) - x[0], dy = T(p_.y()) - x[1];
+    const T u = c * dx + s * dy, v = -s * dx + c * dy;
+    const T a2 = x[2] * x[2], b2 = x[3] * x[3];
+    const T f = u * u / a2 + v * v / b2 - T(1.0);
+    const T gu = T(2.0) * u / a2, gv = T(2.0) * v / b2;
+    residual[0] = f / sqrt(gu * gu + gv * gv);
+    return true;
+  }
+  Eigen::Vector2d p_;
+};
+
+// Small dense problems (3 or 5 parameters): QR, tight tolerances, one thread.
+bool SolveGeometric(ceres::Problem& problem, std::string* message) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.function_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-16;
+  options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  if (summary.IsSolutionUsable()) return true;
+  *message = "geometric fit did not converge: " + summary.BriefReport();
+  return false;
+}
+
+struct SampsonResidualKnownRatio {
+  SampsonResidualKnownRatio(const Eigen::Vector2d& p, double ratio) : p_(p), ratio_(ratio) {}
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {  // x = (xc, yc, a); b = a / k, tilt 0
+    const T full[5] = {x[0], x[1], x[2], x[2] / T(ratio_), T(0.0)};
+    return SampsonResidual(p_)(full, residual);
+  }
+  Eigen::Vector2d p_;
+  double ratio_;
+};
+
+// With too little of the limb, only the centre and the scale are asked of the
+// points: b = a / k and tilt 0 (the paper's advice for a mostly unlit disk).
+EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o,
+                                  double coverage) {
+  EllipseFit fit;
+  fit.method = FitMethod::kGeometric;
+  fit.tilt_fixed = true;
+  fit.coverage_rad = coverage;
+  EllipseFitOptions ko = o;
+  ko.fix_tilt_to_zero = true;
+  const EllipseFit start = FitKnownRatio(pts, n, ko);
+  if (!start.ok) {
+    fit.message = "geometric fit: no starting ellipse (" + start.message + ")";
+    return fit;
+  }
+  double x[3] = {(start.ellipse.centre.x() - n.mean.x()) * n.scale, (start.ellipse.centre.y() - n.mean.y()) * n.scale,
+                 start.ellipse.semi_major * n.scale};
+  ceres::Problem problem;
+  for (const auto& q : n.points)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidualKnownRatio, 1, 3>(
+                                 new SampsonResidualKnownRatio(q, o.known_axis_ratio)),
+                             nullptr, x);
+  if (!SolveGeometric(problem, &fit.message)) return fit;
+  const double a = std::abs(x[2]) / n.scale;
+  fit.ok = true;
+  fit.ellipse = {{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, a, a / o.known_axis_ratio, 0.0};
+  fit.rms_residual = RmsResidual(fit.ellipse, pts);
+  fit.covariance = GeometricCovariance(fit.ellipse, pts, {0, 1, 2}, o.known_axis_ratio, fit.rms_residual);
+  std::ostringstream msg;
+  msg << "axis ratio fixed to the reference's and tilt to 0: the points cover " << DegFromRad(coverage)
+      << " deg of position angle (< " << DegFromRad(o.min_coverage_for_tilt_rad) << " deg needed)";
+  fit.message = msg.str();
+  return fit;
+}
+
+EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o) {
+  const double coverage = PositionAngleCoverage(pts, o.coverage_centre);
+  if (o.fix_tilt_to_zero || coverage < o.min_coverage_for_tilt_rad) return FitGeometricKnownRatio(pts, n, o, coverage);
+  EllipseFit start = FitHalirFlusser(pts, n);
+  EllipseFit fit;
+  fit.method = FitMethod::kGeometric;
+  if (!start.ok) {
+    fit.message = "geometric fit: no starting ellipse (" + start.message + ")";
+    return fit;
+  }
+  // Solve in the normalised frame for conditioning.
+  const Ellipse& e0 = start.ellipse;
+  double x[5] = {(e0.centre.x() - n.mean.x()) * n.scale, (e0.centre.y() - n.mean.y()) * n.scale, e0.semi_major * n.scale,
+                 e0.semi_minor * n.scale, e0.tilt_rad};
+  ceres::Problem problem;
+  for (const auto& q : n.points)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidual, 1, 5>(new SampsonResidual(q)), nullptr, x);
+  if (!SolveGeometric(problem, &fit.message)) return fit;
+  Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, std::abs(x[2]) / n.scale, std::abs(x[3]) / n.scale, x[4]};
+  if (e.semi_minor > e.semi_major) {
+    std::swap(e.semi_major, e.semi_minor);
+    e.tilt_rad += kPi / 2;
+  }
+  e.tilt_rad = std::remainder(e.tilt_rad, kPi);
+  if (e.tilt_rad <= -kPi / 2) e.tilt_rad += kPi;
+  fit.ok = true;
+  fit.ellipse = e;
+  fit.rms_residual = RmsResidual(e, pts);
+  fit.covariance = GeometricCovariance(e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual);
+  return fit;
+}
+
+constexpr EnumName<FitMethod> kFitMethodNames[] = {{"paper", FitMethod::kPaperConic},
+                                                   {"known-ratio", FitMethod::kKnownRatio},
+                                                   {"halir-flusser", FitMethod::kHalirFlusser},
+                                                   {"geometric", FitMethod::kGeometric}};
+
+}  // namespace
+
+std::string ToString(FitMethod m) { return NameOf(kFitMethodNames, m); }
+std::optional<FitMethod> FitMethodFromString(const std::string& name) { return ValueOf(kFitMethodNames, name); }
+std::vector<std::pair<std::string, FitMethod>> FitMethodNames() { return NamesOf(kFitMethodNames); }
+
+std::vector<FitMethod> AllFitMethods() {
+  std::vector<FitMethod> out;
+  for (const auto& entry : kFitMethodNames) out.push_back(entry.value);
+  return out;
+}
+
+std::pair<double, double> PaperSemiAxesPlusMinus(double g, double c, double d, double e, double f) {
+  const double num = 2.0 * (c * d * d + f * g * g + e * e - e * d * g - 4.0 * c * f);
+  const double root = std::sqrt((1 - c) * (1 - c) + g * g);
+  const double den_plus = (4 * c - g * g) * (1 + c + root), den_minus = (4 * c - g * g) * (1 + c - root);
+  return {std::sqrt(num / den_plus), std::sqrt(num / den_minus)};
+}
+
+double PositionAngleCoverage(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& centre) {
+  if (points.size() < 2) return 0.0;
+  std::vector<double> angles;
+  angles.reserve(points.size());
+  for (const auto& p : points) angles.push_back(std::atan2(p.y() - centre.y(), p.x() - centre.x()));
+  std::sort(angles.begin(), angles.end());
+  double gap = angles.front() + 2 * kPi - angles.back();
+  for (size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
+  return 2 * kPi - gap;
+}
+
+EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod method, const EllipseFitOptions& options) {
+  EllipseFit fit;
+  fit.method = method;
+  if (points.size() < 6) {
+    fit.message = "need at least 6 points, got " + std::to_string(points.size());
+    return fit;
+  }
+  const auto n = NormalisePoints(points, 1.0);
+  if (!n) {
+    fit.message = "points are not finite or all equal";
+    return fit;
+  }
+  EllipseFit out;
+  switch (method) {
+    case FitMethod::kPaperConic: out = FitPaperConic(points, *n); break;
+    case FitMethod::kKnownRatio:
+      if (!(options.known_axis_ratio >= 1.0)) {
+        fit.message = "known axis ratio must be >= 1";
+        return fit;
+      }
+      out = FitKnownRatio(points, *n, options);
+      break;
+    case FitMethod::kHalirFlusser: out = FitHalirFlusser(points, *n); break;
+    case FitMethod::kGeometric: out = FitGeometric(points, *n, options); break;
+  }
+  if (out.coverage_rad == 0.0) out.coverage_rad = PositionAngleCoverage(points, options.coverage_centre);
+  return out;
+}
+
+Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double sigma) {
+  const Eigen::MatrixXd jacobian = CentralDifferenceJacobian(
+      Pack(e), {0, 1, 2, 3, 4}, {1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7},
+      [&](const Vector5d& x) { return SampsonDistances(Unpack(x), points); });
+  Matrix5d fisher = Matrix5d::Zero();
+  for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+    const Vector5d grad = jacobian.row(i).transpose();
+    fisher += grad * grad.transpose();
+  }
+  return fisher.inverse() * sigma * sigma;
+}
+
+}  // namespace limbus

@@ -1,0 +1,331 @@
+#include "limbus/disk/limb_edge_points.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "limbus/common/enum_names.h"
+#include "limbus/common/statistics.h"
+#include "limbus/conventions.h"
+
+namespace limbus {
+namespace {
+
+// A pixel pair (m, n) -> (m2, n2) near the boundary whose values straddle the level.
+struct LevelCrossing {
+  int m = 0, n = 0, m2 = 0, n2 = 0;
+  double v = 0, v2 = 0;
+  double level = 0, level_in = 0, level_out = 0;  // level_in/out: the local disk and space levels
+  bool limb_like = true;                          // local levels: disk inside, space outside, with contrast
+  std::uint8_t label = kFlaggedPixel, label2 = kFlaggedPixel;
+};
+
+// The level halfway between space and the disk 3-5 px either side of the
+// pair's midpoint along the radius. A limb has the disk inside and space
+// outside along the radius, with contrast; a terminator (night inside) or a
+// dim cusp does not, and is not limb-like.
+void LocalLevels(const cv::Mat& image, const cv::Mat& lab, const Eigen::Vector2d& mid, const Eigen::Vector2d& centre_px,
+                 double min_contrast, LevelCrossing* c) {
+  const int w = image.cols, h = image.rows;
+  const Eigen::Vector2d u = (mid - centre_px).normalized();
+  double in_sum = 0, out_sum = 0;
+  int ni = 0, no = 0;
+  for (int k = 3; k <= 5; ++k) {
+    const int mi = static_cast<int>(std::lround(mid.x() - k * u.x())),
+              nn = static_cast<int>(std::lround(mid.y() - k * u.y()));
+    const int mo = static_cast<int>(std::lround(mid.x() + k * u.x())),
+              no_ = static_cast<int>(std::lround(mid.y() + k * u.y()));
+    if (mi >= 0 && nn >= 0 && mi < w && nn < h && lab.at<std::uint8_t>(nn, mi) == kDiskPixel)
+      in_sum += PixelValue(image, mi, nn), ++ni;
+    if (mo >= 0 && no_ >= 0 && mo < w && no_ < h && lab.at<std::uint8_t>(no_, mo) == kSpacePixel)
+      out_sum += PixelValue(image, mo, no_), ++no;
+  }
+  c->limb_like = ni >= 2 && no >= 2 && (in_sum / ni - out_sum / no) >= min_contrast;
+  if (c->limb_like) {
+    c->level_in = in_sum / ni;
+    c->level_out = out_sum / no;
+    c->level = 0.5 * (c->level_in + c->level_out);
+  }
+}
+
+// Calls `on_crossing` for each right and lower neighbour pair (same scan only)
+// inside the near-boundary band whose values straddle the level.
+template <typename OnCrossing>
+void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
+                          const EdgePointOptions& o, OnCrossing&& on_crossing) {
+  const int w = image.cols, h = image.rows;
+  const cv::Mat& lab = seg.labels;
+  const cv::Mat& band = seg.near_boundary;
+  const double min_contrast = o.min_local_contrast * (seg.summary.limb_level - seg.summary.space_level);
+  for (int n = 0; n < h; ++n) {
+    const std::uint8_t* band_row = band.ptr<std::uint8_t>(n);
+    for (int m = 0; m < w; ++m) {
+      if (!band_row[m]) continue;
+      const double v = PixelValue(image, m, n);
+      for (int dir = 0; dir < 2; ++dir) {
+        const int m2 = m + (dir == 0), n2 = n + (dir == 1);
+        if (m2 >= w || n2 >= h || !band.at<std::uint8_t>(n2, m2)) continue;
+        if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
+        LevelCrossing c;
+        c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = PixelValue(image, m2, n2), c.level = o.level;
+        if (o.local_level)
+          LocalLevels(image, lab, Eigen::Vector2d(0.5 * (m + m2), 0.5 * (n + n2)), o.centre_px, min_contrast, &c);
+        if ((c.v - c.level) * (c.v2 - c.level) >= 0.0) continue;
+        c.label = lab.at<std::uint8_t>(n, m);
+        c.label2 = lab.at<std::uint8_t>(n2, m2);
+        on_crossing(c);
+      }
+    }
+  }
+}
+
+PointFlag CrossingFlag(const LevelCrossing& c) {
+  return (c.label == kFlaggedPixel || c.label2 == kFlaggedPixel || !c.limb_like) ? PointFlag::kSegmentation
+                                                                                   : PointFlag::kKept;
+}
+
+Eigen::Vector2d LinearCrossing(const LevelCrossing& c) {
+  const double t = (c.level - c.v) / (c.v2 - c.v);
+  return {c.m + t * (c.m2 - c.m), c.n + t * (c.n2 - c.n)};
+}
+
+std::vector<EdgePointRecord> MarchingSquaresEdgePoints(const cv::Mat& image, const Segmentation& seg,
+                                                       const ScanStructure& scans, const EdgePointOptions& o) {
+  std::vector<EdgePointRecord> out;
+  ForEachLevelCrossing(image, seg, scans, o, [&](const LevelCrossing& c) {
+    EdgePointRecord p;
+    p.pixel = LinearCrossing(c);
+    p.flag = CrossingFlag(c);
+    out.push_back(p);
+  });
+  return out;
+}
+
+// Area mode for one crossing: the window is the pair and one more pixel each
+// side when usable; the edge lies `sum` pixels past the window's bright end.
+// False when the pair is not within 45 deg of the radius (there the
+// transition spans at most two pixels along the pair) or the sum is not an edge.
+bool AreaEdge(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans, const EdgePointOptions& o,
+              const LevelCrossing& c, Eigen::Vector2d* edge, AreaWindow* window) {
+  const int w = image.cols, h = image.rows, m = c.m, n = c.n, dm = c.m2 - c.m, dn = c.n2 - c.n;
+  const cv::Mat& lab = seg.labels;
+  const Eigen::Vector2d step(dm, dn);
+  const Eigen::Vector2d radial = (LinearCrossing(c) - o.centre_px).normalized();
+  if (std::abs(step.dot(radial)) < std::sqrt(0.5)) return false;
+  const bool local = o.local_level && c.limb_like;
+  double l_in = local ? c.level_in : seg.summary.limb_level;
+  double l_out = local ? c.level_out : seg.summary.space_level;
+  auto usable = [&](int mm, int nn) {
+    return mm >= 0 && nn >= 0 && mm < w && nn < h && lab.at<std::uint8_t>(nn, mm) != kFlaggedPixel &&
+           (step.y() == 0 || scans.ScanOfLine(nn) == scans.ScanOfLine(n));
+  };
+  int first = 0, last = 1;
+  if (usable(m - dm, n - dn)) first = -1;
+  if (usable(c.m2 + dm, c.n2 + dn)) last = 2;
+  const bool inside_low = c.v > c.v2;
+  // Levels from the two pixels just beyond the window on each side (closer
+  // than the radial samples, so a brightness gradient at a lit limb biases
+  // less), when usable.
+  if (local) {
+    const double min_contrast = o.min_local_contrast * (seg.summary.limb_level - seg.summary.space_level);
+    double in2 = 0, out2 = 0;
+    int ci = 0, co = 0;
+    for (int k = 1; k <= 2; ++k) {
+      const int ki = inside_low ? first - k : last + k, ko = inside_low ? last + k : first - k;
+      const int mi = m + ki * dm, ni_ = n + ki * dn, mo = m + ko * dm, no_ = n + ko * dn;
+      if (usable(mi, ni_) && lab.at<std::uint8_t>(ni_, mi) == kDiskPixel) in2 += PixelValue(image, mi, ni_), ++ci;
+      if (usable(mo, no_) && lab.at<std::uint8_t>(no_, mo) == kSpacePixel) out2 += PixelValue(image, mo, no_), ++co;
+    }
+    if (ci > 0 && co > 0 && in2 / ci - out2 / co >= min_contrast) l_in = in2 / ci, l_out = out2 / co;
+  }
+  if (!(l_in - l_out > 0)) return false;
+  double sum = 0.0;
+  for (int k = first; k <= last; ++k) sum += (PixelValue(image, m + k * dm, n + k * dn) - l_out) / (l_in - l_out);
+  const double along = inside_low ? first - 0.5 + sum : last + 0.5 - sum;
+  if (along < first - 0.5 || along > last + 0.5) return false;
+  *edge = Eigen::Vector2d(m, n) + along * step;
+  *window = {m, n, dm, dn, first, last, inside_low};
+  return true;
+}
+
+LimbEdgePoints AreaEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
+                              const EdgePointOptions& o) {
+  LimbEdgePoints out;
+  ForEachLevelCrossing(image, seg, scans, o, [&](const LevelCrossing& c) {
+    EdgePointRecord p;
+    AreaWindow window;
+    if (!AreaEdge(image, seg, scans, o, c, &p.pixel, &window)) return;
+    p.flag = CrossingFlag(c);
+    out.points.push_back(p);
+    out.windows.push_back(window);
+  });
+  return out;
+}
+
+// Paper mode: the bilinear surface (2) of each tetrad, stepping one
+// coordinate by 0.1 and solving for the other (the step at 1.0 is the
+// neighbour's 0.0, so it is left to the neighbour).
+std::vector<EdgePointRecord> PaperEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
+                                             double level) {
+  std::vector<EdgePointRecord> out;
+  const int w = image.cols, h = image.rows;
+  const cv::Mat& lab = seg.labels;
+  for (int n = 0; n + 1 < h; ++n) {
+    if (scans.ScanOfLine(n) != scans.ScanOfLine(n + 1)) continue;
+    for (int m = 0; m + 1 < w; ++m) {
+      const std::uint8_t labels[4] = {lab.at<std::uint8_t>(n, m), lab.at<std::uint8_t>(n, m + 1),
+                                      lab.at<std::uint8_t>(n + 1, m), lab.at<std::uint8_t>(n + 1, m + 1)};
+      auto any = [&](std::uint8_t want) { return std::find(labels, labels + 4, want) != labels + 4; };
+      const bool any_space = any(kSpacePixel), any_disk = any(kDiskPixel), any_flagged = any(kFlaggedPixel);
+      if (!(any_disk && (any_space || any_flagged))) continue;
+      const double b11 = PixelValue(image, m, n), b21 = PixelValue(image, m + 1, n),
+                   b12 = PixelValue(image, m, n + 1), b22 = PixelValue(image, m + 1, n + 1);
+      const double lo = std::min({b11, b21, b12, b22}), hi = std::max({b11, b21, b12, b22});
+      if (!(level > lo && level < hi)) continue;
+      const PointFlag flag = (any_flagged || !any_space) ? PointFlag::kSegmentation : PointFlag::kKept;
+      const double cross = b11 + b22 - b12 - b21;
+      for (int k = 0; k < 10; ++k) {
+        const double s = 0.1 * k;
+        // Step dm = s, solve for dn.
+        const double den_n = (b12 - b11) + cross * s;
+        if (den_n != 0.0) {
+          const double dn = (level - b11 - (b21 - b11) * s) / den_n;
+          if (dn >= 0.0 && dn < 1.0) out.push_back({{m + s, n + dn}, Eigen::Vector2d::Zero(), flag, 0.0});
+        }
+        // Step dn = s, solve for dm.
+        const double den_m = (b21 - b11) + cross * s;
+        if (den_m != 0.0) {
+          const double dm = (level - b11 - (b12 - b11) * s) / den_m;
+          if (dm >= 0.0 && dm < 1.0) out.push_back({{m + dm, n + s}, Eigen::Vector2d::Zero(), flag, 0.0});
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// A + B sqrt(depth) per sector, and the space level; NaN where a sector has too few samples.
+struct LimbProfiles {
+  std::vector<double> a, b, space;
+};
+
+int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px, int sectors) {
+  const double a = std::atan2(p.y() - centre_px.y(), p.x() - centre_px.x());
+  return std::clamp(static_cast<int>((a + kPi) / (2 * kPi) * sectors), 0, sectors - 1);
+}
+
+LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
+                             const Eigen::Vector2d& centre_px, int sectors) {
+  const int w = image.cols, h = image.rows;
+  auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
+    const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
+    if (m < 0 || n < 0 || m >= w || n >= h || labels.at<std::uint8_t>(n, m) != want) return false;
+    *v = PixelValue(image, m, n);
+    return true;
+  };
+  // Samples per sector: inside at depths 2..6, outside at 2..6.
+  std::vector<std::array<std::vector<double>, 5>> inside(static_cast<size_t>(sectors));
+  std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
+  for (size_t i = 0; i < edges.points.size(); ++i) {
+    const EdgePointRecord& p = edges.points[i];
+    if (p.flag != PointFlag::kKept) continue;
+    const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
+    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
+    for (int d = 2; d <= 6; ++d) {
+      double v = 0;
+      if (sample(p.pixel - d * u, kDiskPixel, &v)) inside[b][static_cast<size_t>(d - 2)].push_back(v);
+      if (sample(p.pixel + d * u, kSpacePixel, &v)) outside[b].push_back(v);
+    }
+  }
+  LimbProfiles out{std::vector<double>(static_cast<size_t>(sectors), std::nan("")),
+                   std::vector<double>(static_cast<size_t>(sectors), std::nan("")),
+                   std::vector<double>(static_cast<size_t>(sectors), std::nan(""))};
+  for (size_t b = 0; b < static_cast<size_t>(sectors); ++b) {
+    // Least squares of the five medians on sqrt(depth).
+    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int d = 2; d <= 6; ++d) {
+      const auto& v = inside[b][static_cast<size_t>(d - 2)];
+      if (v.size() < 3) continue;
+      const double x = std::sqrt(static_cast<double>(d)), y = Median(v);
+      s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    if (s1 >= 3 && outside[b].size() >= 5) {
+      const double det = s1 * sxx - sx * sx;
+      out.b[b] = (s1 * sxy - sx * sy) / det;
+      out.a[b] = (sy - out.b[b] * sx) / s1;
+      out.space[b] = Median(outside[b]);
+    }
+  }
+  return out;
+}
+
+// Mean of A + B sqrt(t) over the depths [t0, t1] a pixel's covered part spans.
+double MeanProfileLevel(double a, double b, double t0, double t1) {
+  t0 = std::max(0.0, t0);
+  if (t1 <= t0 + 1e-9) return a + b * std::sqrt(std::max(0.0, t0));
+  return a + b * (2.0 / 3.0) * (std::pow(t1, 1.5) - std::pow(t0, 1.5)) / (t1 - t0);
+}
+
+// Two passes of the window sum with each pixel's profile level at its depth.
+Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& win, const cv::Mat& image,
+                              const Eigen::Vector2d& centre_px, double a, double b, double space) {
+  const Eigen::Vector2d step(win.dm, win.dn);
+  const Eigen::Vector2d u = (start - centre_px).normalized();
+  const double half = 0.5 * (std::abs(u.x()) + std::abs(u.y()));  // half the pixel's extent along u
+  Eigen::Vector2d edge = start;
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    double sum = 0.0;
+    for (int k = win.first; k <= win.last; ++k) {
+      const Eigen::Vector2d x(win.m + k * win.dm, win.n + k * win.dn);
+      const double depth = (edge - x).dot(u);  // > 0: the pixel centre is inside
+      const double l_in = MeanProfileLevel(a, b, depth - half, depth + half);
+      if (!(l_in - space > 0)) return edge;
+      sum += (PixelValue(image, static_cast<int>(x.x()), static_cast<int>(x.y())) - space) / (l_in - space);
+    }
+    const double along = win.inside_low ? win.first - 0.5 + sum : win.last + 0.5 - sum;
+    if (along < win.first - 0.5 || along > win.last + 0.5) return edge;
+    edge = Eigen::Vector2d(win.m, win.n) + along * step;
+  }
+  return edge;
+}
+
+constexpr EnumName<EdgeMode> kEdgeModeNames[] = {
+    {"paper", EdgeMode::kPaper}, {"marching-squares", EdgeMode::kMarchingSquares}, {"area", EdgeMode::kArea}};
+constexpr EnumName<PointFlag> kPointFlagNames[] = {{"kept", PointFlag::kKept},
+                                                   {"segmentation", PointFlag::kSegmentation},
+                                                   {"radius16", PointFlag::kRadius16},
+                                                   {"circle17", PointFlag::kLocalCircle17},
+                                                   {"fourier18", PointFlag::kFourier18}};
+
+}  // namespace
+
+LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
+                                  const EdgePointOptions& o) {
+  switch (o.mode) {
+    case EdgeMode::kPaper: return {PaperEdgePoints(image, seg, scans, o.level), {}};
+    case EdgeMode::kMarchingSquares: return {MarchingSquaresEdgePoints(image, seg, scans, o), {}};
+    case EdgeMode::kArea: return AreaEdgePoints(image, seg, scans, o);
+  }
+  return {};
+}
+
+void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
+                     const Eigen::Vector2d& centre_px, int sectors) {
+  const LimbProfiles profiles = FitLimbProfiles(edges, image, labels, centre_px, sectors);
+  for (size_t i = 0; i < edges.points.size(); ++i) {
+    EdgePointRecord& p = edges.points[i];
+    if (p.flag != PointFlag::kKept) continue;
+    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
+    const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
+    if (!std::isfinite(a) || !std::isfinite(slope) || !std::isfinite(space)) continue;
+    p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, a, slope, space);
+  }
+}
+
+std::string ToString(EdgeMode mode) { return NameOf(kEdgeModeNames, mode); }
+std::string ToString(PointFlag flag) { return NameOf(kPointFlagNames, flag); }
+std::optional<EdgeMode> EdgeModeFromString(const std::string& name) { return ValueOf(kEdgeModeNames, name); }
+std::optional<PointFlag> PointFlagFromString(const std::string& name) { return ValueOf(kPointFlagNames, name); }
+std::vector<std::pair<std::string, EdgeMode>> EdgeModeNames() { return NamesOf(kEdgeModeNames); }
+
+}  // namespace limbus

@@ -1,0 +1,206 @@
+#include "limbus/io/disk_report.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/json_reader.h"
+#include "io/json_writer.h"
+#include "limbus/conventions.h"
+#include "limbus/version.h"
+
+namespace limbus {
+namespace {
+
+using Reader = internal::JsonReader<InputError>;
+
+Ellipse ImageEllipseFromJson(const Reader& r) {
+  return {r.Vector2("centre_px", internal::AnyFinite()), r.Number("semi_major_px", internal::NonNegative()),
+          r.Number("semi_minor_px", internal::NonNegative()), RadFromDeg(r.Number("tilt_deg", internal::AnyFinite()))};
+}
+
+// One CSV cell as a finite number; InputError naming the file, line and column otherwise.
+double CsvNumber(const std::string& cell, const std::string& where, const char* column) {
+  double v = 0.0;
+  const char* end = cell.data() + cell.size();
+  const auto [ptr, ec] = std::from_chars(cell.data(), end, v);
+  if (ec != std::errc() || ptr != end || !std::isfinite(v))
+    throw InputError(where + ": column '" + column + "': expected a finite number, got \"" + cell + "\"");
+  return v;
+}
+
+}  // namespace
+
+std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o, const std::string& image_path,
+                             const std::string& points_path) {
+  nlohmann::ordered_json j;
+  j["format"] = "limbus-disk-report";
+  j["version"] = 1;
+  j["limbus_version"] = Version();
+  j["image"] = image_path;
+  j["metadata"] = meta.source;
+  if (!points_path.empty()) j["points_file"] = points_path;
+  j["options"] = {{"edge_mode", ToString(o.edge_mode)},
+                  {"fit_method", ToString(o.fit_method)},
+                  {"apriori_pointing_arcsec", ArcsecFromRad(o.apriori_pointing_rad)},
+                  {"distance_uncertainty_m", o.distance_uncertainty_m},
+                  {"neighbourhood_px", o.neighbourhood_px},
+                  {"fourier_terms", o.fourier_terms},
+                  {"limb_height_m", o.limb_height_m},
+                  {"polynomial_degree", o.polynomial_degree}};
+  const auto& s = r.segmentation;
+  j["segmentation"] = {{"eta_model", s.eta_model}, {"eta_used", s.eta_used}, {"lit_share_model", s.lit_share_model},
+                       {"epsilon", s.epsilon}, {"b_min", s.b_min}, {"b_max", s.b_max}, {"threshold", s.threshold},
+                       {"space_level", s.space_level}, {"limb_level", s.limb_level}, {"edge_level", s.edge_level},
+                       {"disk_pixels", s.disk_pixels}, {"flagged_pixels", s.flagged_pixels}};
+  nlohmann::ordered_json counts;
+  counts["found"] = r.points.size();
+  for (PointFlag f : kAllPointFlags)
+    counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;
+  j["points"] = counts;
+  nlohmann::ordered_json fit;
+  fit["method"] = ToString(r.fit.method);
+  fit["ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
+  fit["rms_residual_m"] = r.fit.rms_residual;
+  fit["tilt_fixed"] = r.fit.tilt_fixed;
+  fit["coverage_deg"] = DegFromRad(r.fit.coverage_rad);
+  if (!r.fit.message.empty()) fit["note"] = r.fit.message;
+  if (r.fit.covariance) {
+    const auto& cov = *r.fit.covariance;
+    fit["sigma"] = {{"centre_x_m", std::sqrt(cov(0, 0))}, {"centre_y_m", std::sqrt(cov(1, 1))},
+                    {"semi_major_m", std::sqrt(cov(2, 2))}, {"semi_minor_m", std::sqrt(cov(3, 3))},
+                    {"tilt_arcsec", ArcsecFromRad(std::sqrt(cov(4, 4)))}};
+  }
+  j["fit"] = fit;
+  j["fitted_ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
+  j["reference_ellipse_aux"] = internal::EllipseJson(Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
+  j["fitted_ellipse_image"] = internal::EllipseJson(r.fitted_image_px, "px");
+  j["reference_ellipse_image"] = internal::EllipseJson(r.reference_image_px, "px");
+  const auto& c = r.corrections;
+  j["corrections"] = {{"pitch_arcsec", c.pitch_arcsec}, {"roll_arcsec", c.roll_arcsec}, {"yaw_arcsec", c.yaw_arcsec},
+                      {"altitude_m", c.altitude_m}, {"scale_epsilon", c.scale_epsilon}};
+  j["paper_corrections"] = {{"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec},
+                            {"altitude_m", c.altitude_paper_m}};
+  j["centre_shift_px"] = c.centre_shift_px;
+  const auto& p = r.polynomial;
+  nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+  for (int k = 0; k < p.unknowns; ++k)
+    terms.push_back({{"i", p.exponents[static_cast<size_t>(k)].first}, {"j", p.exponents[static_cast<size_t>(k)].second},
+                     {"column", p.coefficients(k, 0)}, {"line", p.coefficients(k, 1)}});
+  j["polynomial"] = {{"degree", p.degree}, {"unknowns", p.unknowns}, {"rank", p.rank},
+                     {"origin_px", {p.origin_px.x(), p.origin_px.y()}}, {"scale_px", p.scale_px},
+                     {"maps", "observed (column, line) -> reference (column, line); monomials of ((m, n) - origin) / scale"},
+                     {"terms", terms}, {"residual_rms_px", p.rms_px}, {"residual_max_px", p.max_px}};
+  nlohmann::ordered_json timing;
+  double total = 0;
+  for (const auto& [stage, ms] : r.stage_ms) timing[stage] = ms, total += ms;
+  timing["total"] = total;
+  j["time_ms"] = timing;
+  return j.dump(2) + "\n";
+}
+
+void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path.string() + ": cannot write the points file");
+  out << "column,line,aux_x_m,aux_y_m,flag,residual_m\n" << std::setprecision(10);
+  for (const auto& p : r.points)
+    out << p.pixel.x() << ',' << p.pixel.y() << ',' << p.aux_m.x() << ',' << p.aux_m.y() << ',' << ToString(p.flag) << ','
+        << p.residual_m << '\n';
+  if (!out) throw InputError(path.string() + ": writing the points file failed");
+}
+
+std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path) {
+  std::ifstream csv(path, std::ios::binary);
+  if (!csv) throw InputError(path.string() + ": cannot open the points file");
+  static const char* const kColumns[6] = {"column", "line", "aux_x_m", "aux_y_m", "flag", "residual_m"};
+  std::string line;
+  std::getline(csv, line);
+  if (line != "column,line,aux_x_m,aux_y_m,flag,residual_m")
+    throw InputError(path.string() + ": line 1: expected the header column,line,aux_x_m,aux_y_m,flag,residual_m");
+  std::vector<EdgePointRecord> out;
+  for (long long number = 2; std::getline(csv, line); ++number) {
+    const std::string where = path.string() + ": line " + std::to_string(number);
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (cells.size() != 6) throw InputError(where + ": expected 6 comma-separated cells, got " + std::to_string(cells.size()));
+    EdgePointRecord p;
+    p.pixel = {CsvNumber(cells[0], where, kColumns[0]), CsvNumber(cells[1], where, kColumns[1])};
+    p.aux_m = {CsvNumber(cells[2], where, kColumns[2]), CsvNumber(cells[3], where, kColumns[3])};
+    const auto flag = PointFlagFromString(cells[4]);
+    if (!flag)
+      throw InputError(where + ": column 'flag': expected kept, segmentation, radius16, circle17 or fourier18, got \"" +
+                       cells[4] + "\"");
+    p.flag = *flag;
+    p.residual_m = CsvNumber(cells[5], where, kColumns[5]);
+    out.push_back(p);
+  }
+  return out;
+}
+
+DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOptions& o, const std::string& image_path,
+                                      const std::string& points_path) {
+  DiskReportSummary s;
+  s.image_path = image_path;
+  s.points_path = points_path;
+  s.fit_method = ToString(r.fit.method);
+  s.edge_mode = ToString(o.edge_mode);
+  s.tilt_fixed = r.fit.tilt_fixed;
+  s.points_found = static_cast<long long>(r.points.size());
+  s.points_kept = r.counts.count(PointFlag::kKept) ? r.counts.at(PointFlag::kKept) : 0;
+  s.rms_residual_m = r.fit.rms_residual;
+  s.corrections = r.corrections;
+  s.fitted_image_px = r.fitted_image_px;
+  s.reference_image_px = r.reference_image_px;
+  return s;
+}
+
+DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source) {
+  const nlohmann::json doc = Reader::ParseText(json_text, source);
+  const Reader r(doc, source);
+  if (r.String("format") != "limbus-disk-report")
+    r.FailMessage("format", "expected \"limbus-disk-report\" (a report written by limbus disk)");
+  DiskReportSummary s;
+  s.image_path = r.String("image");
+  s.points_path = r.StringOr("points_file", "");
+  s.fit_method = r.Child("fit").String("method");
+  s.edge_mode = r.Child("options").String("edge_mode");
+  s.tilt_fixed = r.Child("fit").BoolOr("tilt_fixed", false);
+  s.rms_residual_m = r.Child("fit").Number("rms_residual_m", internal::NonNegative());
+  s.points_found = static_cast<long long>(r.Child("points").Number("found", internal::NonNegative()));
+  s.points_kept = static_cast<long long>(r.Child("points").Number("kept", internal::NonNegative()));
+  const Reader c = r.Child("corrections");
+  s.corrections.pitch_arcsec = c.Number("pitch_arcsec", internal::AnyFinite());
+  s.corrections.roll_arcsec = c.Number("roll_arcsec", internal::AnyFinite());
+  s.corrections.yaw_arcsec = c.Number("yaw_arcsec", internal::AnyFinite());
+  s.corrections.altitude_m = c.Number("altitude_m", internal::AnyFinite());
+  s.corrections.scale_epsilon = c.Number("scale_epsilon", internal::Positive());
+  s.corrections.centre_shift_px = r.Number("centre_shift_px", internal::NonNegative());
+  s.fitted_image_px = ImageEllipseFromJson(r.Child("fitted_ellipse_image"));
+  s.reference_image_px = ImageEllipseFromJson(r.Child("reference_ellipse_image"));
+  return s;
+}
+
+std::vector<std::string> CorrectionTextLines(const DiskReportSummary& s) {
+  const Corrections& c = s.corrections;
+  char buf[200];
+  std::vector<std::string> lines;
+  std::snprintf(buf, sizeof buf, "fit %s, edges %s", s.fit_method.c_str(), s.edge_mode.c_str());
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "pitch %+9.2f\"  roll %+9.2f\"  yaw %+8.1f\"%s", c.pitch_arcsec, c.roll_arcsec,
+                c.yaw_arcsec, s.tilt_fixed ? " (tilt fixed)" : "");
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "altitude %+9.0f m  scale eps %.6f  centre shift %.3f px", c.altitude_m,
+                c.scale_epsilon, c.centre_shift_px);
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf, "points: %lld found, %lld kept, rms %.1f m", s.points_found, s.points_kept,
+                s.rms_residual_m);
+  lines.emplace_back(buf);
+  return lines;
+}
+
+}  // namespace limbus
