@@ -53,7 +53,8 @@ inline std::vector<BadMetadataCase> BadMetadataCases() {
          return s;
        },
        {"not valid JSON", "overflow", "1e999"}},
-      {"satellite_inside_body", edit([](auto& j) { j["satellite"]["distance_m"] = 6000000.0; }),
+      {"satellite_inside_body",
+       edit([](auto& j) { j["satellite"]["distance_m"] = 6000000.0; }),
        {"'satellite.distance_m'", "inside", "6378137"}},
       {"satellite_inside_body_xyz",
        edit([](auto& j) {
@@ -74,7 +75,9 @@ inline std::vector<BadMetadataCase> BadMetadataCases() {
       {"wrong_format", edit([](auto& j) { j["format"] = "something"; }), {"'format'", "limbus-image-metadata"}},
       {"not_an_object", [](nlohmann::json) { return std::string("[1, 2, 3]"); }, {"JSON object"}},
       {"prolate_body",
-       edit([](auto& j) { j["body"] = {{"name", "egg"}, {"equatorial_radius_m", 1e6}, {"polar_radius_m", 2e6}}; }),
+       edit([](auto& j) {
+         j["body"] = {{"name", "egg"}, {"equatorial_radius_m", 1e6}, {"polar_radius_m", 2e6}};
+       }),
        {"'body.polar_radius_m'", "must not exceed"}},
   };
 }

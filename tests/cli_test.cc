@@ -1,17 +1,16 @@
 // The limbus program as a user runs it: exit status and what it prints.
-#include <sys/wait.h>
-
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
-#include <gtest/gtest.h>
 #include <Eigen/Core>
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sys/wait.h>
 
 #include "bad_metadata.h"
 #include "limbus/io/metadata.h"
@@ -67,7 +66,8 @@ TEST(Cli, GeoLonLatToPixelAndBack) {
   EXPECT_GT(line, 1856.0);
   char pixel[128];
   std::snprintf(pixel, sizeof pixel, "%.9f,%.9f", col, line);
-  const RunResult back = RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --pixel " + pixel + " --json");
+  const RunResult back =
+      RunLimbus("geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --pixel " + pixel + " --json");
   ASSERT_EQ(back.exit_status, 0) << back.output;
   const auto k = nlohmann::json::parse(back.output);
   EXPECT_NEAR(k["lon_deg"].get<double>(), 10.0, 1e-8);
@@ -87,10 +87,10 @@ TEST(Cli, GeoSaysNotVisibleAndOffDisk) {
 }
 
 TEST(Cli, BadArgumentsGiveAMessageAndExitStatus2) {
-  for (const std::string& args : std::vector<std::string>{"geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10",
-                                 "geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10,95",
-                                 "geo --meta " + Sample("seviri_fulldisk_0deg.json"),
-                                 "geo --meta /nonexistent/meta.json --pixel 1,1"}) {
+  for (const std::string& args : std::vector<std::string>{
+           "geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10",
+           "geo --meta " + Sample("seviri_fulldisk_0deg.json") + " --lonlat 10,95",
+           "geo --meta " + Sample("seviri_fulldisk_0deg.json"), "geo --meta /nonexistent/meta.json --pixel 1,1"}) {
     const RunResult r = RunLimbus(args);
     EXPECT_NE(r.exit_status, 0) << args;
     EXPECT_NE(r.output.find("error"), std::string::npos) << args << "\n" << r.output;
@@ -106,7 +106,8 @@ TEST(Cli, EachBadMetadataFileGivesAClearMessageAndNonZeroExit) {
     const RunResult r = RunLimbus("geo --meta " + path.string() + " --pixel 100,100");
     EXPECT_EQ(r.exit_status, 2) << c.name << "\n" << r.output;
     EXPECT_NE(r.output.find(path.string()), std::string::npos) << c.name << "\n" << r.output;
-    for (const auto& part : c.message_parts) EXPECT_NE(r.output.find(part), std::string::npos) << c.name << "\n" << r.output;
+    for (const auto& part : c.message_parts)
+      EXPECT_NE(r.output.find(part), std::string::npos) << c.name << "\n" << r.output;
   }
   std::filesystem::remove_all(dir);
 }
@@ -161,14 +162,19 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
       "sensor": {"model": "frame", "focal_length_px": 1100, "principal_point_px": [199.5, 199.5]},
       "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
     "truth": {"roll_arcsec": 50, "pitch_arcsec": -80}})";
-  const std::string image = (dir / "d.png").string(), meta = (dir / "d.meta.json").string(), truth = (dir / "t.json").string();
-  ASSERT_EQ(RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta + " --truth " + truth).exit_status, 0);
+  const std::string image = (dir / "d.png").string(), meta = (dir / "d.meta.json").string(),
+                    truth = (dir / "t.json").string();
+  ASSERT_EQ(
+      RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta + " --truth " + truth)
+          .exit_status,
+      0);
   const std::string report = (dir / "r.json").string(), points = (dir / "p.csv").string();
-  const RunResult r = RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --points " + points + " --fit known-ratio");
+  const RunResult r = RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --points " + points +
+                                " --fit known-ratio");
   ASSERT_EQ(r.exit_status, 0) << r.output;
   const auto j = nlohmann::json::parse(std::ifstream(report));
-  for (const char* key : {"fitted_ellipse_aux", "reference_ellipse_aux", "fitted_ellipse_image", "reference_ellipse_image",
-                          "corrections", "points", "polynomial", "time_ms"})
+  for (const char* key : {"fitted_ellipse_aux", "reference_ellipse_aux", "fitted_ellipse_image",
+                          "reference_ellipse_image", "corrections", "points", "polynomial", "time_ms"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["fit"]["method"], "known-ratio");
   EXPECT_NEAR(j["corrections"]["roll_arcsec"].get<double>(), 50.0, 2.0);
@@ -182,7 +188,8 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   EXPECT_EQ(rows, j["points"]["found"].get<long long>());
   // The QA screenshot with no display: the app starts its own Xvfb.
   const std::string shot = (dir / "qa.png").string();
-  const RunResult qa = RunLimbus("view " + report + " --screenshot " + shot + " --size 400x300", /*without_display=*/true);
+  const RunResult qa =
+      RunLimbus("view " + report + " --screenshot " + shot + " --size 400x300", /*without_display=*/true);
   ASSERT_EQ(qa.exit_status, 0) << qa.output;
   const cv::Mat png = cv::imread(shot, cv::IMREAD_COLOR);
   ASSERT_EQ(png.cols, 400);
@@ -196,9 +203,9 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
       green += c[1] > 180 && c[2] < 120 && c[0] < 120;
       grey += std::abs(c[0] - c[1]) < 8 && std::abs(c[1] - c[2]) < 8 && c[1] > 60 && c[1] < 250;
     }
-  EXPECT_GT(grey, 20000);   // the disk
-  EXPECT_GT(green, 200);    // kept edge points
-  EXPECT_GT(yellow, 50);    // the fitted ellipse and legend text
+  EXPECT_GT(grey, 20000);  // the disk
+  EXPECT_GT(green, 200);   // kept edge points
+  EXPECT_GT(yellow, 50);   // the fitted ellipse and legend text
   // The built-in analyses print their lines; a plugin's overlay is added by name.
   EXPECT_NE(qa.output.find("coverage: kept points in "), std::string::npos) << qa.output;
   EXPECT_NE(qa.output.find("whiskers: residual x"), std::string::npos) << qa.output;
@@ -221,7 +228,8 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   EXPECT_EQ(no_disk.exit_status, 3) << no_disk.output;
   EXPECT_NE(no_disk.output.find("no disk found"), std::string::npos) << no_disk.output;
   // Bad input: exit status 2.
-  EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status, 2);
+  EXPECT_EQ(RunLimbus("disk " + (dir / "missing.png").string() + " --meta " + meta + " --report " + report).exit_status,
+            2);
   EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
@@ -231,7 +239,8 @@ TEST(Cli, PluginsListsWhatIsLoadedAndEachRejection) {
   ASSERT_EQ(r.exit_status, 0) << r.output;
   for (const char* text :
        {"limbus.builtin 1 (ABI 1) (built in): limbus.residual-whiskers [overlay], limbus.limb-coverage [analysis]",
-        "example 1.0 (ABI 1) ", "test 0 (ABI 1) ", "limbus_test_abi_mismatch.so: ABI version mismatch: expected 1, found 2",
+        "example 1.0 (ABI 1) ", "test 0 (ABI 1) ",
+        "limbus_test_abi_mismatch.so: ABI version mismatch: expected 1, found 2",
         "limbus_test_missing_symbol.so: missing symbol limbus_plugin_entry", "not_a_library.so: cannot load: "})
     EXPECT_NE(r.output.find(text), std::string::npos) << text << " missing from:\n" << r.output;
   // A missing directory in the path is not an error.
@@ -358,7 +367,8 @@ TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {
 
   // Bad input: the file and the field are named, exit status 2.
   const std::string bad = (dir / "bad.json").string();
-  std::ofstream(bad) << R"({"exposures": [{"camera_position_m": [7e6, 0, 0], "direction": [1, 0, 0], "direction_sigma_arcsec": 5}]})";
+  std::ofstream(bad)
+      << R"({"exposures": [{"camera_position_m": [7e6, 0, 0], "direction": [1, 0, 0], "direction_sigma_arcsec": 5}]})";
   const RunResult b = RunLimbus("targets solve " + bad);
   EXPECT_EQ(b.exit_status, 2);
   EXPECT_NE(b.output.find("exposures[0].position_sigma_m"), std::string::npos) << b.output;

@@ -1,7 +1,8 @@
 // Conic <-> ellipse conversions and the exact algebraic fit.
+#include "limbus/geometry/conic.h"
+
 #include <gtest/gtest.h>
 
-#include "limbus/geometry/conic.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
@@ -35,7 +36,7 @@ TEST(Conic, AlgebraicFitIsExactOnAnEarthSizedEllipse) {
 }
 
 TEST(Conic, DegenerateInputsAreRefused) {
-  EXPECT_FALSE(FitConicAlgebraic({{0, 0}, {1, 1}, {2, 2}, {3, 3}}).has_value());          // too few
+  EXPECT_FALSE(FitConicAlgebraic({{0, 0}, {1, 1}, {2, 2}, {3, 3}}).has_value());                  // too few
   EXPECT_FALSE(FitConicAlgebraic({{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}, {5, 5}}).has_value());  // collinear
   Conic hyperbola;
   hyperbola.coefficients << 1, 0, -1, 0, 0, -1;  // x^2 - y^2 = 1

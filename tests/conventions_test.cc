@@ -1,7 +1,8 @@
 // Pins every sign and axis stated in limbus/conventions.h to a number.
+#include "limbus/conventions.h"
+
 #include <gtest/gtest.h>
 
-#include "limbus/conventions.h"
 #include "limbus/geometry/imaging_geometry.h"
 #include "test_util.h"
 

@@ -15,7 +15,7 @@ namespace {
 
 struct EndToEnd {
   const char* scenario;
-  double limb_height_m;                         // the compensation the analyst would give
+  double limb_height_m;                              // the compensation the analyst would give
   double roll_pitch_arcsec, yaw_arcsec, altitude_m;  // 4 x Monte Carlo RMS; yaw < 0: not estimated
 };
 
@@ -40,8 +40,8 @@ TEST_P(DiskEndToEnd, ReportMatchesTruthWithinTheMonteCarloSpread) {
   } else {
     EXPECT_TRUE(r.fit.tilt_fixed);  // too little limb to estimate the tilt
   }
-  std::printf("[ e2e      ] %s: roll %+.3f, pitch %+.3f, yaw %+.1f arcsec, altitude %+.0f m off the truth\n", c.scenario,
-              r.corrections.roll_arcsec - t.roll_arcsec, r.corrections.pitch_arcsec - t.pitch_arcsec,
+  std::printf("[ e2e      ] %s: roll %+.3f, pitch %+.3f, yaw %+.1f arcsec, altitude %+.0f m off the truth\n",
+              c.scenario, r.corrections.roll_arcsec - t.roll_arcsec, r.corrections.pitch_arcsec - t.pitch_arcsec,
               r.corrections.yaw_arcsec - t.yaw_arcsec, r.corrections.altitude_m - t.altitude_m);
 }
 

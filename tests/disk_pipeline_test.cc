@@ -1,12 +1,13 @@
 // The disk pipeline stage by stage on synthetic truth, its failure modes, and
 // end to end on the sample scenarios.
+#include "limbus/disk/disk_pipeline.h"
+
 #include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/disk/disk_pipeline.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
 #include "test_util.h"
@@ -37,7 +38,8 @@ TEST(DiskPipeline, AreaEdgePointsOfANoiseFreeRenderAreWithinFiveHundredthsOfAPix
   }
   EXPECT_GT(n, 1500);  // about one kept point per two pixels of the 2900 px limb at least
   EXPECT_LT(worst, 0.05);
-  std::printf("[ edges    ] area mode, noise-free flat disk: %lld points, worst %.4f px from the true limb\n", n, worst);
+  std::printf("[ edges    ] area mode, noise-free flat disk: %lld points, worst %.4f px from the true limb\n", n,
+              worst);
   // Marching squares (linear interpolation) errs by up to 0.09 px on the same box-filtered edge.
   DiskPipelineOptions o;
   o.edge_mode = EdgeMode::kMarchingSquares;
@@ -122,7 +124,8 @@ TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
   int spikes = 0;
   for (int k = 0; k < 30; ++k) spikes += pts[static_cast<size_t>(100 * k + 7)].flag == PointFlag::kFourier18;
   EXPECT_EQ(spikes, 30);
-  const auto rejected = std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kFourier18; });
+  const auto rejected =
+      std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kFourier18; });
   EXPECT_LT(rejected, 30 + 50);  // about 0.3 % of clean Gaussian points per pass at 3 sigma
 }
 
@@ -147,7 +150,8 @@ TEST(DiskPipeline, FailureModesGiveTheirMessages) {
     DiskScenario sc = test::SmallScenario();
     sc.crop = CropWindow{0, 0, 60, 60};
     const SimulatedDisk sim = SimulateDisk(sc);
-    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata); }, "out of frame", "no error for a frame without the disk");
+    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata); }, "out of frame",
+                        "no error for a frame without the disk");
   }
   // Night: a visible image at local midnight.
   {
@@ -163,7 +167,8 @@ TEST(DiskPipeline, FailureModesGiveTheirMessages) {
     const SimulatedDisk sim = SimulateDisk(sc);
     DiskPipelineOptions o;
     o.min_points = 200;
-    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata, o); }, "too few edge points", "no error for a few points");
+    ExpectPipelineError([&] { RunDiskPipeline(sim.image, sim.metadata, o); }, "too few edge points",
+                        "no error for a few points");
   }
   // Size mismatch: the file and its metadata disagree.
   EXPECT_THROW(RunDiskPipeline(cv::Mat(10, 10, CV_8U, cv::Scalar(0)), test::SmallScenario().nominal), InputError);

@@ -1,6 +1,6 @@
 // The simulator on scenes whose answer is known: edge position, lighting,
 // impulses, cropping, scan offsets, determinism and bad scenario files.
-#include <unistd.h>
+#include "limbus/simulation/disk_simulator.h"
 
 #include <filesystem>
 #include <fstream>
@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include "limbus/conventions.h"
-#include "limbus/simulation/disk_simulator.h"
 #include "limbus/geometry/sun.h"
 #include "small_scenarios.h"
 #include "test_util.h"
@@ -50,7 +50,8 @@ double WorstEdgeError(const SimulatedDisk& sim) {
     const int start = static_cast<int>(std::lround(along_row ? p.x() : p.y())) - 4 * dir;
     const double edge = EdgeByArea(sim.image, fixed, start, start + 9 * dir, along_row);
     const Eigen::Vector2d a = along_row ? Eigen::Vector2d(start, fixed) : Eigen::Vector2d(fixed, start);
-    const Eigen::Vector2d b = along_row ? Eigen::Vector2d(start + 9 * dir, fixed) : Eigen::Vector2d(fixed, start + 9 * dir);
+    const Eigen::Vector2d b =
+        along_row ? Eigen::Vector2d(start + 9 * dir, fixed) : Eigen::Vector2d(fixed, start + 9 * dir);
     // Independent check of the true limb: bisection on "does this pixel's ray
     // meet the body" in the TRUE geometry.
     Eigen::Vector2d in = a, outside = b;
@@ -72,8 +73,10 @@ TEST(DiskSimulator, FlatDiskEdgeLiesWithinTwoHundredthsOfAPixelOfTheTrueLimbAllA
   sc.render.analytic_limb = false;
   const double worst_grid = WorstEdgeError(SimulateDisk(sc));
   EXPECT_GT(worst_grid, 0.05);
-  std::printf("[ edge     ] flat disk: worst |50%% crossing - true limb| = %.4f px with the analytic limb, %.4f px with 4x4 only\n",
-              worst, worst_grid);
+  std::printf(
+      "[ edge     ] flat disk: worst |50%% crossing - true limb| = %.4f px with the analytic limb, %.4f px with 4x4 "
+      "only\n",
+      worst, worst_grid);
 }
 
 TEST(DiskSimulator, TruthCorrectionsAreTheTrueErrors) {
@@ -117,8 +120,8 @@ TEST(DiskSimulator, LitShareMatchesTheSunGeometryAtThreeTimesOfDay) {
     EXPECT_NEAR(sim.truth.lit_share, expected, 1e-3) << utc;
     // The image itself: lit pixels are the non-black ones (within the terminator's pixel width).
     EXPECT_NEAR(static_cast<double>(bright) / static_cast<double>(disk), expected, 0.01) << utc;
-    std::printf("[ lit      ] %s: lit share %.4f (independent %.4f), angle to Sun %.1f deg\n", utc,
-                sim.truth.lit_share, expected, DegFromRad(sim.truth.sun_satellite_angle_rad));
+    std::printf("[ lit      ] %s: lit share %.4f (independent %.4f), angle to Sun %.1f deg\n", utc, sim.truth.lit_share,
+                expected, DegFromRad(sim.truth.sun_satellite_angle_rad));
   }
 }
 
@@ -226,8 +229,10 @@ TEST(DiskSimulator, TextureModulatesTheDiskByLongitude) {
   const ImagingGeometry g = sim.metadata.Geometry();
   const Eigen::Vector2d east = g.PixelFromGeodetic({RadFromDeg(30), RadFromDeg(10), 0}).pixel;
   const Eigen::Vector2d west = g.PixelFromGeodetic({RadFromDeg(-30), RadFromDeg(10), 0}).pixel;
-  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(east.x())), static_cast<int>(std::lround(east.y()))), 0.8, 1.0 / 255);
-  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(west.x())), static_cast<int>(std::lround(west.y()))), 0.2, 1.0 / 255);
+  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(east.x())), static_cast<int>(std::lround(east.y()))), 0.8,
+              1.0 / 255);
+  EXPECT_NEAR(Value(sim.image, static_cast<int>(std::lround(west.x())), static_cast<int>(std::lround(west.y()))), 0.2,
+              1.0 / 255);
 }
 
 TEST(DiskSimulator, WritesPngAndTiffAndRefusesOtherTypes) {
@@ -245,8 +250,8 @@ TEST(DiskSimulator, WritesPngAndTiffAndRefusesOtherTypes) {
 }
 
 TEST(DiskScenario, SampleScenariosLoad) {
-  for (const char* name : {"seviri_ir_scenario.json", "seviri_vis_scenario.json", "goes_scenario.json",
-                           "elektro_l_scenario.json"}) {
+  for (const char* name :
+       {"seviri_ir_scenario.json", "seviri_vis_scenario.json", "goes_scenario.json", "elektro_l_scenario.json"}) {
     const DiskScenario sc = LoadDiskScenario(test::ResourcePath(std::string("scenarios/") + name));
     EXPECT_GT(sc.nominal.width_px, 1000) << name;
   }
@@ -254,7 +259,8 @@ TEST(DiskScenario, SampleScenariosLoad) {
 }
 
 TEST(DiskScenario, BadFilesNameTheField) {
-  const std::string good = R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "../meta/seviri_fulldisk_0deg.json")";
+  const std::string good =
+      R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "../meta/seviri_fulldisk_0deg.json")";
   const auto base = test::ResourcePath("scenarios");
   struct Case {
     std::string text;
@@ -270,7 +276,8 @@ TEST(DiskScenario, BadFilesNameTheField) {
       {good + R"(, "noise": {"clutter": [{"size_px": 3}]}})", {"'noise.clutter[0].position_angle_deg'", "missing"}},
       {good + R"(, "scene": {"stars": -1}})", {"'scene.stars'"}},
       {good + R"(, "sceen": {}})", {"'sceen'", "not part of the schema"}},
-      {R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "nowhere.json"})", {"'metadata'", "cannot open"}},
+      {R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "nowhere.json"})",
+       {"'metadata'", "cannot open"}},
       {R"({"format": "limbus-disk-scenario", "version": 1})", {"'metadata'", "missing"}},
   };
   for (const auto& c : cases) {

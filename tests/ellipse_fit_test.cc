@@ -1,11 +1,12 @@
 // Every fit recovers a known ellipse exactly without noise; the known-ratio
 // fit and its tilt fallback; the paper's printed formulas checked.
+#include "limbus/disk/ellipse_fit.h"
+
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/disk/ellipse_fit.h"
 
 namespace limbus {
 namespace {
@@ -13,7 +14,8 @@ namespace {
 // An Earth-disk-like ellipse in the auxiliary plane (metres).
 const Ellipse kTruth{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(-400.0)};
 
-std::vector<Eigen::Vector2d> Arc(const Ellipse& e, double from, double to, int n, double sigma = 0.0, unsigned seed = 1) {
+std::vector<Eigen::Vector2d> Arc(const Ellipse& e, double from, double to, int n, double sigma = 0.0,
+                                 unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<Eigen::Vector2d> out;

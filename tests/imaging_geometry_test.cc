@@ -1,11 +1,12 @@
 // Paper (11)-(15): pixel <-> auxiliary plane <-> ground <-> lon/lat, and
 // round trips for both sensor models with non-zero attitude and mounting.
+#include "limbus/geometry/imaging_geometry.h"
+
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/geometry/imaging_geometry.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -35,10 +36,14 @@ TEST(ImagingGeometry, PixelGroundPixelRoundTripWithin1e6Px) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     // Pixels around the disk centre, out to beyond the limb.
-    const Eigen::Vector2d centre = g.PixelFromGroundPoint(g.satellite().position_in_ecef_m.normalized() *
-                                                          g.body().equatorial_radius_m()).pixel;
+    const Eigen::Vector2d centre =
+        g.PixelFromGroundPoint(g.satellite().position_in_ecef_m.normalized() * g.body().equatorial_radius_m()).pixel;
     const Eigen::Vector2d edge = *g.sensor().PixelFromViewDirection(
-        g.ecef_from_sensor().transpose() * (g.body().EcefFromGeodetic({std::atan2(g.satellite().position_in_ecef_m.y(), g.satellite().position_in_ecef_m.x()) + RadFromDeg(80), 0, 0}) - g.satellite().position_in_ecef_m));
+        g.ecef_from_sensor().transpose() *
+        (g.body().EcefFromGeodetic(
+             {std::atan2(g.satellite().position_in_ecef_m.y(), g.satellite().position_in_ecef_m.x()) + RadFromDeg(80),
+              0, 0}) -
+         g.satellite().position_in_ecef_m));
     const double radius_px = (edge - centre).norm() * 1.1;
     int on_disk = 0;
     double worst = 0.0, worst_aux = 0.0;
@@ -95,7 +100,8 @@ TEST(ImagingGeometry, SpacePixelsHaveNoGroundPoint) {
 }
 
 TEST(BodyEllipsoid, SurfaceLatitude15MatchesGeographicLib) {
-  for (const BodyEllipsoid& body : {BodyEllipsoid::Wgs84(), BodyEllipsoid::Sphere(6371e3), BodyEllipsoid(3396190.0, 3376200.0)}) {
+  for (const BodyEllipsoid& body :
+       {BodyEllipsoid::Wgs84(), BodyEllipsoid::Sphere(6371e3), BodyEllipsoid(3396190.0, 3376200.0)}) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> lon(-kPi, kPi), lat(-kPi / 2 + 1e-6, kPi / 2 - 1e-6);
     double worst = 0;

@@ -1,10 +1,11 @@
 // The metadata sidecar: the samples load, every bad case names its field,
 // and writing then reading gives the same geometry.
+#include "limbus/io/metadata.h"
+
 #include <gtest/gtest.h>
 
 #include "bad_metadata.h"
 #include "limbus/conventions.h"
-#include "limbus/io/metadata.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -18,7 +19,8 @@ TEST(Metadata, SamplesLoad) {
   EXPECT_EQ(seviri.scans.ScanOfLine(7), 2);
   EXPECT_EQ(seviri.utc.ToIso8601(), "2024-03-20T12:00:00Z");
   const ImageMetadata goes = test::LoadSample("goes_abi_fulldisk.json");
-  EXPECT_NEAR(DegFromRad(std::atan2(goes.satellite.position_in_ecef_m.y(), goes.satellite.position_in_ecef_m.x())), -75.2, 1e-12);
+  EXPECT_NEAR(DegFromRad(std::atan2(goes.satellite.position_in_ecef_m.y(), goes.satellite.position_in_ecef_m.x())),
+              -75.2, 1e-12);
   const ImageMetadata elektro = test::LoadSample("elektro_l_fulldisk_76e.json");
   EXPECT_EQ(elektro.body.name(), "WGS84");
 }

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
-
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
@@ -80,7 +79,9 @@ TEST(ReferenceEllipse, TangentRaysLandOnEllipse9) {
 TEST(ReferenceEllipse, SemiAxes7And8EqualBruteForceSearch) {
   for (const Case& c : Cases()) {
     const ImagingGeometry g = GeometryFor(c);
-    auto aux = [&](double t) { return *g.AuxFromEcefDirection(TangencyPoint(c.body, c.satellite_m, t) - c.satellite_m); };
+    auto aux = [&](double t) {
+      return *g.AuxFromEcefDirection(TangencyPoint(c.body, c.satellite_m, t) - c.satellite_m);
+    };
     // Coarse scan, then golden-section refinement around the best sample.
     auto maximise = [&](auto f) {
       const int n = 20000;
@@ -102,8 +103,8 @@ TEST(ReferenceEllipse, SemiAxes7And8EqualBruteForceSearch) {
     // The extremes lie on the axes: the ellipse is centred at 0 and aligned with A and B.
     EXPECT_NEAR(aux(t_x).y() / brute_b, 0.0, 1e-6) << c.name;
     EXPECT_NEAR(aux(t_y).x() / brute_a, 0.0, 1e-6) << c.name;
-    std::printf("[ (7),(8)  ] %-22s a %.6f m (brute %.6f), b %.6f m (brute %.6f)\n", c.name,
-                g.reference().semi_major_m, brute_a, g.reference().semi_minor_m, brute_b);
+    std::printf("[ (7),(8)  ] %-22s a %.6f m (brute %.6f), b %.6f m (brute %.6f)\n", c.name, g.reference().semi_major_m,
+                brute_a, g.reference().semi_minor_m, brute_b);
   }
 }
 

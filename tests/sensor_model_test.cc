@@ -1,12 +1,11 @@
 // The CGMS sensor model against PROJ's +proj=geos (the public reference
 // implementation), both sweeps, and round trips of both sensor models.
-#include <proj.h>
-
 #include <cmath>
 #include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
+#include <proj.h>
 
 #include "limbus/conventions.h"
 #include "limbus/geometry/imaging_geometry.h"
@@ -20,8 +19,8 @@ class ProjGeos {
   ProjGeos(double lon0_deg, double height_m, Sweep sweep) {
     ctx_ = proj_context_create();
     char definition[256];
-    std::snprintf(definition, sizeof definition, "+proj=geos +lon_0=%.12f +h=%.6f +sweep=%s +ellps=WGS84",
-                  lon0_deg, height_m, sweep == Sweep::kY ? "y" : "x");
+    std::snprintf(definition, sizeof definition, "+proj=geos +lon_0=%.12f +h=%.6f +sweep=%s +ellps=WGS84", lon0_deg,
+                  height_m, sweep == Sweep::kY ? "y" : "x");
     pj_ = proj_create(ctx_, definition);
   }
   ~ProjGeos() {
@@ -65,7 +64,8 @@ TEST_P(CgmsAgainstProj, PixelsAndLonLatAgreeOnTenThousandPointsEachWay) {
   ASSERT_NE(cgms, nullptr);
   ASSERT_EQ(cgms->parameters().sweep, GetParam().sweep);
   const ImagingGeometry g = meta.Geometry();
-  const double lon0_deg = DegFromRad(std::atan2(meta.satellite.position_in_ecef_m.y(), meta.satellite.position_in_ecef_m.x()));
+  const double lon0_deg =
+      DegFromRad(std::atan2(meta.satellite.position_in_ecef_m.y(), meta.satellite.position_in_ecef_m.x()));
   const double h = meta.satellite.distance_m() - meta.body.equatorial_radius_m();
   const ProjGeos proj(lon0_deg, h, GetParam().sweep);
   ASSERT_TRUE(proj.ok());
@@ -131,7 +131,10 @@ INSTANTIATE_TEST_SUITE_P(BothSweeps, CgmsAgainstProj,
                          ::testing::Values(ProjCase{"seviri_fulldisk_0deg.json", Sweep::kY},
                                            ProjCase{"elektro_l_fulldisk_76e.json", Sweep::kY},
                                            ProjCase{"goes_abi_fulldisk.json", Sweep::kX}),
-                         [](const ::testing::TestParamInfo<ProjCase>& p) { return std::string(p.param.sweep == Sweep::kY ? "SweepY" : "SweepX") + std::to_string(p.index); });
+                         [](const ::testing::TestParamInfo<ProjCase>& p) {
+                           return std::string(p.param.sweep == Sweep::kY ? "SweepY" : "SweepX") +
+                                  std::to_string(p.index);
+                         });
 
 TEST(CgmsGeosSensor, DirectionRoundTripIsExactForBothSweeps) {
   for (Sweep sweep : {Sweep::kX, Sweep::kY}) {

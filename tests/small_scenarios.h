@@ -14,7 +14,8 @@ inline DiskScenario SmallScenario(Band band = Band::kInfrared) {
   sc.source = "small-test-scenario";
   sc.nominal = LoadSample("seviri_fulldisk_0deg.json");
   sc.nominal.width_px = sc.nominal.height_px = 928;
-  sc.nominal.sensor = std::make_shared<CgmsGeosSensor>(CgmsParameters{463.5, 463.5, -13642337.0 / 4, -13642337.0 / 4, Sweep::kY});
+  sc.nominal.sensor =
+      std::make_shared<CgmsGeosSensor>(CgmsParameters{463.5, 463.5, -13642337.0 / 4, -13642337.0 / 4, Sweep::kY});
   sc.nominal.scans.lines_per_scan = 3;
   sc.nominal.band = band;
   sc.truth.attitude_error = {RadFromArcsec(100), RadFromArcsec(-60), RadFromArcsec(300)};

@@ -1,8 +1,9 @@
 // The solar ephemeris at moments whose geometry is known.
+#include "limbus/geometry/sun.h"
+
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
-#include "limbus/geometry/sun.h"
 
 namespace limbus {
 namespace {

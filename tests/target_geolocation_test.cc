@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include <gtest/gtest.h>
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
 
@@ -289,15 +289,18 @@ TEST(TargetObservationsFile, RoundTripsAndNamesBadFields) {
   expect_error(R"({"exposures": [)" + ray + "," + ray2 + R"(], "colour": 1})", "'colour' is not part of the schema");
   expect_error(R"({"exposures": [{"camera_position_m": [7000000, 0, 0], "direction": [1, 0, 0]}, )" + ray2 + "]}",
                "exposures[0].position_sigma_m");
-  expect_error(R"({"exposures": [{"camera_position_m": [7000000, 0], "direction": [1, 0, 0], "position_sigma_m": 3, "direction_sigma_arcsec": 5}, )" +
-                   ray2 + "]}",
-               "exposures[0].camera_position_m");
-  expect_error(R"({"exposures": [{"camera_position_m": [7000000, 0, 0], "direction": [0.9, 0, 0], "position_sigma_m": 3, "direction_sigma_arcsec": 5}, )" +
-                   ray2 + "]}",
-               "exposures[0].direction': expected a unit vector");
-  expect_error(R"({"exposures": [{"camera_position_m": [7000000, 0, 0], "direction": [1, 0, 0], "position_sigma_m": -3, "direction_sigma_arcsec": 5}, )" +
-                   ray2 + "]}",
-               "exposures[0].position_sigma_m");
+  expect_error(
+      R"({"exposures": [{"camera_position_m": [7000000, 0], "direction": [1, 0, 0], "position_sigma_m": 3, "direction_sigma_arcsec": 5}, )" +
+          ray2 + "]}",
+      "exposures[0].camera_position_m");
+  expect_error(
+      R"({"exposures": [{"camera_position_m": [7000000, 0, 0], "direction": [0.9, 0, 0], "position_sigma_m": 3, "direction_sigma_arcsec": 5}, )" +
+          ray2 + "]}",
+      "exposures[0].direction': expected a unit vector");
+  expect_error(
+      R"({"exposures": [{"camera_position_m": [7000000, 0, 0], "direction": [1, 0, 0], "position_sigma_m": -3, "direction_sigma_arcsec": 5}, )" +
+          ray2 + "]}",
+      "exposures[0].position_sigma_m");
   // Two valid rays parse.
   EXPECT_EQ(ParseTargetObservations(R"({"exposures": [)" + ray + "," + ray2 + "]}", "obs.json").rays.size(), 2u);
 }

@@ -104,8 +104,8 @@ TEST(TargetSimulation, SimulatedCalibrationResidualFollowsItsModel) {
   // Measured over the variants (only the calibration is needed: one area's
   // estimators still run, so keep this small table).
   const TargetSimulationResult r = SimulateTargetTables(c);
-  std::cout << "calibration residual RMS (arcsec): measured " << r.calibration_rms_arcsec.transpose()
-            << ", model " << r.calibration_predicted_arcsec.transpose() << ", paper 2.7 3.1 54.6\n";
+  std::cout << "calibration residual RMS (arcsec): measured " << r.calibration_rms_arcsec.transpose() << ", model "
+            << r.calibration_predicted_arcsec.transpose() << ", paper 2.7 3.1 54.6\n";
   for (int a = 0; a < 3; ++a)  // 400 draws: an RMS is known to +-3.5 % (1 sigma)
     EXPECT_NEAR(r.calibration_rms_arcsec[a] / r.calibration_predicted_arcsec[a], 1.0, 0.12) << "axis " << a;
   // The default pass reproduces the paper's stated residual with Table 1's
@@ -136,7 +136,8 @@ TEST(TargetSimulation, ReproducesThePapersTablesWhereTheBudgetAllows) {
       for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) {
           // Both paper estimators within 5 % of each other.
-          EXPECT_NEAR(sines(r, c) / col(r, c), 1.0, 0.05) << "table " << t + 1 << " area " << area << " r" << r << " c" << c;
+          EXPECT_NEAR(sines(r, c) / col(r, c), 1.0, 0.05)
+              << "table " << t + 1 << " area " << area << " r" << r << " c" << c;
           // The optimal estimator is no worse than either (within the Monte Carlo noise)
           // and meets the Cramer-Rao floor of its model.
           EXPECT_LT(opt(r, c), 1.05 * std::min(sines(r, c), col(r, c)));

@@ -1,29 +1,30 @@
 // The QA viewer: the scene's geometry checked as numbers (no display needed),
 // with no display needed; the screenshot itself is tested through the CLI.
-#include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
+#include "viewer/viewer.h"
+
 #include <filesystem>
 #include <map>
 #include <set>
-#include <vtkCellData.h>
-#include <vtkDataArray.h>
-#include <vtkProperty.h>
 
-#include <vtkPropCollection.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 #include <vtkAxis.h>
+#include <vtkCellData.h>
 #include <vtkChartXY.h>
 #include <vtkContextActor.h>
 #include <vtkContextScene.h>
+#include <vtkDataArray.h>
 #include <vtkPlot.h>
+#include <vtkPropCollection.h>
+#include <vtkProperty.h>
 #include <vtkTable.h>
 
+#include "limbus/conventions.h"
+#include "limbus/geometry/ellipsoid.h"
 #include "viewer/disk_scene.h"
 #include "viewer/overlays.h"
 #include "viewer/plugins.h"
 #include "viewer/target_scene.h"
-#include "limbus/geometry/ellipsoid.h"
-#include "viewer/viewer.h"
-#include "limbus/conventions.h"
 
 namespace limbus::app {
 namespace {
@@ -34,7 +35,8 @@ DiskSceneInput KnownInput() {
   cv::circle(in.image, cv::Point(250, 200), 150, cv::Scalar(40000), -1);
   in.fitted_px = {{252.0, 198.5}, 150.2, 149.1, RadFromDeg(10.0)};
   in.reference_px = {{250.0, 200.0}, 150.0, 149.0, 0.0};
-  const std::vector<std::pair<std::string, int>> counts = {{"kept", 50}, {"segmentation", 4}, {"radius16", 3}, {"circle17", 2}, {"fourier18", 1}};
+  const std::vector<std::pair<std::string, int>> counts = {
+      {"kept", 50}, {"segmentation", 4}, {"radius16", 3}, {"circle17", 2}, {"fourier18", 1}};
   for (const auto& [flag, n] : counts)
     for (int i = 0; i < n; ++i) in.points.push_back({in.fitted_px.PointAt(0.1 * i), flag, 10.0 * i});
   in.text_lines = {"test"};
@@ -124,8 +126,7 @@ TEST(Plugins, LoaderAcceptsTheGoodAndReportsEachRejection) {
   for (const auto& p : r.loaded()) names.insert(p.descriptor->name);
   EXPECT_EQ(names, (std::set<std::string>{"limbus.builtin", "example", "test"}));
   std::map<std::string, std::string> reasons;
-  for (const auto& rej : r.rejected())
-    reasons[std::filesystem::path(rej.path).filename().string()] = rej.reason;
+  for (const auto& rej : r.rejected()) reasons[std::filesystem::path(rej.path).filename().string()] = rej.reason;
   ASSERT_EQ(reasons.size(), 3u);
   EXPECT_NE(reasons["limbus_test_abi_mismatch.so"].find("ABI version mismatch: expected 1, found 2"), std::string::npos)
       << reasons["limbus_test_abi_mismatch.so"];
@@ -145,8 +146,9 @@ TEST(Plugins, LoaderAcceptsTheGoodAndReportsEachRejection) {
 TEST(Plugins, OverlaysDrawIntoTheSceneAndFailuresAreReported) {
   const PluginRegistry r = PluginRegistry::Load({EXAMPLE_PLUGIN_DIR, TEST_PLUGIN_DIR});
   const DiskSceneInput in = KnownInput();
-  const auto results = RunOverlays(in, r, {"test.cross", "test.fail", "example.limb-ticks", "example.quadrant-rms",
-                                           "limbus.residual-whiskers", "limbus.limb-coverage"});
+  const auto results = RunOverlays(in, r,
+                                   {"test.cross", "test.fail", "example.limb-ticks", "example.quadrant-rms",
+                                    "limbus.residual-whiskers", "limbus.limb-coverage"});
   ASSERT_EQ(results.size(), 6u);
   // test.cross: two polylines and three points at the fitted centre.
   EXPECT_EQ(results[0].polylines, 2);
@@ -233,7 +235,8 @@ TEST(TargetScene, RaysMarkersAndEllipsoidSitWhereTheReportPutsThem) {
   EXPECT_NEAR(bounds[1] - bounds[0], 2 * sigma.x(), 0.012 * sigma.x());
   EXPECT_NEAR(bounds[3] - bounds[2], 2 * sigma.y(), 0.012 * sigma.y());
   EXPECT_NEAR(bounds[5] - bounds[4], 2 * sigma.z(), 0.012 * sigma.z());
-  EXPECT_EQ(s.legend_entries, (std::vector<std::string>{"collinearity", "optimal", "truth", "optimal 1-sigma ellipsoid"}));
+  EXPECT_EQ(s.legend_entries,
+            (std::vector<std::string>{"collinearity", "optimal", "truth", "optimal 1-sigma ellipsoid"}));
   TargetSceneInput empty;
   EXPECT_THROW(BuildTargetScene(empty), InputError);
 }

@@ -39,11 +39,12 @@ int RunDisk(const DiskOptions& o) {
             << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
             << report.fit.rms_residual << " m\n"
             << "corrections: pitch " << c.pitch_arcsec << " arcsec, roll " << c.roll_arcsec << " arcsec, yaw "
-            << c.yaw_arcsec << " arcsec" << (report.fit.tilt_fixed ? " (tilt fixed)" : "") << ", altitude " << c.altitude_m
-            << " m, scale epsilon " << std::setprecision(6) << c.scale_epsilon << "\n";
+            << c.yaw_arcsec << " arcsec" << (report.fit.tilt_fixed ? " (tilt fixed)" : "") << ", altitude "
+            << c.altitude_m << " m, scale epsilon " << std::setprecision(6) << c.scale_epsilon << "\n";
   double total = 0;
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
-  std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report << (o.points.empty() ? "" : ", " + o.points) << "\n";
+  std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report
+            << (o.points.empty() ? "" : ", " + o.points) << "\n";
   if (!o.screenshot.empty()) {
     ViewOptions v = o.view;
     v.screenshot = o.screenshot;
@@ -74,7 +75,8 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, &o->view);
-  sub->add_option("--degree", o->pipeline.polynomial_degree, "Degree of the geo-referencing polynomial, 1 to 5 (default 1)");
+  sub->add_option("--degree", o->pipeline.polynomial_degree,
+                  "Degree of the geo-referencing polynomial, 1 to 5 (default 1)");
   return {sub, [o] { return RunDisk(*o); }};
 }
 

@@ -67,10 +67,11 @@ int RunGeo(const GeoOptions& o) {
       out["line"] = hit.pixel.y();
       out["in_image"] = inside;
       text << "column " << std::setprecision(4) << hit.pixel.x() << ", line " << hit.pixel.y();
-      if (!inside) text << " (seen by the satellite but outside the " << meta.width_px << " x " << meta.height_px << " image)";
+      if (!inside)
+        text << " (seen by the satellite but outside the " << meta.width_px << " x " << meta.height_px << " image)";
     } else {
       const char* why = hit.visibility == Visibility::kHidden ? "behind the limb as seen from the satellite"
-                                                                : "outside the sensor's field of view";
+                                                              : "outside the sensor's field of view";
       out["reason"] = why;
       text << "not visible (" << why << ")";
     }
@@ -90,7 +91,8 @@ int RunGeo(const GeoOptions& o) {
     } else {
       text << "off the disk (the line of sight misses the " << meta.body.name() << " body)";
     }
-    if (!meta.Contains({column, line})) text << " [outside the " << meta.width_px << " x " << meta.height_px << " image]";
+    if (!meta.Contains({column, line}))
+      text << " [outside the " << meta.width_px << " x " << meta.height_px << " image]";
   }
 
   if (o.json) {
@@ -108,7 +110,8 @@ Command RegisterGeo(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("geo", "Longitude/latitude of a pixel, or the pixel of a longitude/latitude");
   sub->add_option("--meta", options->meta, "Image metadata JSON (docs/metadata.md)")->required();
   auto* lonlat = sub->add_option("--lonlat", options->lonlat, "LON,LAT in degrees (east, north): print its pixel");
-  auto* pixel = sub->add_option("--pixel", options->pixel, "COL,LINE (0-based, pixel centres at integers): print its lon/lat");
+  auto* pixel =
+      sub->add_option("--pixel", options->pixel, "COL,LINE (0-based, pixel centres at integers): print its lon/lat");
   lonlat->excludes(pixel);
   sub->add_flag("--json", options->json, "Print one JSON object instead of text");
   return {sub, [options] {

@@ -1,10 +1,10 @@
 // `limbus simulate-disk`: render a synthetic full-disk image with known truth.
-#include <unistd.h>
-
 #include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+
+#include <unistd.h>
 
 #include "cli/commands.h"
 #include "limbus/conventions.h"
@@ -56,12 +56,14 @@ int RunSimulate(const SimulateOptions& o) {
                 << std::fixed << std::setprecision(1) << s << " s   " << std::flush;
       if (fraction >= 1.0) std::cerr << "\n";
     } else if (fraction >= 1.0 || stage != last_stage) {
-      if (fraction >= 1.0) std::cerr << "simulate-disk: " << stage << " done at " << std::fixed << std::setprecision(2) << s << " s\n";
+      if (fraction >= 1.0)
+        std::cerr << "simulate-disk: " << stage << " done at " << std::fixed << std::setprecision(2) << s << " s\n";
     }
     last_stage = stage;
   };
-  std::cerr << "simulate-disk: " << sc.nominal.width_px << " x " << sc.nominal.height_px << " " << ToString(sc.nominal.band)
-            << ", " << sc.render.supersampling << "x" << sc.render.supersampling << " samples, seed " << sc.seed << "\n";
+  std::cerr << "simulate-disk: " << sc.nominal.width_px << " x " << sc.nominal.height_px << " "
+            << ToString(sc.nominal.band) << ", " << sc.render.supersampling << "x" << sc.render.supersampling
+            << " samples, seed " << sc.seed << "\n";
   const SimulatedDisk result = SimulateDisk(sc, progress);
 
   WriteImage(result.image, o.image);

@@ -12,8 +12,8 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/ellipsoid.h"
-#include "limbus/targets/target_geolocation.h"
 #include "limbus/simulation/target_simulation.h"
+#include "limbus/targets/target_geolocation.h"
 #include "viewer/viewer.h"
 
 namespace limbus::app {
@@ -51,8 +51,10 @@ nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
 nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json TableJson(const TargetSigmaTable& t) {
-  return {{"sigma_x", MatrixJson(t.sigma_m[0])}, {"sigma_y", MatrixJson(t.sigma_m[1])},
-          {"sigma_z", MatrixJson(t.sigma_m[2])}, {"total", MatrixJson(t.Total())}};
+  return {{"sigma_x", MatrixJson(t.sigma_m[0])},
+          {"sigma_y", MatrixJson(t.sigma_m[1])},
+          {"sigma_z", MatrixJson(t.sigma_m[2])},
+          {"total", MatrixJson(t.Total())}};
 }
 
 const char* kAxis[3] = {"sigma_x", "sigma_y", "sigma_z"};
@@ -67,7 +69,8 @@ void PrintComparison(std::ostream& os, const TargetSigmaTable& ours, const Targe
       os << "   ";
       for (int c = 0; c < 4; ++c) os << std::setw(6) << std::setprecision(1) << paper.sigma_m[axis](r, c);
       os << "   ";
-      for (int c = 0; c < 4; ++c) os << std::setw(6) << std::setprecision(2) << ours.sigma_m[axis](r, c) / paper.sigma_m[axis](r, c);
+      for (int c = 0; c < 4; ++c)
+        os << std::setw(6) << std::setprecision(2) << ours.sigma_m[axis](r, c) / paper.sigma_m[axis](r, c);
       os << "\n";
     }
   }
@@ -105,8 +108,8 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
      << std::fixed << std::setprecision(2) << seconds << " s\n";
   os << std::setprecision(2) << "orbit: circular, " << c.altitude_m / 1e3 << " km, sun-synchronous (inclination "
      << result.inclination_deg << " deg), descending over " << c.area_lat_deg << " N " << c.area_lon_deg << " E\n";
-  os << "exposures: " << c.exposures << ", " << result.interval_s << " s apart, pitch " << ex.front().pitch_deg << " to "
-     << ex.back().pitch_deg << " deg ("
+  os << "exposures: " << c.exposures << ", " << result.interval_s << " s apart, pitch " << ex.front().pitch_deg
+     << " to " << ex.back().pitch_deg << " deg ("
      << (c.schedule == ExposureSchedule::kKeepPitch ? "pitch range kept; 7 s spacing would give +-21.2 deg"
                                                     : "7 s spacing kept")
      << "), aimed at target 7\n";
@@ -119,7 +122,8 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
      << "), arcsec RMS over the variants: " << result.calibration_rms_arcsec.transpose() << " (model "
      << result.calibration_predicted_arcsec.transpose() << ")\n";
   if (c.focal_length_rel_sigma > 0.0)
-    os << "extra term, not in the paper's budget: focal-length error " << c.focal_length_rel_sigma * 100 << " % per variant\n";
+    os << "extra term, not in the paper's budget: focal-length error " << c.focal_length_rel_sigma * 100
+       << " % per variant\n";
 
   nlohmann::json report;
   report["table"] = o.table;
@@ -151,7 +155,8 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
         {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
     for (const auto& [name, table] : estimators) {
       os << "\nArea " << ar.geometry.name << " (" << std::setprecision(0) << ar.geometry.side_m / 1e3 << " km), "
-         << name << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(o.table) + " is this method)" : "")
+         << name
+         << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(o.table) + " is this method)" : "")
          << "\n";
       PrintComparison(os, *table, paper);
     }
@@ -160,10 +165,10 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     ratios.insert(ratios.end(), total_ratio.data(), total_ratio.data() + 16);
     const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
     os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
-       << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal " << ar.optimal.Total()(2, 1)
-       << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao " << ar.cramer_rao.Total()(2, 1)
-       << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines " << total_sines(0, 3) << " m, paper "
-       << total_paper(0, 3) << " m\n";
+       << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal "
+       << ar.optimal.Total()(2, 1) << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao "
+       << ar.cramer_rao.Total()(2, 1) << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines "
+       << total_sines(0, 3) << " m, paper " << total_paper(0, 3) << " m\n";
     os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
        << " % (total error, over the 16 targets)\n";
     os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
@@ -187,7 +192,9 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     a["targets_m"] = targets;
     nlohmann::json exposures = nlohmann::json::array();
     for (const auto& e : ar.geometry.exposures)
-      exposures.push_back({{"time_s", e.time_s}, {"pitch_deg", e.pitch_deg}, {"roll_deg", e.roll_deg},
+      exposures.push_back({{"time_s", e.time_s},
+                           {"pitch_deg", e.pitch_deg},
+                           {"roll_deg", e.roll_deg},
                            {"camera_position_m", Vector3Json(e.camera_position_m)}});
     a["exposures"] = exposures;
     report["areas"][ar.geometry.name] = a;
@@ -209,8 +216,8 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     obs.model = pass.model;
     obs.truth_m = pass.geometry.targets_m[o.obs_target - 1];
     for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
-    obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " + std::to_string(o.obs_target) +
-               ", variant " + std::to_string(o.obs_variant);
+    obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " +
+               std::to_string(o.obs_target) + ", variant " + std::to_string(o.obs_variant);
     WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
     os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
   }
@@ -221,8 +228,9 @@ void PrintEstimate(std::ostream& os, const std::string& name, const Eigen::Vecto
                    const std::optional<Eigen::Vector3d>& truth) {
   const Geodetic g = BodyEllipsoid::Wgs84().GeodeticFromEcef(p);
   os << std::left << std::setw(13) << name << std::right << std::fixed << std::setprecision(2) << " x " << std::setw(13)
-     << p.x() << "  y " << std::setw(13) << p.y() << "  z " << std::setw(13) << p.z() << " m   lat " << std::setprecision(6)
-     << DegFromRad(g.lat_rad) << "  lon " << DegFromRad(g.lon_rad) << "  h " << std::setprecision(1) << g.height_m << " m";
+     << p.x() << "  y " << std::setw(13) << p.y() << "  z " << std::setw(13) << p.z() << " m   lat "
+     << std::setprecision(6) << DegFromRad(g.lat_rad) << "  lon " << DegFromRad(g.lon_rad) << "  h "
+     << std::setprecision(1) << g.height_m << " m";
   if (truth) os << "   error " << std::setprecision(2) << (p - *truth).norm() << " m";
   os << "\n";
 }
@@ -246,7 +254,8 @@ nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::s
   if (all || method == "sines") {
     const SinesResult r = EstimateByLawOfSines(obs.rays);
     PrintEstimate(os, "sines", r.position_m, obs.truth_m);
-    os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate << " degenerate skipped\n";
+    os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate
+       << " degenerate skipped\n";
     report["estimates"]["sines"] = {{"position_m", Vector3Json(r.position_m)},
                                     {"pairs_used", r.pairs_used},
                                     {"pairs_degenerate", r.pairs_degenerate}};
@@ -333,8 +342,10 @@ Command RegisterTargets(CLI::App& app) {
   sim->add_option("--focal-length-error", s->focal_length_error,
                   "Extra error term: relative focal-length error sigma per variant (default 0)")
       ->check(CLI::Range(0.0, 0.1));
-  sim->add_option("--write-obs", s->write_obs, "Also write one target's observations (for `targets solve` and the viewer)");
-  sim->add_option("--obs-area", s->obs_area, "Area of --write-obs: A or B (default A)")->check(CLI::IsMember({"A", "B"}));
+  sim->add_option("--write-obs", s->write_obs,
+                  "Also write one target's observations (for `targets solve` and the viewer)");
+  sim->add_option("--obs-area", s->obs_area, "Area of --write-obs: A or B (default A)")
+      ->check(CLI::IsMember({"A", "B"}));
   sim->add_option("--obs-target", s->obs_target, "Target of --write-obs, 1..16 (default 7)")->check(CLI::Range(1, 16));
   sim->add_option("--obs-variant", s->obs_variant, "Variant of --write-obs, 1-based (default 1)")
       ->check(CLI::Range(1, 1000000));

@@ -12,8 +12,12 @@ Command RegisterView(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   auto v = std::make_shared<ViewOptions>();
-  CLI::App* sub = app.add_subcommand("view", "Show a disk report over its image, or a target report in 3-D (window, or --screenshot PNG)");
-  sub->add_option("report", o->report, "A limbus disk report (with --points for the edge points), a targets solve report, or a target observation file")->required();
+  CLI::App* sub = app.add_subcommand(
+      "view", "Show a disk report over its image, or a target report in 3-D (window, or --screenshot PNG)");
+  sub->add_option("report", o->report,
+                  "A limbus disk report (with --points for the edge points), a targets solve report, or a target "
+                  "observation file")
+      ->required();
   sub->add_option("--screenshot", o->screenshot, "Render offscreen to this PNG instead of opening a window");
   sub->add_option("--size", o->size, "Window or screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, v.get());
@@ -22,7 +26,8 @@ Command RegisterView(CLI::App& app) {
             ParseSize(o->size, v.get());
             const nlohmann::json document = ReadJsonFile(o->report, "report");
             const std::string format = ReportFormat(document, o->report);
-            if (format == "limbus-target-report") return ShowTargetScene(TargetSceneInputFromReport(document, o->report), *v);
+            if (format == "limbus-target-report")
+              return ShowTargetScene(TargetSceneInputFromReport(document, o->report), *v);
             if (format == "limbus-target-observations")  // a JSON of rays: solve it first
               return ShowTargetScene(
                   TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout), o->report), *v);

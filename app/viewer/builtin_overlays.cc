@@ -12,7 +12,6 @@
 namespace limbus::app {
 namespace {
 
-
 // Radial whiskers: from each kept point along the radius, length the
 // residual magnified so that 3 RMS is 4 % of the semi-major axis; outward
 // residuals orange, inward cyan. Shows where along the limb the fit is off.

@@ -129,12 +129,14 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   const Eigen::Vector2d dir = shift.norm() > 1e-9 ? Eigen::Vector2d(shift.normalized()) : Eigen::Vector2d(1, 0);
   const Eigen::Vector2d side(-dir.y(), dir.x());
   const double head = 0.015 * in.reference_px.semi_major;
-  std::vector<Eigen::Vector2d> arrow = {in.reference_px.centre, tip, tip - head * (dir + 0.5 * side), tip, tip - head * (dir - 0.5 * side)};
+  std::vector<Eigen::Vector2d> arrow = {in.reference_px.centre, tip, tip - head * (dir + 0.5 * side), tip,
+                                        tip - head * (dir - 0.5 * side)};
   scene.correction_vector = Polyline(arrow, false);
   scene.layer_actors["correction"] = FlatActor(scene.correction_vector, {1.0, 1.0, 1.0}, 2.0);
   const double cross = 0.02 * in.reference_px.semi_major;
-  for (const auto& [name, c, colour] : {std::tuple{"fitted_centre", in.fitted_px.centre, SceneColour{1.0, 0.9, 0.1}},
-                                         std::tuple{"reference_centre", in.reference_px.centre, SceneColour{0.2, 0.85, 1.0}}}) {
+  for (const auto& [name, c, colour] :
+       {std::tuple{"fitted_centre", in.fitted_px.centre, SceneColour{1.0, 0.9, 0.1}},
+        std::tuple{"reference_centre", in.reference_px.centre, SceneColour{0.2, 0.85, 1.0}}}) {
     auto poly = Polyline({c - Eigen::Vector2d(cross, 0), c + Eigen::Vector2d(cross, 0)}, false);
     auto v = Polyline({c - Eigen::Vector2d(0, cross), c + Eigen::Vector2d(0, cross)}, false);
     poly->GetLines()->InsertNextCell(2, std::array<vtkIdType, 2>{0, 1}.data());
@@ -173,7 +175,8 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     }
     return best;
   };
-  scene.insets = {{"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
+  scene.insets = {
+      {"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
   const ScenePoint* worst = nullptr;
   for (const auto& p : in.points)
     if (p.flag == "kept" && (!worst || std::abs(p.residual_m) > std::abs(worst->residual_m))) worst = &p;
@@ -184,12 +187,14 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   }
 
   // Legend: the two ellipses, the vector, then each point layer with its count.
-  std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}}, {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
+  std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}},
+                                      {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
   char buf[160];
   std::snprintf(buf, sizeof buf, "correction vector x%.0f", scene.correction_magnification);
   entries.push_back({buf, {1.0, 1.0, 1.0}});
   for (const auto& style : PointLayerStyles()) {
-    std::snprintf(buf, sizeof buf, "%s (%lld)", style.label.c_str(), static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
+    std::snprintf(buf, sizeof buf, "%s (%lld)", style.label.c_str(),
+                  static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
     entries.push_back({buf, style.colour});
   }
   scene.legend = MakeLegend(entries, 0.70, 0.80, 0.29, 0.19);

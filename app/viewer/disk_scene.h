@@ -55,7 +55,7 @@ struct DiskScene {
   double window = 1.0, level = 0.5;  // grey mapping
   vtkSmartPointer<vtkPolyData> fitted_ellipse, reference_ellipse, correction_vector;
   double correction_magnification = 1.0;
-  std::map<std::string, vtkSmartPointer<vtkPolyData>> points;  // by flag
+  std::map<std::string, vtkSmartPointer<vtkPolyData>> points;     // by flag
   std::map<std::string, vtkSmartPointer<vtkActor>> layer_actors;  // "fitted", "reference", "correction", flags
   // Plugin overlays, by overlay name: on the full view only (at the insets'
   // pixel scale they would hide what the insets are for).

@@ -1,16 +1,16 @@
 #include "viewer/headless.h"
 
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
 #include <X11/Xlib.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <stdexcept>
 
 namespace limbus::app {
 namespace {

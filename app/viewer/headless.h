@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+
 #include <sys/types.h>
 
 namespace limbus::app {

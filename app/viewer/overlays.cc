@@ -16,9 +16,7 @@
 namespace limbus::app {
 namespace {
 
-limbus_ellipse ToC(const Ellipse& e) {
-  return {e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad};
-}
+limbus_ellipse ToC(const Ellipse& e) { return {e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad}; }
 
 // What the sink collects, copied out of the plugin's buffers at each call.
 struct Collector {
@@ -80,15 +78,16 @@ std::vector<OverlayResult> RunOverlays(const DiskSceneInput& input, const Plugin
   std::vector<limbus_edge_point> points;
   points.reserve(input.points.size());
   for (const auto& p : input.points) points.push_back({p.pixel.x(), p.pixel.y(), p.flag.c_str(), p.residual_m});
-  const limbus_disk_view view = {input.image.cols, input.image.rows, ToC(input.fitted_px), ToC(input.reference_px),
-                                 points.size(), points.data()};
+  const limbus_disk_view view = {input.image.cols,        input.image.rows, ToC(input.fitted_px),
+                                 ToC(input.reference_px), points.size(),    points.data()};
   std::vector<OverlayResult> out;
   for (const std::string& name : names) {
     const limbus_overlay* overlay = registry.FindOverlay(name);
     if (!overlay) {
       std::string known;
       for (const auto& p : registry.loaded())
-        for (size_t i = 0; i < p.descriptor->overlay_count; ++i) known += std::string(" ") + p.descriptor->overlays[i].name;
+        for (size_t i = 0; i < p.descriptor->overlay_count; ++i)
+          known += std::string(" ") + p.descriptor->overlays[i].name;
       throw InputError("--overlay: no loaded plugin provides \"" + name + "\" (loaded:" + known +
                        "; `limbus plugins` lists them)");
     }

@@ -1,14 +1,14 @@
 #include "viewer/plugins.h"
 
-#include <dlfcn.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <set>
 #include <sstream>
 #include <system_error>
+
+#include <dlfcn.h>
+#include <unistd.h>
 
 namespace limbus::app {
 namespace {
@@ -53,7 +53,8 @@ bool PluginRegistry::Accept(const std::string& path, const limbus_plugin_descrip
                       std::to_string(d->abi_version),
                   d->abi_version);
   if (!d->name || !*d->name) return reject("the descriptor has no name", d->abi_version);
-  if (d->overlay_count > 0 && !d->overlays) return reject("the descriptor lists overlays but gives none", d->abi_version);
+  if (d->overlay_count > 0 && !d->overlays)
+    return reject("the descriptor lists overlays but gives none", d->abi_version);
   if (d->overlay_count > 1000) return reject("the descriptor lists more than 1000 overlays", d->abi_version);
   for (const auto& p : loaded_)
     if (std::string(p.descriptor->name) == d->name)
@@ -61,9 +62,11 @@ bool PluginRegistry::Accept(const std::string& path, const limbus_plugin_descrip
   std::set<std::string> names;
   for (size_t i = 0; i < d->overlay_count; ++i) {
     const limbus_overlay& o = d->overlays[i];
-    if (!o.name || !*o.name || !o.draw) return reject("overlay " + std::to_string(i) + " has no name or no draw function", d->abi_version);
+    if (!o.name || !*o.name || !o.draw)
+      return reject("overlay " + std::to_string(i) + " has no name or no draw function", d->abi_version);
     if (o.kind != LIMBUS_OVERLAY && o.kind != LIMBUS_ANALYSIS)
-      return reject(std::string("overlay \"") + o.name + "\" has an unknown kind " + std::to_string(o.kind), d->abi_version);
+      return reject(std::string("overlay \"") + o.name + "\" has an unknown kind " + std::to_string(o.kind),
+                    d->abi_version);
     if (!names.insert(o.name).second || FindOverlay(o.name))
       return reject(std::string("overlay name \"") + o.name + "\" is already taken", d->abi_version);
   }
@@ -81,7 +84,8 @@ void PluginRegistry::TryLoad(const std::filesystem::path& path) {
   dlerror();
   void* symbol = dlsym(handle.get(), LIMBUS_PLUGIN_ENTRY_SYMBOL);
   if (!symbol) {
-    rejected_.push_back({path.string(), std::string("missing symbol ") + LIMBUS_PLUGIN_ENTRY_SYMBOL + ": " + DlError(), -1});
+    rejected_.push_back(
+        {path.string(), std::string("missing symbol ") + LIMBUS_PLUGIN_ENTRY_SYMBOL + ": " + DlError(), -1});
     return;
   }
   limbus_plugin_entry_fn entry = nullptr;

@@ -30,8 +30,10 @@ struct MarkerStyle {
   const char* name;
   SceneColour colour;
 };
-const MarkerStyle kMarkers[] = {{"collinearity", {1.0, 0.6, 0.1}}, {"sines", {0.9, 0.3, 0.9}},
-                                {"optimal", {0.2, 1.0, 0.3}},      {"truth", {1.0, 1.0, 1.0}}};
+const MarkerStyle kMarkers[] = {{"collinearity", {1.0, 0.6, 0.1}},
+                                {"sines", {0.9, 0.3, 0.9}},
+                                {"optimal", {0.2, 1.0, 0.3}},
+                                {"truth", {1.0, 1.0, 1.0}}};
 // The optimal estimate, its ellipsoid and the target in the overview share its colour.
 constexpr SceneColour kOptimalColour = {0.2, 1.0, 0.3};
 
@@ -154,7 +156,8 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
     const double res = in.whitened_residuals.empty() ? 0.0 : in.whitened_residuals[i];
     ray_res->InsertNextValue(res);
     // Near the target, in metres: the ray across the zoom box.
-    const Eigen::Vector3d p0 = closest - dir * s.zoom_half_width_m * 1.5, p1 = closest + dir * s.zoom_half_width_m * 1.5;
+    const Eigen::Vector3d p0 = closest - dir * s.zoom_half_width_m * 1.5,
+                          p1 = closest + dir * s.zoom_half_width_m * 1.5;
     const vtkIdType c0 = near_pts->InsertNextPoint(p0.data()), c1 = near_pts->InsertNextPoint(p1.data());
     const vtkIdType nids[2] = {c0, c1};
     near_lines->InsertNextCell(2, nids);
@@ -229,7 +232,7 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
     auto transform = vtkSmartPointer<vtkTransform>::New();
     const Eigen::Vector3d c = s.marker_enu_m.count("optimal") ? s.marker_enu_m.at("optimal") : Eigen::Vector3d::Zero();
     double m[16] = {axes(0, 0), axes(0, 1), axes(0, 2), c.x(), axes(1, 0), axes(1, 1), axes(1, 2), c.y(),
-                    axes(2, 0), axes(2, 1), axes(2, 2), c.z(), 0, 0, 0, 1};
+                    axes(2, 0), axes(2, 1), axes(2, 2), c.z(), 0,          0,          0,          1};
     transform->SetMatrix(m);
     auto filter = vtkSmartPointer<vtkTransformPolyDataFilter>::New();
     filter->SetInputConnection(unit->GetOutputPort());
@@ -277,7 +280,8 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
 
   // Fixed cameras: the overview from the side of the track (perpendicular to
   // it, horizontal), the zoom from above and to the south-east.
-  const Eigen::Vector3d first = enu(in.camera_positions_m.front()) / 1e3, last = enu(in.camera_positions_m.back()) / 1e3;
+  const Eigen::Vector3d first = enu(in.camera_positions_m.front()) / 1e3,
+                        last = enu(in.camera_positions_m.back()) / 1e3;
   Eigen::Vector3d along = last - first;
   along.z() = 0.0;
   if (along.norm() < 1e-9) along = Eigen::Vector3d::UnitY();

@@ -2,8 +2,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
@@ -11,33 +11,31 @@
 #include <vtkAxis.h>
 #include <vtkBrush.h>
 #include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
 #include <vtkChartXY.h>
 #include <vtkContextActor.h>
 #include <vtkContextScene.h>
 #include <vtkFloatArray.h>
-#include <vtkPlot.h>
-#include <vtkPlotPoints.h>
-#include <vtkTable.h>
-#include <vtkCamera.h>
 #include <vtkInteractorStyleImage.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkObjectFactory.h>
 #include <vtkPNGWriter.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
+#include <vtkTable.h>
 #include <vtkTextProperty.h>
 #include <vtkWindowToImageFilter.h>
 
-#include "viewer/headless.h"
-#include "viewer/overlays.h"
 #include "limbus/conventions.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_file.h"
+#include "viewer/headless.h"
+#include "viewer/overlays.h"
 
 namespace limbus::app {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& o) {
   // Residual (m) against position angle about the fitted centre (deg), one
@@ -95,9 +93,11 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
 }
 
 void AddOverlayOptions(CLI::App* command, ViewOptions* o) {
-  command->add_option("--overlay", o->overlays, "Add an overlay or analysis from a plugin, by name (repeatable; see limbus plugins)");
-  command->add_flag("--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
-                    "Leave out the built-in overlays (residual whiskers, limb coverage)");
+  command->add_option("--overlay", o->overlays,
+                      "Add an overlay or analysis from a plugin, by name (repeatable; see limbus plugins)");
+  command->add_flag(
+      "--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
+      "Leave out the built-in overlays (residual whiskers, limb coverage)");
 }
 
 void ParseSize(const std::string& text, ViewOptions* o) {
@@ -112,8 +112,8 @@ void ParseSize(const std::string& text, ViewOptions* o) {
 
 namespace {
 
-DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<EdgePointRecord>& points, const cv::Mat& image,
-                          const std::string& title) {
+DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<EdgePointRecord>& points,
+                          const cv::Mat& image, const std::string& title) {
   DiskSceneInput in;
   in.image = image;
   in.fitted_px = summary.fitted_image_px;
@@ -144,7 +144,8 @@ nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
 std::string ReportFormat(const nlohmann::json& r, const std::string& path) {
   const std::string format = r.is_object() ? r.value("format", "") : "";
   if (format != "limbus-disk-report" && format != "limbus-target-report" && format != "limbus-target-observations")
-    throw InputError(path + ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
+    throw InputError(path +
+                     ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
                      "(limbus targets solve) or \"limbus-target-observations\" (docs/targets.md)");
   return format;
 }
@@ -162,7 +163,8 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
   if (!summary.points_path.empty()) {
     points = ReadPointsCsv(locate(summary.points_path));
   } else {
-    std::cerr << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
+    std::cerr
+        << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
   }
   return SceneInput(summary, points, ReadGreyImage(locate(summary.image_path)), summary.image_path);
 }
@@ -213,8 +215,7 @@ void PrintPointNear(const DiskScene& scene, const DiskSceneInput& input, const i
 class ClickImageStyle : public vtkInteractorStyleImage {
  public:
   static ClickImageStyle* New();
-  vtkTypeMacro(ClickImageStyle, vtkInteractorStyleImage)
-  std::function<void(const int*)> on_click;
+  vtkTypeMacro(ClickImageStyle, vtkInteractorStyleImage) std::function<void(const int*)> on_click;
   void OnLeftButtonDown() override {
     const int* pos = this->Interactor->GetEventPosition();
     press_[0] = pos[0];
@@ -260,10 +261,12 @@ int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
   const PluginRegistry plugins = PluginRegistry::LoadDefault();
-  for (const auto& r : plugins.rejected()) std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
+  for (const auto& r : plugins.rejected())
+    std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
   std::vector<std::string> overlay_names = o.default_overlays ? plugins.DefaultOverlays() : std::vector<std::string>{};
   overlay_names.insert(overlay_names.end(), o.overlays.begin(), o.overlays.end());
-  const std::vector<OverlayResult> overlays = RunOverlays(input, plugins, overlay_names);  // InputError before any window
+  const std::vector<OverlayResult> overlays =
+      RunOverlays(input, plugins, overlay_names);  // InputError before any window
   DiskScene scene = BuildDiskScene(input);
   AddOverlaysToScene(scene, overlays);
   scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
@@ -309,7 +312,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     r->AddActor2D(label);
     const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
     aim(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
-    window->AddRenderer(r);  // the window keeps a reference
+    window->AddRenderer(r);        // the window keeps a reference
   }
 
   if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
@@ -333,9 +336,14 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     auto* c = static_cast<Context*>(data);
     auto* iren = static_cast<vtkRenderWindowInteractor*>(caller);
     const std::string key = iren->GetKeySym() ? iren->GetKeySym() : "";
-    static const std::map<std::string, std::vector<std::string>> layers = {
-        {"1", {"fitted", "fitted_centre"}}, {"2", {"reference", "reference_centre"}}, {"3", {"correction"}},
-        {"4", {"kept"}}, {"5", {"segmentation"}}, {"6", {"radius16"}}, {"7", {"circle17"}}, {"8", {"fourier18"}}};
+    static const std::map<std::string, std::vector<std::string>> layers = {{"1", {"fitted", "fitted_centre"}},
+                                                                           {"2", {"reference", "reference_centre"}},
+                                                                           {"3", {"correction"}},
+                                                                           {"4", {"kept"}},
+                                                                           {"5", {"segmentation"}},
+                                                                           {"6", {"radius16"}},
+                                                                           {"7", {"circle17"}},
+                                                                           {"8", {"fourier18"}}};
     if (const auto it = layers.find(key); it != layers.end()) {
       for (const auto& name : it->second) {
         auto& a = c->scene->layer_actors.at(name);
@@ -356,7 +364,8 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   });
   interactor->AddObserver(vtkCommand::KeyPressEvent, keys);
   std::cout << "keys: 1 fitted, 2 reference, 3 correction vector, 4 kept, 5-8 rejected by segmentation/(16)/(17)/(18), "
-               "9 legend, 0 text, o overlays; click (or p): print the point under the mouse; drag to pan/zoom as in any VTK image view\n";
+               "9 legend, 0 text, o overlays; click (or p): print the point under the mouse; drag to pan/zoom as in "
+               "any VTK image view\n";
   window->Render();
   interactor->Start();
   return 0;

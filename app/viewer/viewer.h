@@ -8,10 +8,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "viewer/disk_scene.h"
-#include "viewer/target_scene.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/metadata.h"
+#include "viewer/disk_scene.h"
+#include "viewer/target_scene.h"
 
 namespace limbus::app {
 

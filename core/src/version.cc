@@ -16,7 +16,8 @@ std::string Version() { return LIMBUS_VERSION_STRING; }
 
 std::vector<std::pair<std::string, std::string>> CoreDependencyVersions() {
   return {
-      {"Eigen", LIMBUS_STR(EIGEN_WORLD_VERSION) "." LIMBUS_STR(EIGEN_MAJOR_VERSION) "." LIMBUS_STR(EIGEN_MINOR_VERSION)},
+      {"Eigen",
+       LIMBUS_STR(EIGEN_WORLD_VERSION) "." LIMBUS_STR(EIGEN_MAJOR_VERSION) "." LIMBUS_STR(EIGEN_MINOR_VERSION)},
       {"OpenCV", CV_VERSION},
       {"Ceres", CERES_VERSION_STRING},
       {"GeographicLib", GEOGRAPHICLIB_VERSION_STRING},

@@ -26,7 +26,8 @@ static void EllipsePoint(const limbus_ellipse* e, double t, double s, double* xy
   xy[1] = e->centre_line + sn * u + c * v;
 }
 
-static int DrawLimbTicks(const limbus_disk_view* view, const limbus_overlay_sink* sink, char* error, size_t error_size) {
+static int DrawLimbTicks(const limbus_disk_view* view, const limbus_overlay_sink* sink, char* error,
+                         size_t error_size) {
   static const double kYellow[3] = {1.0, 0.85, 0.2};
   if (!(view->fitted.semi_major_px > 0.0)) {
     snprintf(error, error_size, "the fitted ellipse has no size");
@@ -79,6 +80,7 @@ static const limbus_plugin_descriptor kDescriptor = {LIMBUS_PLUGIN_ABI_VERSION, 
 #if defined(__GNUC__)
 __attribute__((visibility("default")))
 #endif
-const limbus_plugin_descriptor* limbus_plugin_entry(void) {
+const limbus_plugin_descriptor*
+limbus_plugin_entry(void) {
   return &kDescriptor;
 }

@@ -30,8 +30,8 @@
 
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
-#include "limbus/simulation/disk_simulator.h"
 #include "limbus/geometry/sun.h"
+#include "limbus/simulation/disk_simulator.h"
 
 using namespace limbus;
 
@@ -120,8 +120,9 @@ Case MakeCase(const std::string& id, const std::string& source_dir) {
 }
 
 // Constrained (b = a / k, tilt 0) or full KCR bound of the corrections.
-Eigen::Vector4d CorrectionsBound(const Ellipse& truth_e, const std::vector<Eigen::Vector2d>& pts, double sigma, bool constrained,
-                                 double ratio, const Eigen::Vector3d& p0, const ReferenceEllipse& ref, const BodyEllipsoid& body) {
+Eigen::Vector4d CorrectionsBound(const Ellipse& truth_e, const std::vector<Eigen::Vector2d>& pts, double sigma,
+                                 bool constrained, double ratio, const Eigen::Vector3d& p0, const ReferenceEllipse& ref,
+                                 const BodyEllipsoid& body) {
   Eigen::Matrix<double, 5, 5> fisher = EllipseCramerRaoBound(truth_e, pts, sigma).inverse();
   Eigen::Matrix<double, 5, 5> cov;
   if (constrained) {
@@ -155,10 +156,13 @@ Eigen::Vector4d CorrectionsBound(const Ellipse& truth_e, const std::vector<Eigen
   return out.diagonal().cwiseSqrt();
 }
 
-std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int which, const Eigen::Vector2d& origin, cv::RotatedRect* raw) {
+std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int which, const Eigen::Vector2d& origin,
+                                 cv::RotatedRect* raw) {
   std::vector<cv::Point2f> p;
   p.reserve(pts.size());
-  for (const auto& q : pts) p.emplace_back(static_cast<float>((q.x() - origin.x()) / 1000.0), static_cast<float>((q.y() - origin.y()) / 1000.0));
+  for (const auto& q : pts)
+    p.emplace_back(static_cast<float>((q.x() - origin.x()) / 1000.0),
+                   static_cast<float>((q.y() - origin.y()) / 1000.0));
   cv::RotatedRect r;
   try {
     r = which == 0 ? cv::fitEllipse(p) : which == 1 ? cv::fitEllipseDirect(p) : cv::fitEllipseAMS(p);
@@ -166,11 +170,16 @@ std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int wh
     return std::nullopt;
   }
   *raw = r;
-  double a = static_cast<double>(r.size.width) / 2.0, b = static_cast<double>(r.size.height) / 2.0, tilt = RadFromDeg(static_cast<double>(r.angle));
+  double a = static_cast<double>(r.size.width) / 2.0, b = static_cast<double>(r.size.height) / 2.0,
+         tilt = RadFromDeg(static_cast<double>(r.angle));
   if (b > a) std::swap(a, b), tilt += kPi / 2;
   tilt = std::remainder(tilt, kPi);
   if (!(a > 0) || !std::isfinite(a)) return std::nullopt;
-  return Ellipse{{static_cast<double>(r.center.x) * 1000.0 + origin.x(), static_cast<double>(r.center.y) * 1000.0 + origin.y()}, a * 1000.0, b * 1000.0, tilt};
+  return Ellipse{
+      {static_cast<double>(r.center.x) * 1000.0 + origin.x(), static_cast<double>(r.center.y) * 1000.0 + origin.y()},
+      a * 1000.0,
+      b * 1000.0,
+      tilt};
 }
 
 }  // namespace
@@ -183,15 +192,23 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--case") case_id = next();
-    else if (a == "--images") images = std::stoi(next());
-    else if (a == "--threads") threads = std::stoi(next());
-    else if (a == "--seed") seed = static_cast<unsigned>(std::stoul(next()));
-    else if (a == "--json") json_path = next();
-    else if (a == "--min-coverage-deg") min_coverage_deg = std::stod(next());
+    if (a == "--case")
+      case_id = next();
+    else if (a == "--images")
+      images = std::stoi(next());
+    else if (a == "--threads")
+      threads = std::stoi(next());
+    else if (a == "--seed")
+      seed = static_cast<unsigned>(std::stoul(next()));
+    else if (a == "--json")
+      json_path = next();
+    else if (a == "--min-coverage-deg")
+      min_coverage_deg = std::stod(next());
     else {
-      std::fprintf(stderr, "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
-                   " [--min-coverage-deg D]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
+                   " [--min-coverage-deg D]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -199,11 +216,18 @@ int main(int argc, char** argv) {
   // Angular size of a pixel at the image centre, for the centre error in pixels.
   const ImagingGeometry g0 = c.scenario.nominal.Geometry();
   const Eigen::Vector2d mid(0.5 * c.scenario.nominal.width_px, 0.5 * c.scenario.nominal.height_px);
-  const double px_arcsec = ArcsecFromRad(std::acos(g0.ViewDirectionInEcef(mid).dot(g0.ViewDirectionInEcef(mid + Eigen::Vector2d(1, 0)))));
+  const double px_arcsec =
+      ArcsecFromRad(std::acos(g0.ViewDirectionInEcef(mid).dot(g0.ViewDirectionInEcef(mid + Eigen::Vector2d(1, 0)))));
   std::printf("case %s: %s; %d images\n", c.name.c_str(), c.description.c_str(), images);
 
-  const std::vector<std::string> methods = {"paper", "known-ratio", "halir-flusser", "geometric", "opencv-fitEllipse",
-                                            "opencv-fitEllipseDirect", "opencv-fitEllipseAMS", "paper-edges+paper-fit"};
+  const std::vector<std::string> methods = {"paper",
+                                            "known-ratio",
+                                            "halir-flusser",
+                                            "geometric",
+                                            "opencv-fitEllipse",
+                                            "opencv-fitEllipseDirect",
+                                            "opencv-fitEllipseAMS",
+                                            "paper-edges+paper-fit"};
   std::map<std::string, std::map<std::string, Errors>> errors;  // run label -> method -> errors
   std::map<std::string, std::vector<Eigen::Vector4d>> bounds;
   std::map<std::string, std::vector<double>> point_sigma_px, kept_points;
@@ -216,7 +240,8 @@ int main(int argc, char** argv) {
       std::uniform_real_distribution<double> u(-1.0, 1.0);
       DiskScenario sc = c.scenario;
       sc.seed = seed + static_cast<unsigned>(k);
-      sc.truth.attitude_error = {RadFromArcsec(120.0 * u(rng)), RadFromArcsec(120.0 * u(rng)), RadFromArcsec(360.0 * u(rng))};
+      sc.truth.attitude_error = {RadFromArcsec(120.0 * u(rng)), RadFromArcsec(120.0 * u(rng)),
+                                 RadFromArcsec(360.0 * u(rng))};
       sc.truth.distance_error_m = 10000.0 * u(rng);
       const SimulatedDisk sim = SimulateDisk(sc);
       const DiskTruth& t = sim.truth;
@@ -238,7 +263,8 @@ int main(int argc, char** argv) {
         const std::vector<Eigen::Vector2d> kept = report->KeptAux();
         const ImagingGeometry g = sim.metadata.Geometry();
         const Eigen::Vector3d p0 = g.satellite().position_in_ecef_m;
-        const BodyEllipsoid apparent(g.body().equatorial_radius_m() + limb_height, g.body().polar_radius_m() + limb_height);
+        const BodyEllipsoid apparent(g.body().equatorial_radius_m() + limb_height,
+                                     g.body().polar_radius_m() + limb_height);
         const ReferenceEllipse& ref = report->reference;
         EllipseFitOptions fo;
         fo.known_axis_ratio = ref.AxisRatio();
@@ -275,9 +301,11 @@ int main(int argc, char** argv) {
         }
         const double n = static_cast<double>(kept.size());
         const double sigma = std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)));
-        const Eigen::Vector4d bound = CorrectionsBound(t.apparent_limb_aux_m.ellipse, kept, sigma, constrained, ref.AxisRatio(), p0, ref, apparent);
+        const Eigen::Vector4d bound = CorrectionsBound(t.apparent_limb_aux_m.ellipse, kept, sigma, constrained,
+                                                       ref.AxisRatio(), p0, ref, apparent);
         const double pixel_m = (*g.AuxFromPixel(report->reference_image_px.PointAt(0) + Eigen::Vector2d(1, 0)) -
-                                *g.AuxFromPixel(report->reference_image_px.PointAt(0))).norm();
+                                *g.AuxFromPixel(report->reference_image_px.PointAt(0)))
+                                   .norm();
         std::lock_guard<std::mutex> lock(mu);
         bounds[run].push_back(bound);
         point_sigma_px[run].push_back(sigma / pixel_m);
@@ -317,24 +345,31 @@ int main(int argc, char** argv) {
     for (const auto& b : bounds[run]) bp.push_back(b[0]), br.push_back(b[1]), by.push_back(b[2]), ba.push_back(b[3]);
     std::printf("\nrun %s  (kept points %.0f on average, point noise %.3f px RMS about the true limb)\n", run.c_str(),
                 Mean(kept_points[run]), Rms(point_sigma_px[run]));
-    std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s %6s\n", "method", "roll\"", "pitch\"", "centre px", "yaw\"", "alt km",
-                "bias r\"", "bias p\"", "fail");
+    std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s %6s\n", "method", "roll\"", "pitch\"", "centre px", "yaw\"",
+                "alt km", "bias r\"", "bias p\"", "fail");
     nlohmann::ordered_json rj;
     for (const auto& m : methods) {
       const Errors& e = by_method[m];
-      std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f %9.3f %9.3f %6d", m.c_str(), Rms(e.roll), Rms(e.pitch), Rms(e.centre_px),
-                  Rms(e.yaw), Rms(e.altitude_km), Mean(e.roll), Mean(e.pitch), e.failures);
+      std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f %9.3f %9.3f %6d", m.c_str(), Rms(e.roll), Rms(e.pitch),
+                  Rms(e.centre_px), Rms(e.yaw), Rms(e.altitude_km), Mean(e.roll), Mean(e.pitch), e.failures);
       if (e.fallbacks) std::printf("  (returned fitEllipse's answer %d times)", e.fallbacks);
       std::printf("\n");
-      rj[m] = {{"roll_rms_arcsec", Rms(e.roll)}, {"pitch_rms_arcsec", Rms(e.pitch)}, {"centre_rms_px", Rms(e.centre_px)},
-               {"yaw_rms_arcsec", Rms(e.yaw)}, {"altitude_rms_km", Rms(e.altitude_km)}, {"roll_bias_arcsec", Mean(e.roll)},
-               {"pitch_bias_arcsec", Mean(e.pitch)}, {"altitude_bias_km", Mean(e.altitude_km)}, {"failures", e.failures},
+      rj[m] = {{"roll_rms_arcsec", Rms(e.roll)},
+               {"pitch_rms_arcsec", Rms(e.pitch)},
+               {"centre_rms_px", Rms(e.centre_px)},
+               {"yaw_rms_arcsec", Rms(e.yaw)},
+               {"altitude_rms_km", Rms(e.altitude_km)},
+               {"roll_bias_arcsec", Mean(e.roll)},
+               {"pitch_bias_arcsec", Mean(e.pitch)},
+               {"altitude_bias_km", Mean(e.altitude_km)},
+               {"failures", e.failures},
                {"opencv_fallbacks_to_fitEllipse", e.fallbacks}};
     }
     std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f\n", "Cramer-Rao bound (geom.)", Rms(br), Rms(bp),
                 std::hypot(Rms(br), Rms(bp)) / px_arcsec, Rms(by), Rms(ba));
     std::printf("%-26s %9.1f %9.1f %9.1f %9.0f %9.1f\n", "paper (80 % unlit)", 3.0, 3.0, 0.5, 200.0, 1.5);
-    rj["cramer_rao"] = {{"roll_arcsec", Rms(br)}, {"pitch_arcsec", Rms(bp)}, {"yaw_arcsec", Rms(by)}, {"altitude_km", Rms(ba)}};
+    rj["cramer_rao"] = {
+        {"roll_arcsec", Rms(br)}, {"pitch_arcsec", Rms(bp)}, {"yaw_arcsec", Rms(by)}, {"altitude_km", Rms(ba)}};
     rj["point_noise_px"] = Rms(point_sigma_px[run]);
     out["runs"][run] = rj;
   }

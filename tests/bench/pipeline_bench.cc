@@ -14,7 +14,8 @@ namespace {
 const limbus::SimulatedDisk& Image() {
   static const limbus::SimulatedDisk sim = [] {
     cv::setNumThreads(1);
-    return limbus::SimulateDisk(limbus::LoadDiskScenario(LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json"));
+    return limbus::SimulateDisk(
+        limbus::LoadDiskScenario(LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json"));
   }();
   return sim;
 }
@@ -29,7 +30,8 @@ void BM_LimbusDiskPipeline(benchmark::State& state) {
     for (const auto& [stage, ms] : r.stage_ms) stage_sum[stage] += ms;
     benchmark::DoNotOptimize(r.corrections.pitch_arcsec);
   }
-  for (const auto& [stage, ms] : stage_sum) state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
+  for (const auto& [stage, ms] : stage_sum)
+    state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
   state.SetLabel(limbus::ToString(o.edge_mode) + " edges, geometric fit");
 }
 BENCHMARK(BM_LimbusDiskPipeline)

@@ -1,6 +1,7 @@
 /* Test plugin: loads fine, but its overlay fails with a message; and a
  * second overlay draws a known number of polylines and points. */
 #include <stdio.h>
+
 #include "limbus/plugin_api.h"
 static int Fail(const limbus_disk_view* v, const limbus_overlay_sink* s, char* error, size_t n) {
   (void)v;
@@ -24,4 +25,6 @@ static int Cross(const limbus_disk_view* v, const limbus_overlay_sink* s, char* 
 static const limbus_overlay kOverlays[] = {{"test.fail", "always fails", LIMBUS_OVERLAY, Fail},
                                            {"test.cross", "a cross at the fitted centre", LIMBUS_OVERLAY, Cross}};
 static const limbus_plugin_descriptor kDescriptor = {LIMBUS_PLUGIN_ABI_VERSION, "test", "0", 2, kOverlays};
-__attribute__((visibility("default"))) const limbus_plugin_descriptor* limbus_plugin_entry(void) { return &kDescriptor; }
+__attribute__((visibility("default"))) const limbus_plugin_descriptor* limbus_plugin_entry(void) {
+  return &kDescriptor;
+}

@@ -19,7 +19,8 @@ double ConeTiltFromCentre(double x, double d, double theta) {
 
 // Distance D of the satellite (along its nominal direction) at which the limb's
 // angular semi-axis equals `angular` (semi-axis over the distance to plane (6)).
-double DistanceFromAngularSemiAxis(const BodyEllipsoid& body, const Eigen::Vector3d& p0_nominal, double angular, bool major) {
+double DistanceFromAngularSemiAxis(const BodyEllipsoid& body, const Eigen::Vector3d& p0_nominal, double angular,
+                                   bool major) {
   auto g = [&](double dist) {
     const Eigen::Vector3d p = p0_nominal.normalized() * dist;
     const ReferenceEllipse r = ReferenceEllipse::Compute(body, p);
@@ -39,16 +40,22 @@ Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, con
                                const ReferenceEllipse& reference, const BodyEllipsoid& apparent_body) {
   Corrections c;
   const double plane_distance_m = reference.S().dot(satellite_in_ecef_m);
-  const double theta_x = std::atan(reference.semi_major_m / plane_distance_m), theta_y = std::atan(reference.semi_minor_m / plane_distance_m);
+  const double theta_x = std::atan(reference.semi_major_m / plane_distance_m),
+               theta_y = std::atan(reference.semi_minor_m / plane_distance_m);
   c.pitch_arcsec = ArcsecFromRad(-ConeTiltFromCentre(fitted_aux_m.centre.x(), plane_distance_m, theta_x));
   c.roll_arcsec = ArcsecFromRad(-ConeTiltFromCentre(fitted_aux_m.centre.y(), plane_distance_m, theta_y));
   c.yaw_arcsec = ArcsecFromRad(tilt_fixed ? 0.0 : fitted_aux_m.tilt_rad);
   c.pitch_paper_arcsec = ArcsecFromRad(-std::atan(fitted_aux_m.centre.x() / satellite_in_ecef_m.norm()));
   c.roll_paper_arcsec = ArcsecFromRad(-std::atan(fitted_aux_m.centre.y() / satellite_in_ecef_m.norm()));
-  const double d_major = DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, fitted_aux_m.semi_major / plane_distance_m, true);
-  const double d_minor = DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, fitted_aux_m.semi_minor / plane_distance_m, false);
+  const double d_major =
+      DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, fitted_aux_m.semi_major / plane_distance_m, true);
+  const double d_minor = DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m,
+                                                     fitted_aux_m.semi_minor / plane_distance_m, false);
   c.altitude_m = 0.5 * (d_major + d_minor) - satellite_in_ecef_m.norm();
-  c.altitude_paper_m = satellite_in_ecef_m.norm() * (0.5 * (reference.semi_major_m / fitted_aux_m.semi_major + reference.semi_minor_m / fitted_aux_m.semi_minor) - 1.0);
+  c.altitude_paper_m =
+      satellite_in_ecef_m.norm() *
+      (0.5 * (reference.semi_major_m / fitted_aux_m.semi_major + reference.semi_minor_m / fitted_aux_m.semi_minor) -
+       1.0);
   c.scale_epsilon = (fitted_aux_m.semi_major / fitted_aux_m.semi_minor) / reference.AxisRatio();
   return c;
 }
@@ -79,7 +86,8 @@ GeoreferencingPolynomial FitGeoreferencingPolynomial(const std::vector<Eigen::Ve
   for (size_t i = 0; i < from_px.size(); ++i) {
     const Eigen::Vector2d q = (from_px[i] - mean) / poly.scale_px;
     for (int k = 0; k < poly.unknowns; ++k)
-      a(static_cast<int>(i), k) = std::pow(q.x(), poly.exponents[static_cast<size_t>(k)].first) * std::pow(q.y(), poly.exponents[static_cast<size_t>(k)].second);
+      a(static_cast<int>(i), k) = std::pow(q.x(), poly.exponents[static_cast<size_t>(k)].first) *
+                                  std::pow(q.y(), poly.exponents[static_cast<size_t>(k)].second);
     b.row(static_cast<int>(i)) = to_px[i].transpose();
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
@@ -100,7 +108,8 @@ Eigen::Vector2d GeoreferencingPolynomial::Apply(const Eigen::Vector2d& pixel) co
   const Eigen::Vector2d q = (pixel - origin_px) / scale_px;
   Eigen::Vector2d out = Eigen::Vector2d::Zero();
   for (int k = 0; k < unknowns; ++k) {
-    const double basis = std::pow(q.x(), exponents[static_cast<size_t>(k)].first) * std::pow(q.y(), exponents[static_cast<size_t>(k)].second);
+    const double basis = std::pow(q.x(), exponents[static_cast<size_t>(k)].first) *
+                         std::pow(q.y(), exponents[static_cast<size_t>(k)].second);
     out += basis * coefficients.row(k).transpose();
   }
   return out;

@@ -61,7 +61,8 @@ void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskRep
   report->segmentation.edge_level = eo.level;
   // The reference disk centre in pixels (the nominal view of the body centre).
   const ImagingGeometry& g = ctx.geometry;
-  eo.centre_px = g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (-ctx.p0)).value_or(seg.disk_centroid_px);
+  eo.centre_px =
+      g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (-ctx.p0)).value_or(seg.disk_centroid_px);
   eo.local_level = o.edge_mode != EdgeMode::kPaper &&
                    (o.local_level == LocalLevel::kAlways ||
                     (o.local_level == LocalLevel::kVisibleOnly && ctx.meta.band == Band::kVisible));
@@ -118,8 +119,8 @@ void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
   const long long kept = report->counts[PointFlag::kKept];
   if (kept < o.min_points) {
     std::ostringstream msg;
-    msg << ctx.meta.source << ": too few edge points: " << kept << " kept of " << report->points.size() << " found (need "
-        << o.min_points << "); is the disk in the frame and lit?";
+    msg << ctx.meta.source << ": too few edge points: " << kept << " kept of " << report->points.size()
+        << " found (need " << o.min_points << "); is the disk in the frame and lit?";
     throw DiskPipelineError(msg.str());
   }
 }
@@ -176,7 +177,10 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   StageTimer timer(&report.stage_ms);
   const double h = o.limb_height_m;
   const ImagingGeometry geometry = meta.Geometry();
-  const PipelineContext ctx{image, meta, o, geometry,
+  const PipelineContext ctx{image,
+                            meta,
+                            o,
+                            geometry,
                             BodyEllipsoid(meta.body.equatorial_radius_m() + h, meta.body.polar_radius_m() + h,
                                           meta.body.name() + (h > 0 ? "+limb" : "")),
                             geometry.satellite().position_in_ecef_m};

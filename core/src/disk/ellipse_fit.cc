@@ -24,7 +24,9 @@ using Matrix5d = Eigen::Matrix<double, 5, 5>;
 // distance (NormalisePoints), for conditioning; conics are mapped back.
 using Normalisation = NormalisedPoints;
 
-Vector5d Pack(const Ellipse& e) { return (Vector5d() << e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad).finished(); }
+Vector5d Pack(const Ellipse& e) {
+  return (Vector5d() << e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad).finished();
+}
 Ellipse Unpack(const Vector5d& v) { return {{v[0], v[1]}, v[2], v[3], v[4]}; }
 
 Eigen::VectorXd SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
@@ -122,7 +124,8 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
   const double k = o.known_axis_ratio;
   const int rows = static_cast<int>(n.points.size());
   Eigen::MatrixXd a(rows, 3);
-  for (int i = 0; i < rows; ++i) a.row(i) << n.points[static_cast<size_t>(i)].x(), n.points[static_cast<size_t>(i)].y(), 1.0;
+  for (int i = 0; i < rows; ++i)
+    a.row(i) << n.points[static_cast<size_t>(i)].x(), n.points[static_cast<size_t>(i)].y(), 1.0;
   const Eigen::Matrix3d ata = a.transpose() * a;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
   Eigen::VectorXd xx(rows), xy(rows), yy(rows);
@@ -277,8 +280,8 @@ struct SampsonResidualKnownRatio {
 
 // With too little of the limb, only the centre and the scale are asked of the
 // points: b = a / k and tilt 0 (the paper's advice for a mostly unlit disk).
-EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o,
-                                  double coverage) {
+EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n,
+                                  const EllipseFitOptions& o, double coverage) {
   EllipseFit fit;
   fit.method = FitMethod::kGeometric;
   fit.tilt_fixed = true;
@@ -322,13 +325,17 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   }
   // Solve in the normalised frame for conditioning.
   const Ellipse& e0 = start.ellipse;
-  double x[5] = {(e0.centre.x() - n.mean.x()) * n.scale, (e0.centre.y() - n.mean.y()) * n.scale, e0.semi_major * n.scale,
-                 e0.semi_minor * n.scale, e0.tilt_rad};
+  double x[5] = {(e0.centre.x() - n.mean.x()) * n.scale, (e0.centre.y() - n.mean.y()) * n.scale,
+                 e0.semi_major * n.scale, e0.semi_minor * n.scale, e0.tilt_rad};
   ceres::Problem problem;
   for (const auto& q : n.points)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidual, 1, 5>(new SampsonResidual(q)), nullptr, x);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidual, 1, 5>(new SampsonResidual(q)), nullptr,
+                             x);
   if (!SolveGeometric(problem, &fit.message)) return fit;
-  Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()}, std::abs(x[2]) / n.scale, std::abs(x[3]) / n.scale, x[4]};
+  Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()},
+            std::abs(x[2]) / n.scale,
+            std::abs(x[3]) / n.scale,
+            x[4]};
   if (e.semi_minor > e.semi_major) {
     std::swap(e.semi_major, e.semi_minor);
     e.tilt_rad += kPi / 2;
@@ -391,7 +398,9 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
   }
   EllipseFit out;
   switch (method) {
-    case FitMethod::kPaperConic: out = FitPaperConic(points, *n); break;
+    case FitMethod::kPaperConic:
+      out = FitPaperConic(points, *n);
+      break;
     case FitMethod::kKnownRatio:
       if (!(options.known_axis_ratio >= 1.0)) {
         fit.message = "known axis ratio must be >= 1";
@@ -399,16 +408,22 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
       }
       out = FitKnownRatio(points, *n, options);
       break;
-    case FitMethod::kHalirFlusser: out = FitHalirFlusser(points, *n); break;
-    case FitMethod::kGeometric: out = FitGeometric(points, *n, options); break;
+    case FitMethod::kHalirFlusser:
+      out = FitHalirFlusser(points, *n);
+      break;
+    case FitMethod::kGeometric:
+      out = FitGeometric(points, *n, options);
+      break;
   }
   if (out.coverage_rad == 0.0) out.coverage_rad = PositionAngleCoverage(points, options.coverage_centre);
   return out;
 }
 
-Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double sigma) {
+Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points,
+                                                  double sigma) {
   const Eigen::MatrixXd jacobian = CentralDifferenceJacobian(
-      Pack(e), {0, 1, 2, 3, 4}, {1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7},
+      Pack(e), {0, 1, 2, 3, 4},
+      {1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7},
       [&](const Vector5d& x) { return SampsonDistances(Unpack(x), points); });
   Matrix5d fisher = Matrix5d::Zero();
   for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {

@@ -81,7 +81,7 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
 
 PointFlag CrossingFlag(const LevelCrossing& c) {
   return (c.label == kFlaggedPixel || c.label2 == kFlaggedPixel || !c.limb_like) ? PointFlag::kSegmentation
-                                                                                   : PointFlag::kKept;
+                                                                                 : PointFlag::kKept;
 }
 
 Eigen::Vector2d LinearCrossing(const LevelCrossing& c) {
@@ -178,8 +178,8 @@ std::vector<EdgePointRecord> PaperEdgePoints(const cv::Mat& image, const Segment
       auto any = [&](std::uint8_t want) { return std::find(labels, labels + 4, want) != labels + 4; };
       const bool any_space = any(kSpacePixel), any_disk = any(kDiskPixel), any_flagged = any(kFlaggedPixel);
       if (!(any_disk && (any_space || any_flagged))) continue;
-      const double b11 = PixelValue(image, m, n), b21 = PixelValue(image, m + 1, n),
-                   b12 = PixelValue(image, m, n + 1), b22 = PixelValue(image, m + 1, n + 1);
+      const double b11 = PixelValue(image, m, n), b21 = PixelValue(image, m + 1, n), b12 = PixelValue(image, m, n + 1),
+                   b22 = PixelValue(image, m + 1, n + 1);
       const double lo = std::min({b11, b21, b12, b22}), hi = std::max({b11, b21, b12, b22});
       if (!(level > lo && level < hi)) continue;
       const PointFlag flag = (any_flagged || !any_space) ? PointFlag::kSegmentation : PointFlag::kKept;
@@ -302,9 +302,12 @@ constexpr EnumName<PointFlag> kPointFlagNames[] = {{"kept", PointFlag::kKept},
 LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
                                   const EdgePointOptions& o) {
   switch (o.mode) {
-    case EdgeMode::kPaper: return {PaperEdgePoints(image, seg, scans, o.level), {}};
-    case EdgeMode::kMarchingSquares: return {MarchingSquaresEdgePoints(image, seg, scans, o), {}};
-    case EdgeMode::kArea: return AreaEdgePoints(image, seg, scans, o);
+    case EdgeMode::kPaper:
+      return {PaperEdgePoints(image, seg, scans, o.level), {}};
+    case EdgeMode::kMarchingSquares:
+      return {MarchingSquaresEdgePoints(image, seg, scans, o), {}};
+    case EdgeMode::kArea:
+      return AreaEdgePoints(image, seg, scans, o);
   }
   return {};
 }

@@ -95,7 +95,8 @@ cv::Point DiskSeed(const cv::Mat& binary) {
   const int w = binary.cols, h = binary.rows;
   cv::Mat small, small_labels, small_stats, small_centroids;
   cv::resize(binary, small, cv::Size(), 0.25, 0.25, cv::INTER_NEAREST);
-  const int small_count = cv::connectedComponentsWithStats(small, small_labels, small_stats, small_centroids, 8, CV_32S);
+  const int small_count =
+      cv::connectedComponentsWithStats(small, small_labels, small_stats, small_centroids, 8, CV_32S);
   int best = -1, best_area = 0;
   for (int k = 1; k < small_count; ++k) {
     const int area = small_stats.at<int>(k, cv::CC_STAT_AREA);

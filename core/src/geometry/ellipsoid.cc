@@ -15,8 +15,8 @@ BodyEllipsoid::BodyEllipsoid(double equatorial_radius_m, double polar_radius_m, 
     : a_m_(equatorial_radius_m), b_m_(polar_radius_m), name_(std::move(name)) {
   if (!std::isfinite(a_m_) || !std::isfinite(b_m_) || a_m_ <= 0.0 || b_m_ <= 0.0 || b_m_ > a_m_) {
     std::ostringstream msg;
-    msg << "body ellipsoid needs finite radii with 0 < polar <= equatorial, got equatorial "
-        << a_m_ << " m, polar " << b_m_ << " m";
+    msg << "body ellipsoid needs finite radii with 0 < polar <= equatorial, got equatorial " << a_m_ << " m, polar "
+        << b_m_ << " m";
     throw std::invalid_argument(msg.str());
   }
 }
@@ -67,8 +67,7 @@ bool BodyEllipsoid::IsVisibleFrom(const Eigen::Vector3d& p, const Eigen::Vector3
 Eigen::Vector3d BodyEllipsoid::EcefFromGeodetic(const Geodetic& g) const {
   const GeographicLib::Geocentric earth(a_m_, flattening());
   Eigen::Vector3d p;
-  earth.Forward(DegFromRad(g.lat_rad), DegFromRad(g.lon_rad),
-                g.height_m, p.x(), p.y(), p.z());
+  earth.Forward(DegFromRad(g.lat_rad), DegFromRad(g.lon_rad), g.height_m, p.x(), p.y(), p.z());
   return p;
 }
 

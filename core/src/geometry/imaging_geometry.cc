@@ -27,7 +27,7 @@ std::optional<Eigen::Vector3d> ImagingGeometry::GroundPointFromPixel(const Eigen
 
 std::optional<Eigen::Vector2d> ImagingGeometry::AuxFromEcefDirection(const Eigen::Vector3d& d) const {
   const Eigen::Vector3d r = reference_.aux_from_ecef * d;  // r' = M M0 r  (11)
-  const Eigen::Vector3d& p = satellite_in_aux_m_;           // P0' = M P0
+  const Eigen::Vector3d& p = satellite_in_aux_m_;          // P0' = M P0
   // The ray must head toward the plane Z' = 0 (Z0' > 0, so r'_z < 0).
   if (!(r.z() * p.z() < 0.0)) return std::nullopt;
   return Eigen::Vector2d(p.x() - p.z() * r.x() / r.z(), p.y() - p.z() * r.y() / r.z());  // (12)
@@ -60,7 +60,8 @@ std::optional<Geodetic> ImagingGeometry::GeodeticFromPixel(const Eigen::Vector2d
 PixelLookup ImagingGeometry::PixelFromGroundPoint(const Eigen::Vector3d& g) const {
   PixelLookup out;
   if (!body_.IsVisibleFrom(g, satellite_.position_in_ecef_m)) return out;
-  const auto pixel = sensor_->PixelFromViewDirection(ecef_from_sensor_.transpose() * (g - satellite_.position_in_ecef_m));
+  const auto pixel =
+      sensor_->PixelFromViewDirection(ecef_from_sensor_.transpose() * (g - satellite_.position_in_ecef_m));
   if (!pixel) {
     out.visibility = Visibility::kBehindSensor;
     return out;

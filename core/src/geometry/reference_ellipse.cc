@@ -22,7 +22,7 @@ ReferenceEllipse ReferenceEllipse::Compute(const BodyEllipsoid& body, const Eige
   e.aux_from_ecef.row(2) = s.transpose();
 
   const double denominator = (x2 + y2) * be2 + z2 * ae2 - ae2 * be2;
-  e.semi_major_m = ae * std::sqrt(((x2 + y2) * be2 + z2 * ae2) / denominator);        // (7)
+  e.semi_major_m = ae * std::sqrt(((x2 + y2) * be2 + z2 * ae2) / denominator);         // (7)
   e.semi_minor_m = std::sqrt(((x2 + y2) * be2 * be2 + z2 * ae2 * ae2) / denominator);  // (8)
   return e;
 }
@@ -32,7 +32,8 @@ double ReferenceEllipse::Implicit(const Eigen::Vector2d& p) const {
   return u * u + v * v - 1.0;
 }
 
-std::vector<Eigen::Vector3d> LimbTangencyPoints(const BodyEllipsoid& body, const Eigen::Vector3d& viewer_in_ecef_m, int count) {
+std::vector<Eigen::Vector3d> LimbTangencyPoints(const BodyEllipsoid& body, const Eigen::Vector3d& viewer_in_ecef_m,
+                                                int count) {
   // In u = x / (a, a, b) the body is the unit sphere and the tangency set is
   // the circle {|u| = 1, u.p = 1}: centre p/|p|^2, radius sqrt(1 - 1/|p|^2).
   const Eigen::Vector3d scale(body.equatorial_radius_m(), body.equatorial_radius_m(), body.polar_radius_m());

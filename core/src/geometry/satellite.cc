@@ -24,21 +24,19 @@ Eigen::Matrix3d SatelliteState::EcefFromOrbit() const {
   return m;
 }
 
-Eigen::Matrix3d SatelliteState::EcefFromSensor() const {
-  return EcefFromOrbit() * OrbitFromBody() * BodyFromSensor();
-}
+Eigen::Matrix3d SatelliteState::EcefFromSensor() const { return EcefFromOrbit() * OrbitFromBody() * BodyFromSensor(); }
 
 void SatelliteState::Check(const BodyEllipsoid& body) const {
   if (!position_in_ecef_m.allFinite()) throw std::invalid_argument("satellite position must be finite");
-  for (double angle : {attitude.roll_rad, attitude.pitch_rad, attitude.yaw_rad, mounting.roll_rad,
-                       mounting.pitch_rad, mounting.yaw_rad}) {
+  for (double angle : {attitude.roll_rad, attitude.pitch_rad, attitude.yaw_rad, mounting.roll_rad, mounting.pitch_rad,
+                       mounting.yaw_rad}) {
     if (!std::isfinite(angle)) throw std::invalid_argument("satellite attitude and mounting angles must be finite");
   }
   if (body.Implicit(position_in_ecef_m) <= 0.0) {
     std::ostringstream msg;
-    msg << std::fixed << std::setprecision(1) << "satellite must be outside the body, but its position (" << position_in_ecef_m.transpose()
-        << ") m is " << position_in_ecef_m.norm() << " m from the centre of a body with equatorial radius "
-        << body.equatorial_radius_m() << " m";
+    msg << std::fixed << std::setprecision(1) << "satellite must be outside the body, but its position ("
+        << position_in_ecef_m.transpose() << ") m is " << position_in_ecef_m.norm()
+        << " m from the centre of a body with equatorial radius " << body.equatorial_radius_m() << " m";
     throw std::invalid_argument(msg.str());
   }
   if (std::hypot(position_in_ecef_m.x(), position_in_ecef_m.y()) < 1e-6 * position_in_ecef_m.norm()) {

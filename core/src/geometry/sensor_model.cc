@@ -78,8 +78,8 @@ std::optional<Eigen::Vector2d> CgmsGeosSensor::PixelFromViewDirection(const Eige
 std::string CgmsGeosSensor::Describe() const {
   std::ostringstream s;
   s.precision(10);
-  s << "CGMS normalized geostationary projection, sweep " << ToString(p_.sweep) << ", COFF " << p_.coff
-    << ", LOFF " << p_.loff << ", CFAC " << p_.cfac << ", LFAC " << p_.lfac;
+  s << "CGMS normalized geostationary projection, sweep " << ToString(p_.sweep) << ", COFF " << p_.coff << ", LOFF "
+    << p_.loff << ", CFAC " << p_.cfac << ", LFAC " << p_.lfac;
   return s.str();
 }
 
@@ -107,8 +107,8 @@ std::optional<Eigen::Vector2d> FrameCamera::PixelFromViewDirection(const Eigen::
 std::string FrameCamera::Describe() const {
   std::ostringstream s;
   s.precision(10);
-  s << "frame camera, focal length " << p_.focal_length_px << " px, principal point ("
-    << p_.principal_point_px.x() << ", " << p_.principal_point_px.y() << ") px";
+  s << "frame camera, focal length " << p_.focal_length_px << " px, principal point (" << p_.principal_point_px.x()
+    << ", " << p_.principal_point_px.y() << ") px";
   return s.str();
 }
 

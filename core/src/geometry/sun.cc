@@ -14,7 +14,8 @@ Eigen::Vector3d SunDirectionInEcef(const UtcTime& utc) {
   const double lambda = RadFromDeg(mean_longitude_deg + 1.915 * std::sin(g) + 0.020 * std::sin(2 * g));
   const double epsilon = RadFromDeg(23.439 - 0.0000004 * n);  // obliquity of the ecliptic
   // Equatorial (true of date, close enough) unit vector.
-  const Eigen::Vector3d eq(std::cos(lambda), std::cos(epsilon) * std::sin(lambda), std::sin(epsilon) * std::sin(lambda));
+  const Eigen::Vector3d eq(std::cos(lambda), std::cos(epsilon) * std::sin(lambda),
+                           std::sin(epsilon) * std::sin(lambda));
   // Greenwich mean sidereal time, hours.
   const double gmst_h = 18.697374558 + 24.06570982441908 * n;
   const double gmst = RadFromDeg(std::fmod(gmst_h, 24.0) * 15.0);

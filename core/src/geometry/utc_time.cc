@@ -35,12 +35,12 @@ UtcTime UtcTime::Parse(std::string_view text) {
   int year = 0, month = 0, day = 0, hour = 0, minute = 0, consumed = 0;
   double second = 0.0;
   const std::string s(text);
-  const int n = std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &year, &month, &day, &hour, &minute,
-                            &second, &consumed);
-  const bool shape_ok = n == 6 && consumed > 0 && static_cast<size_t>(consumed) + 1 == s.size() &&
-                        s.back() == 'Z' && s.size() >= 20 && s[4] == '-' && s[7] == '-' && s[10] == 'T';
-  const bool range_ok = month >= 1 && month <= 12 && day >= 1 && day <= 31 && hour >= 0 && hour <= 23 &&
-                        minute >= 0 && minute <= 59 && second >= 0.0 && second < 61.0;
+  const int n =
+      std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &year, &month, &day, &hour, &minute, &second, &consumed);
+  const bool shape_ok = n == 6 && consumed > 0 && static_cast<size_t>(consumed) + 1 == s.size() && s.back() == 'Z' &&
+                        s.size() >= 20 && s[4] == '-' && s[7] == '-' && s[10] == 'T';
+  const bool range_ok = month >= 1 && month <= 12 && day >= 1 && day <= 31 && hour >= 0 && hour <= 23 && minute >= 0 &&
+                        minute <= 59 && second >= 0.0 && second < 61.0;
   if (!shape_ok || !range_ok) {
     throw std::invalid_argument("expected a UTC time as YYYY-MM-DDThh:mm:ss[.fff]Z, got \"" + s + "\"");
   }

@@ -35,8 +35,8 @@ double CsvNumber(const std::string& cell, const std::string& where, const char* 
 
 }  // namespace
 
-std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o, const std::string& image_path,
-                             const std::string& points_path) {
+std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
+                             const std::string& image_path, const std::string& points_path) {
   nlohmann::ordered_json j;
   j["format"] = "limbus-disk-report";
   j["version"] = 1;
@@ -53,14 +53,21 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                   {"limb_height_m", o.limb_height_m},
                   {"polynomial_degree", o.polynomial_degree}};
   const auto& s = r.segmentation;
-  j["segmentation"] = {{"eta_model", s.eta_model}, {"eta_used", s.eta_used}, {"lit_share_model", s.lit_share_model},
-                       {"epsilon", s.epsilon}, {"b_min", s.b_min}, {"b_max", s.b_max}, {"threshold", s.threshold},
-                       {"space_level", s.space_level}, {"limb_level", s.limb_level}, {"edge_level", s.edge_level},
-                       {"disk_pixels", s.disk_pixels}, {"flagged_pixels", s.flagged_pixels}};
+  j["segmentation"] = {{"eta_model", s.eta_model},
+                       {"eta_used", s.eta_used},
+                       {"lit_share_model", s.lit_share_model},
+                       {"epsilon", s.epsilon},
+                       {"b_min", s.b_min},
+                       {"b_max", s.b_max},
+                       {"threshold", s.threshold},
+                       {"space_level", s.space_level},
+                       {"limb_level", s.limb_level},
+                       {"edge_level", s.edge_level},
+                       {"disk_pixels", s.disk_pixels},
+                       {"flagged_pixels", s.flagged_pixels}};
   nlohmann::ordered_json counts;
   counts["found"] = r.points.size();
-  for (PointFlag f : kAllPointFlags)
-    counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;
+  for (PointFlag f : kAllPointFlags) counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;
   j["points"] = counts;
   nlohmann::ordered_json fit;
   fit["method"] = ToString(r.fit.method);
@@ -71,30 +78,44 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   if (!r.fit.message.empty()) fit["note"] = r.fit.message;
   if (r.fit.covariance) {
     const auto& cov = *r.fit.covariance;
-    fit["sigma"] = {{"centre_x_m", std::sqrt(cov(0, 0))}, {"centre_y_m", std::sqrt(cov(1, 1))},
-                    {"semi_major_m", std::sqrt(cov(2, 2))}, {"semi_minor_m", std::sqrt(cov(3, 3))},
+    fit["sigma"] = {{"centre_x_m", std::sqrt(cov(0, 0))},
+                    {"centre_y_m", std::sqrt(cov(1, 1))},
+                    {"semi_major_m", std::sqrt(cov(2, 2))},
+                    {"semi_minor_m", std::sqrt(cov(3, 3))},
                     {"tilt_arcsec", ArcsecFromRad(std::sqrt(cov(4, 4)))}};
   }
   j["fit"] = fit;
   j["fitted_ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
-  j["reference_ellipse_aux"] = internal::EllipseJson(Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
+  j["reference_ellipse_aux"] = internal::EllipseJson(
+      Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
   j["fitted_ellipse_image"] = internal::EllipseJson(r.fitted_image_px, "px");
   j["reference_ellipse_image"] = internal::EllipseJson(r.reference_image_px, "px");
   const auto& c = r.corrections;
-  j["corrections"] = {{"pitch_arcsec", c.pitch_arcsec}, {"roll_arcsec", c.roll_arcsec}, {"yaw_arcsec", c.yaw_arcsec},
-                      {"altitude_m", c.altitude_m}, {"scale_epsilon", c.scale_epsilon}};
-  j["paper_corrections"] = {{"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec},
-                            {"altitude_m", c.altitude_paper_m}};
+  j["corrections"] = {{"pitch_arcsec", c.pitch_arcsec},
+                      {"roll_arcsec", c.roll_arcsec},
+                      {"yaw_arcsec", c.yaw_arcsec},
+                      {"altitude_m", c.altitude_m},
+                      {"scale_epsilon", c.scale_epsilon}};
+  j["paper_corrections"] = {
+      {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
   const auto& p = r.polynomial;
   nlohmann::ordered_json terms = nlohmann::ordered_json::array();
   for (int k = 0; k < p.unknowns; ++k)
-    terms.push_back({{"i", p.exponents[static_cast<size_t>(k)].first}, {"j", p.exponents[static_cast<size_t>(k)].second},
-                     {"column", p.coefficients(k, 0)}, {"line", p.coefficients(k, 1)}});
-  j["polynomial"] = {{"degree", p.degree}, {"unknowns", p.unknowns}, {"rank", p.rank},
-                     {"origin_px", {p.origin_px.x(), p.origin_px.y()}}, {"scale_px", p.scale_px},
-                     {"maps", "observed (column, line) -> reference (column, line); monomials of ((m, n) - origin) / scale"},
-                     {"terms", terms}, {"residual_rms_px", p.rms_px}, {"residual_max_px", p.max_px}};
+    terms.push_back({{"i", p.exponents[static_cast<size_t>(k)].first},
+                     {"j", p.exponents[static_cast<size_t>(k)].second},
+                     {"column", p.coefficients(k, 0)},
+                     {"line", p.coefficients(k, 1)}});
+  j["polynomial"] = {
+      {"degree", p.degree},
+      {"unknowns", p.unknowns},
+      {"rank", p.rank},
+      {"origin_px", {p.origin_px.x(), p.origin_px.y()}},
+      {"scale_px", p.scale_px},
+      {"maps", "observed (column, line) -> reference (column, line); monomials of ((m, n) - origin) / scale"},
+      {"terms", terms},
+      {"residual_rms_px", p.rms_px},
+      {"residual_max_px", p.max_px}};
   nlohmann::ordered_json timing;
   double total = 0;
   for (const auto& [stage, ms] : r.stage_ms) timing[stage] = ms, total += ms;
@@ -108,8 +129,8 @@ void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
   if (!out) throw InputError(path.string() + ": cannot write the points file");
   out << "column,line,aux_x_m,aux_y_m,flag,residual_m\n" << std::setprecision(10);
   for (const auto& p : r.points)
-    out << p.pixel.x() << ',' << p.pixel.y() << ',' << p.aux_m.x() << ',' << p.aux_m.y() << ',' << ToString(p.flag) << ','
-        << p.residual_m << '\n';
+    out << p.pixel.x() << ',' << p.pixel.y() << ',' << p.aux_m.x() << ',' << p.aux_m.y() << ',' << ToString(p.flag)
+        << ',' << p.residual_m << '\n';
   if (!out) throw InputError(path.string() + ": writing the points file failed");
 }
 
@@ -127,7 +148,8 @@ std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    if (cells.size() != 6) throw InputError(where + ": expected 6 comma-separated cells, got " + std::to_string(cells.size()));
+    if (cells.size() != 6)
+      throw InputError(where + ": expected 6 comma-separated cells, got " + std::to_string(cells.size()));
     EdgePointRecord p;
     p.pixel = {CsvNumber(cells[0], where, kColumns[0]), CsvNumber(cells[1], where, kColumns[1])};
     p.aux_m = {CsvNumber(cells[2], where, kColumns[2]), CsvNumber(cells[3], where, kColumns[3])};

@@ -23,10 +23,18 @@ struct NumberRule {
   std::function<bool(double)> ok;
   std::string text;
 };
-inline NumberRule AnyFinite() { return {[](double) { return true; }, "a finite number"}; }
-inline NumberRule Positive() { return {[](double v) { return v > 0.0; }, "a finite number > 0"}; }
-inline NumberRule NonZero() { return {[](double v) { return v != 0.0; }, "a non-zero finite number"}; }
-inline NumberRule NonNegative() { return {[](double v) { return v >= 0.0; }, "a finite number >= 0"}; }
+inline NumberRule AnyFinite() {
+  return {[](double) { return true; }, "a finite number"};
+}
+inline NumberRule Positive() {
+  return {[](double v) { return v > 0.0; }, "a finite number > 0"};
+}
+inline NumberRule NonZero() {
+  return {[](double v) { return v != 0.0; }, "a non-zero finite number"};
+}
+inline NumberRule NonNegative() {
+  return {[](double v) { return v >= 0.0; }, "a finite number >= 0"};
+}
 inline NumberRule InRange(double lo, double hi) {
   std::ostringstream s;
   s << "a finite number in [" << lo << ", " << hi << "]";
@@ -133,7 +141,8 @@ class JsonReader {
     if (!v.is_array() || v.size() != 3) Fail(key, text, v);
     Eigen::Matrix3d out;
     for (int r = 0; r < 3; ++r) {
-      if (!v[r].is_array() || v[r].size() != 3) Fail(key + "[" + std::to_string(r) + "]", "an array of 3 numbers", v[r]);
+      if (!v[r].is_array() || v[r].size() != 3)
+        Fail(key + "[" + std::to_string(r) + "]", "an array of 3 numbers", v[r]);
       for (int c = 0; c < 3; ++c)
         out(r, c) = CheckNumber(key + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", v[r][c], AnyFinite());
     }

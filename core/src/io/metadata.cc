@@ -48,8 +48,7 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
   if (!doc.is_object()) throw MetadataError(source + ": expected a JSON object at the top level");
   Reader root(doc, source);
   root.RejectUnknown({"format", "version", "image", "body", "sensor", "satellite", "scans", "comment"});
-  if (root.String("format") != kFormat)
-    root.Fail("format", std::string("\"") + kFormat + "\"", doc["format"]);
+  if (root.String("format") != kFormat) root.Fail("format", std::string("\"") + kFormat + "\"", doc["format"]);
   root.Integer("version", kVersion, kVersion);
 
   ImageMetadata m;
@@ -74,7 +73,8 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
     } else {
       const double a = body->Number("equatorial_radius_m", Positive());
       const double b = body->Number("polar_radius_m", Positive());
-      if (b > a) body->FailMessage("polar_radius_m", "must not exceed equatorial_radius_m (an oblate body or a sphere)");
+      if (b > a)
+        body->FailMessage("polar_radius_m", "must not exceed equatorial_radius_m (an oblate body or a sphere)");
       m.body = BodyEllipsoid(a, b, name);
     }
   }
@@ -115,7 +115,8 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
   m.satellite.mounting = ReadAngles(sat.OptionalChild("mounting"));
   if (m.body.Implicit(m.satellite.position_in_ecef_m) <= 0.0) {
     std::ostringstream msg;
-    msg << std::fixed << std::setprecision(1) << "the satellite is inside or on the body: it is " << m.satellite.distance_m()
+    msg << std::fixed << std::setprecision(1) << "the satellite is inside or on the body: it is "
+        << m.satellite.distance_m()
         << " m from the centre, expected more than the body's radius there (equatorial radius "
         << m.body.equatorial_radius_m() << " m)";
     sat.FailMessage(where, msg.str());
@@ -142,8 +143,8 @@ std::string ImageMetadataToJson(const ImageMetadata& m) {
   nlohmann::ordered_json j;
   j["format"] = kFormat;
   j["version"] = kVersion;
-  j["image"] = {{"width_px", m.width_px}, {"height_px", m.height_px}, {"band", ToString(m.band)},
-                {"utc", m.utc.ToIso8601()}};
+  j["image"] = {
+      {"width_px", m.width_px}, {"height_px", m.height_px}, {"band", ToString(m.band)}, {"utc", m.utc.ToIso8601()}};
   if (m.body.name() == "WGS84") {
     j["body"] = {{"name", "WGS84"}};
   } else {
@@ -153,11 +154,13 @@ std::string ImageMetadataToJson(const ImageMetadata& m) {
   }
   if (const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(m.sensor.get())) {
     const auto& p = cgms->parameters();
-    j["sensor"] = {{"model", "cgms_geos"}, {"sweep", ToString(p.sweep)}, {"coff", p.coff},
-                   {"loff", p.loff}, {"cfac", p.cfac}, {"lfac", p.lfac}};
+    j["sensor"] = {{"model", "cgms_geos"}, {"sweep", ToString(p.sweep)},
+                   {"coff", p.coff},       {"loff", p.loff},
+                   {"cfac", p.cfac},       {"lfac", p.lfac}};
   } else if (const auto* frame = dynamic_cast<const FrameCamera*>(m.sensor.get())) {
     const auto& p = frame->parameters();
-    j["sensor"] = {{"model", "frame"}, {"focal_length_px", p.focal_length_px},
+    j["sensor"] = {{"model", "frame"},
+                   {"focal_length_px", p.focal_length_px},
                    {"principal_point_px", {p.principal_point_px.x(), p.principal_point_px.y()}}};
   } else {
     throw MetadataError("cannot write metadata for sensor model: " + (m.sensor ? m.sensor->Describe() : "none"));

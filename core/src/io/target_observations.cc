@@ -31,7 +31,8 @@ TargetObservations ParseTargetObservations(const std::string& json_text, const s
   obs.name = root.StringOr("name", "");
   if (root.Has("truth_m")) obs.truth_m = root.Vector3("truth_m", internal::AnyFinite());
   if (root.Has("shared_rotation_sigma_arcsec") && root.Has("shared_rotation_cov_rad2"))
-    root.FailMessage("shared_rotation_cov_rad2", "give either shared_rotation_sigma_arcsec or shared_rotation_cov_rad2");
+    root.FailMessage("shared_rotation_cov_rad2",
+                     "give either shared_rotation_sigma_arcsec or shared_rotation_cov_rad2");
   if (root.Has("shared_rotation_sigma_arcsec")) {
     const Eigen::Vector3d s =
         root.Vector3("shared_rotation_sigma_arcsec", internal::InRange(0.0, 3600.0)) * kRadPerArcsec;
@@ -48,8 +49,8 @@ TargetObservations ParseTargetObservations(const std::string& json_text, const s
     ray.camera_position_m = e.Vector3("camera_position_m", internal::InRange(-1e9, 1e9));
     ray.direction = e.Vector3("direction", internal::InRange(-1.0 - 1e-6, 1.0 + 1e-6));
     if (std::abs(ray.direction.norm() - 1.0) > 1e-6)
-      e.FailMessage("direction", "expected a unit vector (|e| = 1 within 1e-6), got |e| = " +
-                                     std::to_string(ray.direction.norm()));
+      e.FailMessage("direction",
+                    "expected a unit vector (|e| = 1 within 1e-6), got |e| = " + std::to_string(ray.direction.norm()));
     if (e.Has("position_sigma_m") == e.Has("position_cov_m2"))
       e.FailMessage("position_sigma_m", "give exactly one of position_sigma_m (metres) or position_cov_m2");
     if (e.Has("position_sigma_m")) {

@@ -14,10 +14,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/json_reader.h"
-#include "limbus/conventions.h"
-#include "limbus/geometry/sun.h"
 #include "io/json_writer.h"
 #include "io/metadata_json.h"
+#include "limbus/conventions.h"
+#include "limbus/geometry/sun.h"
 
 namespace limbus {
 namespace {
@@ -112,11 +112,13 @@ class TrueView {
     // the limb distance in approximate pixels; the exact step uses its gradient).
     const Eigen::Vector2d c(0.5 * sc.nominal.width_px, 0.5 * sc.nominal.height_px);
     const Eigen::Vector3d d0 = Ray(c), dx = Ray(c + Eigen::Vector2d(1, 0)), dy = Ray(c + Eigen::Vector2d(0, 1));
-    pixel_angle_rad_ = std::min(std::acos(std::clamp(d0.dot(dx), -1.0, 1.0)), std::acos(std::clamp(d0.dot(dy), -1.0, 1.0)));
+    pixel_angle_rad_ =
+        std::min(std::acos(std::clamp(d0.dot(dx), -1.0, 1.0)), std::acos(std::clamp(d0.dot(dy), -1.0, 1.0)));
     halo_extent_px_ = scene_.halo_level > 0.0 ? 7.0 * scene_.halo_scale_height_m / a_ / k_ / pixel_angle_rad_ : 0.0;
     if (!scene_.texture_path.empty()) {
       cv::Mat t = cv::imread(scene_.texture_path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
-      if (t.empty()) throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path);
+      if (t.empty())
+        throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path);
       const double scale = t.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0;
       t.convertTo(texture_, CV_32F, scale);
     }
@@ -131,7 +133,8 @@ class TrueView {
 
   // The same ray from precomputed sines and cosines of CGMS scan angles.
   Eigen::Vector3d RayFromScanTrig(Sweep sweep, double sx, double cx, double sy, double cy) const {
-    Eigen::Vector3d r = sweep == Sweep::kY ? Eigen::Vector3d(sx * cy, sy, cx * cy) : Eigen::Vector3d(sx, cx * sy, cx * cy);
+    Eigen::Vector3d r =
+        sweep == Sweep::kY ? Eigen::Vector3d(sx * cy, sy, cx * cy) : Eigen::Vector3d(sx, cx * sy, cx * cy);
     r.y() *= eps_;
     return ecef_from_sensor_ * r.normalized();
   }
@@ -162,7 +165,8 @@ class TrueView {
     if (hit) *hit = true;
     const double l = (-od - std::sqrt(disc)) / dd;
     const Eigen::Vector3d x = p0_ + l * d;
-    const Eigen::Vector3d normal = Eigen::Vector3d(x.x() / (a_ * a_), x.y() / (a_ * a_), x.z() / (b_ * b_)).normalized();
+    const Eigen::Vector3d normal =
+        Eigen::Vector3d(x.x() / (a_ * a_), x.y() / (a_ * a_), x.z() / (b_ * b_)).normalized();
     double value = 0.0;
     if (visible_) {
       const double c = normal.dot(sun_);
@@ -217,7 +221,11 @@ class TrueView {
 class RowRays {
  public:
   RowRays(const TrueView& view, const SensorModel& sensor, int n, int width, int first_column)
-      : view_(view), cgms_(dynamic_cast<const CgmsGeosSensor*>(&sensor)), n_(n), width_(width), first_column_(first_column) {
+      : view_(view),
+        cgms_(dynamic_cast<const CgmsGeosSensor*>(&sensor)),
+        n_(n),
+        width_(width),
+        first_column_(first_column) {
     for (int k = 0; k < n_; ++k) offsets_.push_back((k + 0.5) / n_ - 0.5);
     offsets_.push_back(0.0);  // the centre, last
   }
@@ -256,10 +264,11 @@ class RowRays {
   Eigen::Vector3d CentreRay(int i) const { return Sample(i, n_, n_); }
   // Sample (a, b) of pixel i; a, b in [0, n), or n for the centre.
   Eigen::Vector3d Sample(int i, int a, int b) const {
-    if (!cgms_) return view_.Ray(Centre(i) + Eigen::Vector2d(offsets_[static_cast<size_t>(a)], offsets_[static_cast<size_t>(b)]));
+    if (!cgms_)
+      return view_.Ray(Centre(i) + Eigen::Vector2d(offsets_[static_cast<size_t>(a)], offsets_[static_cast<size_t>(b)]));
     const size_t k = offsets_.size(), ia = static_cast<size_t>(i) * k + static_cast<size_t>(a);
-    return view_.RayFromScanTrig(cgms_->parameters().sweep, col_sin_[ia], col_cos_[ia], row_sin_[static_cast<size_t>(b)],
-                                 row_cos_[static_cast<size_t>(b)]);
+    return view_.RayFromScanTrig(cgms_->parameters().sweep, col_sin_[ia], col_cos_[ia],
+                                 row_sin_[static_cast<size_t>(b)], row_cos_[static_cast<size_t>(b)]);
   }
 
  private:
@@ -277,7 +286,10 @@ class RowRays {
 class PixelIntegrator {
  public:
   PixelIntegrator(const TrueView& view, const RenderOptions& render)
-      : view_(view), n_(render.supersampling), everywhere_(render.supersample_everywhere), analytic_(render.analytic_limb) {}
+      : view_(view),
+        n_(render.supersampling),
+        everywhere_(render.supersample_everywhere),
+        analytic_(render.analytic_limb) {}
 
   struct Result {
     double value = 0.0;
@@ -313,9 +325,11 @@ class PixelIntegrator {
   double LimbPixel(const RowRays& rays, int pixel, const Eigen::Vector2d& c, double f) const {
     constexpr double h = 0.5;
     const double fx = (view_.LimbDistancePx(view_.Ray(c + Eigen::Vector2d(h, 0))) -
-                       view_.LimbDistancePx(view_.Ray(c - Eigen::Vector2d(h, 0)))) / (2 * h);
+                       view_.LimbDistancePx(view_.Ray(c - Eigen::Vector2d(h, 0)))) /
+                      (2 * h);
     const double fy = (view_.LimbDistancePx(view_.Ray(c + Eigen::Vector2d(0, h))) -
-                       view_.LimbDistancePx(view_.Ray(c - Eigen::Vector2d(0, h)))) / (2 * h);
+                       view_.LimbDistancePx(view_.Ray(c - Eigen::Vector2d(0, h)))) /
+                      (2 * h);
     const Eigen::Vector2d grad(fx, fy);
     const double g = grad.norm();
     const Eigen::Vector2d normal = grad / g;  // toward space
@@ -343,7 +357,9 @@ class PixelIntegrator {
   bool analytic_;
 };
 
-Ellipse ReferenceAsEllipse(const ReferenceEllipse& r) { return {Eigen::Vector2d::Zero(), r.semi_major_m, r.semi_minor_m, 0.0}; }
+Ellipse ReferenceAsEllipse(const ReferenceEllipse& r) {
+  return {Eigen::Vector2d::Zero(), r.semi_major_m, r.semi_minor_m, 0.0};
+}
 
 EllipseRecord FitRecord(const std::vector<Eigen::Vector2d>& points, const std::string& what) {
   const auto conic = FitConicAlgebraic(points);
@@ -362,7 +378,8 @@ nlohmann::ordered_json EllipseJson(const EllipseRecord& r, const char* unit) {
 }
 
 nlohmann::ordered_json AnglesJson(const RollPitchYaw& a) {
-  return {{"roll_arcsec", ArcsecFromRad(a.roll_rad)}, {"pitch_arcsec", ArcsecFromRad(a.pitch_rad)},
+  return {{"roll_arcsec", ArcsecFromRad(a.roll_rad)},
+          {"pitch_arcsec", ArcsecFromRad(a.pitch_rad)},
           {"yaw_arcsec", ArcsecFromRad(a.yaw_rad)}};
 }
 
@@ -389,18 +406,19 @@ void DiskScenario::Check() const {
                         ? (nominal.height_px + nominal.scans.lines_per_scan - 1) / nominal.scans.lines_per_scan
                         : 1;
   if (static_cast<int>(truth.scan_offsets_px.size()) > scans)
-    fail("truth.scan_offsets_px", "has " + std::to_string(truth.scan_offsets_px.size()) + " entries but the image has " +
-                                      std::to_string(scans) + " scans");
+    fail("truth.scan_offsets_px", "has " + std::to_string(truth.scan_offsets_px.size()) +
+                                      " entries but the image has " + std::to_string(scans) + " scans");
   if (!truth.scan_offsets_px.empty() && truth.scan_offset_sigma_px > 0)
     fail("truth.scan_offset_sigma_px", "give either scan_offsets_px or scan_offset_sigma_px, not both");
 }
 
-DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& source, const std::filesystem::path& base_dir) {
+DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& source,
+                               const std::filesystem::path& base_dir) {
   const nlohmann::json doc = Reader::ParseText(std::string(json_text), source);
   if (!doc.is_object()) throw ScenarioError(source + ": expected a JSON object at the top level");
   const Reader root(doc, source);
-  root.RejectUnknown({"format", "version", "comment", "metadata", "band", "utc", "seed", "truth", "scene", "noise",
-                      "render", "crop"});
+  root.RejectUnknown(
+      {"format", "version", "comment", "metadata", "band", "utc", "seed", "truth", "scene", "noise", "render", "crop"});
   if (root.String("format") != kScenarioFormat)
     root.Fail("format", std::string("\"") + kScenarioFormat + "\"", doc["format"]);
   root.Integer("version", 1, 1);
@@ -420,7 +438,8 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
   } catch (const MetadataError& e) {
     throw ScenarioError(source + ": field 'metadata': " + e.what());
   }
-  if (root.Has("band")) sc.nominal.band = root.String("band", {"visible", "infrared"}) == "visible" ? Band::kVisible : Band::kInfrared;
+  if (root.Has("band"))
+    sc.nominal.band = root.String("band", {"visible", "infrared"}) == "visible" ? Band::kVisible : Band::kInfrared;
   if (root.Has("utc")) {
     try {
       sc.nominal.utc = UtcTime::Parse(root.String("utc"));
@@ -441,7 +460,8 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
     sc.truth.scale_epsilon = t->NumberOr("scale_epsilon", 1.0, InRange(0.9, 1.1));
     sc.truth.scan_offset_sigma_px = t->NumberOr("scan_offset_sigma_px", 0, InRange(0, 10));
     if (t->Has("scan_offsets_px")) {
-      for (const auto& e : t->Array("scan_offsets_px", 1 << 20)) sc.truth.scan_offsets_px.push_back(t->PairAt(e, InRange(-50, 50)));
+      for (const auto& e : t->Array("scan_offsets_px", 1 << 20))
+        sc.truth.scan_offsets_px.push_back(t->PairAt(e, InRange(-50, 50)));
     }
   }
   if (const auto s = root.OptionalChild("scene")) {
@@ -470,7 +490,8 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
         const Reader c = n->Element(e);
         c.RejectUnknown({"position_angle_deg", "size_px", "level"});
         sc.noise.clutter.push_back({c.Number("position_angle_deg", InRange(-360, 360)),
-                                    c.NumberOr("size_px", 3.0, InRange(0.5, 500)), c.NumberOr("level", 1.0, InRange(0, 1))});
+                                    c.NumberOr("size_px", 3.0, InRange(0.5, 500)),
+                                    c.NumberOr("level", 1.0, InRange(0, 1))});
       }
     }
   }
@@ -496,110 +517,154 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
 }
 
 DiskScenario LoadDiskScenario(const std::filesystem::path& path) {
-  return ParseDiskScenario(internal::ReadTextFile<ScenarioError>(path, "scenario file"), path.string(), path.parent_path());
+  return ParseDiskScenario(internal::ReadTextFile<ScenarioError>(path, "scenario file"), path.string(),
+                           path.parent_path());
 }
 
-SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progress) {
-  sc.Check();
-  auto report = [&](const std::string& stage, double fraction) {
-    if (progress) progress(stage, fraction);
-  };
-  Rng rng(sc.seed);
-  const ImageMetadata& nominal = sc.nominal;
-  const CropWindow crop = sc.crop.value_or(CropWindow{0, 0, nominal.width_px, nominal.height_px});
+namespace {
 
-  // --- the true state ---------------------------------------------------------
-  SimulatedDisk out;
-  DiskTruth& truth = out.truth;
-  truth.state = sc.truth;
-  const int scan_count = nominal.scans.lines_per_scan > 0
-                             ? (nominal.height_px + nominal.scans.lines_per_scan - 1) / nominal.scans.lines_per_scan
-                             : 1;
-  std::vector<Eigen::Vector2d> offsets(static_cast<size_t>(scan_count), Eigen::Vector2d::Zero());
-  for (size_t i = 0; i < sc.truth.scan_offsets_px.size(); ++i) offsets[i] = sc.truth.scan_offsets_px[i];
-  if (sc.truth.scan_offset_sigma_px > 0) {
-    for (auto& o : offsets) o = sc.truth.scan_offset_sigma_px * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
-    truth.state.scan_offsets_px = offsets;
+// One simulation, step by step in the order the random draws are made: scan
+// offsets, the render, stars, clutter, the sensor (PSF, noise, quantisation),
+// impulses, then the truth ellipses (no draws).
+class DiskSimulation {
+ public:
+  DiskSimulation(const DiskScenario& sc, const ProgressCallback& progress)
+      : sc_(sc),
+        progress_(progress),
+        rng_(sc.seed),
+        nominal_(sc.nominal),
+        crop_(sc.crop.value_or(CropWindow{0, 0, sc.nominal.width_px, sc.nominal.height_px})) {}
+
+  SimulatedDisk Run() {
+    DrawScanOffsets();
+    SetTrueState();
+    const ImagingGeometry true_geometry = truth().true_metadata.Geometry();
+    const TrueView view(sc_, true_geometry, truth().sun_direction_in_ecef);
+    cv::Mat radiance = Render(view, true_geometry);
+    Report("disturbances", 0.0);
+    AddStars(view, radiance);
+    AddClutter(view, true_geometry, radiance);
+    cv::Mat image = SensorImage(radiance);
+    AddImpulses(image);
+    Report("disturbances", 1.0);
+    Report("truth", 0.0);
+    TruthEllipses(true_geometry);
+    Report("truth", 1.0);
+    // The nominal metadata of the output image.
+    out_.metadata = nominal_;
+    out_.metadata.width_px = crop_.width_px;
+    out_.metadata.height_px = crop_.height_px;
+    if (crop_.column != 0 || crop_.line != 0)
+      out_.metadata.sensor = CroppedSensor(*nominal_.sensor, crop_.column, crop_.line);
+    out_.image = image;
+    return out_;
   }
-  auto offset_of_line = [&](int line) { return offsets[static_cast<size_t>(nominal.scans.ScanOfLine(line))]; };
 
-  ImageMetadata true_meta = nominal;
-  SatelliteState& s = true_meta.satellite;
-  s.position_in_ecef_m *= (nominal.satellite.distance_m() + sc.truth.distance_error_m) / nominal.satellite.distance_m();
-  s.attitude.roll_rad += sc.truth.attitude_error.roll_rad;
-  s.attitude.pitch_rad += sc.truth.attitude_error.pitch_rad;
-  s.attitude.yaw_rad += sc.truth.attitude_error.yaw_rad;
-  truth.true_metadata = true_meta;
-  truth.true_distance_m = s.distance_m();
-  const ImagingGeometry true_geometry = true_meta.Geometry();
-  const ImagingGeometry nominal_geometry = nominal.Geometry();
-  truth.sun_direction_in_ecef = SunDirectionInEcef(nominal.utc);
-  truth.sun_satellite_angle_rad = SunSatelliteAngle(s.position_in_ecef_m, truth.sun_direction_in_ecef);
-
-  const TrueView view(sc, true_geometry, truth.sun_direction_in_ecef);
-  const PixelIntegrator integrator(view, sc.render);
-  RowRays rays(view, true_geometry.sensor(), sc.render.supersampling, crop.width_px, crop.column);
-
-  // --- render -----------------------------------------------------------------
-  cv::Mat radiance(crop.height_px, crop.width_px, CV_32F);
-  long long disk = 0, lit = 0;
-  report("render", 0.0);
-  const int step = std::max(1, crop.height_px / 20);
-  for (int j = 0; j < crop.height_px; ++j) {
-    const int line = j + crop.line;
-    const Eigen::Vector2d off = offset_of_line(line);
-    float* row = radiance.ptr<float>(j);
-    rays.SetRow(line + off.y(), off.x());
-    for (int i = 0; i < crop.width_px; ++i) {
-      const auto r = integrator.Integrate(rays, i);
-      row[i] = static_cast<float>(r.value);
-      if (r.centre_hit) {
-        ++disk;
-        if (nominal.band != Band::kVisible || r.sun_cosine > 0.0) ++lit;
-      }
-    }
-    if ((j + 1) % step == 0) report("render", static_cast<double>(j + 1) / crop.height_px);
+ private:
+  DiskTruth& truth() { return out_.truth; }
+  void Report(const std::string& stage, double fraction) const {
+    if (progress_) progress_(stage, fraction);
   }
-  report("render", 1.0);
-  truth.disk_pixels = disk;
-  truth.lit_share = disk > 0 ? static_cast<double>(lit) / static_cast<double>(disk) : 0.0;
-
+  Eigen::Vector2d OffsetOfLine(int line) const {
+    return offsets_[static_cast<size_t>(nominal_.scans.ScanOfLine(line))];
+  }
   // Limb distance at an output pixel, through its scan offset.
-  auto limb_distance_at = [&](const Eigen::Vector2d& p) {
-    const int line = std::clamp(static_cast<int>(std::lround(p.y())) + crop.line, 0, nominal.height_px - 1);
-    return view.LimbDistancePx(view.Ray(p + Eigen::Vector2d(crop.column, crop.line) + offset_of_line(line)));
-  };
-
-  // --- stars and limb clutter (scene content, before the PSF) --------------------
-  report("disturbances", 0.0);
-  for (int attempt = 0; truth.stars_placed < sc.scene.stars && attempt < 100 * sc.scene.stars; ++attempt) {
-    const int i = static_cast<int>(rng.Below(static_cast<std::uint64_t>(crop.width_px)));
-    const int j = static_cast<int>(rng.Below(static_cast<std::uint64_t>(crop.height_px)));
-    if (limb_distance_at(Eigen::Vector2d(i, j)) < 4.0 + view.halo_extent_px()) continue;
-    radiance.at<float>(j, i) = std::max(radiance.at<float>(j, i), static_cast<float>(sc.scene.star_level));
-    ++truth.stars_placed;
+  double LimbDistanceAt(const TrueView& view, const Eigen::Vector2d& p) const {
+    const int line = std::clamp(static_cast<int>(std::lround(p.y())) + crop_.line, 0, nominal_.height_px - 1);
+    return view.LimbDistancePx(view.Ray(p + Eigen::Vector2d(crop_.column, crop_.line) + OffsetOfLine(line)));
   }
-  if (!sc.noise.clutter.empty()) {
+
+  void DrawScanOffsets() {
+    truth().state = sc_.truth;
+    const int lines_per_scan = nominal_.scans.lines_per_scan;
+    const int scan_count = lines_per_scan > 0 ? (nominal_.height_px + lines_per_scan - 1) / lines_per_scan : 1;
+    offsets_.assign(static_cast<size_t>(scan_count), Eigen::Vector2d::Zero());
+    for (size_t i = 0; i < sc_.truth.scan_offsets_px.size(); ++i) offsets_[i] = sc_.truth.scan_offsets_px[i];
+    if (sc_.truth.scan_offset_sigma_px > 0) {
+      for (auto& o : offsets_) o = sc_.truth.scan_offset_sigma_px * Eigen::Vector2d(rng_.Gaussian(), rng_.Gaussian());
+      truth().state.scan_offsets_px = offsets_;
+    }
+  }
+
+  void SetTrueState() {
+    ImageMetadata true_meta = nominal_;
+    SatelliteState& s = true_meta.satellite;
+    s.position_in_ecef_m *=
+        (nominal_.satellite.distance_m() + sc_.truth.distance_error_m) / nominal_.satellite.distance_m();
+    s.attitude.roll_rad += sc_.truth.attitude_error.roll_rad;
+    s.attitude.pitch_rad += sc_.truth.attitude_error.pitch_rad;
+    s.attitude.yaw_rad += sc_.truth.attitude_error.yaw_rad;
+    truth().true_metadata = true_meta;
+    truth().true_distance_m = s.distance_m();
+    truth().sun_direction_in_ecef = SunDirectionInEcef(nominal_.utc);
+    truth().sun_satellite_angle_rad = SunSatelliteAngle(s.position_in_ecef_m, truth().sun_direction_in_ecef);
+  }
+
+  cv::Mat Render(const TrueView& view, const ImagingGeometry& true_geometry) {
+    const PixelIntegrator integrator(view, sc_.render);
+    RowRays rays(view, true_geometry.sensor(), sc_.render.supersampling, crop_.width_px, crop_.column);
+    cv::Mat radiance(crop_.height_px, crop_.width_px, CV_32F);
+    long long disk = 0, lit = 0;
+    Report("render", 0.0);
+    const int step = std::max(1, crop_.height_px / 20);
+    for (int j = 0; j < crop_.height_px; ++j) {
+      const int line = j + crop_.line;
+      const Eigen::Vector2d off = OffsetOfLine(line);
+      float* row = radiance.ptr<float>(j);
+      rays.SetRow(line + off.y(), off.x());
+      for (int i = 0; i < crop_.width_px; ++i) {
+        const auto r = integrator.Integrate(rays, i);
+        row[i] = static_cast<float>(r.value);
+        if (r.centre_hit) {
+          ++disk;
+          if (nominal_.band != Band::kVisible || r.sun_cosine > 0.0) ++lit;
+        }
+      }
+      if ((j + 1) % step == 0) Report("render", static_cast<double>(j + 1) / crop_.height_px);
+    }
+    Report("render", 1.0);
+    truth().disk_pixels = disk;
+    truth().lit_share = disk > 0 ? static_cast<double>(lit) / static_cast<double>(disk) : 0.0;
+    return radiance;
+  }
+
+  // Stars: scene content, before the PSF, away from the limb and its halo.
+  void AddStars(const TrueView& view, cv::Mat& radiance) {
+    for (int attempt = 0; truth().stars_placed < sc_.scene.stars && attempt < 100 * sc_.scene.stars; ++attempt) {
+      const int i = static_cast<int>(rng_.Below(static_cast<std::uint64_t>(crop_.width_px)));
+      const int j = static_cast<int>(rng_.Below(static_cast<std::uint64_t>(crop_.height_px)));
+      if (LimbDistanceAt(view, Eigen::Vector2d(i, j)) < 4.0 + view.halo_extent_px()) continue;
+      radiance.at<float>(j, i) = std::max(radiance.at<float>(j, i), static_cast<float>(sc_.scene.star_level));
+      ++truth().stars_placed;
+    }
+  }
+
+  // Limb clutter: squares centred on the limb at the given position angles.
+  void AddClutter(const TrueView& view, const ImagingGeometry& true_geometry, cv::Mat& radiance) {
+    if (sc_.noise.clutter.empty()) return;
     // Disk centre in output pixels: the ray to the body centre.
-    const Eigen::Vector3d to_centre = true_geometry.ecef_from_sensor().transpose() * (-s.position_in_ecef_m);
+    const Eigen::Vector3d to_centre =
+        true_geometry.ecef_from_sensor().transpose() * (-truth().true_metadata.satellite.position_in_ecef_m);
     Eigen::Vector3d nominal_dir = to_centre;
-    nominal_dir.y() /= sc.truth.scale_epsilon;
+    nominal_dir.y() /= sc_.truth.scale_epsilon;
     const auto centre_px = true_geometry.sensor().PixelFromViewDirection(nominal_dir);
-    if (!centre_px) throw ScenarioError(sc.source + ": field 'noise.clutter': the disk centre is not in view");
-    const Eigen::Vector2d c0 = *centre_px - Eigen::Vector2d(crop.column, crop.line);
-    for (const auto& clutter : sc.noise.clutter) {
-      const Eigen::Vector2d u(std::cos(RadFromDeg(clutter.position_angle_deg)), std::sin(RadFromDeg(clutter.position_angle_deg)));
-      double lo = 0.0, hi = 2.0 * std::max(nominal.width_px, nominal.height_px);
+    if (!centre_px) throw ScenarioError(sc_.source + ": field 'noise.clutter': the disk centre is not in view");
+    const Eigen::Vector2d c0 = *centre_px - Eigen::Vector2d(crop_.column, crop_.line);
+    for (const auto& clutter : sc_.noise.clutter) {
+      const Eigen::Vector2d u(std::cos(RadFromDeg(clutter.position_angle_deg)),
+                              std::sin(RadFromDeg(clutter.position_angle_deg)));
+      double lo = 0.0, hi = 2.0 * std::max(nominal_.width_px, nominal_.height_px);
       for (int k = 0; k < 80; ++k) {
         const double mid = 0.5 * (lo + hi);
-        (limb_distance_at(c0 + mid * u) < 0.0 ? lo : hi) = mid;
+        (LimbDistanceAt(view, c0 + mid * u) < 0.0 ? lo : hi) = mid;
       }
       const Eigen::Vector2d at = c0 + lo * u;
-      truth.clutter_centres_px.push_back(at);
+      truth().clutter_centres_px.push_back(at);
       const double half = 0.5 * clutter.size_px;
       for (int j = static_cast<int>(std::floor(at.y() - half)); j <= static_cast<int>(std::ceil(at.y() + half)); ++j) {
-        for (int i = static_cast<int>(std::floor(at.x() - half)); i <= static_cast<int>(std::ceil(at.x() + half)); ++i) {
-          if (i < 0 || j < 0 || i >= crop.width_px || j >= crop.height_px) continue;
+        for (int i = static_cast<int>(std::floor(at.x() - half)); i <= static_cast<int>(std::ceil(at.x() + half));
+             ++i) {
+          if (i < 0 || j < 0 || i >= crop_.width_px || j >= crop_.height_px) continue;
           if (std::abs(i - at.x()) > half || std::abs(j - at.y()) > half) continue;
           radiance.at<float>(j, i) = std::max(radiance.at<float>(j, i), static_cast<float>(clutter.level));
         }
@@ -607,94 +672,112 @@ SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progr
     }
   }
 
-  // --- sensor: PSF, noise, quantisation, impulses -----------------------------
-  if (sc.render.psf_sigma_px > 0.0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), sc.render.psf_sigma_px);
-  const double max_dn = sc.render.bits == 16 ? 65535.0 : 255.0;
-  cv::Mat image(crop.height_px, crop.width_px, sc.render.bits == 16 ? CV_16U : CV_8U);
-  const bool noisy = sc.noise.additive_sigma > 0.0 || sc.noise.multiplicative_sigma > 0.0;
-  for (int j = 0; j < crop.height_px; ++j) {
-    const float* in = radiance.ptr<float>(j);
-    for (int i = 0; i < crop.width_px; ++i) {
-      double v = in[i];
-      if (noisy) v = v * (1.0 + sc.noise.multiplicative_sigma * rng.Gaussian()) + sc.noise.additive_sigma * rng.Gaussian();
-      const double dn = std::clamp(std::round(v * max_dn), 0.0, max_dn);
-      if (sc.render.bits == 16)
-        image.at<std::uint16_t>(j, i) = static_cast<std::uint16_t>(dn);
-      else
-        image.at<std::uint8_t>(j, i) = static_cast<std::uint8_t>(dn);
+  // The sensor: PSF, additive and multiplicative noise, quantisation.
+  cv::Mat SensorImage(cv::Mat& radiance) {
+    if (sc_.render.psf_sigma_px > 0.0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), sc_.render.psf_sigma_px);
+    const double max_dn = sc_.render.bits == 16 ? 65535.0 : 255.0;
+    cv::Mat image(crop_.height_px, crop_.width_px, sc_.render.bits == 16 ? CV_16U : CV_8U);
+    const bool noisy = sc_.noise.additive_sigma > 0.0 || sc_.noise.multiplicative_sigma > 0.0;
+    for (int j = 0; j < crop_.height_px; ++j) {
+      const float* in = radiance.ptr<float>(j);
+      for (int i = 0; i < crop_.width_px; ++i) {
+        double v = in[i];
+        if (noisy)
+          v = v * (1.0 + sc_.noise.multiplicative_sigma * rng_.Gaussian()) + sc_.noise.additive_sigma * rng_.Gaussian();
+        const double dn = std::clamp(std::round(v * max_dn), 0.0, max_dn);
+        if (sc_.render.bits == 16)
+          image.at<std::uint16_t>(j, i) = static_cast<std::uint16_t>(dn);
+        else
+          image.at<std::uint8_t>(j, i) = static_cast<std::uint8_t>(dn);
+      }
     }
+    return image;
   }
-  const auto total = static_cast<std::uint64_t>(crop.width_px) * static_cast<std::uint64_t>(crop.height_px);
-  const auto impulses = static_cast<std::uint64_t>(std::llround(sc.noise.impulse_share * static_cast<double>(total)));
-  if (impulses > 0) {
-    // Robert Floyd's sampling: exactly `impulses` distinct pixels.
+
+  // Salt-and-pepper impulses on exactly impulse_share of the pixels (Robert Floyd's sampling).
+  void AddImpulses(cv::Mat& image) {
+    const auto total = static_cast<std::uint64_t>(crop_.width_px) * static_cast<std::uint64_t>(crop_.height_px);
+    const auto impulses =
+        static_cast<std::uint64_t>(std::llround(sc_.noise.impulse_share * static_cast<double>(total)));
+    truth().impulse_pixels = static_cast<long long>(impulses);
+    if (impulses == 0) return;
     std::unordered_set<std::uint64_t> chosen;
     chosen.reserve(impulses * 2);
     std::vector<std::uint64_t> order;
     order.reserve(impulses);
     for (std::uint64_t k = total - impulses; k < total; ++k) {
-      const std::uint64_t t = rng.Below(k + 1);
+      const std::uint64_t t = rng_.Below(k + 1);
       const std::uint64_t pick = chosen.insert(t).second ? t : (chosen.insert(k), k);
       order.push_back(pick);
     }
     for (const std::uint64_t idx : order) {
-      const int j = static_cast<int>(idx / static_cast<std::uint64_t>(crop.width_px));
-      const int i = static_cast<int>(idx % static_cast<std::uint64_t>(crop.width_px));
-      const bool salt = rng.Uniform() < 0.5;
-      if (sc.render.bits == 16)
+      const int j = static_cast<int>(idx / static_cast<std::uint64_t>(crop_.width_px));
+      const int i = static_cast<int>(idx % static_cast<std::uint64_t>(crop_.width_px));
+      const bool salt = rng_.Uniform() < 0.5;
+      if (sc_.render.bits == 16)
         image.at<std::uint16_t>(j, i) = salt ? 65535 : 0;
       else
         image.at<std::uint8_t>(j, i) = salt ? 255 : 0;
     }
   }
-  truth.impulse_pixels = static_cast<long long>(impulses);
-  report("disturbances", 1.0);
 
-  // --- truth ellipses ------------------------------------------------------------
-  report("truth", 0.0);
-  auto image_pixel = [&](const Eigen::Vector3d& x) -> std::optional<Eigen::Vector2d> {
-    Eigen::Vector3d d = true_geometry.ecef_from_sensor().transpose() * (x - s.position_in_ecef_m);
-    d.y() /= sc.truth.scale_epsilon;
+  // The image pixel whose scan looks at the ECEF point x (through the scan offsets).
+  std::optional<Eigen::Vector2d> ImagePixel(const ImagingGeometry& true_geometry, const Eigen::Vector3d& x) const {
+    const Eigen::Vector3d& p0 = out_.truth.true_metadata.satellite.position_in_ecef_m;
+    Eigen::Vector3d d = true_geometry.ecef_from_sensor().transpose() * (x - p0);
+    d.y() /= sc_.truth.scale_epsilon;
     const auto p = true_geometry.sensor().PixelFromViewDirection(d);
     if (!p) return std::nullopt;
-    Eigen::Vector2d q = *p;  // the image pixel whose scan looks at p
+    Eigen::Vector2d q = *p;
     for (int k = 0; k < 4; ++k) {
-      const int line = std::clamp(static_cast<int>(std::lround(q.y())), 0, nominal.height_px - 1);
-      q = *p - offset_of_line(line);
+      const int line = std::clamp(static_cast<int>(std::lround(q.y())), 0, nominal_.height_px - 1);
+      q = *p - OffsetOfLine(line);
     }
     return q;
-  };
-  const BodyEllipsoid apparent_body(nominal.body.equatorial_radius_m() + sc.scene.atmosphere_height_m,
-                                    nominal.body.polar_radius_m() + sc.scene.atmosphere_height_m, "apparent");
-  std::vector<Eigen::Vector2d> body_aux, apparent_aux, apparent_px;
-  for (const auto& x : LimbTangencyPoints(nominal.body, s.position_in_ecef_m, 3600)) {
-    const auto q = image_pixel(x);
-    if (q) body_aux.push_back(*nominal_geometry.AuxFromPixel(*q));
   }
-  for (const auto& x : LimbTangencyPoints(apparent_body, s.position_in_ecef_m, 3600)) {
-    const auto q = image_pixel(x);
-    if (!q) continue;
-    apparent_aux.push_back(*nominal_geometry.AuxFromPixel(*q));
-    apparent_px.push_back(*q - Eigen::Vector2d(crop.column, crop.line));
-  }
-  truth.reference_aux_m = {ReferenceAsEllipse(nominal_geometry.reference()), 0.0};
-  truth.body_limb_aux_m = FitRecord(body_aux, "body limb");
-  truth.apparent_limb_aux_m = FitRecord(apparent_aux, "apparent limb");
-  truth.apparent_limb_px = FitRecord(apparent_px, "apparent limb in pixels");
-  truth.roll_arcsec = ArcsecFromRad(sc.truth.attitude_error.roll_rad);
-  truth.pitch_arcsec = ArcsecFromRad(sc.truth.attitude_error.pitch_rad);
-  truth.yaw_arcsec = ArcsecFromRad(sc.truth.attitude_error.yaw_rad);
-  truth.altitude_m = sc.truth.distance_error_m;
-  truth.scale_epsilon = sc.truth.scale_epsilon;
-  report("truth", 1.0);
 
-  // --- nominal metadata of the output image ----------------------------------------
-  out.metadata = nominal;
-  out.metadata.width_px = crop.width_px;
-  out.metadata.height_px = crop.height_px;
-  if (crop.column != 0 || crop.line != 0) out.metadata.sensor = CroppedSensor(*nominal.sensor, crop.column, crop.line);
-  out.image = image;
-  return out;
+  void TruthEllipses(const ImagingGeometry& true_geometry) {
+    const ImagingGeometry nominal_geometry = nominal_.Geometry();
+    const Eigen::Vector3d p0 = truth().true_metadata.satellite.position_in_ecef_m;
+    const BodyEllipsoid apparent_body(nominal_.body.equatorial_radius_m() + sc_.scene.atmosphere_height_m,
+                                      nominal_.body.polar_radius_m() + sc_.scene.atmosphere_height_m, "apparent");
+    std::vector<Eigen::Vector2d> body_aux, apparent_aux, apparent_px;
+    for (const auto& x : LimbTangencyPoints(nominal_.body, p0, 3600)) {
+      const auto q = ImagePixel(true_geometry, x);
+      if (q) body_aux.push_back(*nominal_geometry.AuxFromPixel(*q));
+    }
+    for (const auto& x : LimbTangencyPoints(apparent_body, p0, 3600)) {
+      const auto q = ImagePixel(true_geometry, x);
+      if (!q) continue;
+      apparent_aux.push_back(*nominal_geometry.AuxFromPixel(*q));
+      apparent_px.push_back(*q - Eigen::Vector2d(crop_.column, crop_.line));
+    }
+    DiskTruth& t = truth();
+    t.reference_aux_m = {ReferenceAsEllipse(nominal_geometry.reference()), 0.0};
+    t.body_limb_aux_m = FitRecord(body_aux, "body limb");
+    t.apparent_limb_aux_m = FitRecord(apparent_aux, "apparent limb");
+    t.apparent_limb_px = FitRecord(apparent_px, "apparent limb in pixels");
+    t.roll_arcsec = ArcsecFromRad(sc_.truth.attitude_error.roll_rad);
+    t.pitch_arcsec = ArcsecFromRad(sc_.truth.attitude_error.pitch_rad);
+    t.yaw_arcsec = ArcsecFromRad(sc_.truth.attitude_error.yaw_rad);
+    t.altitude_m = sc_.truth.distance_error_m;
+    t.scale_epsilon = sc_.truth.scale_epsilon;
+  }
+
+  const DiskScenario& sc_;
+  const ProgressCallback& progress_;
+  Rng rng_;
+  const ImageMetadata& nominal_;
+  const CropWindow crop_;
+  std::vector<Eigen::Vector2d> offsets_;
+  SimulatedDisk out_;
+};
+
+}  // namespace
+
+SimulatedDisk SimulateDisk(const DiskScenario& sc, const ProgressCallback& progress) {
+  sc.Check();
+  return DiskSimulation(sc, progress).Run();
 }
 
 std::string DiskTruth::ToJson() const {
@@ -711,8 +794,11 @@ std::string DiskTruth::ToJson() const {
   for (const auto& o : state.scan_offsets_px) offsets.push_back({o.x(), o.y()});
   st["scan_offsets_px"] = offsets;
   j["true_state"] = st;
-  j["corrections"] = {{"pitch_arcsec", pitch_arcsec}, {"roll_arcsec", roll_arcsec}, {"yaw_arcsec", yaw_arcsec},
-                      {"altitude_m", altitude_m}, {"scale_epsilon", scale_epsilon}};
+  j["corrections"] = {{"pitch_arcsec", pitch_arcsec},
+                      {"roll_arcsec", roll_arcsec},
+                      {"yaw_arcsec", yaw_arcsec},
+                      {"altitude_m", altitude_m},
+                      {"scale_epsilon", scale_epsilon}};
   j["reference_ellipse_aux"] = EllipseJson(reference_aux_m, "m");
   j["body_limb_ellipse_aux"] = EllipseJson(body_limb_aux_m, "m");
   j["apparent_limb_ellipse_aux"] = EllipseJson(apparent_limb_aux_m, "m");

@@ -26,7 +26,8 @@ struct CircularOrbit {
     mean_motion = std::sqrt(kEarthGm_m3_per_s2 / (radius_m * radius_m * radius_m));
     const double re = BodyEllipsoid::Wgs84().equatorial_radius_m();
     // J2 nodal rate = -1.5 n J2 (Re/a)^2 cos i = the Sun's mean motion.
-    const double cos_i = -kSunSynchronousNodalRate_rad_per_s / (1.5 * mean_motion * kEarthJ2 * (re / radius_m) * (re / radius_m));
+    const double cos_i =
+        -kSunSynchronousNodalRate_rad_per_s / (1.5 * mean_motion * kEarthJ2 * (re / radius_m) * (re / radius_m));
     inclination = std::acos(cos_i);
     const Eigen::Vector3d dir = centre_ecef.normalized();
     const double lat_c = std::asin(dir.z());
@@ -204,7 +205,8 @@ VariantErrors DrawVariant(const TargetSimulationConfig& c, int variant) {
   v.calibration_rad = c.calibration == CalibrationMode::kGiven
                           ? Normal3(rng, c.calibration_sigma_arcsec * kRadPerArcsec)
                           : SimulateCalibration(c, rng);
-  if (c.tracker_draw == ErrorDraw::kPerVariant) v.tracker_bias_rad = Normal3(rng, c.tracker_sigma_arcsec * kRadPerArcsec);
+  if (c.tracker_draw == ErrorDraw::kPerVariant)
+    v.tracker_bias_rad = Normal3(rng, c.tracker_sigma_arcsec * kRadPerArcsec);
   std::normal_distribution<double> n(0.0, 1.0);
   const double f = n(rng);
   v.focal_scale = 1.0 + c.focal_length_rel_sigma * f;
@@ -252,7 +254,8 @@ void TargetSimulationConfig::Validate() const {
     fail("pitch_first_deg", "a number in (pitch_last_deg, 60) with pitch_last_deg > -60", pitch_first_deg);
   for (double s : area_side_m)
     if (!(s > 0.0 && s <= 200e3)) fail("area_side_m", "a number in (0, 200e3]", s);
-  if (!(focal_length_m > 0.0 && focal_length_m <= 100.0)) fail("focal_length_m", "a number in (0, 100]", focal_length_m);
+  if (!(focal_length_m > 0.0 && focal_length_m <= 100.0))
+    fail("focal_length_m", "a number in (0, 100]", focal_length_m);
   if (!(pixel_pitch_m > 0.0 && pixel_pitch_m <= 1e-3)) fail("pixel_pitch_m", "a number in (0, 1e-3]", pixel_pitch_m);
   for (int i = 0; i < 3; ++i) {
     if (!(tracker_sigma_arcsec[i] >= 0.0 && tracker_sigma_arcsec[i] <= 3600.0))
@@ -363,9 +366,9 @@ SimulatedPass SimulatePassWith(const TargetSimulationConfig& c, const AreaGeomet
   SimulatedPass pass;
   pass.geometry = geometry;
   std::mt19937_64 rng = Stream(c.seed, variant, 1 + area);
-  const Eigen::Vector3d tracker_sigma =
-      c.tracker_draw == ErrorDraw::kPerExposure ? Eigen::Vector3d(c.tracker_sigma_arcsec * kRadPerArcsec)
-                                                : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d tracker_sigma = c.tracker_draw == ErrorDraw::kPerExposure
+                                            ? Eigen::Vector3d(c.tracker_sigma_arcsec * kRadPerArcsec)
+                                            : Eigen::Vector3d::Zero();
   const Eigen::Matrix3d tracker_cov = tracker_sigma.cwiseProduct(tracker_sigma).asDiagonal();
   const double q = QuantisationSigmaRad(c);
   const Eigen::Matrix3d quant_cov = Eigen::Vector3d(q * q, q * q, 0.0).asDiagonal();
@@ -376,12 +379,14 @@ SimulatedPass SimulatePassWith(const TargetSimulationConfig& c, const AreaGeomet
   for (const ExposureGeometry& e : pass.geometry.exposures) {
     const Eigen::Vector3d delta = Normal3(rng, tracker_sigma) + variant_errors.tracker_bias_rad;
     const Eigen::Vector3d gps = Normal3(rng, gps_sigma);
-    const Eigen::Vector3d pointing_error = Normal3(rng, Eigen::Vector3d::Constant(c.pointing_sigma_arcsec * kRadPerArcsec));
+    const Eigen::Vector3d pointing_error =
+        Normal3(rng, Eigen::Vector3d::Constant(c.pointing_sigma_arcsec * kRadPerArcsec));
     const Eigen::Matrix3d j_from_camera_true = e.j_from_camera * RotationFromVector(pointing_error);
     // C_JK as processed: C_JE (star tracker, with its error) C_EK (calibrated).
     const Eigen::Matrix3d j_from_camera_used = j_from_camera_true * RotationFromVector(delta) * calibration;
     for (int t = 0; t < 16; ++t) {
-      const Eigen::Vector3d toward_target = j_from_camera_true.transpose() * (pass.geometry.targets_m[t] - e.camera_position_m);
+      const Eigen::Vector3d toward_target =
+          j_from_camera_true.transpose() * (pass.geometry.targets_m[t] - e.camera_position_m);
       const Eigen::Vector3d image = ImageDirection(c, toward_target.normalized(), variant_errors.focal_scale);
       const Eigen::Vector3d e_camera = -image;  // paper's e: target -> camera
       TargetRay ray;
@@ -401,7 +406,8 @@ SimulatedPass SimulatePassWith(const TargetSimulationConfig& c, const AreaGeomet
 }  // namespace
 
 SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int variant) {
-  return SimulatePassWith(c, BuildAreaGeometry(c, area), DrawVariant(c, variant), SharedRotationPrior(c), area, variant);
+  return SimulatePassWith(c, BuildAreaGeometry(c, area), DrawVariant(c, variant), SharedRotationPrior(c), area,
+                          variant);
 }
 
 TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
@@ -424,10 +430,9 @@ TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
         SimulatePassWith(c, result.areas[area].geometry, DrawVariant(c, 0), shared_prior, area, 0);
     std::array<std::vector<Eigen::Vector3d>, 16> floor;
     for (int t = 0; t < 16; ++t)
-      floor[t].push_back(
-          TargetCramerRaoBound(nominal.rays[t], result.areas[area].geometry.targets_m[t], nominal.model)
-              .diagonal()
-              .cwiseSqrt());
+      floor[t].push_back(TargetCramerRaoBound(nominal.rays[t], result.areas[area].geometry.targets_m[t], nominal.model)
+                             .diagonal()
+                             .cwiseSqrt());
     result.areas[area].cramer_rao = RmsTable(floor);
     result.areas[area].sines_pairs_per_target = static_cast<int>(SinesPairs(nominal.rays[0], c.sines).size());
   }
@@ -460,8 +465,8 @@ TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
   result.calibration_rms_arcsec = (calibration_sum / c.variants).cwiseSqrt() / kRadPerArcsec;
   const auto& ex = result.areas[0].geometry.exposures;
   result.interval_s = ex.size() > 1 ? (ex.back().time_s - ex.front().time_s) / (ex.size() - 1) : 0.0;
-  const Eigen::Vector3d centre = BodyEllipsoid::Wgs84().EcefFromGeodetic(
-      {RadFromDeg(c.area_lon_deg), RadFromDeg(c.area_lat_deg), 0.0});
+  const Eigen::Vector3d centre =
+      BodyEllipsoid::Wgs84().EcefFromGeodetic({RadFromDeg(c.area_lon_deg), RadFromDeg(c.area_lat_deg), 0.0});
   result.inclination_deg = DegFromRad(CircularOrbit(c.altitude_m, centre).inclination);
   return result;
 }

@@ -14,9 +14,7 @@
 namespace limbus {
 namespace {
 
-std::string RayName(const std::string& source, size_t i) {
-  return source + ": ray " + std::to_string(i);
-}
+std::string RayName(const std::string& source, size_t i) { return source + ": ray " + std::to_string(i); }
 
 bool IsPsd(const Eigen::Matrix3d& m) {
   if (!m.allFinite()) return false;
@@ -132,7 +130,8 @@ Eigen::Matrix<double, 6, 6> Information(const std::vector<RayResidual>& residual
   return info;
 }
 
-Eigen::Matrix3d PositionCovariance(const Eigen::Matrix<double, 6, 6>& info, bool shared, const Eigen::Matrix3d& prior_w) {
+Eigen::Matrix3d PositionCovariance(const Eigen::Matrix<double, 6, 6>& info, bool shared,
+                                   const Eigen::Matrix3d& prior_w) {
   if (!shared) return info.topLeftCorner<3, 3>().ldlt().solve(Eigen::Matrix3d::Identity());
   Eigen::Matrix<double, 6, 6> full = info;
   full.bottomRightCorner<3, 3>() += prior_w.transpose() * prior_w;
@@ -153,8 +152,8 @@ void ValidateTargetRays(const std::vector<TargetRay>& rays, const std::string& s
     if (!r.direction.allFinite()) throw TargetGeolocationError(RayName(source, i) + ": direction is not finite");
     if (std::abs(r.direction.norm() - 1.0) > 1e-6) {
       std::ostringstream msg;
-      msg << RayName(source, i) << ": direction must be a unit vector (|e| = 1 within 1e-6), got |e| = "
-          << r.direction.norm();
+      msg << RayName(source, i)
+          << ": direction must be a unit vector (|e| = 1 within 1e-6), got |e| = " << r.direction.norm();
       throw TargetGeolocationError(msg.str());
     }
     if (!IsPsd(r.direction_cov_rad2))
@@ -221,8 +220,8 @@ std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, 
   } else {
     for (int i = 0; i < n; ++i)
       for (int k = i + 1; k < n; ++k) {
-        const double beta = std::atan2(rays[i].direction.cross(rays[k].direction).norm(),
-                                       rays[i].direction.dot(rays[k].direction));
+        const double beta =
+            std::atan2(rays[i].direction.cross(rays[k].direction).norm(), rays[i].direction.dot(rays[k].direction));
         if (beta >= options.min_angle_rad) pairs.emplace_back(k, i);
       }
   }

@@ -84,7 +84,8 @@ struct DiskReport {
 
 // InputError for an image that does not match the metadata; DiskPipelineError
 // when the method cannot handle it (see limbus/common/errors.h).
-DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& metadata, const DiskPipelineOptions& options = {});
+DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& metadata,
+                           const DiskPipelineOptions& options = {});
 
 std::string ToString(LocalLevel level);  // "never", "visible", "always"
 std::vector<std::pair<std::string, LocalLevel>> LocalLevelNames();

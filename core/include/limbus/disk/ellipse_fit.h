@@ -33,14 +33,15 @@ namespace limbus {
 
 enum class FitMethod { kPaperConic, kKnownRatio, kHalirFlusser, kGeometric };
 std::string ToString(FitMethod method);
-std::optional<FitMethod> FitMethodFromString(const std::string& name);  // "paper", "known-ratio", "halir-flusser", "geometric"
+std::optional<FitMethod> FitMethodFromString(
+    const std::string& name);  // "paper", "known-ratio", "halir-flusser", "geometric"
 std::vector<FitMethod> AllFitMethods();
 std::vector<std::pair<std::string, FitMethod>> FitMethodNames();  // for command-line choices
 
 struct EllipseFitOptions {
-  double known_axis_ratio = 1.0;                 // k = a/b for kKnownRatio, >= 1
+  double known_axis_ratio = 1.0;                              // k = a/b for kKnownRatio, >= 1
   double min_coverage_for_tilt_rad = 3.14159265358979323846;  // below this, kKnownRatio fixes the tilt to 0
-  bool fix_tilt_to_zero = false;                 // force it
+  bool fix_tilt_to_zero = false;                              // force it
   // Where position angles are measured from for the coverage test: the
   // reference ellipse's centre (the auxiliary plane's origin) by default.
   Eigen::Vector2d coverage_centre = Eigen::Vector2d::Zero();
@@ -48,16 +49,17 @@ struct EllipseFitOptions {
 
 struct EllipseFit {
   bool ok = false;
-  std::string message;            // why not, when !ok; notes otherwise
+  std::string message;  // why not, when !ok; notes otherwise
   FitMethod method = FitMethod::kPaperConic;
   Ellipse ellipse;
-  double rms_residual = 0.0;      // orthogonal distance, input units
-  bool tilt_fixed = false;        // kKnownRatio: tilt held at 0
-  double coverage_rad = 0.0;      // position-angle coverage of the points around the centre
+  double rms_residual = 0.0;                              // orthogonal distance, input units
+  bool tilt_fixed = false;                                // kKnownRatio: tilt held at 0
+  double coverage_rad = 0.0;                              // position-angle coverage of the points around the centre
   std::optional<Eigen::Matrix<double, 5, 5>> covariance;  // (xc, yc, a, b, tilt)
 };
 
-EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod method, const EllipseFitOptions& options = {});
+EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod method,
+                      const EllipseFitOptions& options = {});
 
 // The paper's (21) as printed, for the record: both values of the +- pair,
 // given (19)'s coefficients. The "+" root is the MINOR semi-axis.
@@ -69,6 +71,7 @@ double PositionAngleCoverage(const std::vector<Eigen::Vector2d>& points, const E
 // Kanatani-Cramer-Rao lower bound: covariance of (xc, yc, a, b, tilt) for
 // points at these positions on ellipse `e` with isotropic Gaussian noise of
 // `sigma` (input units) along the normal.
-Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double sigma);
+Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points,
+                                                  double sigma);
 
 }  // namespace limbus

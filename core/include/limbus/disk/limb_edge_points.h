@@ -16,8 +16,8 @@
 
 #include <cstdint>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -86,7 +86,7 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& segm
 void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
                      const Eigen::Vector2d& centre_px, int sectors);
 
-std::string ToString(EdgeMode mode);  // "paper", "marching-squares", "area"
+std::string ToString(EdgeMode mode);   // "paper", "marching-squares", "area"
 std::string ToString(PointFlag flag);  // "kept", "segmentation", "radius16", "circle17", "fourier18"
 std::optional<EdgeMode> EdgeModeFromString(const std::string& name);
 std::optional<PointFlag> PointFlagFromString(const std::string& name);

@@ -15,9 +15,9 @@
 namespace limbus {
 
 struct Geodetic {
-  double lon_rad = 0.0;  // positive east, in (-pi, pi]
-  double lat_rad = 0.0;  // geodetic, positive north
-  double height_m = 0.0; // above the ellipsoid
+  double lon_rad = 0.0;   // positive east, in (-pi, pi]
+  double lat_rad = 0.0;   // geodetic, positive north
+  double height_m = 0.0;  // above the ellipsoid
 };
 
 class BodyEllipsoid {
@@ -47,8 +47,7 @@ class BodyEllipsoid {
 
   // True when the surface point is seen from `viewer` (the straight line from
   // the viewer meets the ellipsoid first at this point): (viewer - p) . N(p) > 0.
-  bool IsVisibleFrom(const Eigen::Vector3d& point_on_surface_in_ecef,
-                     const Eigen::Vector3d& viewer_in_ecef) const;
+  bool IsVisibleFrom(const Eigen::Vector3d& point_on_surface_in_ecef, const Eigen::Vector3d& viewer_in_ecef) const;
 
   Eigen::Vector3d EcefFromGeodetic(const Geodetic& geodetic) const;
   Geodetic GeodeticFromEcef(const Eigen::Vector3d& point_in_ecef) const;

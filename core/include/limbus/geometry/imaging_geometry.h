@@ -43,7 +43,7 @@ class ImagingGeometry {
   const SensorModel& sensor() const { return *sensor_; }
   std::shared_ptr<const SensorModel> sensor_ptr() const { return sensor_; }
   const ReferenceEllipse& reference() const { return reference_; }
-  const Eigen::Matrix3d& ecef_from_sensor() const { return ecef_from_sensor_; }  // M0
+  const Eigen::Matrix3d& ecef_from_sensor() const { return ecef_from_sensor_; }      // M0
   const Eigen::Vector3d& satellite_in_aux_m() const { return satellite_in_aux_m_; }  // M P0
 
   Eigen::Vector3d ViewDirectionInEcef(const Eigen::Vector2d& pixel) const;

@@ -21,8 +21,8 @@ namespace limbus {
 
 struct ReferenceEllipse {
   Eigen::Matrix3d aux_from_ecef = Eigen::Matrix3d::Identity();  // M, rows A, B, S
-  double semi_major_m = 0.0;  // a, along X' (paper (7))
-  double semi_minor_m = 0.0;  // b, along Y' (paper (8))
+  double semi_major_m = 0.0;                                    // a, along X' (paper (7))
+  double semi_minor_m = 0.0;                                    // b, along Y' (paper (8))
 
   // Requires the satellite outside the body and off the polar axis.
   static ReferenceEllipse Compute(const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m);

@@ -25,8 +25,7 @@ class SensorModel {
   virtual Eigen::Vector3d ViewDirectionFromPixel(const Eigen::Vector2d& pixel) const = 0;
   // The pixel that sees `direction_in_sensor` (any length > 0); nullopt when
   // the direction is behind the sensor or outside the model's domain.
-  virtual std::optional<Eigen::Vector2d> PixelFromViewDirection(
-      const Eigen::Vector3d& direction_in_sensor) const = 0;
+  virtual std::optional<Eigen::Vector2d> PixelFromViewDirection(const Eigen::Vector3d& direction_in_sensor) const = 0;
   virtual std::string Describe() const = 0;
   virtual std::unique_ptr<SensorModel> Clone() const = 0;
 };

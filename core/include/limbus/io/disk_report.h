@@ -15,8 +15,9 @@
 
 namespace limbus {
 
-std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata, const DiskPipelineOptions& options,
-                             const std::string& image_path, const std::string& points_path = "");
+std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata,
+                             const DiskPipelineOptions& options, const std::string& image_path,
+                             const std::string& points_path = "");
 void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
 
 // One row of the points CSV as read back (aux_m and residual_m as written).

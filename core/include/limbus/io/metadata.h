@@ -13,11 +13,11 @@
 #include <string>
 #include <string_view>
 
+#include "limbus/common/errors.h"
 #include "limbus/geometry/ellipsoid.h"
 #include "limbus/geometry/imaging_geometry.h"
 #include "limbus/geometry/satellite.h"
 #include "limbus/geometry/sensor_model.h"
-#include "limbus/common/errors.h"
 #include "limbus/geometry/utc_time.h"
 
 namespace limbus {

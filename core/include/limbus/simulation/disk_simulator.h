@@ -47,16 +47,16 @@ class ScenarioError : public InputError {
 };
 
 struct SceneOptions {
-  double space_level = 0.02;        // radiance of empty space, share of full scale [0, 1]
-  double disk_level = 0.75;         // IR: radiance at mu = 1; visible: albedo under an overhead Sun
-  double limb_darkening = 0.3;      // IR: linear coefficient u in [0, 1]
-  double night_level = 0.03;        // visible: radiance of the unlit side
-  double atmosphere_height_m = 0.0; // apparent limb height above the body, >= 0
-  double halo_level = 0.0;          // halo radiance just above the apparent limb
+  double space_level = 0.02;         // radiance of empty space, share of full scale [0, 1]
+  double disk_level = 0.75;          // IR: radiance at mu = 1; visible: albedo under an overhead Sun
+  double limb_darkening = 0.3;       // IR: linear coefficient u in [0, 1]
+  double night_level = 0.03;         // visible: radiance of the unlit side
+  double atmosphere_height_m = 0.0;  // apparent limb height above the body, >= 0
+  double halo_level = 0.0;           // halo radiance just above the apparent limb
   double halo_scale_height_m = 6000.0;
-  std::string texture_path;         // equirectangular grey image, lon -180..180, lat 90..-90
-  double texture_strength = 0.5;    // radiance *= 1 - strength + strength * texture
-  int stars = 0;                    // stars in space, none touching the disk
+  std::string texture_path;       // equirectangular grey image, lon -180..180, lat 90..-90
+  double texture_strength = 0.5;  // radiance *= 1 - strength + strength * texture
+  int stars = 0;                  // stars in space, none touching the disk
   double star_level = 0.9;
 };
 
@@ -74,13 +74,13 @@ struct NoiseOptions {
 };
 
 struct RenderOptions {
-  int bits = 16;                      // 8 or 16
-  int supersampling = 4;              // N of the N x N sample grid, 1..16
+  int bits = 16;          // 8 or 16
+  int supersampling = 4;  // N of the N x N sample grid, 1..16
   bool supersample_everywhere = false;
   // Integrate the limb analytically (true) or with the N x N grid only, for
   // comparison: a 4 x 4 grid alone leaves up to 0.11 px of edge error.
   bool analytic_limb = true;
-  double psf_sigma_px = 0.0;          // Gaussian point-spread function, 0 = none
+  double psf_sigma_px = 0.0;  // Gaussian point-spread function, 0 = none
 };
 
 struct CropWindow {
@@ -88,11 +88,11 @@ struct CropWindow {
 };
 
 struct TrueState {
-  RollPitchYaw attitude_error;        // true = nominal + error, angle by angle
-  double distance_error_m = 0.0;      // true distance = nominal + error
-  double scale_epsilon = 1.0;         // true scan function: r_y times eps (SPEC 1.8)
+  RollPitchYaw attitude_error;                   // true = nominal + error, angle by angle
+  double distance_error_m = 0.0;                 // true distance = nominal + error
+  double scale_epsilon = 1.0;                    // true scan function: r_y times eps (SPEC 1.8)
   std::vector<Eigen::Vector2d> scan_offsets_px;  // per scan: (column, line) where it really looks
-  double scan_offset_sigma_px = 0.0;  // or drawn per scan with this sigma
+  double scan_offset_sigma_px = 0.0;             // or drawn per scan with this sigma
 };
 
 struct DiskScenario {
@@ -127,7 +127,7 @@ struct DiskTruth {
   EllipseRecord apparent_limb_px;     // the same in output image pixels (not exactly an ellipse)
   Eigen::Vector3d sun_direction_in_ecef = Eigen::Vector3d::Zero();
   double sun_satellite_angle_rad = 0.0;
-  double lit_share = 1.0;             // share of disk pixels (centre ray on the body) that are lit
+  double lit_share = 1.0;  // share of disk pixels (centre ray on the body) that are lit
   long long disk_pixels = 0;
   long long impulse_pixels = 0;
   int stars_placed = 0;
@@ -151,6 +151,5 @@ SimulatedDisk SimulateDisk(const DiskScenario& scenario, const ProgressCallback&
 
 // Writes PNG or TIFF by the file's extension; throws InputError on failure.
 void WriteImage(const cv::Mat& image, const std::filesystem::path& path);
-
 
 }  // namespace limbus

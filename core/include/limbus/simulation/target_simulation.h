@@ -64,8 +64,8 @@ struct TargetSimulationConfig {
   double area_lat_deg = 50.0;  // area centre, geodetic (the paper does not say; Kyiv's latitude)
   double area_lon_deg = 30.5;
   int exposures = 12;
-  double interval_s = 7.0;           // kKeepInterval
-  double pitch_first_deg = 25.0;     // kKeepPitch: pitch at the first and last exposure
+  double interval_s = 7.0;        // kKeepInterval
+  double pitch_first_deg = 25.0;  // kKeepPitch: pitch at the first and last exposure
   double pitch_last_deg = -25.0;
   ExposureSchedule schedule = ExposureSchedule::kKeepPitch;
   std::array<double, 2> area_side_m = {10e3, 20e3};  // A, B
@@ -78,8 +78,8 @@ struct TargetSimulationConfig {
   ErrorDraw tracker_draw = ErrorDraw::kPerExposure;
   CalibrationMode calibration = CalibrationMode::kGiven;
   Eigen::Vector3d calibration_sigma_arcsec{2.7, 3.1, 54.6};  // kGiven
-  int calibration_frames = 3;  // kSimulated: exposures in the calibration pass
-  int calibration_stars_per_frame = 4;  // evenly on a ring, random angle and sub-pixel offset per frame
+  int calibration_frames = 3;                                // kSimulated: exposures in the calibration pass
+  int calibration_stars_per_frame = 4;        // evenly on a ring, random angle and sub-pixel offset per frame
   double calibration_star_field_deg = 0.218;  // ring radius (field angle)
   double gps_sigma_m = 3.0;
   // Attitude-control error of the aiming, per exposure: the true attitude

@@ -38,7 +38,7 @@ class TargetGeolocationError : public InputError {
 // One exposure's ray to the target, in the Earth-fixed frame J.
 struct TargetRay {
   Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();  // R_i (GPS)
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();        // e_i, unit, target -> camera
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();         // e_i, unit, target -> camera
   // Error model, used by the optimal estimator only.
   // Covariance of the direction error in J, rad^2 (only its part normal to
   // e_i matters); per exposure, independent between exposures.
@@ -96,11 +96,11 @@ struct OptimalOptions {
 
 struct OptimalResult {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();  // of position_m, J frame
+  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();        // of position_m, J frame
   Eigen::Vector3d shared_rotation_rad = Eigen::Vector3d::Zero();  // estimated, camera axes
-  std::vector<int> rejected_rays;          // 0-based ray indices left out of the final pass
-  std::vector<double> whitened_residuals;  // per ray, final estimate, norm of the 2-vector
-  double chi2 = 0.0;                       // sum over the kept rays (and the prior)
+  std::vector<int> rejected_rays;                                 // 0-based ray indices left out of the final pass
+  std::vector<double> whitened_residuals;                         // per ray, final estimate, norm of the 2-vector
+  double chi2 = 0.0;                                              // sum over the kept rays (and the prior)
   int iterations = 0;
 };
 
