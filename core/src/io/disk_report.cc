@@ -33,6 +33,43 @@ double CsvNumber(const std::string& cell, const std::string& where, const char* 
   return v;
 }
 
+nlohmann::ordered_json FitJson(const EllipseFit& f) {
+  nlohmann::ordered_json fit;
+  fit["method"] = ToString(f.method);
+  fit["ellipse_aux"] = internal::EllipseJson(f.ellipse, "m");
+  fit["rms_residual_m"] = f.rms_residual;
+  fit["tilt_fixed"] = f.tilt_fixed;
+  fit["coverage_deg"] = DegFromRad(f.coverage_rad);
+  if (!f.message.empty()) fit["note"] = f.message;
+  if (f.covariance) {
+    const auto& cov = *f.covariance;
+    fit["sigma"] = {{"centre_x_m", std::sqrt(cov(0, 0))},
+                    {"centre_y_m", std::sqrt(cov(1, 1))},
+                    {"semi_major_m", std::sqrt(cov(2, 2))},
+                    {"semi_minor_m", std::sqrt(cov(3, 3))},
+                    {"tilt_arcsec", ArcsecFromRad(std::sqrt(cov(4, 4)))}};
+  }
+  return fit;
+}
+
+nlohmann::ordered_json PolynomialJson(const GeoreferencingPolynomial& p) {
+  nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+  for (int k = 0; k < p.unknowns; ++k)
+    terms.push_back({{"i", p.exponents[static_cast<size_t>(k)].first},
+                     {"j", p.exponents[static_cast<size_t>(k)].second},
+                     {"column", p.coefficients(k, 0)},
+                     {"line", p.coefficients(k, 1)}});
+  return {{"degree", p.degree},
+          {"unknowns", p.unknowns},
+          {"rank", p.rank},
+          {"origin_px", {p.origin_px.x(), p.origin_px.y()}},
+          {"scale_px", p.scale_px},
+          {"maps", "observed (column, line) -> reference (column, line); monomials of ((m, n) - origin) / scale"},
+          {"terms", terms},
+          {"residual_rms_px", p.rms_px},
+          {"residual_max_px", p.max_px}};
+}
+
 }  // namespace
 
 std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
@@ -69,22 +106,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   counts["found"] = r.points.size();
   for (PointFlag f : kAllPointFlags) counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;
   j["points"] = counts;
-  nlohmann::ordered_json fit;
-  fit["method"] = ToString(r.fit.method);
-  fit["ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
-  fit["rms_residual_m"] = r.fit.rms_residual;
-  fit["tilt_fixed"] = r.fit.tilt_fixed;
-  fit["coverage_deg"] = DegFromRad(r.fit.coverage_rad);
-  if (!r.fit.message.empty()) fit["note"] = r.fit.message;
-  if (r.fit.covariance) {
-    const auto& cov = *r.fit.covariance;
-    fit["sigma"] = {{"centre_x_m", std::sqrt(cov(0, 0))},
-                    {"centre_y_m", std::sqrt(cov(1, 1))},
-                    {"semi_major_m", std::sqrt(cov(2, 2))},
-                    {"semi_minor_m", std::sqrt(cov(3, 3))},
-                    {"tilt_arcsec", ArcsecFromRad(std::sqrt(cov(4, 4)))}};
-  }
-  j["fit"] = fit;
+  j["fit"] = FitJson(r.fit);
   j["fitted_ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
   j["reference_ellipse_aux"] = internal::EllipseJson(
       Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
@@ -99,23 +121,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["paper_corrections"] = {
       {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
-  const auto& p = r.polynomial;
-  nlohmann::ordered_json terms = nlohmann::ordered_json::array();
-  for (int k = 0; k < p.unknowns; ++k)
-    terms.push_back({{"i", p.exponents[static_cast<size_t>(k)].first},
-                     {"j", p.exponents[static_cast<size_t>(k)].second},
-                     {"column", p.coefficients(k, 0)},
-                     {"line", p.coefficients(k, 1)}});
-  j["polynomial"] = {
-      {"degree", p.degree},
-      {"unknowns", p.unknowns},
-      {"rank", p.rank},
-      {"origin_px", {p.origin_px.x(), p.origin_px.y()}},
-      {"scale_px", p.scale_px},
-      {"maps", "observed (column, line) -> reference (column, line); monomials of ((m, n) - origin) / scale"},
-      {"terms", terms},
-      {"residual_rms_px", p.rms_px},
-      {"residual_max_px", p.max_px}};
+  j["polynomial"] = PolynomialJson(r.polynomial);
   nlohmann::ordered_json timing;
   double total = 0;
   for (const auto& [stage, ms] : r.stage_ms) timing[stage] = ms, total += ms;

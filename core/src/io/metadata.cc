@@ -36,6 +36,58 @@ nlohmann::json AnglesToJson(const RollPitchYaw& a) {
           {"yaw_arcsec", ArcsecFromRad(a.yaw_rad)}};
 }
 
+std::shared_ptr<const SensorModel> ReadSensor(const Reader& sensor) {
+  const std::string model = sensor.String("model", {"cgms_geos", "frame"});
+  if (model == "cgms_geos") {
+    sensor.RejectUnknown({"model", "sweep", "coff", "loff", "cfac", "lfac"});
+    CgmsParameters p;
+    p.sweep = sensor.String("sweep", {"x", "y"}) == "x" ? Sweep::kX : Sweep::kY;
+    p.coff = sensor.Number("coff", AnyFinite());
+    p.loff = sensor.Number("loff", AnyFinite());
+    p.cfac = sensor.Number("cfac", NonZero());
+    p.lfac = sensor.Number("lfac", NonZero());
+    return std::make_shared<CgmsGeosSensor>(p);
+  } else {
+    sensor.RejectUnknown({"model", "focal_length_px", "principal_point_px"});
+    FrameCameraParameters p;
+    p.focal_length_px = sensor.Number("focal_length_px", Positive());
+    p.principal_point_px = sensor.Vector2("principal_point_px", AnyFinite());
+    return std::make_shared<FrameCamera>(p);
+  }
+}
+
+// The satellite's position and attitude, checked against the body in `m`.
+void ReadSatellite(const Reader& sat, ImageMetadata* out) {
+  ImageMetadata& m = *out;
+  sat.RejectUnknown({"subsatellite_lon_deg", "distance_m", "position_ecef_m", "attitude", "mounting"});
+  const bool by_position = sat.Has("position_ecef_m");
+  if (by_position && (sat.Has("subsatellite_lon_deg") || sat.Has("distance_m")))
+    sat.FailMessage("position_ecef_m", "give either position_ecef_m or subsatellite_lon_deg with distance_m, not both");
+  const std::string where = by_position ? "position_ecef_m" : "distance_m";
+  if (by_position) {
+    m.satellite.position_in_ecef_m = sat.Vector3("position_ecef_m", AnyFinite());
+  } else {
+    const double lon_deg = sat.Number("subsatellite_lon_deg", InRange(-180.0, 360.0));
+    const double distance_m = sat.Number("distance_m", Positive());
+    m.satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), distance_m);
+  }
+  m.satellite.attitude = ReadAngles(sat.OptionalChild("attitude"));
+  m.satellite.mounting = ReadAngles(sat.OptionalChild("mounting"));
+  if (m.body.Implicit(m.satellite.position_in_ecef_m) <= 0.0) {
+    std::ostringstream msg;
+    msg << std::fixed << std::setprecision(1) << "the satellite is inside or on the body: it is "
+        << m.satellite.distance_m()
+        << " m from the centre, expected more than the body's radius there (equatorial radius "
+        << m.body.equatorial_radius_m() << " m)";
+    sat.FailMessage(where, msg.str());
+  }
+  try {
+    m.satellite.Check(m.body);
+  } catch (const std::invalid_argument& e) {
+    sat.FailMessage(where, e.what());
+  }
+}
+
 }  // namespace
 
 std::string ToString(Band band) { return band == Band::kVisible ? "visible" : "infrared"; }
@@ -79,53 +131,9 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
     }
   }
 
-  const Reader sensor = root.Child("sensor");
-  const std::string model = sensor.String("model", {"cgms_geos", "frame"});
-  if (model == "cgms_geos") {
-    sensor.RejectUnknown({"model", "sweep", "coff", "loff", "cfac", "lfac"});
-    CgmsParameters p;
-    p.sweep = sensor.String("sweep", {"x", "y"}) == "x" ? Sweep::kX : Sweep::kY;
-    p.coff = sensor.Number("coff", AnyFinite());
-    p.loff = sensor.Number("loff", AnyFinite());
-    p.cfac = sensor.Number("cfac", NonZero());
-    p.lfac = sensor.Number("lfac", NonZero());
-    m.sensor = std::make_shared<CgmsGeosSensor>(p);
-  } else {
-    sensor.RejectUnknown({"model", "focal_length_px", "principal_point_px"});
-    FrameCameraParameters p;
-    p.focal_length_px = sensor.Number("focal_length_px", Positive());
-    p.principal_point_px = sensor.Vector2("principal_point_px", AnyFinite());
-    m.sensor = std::make_shared<FrameCamera>(p);
-  }
+  m.sensor = ReadSensor(root.Child("sensor"));
 
-  const Reader sat = root.Child("satellite");
-  sat.RejectUnknown({"subsatellite_lon_deg", "distance_m", "position_ecef_m", "attitude", "mounting"});
-  const bool by_position = sat.Has("position_ecef_m");
-  if (by_position && (sat.Has("subsatellite_lon_deg") || sat.Has("distance_m")))
-    sat.FailMessage("position_ecef_m", "give either position_ecef_m or subsatellite_lon_deg with distance_m, not both");
-  const std::string where = by_position ? "position_ecef_m" : "distance_m";
-  if (by_position) {
-    m.satellite.position_in_ecef_m = sat.Vector3("position_ecef_m", AnyFinite());
-  } else {
-    const double lon_deg = sat.Number("subsatellite_lon_deg", InRange(-180.0, 360.0));
-    const double distance_m = sat.Number("distance_m", Positive());
-    m.satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), distance_m);
-  }
-  m.satellite.attitude = ReadAngles(sat.OptionalChild("attitude"));
-  m.satellite.mounting = ReadAngles(sat.OptionalChild("mounting"));
-  if (m.body.Implicit(m.satellite.position_in_ecef_m) <= 0.0) {
-    std::ostringstream msg;
-    msg << std::fixed << std::setprecision(1) << "the satellite is inside or on the body: it is "
-        << m.satellite.distance_m()
-        << " m from the centre, expected more than the body's radius there (equatorial radius "
-        << m.body.equatorial_radius_m() << " m)";
-    sat.FailMessage(where, msg.str());
-  }
-  try {
-    m.satellite.Check(m.body);
-  } catch (const std::invalid_argument& e) {
-    sat.FailMessage(where, e.what());
-  }
+  ReadSatellite(root.Child("satellite"), &m);
 
   if (const auto scans = root.OptionalChild("scans")) {
     scans->RejectUnknown({"lines_per_scan", "overlap_lines"});

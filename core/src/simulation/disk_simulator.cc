@@ -412,6 +412,45 @@ void DiskScenario::Check() const {
     fail("truth.scan_offset_sigma_px", "give either scan_offsets_px or scan_offset_sigma_px, not both");
 }
 
+namespace {
+
+TrueState ReadTruth(const Reader& t) {
+  TrueState truth;
+  t.RejectUnknown({"roll_arcsec", "pitch_arcsec", "yaw_arcsec", "distance_error_m", "scale_epsilon", "scan_offsets_px",
+                   "scan_offset_sigma_px"});
+  const auto angle = InRange(-36000.0, 36000.0);  // +-10 deg
+  truth.attitude_error.roll_rad = RadFromArcsec(t.NumberOr("roll_arcsec", 0, angle));
+  truth.attitude_error.pitch_rad = RadFromArcsec(t.NumberOr("pitch_arcsec", 0, angle));
+  truth.attitude_error.yaw_rad = RadFromArcsec(t.NumberOr("yaw_arcsec", 0, angle));
+  truth.distance_error_m = t.NumberOr("distance_error_m", 0, InRange(-1e6, 1e6));
+  truth.scale_epsilon = t.NumberOr("scale_epsilon", 1.0, InRange(0.9, 1.1));
+  truth.scan_offset_sigma_px = t.NumberOr("scan_offset_sigma_px", 0, InRange(0, 10));
+  if (t.Has("scan_offsets_px")) {
+    for (const auto& e : t.Array("scan_offsets_px", 1 << 20))
+      truth.scan_offsets_px.push_back(t.PairAt(e, InRange(-50, 50)));
+  }
+  return truth;
+}
+
+void ReadScene(const Reader& s, const std::filesystem::path& base_dir, SceneOptions* out) {
+  auto& o = *out;
+  s.RejectUnknown({"space_level", "disk_level", "limb_darkening", "night_level", "atmosphere_height_m", "halo_level",
+                   "halo_scale_height_m", "texture", "texture_strength", "stars", "star_level"});
+  o.space_level = s.NumberOr("space_level", o.space_level, InRange(0, 1));
+  o.disk_level = s.NumberOr("disk_level", o.disk_level, InRange(0, 1));
+  o.limb_darkening = s.NumberOr("limb_darkening", o.limb_darkening, InRange(0, 1));
+  o.night_level = s.NumberOr("night_level", o.night_level, InRange(0, 1));
+  o.atmosphere_height_m = s.NumberOr("atmosphere_height_m", o.atmosphere_height_m, InRange(0, 200e3));
+  o.halo_level = s.NumberOr("halo_level", o.halo_level, InRange(0, 1));
+  o.halo_scale_height_m = s.NumberOr("halo_scale_height_m", o.halo_scale_height_m, InRange(1, 200e3));
+  if (s.Has("texture")) o.texture_path = (base_dir / s.String("texture")).string();
+  o.texture_strength = s.NumberOr("texture_strength", o.texture_strength, InRange(0, 1));
+  o.stars = s.IntegerOr("stars", 0, 0, 100000);
+  o.star_level = s.NumberOr("star_level", o.star_level, InRange(0, 1));
+}
+
+}  // namespace
+
 DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& source,
                                const std::filesystem::path& base_dir) {
   const nlohmann::json doc = Reader::ParseText(std::string(json_text), source);
@@ -449,37 +488,8 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
   }
   sc.seed = static_cast<std::uint64_t>(root.NumberOr("seed", 1, InRange(0, 9007199254740992.0)));
 
-  if (const auto t = root.OptionalChild("truth")) {
-    t->RejectUnknown({"roll_arcsec", "pitch_arcsec", "yaw_arcsec", "distance_error_m", "scale_epsilon",
-                      "scan_offsets_px", "scan_offset_sigma_px"});
-    const auto angle = InRange(-36000.0, 36000.0);  // +-10 deg
-    sc.truth.attitude_error.roll_rad = RadFromArcsec(t->NumberOr("roll_arcsec", 0, angle));
-    sc.truth.attitude_error.pitch_rad = RadFromArcsec(t->NumberOr("pitch_arcsec", 0, angle));
-    sc.truth.attitude_error.yaw_rad = RadFromArcsec(t->NumberOr("yaw_arcsec", 0, angle));
-    sc.truth.distance_error_m = t->NumberOr("distance_error_m", 0, InRange(-1e6, 1e6));
-    sc.truth.scale_epsilon = t->NumberOr("scale_epsilon", 1.0, InRange(0.9, 1.1));
-    sc.truth.scan_offset_sigma_px = t->NumberOr("scan_offset_sigma_px", 0, InRange(0, 10));
-    if (t->Has("scan_offsets_px")) {
-      for (const auto& e : t->Array("scan_offsets_px", 1 << 20))
-        sc.truth.scan_offsets_px.push_back(t->PairAt(e, InRange(-50, 50)));
-    }
-  }
-  if (const auto s = root.OptionalChild("scene")) {
-    s->RejectUnknown({"space_level", "disk_level", "limb_darkening", "night_level", "atmosphere_height_m", "halo_level",
-                      "halo_scale_height_m", "texture", "texture_strength", "stars", "star_level"});
-    auto& o = sc.scene;
-    o.space_level = s->NumberOr("space_level", o.space_level, InRange(0, 1));
-    o.disk_level = s->NumberOr("disk_level", o.disk_level, InRange(0, 1));
-    o.limb_darkening = s->NumberOr("limb_darkening", o.limb_darkening, InRange(0, 1));
-    o.night_level = s->NumberOr("night_level", o.night_level, InRange(0, 1));
-    o.atmosphere_height_m = s->NumberOr("atmosphere_height_m", o.atmosphere_height_m, InRange(0, 200e3));
-    o.halo_level = s->NumberOr("halo_level", o.halo_level, InRange(0, 1));
-    o.halo_scale_height_m = s->NumberOr("halo_scale_height_m", o.halo_scale_height_m, InRange(1, 200e3));
-    if (s->Has("texture")) o.texture_path = (base_dir / s->String("texture")).string();
-    o.texture_strength = s->NumberOr("texture_strength", o.texture_strength, InRange(0, 1));
-    o.stars = s->IntegerOr("stars", 0, 0, 100000);
-    o.star_level = s->NumberOr("star_level", o.star_level, InRange(0, 1));
-  }
+  if (const auto t = root.OptionalChild("truth")) sc.truth = ReadTruth(*t);
+  if (const auto s = root.OptionalChild("scene")) ReadScene(*s, base_dir, &sc.scene);
   if (const auto n = root.OptionalChild("noise")) {
     n->RejectUnknown({"impulse_share", "additive_sigma", "multiplicative_sigma", "clutter"});
     sc.noise.impulse_share = n->NumberOr("impulse_share", 0, InRange(0, 0.5));

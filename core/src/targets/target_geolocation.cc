@@ -262,15 +262,33 @@ SinesResult EstimateByLawOfSines(const std::vector<TargetRay>& rays, const Sines
   return out;
 }
 
+namespace {
+
+// Dense QR to tight tolerances: a target problem has 3 to 6 unknowns.
+ceres::Solver::Options OptimalSolverOptions(int max_iterations) {
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = max_iterations;
+  o.function_tolerance = 1e-14;
+  o.parameter_tolerance = 1e-14;
+  o.gradient_tolerance = 1e-16;
+  o.logging_type = ceres::SILENT;
+  return o;
+}
+
+void CheckSharedRotationModel(const std::vector<TargetRay>& rays, const TargetErrorModel& model) {
+  if (!IsPsd(model.shared_rotation_cov_rad2))
+    throw TargetGeolocationError("error model: shared_rotation_cov is not a finite symmetric PSD matrix");
+  RequireCameraFrames(rays);
+}
+
+}  // namespace
+
 OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetErrorModel& model,
                               const OptimalOptions& options) {
   ValidateTargetRays(rays);
   const bool shared = HasSharedRotation(model);
-  if (shared) {
-    if (!IsPsd(model.shared_rotation_cov_rad2))
-      throw TargetGeolocationError("error model: shared_rotation_cov is not a finite symmetric PSD matrix");
-    RequireCameraFrames(rays);
-  }
+  if (shared) CheckSharedRotationModel(rays, model);
   const Eigen::Matrix3d prior_w = shared ? PriorWhitening(model) : Eigen::Matrix3d::Identity();
 
   OptimalResult out;
@@ -293,15 +311,8 @@ OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetEr
                                nullptr, rotation.data());
     else
       problem.SetParameterBlockConstant(rotation.data());
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = 1e-14;
-    solver_options.parameter_tolerance = 1e-14;
-    solver_options.gradient_tolerance = 1e-16;
-    solver_options.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
+    ceres::Solve(OptimalSolverOptions(options.max_iterations), &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
     if (!position.allFinite() || !rotation.allFinite())
       throw TargetGeolocationError("optimal estimator: the solution is not finite (" + summary.message + ")");
