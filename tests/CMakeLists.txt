@@ -7,6 +7,7 @@ add_executable(limbus_core_tests
   disk_end_to_end_test.cc
   disk_simulator_test.cc
   ellipse_fit_test.cc
+  report_io_test.cc
   imaging_geometry_test.cc
   metadata_test.cc
   reference_ellipse_test.cc

@@ -115,5 +115,15 @@ TEST(EllipseFit, DegenerateCasesReportInsteadOfThrowing) {
   EXPECT_TRUE(FitEllipse(hyperbola, FitMethod::kHalirFlusser).ok);
 }
 
+TEST(EllipseFit, OptionsCheckThemselves) {
+  EllipseFitOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.known_axis_ratio = 0.9;  // a/b < 1 is not an axis ratio of a/b with a the major axis
+  EXPECT_THROW(FitEllipse(Arc(kTruth, 0.0, 2 * kPi, 100), FitMethod::kKnownRatio, o), InputError);
+  o.known_axis_ratio = 1.0;
+  o.min_coverage_for_tilt_rad = 7.0;  // beyond 2 pi
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 }  // namespace
 }  // namespace limbus

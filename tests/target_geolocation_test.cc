@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
+#include "limbus/io/target_observations.h"
 
 namespace limbus {
 namespace {

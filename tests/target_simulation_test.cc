@@ -192,7 +192,7 @@ TEST(TargetSimulation, BadConfigurationNamesTheField) {
   TargetSimulationConfig c;
   c.focal_length_m = -1.0;
   try {
-    c.Validate();
+    c.Check();
     ADD_FAILURE();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("focal_length_m"), std::string::npos);
@@ -200,7 +200,7 @@ TEST(TargetSimulation, BadConfigurationNamesTheField) {
   EXPECT_THROW(TargetSimulationConfig::PaperTable(3), std::invalid_argument);
   c = TargetSimulationConfig();
   c.area_lat_deg = 85.0;
-  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  EXPECT_THROW(c.Check(), std::invalid_argument);
 }
 
 }  // namespace

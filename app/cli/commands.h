@@ -11,6 +11,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "limbus/io/target_observations.h"
+
 namespace limbus::app {
 
 // Bad command-line input: the message is printed and the exit status is 2.
@@ -36,7 +38,7 @@ std::string VersionReport();
 // Runs the target estimators (`method`: collinearity, sines, optimal or all)
 // on an observation file, prints each estimate to `os` and returns the
 // report `targets solve --report` writes (format "limbus-target-report").
-nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
+TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
 
 // Writes text to a file; InputError naming the file and `what` it is otherwise.
 void WriteTextFile(const std::string& path, const std::string& text, const std::string& what);

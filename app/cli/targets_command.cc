@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/ellipsoid.h"
+#include "limbus/io/target_observations.h"
 #include "limbus/simulation/target_simulation.h"
 #include "limbus/targets/target_geolocation.h"
 #include "viewer/viewer.h"
@@ -43,11 +44,6 @@ nlohmann::json MatrixJson(const Eigen::Matrix4d& m) {
   for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
   return rows;
 }
-nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
-}
 nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json TableJson(const TargetSigmaTable& t) {
@@ -76,7 +72,7 @@ void PrintComparison(std::ostream& os, const TargetSigmaTable& ours, const Targe
   }
 }
 
-int RunSimulateTargets(const SimulateTargetsOptions& o) {
+TargetSimulationConfig ConfigFromOptions(const SimulateTargetsOptions& o) {
   TargetSimulationConfig c = TargetSimulationConfig::PaperTable(o.table);
   c.variants = o.variants;
   if (o.seed) c.seed = *o.seed;
@@ -86,26 +82,19 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
   if (o.focal_length_m) c.focal_length_m = *o.focal_length_m;
   c.focal_length_rel_sigma = o.focal_length_error;
   try {
-    c.Validate();
+    c.Check();
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
 
-  const auto start = std::chrono::steady_clock::now();
-  int last_decile = -1;
-  const TargetSimulationResult result = SimulateTargetTables(c, [&](int done, int total) {
-    const int decile = 10 * done / total;
-    if (total >= 1000 && decile != last_decile) {
-      std::cerr << "targets simulate: " << done << " / " << total << " variants\n";
-      last_decile = decile;
-    }
-  });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return c;
+}
 
-  std::ostream& os = std::cout;
-  const auto& ex = result.areas[0].geometry.exposures;
-  os << "Table " << o.table << " of Tkachenko 2018: " << c.variants << " Monte Carlo variants, seed " << c.seed << ", "
+void PrintSetUp(std::ostream& os, int table, const TargetSimulationConfig& c, const TargetSimulationResult& result,
+                double seconds) {
+  os << "Table " << table << " of Tkachenko 2018: " << c.variants << " Monte Carlo variants, seed " << c.seed << ", "
      << std::fixed << std::setprecision(2) << seconds << " s\n";
+  const auto& ex = result.areas[0].geometry.exposures;
   os << std::setprecision(2) << "orbit: circular, " << c.altitude_m / 1e3 << " km, sun-synchronous (inclination "
      << result.inclination_deg << " deg), descending over " << c.area_lat_deg << " N " << c.area_lon_deg << " E\n";
   os << "exposures: " << c.exposures << ", " << result.interval_s << " s apart, pitch " << ex.front().pitch_deg
@@ -124,80 +113,119 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
   if (c.focal_length_rel_sigma > 0.0)
     os << "extra term, not in the paper's budget: focal-length error " << c.focal_length_rel_sigma * 100
        << " % per variant\n";
+}
 
+nlohmann::json ConfigJson(const TargetSimulationConfig& c, const TargetSimulationResult& result) {
+  return {{"altitude_m", c.altitude_m},
+          {"inclination_deg", result.inclination_deg},
+          {"area_lat_deg", c.area_lat_deg},
+          {"area_lon_deg", c.area_lon_deg},
+          {"exposures", c.exposures},
+          {"interval_s", result.interval_s},
+          {"schedule", c.schedule == ExposureSchedule::kKeepPitch ? "keep-pitch" : "keep-interval"},
+          {"focal_length_m", c.focal_length_m},
+          {"pixel_pitch_m", c.pixel_pitch_m},
+          {"tracker_sigma_arcsec", Vector3Json(c.tracker_sigma_arcsec)},
+          {"tracker_draw", c.tracker_draw == ErrorDraw::kPerExposure ? "per-exposure" : "per-variant"},
+          {"calibration", c.calibration == CalibrationMode::kGiven ? "given" : "simulated"},
+          {"calibration_rms_arcsec", Vector3Json(result.calibration_rms_arcsec)},
+          {"calibration_model_arcsec", Vector3Json(result.calibration_predicted_arcsec)},
+          {"gps_sigma_m", c.gps_sigma_m},
+          {"focal_length_rel_sigma", c.focal_length_rel_sigma}};
+}
+
+// One area: the three estimators' tables beside the paper's, a summary, and
+// its part of the report; appends the area's 16 total-error ratios sines/paper.
+nlohmann::json ReportArea(std::ostream& os, int paper_table, const AreaResult& ar, const TargetSigmaTable& paper,
+                          std::vector<double>* ratios) {
+  const std::pair<const char*, const TargetSigmaTable*> estimators[] = {
+      {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
+  for (const auto& [name, table] : estimators) {
+    os << "\nArea " << ar.geometry.name << " (" << std::setprecision(0) << ar.geometry.side_m / 1e3 << " km), " << name
+       << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(paper_table) + " is this method)" : "")
+       << "\n";
+    PrintComparison(os, *table, paper);
+  }
+  const Eigen::Matrix4d total_sines = ar.sines.Total(), total_paper = paper.Total();
+  const Eigen::Matrix4d total_ratio = total_sines.cwiseQuotient(total_paper);
+  ratios->insert(ratios->end(), total_ratio.data(), total_ratio.data() + 16);
+  const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
+  os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
+     << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal " << ar.optimal.Total()(2, 1)
+     << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao " << ar.cramer_rao.Total()(2, 1)
+     << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines " << total_sines(0, 3) << " m, paper "
+     << total_paper(0, 3) << " m\n";
+  os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
+     << " % (total error, over the 16 targets)\n";
+  os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
+     << ar.sines_degenerate_pairs << ", rays the optimal estimator rejected " << ar.optimal_rejected_rays << "\n";
+
+  nlohmann::json a;
+  a["side_m"] = ar.geometry.side_m;
+  a["collinearity_sines_max_relative_difference"] = estimator_gap;
+  a["collinearity"] = TableJson(ar.collinearity);
+  a["sines"] = TableJson(ar.sines);
+  a["optimal"] = TableJson(ar.optimal);
+  a["optimal_predicted"] = TableJson(ar.optimal_predicted);
+  a["cramer_rao"] = TableJson(ar.cramer_rao);
+  a["paper"] = TableJson(paper);
+  a["sines_pairs_per_target"] = ar.sines_pairs_per_target;
+  a["sines_degenerate_pairs"] = ar.sines_degenerate_pairs;
+  a["optimal_rejected_rays"] = ar.optimal_rejected_rays;
+  a["first_last_ray_angle_deg"] = ar.geometry.first_last_angle_deg;
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& t : ar.geometry.targets_m) targets.push_back(Vector3Json(t));
+  a["targets_m"] = targets;
+  nlohmann::json exposures = nlohmann::json::array();
+  for (const auto& e : ar.geometry.exposures)
+    exposures.push_back({{"time_s", e.time_s},
+                         {"pitch_deg", e.pitch_deg},
+                         {"roll_deg", e.roll_deg},
+                         {"camera_position_m", Vector3Json(e.camera_position_m)}});
+  a["exposures"] = exposures;
+  return a;
+}
+
+void WriteObservationFile(const SimulateTargetsOptions& o, const TargetSimulationConfig& c, std::ostream& os) {
+  const int area = o.obs_area == "A" ? 0 : 1;
+  const SimulatedPass pass = SimulatePass(c, area, o.obs_variant - 1);
+  TargetObservations obs;
+  obs.rays = pass.rays[o.obs_target - 1];
+  obs.model = pass.model;
+  obs.truth_m = pass.geometry.targets_m[o.obs_target - 1];
+  for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
+  obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " + std::to_string(o.obs_target) +
+             ", variant " + std::to_string(o.obs_variant);
+  WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
+  os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
+}
+
+int RunSimulateTargets(const SimulateTargetsOptions& o) {
+  const TargetSimulationConfig c = ConfigFromOptions(o);
+  const auto start = std::chrono::steady_clock::now();
+  int last_decile = -1;
+  const TargetSimulationResult result = SimulateTargetTables(c, [&](int done, int total) {
+    const int decile = 10 * done / total;
+    if (total >= 1000 && decile != last_decile) {
+      std::cerr << "targets simulate: " << done << " / " << total << " variants\n";
+      last_decile = decile;
+    }
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::ostream& os = std::cout;
+  PrintSetUp(os, o.table, c, result, seconds);
   nlohmann::json report;
   report["table"] = o.table;
   report["variants"] = c.variants;
   report["seed"] = c.seed;
   report["seconds"] = seconds;
   report["units"] = "metres; sigma_* are RMS errors in J (ECEF) over the variants; [r][c] is target 4c + r + 1";
-  report["config"] = {{"altitude_m", c.altitude_m},
-                      {"inclination_deg", result.inclination_deg},
-                      {"area_lat_deg", c.area_lat_deg},
-                      {"area_lon_deg", c.area_lon_deg},
-                      {"exposures", c.exposures},
-                      {"interval_s", result.interval_s},
-                      {"schedule", c.schedule == ExposureSchedule::kKeepPitch ? "keep-pitch" : "keep-interval"},
-                      {"focal_length_m", c.focal_length_m},
-                      {"pixel_pitch_m", c.pixel_pitch_m},
-                      {"tracker_sigma_arcsec", Vector3Json(c.tracker_sigma_arcsec)},
-                      {"tracker_draw", c.tracker_draw == ErrorDraw::kPerExposure ? "per-exposure" : "per-variant"},
-                      {"calibration", c.calibration == CalibrationMode::kGiven ? "given" : "simulated"},
-                      {"calibration_rms_arcsec", Vector3Json(result.calibration_rms_arcsec)},
-                      {"calibration_model_arcsec", Vector3Json(result.calibration_predicted_arcsec)},
-                      {"gps_sigma_m", c.gps_sigma_m},
-                      {"focal_length_rel_sigma", c.focal_length_rel_sigma}};
+  report["config"] = ConfigJson(c, result);
   std::vector<double> ratios;  // total error, law of sines / paper, both areas
   for (int area = 0; area < 2; ++area) {
     const AreaResult& ar = result.areas[area];
-    const TargetSigmaTable paper = PaperSigmaTable(o.table, area);
-    const std::pair<const char*, const TargetSigmaTable*> estimators[] = {
-        {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
-    for (const auto& [name, table] : estimators) {
-      os << "\nArea " << ar.geometry.name << " (" << std::setprecision(0) << ar.geometry.side_m / 1e3 << " km), "
-         << name
-         << (std::string(name) == "sines" ? " (paper's Table " + std::to_string(o.table) + " is this method)" : "")
-         << "\n";
-      PrintComparison(os, *table, paper);
-    }
-    const Eigen::Matrix4d total_sines = ar.sines.Total(), total_paper = paper.Total();
-    const Eigen::Matrix4d total_ratio = total_sines.cwiseQuotient(total_paper);
-    ratios.insert(ratios.end(), total_ratio.data(), total_ratio.data() + 16);
-    const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
-    os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
-       << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal "
-       << ar.optimal.Total()(2, 1) << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao "
-       << ar.cramer_rao.Total()(2, 1) << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines "
-       << total_sines(0, 3) << " m, paper " << total_paper(0, 3) << " m\n";
-    os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
-       << " % (total error, over the 16 targets)\n";
-    os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
-       << ar.sines_degenerate_pairs << ", rays the optimal estimator rejected " << ar.optimal_rejected_rays << "\n";
-
-    nlohmann::json a;
-    a["side_m"] = ar.geometry.side_m;
-    a["collinearity_sines_max_relative_difference"] = estimator_gap;
-    a["collinearity"] = TableJson(ar.collinearity);
-    a["sines"] = TableJson(ar.sines);
-    a["optimal"] = TableJson(ar.optimal);
-    a["optimal_predicted"] = TableJson(ar.optimal_predicted);
-    a["cramer_rao"] = TableJson(ar.cramer_rao);
-    a["paper"] = TableJson(paper);
-    a["sines_pairs_per_target"] = ar.sines_pairs_per_target;
-    a["sines_degenerate_pairs"] = ar.sines_degenerate_pairs;
-    a["optimal_rejected_rays"] = ar.optimal_rejected_rays;
-    a["first_last_ray_angle_deg"] = ar.geometry.first_last_angle_deg;
-    nlohmann::json targets = nlohmann::json::array();
-    for (const auto& t : ar.geometry.targets_m) targets.push_back(Vector3Json(t));
-    a["targets_m"] = targets;
-    nlohmann::json exposures = nlohmann::json::array();
-    for (const auto& e : ar.geometry.exposures)
-      exposures.push_back({{"time_s", e.time_s},
-                           {"pitch_deg", e.pitch_deg},
-                           {"roll_deg", e.roll_deg},
-                           {"camera_position_m", Vector3Json(e.camera_position_m)}});
-    a["exposures"] = exposures;
-    report["areas"][ar.geometry.name] = a;
+    report["areas"][ar.geometry.name] = ReportArea(os, o.table, ar, PaperSigmaTable(o.table, area), &ratios);
   }
   std::sort(ratios.begin(), ratios.end());
   const double median_ratio = 0.5 * (ratios[15] + ratios[16]);
@@ -208,19 +236,7 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
     WriteTextFile(o.report, report.dump(2) + "\n", "report");
     os << "\nwrote " << o.report << "\n";
   }
-  if (!o.write_obs.empty()) {
-    const int area = o.obs_area == "A" ? 0 : 1;
-    const SimulatedPass pass = SimulatePass(c, area, o.obs_variant - 1);
-    TargetObservations obs;
-    obs.rays = pass.rays[o.obs_target - 1];
-    obs.model = pass.model;
-    obs.truth_m = pass.geometry.targets_m[o.obs_target - 1];
-    for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
-    obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " +
-               std::to_string(o.obs_target) + ", variant " + std::to_string(o.obs_variant);
-    WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
-    os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
-  }
+  if (!o.write_obs.empty()) WriteObservationFile(o, c, os);
   return 0;
 }
 
@@ -237,31 +253,27 @@ void PrintEstimate(std::ostream& os, const std::string& name, const Eigen::Vecto
 
 }  // namespace
 
-nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os) {
+TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os) {
   const TargetObservations obs = LoadTargetObservations(obs_path);
   os << obs_path << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
-  nlohmann::json report;
-  report["format"] = "limbus-target-report";
-  report["version"] = 1;
-  report["observations"] = obs_path;
-  report["frame"] = "ecef";
+  TargetReport report;
+  report.observations = obs_path;
+  report.rays = obs.rays;
+  report.time_s = obs.time_s;
+  report.truth_m = obs.truth_m;
   const bool all = method == "all";
   if (all || method == "collinearity") {
-    const CollinearityResult r = EstimateByCollinearity(obs.rays);
-    PrintEstimate(os, "collinearity", r.position_m, obs.truth_m);
-    report["estimates"]["collinearity"] = {{"position_m", Vector3Json(r.position_m)}, {"rays_used", r.rays_used}};
+    report.collinearity = EstimateByCollinearity(obs.rays);
+    PrintEstimate(os, "collinearity", report.collinearity->position_m, obs.truth_m);
   }
   if (all || method == "sines") {
-    const SinesResult r = EstimateByLawOfSines(obs.rays);
+    const SinesResult& r = *(report.sines = EstimateByLawOfSines(obs.rays));
     PrintEstimate(os, "sines", r.position_m, obs.truth_m);
     os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate
        << " degenerate skipped\n";
-    report["estimates"]["sines"] = {{"position_m", Vector3Json(r.position_m)},
-                                    {"pairs_used", r.pairs_used},
-                                    {"pairs_degenerate", r.pairs_degenerate}};
   }
   if (all || method == "optimal") {
-    const OptimalResult r = EstimateOptimal(obs.rays, obs.model);
+    const OptimalResult& r = *(report.optimal = EstimateOptimal(obs.rays, obs.model));
     PrintEstimate(os, "optimal", r.position_m, obs.truth_m);
     const Eigen::Vector3d sigma = r.covariance_m2.diagonal().cwiseSqrt();
     os << std::setprecision(2) << "              sigma x " << sigma.x() << "  y " << sigma.y() << "  z " << sigma.z()
@@ -271,25 +283,7 @@ nlohmann::json SolveTargetObservations(const std::string& obs_path, const std::s
       for (int i : r.rejected_rays) os << " " << i << " (" << std::setprecision(1) << r.whitened_residuals[i] << ")";
       os << "\n";
     }
-    report["estimates"]["optimal"] = {{"position_m", Vector3Json(r.position_m)},
-                                      {"covariance_m2", Matrix3Json(r.covariance_m2)},
-                                      {"shared_rotation_arcsec", Vector3Json(r.shared_rotation_rad / kRadPerArcsec)},
-                                      {"rejected_rays", r.rejected_rays},
-                                      {"whitened_residuals", r.whitened_residuals},
-                                      {"chi2", r.chi2}};
   }
-  if (obs.truth_m) report["truth_m"] = Vector3Json(*obs.truth_m);
-  // The rays, for the viewer: where each camera was and where its ray points.
-  nlohmann::json rays = nlohmann::json::array();
-  for (size_t i = 0; i < obs.rays.size(); ++i) {
-    nlohmann::json r = {{"camera_position_m", Vector3Json(obs.rays[i].camera_position_m)},
-                        {"direction", Vector3Json(obs.rays[i].direction)}};
-    if (i < obs.time_s.size()) r["time_s"] = obs.time_s[i];
-    if (report["estimates"].contains("optimal"))
-      r["whitened_residual"] = report["estimates"]["optimal"]["whitened_residuals"][i];
-    rays.push_back(r);
-  }
-  report["rays"] = rays;
   return report;
 }
 
@@ -297,16 +291,16 @@ namespace {
 
 int RunSolve(const SolveOptions& o) {
   std::ostream& os = std::cout;
-  const nlohmann::json report = SolveTargetObservations(o.obs, o.method, os);
+  const TargetReport report = SolveTargetObservations(o.obs, o.method, os);
   if (!o.report.empty()) {
-    WriteTextFile(o.report, report.dump(2) + "\n", "report");
+    WriteTextFile(o.report, TargetReportToJson(report), "report");
     os << "wrote " << o.report << "\n";
   }
   if (!o.screenshot.empty()) {
     ViewOptions v;
     v.screenshot = o.screenshot;
     ParseSize(o.size, &v);
-    return ShowTargetScene(TargetSceneInputFromReport(report, o.obs), v);
+    return ShowTargetScene(TargetSceneInputFromReport(report), v);
   }
   return 0;
 }

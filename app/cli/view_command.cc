@@ -27,10 +27,10 @@ Command RegisterView(CLI::App& app) {
             const nlohmann::json document = ReadJsonFile(o->report, "report");
             const std::string format = ReportFormat(document, o->report);
             if (format == "limbus-target-report")
-              return ShowTargetScene(TargetSceneInputFromReport(document, o->report), *v);
+              return ShowTargetScene(TargetSceneInputFromReport(ParseTargetReport(document.dump(), o->report)), *v);
             if (format == "limbus-target-observations")  // a JSON of rays: solve it first
-              return ShowTargetScene(
-                  TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout), o->report), *v);
+              return ShowTargetScene(TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout)),
+                                     *v);
             return ShowDiskScene(SceneInputFromReportJson(document, o->report), *v);
           }};
 }

@@ -5,7 +5,6 @@
 #include <cstdio>
 
 #include <Eigen/Eigenvalues>
-#include <nlohmann/json.hpp>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -58,34 +57,24 @@ void AimCamera(vtkRenderer* r, const Eigen::Vector3d& focus, const Eigen::Vector
   r->ResetCameraClippingRange();
 }
 
-Eigen::Vector3d Vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
-
 }  // namespace
 
-TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& r, const std::string& path) {
-  if (!r.is_object() || r.value("format", "") != "limbus-target-report")
-    throw InputError(path + ": field 'format': expected \"limbus-target-report\" (written by limbus targets solve)");
+TargetSceneInput TargetSceneInputFromReport(const TargetReport& r) {
   TargetSceneInput in;
-  try {
-    for (const auto& ray : r.at("rays")) {
-      in.camera_positions_m.push_back(Vec3(ray.at("camera_position_m")));
-      in.directions.push_back(Vec3(ray.at("direction")));
-      if (ray.contains("whitened_residual")) in.whitened_residuals.push_back(ray["whitened_residual"].get<double>());
-    }
-    if (in.whitened_residuals.size() != in.camera_positions_m.size()) in.whitened_residuals.clear();
-    for (const auto& [method, e] : r.at("estimates").items()) in.estimates_m[method] = Vec3(e.at("position_m"));
-    if (r.contains("truth_m")) in.truth_m = Vec3(r["truth_m"]);
-    if (r["estimates"].contains("optimal")) {
-      Eigen::Matrix3d cov;
-      const auto& c = r["estimates"]["optimal"].at("covariance_m2");
-      for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) cov(i, k) = c.at(i).at(k).get<double>();
-      in.covariance_m2 = cov;
-    }
-    in.text_lines.push_back(r.value("observations", path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": a field of the report is missing or of the wrong type: " + e.what());
+  for (const auto& ray : r.rays) {
+    in.camera_positions_m.push_back(ray.camera_position_m);
+    in.directions.push_back(ray.direction);
   }
+  if (r.optimal && r.optimal->whitened_residuals.size() == r.rays.size())
+    in.whitened_residuals = r.optimal->whitened_residuals;
+  if (r.collinearity) in.estimates_m["collinearity"] = r.collinearity->position_m;
+  if (r.sines) in.estimates_m["sines"] = r.sines->position_m;
+  if (r.optimal) {
+    in.estimates_m["optimal"] = r.optimal->position_m;
+    in.covariance_m2 = r.optimal->covariance_m2;
+  }
+  in.truth_m = r.truth_m;
+  in.text_lines.push_back(r.observations);
   for (const auto& [method, p] : in.estimates_m) {
     char buf[160];
     if (in.truth_m)

@@ -13,7 +13,6 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
 #include <vtkActor.h>
 #include <vtkLegendBoxActor.h>
 #include <vtkPolyData.h>
@@ -21,6 +20,8 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkTextActor.h>
+
+#include "limbus/io/target_observations.h"
 
 namespace limbus::app {
 
@@ -34,8 +35,8 @@ struct TargetSceneInput {
   std::vector<std::string> text_lines;
 };
 
-// From a report written by `limbus targets solve --report`; `source` names it in messages.
-TargetSceneInput TargetSceneInputFromReport(const nlohmann::json& report, const std::string& source);
+// From what `limbus targets solve` found (in memory, or read back from its report).
+TargetSceneInput TargetSceneInputFromReport(const TargetReport& report);
 
 struct TargetScene {
   vtkSmartPointer<vtkRenderer> overview, zoom;

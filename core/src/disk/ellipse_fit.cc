@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "limbus/common/enum_names.h"
+#include "limbus/common/errors.h"
 #include "limbus/common/numeric_diff.h"
 #include "limbus/conventions.h"
 
@@ -366,6 +367,16 @@ std::vector<FitMethod> AllFitMethods() {
   return out;
 }
 
+void EllipseFitOptions::Check() const {
+  if (!(known_axis_ratio >= 1.0) || !std::isfinite(known_axis_ratio))
+    throw InputError("ellipse fit option 'known_axis_ratio': expected a finite number >= 1, got " +
+                     std::to_string(known_axis_ratio));
+  if (!(min_coverage_for_tilt_rad >= 0.0 && min_coverage_for_tilt_rad <= 2 * kPi))
+    throw InputError("ellipse fit option 'min_coverage_for_tilt_rad': expected [0, 2 pi], got " +
+                     std::to_string(min_coverage_for_tilt_rad));
+  if (!coverage_centre.allFinite()) throw InputError("ellipse fit option 'coverage_centre': expected finite numbers");
+}
+
 std::pair<double, double> PaperSemiAxesPlusMinus(double g, double c, double d, double e, double f) {
   const double num = 2.0 * (c * d * d + f * g * g + e * e - e * d * g - 4.0 * c * f);
   const double root = std::sqrt((1 - c) * (1 - c) + g * g);
@@ -385,6 +396,7 @@ double PositionAngleCoverage(const std::vector<Eigen::Vector2d>& points, const E
 }
 
 EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod method, const EllipseFitOptions& options) {
+  options.Check();
   EllipseFit fit;
   fit.method = method;
   if (points.size() < 6) {
@@ -402,10 +414,6 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
       out = FitPaperConic(points, *n);
       break;
     case FitMethod::kKnownRatio:
-      if (!(options.known_axis_ratio >= 1.0)) {
-        fit.message = "known axis ratio must be >= 1";
-        return fit;
-      }
       out = FitKnownRatio(points, *n, options);
       break;
     case FitMethod::kHalirFlusser:

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "limbus/conventions.h"
@@ -16,6 +17,16 @@ inline nlohmann::ordered_json EllipseJson(const Ellipse& e, const std::string& u
           {"semi_major_" + unit, e.semi_major},
           {"semi_minor_" + unit, e.semi_minor},
           {"tilt_deg", DegFromRad(e.tilt_rad)}};
+}
+
+// [x, y, z].
+inline nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// [[row 0], [row 1], [row 2]].
+inline nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
 }
 
 }  // namespace limbus::internal

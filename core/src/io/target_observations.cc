@@ -1,21 +1,75 @@
 // Reading and writing target observation files (docs/targets.md).
+#include "limbus/io/target_observations.h"
+
 #include <nlohmann/json.hpp>
 
 #include "io/json_reader.h"
+#include "io/json_writer.h"
 #include "limbus/conventions.h"
-#include "limbus/targets/target_geolocation.h"
 
 namespace limbus {
 namespace {
 
 using Reader = internal::JsonReader<TargetGeolocationError>;
+using ReportReader = internal::JsonReader<InputError>;
 
-nlohmann::json MatrixJson(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
+nlohmann::json EstimatesJson(const TargetReport& r) {
+  nlohmann::json estimates = nlohmann::json::object();
+  if (r.collinearity)
+    estimates["collinearity"] = {{"position_m", internal::Vector3Json(r.collinearity->position_m)},
+                                 {"rays_used", r.collinearity->rays_used}};
+  if (r.sines)
+    estimates["sines"] = {{"position_m", internal::Vector3Json(r.sines->position_m)},
+                          {"pairs_used", r.sines->pairs_used},
+                          {"pairs_degenerate", r.sines->pairs_degenerate}};
+  if (r.optimal)
+    estimates["optimal"] = {
+        {"position_m", internal::Vector3Json(r.optimal->position_m)},
+        {"covariance_m2", internal::Matrix3Json(r.optimal->covariance_m2)},
+        {"shared_rotation_arcsec", internal::Vector3Json(r.optimal->shared_rotation_rad / kRadPerArcsec)},
+        {"rejected_rays", r.optimal->rejected_rays},
+        {"whitened_residuals", r.optimal->whitened_residuals},
+        {"chi2", r.optimal->chi2}};
+  return estimates;
 }
-nlohmann::json VectorJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// The numbers of an array field, each checked by `rule`.
+std::vector<double> Numbers(const ReportReader& r, const std::string& key, size_t max_size,
+                            const internal::NumberRule& rule) {
+  std::vector<double> out;
+  for (const auto& e : r.Array(key, max_size)) {
+    if (!e.second->is_number() || !std::isfinite(e.second->get<double>()) || !rule.ok(e.second->get<double>()))
+      throw InputError(r.source() + ": field '" + e.first + "': expected " + rule.text + ", got " + e.second->dump());
+    out.push_back(e.second->get<double>());
+  }
+  return out;
+}
+
+void ReadEstimates(const ReportReader& estimates, TargetReport* out) {
+  using internal::AnyFinite;
+  if (const auto c = estimates.OptionalChild("collinearity")) {
+    out->collinearity = CollinearityResult{};
+    out->collinearity->position_m = c->Vector3("position_m", AnyFinite());
+    out->collinearity->rays_used = c->Integer("rays_used", 0, 1 << 30);
+  }
+  if (const auto s = estimates.OptionalChild("sines")) {
+    out->sines = SinesResult{};
+    out->sines->position_m = s->Vector3("position_m", AnyFinite());
+    out->sines->pairs_used = s->Integer("pairs_used", 0, 1 << 30);
+    out->sines->pairs_degenerate = s->Integer("pairs_degenerate", 0, 1 << 30);
+  }
+  if (const auto o = estimates.OptionalChild("optimal")) {
+    OptimalResult r;
+    r.position_m = o->Vector3("position_m", AnyFinite());
+    r.covariance_m2 = o->Matrix3("covariance_m2");
+    r.shared_rotation_rad = o->Vector3("shared_rotation_arcsec", AnyFinite()) * kRadPerArcsec;
+    for (double i : Numbers(*o, "rejected_rays", 1 << 24, internal::NonNegative()))
+      r.rejected_rays.push_back(static_cast<int>(i));
+    r.whitened_residuals = Numbers(*o, "whitened_residuals", 1 << 24, internal::NonNegative());
+    r.chi2 = o->Number("chi2", internal::NonNegative());
+    out->optimal = r;
+  }
+}
 
 }  // namespace
 
@@ -94,23 +148,66 @@ std::string TargetObservationsToJson(const TargetObservations& obs) {
   doc["version"] = 1;
   doc["frame"] = "ecef";
   if (!obs.name.empty()) doc["name"] = obs.name;
-  if (obs.truth_m) doc["truth_m"] = VectorJson(*obs.truth_m);
+  if (obs.truth_m) doc["truth_m"] = internal::Vector3Json(*obs.truth_m);
   if (obs.model.shared_rotation_cov_rad2.cwiseAbs().maxCoeff() > 0.0)
-    doc["shared_rotation_cov_rad2"] = MatrixJson(obs.model.shared_rotation_cov_rad2);
+    doc["shared_rotation_cov_rad2"] = internal::Matrix3Json(obs.model.shared_rotation_cov_rad2);
   nlohmann::json exposures = nlohmann::json::array();
   for (size_t i = 0; i < obs.rays.size(); ++i) {
     const TargetRay& r = obs.rays[i];
     nlohmann::json e;
     if (i < obs.time_s.size()) e["time_s"] = obs.time_s[i];
-    e["camera_position_m"] = VectorJson(r.camera_position_m);
-    e["position_cov_m2"] = MatrixJson(r.position_cov_m2);
-    e["direction"] = VectorJson(r.direction);
-    e["direction_cov_rad2"] = MatrixJson(r.direction_cov_rad2);
-    if (r.j_from_camera) e["j_from_camera"] = MatrixJson(*r.j_from_camera);
+    e["camera_position_m"] = internal::Vector3Json(r.camera_position_m);
+    e["position_cov_m2"] = internal::Matrix3Json(r.position_cov_m2);
+    e["direction"] = internal::Vector3Json(r.direction);
+    e["direction_cov_rad2"] = internal::Matrix3Json(r.direction_cov_rad2);
+    if (r.j_from_camera) e["j_from_camera"] = internal::Matrix3Json(*r.j_from_camera);
     exposures.push_back(e);
   }
   doc["exposures"] = exposures;
   return doc.dump(2) + "\n";
+}
+
+std::string TargetReportToJson(const TargetReport& r) {
+  nlohmann::json report;
+  report["format"] = "limbus-target-report";
+  report["version"] = 1;
+  report["observations"] = r.observations;
+  report["frame"] = "ecef";
+  report["estimates"] = EstimatesJson(r);
+  if (r.truth_m) report["truth_m"] = internal::Vector3Json(*r.truth_m);
+  // The rays, for the viewer: where each camera was and where its ray points.
+  nlohmann::json rays = nlohmann::json::array();
+  for (size_t i = 0; i < r.rays.size(); ++i) {
+    nlohmann::json ray = {{"camera_position_m", internal::Vector3Json(r.rays[i].camera_position_m)},
+                          {"direction", internal::Vector3Json(r.rays[i].direction)}};
+    if (i < r.time_s.size()) ray["time_s"] = r.time_s[i];
+    if (r.optimal && i < r.optimal->whitened_residuals.size())
+      ray["whitened_residual"] = r.optimal->whitened_residuals[i];
+    rays.push_back(ray);
+  }
+  report["rays"] = rays;
+  return report.dump(2) + "\n";
+}
+
+TargetReport ParseTargetReport(const std::string& json_text, const std::string& source) {
+  const nlohmann::json doc = ReportReader::ParseText(json_text, source);
+  const ReportReader root(doc, source);
+  if (root.String("format") != "limbus-target-report")
+    root.FailMessage("format", "expected \"limbus-target-report\" (written by limbus targets solve)");
+  TargetReport out;
+  out.observations = root.StringOr("observations", source);
+  ReadEstimates(root.Child("estimates"), &out);
+  if (root.Has("truth_m")) out.truth_m = root.Vector3("truth_m", internal::AnyFinite());
+  for (const auto& e : root.Array("rays", 1 << 24)) {
+    const ReportReader ray = root.Element(e);
+    TargetRay t;
+    t.camera_position_m = ray.Vector3("camera_position_m", internal::AnyFinite());
+    t.direction = ray.Vector3("direction", internal::AnyFinite());
+    if (ray.Has("time_s")) out.time_s.push_back(ray.Number("time_s", internal::AnyFinite()));
+    out.rays.push_back(t);
+  }
+  if (out.time_s.size() != out.rays.size()) out.time_s.clear();
+  return out;
 }
 
 }  // namespace limbus

@@ -239,7 +239,7 @@ TargetSimulationConfig TargetSimulationConfig::PaperTable(int table) {
   return c;
 }
 
-void TargetSimulationConfig::Validate() const {
+void TargetSimulationConfig::Check() const {
   auto fail = [](const std::string& field, const std::string& expected, double got) {
     std::ostringstream msg;
     msg << field << ": expected " << expected << ", got " << got;
@@ -302,7 +302,7 @@ TargetSigmaTable PaperSigmaTable(int table, int area) {
 }
 
 AreaGeometry BuildAreaGeometry(const TargetSimulationConfig& c, int area) {
-  c.Validate();
+  c.Check();
   if (area != 0 && area != 1) throw std::invalid_argument("area: expected 0 (A) or 1 (B)");
   const BodyEllipsoid wgs84 = BodyEllipsoid::Wgs84();
   const Eigen::Vector3d centre = wgs84.EcefFromGeodetic({RadFromDeg(c.area_lon_deg), RadFromDeg(c.area_lat_deg), 0.0});
@@ -412,7 +412,7 @@ SimulatedPass SimulatePass(const TargetSimulationConfig& c, int area, int varian
 
 TargetSimulationResult SimulateTargetTables(const TargetSimulationConfig& c,
                                             const std::function<void(int, int)>& progress) {
-  c.Validate();
+  c.Check();
   TargetSimulationResult result;
   result.config = c;
   result.calibration_predicted_arcsec = CalibrationModelCovariance(c).diagonal().cwiseSqrt() / kRadPerArcsec;

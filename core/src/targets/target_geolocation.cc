@@ -228,10 +228,21 @@ std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, 
   return pairs;
 }
 
+void SinesOptions::Check() const {
+  if (!(degenerate_angle_rad > 0.0 && degenerate_angle_rad < kPi) || !(min_angle_rad >= 0.0 && min_angle_rad < kPi))
+    throw TargetGeolocationError(
+        "law of sines options: degenerate_angle_rad must be in (0, pi) and min_angle_rad in [0, pi)");
+}
+
+void OptimalOptions::Check() const {
+  if (!(reject_whitened_residual > 0.0) || max_iterations < 1 || max_iterations > 10000)
+    throw TargetGeolocationError(
+        "optimal estimator options: reject_whitened_residual must be > 0 and max_iterations in [1, 10000]");
+}
+
 SinesResult EstimateByLawOfSines(const std::vector<TargetRay>& rays, const SinesOptions& options) {
   ValidateTargetRays(rays);
-  if (!(options.degenerate_angle_rad > 0.0) || !(options.min_angle_rad >= 0.0))
-    throw TargetGeolocationError("law of sines: the angle thresholds must be positive");
+  options.Check();
   SinesResult out;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const auto& [i, k] : SinesPairs(rays, options)) {
@@ -287,6 +298,7 @@ void CheckSharedRotationModel(const std::vector<TargetRay>& rays, const TargetEr
 OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetErrorModel& model,
                               const OptimalOptions& options) {
   ValidateTargetRays(rays);
+  options.Check();
   const bool shared = HasSharedRotation(model);
   if (shared) CheckSharedRotationModel(rays, model);
   const Eigen::Matrix3d prior_w = shared ? PriorWhitening(model) : Eigen::Matrix3d::Identity();

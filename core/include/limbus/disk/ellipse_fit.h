@@ -27,6 +27,8 @@
 
 #include <Eigen/Core>
 
+#include "limbus/common/errors.h"
+#include "limbus/conventions.h"
 #include "limbus/geometry/conic.h"
 
 namespace limbus {
@@ -39,12 +41,14 @@ std::vector<FitMethod> AllFitMethods();
 std::vector<std::pair<std::string, FitMethod>> FitMethodNames();  // for command-line choices
 
 struct EllipseFitOptions {
-  double known_axis_ratio = 1.0;                              // k = a/b for kKnownRatio, >= 1
-  double min_coverage_for_tilt_rad = 3.14159265358979323846;  // below this, kKnownRatio fixes the tilt to 0
-  bool fix_tilt_to_zero = false;                              // force it
+  double known_axis_ratio = 1.0;           // k = a/b for kKnownRatio, >= 1
+  double min_coverage_for_tilt_rad = kPi;  // below this, kKnownRatio fixes the tilt to 0
+  bool fix_tilt_to_zero = false;           // force it
   // Where position angles are measured from for the coverage test: the
   // reference ellipse's centre (the auxiliary plane's origin) by default.
   Eigen::Vector2d coverage_centre = Eigen::Vector2d::Zero();
+  // InputError unless known_axis_ratio >= 1, min_coverage_for_tilt_rad in [0, 2 pi] and the centre finite.
+  void Check() const;
 };
 
 struct EllipseFit {

@@ -97,7 +97,7 @@ struct TargetSimulationConfig {
   // The paper's set-up for Table 1 or 2 (the star tracker differs).
   static TargetSimulationConfig PaperTable(int table);
   // Throws std::invalid_argument naming the bad field.
-  void Validate() const;
+  void Check() const;
 };
 
 // sigma_x, sigma_y, sigma_z in J, metres, each 4x4 in the paper's layout:

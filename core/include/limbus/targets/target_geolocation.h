@@ -75,6 +75,8 @@ struct SinesOptions {
   SinesPairRule rule = SinesPairRule::kPaper;
   double min_angle_rad = 0.1745329251994;     // 10 deg, for kMinAngle
   double degenerate_angle_rad = 1.745329e-3;  // 0.1 deg: pairs below are skipped and counted
+  // TargetGeolocationError unless degenerate_angle_rad is in (0, pi) and min_angle_rad in [0, pi).
+  void Check() const;
 };
 
 struct SinesResult {
@@ -92,6 +94,8 @@ struct OptimalOptions {
   double reject_whitened_residual = 4.3;
   bool robust = true;
   int max_iterations = 50;
+  // TargetGeolocationError unless reject_whitened_residual > 0 and max_iterations in [1, 10000].
+  void Check() const;
 };
 
 struct OptimalResult {
@@ -123,20 +127,5 @@ Eigen::Matrix3d TargetCramerRaoBound(const std::vector<TargetRay>& rays, const E
 
 // The pair list of a rule, 0-based (i, k), before the degenerate test.
 std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, const SinesOptions& options);
-
-// A target's observations as a file (docs/targets.md): the rays, the error
-// model and, for simulated data, the true position.
-struct TargetObservations {
-  std::vector<TargetRay> rays;
-  TargetErrorModel model;
-  std::vector<double> time_s;              // per ray, optional (empty when absent)
-  std::optional<Eigen::Vector3d> truth_m;  // known for simulated data
-  std::string name;                        // free text, e.g. "area A target 7 variant 1"
-};
-
-// Throws TargetGeolocationError naming the file and the field.
-TargetObservations LoadTargetObservations(const std::filesystem::path& path);
-TargetObservations ParseTargetObservations(const std::string& json_text, const std::string& source);
-std::string TargetObservationsToJson(const TargetObservations& obs);
 
 }  // namespace limbus

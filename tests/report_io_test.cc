@@ -1,0 +1,142 @@
+// The report formats written and read by core (io/disk_report.h,
+// io/target_observations.h): a round trip returns what was written, and a
+// bad field is an error naming the file, the line or field.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/disk_report.h"
+#include "limbus/io/target_observations.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "small_scenarios.h"
+
+namespace limbus {
+namespace {
+
+std::filesystem::path TempFile(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("limbus_report_io_" + name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DiskReportIo, ReportAndPointsRoundTrip) {
+  const SimulatedDisk sim = SimulateDisk(test::SmallScenario());
+  const DiskPipelineOptions options;
+  const DiskReport report = RunDiskPipeline(sim.image, sim.metadata, options);
+  const auto points_path = std::filesystem::temp_directory_path() / "limbus_report_io_points.csv";
+  WritePointsCsv(report, points_path);
+  const std::vector<EdgePointRecord> read = ReadPointsCsv(points_path);
+  ASSERT_EQ(read.size(), report.points.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].flag, report.points[i].flag);
+    // Written with 10 significant digits: pixels to 1e-6 px, metres to 1e-9 relative.
+    EXPECT_NEAR(read[i].pixel.x(), report.points[i].pixel.x(), 1e-6);
+    EXPECT_NEAR(read[i].pixel.y(), report.points[i].pixel.y(), 1e-6);
+    EXPECT_NEAR(read[i].residual_m, report.points[i].residual_m, 1e-9 * 6.4e6);
+  }
+  const DiskReportSummary written = SummariseDiskReport(report, options, "disk.png", points_path.string());
+  const DiskReportSummary parsed =
+      ParseDiskReport(DiskReportToJson(report, sim.metadata, options, "disk.png", points_path.string()), "r.json");
+  EXPECT_EQ(parsed.image_path, "disk.png");
+  EXPECT_EQ(parsed.points_path, points_path.string());
+  EXPECT_EQ(parsed.fit_method, written.fit_method);
+  EXPECT_EQ(parsed.edge_mode, "area");
+  EXPECT_EQ(parsed.points_found, written.points_found);
+  EXPECT_EQ(parsed.points_kept, written.points_kept);
+  EXPECT_DOUBLE_EQ(parsed.corrections.pitch_arcsec, written.corrections.pitch_arcsec);
+  EXPECT_DOUBLE_EQ(parsed.corrections.altitude_m, written.corrections.altitude_m);
+  EXPECT_DOUBLE_EQ(parsed.fitted_image_px.semi_major, written.fitted_image_px.semi_major);
+  // Both views print the same text for the same result.
+  EXPECT_EQ(CorrectionTextLines(parsed), CorrectionTextLines(written));
+}
+
+TEST(DiskReportIo, BadPointsCsvNamesFileLineAndColumn) {
+  const std::string header = "column,line,aux_x_m,aux_y_m,flag,residual_m\n";
+  const auto nan_row = TempFile("nan.csv", header + "1,2,3,4,kept,5\nnan,2,3,4,kept,5\n");
+  const std::string nan_error = ErrorOf([&] { ReadPointsCsv(nan_row); });
+  EXPECT_NE(nan_error.find(nan_row.string() + ": line 3: column 'column'"), std::string::npos) << nan_error;
+  const auto text = TempFile("text.csv", header + "1,2,3,4,kept,abc\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointsCsv(text); }).find("column 'residual_m'"), std::string::npos);
+  const auto flag = TempFile("flag.csv", header + "1,2,3,4,maybe,5\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointsCsv(flag); }).find("column 'flag'"), std::string::npos);
+  const auto cells = TempFile("cells.csv", header + "1,2,3\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointsCsv(cells); }).find("expected 6 comma-separated cells"), std::string::npos);
+  const auto no_header = TempFile("header.csv", "1,2,3,4,kept,5\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointsCsv(no_header); }).find("line 1"), std::string::npos);
+}
+
+TEST(DiskReportIo, ReportWithAWrongFieldTypeNamesTheField) {
+  const std::string error = ErrorOf([] {
+    ParseDiskReport(R"({"format": "limbus-disk-report", "image": 3})", "bad.json");
+  });
+  EXPECT_NE(error.find("bad.json: field 'image'"), std::string::npos) << error;
+}
+
+TEST(DiskPipelineOptions, CheckNamesTheFieldAndRange) {
+  EXPECT_NO_THROW(DiskPipelineOptions().Check());
+  DiskPipelineOptions o;
+  o.limb_height_m = std::nan("");
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("'limb_height_m': expected a number in [0, 200000] m"), std::string::npos);
+  o = {};
+  o.polynomial_degree = 6;
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("'polynomial_degree'"), std::string::npos);
+  // The pipeline checks them too: a library user gets the CLI's error.
+  const SimulatedDisk sim = SimulateDisk(test::SmallScenario());
+  EXPECT_THROW(RunDiskPipeline(sim.image, sim.metadata, o), InputError);
+}
+
+TEST(TargetReportIo, RoundTrip) {
+  TargetReport r;
+  r.observations = "obs.json";
+  for (int i = 0; i < 3; ++i) {
+    TargetRay ray;
+    ray.camera_position_m = Eigen::Vector3d(7e6 + i, 1e5 * i, 2e5);
+    ray.direction = Eigen::Vector3d(1, 0.1 * i, 0).normalized();
+    r.rays.push_back(ray);
+    r.time_s.push_back(8.5 * i);
+  }
+  r.collinearity = CollinearityResult{Eigen::Vector3d(1, 2, 3), 3, 0.5};
+  r.sines = SinesResult{Eigen::Vector3d(4, 5, 6), 1, 2, 2};
+  OptimalResult o;
+  o.position_m = Eigen::Vector3d(7, 8, 9);
+  o.covariance_m2 << 4, 1, 0, 1, 9, 2, 0, 2, 16;
+  o.shared_rotation_rad = Eigen::Vector3d(1e-5, -2e-5, 3e-4);
+  o.rejected_rays = {2};
+  o.whitened_residuals = {0.5, 1.5, 9.0};
+  o.chi2 = 2.5;
+  r.optimal = o;
+  r.truth_m = Eigen::Vector3d(7.5, 8.5, 9.5);
+  const TargetReport back = ParseTargetReport(TargetReportToJson(r), "t.json");
+  EXPECT_EQ(back.observations, "obs.json");
+  ASSERT_EQ(back.rays.size(), 3u);
+  EXPECT_EQ(back.rays[2].camera_position_m, r.rays[2].camera_position_m);
+  EXPECT_EQ(back.rays[1].direction, r.rays[1].direction);
+  EXPECT_EQ(back.time_s, r.time_s);
+  ASSERT_TRUE(back.collinearity && back.sines && back.optimal && back.truth_m);
+  EXPECT_EQ(back.collinearity->rays_used, 3);
+  EXPECT_EQ(back.sines->pairs_degenerate, 2);
+  EXPECT_EQ(back.optimal->covariance_m2, o.covariance_m2);
+  EXPECT_NEAR((back.optimal->shared_rotation_rad - o.shared_rotation_rad).norm(), 0.0, 1e-18);
+  EXPECT_EQ(back.optimal->rejected_rays, o.rejected_rays);
+  EXPECT_EQ(back.optimal->whitened_residuals, o.whitened_residuals);
+  EXPECT_EQ(*back.truth_m, *r.truth_m);
+  // A report of one method reads back with the others absent.
+  r.sines.reset();
+  r.optimal.reset();
+  const TargetReport one = ParseTargetReport(TargetReportToJson(r), "t.json");
+  EXPECT_TRUE(one.collinearity && !one.sines && !one.optimal);
+}
+
+}  // namespace
+}  // namespace limbus
