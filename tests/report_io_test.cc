@@ -77,9 +77,8 @@ TEST(DiskReportIo, BadPointsCsvNamesFileLineAndColumn) {
 }
 
 TEST(DiskReportIo, ReportWithAWrongFieldTypeNamesTheField) {
-  const std::string error = ErrorOf([] {
-    ParseDiskReport(R"({"format": "limbus-disk-report", "image": 3})", "bad.json");
-  });
+  const std::string error =
+      ErrorOf([] { ParseDiskReport(R"({"format": "limbus-disk-report", "image": 3})", "bad.json"); });
   EXPECT_NE(error.find("bad.json: field 'image'"), std::string::npos) << error;
 }
 

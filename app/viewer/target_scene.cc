@@ -92,23 +92,34 @@ TargetSceneInput TargetSceneInputFromReport(const TargetReport& r) {
   return in;
 }
 
-TargetScene BuildTargetScene(const TargetSceneInput& in) {
-  if (in.camera_positions_m.empty() || in.camera_positions_m.size() != in.directions.size())
-    throw InputError("target scene: no rays (or positions and directions of different counts)");
-  if (in.estimates_m.empty()) throw InputError("target scene: no estimate");
-  TargetScene s;
+namespace {
+
+// The reference point, the local east-north-up frame there, the markers in it
+// and the zoom's extent (a few times the largest distance between the markers).
+void SetLocalFrame(const TargetSceneInput& in, TargetScene* scene) {
+  TargetScene& s = *scene;
   s.origin_m = in.estimates_m.count("optimal") ? in.estimates_m.at("optimal") : in.estimates_m.begin()->second;
   // Local east-north-up at the reference point.
   const Geodetic g = BodyEllipsoid::Wgs84().GeodeticFromEcef(s.origin_m);
   const double sl = std::sin(g.lon_rad), cl = std::cos(g.lon_rad), sp = std::sin(g.lat_rad), cp = std::cos(g.lat_rad);
   s.enu_from_ecef << -sl, cl, 0, -sp * cl, -sp * sl, cp, cp * cl, cp * sl, sp;
-  auto enu = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return s.enu_from_ecef * (p - s.origin_m); };
+  std::map<std::string, Eigen::Vector3d> markers = in.estimates_m;
+  if (in.truth_m) markers["truth"] = *in.truth_m;
+  double spread = 5.0;
+  for (const auto& [name, p] : markers) {
+    s.marker_enu_m[name] = s.enu_from_ecef * (p - s.origin_m);
+    spread = std::max(spread, s.marker_enu_m[name].norm());
+  }
+  if (in.covariance_m2) spread = std::max(spread, std::sqrt(in.covariance_m2->diagonal().maxCoeff()) * 3.0);
+  s.zoom_half_width_m = 2.0 * spread;
+}
 
+// The track and rays in km (overview) and the rays across the zoom box in m,
+// each ray's cell scalar its whitened residual.
+void BuildRayGeometry(const TargetSceneInput& in, TargetScene* scene) {
+  TargetScene& s = *scene;
   const size_t n = in.camera_positions_m.size();
-  double max_res = 3.0;
-  for (double r : in.whitened_residuals) max_res = std::max(max_res, std::isfinite(r) ? r : 0.0);
-  auto lut = ResidualColours(max_res);
-
+  auto enu = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return s.enu_from_ecef * (p - s.origin_m); };
   // Overview, in km: the track and each ray from the camera to the reference point's depth.
   auto track_pts = vtkSmartPointer<vtkPoints>::New();
   auto track_lines = vtkSmartPointer<vtkCellArray>::New();
@@ -120,17 +131,6 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
   auto near_lines = vtkSmartPointer<vtkCellArray>::New();
   auto near_res = vtkSmartPointer<vtkDoubleArray>::New();
   near_res->SetName("whitened_residual");
-
-  // The zoom's extent: a few times the largest distance between the markers.
-  std::map<std::string, Eigen::Vector3d> markers = in.estimates_m;
-  if (in.truth_m) markers["truth"] = *in.truth_m;
-  double spread = 5.0;
-  for (const auto& [name, p] : markers) {
-    s.marker_enu_m[name] = enu(p);
-    spread = std::max(spread, s.marker_enu_m[name].norm());
-  }
-  if (in.covariance_m2) spread = std::max(spread, std::sqrt(in.covariance_m2->diagonal().maxCoeff()) * 3.0);
-  s.zoom_half_width_m = 2.0 * spread;
 
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d cam = enu(in.camera_positions_m[i]);
@@ -170,70 +170,45 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
   s.near_rays->SetPoints(near_pts);
   s.near_rays->SetLines(near_lines);
   s.near_rays->GetCellData()->SetScalars(near_res);
+}
 
-  auto ray_actor = [&](vtkPolyData* poly) {
-    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    mapper->SetInputData(poly);
-    mapper->SetLookupTable(lut);
-    mapper->SetScalarModeToUseCellData();
-    mapper->SetScalarRange(0.0, max_res);
-    auto actor = vtkSmartPointer<vtkActor>::New();
-    actor->SetMapper(mapper);
-    actor->GetProperty()->SetLineWidth(2.0f);
-    actor->GetProperty()->LightingOff();
-    return actor;
-  };
+vtkSmartPointer<vtkActor> RayActor(vtkPolyData* poly, vtkLookupTable* lut, double max_residual) {
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetLookupTable(lut);
+  mapper->SetScalarModeToUseCellData();
+  mapper->SetScalarRange(0.0, max_residual);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetLineWidth(2.0f);
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
 
-  s.overview = vtkSmartPointer<vtkRenderer>::New();
-  s.overview->SetBackground(0.05, 0.05, 0.08);
-  auto track_actor = FlatActor(s.track, {1.0, 1.0, 1.0}, 2.0, 6.0);
-  s.overview->AddActor(track_actor);
-  s.overview->AddActor(ray_actor(s.rays));
-  auto target_glyph = vtkSmartPointer<vtkSphereSource>::New();
-  target_glyph->SetRadius(5.0);  // km
-  target_glyph->Update();
-  s.overview->AddActor(FlatActor(target_glyph->GetOutput(), kOptimalColour));
+// 1-sigma ellipsoid of the optimal estimate, in the local frame.
+vtkSmartPointer<vtkPolyData> ErrorEllipsoid(const TargetScene& s, const Eigen::Matrix3d& covariance_m2) {
+  const Eigen::Matrix3d cov_enu = s.enu_from_ecef * covariance_m2 * s.enu_from_ecef.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov_enu);
+  const Eigen::Matrix3d axes = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  auto unit = vtkSmartPointer<vtkSphereSource>::New();
+  unit->SetRadius(1.0);
+  unit->SetThetaResolution(32);
+  unit->SetPhiResolution(16);
+  auto transform = vtkSmartPointer<vtkTransform>::New();
+  const Eigen::Vector3d c = s.marker_enu_m.count("optimal") ? s.marker_enu_m.at("optimal") : Eigen::Vector3d::Zero();
+  double m[16] = {axes(0, 0), axes(0, 1), axes(0, 2), c.x(), axes(1, 0), axes(1, 1), axes(1, 2), c.y(),
+                  axes(2, 0), axes(2, 1), axes(2, 2), c.z(), 0,          0,          0,          1};
+  transform->SetMatrix(m);
+  auto filter = vtkSmartPointer<vtkTransformPolyDataFilter>::New();
+  filter->SetInputConnection(unit->GetOutputPort());
+  filter->SetTransform(transform);
+  filter->Update();
+  return filter->GetOutput();
+}
 
-  s.zoom = vtkSmartPointer<vtkRenderer>::New();
-  s.zoom->SetBackground(0.08, 0.08, 0.1);
-  s.zoom->AddActor(ray_actor(s.near_rays));
-  const double marker_r = s.zoom_half_width_m / 30.0;
-  for (const MarkerStyle& m : kMarkers) {
-    const auto it = s.marker_enu_m.find(m.name);
-    if (it == s.marker_enu_m.end()) continue;
-    auto sphere = vtkSmartPointer<vtkSphereSource>::New();
-    sphere->SetCenter(it->second.data());
-    sphere->SetRadius(marker_r);
-    sphere->SetThetaResolution(16);
-    sphere->SetPhiResolution(16);
-    sphere->Update();
-    s.zoom->AddActor(FlatActor(sphere->GetOutput(), m.colour));
-  }
-  if (in.covariance_m2) {
-    // 1-sigma ellipsoid of the optimal estimate, in the local frame.
-    const Eigen::Matrix3d cov_enu = s.enu_from_ecef * *in.covariance_m2 * s.enu_from_ecef.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov_enu);
-    const Eigen::Matrix3d axes = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-    auto unit = vtkSmartPointer<vtkSphereSource>::New();
-    unit->SetRadius(1.0);
-    unit->SetThetaResolution(32);
-    unit->SetPhiResolution(16);
-    auto transform = vtkSmartPointer<vtkTransform>::New();
-    const Eigen::Vector3d c = s.marker_enu_m.count("optimal") ? s.marker_enu_m.at("optimal") : Eigen::Vector3d::Zero();
-    double m[16] = {axes(0, 0), axes(0, 1), axes(0, 2), c.x(), axes(1, 0), axes(1, 1), axes(1, 2), c.y(),
-                    axes(2, 0), axes(2, 1), axes(2, 2), c.z(), 0,          0,          0,          1};
-    transform->SetMatrix(m);
-    auto filter = vtkSmartPointer<vtkTransformPolyDataFilter>::New();
-    filter->SetInputConnection(unit->GetOutputPort());
-    filter->SetTransform(transform);
-    filter->Update();
-    s.ellipsoid = filter->GetOutput();
-    auto actor = FlatActor(s.ellipsoid, kOptimalColour);
-    actor->GetProperty()->SetRepresentationToWireframe();
-    actor->GetProperty()->SetOpacity(0.5);
-    s.zoom->AddActor(actor);
-  }
-
+// The scalar bar, the legend and the text panel.
+void AddAnnotations(const TargetSceneInput& in, vtkLookupTable* lut, TargetScene* scene) {
+  TargetScene& s = *scene;
   s.scalar_bar = vtkSmartPointer<vtkScalarBarActor>::New();
   s.scalar_bar->SetLookupTable(lut);
   s.scalar_bar->SetTitle("residual (sigma)");
@@ -266,9 +241,13 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
   s.text->GetTextProperty()->SetColor(1, 1, 1);
   s.text->SetPosition(8, 8);
   s.zoom->AddActor2D(s.text);
+}
 
-  // Fixed cameras: the overview from the side of the track (perpendicular to
-  // it, horizontal), the zoom from above and to the south-east.
+// Fixed cameras: the overview from the side of the track (perpendicular to
+// it, horizontal), the zoom from above and to the south-east.
+void AimCameras(const TargetSceneInput& in, TargetScene* scene) {
+  TargetScene& s = *scene;
+  auto enu = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return s.enu_from_ecef * (p - s.origin_m); };
   const Eigen::Vector3d first = enu(in.camera_positions_m.front()) / 1e3,
                         last = enu(in.camera_positions_m.back()) / 1e3;
   Eigen::Vector3d along = last - first;
@@ -280,6 +259,55 @@ TargetScene BuildTargetScene(const TargetSceneInput& in) {
   AimCamera(s.overview, Eigen::Vector3d(mid.x(), mid.y(), 0.5 * mid.z()), side, Eigen::Vector3d::UnitZ(), half);
   AimCamera(s.zoom, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.6, -0.8, 1.2), Eigen::Vector3d::UnitZ(),
             s.zoom_half_width_m);
+}
+
+}  // namespace
+
+TargetScene BuildTargetScene(const TargetSceneInput& in) {
+  if (in.camera_positions_m.empty() || in.camera_positions_m.size() != in.directions.size())
+    throw InputError("target scene: no rays (or positions and directions of different counts)");
+  if (in.estimates_m.empty()) throw InputError("target scene: no estimate");
+  TargetScene s;
+  SetLocalFrame(in, &s);
+  BuildRayGeometry(in, &s);
+  double max_res = 3.0;
+  for (double r : in.whitened_residuals) max_res = std::max(max_res, std::isfinite(r) ? r : 0.0);
+  auto lut = ResidualColours(max_res);
+
+  s.overview = vtkSmartPointer<vtkRenderer>::New();
+  s.overview->SetBackground(0.05, 0.05, 0.08);
+  auto track_actor = FlatActor(s.track, {1.0, 1.0, 1.0}, 2.0, 6.0);
+  s.overview->AddActor(track_actor);
+  s.overview->AddActor(RayActor(s.rays, lut, max_res));
+  auto target_glyph = vtkSmartPointer<vtkSphereSource>::New();
+  target_glyph->SetRadius(5.0);  // km
+  target_glyph->Update();
+  s.overview->AddActor(FlatActor(target_glyph->GetOutput(), kOptimalColour));
+
+  s.zoom = vtkSmartPointer<vtkRenderer>::New();
+  s.zoom->SetBackground(0.08, 0.08, 0.1);
+  s.zoom->AddActor(RayActor(s.near_rays, lut, max_res));
+  const double marker_r = s.zoom_half_width_m / 30.0;
+  for (const MarkerStyle& m : kMarkers) {
+    const auto it = s.marker_enu_m.find(m.name);
+    if (it == s.marker_enu_m.end()) continue;
+    auto sphere = vtkSmartPointer<vtkSphereSource>::New();
+    sphere->SetCenter(it->second.data());
+    sphere->SetRadius(marker_r);
+    sphere->SetThetaResolution(16);
+    sphere->SetPhiResolution(16);
+    sphere->Update();
+    s.zoom->AddActor(FlatActor(sphere->GetOutput(), m.colour));
+  }
+  if (in.covariance_m2) {
+    s.ellipsoid = ErrorEllipsoid(s, *in.covariance_m2);
+    auto actor = FlatActor(s.ellipsoid, kOptimalColour);
+    actor->GetProperty()->SetRepresentationToWireframe();
+    actor->GetProperty()->SetOpacity(0.5);
+    s.zoom->AddActor(actor);
+  }
+  AddAnnotations(in, lut, &s);
+  AimCameras(in, &s);
   return s;
 }
 
