@@ -84,44 +84,46 @@ std::pair<double, double> WindowLevelFromHistogram(const cv::Mat& image) {
   return {hi - lo, 0.5 * (hi + lo)};
 }
 
-DiskScene BuildDiskScene(const DiskSceneInput& in) {
-  DiskScene scene;
-  scene.renderer = vtkSmartPointer<vtkRenderer>::New();
-  scene.renderer->SetBackground(0.05, 0.05, 0.08);
+namespace {
 
-  // The image, flipped so that line 0 is at the top (y = 0) and line n at y = -n.
-  if (!in.image.empty()) {
-    cv::Mat grey16;
-    in.image.convertTo(grey16, CV_16U);  // 8-bit values stay 0..255; window/level comes from the same values
-    auto data = vtkSmartPointer<vtkImageData>::New();
-    data->SetDimensions(grey16.cols, grey16.rows, 1);
-    data->SetOrigin(0.0, -(grey16.rows - 1.0), 0.0);
-    data->AllocateScalars(VTK_UNSIGNED_SHORT, 1);
-    auto* dst = static_cast<std::uint16_t*>(data->GetScalarPointer());
-    for (int r = 0; r < grey16.rows; ++r) {
-      const std::uint16_t* src = grey16.ptr<std::uint16_t>(grey16.rows - 1 - r);
-      std::copy(src, src + grey16.cols, dst + static_cast<size_t>(r) * static_cast<size_t>(grey16.cols));
-    }
-    std::tie(scene.window, scene.level) = WindowLevelFromHistogram(in.image);
-    auto wl = vtkSmartPointer<vtkImageMapToWindowLevelColors>::New();
-    wl->SetInputData(data);
-    wl->SetWindow(scene.window);
-    wl->SetLevel(scene.level);
-    wl->SetOutputFormatToRGB();
-    scene.image_actor = vtkSmartPointer<vtkImageActor>::New();
-    scene.image_actor->GetMapper()->SetInputConnection(wl->GetOutputPort());
-    scene.image_actor->InterpolateOff();
-    scene.renderer->AddActor(scene.image_actor);
+// The image, flipped so that line 0 is at the top (y = 0) and line n at y = -n,
+// grey from the histogram's window and level.
+void AddImage(const cv::Mat& image, DiskScene* out) {
+  DiskScene& scene = *out;
+  if (image.empty()) return;
+  cv::Mat grey16;
+  image.convertTo(grey16, CV_16U);  // 8-bit values stay 0..255; window/level comes from the same values
+  auto data = vtkSmartPointer<vtkImageData>::New();
+  data->SetDimensions(grey16.cols, grey16.rows, 1);
+  data->SetOrigin(0.0, -(grey16.rows - 1.0), 0.0);
+  data->AllocateScalars(VTK_UNSIGNED_SHORT, 1);
+  auto* dst = static_cast<std::uint16_t*>(data->GetScalarPointer());
+  for (int r = 0; r < grey16.rows; ++r) {
+    const std::uint16_t* src = grey16.ptr<std::uint16_t>(grey16.rows - 1 - r);
+    std::copy(src, src + grey16.cols, dst + static_cast<size_t>(r) * static_cast<size_t>(grey16.cols));
   }
+  std::tie(scene.window, scene.level) = WindowLevelFromHistogram(image);
+  auto wl = vtkSmartPointer<vtkImageMapToWindowLevelColors>::New();
+  wl->SetInputData(data);
+  wl->SetWindow(scene.window);
+  wl->SetLevel(scene.level);
+  wl->SetOutputFormatToRGB();
+  scene.image_actor = vtkSmartPointer<vtkImageActor>::New();
+  scene.image_actor->GetMapper()->SetInputConnection(wl->GetOutputPort());
+  scene.image_actor->InterpolateOff();
+  scene.renderer->AddActor(scene.image_actor);
+}
 
-  // Ellipses: fitted solid yellow, reference dashed cyan.
+// Ellipses (fitted solid yellow, reference dashed cyan), their centres and
+// the correction vector (reference -> fitted), magnified to a tenth of the
+// disk radius so that a sub-pixel shift can be seen.
+void AddEllipses(const DiskSceneInput& in, DiskScene* out) {
+  DiskScene& scene = *out;
   scene.fitted_ellipse = Polyline(EllipsePixels(in.fitted_px), true);
   scene.reference_ellipse = Polyline(EllipsePixels(in.reference_px), true, 6);
   scene.layer_actors["fitted"] = FlatActor(scene.fitted_ellipse, {1.0, 0.9, 0.1}, 2.0);
   scene.layer_actors["reference"] = FlatActor(scene.reference_ellipse, {0.2, 0.85, 1.0}, 2.0);
 
-  // Centres and the correction vector (reference -> fitted), magnified to a
-  // tenth of the disk radius so that a sub-pixel shift can be seen.
   const Eigen::Vector2d shift = in.fitted_px.centre - in.reference_px.centre;
   const double target = 0.1 * in.reference_px.semi_major;
   scene.correction_magnification = shift.norm() > 1e-9 ? std::max(1.0, target / shift.norm()) : 1.0;
@@ -146,8 +148,11 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     poly->GetLines()->InsertNextCell(2, ids);
     scene.layer_actors[name] = FlatActor(poly, colour, 2.0);
   }
+}
 
-  // Edge points, one layer per flag.
+// Edge points, one layer per flag.
+void AddPointLayers(const DiskSceneInput& in, DiskScene* out) {
+  DiskScene& scene = *out;
   for (const auto& style : PointLayerStyles()) {
     auto points = vtkSmartPointer<vtkPoints>::New();
     auto verts = vtkSmartPointer<vtkCellArray>::New();
@@ -163,9 +168,10 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     scene.points[style.flag] = poly;
     scene.layer_actors[style.flag] = FlatActor(poly, style.colour, 1.0, style.flag == "kept" ? 2.0 : 3.0);
   }
-  for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
+}
 
-  // Insets: top, right, bottom, left as shown (line 0 at the top), and the worst kept point.
+// Insets: top, right, bottom, left as shown (line 0 at the top), and the worst kept point.
+std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
   const Ellipse& f = in.fitted_px;
   auto extreme = [&](const Eigen::Vector2d& towards) {  // the ellipse point furthest that way
     Eigen::Vector2d best = f.PointAt(0.0);
@@ -175,7 +181,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
     }
     return best;
   };
-  scene.insets = {
+  std::vector<DiskScene::Inset> insets = {
       {"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
   const ScenePoint* worst = nullptr;
   for (const auto& p : in.points)
@@ -183,10 +189,15 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   if (worst) {
     char label[96];
     std::snprintf(label, sizeof label, "worst kept: %.0f m", worst->residual_m);
-    scene.insets.push_back({label, worst->pixel});
+    insets.push_back({label, worst->pixel});
   }
 
-  // Legend: the two ellipses, the vector, then each point layer with its count.
+  return insets;
+}
+
+// Legend: the two ellipses, the vector, then each point layer with its count; the text panel.
+void AddLegendAndText(const DiskSceneInput& in, DiskScene* out) {
+  DiskScene& scene = *out;
   std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}},
                                       {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
   char buf[160];
@@ -210,6 +221,20 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   scene.text->GetTextProperty()->SetFontFamilyToCourier();
   scene.text->SetPosition(10, 10);
   scene.renderer->AddActor2D(scene.text);
+}
+
+}  // namespace
+
+DiskScene BuildDiskScene(const DiskSceneInput& in) {
+  DiskScene scene;
+  scene.renderer = vtkSmartPointer<vtkRenderer>::New();
+  scene.renderer->SetBackground(0.05, 0.05, 0.08);
+  AddImage(in.image, &scene);
+  AddEllipses(in, &scene);
+  AddPointLayers(in, &scene);
+  for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
+  scene.insets = Insets(in);
+  AddLegendAndText(in, &scene);
   return scene;
 }
 
