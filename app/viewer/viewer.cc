@@ -258,49 +258,25 @@ int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
   return 0;
 }
 
-int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
-  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
-  const PluginRegistry plugins = PluginRegistry::LoadDefault();
-  for (const auto& r : plugins.rejected())
-    std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
-  std::vector<std::string> overlay_names = o.default_overlays ? plugins.DefaultOverlays() : std::vector<std::string>{};
-  overlay_names.insert(overlay_names.end(), o.overlays.begin(), o.overlays.end());
-  const std::vector<OverlayResult> overlays =
-      RunOverlays(input, plugins, overlay_names);  // InputError before any window
-  DiskScene scene = BuildDiskScene(input);
-  AddOverlaysToScene(scene, overlays);
-  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
-  auto window = vtkSmartPointer<vtkRenderWindow>::New();
-  window->SetMultiSamples(0);
-  window->SetSize(o.width_px, o.height_px);
-  window->AddRenderer(scene.renderer);
-  window->SetWindowName("limbus: disk result");
-  // Layout: the whole image above, a row of magnified limb insets below.
-  constexpr double kInsetRow = 0.2;
-  scene.renderer->SetViewport(0.0, kInsetRow, 1.0, 1.0);
-  auto aim = [](vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height) {
-    vtkCamera* camera = r->GetActiveCamera();
-    camera->ParallelProjectionOn();
-    camera->SetFocalPoint(centre_world.x(), centre_world.y(), 0.0);
-    camera->SetPosition(centre_world.x(), centre_world.y(), 1000.0);
-    camera->SetViewUp(0, 1, 0);
-    camera->SetParallelScale(half_height);
-    r->ResetCameraClippingRange();
-  };
-  // Fixed camera: the whole image, parallel projection.
-  const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
-  const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
-  aim(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
-  // Residual against position angle, kept and rejected points, over the main view's lower right.
-  vtkSmartPointer<vtkRenderer> chart_renderer = ResidualChartRenderer(input, o);
-  chart_renderer->SetViewport(0.58, kInsetRow + 0.01, 0.995, kInsetRow + 0.30);
-  chart_renderer->SetLayer(1);
-  window->SetNumberOfLayers(2);
-  window->AddRenderer(chart_renderer);
+namespace {
+
+// A parallel-projection camera looking down -z at a world point.
+void AimParallel(vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height) {
+  vtkCamera* camera = r->GetActiveCamera();
+  camera->ParallelProjectionOn();
+  camera->SetFocalPoint(centre_world.x(), centre_world.y(), 0.0);
+  camera->SetPosition(centre_world.x(), centre_world.y(), 1000.0);
+  camera->SetViewUp(0, 1, 0);
+  camera->SetParallelScale(half_height);
+  r->ResetCameraClippingRange();
+}
+
+// A row of magnified limb insets at the bottom of the window (the scene's actors at pixel scale).
+void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const ViewOptions& o, double row_height) {
   const int n_insets = static_cast<int>(scene.insets.size());
   for (int i = 0; i < n_insets; ++i) {
     auto r = vtkSmartPointer<vtkRenderer>::New();
-    r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, kInsetRow);
+    r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, row_height);
     r->SetBackground(0.12, 0.12, 0.16);
     if (scene.image_actor) r->AddActor(scene.image_actor);
     for (const auto& [name, actor] : scene.layer_actors) r->AddActor(actor);
@@ -311,13 +287,13 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
     label->SetPosition(4, 4);
     r->AddActor2D(label);
     const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
-    aim(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
-    window->AddRenderer(r);        // the window keeps a reference
+    AimParallel(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
+    window->AddRenderer(r);                // the window keeps a reference
   }
+}
 
-  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
-
-  // Interactive: keys toggle layers, 'p' prints the point under the mouse.
+// The interactive window: keys toggle layers, a click or 'p' prints the point under the mouse.
+int RunDiskInteractor(vtkRenderWindow* window, DiskScene& scene, const DiskSceneInput& input) {
   auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
   interactor->SetRenderWindow(window);
   auto style = vtkSmartPointer<ClickImageStyle>::New();
@@ -369,6 +345,44 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   window->Render();
   interactor->Start();
   return 0;
+}
+
+}  // namespace
+
+int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
+  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  const PluginRegistry plugins = PluginRegistry::LoadDefault();
+  for (const auto& r : plugins.rejected())
+    std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";
+  std::vector<std::string> overlay_names = o.default_overlays ? plugins.DefaultOverlays() : std::vector<std::string>{};
+  overlay_names.insert(overlay_names.end(), o.overlays.begin(), o.overlays.end());
+  const std::vector<OverlayResult> overlays =
+      RunOverlays(input, plugins, overlay_names);  // InputError before any window
+  DiskScene scene = BuildDiskScene(input);
+  AddOverlaysToScene(scene, overlays);
+  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetMultiSamples(0);
+  window->SetSize(o.width_px, o.height_px);
+  window->AddRenderer(scene.renderer);
+  window->SetWindowName("limbus: disk result");
+  // Layout: the whole image above, a row of magnified limb insets below.
+  constexpr double kInsetRow = 0.2;
+  scene.renderer->SetViewport(0.0, kInsetRow, 1.0, 1.0);
+  // Fixed camera: the whole image, parallel projection.
+  const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
+  const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
+  AimParallel(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
+  // Residual against position angle, kept and rejected points, over the main view's lower right.
+  vtkSmartPointer<vtkRenderer> chart_renderer = ResidualChartRenderer(input, o);
+  chart_renderer->SetViewport(0.58, kInsetRow + 0.01, 0.995, kInsetRow + 0.30);
+  chart_renderer->SetLayer(1);
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(chart_renderer);
+  AddInsetRenderers(window, scene, o, kInsetRow);
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
+
+  return RunDiskInteractor(window, scene, input);
 }
 
 }  // namespace limbus::app
