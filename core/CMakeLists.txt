@@ -21,6 +21,7 @@ add_library(limbus_core SHARED
   src/io/disk_report.cc
   src/io/image_file.cc
   src/io/metadata.cc
+  src/io/output_files.cc
   src/io/target_observations.cc
   src/simulation/disk_simulator.cc
   src/simulation/target_simulation.cc

@@ -21,7 +21,7 @@ target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main P
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 
 if(LIMBUS_BUILD_APP)
-  add_executable(limbus_cli_tests cli_test.cc)
+  add_executable(limbus_cli_tests cli_test.cc bad_input_cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<BOOL:${LIMBUS_SANITIZE}>:LIMBUS_SANITIZE_BUILD>)

@@ -13,38 +13,12 @@
 #include <sys/wait.h>
 
 #include "bad_metadata.h"
+#include "cli_util.h"
 #include "limbus/io/metadata.h"
 #include "test_util.h"
 
 namespace limbus {
 namespace {
-
-struct RunResult {
-  int exit_status = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// Renders run with DISPLAY unset. Under the sanitizers, leak checking is off
-// for them: Mesa's software GL driver, which VTK's X window dlopens, leaks
-// 112 bytes at exit and is unloaded, so LeakSanitizer cannot even name it.
-RunResult RunLimbus(const std::string& args, bool without_display = false, const std::string& env = "") {
-#ifdef LIMBUS_SANITIZE_BUILD
-  const char* render_env = "env -u DISPLAY ASAN_OPTIONS=detect_leaks=0 ";
-#else
-  const char* render_env = "env -u DISPLAY ";
-#endif
-  const std::string cmd = std::string(without_display ? render_env : "") + (env.empty() ? "" : "env " + env + " ") +
-                          LIMBUS_EXE + " " + args + " 2>&1";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 std::string Sample(const std::string& name) { return test::ResourcePath("meta/" + name).string(); }
 

@@ -40,9 +40,6 @@ std::string VersionReport();
 // report `targets solve --report` writes (format "limbus-target-report").
 TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
 
-// Writes text to a file; InputError naming the file and `what` it is otherwise.
-void WriteTextFile(const std::string& path, const std::string& text, const std::string& what);
-
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);
 

@@ -8,6 +8,7 @@
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_file.h"
+#include "limbus/io/output_files.h"
 #include "viewer/viewer.h"
 
 namespace limbus::app {
@@ -22,6 +23,8 @@ struct DiskOptions {
 int RunDisk(const DiskOptions& o) {
   const DiskPipelineOptions& po = o.pipeline;
   po.Check();
+  OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}},
+                      {{"image", o.image}, {"--meta", o.meta}});
   const ImageMetadata meta = LoadImageMetadata(o.meta);
   const cv::Mat image = ReadGreyImage(o.image);
   DiskReport report;
@@ -31,8 +34,8 @@ int RunDisk(const DiskOptions& o) {
     std::cerr << "limbus disk: cannot geo-reference " << o.image << ": " << e.what() << "\n";
     return 3;
   }
-  WriteTextFile(o.report, DiskReportToJson(report, meta, po, o.image, o.points), "report");
-  if (!o.points.empty()) WritePointsCsv(report, o.points);
+  outputs.WriteText(o.report, DiskReportToJson(report, meta, po, o.image, o.points), "report");
+  if (!o.points.empty()) outputs.WriteText(o.points, PointsCsv(report), "points file");
 
   const auto& c = report.corrections;
   std::cout << std::fixed << std::setprecision(2) << "points: " << report.points.size() << " found, "
@@ -48,9 +51,12 @@ int RunDisk(const DiskOptions& o) {
   if (!o.screenshot.empty()) {
     ViewOptions v = o.view;
     v.screenshot = o.screenshot;
+    v.write_to = outputs.Staging(o.screenshot);
     ParseSize(o.size, &v);
-    return ShowDiskScene(SceneInputFromReport(report, po, image, o.image), v);
+    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, o.image), v);
+    if (status != 0) return status;
   }
+  outputs.Commit();
   return 0;
 }
 

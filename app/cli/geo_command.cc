@@ -15,13 +15,6 @@
 
 namespace limbus::app {
 
-void WriteTextFile(const std::string& path, const std::string& text, const std::string& what) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path + ": cannot write the " + what);
-  out << text;
-  if (!out) throw InputError(path + ": writing the " + what + " failed");
-}
-
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what) {
   const auto comma = text.find(',');
   auto number = [&](const std::string& part) {

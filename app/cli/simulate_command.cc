@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "limbus/conventions.h"
+#include "limbus/io/output_files.h"
 #include "limbus/simulation/disk_simulator.h"
 
 namespace limbus::app {
@@ -29,6 +30,11 @@ void CheckRange(const std::optional<double>& v, double lo, double hi, const char
 
 int RunSimulate(const SimulateOptions& o) {
   DiskScenario sc = LoadDiskScenario(o.scenario);
+  CheckImageFileExtension(o.image);
+  OutputFiles outputs({{"--image", o.image}, {"--meta", o.meta}, {"--truth", o.truth}},
+                      {{"--scenario", o.scenario},
+                       {"the scenario's metadata", sc.nominal.source},
+                       {"the scenario's texture", sc.scene.texture_path}});
   CheckRange(o.roll_arcsec, -36000, 36000, "--roll-arcsec");
   CheckRange(o.pitch_arcsec, -36000, 36000, "--pitch-arcsec");
   CheckRange(o.yaw_arcsec, -36000, 36000, "--yaw-arcsec");
@@ -66,9 +72,14 @@ int RunSimulate(const SimulateOptions& o) {
             << " samples, seed " << sc.seed << "\n";
   const SimulatedDisk result = SimulateDisk(sc, progress);
 
-  WriteImage(result.image, o.image);
-  SaveImageMetadata(result.metadata, o.meta);
-  WriteTextFile(o.truth, result.truth.ToJson(), "truth file");
+  try {
+    WriteImage(result.image, outputs.Staging(o.image));
+  } catch (const InputError&) {
+    throw InputError(o.image + ": cannot write the image");
+  }
+  outputs.WriteText(o.meta, ImageMetadataToJson(result.metadata), "metadata file");
+  outputs.WriteText(o.truth, result.truth.ToJson(), "truth file");
+  outputs.Commit();
   std::cout << "wrote " << o.image << " (" << result.image.cols << " x " << result.image.rows << ", "
             << (result.image.depth() == CV_16U ? 16 : 8) << "-bit), " << o.meta << ", " << o.truth << "\n";
   std::cout << std::fixed << std::setprecision(2) << "lit share " << result.truth.lit_share << ", impulse pixels "
@@ -85,7 +96,8 @@ Command RegisterSimulateDisk(CLI::App& app) {
   sub->add_option("--image", o->image, "Output image (.png, .tif)")->required();
   sub->add_option("--meta", o->meta, "Output nominal metadata JSON (what the pipeline is given)")->required();
   sub->add_option("--truth", o->truth, "Output truth JSON")->required();
-  sub->add_option("--seed", o->seed, "Random seed (overrides the scenario's)");
+  sub->add_option("--seed", o->seed, "Random seed, a whole number >= 0 (overrides the scenario's)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--roll-arcsec", o->roll_arcsec, "True roll error, arcsec");
   sub->add_option("--pitch-arcsec", o->pitch_arcsec, "True pitch error, arcsec");
   sub->add_option("--yaw-arcsec", o->yaw_arcsec, "True yaw error, arcsec");

@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/ellipsoid.h"
+#include "limbus/io/output_files.h"
 #include "limbus/io/target_observations.h"
 #include "limbus/simulation/target_simulation.h"
 #include "limbus/targets/target_geolocation.h"
@@ -186,7 +187,8 @@ nlohmann::json ReportArea(std::ostream& os, int paper_table, const AreaResult& a
   return a;
 }
 
-void WriteObservationFile(const SimulateTargetsOptions& o, const TargetSimulationConfig& c, std::ostream& os) {
+void WriteObservationFile(const SimulateTargetsOptions& o, const TargetSimulationConfig& c,
+                          const OutputFiles& outputs) {
   const int area = o.obs_area == "A" ? 0 : 1;
   const SimulatedPass pass = SimulatePass(c, area, o.obs_variant - 1);
   TargetObservations obs;
@@ -196,12 +198,12 @@ void WriteObservationFile(const SimulateTargetsOptions& o, const TargetSimulatio
   for (const auto& e : pass.geometry.exposures) obs.time_s.push_back(e.time_s);
   obs.name = "table " + std::to_string(o.table) + ", area " + o.obs_area + ", target " + std::to_string(o.obs_target) +
              ", variant " + std::to_string(o.obs_variant);
-  WriteTextFile(o.write_obs, TargetObservationsToJson(obs), "observation file");
-  os << "wrote " << o.write_obs << " (" << obs.name << ")\n";
+  outputs.WriteText(o.write_obs, TargetObservationsToJson(obs), "observation file");
 }
 
 int RunSimulateTargets(const SimulateTargetsOptions& o) {
   const TargetSimulationConfig c = ConfigFromOptions(o);
+  OutputFiles outputs({{"--report", o.report}, {"--write-obs", o.write_obs}}, {});
   const auto start = std::chrono::steady_clock::now();
   int last_decile = -1;
   const TargetSimulationResult result = SimulateTargetTables(c, [&](int done, int total) {
@@ -232,11 +234,11 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
   os << "\nMedian ratio limbus/paper over the 32 targets (total error, law of sines): " << std::setprecision(2)
      << median_ratio << "\n";
   report["median_ratio_sines_to_paper"] = median_ratio;
-  if (!o.report.empty()) {
-    WriteTextFile(o.report, report.dump(2) + "\n", "report");
-    os << "\nwrote " << o.report << "\n";
-  }
-  if (!o.write_obs.empty()) WriteObservationFile(o, c, os);
+  if (!o.report.empty()) outputs.WriteText(o.report, report.dump(2) + "\n", "report");
+  if (!o.write_obs.empty()) WriteObservationFile(o, c, outputs);
+  outputs.Commit();
+  if (!o.report.empty()) os << "\nwrote " << o.report << "\n";
+  if (!o.write_obs.empty()) os << "wrote " << o.write_obs << "\n";
   return 0;
 }
 
@@ -290,18 +292,20 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 namespace {
 
 int RunSolve(const SolveOptions& o) {
+  OutputFiles outputs({{"--report", o.report}, {"--screenshot", o.screenshot}}, {{"observation file", o.obs}});
   std::ostream& os = std::cout;
   const TargetReport report = SolveTargetObservations(o.obs, o.method, os);
-  if (!o.report.empty()) {
-    WriteTextFile(o.report, TargetReportToJson(report), "report");
-    os << "wrote " << o.report << "\n";
-  }
+  if (!o.report.empty()) outputs.WriteText(o.report, TargetReportToJson(report), "report");
   if (!o.screenshot.empty()) {
     ViewOptions v;
     v.screenshot = o.screenshot;
+    v.write_to = outputs.Staging(o.screenshot);
     ParseSize(o.size, &v);
-    return ShowTargetScene(TargetSceneInputFromReport(report), v);
+    const int status = ShowTargetScene(TargetSceneInputFromReport(report), v);
+    if (status != 0) return status;
   }
+  outputs.Commit();
+  if (!o.report.empty()) os << "wrote " << o.report << "\n";
   return 0;
 }
 
@@ -316,7 +320,7 @@ Command RegisterTargets(CLI::App& app) {
   sim->add_option("--table", s->table, "Paper table: 1 (star tracker 5, 5, 12 arcsec) or 2 (1, 1, 20)")
       ->check(CLI::IsMember({1, 2}));
   sim->add_option("--variants", s->variants, "Monte Carlo variants (default 100)")->check(CLI::Range(1, 1000000));
-  sim->add_option("--seed", s->seed, "Random seed");
+  sim->add_option("--seed", s->seed, "Random seed, a whole number >= 0")->check(CLI::NonNegativeNumber);
   sim->add_option("--report", s->report, "Output report JSON (areas.A|B.collinearity|sines|optimal.sigma_x|y|z)");
   const std::map<std::string, CalibrationMode> calibrations = {{"given", CalibrationMode::kGiven},
                                                                {"simulated", CalibrationMode::kSimulated}};

@@ -55,7 +55,8 @@ int LimbCoverage(const limbus_disk_view* v, const limbus_overlay_sink* sink, cha
     const limbus_edge_point& p = v->points[i];
     if (std::strcmp(p.flag, "kept") != 0) continue;
     const double a = std::atan2(-(p.line - v->fitted.centre_line), p.column - v->fitted.centre_column);
-    const int s = static_cast<int>(std::floor((a + kPi) / (2.0 * kPi) * 36.0)) % 36;
+    if (!std::isfinite(a)) continue;  // a point or centre that is not a number has no sector
+    const int s = std::clamp(static_cast<int>(std::floor((a + kPi) / (2.0 * kPi) * 36.0)), 0, 35);
     ++sectors[static_cast<size_t>(s)];
   }
   int covered = 0, gap = 0, run = 0;

@@ -1,5 +1,6 @@
 #include "viewer/headless.h"
 
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -9,8 +10,11 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "limbus/common/errors.h"
 
 namespace limbus::app {
 namespace {
@@ -44,11 +48,15 @@ bool DisplayWorks() {
   return true;
 }
 
-DisplayGuard::DisplayGuard() {
+DisplayGuard::DisplayGuard(DisplayUse use) {
   if (DisplayWorks()) {
     display_ = std::getenv("DISPLAY");
     return;
   }
+  if (use == DisplayUse::kWindow)
+    throw InputError(
+        "a window needs an X display, and $DISPLAY is unset or does not answer: render headless with "
+        "--screenshot FILE.png instead (limbus starts its own Xvfb for that)");
   const std::string xvfb = FindOnPath("Xvfb");
   if (xvfb.empty()) {
     throw std::runtime_error(
@@ -61,6 +69,9 @@ DisplayGuard::DisplayGuard() {
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("cannot start Xvfb: fork() failed");
   if (pid == 0) {
+    // The server dies with limbus, however limbus ends (a crash included).
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() == 1) ::_exit(127);  // the parent is already gone
     ::close(fds[0]);
     const int devnull = ::open("/dev/null", O_RDWR);
     if (devnull >= 0) {

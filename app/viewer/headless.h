@@ -1,8 +1,9 @@
 // Headless rendering support. Debian 12's VTK 9.1 is built for X only and
 // calls abort() when it cannot open a display, so the app checks first:
 // with a working $DISPLAY it uses it; otherwise it starts a private Xvfb for
-// the run (and stops it at exit); without Xvfb it fails with a message that
-// says how to run headless. Never an abort.
+// the run (and stops it at exit, or when limbus dies: the server gets
+// SIGKILL from the kernel when its parent goes); without Xvfb it fails with a
+// message that says how to run headless. Never an abort.
 #pragma once
 
 #include <string>
@@ -11,10 +12,15 @@
 
 namespace limbus::app {
 
+enum class DisplayUse { kOffscreen, kWindow };
+
 class DisplayGuard {
  public:
-  // Throws std::runtime_error with instructions when no display can be had.
-  DisplayGuard();
+  // kOffscreen: the display of $DISPLAY, else a private Xvfb for the run
+  // (std::runtime_error with instructions when neither can be had). kWindow:
+  // a window a person can see needs a real display: InputError saying how to
+  // render headless instead (a window on a private Xvfb would wait forever).
+  explicit DisplayGuard(DisplayUse use);
   ~DisplayGuard();
   DisplayGuard(const DisplayGuard&) = delete;
   DisplayGuard& operator=(const DisplayGuard&) = delete;

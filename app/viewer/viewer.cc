@@ -150,23 +150,37 @@ std::string ReportFormat(const nlohmann::json& r, const std::string& path) {
   return format;
 }
 
+namespace {
+
+// A relative path is taken from the working directory, as limbus disk wrote
+// it, or else from the report's own directory (a report moved with its files).
+std::string LocateBesideReport(const std::string& file, const std::string& report_path) {
+  const std::filesystem::path given(file);
+  if (given.is_absolute() || std::filesystem::exists(given)) return given.string();
+  return (std::filesystem::path(report_path).parent_path() / given).string();
+}
+
+}  // namespace
+
+std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::string& path) {
+  const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
+  std::vector<NamedPath> inputs = {{"report", path},
+                                   {"the report's image", LocateBesideReport(summary.image_path, path)}};
+  if (!summary.points_path.empty())
+    inputs.push_back({"the report's points file", LocateBesideReport(summary.points_path, path)});
+  return inputs;
+}
+
 DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::string& path) {
   const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
-  // A relative path is taken from the working directory, as limbus disk wrote
-  // it, or else from the report's own directory (a report moved with its files).
-  const auto locate = [&path](const std::string& file) {
-    const std::filesystem::path given(file);
-    if (given.is_absolute() || std::filesystem::exists(given)) return given.string();
-    return (std::filesystem::path(path).parent_path() / given).string();
-  };
   std::vector<EdgePointRecord> points;
   if (!summary.points_path.empty()) {
-    points = ReadPointsCsv(locate(summary.points_path));
+    points = ReadPointsCsv(LocateBesideReport(summary.points_path, path));
   } else {
     std::cerr
         << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
   }
-  return SceneInput(summary, points, ReadGreyImage(locate(summary.image_path)), summary.image_path);
+  return SceneInput(summary, points, ReadGreyImage(LocateBesideReport(summary.image_path, path)), summary.image_path);
 }
 
 namespace {
@@ -181,7 +195,7 @@ int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const Display
   grab->SetInputBufferTypeToRGB();
   grab->Update();
   auto writer = vtkSmartPointer<vtkPNGWriter>::New();
-  writer->SetFileName(o.screenshot.c_str());
+  writer->SetFileName((o.write_to.empty() ? o.screenshot : o.write_to).c_str());
   writer->SetInputConnection(grab->GetOutputPort());
   writer->Write();
   if (writer->GetErrorCode() != 0) throw InputError(o.screenshot + ": cannot write the screenshot");
@@ -236,7 +250,7 @@ vtkStandardNewMacro(ClickImageStyle)
 }  // namespace
 
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
-  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  DisplayGuard display(o.screenshot.empty() ? DisplayUse::kWindow : DisplayUse::kOffscreen);  // before any VTK window
   TargetScene scene = BuildTargetScene(input);
   scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 60));
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
@@ -350,7 +364,7 @@ int RunDiskInteractor(vtkRenderWindow* window, DiskScene& scene, const DiskScene
 }  // namespace
 
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
-  DisplayGuard display;  // before any VTK window: Debian's VTK aborts without X
+  DisplayGuard display(o.screenshot.empty() ? DisplayUse::kWindow : DisplayUse::kOffscreen);  // before any VTK window
   const PluginRegistry plugins = PluginRegistry::LoadDefault();
   for (const auto& r : plugins.rejected())
     std::cerr << "limbus: plugin rejected: " << r.path << ": " << r.reason << "\n";

@@ -10,6 +10,7 @@
 
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/metadata.h"
+#include "limbus/io/output_files.h"
 #include "viewer/disk_scene.h"
 #include "viewer/target_scene.h"
 
@@ -17,6 +18,7 @@ namespace limbus::app {
 
 struct ViewOptions {
   std::string screenshot;  // empty: interactive window
+  std::string write_to;    // where the screenshot's bytes go (a staging file), when not `screenshot` itself
   int width_px = 1024, height_px = 1024;
   bool default_overlays = true;       // the built-in plugin's overlays and analyses
   std::vector<std::string> overlays;  // more, by name, from any loaded plugin
@@ -36,6 +38,8 @@ nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
 // A report written by `limbus disk` (read from `report_path`), and the image
 // and points it names.
 DiskSceneInput SceneInputFromReportJson(const nlohmann::json& report, const std::string& report_path);
+// The files a disk report's view reads: the report, its image and its points file (where it names one).
+std::vector<NamedPath> DiskReportInputs(const nlohmann::json& report, const std::string& report_path);
 
 // The residual-against-position-angle chart (VTK charts), in its own renderer.
 vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);

@@ -130,13 +130,19 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   return j.dump(2) + "\n";
 }
 
-void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path.string() + ": cannot write the points file");
+std::string PointsCsv(const DiskReport& r) {
+  std::ostringstream out;
   out << "column,line,aux_x_m,aux_y_m,flag,residual_m\n" << std::setprecision(10);
   for (const auto& p : r.points)
     out << p.pixel.x() << ',' << p.pixel.y() << ',' << p.aux_m.x() << ',' << p.aux_m.y() << ',' << ToString(p.flag)
         << ',' << p.residual_m << '\n';
+  return out.str();
+}
+
+void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path.string() + ": cannot write the points file");
+  out << PointsCsv(r);
   if (!out) throw InputError(path.string() + ": writing the points file failed");
 }
 

@@ -825,10 +825,14 @@ std::string DiskTruth::ToJson() const {
   return j.dump(2) + "\n";
 }
 
-void WriteImage(const cv::Mat& image, const std::filesystem::path& path) {
+void CheckImageFileExtension(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
   if (ext != ".png" && ext != ".tif" && ext != ".tiff")
     throw InputError(path.string() + ": unsupported image type '" + ext + "' (use .png, .tif or .tiff)");
+}
+
+void WriteImage(const cv::Mat& image, const std::filesystem::path& path) {
+  CheckImageFileExtension(path);
   bool ok = false;
   try {
     ok = cv::imwrite(path.string(), image);

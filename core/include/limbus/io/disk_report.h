@@ -19,6 +19,7 @@ std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& meta
                              const DiskPipelineOptions& options, const std::string& image_path,
                              const std::string& points_path = "");
 void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
+std::string PointsCsv(const DiskReport& report);  // the text WritePointsCsv writes
 
 // One row of the points CSV as read back (aux_m and residual_m as written).
 std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path);

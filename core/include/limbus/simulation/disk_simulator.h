@@ -151,5 +151,7 @@ SimulatedDisk SimulateDisk(const DiskScenario& scenario, const ProgressCallback&
 
 // Writes PNG or TIFF by the file's extension; throws InputError on failure.
 void WriteImage(const cv::Mat& image, const std::filesystem::path& path);
+// InputError unless the path ends .png, .tif or .tiff (what WriteImage writes).
+void CheckImageFileExtension(const std::filesystem::path& path);
 
 }  // namespace limbus

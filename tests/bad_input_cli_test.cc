@@ -1,0 +1,154 @@
+// Bad input as a hostile user gives it (issue 14): never a crash, never a
+// hang, never a destroyed input, never half a result; a message naming the
+// file and field, exit 2. Each test reproduces one row of the probe.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli_util.h"
+
+namespace limbus {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// A small simulated disk (400 x 400 frame camera) with its metadata, a report and points, in a fresh folder.
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("limbus_bad_input_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    const std::string scenario = Path("s_scenario.json");
+    std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
+      "metadata": {"format": "limbus-image-metadata", "version": 1,
+        "image": {"width_px": 400, "height_px": 400, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
+        "sensor": {"model": "frame", "focal_length_px": 1100, "principal_point_px": [199.5, 199.5]},
+        "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
+      "render": {"supersampling": 2}})";
+    image_ = Path("d.png"), meta_ = Path("d.meta.json");
+    ASSERT_EQ(RunLimbus("simulate-disk --scenario " + scenario + " --image " + image_ + " --meta " + meta_ +
+                        " --truth " + Path("t.json"))
+                  .exit_status,
+              0);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  // Nothing but the named files is in the folder (no staging file left behind).
+  void ExpectOnly(std::initializer_list<std::string> names) const {
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(dir_)) found.push_back(e.path().filename().string());
+    std::sort(found.begin(), found.end());
+    std::vector<std::string> want(names);
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(found, want);
+  }
+  fs::path dir_;
+  std::string image_, meta_;
+};
+
+// Row 6: an output naming an input, by the same or another spelling, or two outputs naming one file.
+TEST_F(BadInput, AnOutputNeverOverwritesAnInputOrAnotherOutput) {
+  const std::string image_before = ReadAll(image_), meta_before = ReadAll(meta_);
+  const RunResult same = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + image_);
+  EXPECT_EQ(same.exit_status, 2) << same.output;
+  EXPECT_TRUE(Contains(same.output, "is the same file as the input image")) << same.output;
+  // Another spelling of the metadata file, and a hard link to the image.
+  const std::string other_spelling = (dir_ / "." / "d.meta.json").string();
+  EXPECT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report r.json --points " + other_spelling).exit_status,
+            2);
+  fs::create_hard_link(image_, Path("link.png"));
+  const RunResult link = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
+                                   " --screenshot " + Path("link.png"));
+  EXPECT_EQ(link.exit_status, 2) << link.output;
+  const RunResult twice = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
+                                    " --points " + Path("r.json"));
+  EXPECT_EQ(twice.exit_status, 2) << twice.output;
+  EXPECT_TRUE(Contains(twice.output, "--points and --report name the same file")) << twice.output;
+  const RunResult sim_over_scenario =
+      RunLimbus("simulate-disk --scenario " + Path("s_scenario.json") + " --image " + Path("x.png") + " --meta " +
+                Path("s_scenario.json") + " --truth " + Path("y.json"));
+  EXPECT_EQ(sim_over_scenario.exit_status, 2) << sim_over_scenario.output;
+  EXPECT_EQ(ReadAll(image_), image_before);
+  EXPECT_EQ(ReadAll(meta_), meta_before);
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json", "link.png"});
+}
+
+// Row 7: a failure after some outputs were produced leaves none of them.
+TEST_F(BadInput, AFailingCommandLeavesNoPartialResult) {
+  // The screenshot size is read after the report and points are made.
+  const RunResult bad_size = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
+                                           " --points " + Path("p.csv") + " --screenshot " + Path("qa.png") +
+                                           " --size 10x10",
+                                       /*without_display=*/true);
+  EXPECT_EQ(bad_size.exit_status, 2) << bad_size.output;
+  // An output in a folder that does not exist fails before any work.
+  const RunResult no_folder = RunLimbus("simulate-disk --scenario " + Path("s_scenario.json") + " --image " +
+                                        Path("x.png") + " --meta " + Path("x.json") + " --truth " +
+                                        Path("missing/t.json"));
+  EXPECT_EQ(no_folder.exit_status, 2) << no_folder.output;
+  EXPECT_TRUE(Contains(no_folder.output, "does not exist")) << no_folder.output;
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
+  // And a good run leaves exactly its outputs, the report naming a points file that exists.
+  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " +
+                      Path("p.csv"))
+                .exit_status,
+            0);
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json", "r.json", "p.csv"});
+}
+
+// Row 1: a points file with NaN in a kept row (it crashed the coverage overlay).
+TEST_F(BadInput, NonFiniteOrTextInThePointsFileIsNamedNotDrawn) {
+  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " +
+                      Path("p.csv"))
+                .exit_status,
+            0);
+  std::string csv = ReadAll(Path("p.csv"));
+  const size_t row = csv.find('\n') + 1;  // line 2: the first point
+  csv.replace(row, csv.find(',', row) - row, "nan");
+  std::ofstream(Path("p.csv"), std::ios::binary) << csv;
+  const RunResult r = RunLimbus("view " + Path("r.json") + " --screenshot " + Path("qa.png") + " --size 300x300",
+                                /*without_display=*/true);
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, Path("p.csv") + ": line 2: column 'column': expected a finite number")) << r.output;
+  EXPECT_FALSE(fs::exists(Path("qa.png")));
+}
+
+// Row 2: a window without a display waited forever on a private Xvfb.
+TEST_F(BadInput, AWindowWithoutADisplayIsRefusedNotWaitedFor) {
+  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json")).exit_status, 0);
+  // `timeout` turns a hang into exit status 124 instead of a stuck test.
+  const RunResult r = RunLimbus("view " + Path("r.json"), /*without_display=*/true, "", "timeout 60");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, "a window needs an X display")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--screenshot")) << r.output;
+}
+
+// Row 8: out-of-range numbers on the command line.
+TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
+  const RunResult nan = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
+                                  " --limb-height-m nan");
+  EXPECT_EQ(nan.exit_status, 2) << nan.output;
+  EXPECT_TRUE(Contains(nan.output, "'limb_height_m': expected a number in [0, 200000] m, got nan")) << nan.output;
+  EXPECT_FALSE(fs::exists(Path("r.json")));
+  const RunResult seed = RunLimbus("targets simulate --table 1 --variants 1 --seed=-1");
+  EXPECT_EQ(seed.exit_status, 2) << seed.output;
+  EXPECT_TRUE(Contains(seed.output, "--seed")) << seed.output;
+}
+
+}  // namespace
+}  // namespace limbus

@@ -1,0 +1,41 @@
+// Running the limbus program from a test, as a user would.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <sys/wait.h>
+
+namespace limbus {
+
+struct RunResult {
+  int exit_status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Renders run with DISPLAY unset. Under the sanitizers, leak checking is off
+// for them: Mesa's software GL driver, which VTK's X window dlopens, leaks
+// 112 bytes at exit and is unloaded, so LeakSanitizer cannot even name it.
+// `prefix` goes before the program (for example "timeout 60").
+inline RunResult RunLimbus(const std::string& args, bool without_display = false, const std::string& env = "",
+                           const std::string& prefix = "") {
+#ifdef LIMBUS_SANITIZE_BUILD
+  const char* render_env = "env -u DISPLAY ASAN_OPTIONS=detect_leaks=0 ";
+#else
+  const char* render_env = "env -u DISPLAY ";
+#endif
+  const std::string cmd = std::string(without_display ? render_env : "") + (env.empty() ? "" : "env " + env + " ") +
+                          (prefix.empty() ? "" : prefix + " ") + LIMBUS_EXE + " " + args + " 2>&1";
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace limbus
