@@ -7,6 +7,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.h"
@@ -27,9 +28,8 @@ bool Contains(const std::string& text, const std::string& part) { return text.fi
 class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("limbus_bad_input_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("limbus_bad_input_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     const std::string scenario = Path("s_scenario.json");
     std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
@@ -69,14 +69,14 @@ TEST_F(BadInput, AnOutputNeverOverwritesAnInputOrAnotherOutput) {
   EXPECT_TRUE(Contains(same.output, "is the same file as the input image")) << same.output;
   // Another spelling of the metadata file, and a hard link to the image.
   const std::string other_spelling = (dir_ / "." / "d.meta.json").string();
-  EXPECT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report r.json --points " + other_spelling).exit_status,
-            2);
+  EXPECT_EQ(
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report r.json --points " + other_spelling).exit_status, 2);
   fs::create_hard_link(image_, Path("link.png"));
   const RunResult link = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
                                    " --screenshot " + Path("link.png"));
   EXPECT_EQ(link.exit_status, 2) << link.output;
-  const RunResult twice = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
-                                    " --points " + Path("r.json"));
+  const RunResult twice =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " + Path("r.json"));
   EXPECT_EQ(twice.exit_status, 2) << twice.output;
   EXPECT_TRUE(Contains(twice.output, "--points and --report name the same file")) << twice.output;
   const RunResult sim_over_scenario =
@@ -91,32 +91,32 @@ TEST_F(BadInput, AnOutputNeverOverwritesAnInputOrAnotherOutput) {
 // Row 7: a failure after some outputs were produced leaves none of them.
 TEST_F(BadInput, AFailingCommandLeavesNoPartialResult) {
   // The screenshot size is read after the report and points are made.
-  const RunResult bad_size = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
-                                           " --points " + Path("p.csv") + " --screenshot " + Path("qa.png") +
-                                           " --size 10x10",
-                                       /*without_display=*/true);
+  const RunResult bad_size =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " + Path("p.csv") +
+                    " --screenshot " + Path("qa.png") + " --size 10x10",
+                /*without_display=*/true);
   EXPECT_EQ(bad_size.exit_status, 2) << bad_size.output;
   // An output in a folder that does not exist fails before any work.
-  const RunResult no_folder = RunLimbus("simulate-disk --scenario " + Path("s_scenario.json") + " --image " +
-                                        Path("x.png") + " --meta " + Path("x.json") + " --truth " +
-                                        Path("missing/t.json"));
+  const RunResult no_folder =
+      RunLimbus("simulate-disk --scenario " + Path("s_scenario.json") + " --image " + Path("x.png") + " --meta " +
+                Path("x.json") + " --truth " + Path("missing/t.json"));
   EXPECT_EQ(no_folder.exit_status, 2) << no_folder.output;
   EXPECT_TRUE(Contains(no_folder.output, "does not exist")) << no_folder.output;
   ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
   // And a good run leaves exactly its outputs, the report naming a points file that exists.
-  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " +
-                      Path("p.csv"))
-                .exit_status,
-            0);
+  ASSERT_EQ(
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " + Path("p.csv"))
+          .exit_status,
+      0);
   ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json", "r.json", "p.csv"});
 }
 
 // Row 1: a points file with NaN in a kept row (it crashed the coverage overlay).
 TEST_F(BadInput, NonFiniteOrTextInThePointsFileIsNamedNotDrawn) {
-  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " +
-                      Path("p.csv"))
-                .exit_status,
-            0);
+  ASSERT_EQ(
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " + Path("p.csv"))
+          .exit_status,
+      0);
   std::string csv = ReadAll(Path("p.csv"));
   const size_t row = csv.find('\n') + 1;  // line 2: the first point
   csv.replace(row, csv.find(',', row) - row, "nan");
@@ -140,14 +140,92 @@ TEST_F(BadInput, AWindowWithoutADisplayIsRefusedNotWaitedFor) {
 
 // Row 8: out-of-range numbers on the command line.
 TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
-  const RunResult nan = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
-                                  " --limb-height-m nan");
+  const RunResult nan =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --limb-height-m nan");
   EXPECT_EQ(nan.exit_status, 2) << nan.output;
   EXPECT_TRUE(Contains(nan.output, "'limb_height_m': expected a number in [0, 200000] m, got nan")) << nan.output;
   EXPECT_FALSE(fs::exists(Path("r.json")));
   const RunResult seed = RunLimbus("targets simulate --table 1 --variants 1 --seed=-1");
   EXPECT_EQ(seed.exit_status, 2) << seed.output;
   EXPECT_TRUE(Contains(seed.output, "--seed")) << seed.output;
+}
+
+// Rows 3 and 5, and --method all: targets solve on rays that are reversed,
+// from a camera inside the Earth, too few for the law of sines, or many.
+class BadRays : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("limbus_bad_rays_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    ASSERT_EQ(RunLimbus("targets simulate --table 1 --variants 1 --write-obs " + Path("obs.json")).exit_status, 0);
+    obs_ = nlohmann::json::parse(std::ifstream(Path("obs.json")));
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Write(const std::string& name, const nlohmann::json& j) const {
+    std::ofstream(Path(name)) << j.dump();
+    return Path(name);
+  }
+  fs::path dir_;
+  nlohmann::json obs_;
+};
+
+TEST_F(BadRays, ReversedDirectionsPutTheTargetBehindTheCameras) {
+  nlohmann::json reversed = obs_;
+  for (auto& e : reversed["exposures"])
+    for (auto& c : e["direction"]) c = -c.get<double>();
+  // Collinearity finds the same lines, so the true target, now behind every camera.
+  const RunResult lines = RunLimbus("targets solve " + Write("reversed.json", reversed) + " --method collinearity");
+  EXPECT_EQ(lines.exit_status, 2) << lines.output;
+  EXPECT_TRUE(Contains(lines.output, "behind the camera of 12 of 12 rays")) << lines.output;
+  // The law of sines follows the reversed rays out into space (it was 1357 km up, exit 0).
+  const RunResult sines = RunLimbus("targets solve " + Path("reversed.json") + " --method sines");
+  EXPECT_EQ(sines.exit_status, 2) << sines.output;
+  EXPECT_TRUE(Contains(sines.output, "m above the WGS84 ellipsoid, not a ground target")) << sines.output;
+  // All methods: none can, and the command says so.
+  const RunResult all = RunLimbus("targets solve " + Path("reversed.json"));
+  EXPECT_EQ(all.exit_status, 2) << all.output;
+  EXPECT_TRUE(Contains(all.output, "no method could estimate the target")) << all.output;
+}
+
+TEST_F(BadRays, ACameraInsideTheEarthIsNamed) {
+  nlohmann::json inside = obs_;
+  inside["exposures"][3]["camera_position_m"] = {0, 0, 0};
+  const RunResult r = RunLimbus("targets solve " + Write("inside.json", inside));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, "field 'exposures[3].camera_position_m': the camera is inside the Earth")) << r.output;
+}
+
+TEST_F(BadRays, MethodAllRunsEveryMethodThatCanAndSaysWhichCouldNot) {
+  nlohmann::json two = obs_;
+  two["exposures"] = nlohmann::json::array({obs_["exposures"][0], obs_["exposures"][11]});
+  const RunResult r = RunLimbus("targets solve " + Write("two.json", two) + " --report " + Path("two.report.json"));
+  EXPECT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "sines         not estimated: law of sines: no usable pair")) << r.output;
+  const auto report = nlohmann::json::parse(std::ifstream(Path("two.report.json")));
+  EXPECT_TRUE(report["estimates"].contains("collinearity"));
+  EXPECT_TRUE(report["estimates"].contains("optimal"));
+  EXPECT_FALSE(report["estimates"].contains("sines"));
+  EXPECT_TRUE(report["not_estimated"].contains("sines"));
+  // Asked for alone, the law of sines on two rays is an error.
+  EXPECT_EQ(RunLimbus("targets solve " + Path("two.json") + " --method sines").exit_status, 2);
+}
+
+TEST_F(BadRays, ManyRaysAreSolvedInLinearTimeAndTheQuadraticMethodSaysSo) {
+  // 20 000 rays: the earlier all-pairs parallel test made this 2 10^8 atan2
+  // calls; the law of sines' pair rule is quadratic and refuses.
+  nlohmann::json many = obs_;
+  many["exposures"] = nlohmann::json::array();
+  for (int k = 0; k < 20000 / 12 + 1; ++k)
+    for (const auto& e : obs_["exposures"]) many["exposures"].push_back(e);
+  const RunResult r = RunLimbus("targets solve " + Write("many.json", many), false, "", "timeout 120");
+  EXPECT_EQ(r.exit_status, 0) << r.output.substr(0, 2000);
+  EXPECT_TRUE(Contains(r.output, "20004 rays")) << r.output.substr(0, 2000);
+  EXPECT_TRUE(Contains(r.output, "more than the limit of")) << r.output.substr(0, 2000);
+  EXPECT_TRUE(Contains(r.output, "collinearity  x")) << r.output.substr(0, 2000);
 }
 
 }  // namespace

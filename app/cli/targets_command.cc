@@ -2,6 +2,7 @@
 // of low-orbit exposures (paper 001, SPEC part 2).
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -255,6 +256,40 @@ void PrintEstimate(std::ostream& os, const std::string& name, const Eigen::Vecto
 
 }  // namespace
 
+namespace {
+
+// Every camera must be in front of the estimate along its ray, and the
+// estimate's geodetic height that of a ground target: more than 1 km plus 5
+// sigma below the ellipsoid (the lowest land is 430 m below sea level, the
+// geoid within 110 m of the ellipsoid) or 10 km plus 5 sigma above it (the
+// highest summit is 8.8 km) is not one.
+void CheckEstimate(const std::string& method, const Eigen::Vector3d& p, const std::vector<TargetRay>& rays,
+                   double sigma_up_m) {
+  const std::vector<int> away = RaysPointingAway(rays, p);
+  if (!away.empty()) {
+    std::ostringstream msg;
+    msg << method << ": the estimate lies behind the camera of " << away.size() << " of " << rays.size()
+        << " rays (first: exposures[" << away.front()
+        << "]); each direction must point from the target to its camera -- are they reversed?";
+    throw TargetGeolocationError(msg.str());
+  }
+  const double h = BodyEllipsoid::Wgs84().GeodeticFromEcef(p).height_m;
+  if (h < -(1000.0 + 5.0 * sigma_up_m)) {
+    std::ostringstream msg;
+    msg << std::fixed << std::setprecision(0) << method << ": the estimate is " << -h
+        << " m below the WGS84 ellipsoid, not a ground target; check the rays' frame (ECEF) and units (metres)";
+    throw TargetGeolocationError(msg.str());
+  }
+  if (h > 10000.0 + 5.0 * sigma_up_m) {
+    std::ostringstream msg;
+    msg << std::fixed << std::setprecision(0) << method << ": the estimate is " << h
+        << " m above the WGS84 ellipsoid, not a ground target; do the directions point from the target to the camera?";
+    throw TargetGeolocationError(msg.str());
+  }
+}
+
+}  // namespace
+
 TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os) {
   const TargetObservations obs = LoadTargetObservations(obs_path);
   os << obs_path << ": " << obs.rays.size() << " rays" << (obs.name.empty() ? "" : " (" + obs.name + ")") << "\n";
@@ -264,18 +299,35 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
   report.time_s = obs.time_s;
   report.truth_m = obs.truth_m;
   const bool all = method == "all";
-  if (all || method == "collinearity") {
-    report.collinearity = EstimateByCollinearity(obs.rays);
-    PrintEstimate(os, "collinearity", report.collinearity->position_m, obs.truth_m);
-  }
-  if (all || method == "sines") {
-    const SinesResult& r = *(report.sines = EstimateByLawOfSines(obs.rays));
+  // With --method all, a method that cannot run on these rays is said and the others still run.
+  auto attempt = [&](const std::string& name, const std::function<void()>& run) {
+    if (!all && method != name) return;
+    try {
+      run();
+    } catch (const TargetGeolocationError& e) {
+      if (!all) throw;
+      report.not_estimated[name] = e.what();
+      os << std::left << std::setw(13) << name << std::right << " not estimated: " << e.what() << "\n";
+    }
+  };
+  attempt("collinearity", [&] {
+    const CollinearityResult r = EstimateByCollinearity(obs.rays);
+    CheckEstimate("collinearity", r.position_m, obs.rays, 0.0);
+    report.collinearity = r;
+    PrintEstimate(os, "collinearity", r.position_m, obs.truth_m);
+  });
+  attempt("sines", [&] {
+    const SinesResult r = EstimateByLawOfSines(obs.rays);
+    CheckEstimate("sines", r.position_m, obs.rays, 0.0);
+    report.sines = r;
     PrintEstimate(os, "sines", r.position_m, obs.truth_m);
     os << "              " << r.pairs_used << " pairs (paper's rule), " << r.pairs_degenerate
        << " degenerate skipped\n";
-  }
-  if (all || method == "optimal") {
-    const OptimalResult& r = *(report.optimal = EstimateOptimal(obs.rays, obs.model));
+  });
+  attempt("optimal", [&] {
+    const OptimalResult r = EstimateOptimal(obs.rays, obs.model);
+    CheckEstimate("optimal", r.position_m, obs.rays, std::sqrt(r.covariance_m2.maxCoeff()));
+    report.optimal = r;
     PrintEstimate(os, "optimal", r.position_m, obs.truth_m);
     const Eigen::Vector3d sigma = r.covariance_m2.diagonal().cwiseSqrt();
     os << std::setprecision(2) << "              sigma x " << sigma.x() << "  y " << sigma.y() << "  z " << sigma.z()
@@ -285,7 +337,9 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
       for (int i : r.rejected_rays) os << " " << i << " (" << std::setprecision(1) << r.whitened_residuals[i] << ")";
       os << "\n";
     }
-  }
+  });
+  if (!report.collinearity && !report.sines && !report.optimal)
+    throw TargetGeolocationError(obs_path + ": no method could estimate the target (see the reasons above)");
   return report;
 }
 

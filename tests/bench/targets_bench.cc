@@ -34,6 +34,32 @@ void BM_Optimal(benchmark::State& state) {
 }
 BENCHMARK(BM_Optimal)->Unit(benchmark::kMicrosecond);
 
+// One target seen N times over: the 12 rays repeated. Linear in N (issue 14:
+// 10^5 rays took over 120 s when the parallel-ray test compared every pair).
+std::vector<limbus::TargetRay> ManyRays(int n) {
+  std::vector<limbus::TargetRay> rays;
+  for (int i = 0; i < n; ++i) rays.push_back(Pass().rays[12][static_cast<size_t>(i % 12)]);
+  return rays;
+}
+
+void BM_CollinearityManyRays(benchmark::State& state) {
+  const auto rays = ManyRays(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(limbus::EstimateByCollinearity(rays));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_CollinearityManyRays)
+    ->RangeMultiplier(10)
+    ->Range(1000, 100000)
+    ->Complexity()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_OptimalManyRays(benchmark::State& state) {
+  const auto rays = ManyRays(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(limbus::EstimateOptimal(rays, Pass().model));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_OptimalManyRays)->RangeMultiplier(10)->Range(1000, 100000)->Complexity()->Unit(benchmark::kMillisecond);
+
 void BM_SimulatePass(benchmark::State& state) {
   const limbus::TargetSimulationConfig c = limbus::TargetSimulationConfig::PaperTable(1);
   int v = 0;

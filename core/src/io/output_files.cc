@@ -82,7 +82,9 @@ void OutputFiles::Commit() {
     std::error_code ec;
     if (!std::filesystem::exists(e.staging, ec)) continue;
     std::filesystem::rename(e.staging, e.output.path, ec);
-    if (ec) throw InputError(e.output.path.string() + ": cannot rename the finished " + e.output.what + " into place: " + ec.message());
+    if (ec)
+      throw InputError(e.output.path.string() + ": cannot rename the finished " + e.output.what +
+                       " into place: " + ec.message());
   }
   committed_ = true;
 }

@@ -1,11 +1,14 @@
 // Reading and writing target observation files (docs/targets.md).
 #include "limbus/io/target_observations.h"
 
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "io/json_reader.h"
 #include "io/json_writer.h"
 #include "limbus/conventions.h"
+#include "limbus/geometry/ellipsoid.h"
 
 namespace limbus {
 namespace {
@@ -101,6 +104,12 @@ TargetObservations ParseTargetObservations(const std::string& json_text, const s
                      "direction_cov_rad2", "j_from_camera", "time_s"});
     TargetRay ray;
     ray.camera_position_m = e.Vector3("camera_position_m", internal::InRange(-1e9, 1e9));
+    if (BodyEllipsoid::Wgs84().Implicit(ray.camera_position_m) <= 0.0) {
+      std::ostringstream msg;
+      msg << "the camera is inside the Earth: " << ray.camera_position_m.norm()
+          << " m from its centre (expected ECEF metres of a camera above the WGS84 ellipsoid)";
+      e.FailMessage("camera_position_m", msg.str());
+    }
     ray.direction = e.Vector3("direction", internal::InRange(-1.0 - 1e-6, 1.0 + 1e-6));
     if (std::abs(ray.direction.norm() - 1.0) > 1e-6)
       e.FailMessage("direction",
@@ -174,6 +183,7 @@ std::string TargetReportToJson(const TargetReport& r) {
   report["observations"] = r.observations;
   report["frame"] = "ecef";
   report["estimates"] = EstimatesJson(r);
+  if (!r.not_estimated.empty()) report["not_estimated"] = r.not_estimated;
   if (r.truth_m) report["truth_m"] = internal::Vector3Json(*r.truth_m);
   // The rays, for the viewer: where each camera was and where its ray points.
   nlohmann::json rays = nlohmann::json::array();
@@ -197,6 +207,9 @@ TargetReport ParseTargetReport(const std::string& json_text, const std::string& 
   TargetReport out;
   out.observations = root.StringOr("observations", source);
   ReadEstimates(root.Child("estimates"), &out);
+  if (const auto n = root.OptionalChild("not_estimated"))
+    for (const char* method : {"collinearity", "sines", "optimal"})
+      if (n->Has(method)) out.not_estimated[method] = n->String(method);
   if (root.Has("truth_m")) out.truth_m = root.Vector3("truth_m", internal::AnyFinite());
   for (const auto& e : root.Array("rays", 1 << 24)) {
     const ReportReader ray = root.Element(e);

@@ -167,14 +167,15 @@ void ValidateTargetRays(const std::vector<TargetRay>& rays, const std::string& s
         throw TargetGeolocationError(RayName(source, i) + ": j_from_camera is not a rotation matrix");
     }
   }
+  // Linear in the rays: the largest angle from the first ray. When it is below
+  // 1e-6 rad, every pair is within 2e-6 rad of parallel.
   double max_angle = 0.0;
-  for (size_t i = 0; i < rays.size(); ++i)
-    for (size_t k = i + 1; k < rays.size(); ++k)
-      max_angle = std::max(max_angle, std::atan2(rays[i].direction.cross(rays[k].direction).norm(),
-                                                 rays[i].direction.dot(rays[k].direction)));
+  for (size_t k = 1; k < rays.size(); ++k)
+    max_angle = std::max(max_angle, std::atan2(rays[0].direction.cross(rays[k].direction).norm(),
+                                               rays[0].direction.dot(rays[k].direction)));
   if (max_angle < 1e-6) {
     std::ostringstream msg;
-    msg << source << ": the rays are parallel (largest angle between two rays " << max_angle
+    msg << source << ": the rays are parallel (largest angle from the first ray " << max_angle
         << " rad, need >= 1e-6): the target's distance along them is undetermined";
     throw TargetGeolocationError(msg.str());
   }
@@ -213,6 +214,15 @@ CollinearityResult EstimateByCollinearity(const std::vector<TargetRay>& rays) {
 std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, const SinesOptions& options) {
   std::vector<std::pair<int, int>> pairs;
   const int n = static_cast<int>(rays.size());
+  // Both rules take O(N^2) pairs: refuse a sequence that would take minutes.
+  const double candidate_pairs = 0.5 * static_cast<double>(n) * static_cast<double>(n - 1);
+  if (candidate_pairs > options.max_pairs) {
+    std::ostringstream msg;
+    msg << "law of sines: " << n << " rays give up to " << candidate_pairs << " pairs, more than the limit of "
+        << options.max_pairs
+        << " (SinesOptions::max_pairs); the collinearity and optimal estimators are linear in the rays";
+    throw TargetGeolocationError(msg.str());
+  }
   if (options.rule == SinesPairRule::kPaper) {
     // The paper's rule, 1-based: i = 4..N with k = 1..i-3.
     for (int i = 3; i < n; ++i)
@@ -229,6 +239,7 @@ std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, 
 }
 
 void SinesOptions::Check() const {
+  if (!(max_pairs >= 1.0)) throw TargetGeolocationError("law of sines options: max_pairs must be >= 1");
   if (!(degenerate_angle_rad > 0.0 && degenerate_angle_rad < kPi) || !(min_angle_rad >= 0.0 && min_angle_rad < kPi))
     throw TargetGeolocationError(
         "law of sines options: degenerate_angle_rad must be in (0, pi) and min_angle_rad in [0, pi)");
@@ -387,6 +398,13 @@ Eigen::Matrix3d TargetCramerRaoBound(const std::vector<TargetRay>& rays, const E
   }
   return PositionCovariance(Information(residuals, true_position_m, Eigen::Vector3d::Zero()), shared,
                             shared ? PriorWhitening(model) : Eigen::Matrix3d::Identity());
+}
+
+std::vector<int> RaysPointingAway(const std::vector<TargetRay>& rays, const Eigen::Vector3d& target_m) {
+  std::vector<int> away;
+  for (size_t i = 0; i < rays.size(); ++i)
+    if ((rays[i].camera_position_m - target_m).dot(rays[i].direction) <= 0.0) away.push_back(static_cast<int>(i));
+  return away;
 }
 
 }  // namespace limbus

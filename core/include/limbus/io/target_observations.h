@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,7 @@ struct TargetReport {
   std::optional<SinesResult> sines;
   std::optional<OptimalResult> optimal;
   std::optional<Eigen::Vector3d> truth_m;
+  std::map<std::string, std::string> not_estimated;  // method -> why it could not run
 };
 
 std::string TargetReportToJson(const TargetReport& report);

@@ -75,6 +75,8 @@ struct SinesOptions {
   SinesPairRule rule = SinesPairRule::kPaper;
   double min_angle_rad = 0.1745329251994;     // 10 deg, for kMinAngle
   double degenerate_angle_rad = 1.745329e-3;  // 0.1 deg: pairs below are skipped and counted
+  // Both pair rules are quadratic in the rays; more candidate pairs than this is an error (10^7: about a second).
+  double max_pairs = 1e7;
   // TargetGeolocationError unless degenerate_angle_rad is in (0, pi) and min_angle_rad in [0, pi).
   void Check() const;
 };
@@ -125,7 +127,13 @@ OptimalResult EstimateOptimal(const std::vector<TargetRay>& rays, const TargetEr
 Eigen::Matrix3d TargetCramerRaoBound(const std::vector<TargetRay>& rays, const Eigen::Vector3d& true_position_m,
                                      const TargetErrorModel& model = {});
 
-// The pair list of a rule, 0-based (i, k), before the degenerate test.
+// The rays whose camera is not in front of `target_m` along the ray: a ray
+// points from the target to its camera, so (R_i - r) . e_i must be > 0. A
+// reversed direction or a target behind the cameras shows here.
+std::vector<int> RaysPointingAway(const std::vector<TargetRay>& rays, const Eigen::Vector3d& target_m);
+
+// The pair list of a rule, 0-based (i, k), before the degenerate test;
+// TargetGeolocationError above options.max_pairs candidates.
 std::vector<std::pair<int, int>> SinesPairs(const std::vector<TargetRay>& rays, const SinesOptions& options);
 
 }  // namespace limbus
