@@ -20,6 +20,7 @@ add_library(limbus_core SHARED
   src/targets/target_geolocation.cc
   src/io/disk_report.cc
   src/io/image_file.cc
+  src/io/limits.cc
   src/io/metadata.cc
   src/io/output_files.cc
   src/io/target_observations.cc

@@ -150,6 +150,49 @@ TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
   EXPECT_TRUE(Contains(seed.output, "--seed")) << seed.output;
 }
 
+// A PNG whose header is read back by hand: 8-bit grey, the given size, one tiny IDAT.
+void WritePngHeader(const std::string& path, std::uint32_t width, std::uint32_t height) {
+  auto be32 = [](std::uint32_t v) {
+    return std::string{char(v >> 24), char((v >> 16) & 255), char((v >> 8) & 255), char(v & 255)};
+  };
+  std::ofstream out(path, std::ios::binary);
+  out << std::string("\x89PNG\r\n\x1a\n", 8) << be32(13) << "IHDR" << be32(width) << be32(height)
+      << std::string("\x08\x00\x00\x00\x00", 5) << be32(0);  // the CRC is not checked before the size
+}
+
+// Row 8: inputs that asked for too much, or too little.
+TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
+  WritePngHeader(Path("huge.png"), 100000, 100000);
+  const RunResult huge = RunLimbus("disk " + Path("huge.png") + " --meta " + meta_ + " --report " + Path("r.json"));
+  EXPECT_EQ(huge.exit_status, 2) << huge.output;
+  EXPECT_TRUE(Contains(huge.output, "the PNG header says 100000 x 100000 pixels, more than the limit")) << huge.output;
+  // A 1 x 1 image and its metadata: well formed, but no limb to work on (exit 3, not an OpenCV assertion).
+  cv::imwrite(Path("one.png"), cv::Mat(1, 1, CV_8U, cv::Scalar(128)));
+  nlohmann::json meta = nlohmann::json::parse(std::ifstream(meta_));
+  meta["image"]["width_px"] = 1;
+  meta["image"]["height_px"] = 1;
+  meta.erase("scans");
+  std::ofstream(Path("one.meta.json")) << meta.dump();
+  const RunResult one =
+      RunLimbus("disk " + Path("one.png") + " --meta " + Path("one.meta.json") + " --report " + Path("r.json"));
+  EXPECT_EQ(one.exit_status, 3) << one.output;
+  EXPECT_TRUE(Contains(one.output, "needs at least 32 x 32")) << one.output;
+  // A device that never ends, given as metadata: read to the limit, then refused.
+  const RunResult zero = RunLimbus("disk " + image_ + " --meta /dev/zero --report " + Path("r.json"));
+  EXPECT_EQ(zero.exit_status, 2) << zero.output;
+  EXPECT_TRUE(Contains(zero.output, "/dev/zero: the metadata file is larger than 256 MiB")) << zero.output;
+  // A scenario the schema allows but no memory holds: 2^20 x 2^20 pixels.
+  nlohmann::json scenario = nlohmann::json::parse(std::ifstream(Path("s_scenario.json")));
+  scenario["metadata"]["image"]["width_px"] = 1 << 20;
+  scenario["metadata"]["image"]["height_px"] = 1 << 20;
+  std::ofstream(Path("big_scenario.json")) << scenario.dump();
+  const RunResult big = RunLimbus("simulate-disk --scenario " + Path("big_scenario.json") + " --image " +
+                                  Path("x.png") + " --meta " + Path("x.json") + " --truth " + Path("y.json"));
+  EXPECT_EQ(big.exit_status, 2) << big.output;
+  EXPECT_TRUE(Contains(big.output, "more than the limit of 268435456")) << big.output;
+  EXPECT_FALSE(fs::exists(Path("r.json")));
+}
+
 // Rows 3 and 5, and --method all: targets solve on rays that are reversed,
 // from a camera inside the Earth, too few for the law of sines, or many.
 class BadRays : public ::testing::Test {

@@ -31,6 +31,7 @@
 #include "limbus/conventions.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_file.h"
+#include "limbus/io/limits.h"
 #include "viewer/headless.h"
 #include "viewer/overlays.h"
 
@@ -132,10 +133,9 @@ DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipeline
 }
 
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open the " + what);
+  const std::string text = ReadTextFile(path, what);  // bounded: limbus/io/limits.h
   try {
-    return nlohmann::json::parse(f);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }

@@ -1,15 +1,47 @@
 #include "limbus/io/image_file.h"
 
+#include <cstring>
+#include <fstream>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "limbus/common/errors.h"
+#include "limbus/io/limits.h"
 
 namespace limbus {
 
+namespace {
+
+// A PNG's width and height from its IHDR chunk (bytes 16-23), before any pixel is decoded.
+void CheckPngSize(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[24] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() < 24 || std::memcmp(head, kSignature, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
+  auto be32 = [&](int at) {
+    return (std::uint32_t{head[at]} << 24) | (std::uint32_t{head[at + 1]} << 16) | (std::uint32_t{head[at + 2]} << 8) |
+           std::uint32_t{head[at + 3]};
+  };
+  const std::uint64_t width = be32(16), height = be32(20);
+  if (width * height > kMaxImagePixels)
+    throw InputError(path.string() + ": the PNG header says " + std::to_string(width) + " x " + std::to_string(height) +
+                     " pixels, more than the limit of " + std::to_string(kMaxImagePixels) + " (limbus/io/limits.h)");
+}
+
+}  // namespace
+
 cv::Mat ReadGreyImage(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such image file");
-  cv::Mat im = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (std::filesystem::is_directory(path)) throw InputError(path.string() + ": is a folder, not an image file");
+  CheckPngSize(path);
+  cv::Mat im;
+  try {
+    im = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": cannot decode the image: " + e.err + " (OpenCV)");
+  }
   if (im.empty()) throw InputError(path.string() + ": cannot read the image (expected an 8- or 16-bit PNG or TIFF)");
   if (im.channels() == 3 || im.channels() == 4)
     cv::cvtColor(im, im, im.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);

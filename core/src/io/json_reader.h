@@ -16,6 +16,9 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "limbus/common/errors.h"
+#include "limbus/io/limits.h"
+
 namespace limbus::internal {
 
 // What a number must satisfy, and how to say so ("a number > 0").
@@ -41,14 +44,14 @@ inline NumberRule InRange(double lo, double hi) {
   return {[lo, hi](double v) { return v >= lo && v <= hi; }, s.str()};
 }
 
-// The whole file as text; throws Error("<path>: cannot open the <what>").
+// The whole file as text, bounded (limbus/io/limits.h); the error is re-thrown as Error.
 template <typename Error>
 std::string ReadTextFile(const std::filesystem::path& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the " + what);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  try {
+    return limbus::ReadTextFile(path, what);
+  } catch (const InputError& e) {
+    throw Error(e.what());
+  }
 }
 
 template <typename Error>

@@ -18,6 +18,7 @@
 #include "io/metadata_json.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/sun.h"
+#include "limbus/io/limits.h"
 
 namespace limbus {
 namespace {
@@ -402,6 +403,13 @@ void DiskScenario::Check() const {
       fail("crop.line", "must be a multiple of lines_per_scan (" + std::to_string(nominal.scans.lines_per_scan) +
                             ") so scans keep their boundaries");
   }
+  const std::uint64_t rendered = crop ? std::uint64_t(crop->width_px) * std::uint64_t(crop->height_px)
+                                      : std::uint64_t(nominal.width_px) * std::uint64_t(nominal.height_px);
+  if (rendered > kMaxImagePixels)
+    fail(crop ? "crop" : "metadata.image", "the image to render has " + std::to_string(rendered) +
+                                               " pixels, more than the limit of " + std::to_string(kMaxImagePixels) +
+                                               " (limbus/io/limits.h): crop it");
+
   const int scans = nominal.scans.lines_per_scan > 0
                         ? (nominal.height_px + nominal.scans.lines_per_scan - 1) / nominal.scans.lines_per_scan
                         : 1;
