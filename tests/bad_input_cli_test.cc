@@ -176,7 +176,7 @@ TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
   const RunResult one =
       RunLimbus("disk " + Path("one.png") + " --meta " + Path("one.meta.json") + " --report " + Path("r.json"));
   EXPECT_EQ(one.exit_status, 3) << one.output;
-  EXPECT_TRUE(Contains(one.output, "needs at least 32 x 32")) << one.output;
+  EXPECT_TRUE(Contains(one.output, "needs at least 8 x 8")) << one.output;
   // A device that never ends, given as metadata: read to the limit, then refused.
   const RunResult zero = RunLimbus("disk " + image_ + " --meta /dev/zero --report " + Path("r.json"));
   EXPECT_EQ(zero.exit_status, 2) << zero.output;

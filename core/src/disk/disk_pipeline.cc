@@ -38,10 +38,10 @@ void CheckImage(const cv::Mat& image, const ImageMetadata& meta) {
         << meta.width_px << " x " << meta.height_px << " (fields 'image.width_px', 'image.height_px')";
     throw InputError(msg.str());
   }
-  // The 4x subsampled segmentation and the (17) neighbourhoods need some pixels to work on.
-  if (image.cols < 32 || image.rows < 32)
+  // The segmentation works on a 4x subsampled copy: a smaller image leaves it no pixel.
+  if (image.cols < 8 || image.rows < 8)
     throw DiskPipelineError(meta.source + ": the image is " + std::to_string(image.cols) + " x " +
-                            std::to_string(image.rows) + " px; the disk method needs at least 32 x 32");
+                            std::to_string(image.rows) + " px; the disk method needs at least 8 x 8");
 }
 
 // What every stage needs: the nominal geometry and the body the limb belongs to.
