@@ -16,6 +16,7 @@ option(LIMBUS_BUILD_TESTS "Build the tests (needs GoogleTest, PROJ)" ON)
 option(LIMBUS_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ON)
 option(LIMBUS_WERROR "Treat warnings as errors" OFF)
 option(LIMBUS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(LIMBUS_FUZZ "Build the libFuzzer harnesses (clang; ASan + UBSan)" OFF)
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -37,6 +38,9 @@ install(DIRECTORY resources/ DESTINATION ${CMAKE_INSTALL_DATADIR}/limbus)
 if(LIMBUS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(LIMBUS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- installable package: find_package(limbus) gives limbus::core -----------

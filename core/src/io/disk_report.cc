@@ -149,14 +149,18 @@ void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
 std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path) {
   std::ifstream csv(path, std::ios::binary);
   if (!csv) throw InputError(path.string() + ": cannot open the points file");
+  return ParsePointsCsv(csv, path.string());
+}
+
+std::vector<EdgePointRecord> ParsePointsCsv(std::istream& csv, const std::string& source) {
   static const char* const kColumns[6] = {"column", "line", "aux_x_m", "aux_y_m", "flag", "residual_m"};
   std::string line;
   std::getline(csv, line);
   if (line != "column,line,aux_x_m,aux_y_m,flag,residual_m")
-    throw InputError(path.string() + ": line 1: expected the header column,line,aux_x_m,aux_y_m,flag,residual_m");
+    throw InputError(source + ": line 1: expected the header column,line,aux_x_m,aux_y_m,flag,residual_m");
   std::vector<EdgePointRecord> out;
   for (long long number = 2; std::getline(csv, line); ++number) {
-    const std::string where = path.string() + ": line " + std::to_string(number);
+    const std::string where = source + ": line " + std::to_string(number);
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);

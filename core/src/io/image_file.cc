@@ -10,44 +10,58 @@
 #include "limbus/io/limits.h"
 
 namespace limbus {
-
 namespace {
 
 // A PNG's width and height from its IHDR chunk (bytes 16-23), before any pixel is decoded.
-void CheckPngSize(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[24] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof head);
+void CheckPngSize(const unsigned char* head, size_t size, const std::string& source) {
   static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (in.gcount() < 24 || std::memcmp(head, kSignature, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
+  if (size < 24 || std::memcmp(head, kSignature, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
   auto be32 = [&](int at) {
     return (std::uint32_t{head[at]} << 24) | (std::uint32_t{head[at + 1]} << 16) | (std::uint32_t{head[at + 2]} << 8) |
            std::uint32_t{head[at + 3]};
   };
   const std::uint64_t width = be32(16), height = be32(20);
   if (width * height > kMaxImagePixels)
-    throw InputError(path.string() + ": the PNG header says " + std::to_string(width) + " x " + std::to_string(height) +
+    throw InputError(source + ": the PNG header says " + std::to_string(width) + " x " + std::to_string(height) +
                      " pixels, more than the limit of " + std::to_string(kMaxImagePixels) + " (limbus/io/limits.h)");
+}
+
+// Colour to grey; anything but 8 or 16 bits unsigned is refused.
+cv::Mat ToGrey(cv::Mat im, const std::string& source) {
+  if (im.empty()) throw InputError(source + ": cannot read the image (expected an 8- or 16-bit PNG or TIFF)");
+  if (im.channels() == 3 || im.channels() == 4)
+    cv::cvtColor(im, im, im.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  if (im.channels() != 1 || (im.depth() != CV_8U && im.depth() != CV_16U))
+    throw InputError(source + ": unsupported pixel type (expected 8- or 16-bit unsigned grey)");
+  return im;
 }
 
 }  // namespace
 
 cv::Mat ReadGreyImage(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such image file");
-  if (std::filesystem::is_directory(path)) throw InputError(path.string() + ": is a folder, not an image file");
-  CheckPngSize(path);
-  cv::Mat im;
-  try {
-    im = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(path.string() + ": cannot decode the image: " + e.err + " (OpenCV)");
+  const std::string source = path.string();
+  if (!std::filesystem::exists(path)) throw InputError(source + ": no such image file");
+  if (std::filesystem::is_directory(path)) throw InputError(source + ": is a folder, not an image file");
+  {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[24] = {};
+    in.read(reinterpret_cast<char*>(head), sizeof head);
+    CheckPngSize(head, static_cast<size_t>(in.gcount()), source);
   }
-  if (im.empty()) throw InputError(path.string() + ": cannot read the image (expected an 8- or 16-bit PNG or TIFF)");
-  if (im.channels() == 3 || im.channels() == 4)
-    cv::cvtColor(im, im, im.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-  if (im.depth() != CV_8U && im.depth() != CV_16U)
-    throw InputError(path.string() + ": unsupported pixel type (expected 8- or 16-bit unsigned grey)");
-  return im;
+  try {
+    return ToGrey(cv::imread(source, cv::IMREAD_UNCHANGED), source);
+  } catch (const cv::Exception& e) {
+    throw InputError(source + ": cannot decode the image: " + e.err + " (OpenCV)");
+  }
+}
+
+cv::Mat DecodeGreyImage(const std::vector<unsigned char>& bytes, const std::string& source) {
+  CheckPngSize(bytes.data(), bytes.size(), source);
+  try {
+    return ToGrey(cv::imdecode(bytes, cv::IMREAD_UNCHANGED), source);
+  } catch (const cv::Exception& e) {
+    throw InputError(source + ": cannot decode the image: " + e.err + " (OpenCV)");
+  }
 }
 
 }  // namespace limbus

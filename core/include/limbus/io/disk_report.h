@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ std::string PointsCsv(const DiskReport& report);  // the text WritePointsCsv wri
 
 // One row of the points CSV as read back (aux_m and residual_m as written).
 std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path);
+// The same from a stream; `source` names it in messages.
+std::vector<EdgePointRecord> ParsePointsCsv(std::istream& csv, const std::string& source);
 
 // What a report says that a reader shows: the image and points it names, the
 // fit, the counts, the corrections and the image-space ellipses.

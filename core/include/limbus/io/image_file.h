@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -9,5 +11,7 @@ namespace limbus {
 
 // An 8- or 16-bit grey image (colour is converted); InputError naming the file otherwise.
 cv::Mat ReadGreyImage(const std::filesystem::path& path);
+// The same from the bytes of an image file; `source` names it in messages.
+cv::Mat DecodeGreyImage(const std::vector<unsigned char>& bytes, const std::string& source);
 
 }  // namespace limbus
