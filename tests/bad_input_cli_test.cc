@@ -83,9 +83,14 @@ TEST_F(BadInput, AnOutputNeverOverwritesAnInputOrAnotherOutput) {
       RunLimbus("simulate-disk --scenario " + Path("s_scenario.json") + " --image " + Path("x.png") + " --meta " +
                 Path("s_scenario.json") + " --truth " + Path("y.json"));
   EXPECT_EQ(sim_over_scenario.exit_status, 2) << sim_over_scenario.output;
+  // limbus view: its screenshot may not overwrite the image the report names.
+  ASSERT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json")).exit_status, 0);
+  const RunResult view = RunLimbus("view " + Path("r.json") + " --screenshot " + image_, /*without_display=*/true);
+  EXPECT_EQ(view.exit_status, 2) << view.output;
+  EXPECT_TRUE(Contains(view.output, "is the same file as the input the report's image")) << view.output;
   EXPECT_EQ(ReadAll(image_), image_before);
   EXPECT_EQ(ReadAll(meta_), meta_before);
-  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json", "link.png"});
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json", "link.png", "r.json"});
 }
 
 // Row 7: a failure after some outputs were produced leaves none of them.

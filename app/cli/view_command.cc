@@ -26,12 +26,21 @@ Command RegisterView(CLI::App& app) {
             ParseSize(o->size, v.get());
             const nlohmann::json document = ReadJsonFile(o->report, "report");
             const std::string format = ReportFormat(document, o->report);
+            // The screenshot may overwrite neither the report nor the files it names.
+            OutputFiles outputs({{"--screenshot", o->screenshot}}, format == "limbus-disk-report"
+                                                                       ? DiskReportInputs(document, o->report)
+                                                                       : std::vector<NamedPath>{{"report", o->report}});
+            if (!o->screenshot.empty()) v->write_to = outputs.Staging(o->screenshot).string();
+            int status = 0;
             if (format == "limbus-target-report")
-              return ShowTargetScene(TargetSceneInputFromReport(ParseTargetReport(document.dump(), o->report)), *v);
-            if (format == "limbus-target-observations")  // a JSON of rays: solve it first
-              return ShowTargetScene(TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout)),
-                                     *v);
-            return ShowDiskScene(SceneInputFromReportJson(document, o->report), *v);
+              status = ShowTargetScene(TargetSceneInputFromReport(ParseTargetReport(document.dump(), o->report)), *v);
+            else if (format == "limbus-target-observations")  // a JSON of rays: solve it first
+              status =
+                  ShowTargetScene(TargetSceneInputFromReport(SolveTargetObservations(o->report, "all", std::cout)), *v);
+            else
+              status = ShowDiskScene(SceneInputFromReportJson(document, o->report), *v);
+            if (status == 0) outputs.Commit();
+            return status;
           }};
 }
 
