@@ -3,11 +3,14 @@
 // bad field is an error naming the file, the line or field.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
+#include "limbus/io/image_file.h"
 #include "limbus/io/target_observations.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
@@ -135,6 +138,20 @@ TEST(TargetReportIo, RoundTrip) {
   r.optimal.reset();
   const TargetReport one = ParseTargetReport(TargetReportToJson(r), "t.json");
   EXPECT_TRUE(one.collinearity && !one.sines && !one.optimal);
+}
+
+TEST(ImageFileIo, OnlyPngAndTiffReachADecoder) {
+  // The fuzzer's finding: bytes OpenCV gave to its DICOM reader, which aborted.
+  std::ifstream in(std::string(LIMBUS_SOURCE_DIR) + "/tests/fuzz/corpus/image/regression-dicom-abort.bin",
+                   std::ios::binary);
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 4u);
+  bytes.erase(bytes.begin(), bytes.begin() + 4);  // the harness's parameter bytes
+  EXPECT_NE(ErrorOf([&] { DecodeGreyImage(bytes, "x.dcm"); }).find("x.dcm: not a PNG or TIFF file"), std::string::npos);
+  // A real PNG still decodes.
+  std::vector<unsigned char> png;
+  cv::imencode(".png", cv::Mat(16, 16, CV_16U, cv::Scalar(1000)), png);
+  EXPECT_EQ(DecodeGreyImage(png, "ok.png").depth(), CV_16U);
 }
 
 }  // namespace

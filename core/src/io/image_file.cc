@@ -26,6 +26,18 @@ void CheckPngSize(const unsigned char* head, size_t size, const std::string& sou
                      " pixels, more than the limit of " + std::to_string(kMaxImagePixels) + " (limbus/io/limits.h)");
 }
 
+// Only PNG and TIFF reach a decoder: OpenCV would hand other bytes to whichever
+// of its codecs claims them, and some abort on hostile input (the fuzzer found
+// its DICOM reader asserting on a file with "DICM" at byte 128).
+void CheckPngOrTiff(const unsigned char* head, size_t size, const std::string& source) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const bool png = size >= 8 && std::memcmp(head, kPng, 8) == 0;
+  const bool tiff = size >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0);
+  if (!png && !tiff)
+    throw InputError(source +
+                     ": not a PNG or TIFF file (by its first bytes); limbus reads 8- or 16-bit grey PNG or TIFF");
+}
+
 // Colour to grey; anything but 8 or 16 bits unsigned is refused.
 cv::Mat ToGrey(cv::Mat im, const std::string& source) {
   if (im.empty()) throw InputError(source + ": cannot read the image (expected an 8- or 16-bit PNG or TIFF)");
@@ -46,6 +58,7 @@ cv::Mat ReadGreyImage(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     unsigned char head[24] = {};
     in.read(reinterpret_cast<char*>(head), sizeof head);
+    CheckPngOrTiff(head, static_cast<size_t>(in.gcount()), source);
     CheckPngSize(head, static_cast<size_t>(in.gcount()), source);
   }
   try {
@@ -56,6 +69,7 @@ cv::Mat ReadGreyImage(const std::filesystem::path& path) {
 }
 
 cv::Mat DecodeGreyImage(const std::vector<unsigned char>& bytes, const std::string& source) {
+  CheckPngOrTiff(bytes.data(), bytes.size(), source);
   CheckPngSize(bytes.data(), bytes.size(), source);
   try {
     return ToGrey(cv::imdecode(bytes, cv::IMREAD_UNCHANGED), source);
