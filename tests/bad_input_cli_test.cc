@@ -32,12 +32,7 @@ class BadInput : public ::testing::Test {
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     const std::string scenario = Path("s_scenario.json");
-    std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
-      "metadata": {"format": "limbus-image-metadata", "version": 1,
-        "image": {"width_px": 400, "height_px": 400, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
-        "sensor": {"model": "frame", "focal_length_px": 1100, "principal_point_px": [199.5, 199.5]},
-        "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
-      "render": {"supersampling": 2}})";
+    std::ofstream(scenario) << FrameScenarioJson(400, 1100, R"("render": {"supersampling": 2})");
     image_ = Path("d.png"), meta_ = Path("d.meta.json");
     ASSERT_EQ(RunLimbus("simulate-disk --scenario " + scenario + " --image " + image_ + " --meta " + meta_ +
                         " --truth " + Path("t.json"))

@@ -91,12 +91,7 @@ TEST(Cli, SimulateDiskWritesImageMetadataAndTruthWithOverrides) {
   std::filesystem::create_directories(dir);
   // A small scenario next to the outputs, pointing at the sample metadata by absolute path.
   const std::string scenario = (dir / "small_scenario.json").string();
-  std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
-    "metadata": {"format": "limbus-image-metadata", "version": 1,
-      "image": {"width_px": 300, "height_px": 300, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
-      "sensor": {"model": "frame", "focal_length_px": 900, "principal_point_px": [149.5, 149.5]},
-      "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
-    "noise": {"impulse_share": 0.01}})";
+  std::ofstream(scenario) << FrameScenarioJson(300, 900, R"("noise": {"impulse_share": 0.01})");
   const std::string image = (dir / "disk.png").string(), meta = (dir / "disk.meta.json").string(),
                     truth = (dir / "disk.truth.json").string();
   const RunResult r = RunLimbus("simulate-disk --scenario " + scenario + " --image " + image + " --meta " + meta +
@@ -130,12 +125,7 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
   const auto dir = std::filesystem::temp_directory_path() / ("limbus_disk_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string scenario = (dir / "s_scenario.json").string();
-  std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
-    "metadata": {"format": "limbus-image-metadata", "version": 1,
-      "image": {"width_px": 400, "height_px": 400, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
-      "sensor": {"model": "frame", "focal_length_px": 1100, "principal_point_px": [199.5, 199.5]},
-      "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}},
-    "truth": {"roll_arcsec": 50, "pitch_arcsec": -80}})";
+  std::ofstream(scenario) << FrameScenarioJson(400, 1100, R"("truth": {"roll_arcsec": 50, "pitch_arcsec": -80})");
   const std::string image = (dir / "d.png").string(), meta = (dir / "d.meta.json").string(),
                     truth = (dir / "t.json").string();
   ASSERT_EQ(

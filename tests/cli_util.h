@@ -38,4 +38,20 @@ inline RunResult RunLimbus(const std::string& args, bool without_display = false
   return r;
 }
 
+// A disk scenario of a square frame camera at GEO (10 E) looking at the
+// Earth: `size_px` square, focal length `focal_px`, principal point at the
+// centre; `extra` adds top-level fields (e.g. "\"truth\": {...}").
+inline std::string FrameScenarioJson(int size_px, double focal_px, const std::string& extra) {
+  const std::string c = std::to_string((size_px - 1) / 2.0);
+  return R"({"format": "limbus-disk-scenario", "version": 1,
+    "metadata": {"format": "limbus-image-metadata", "version": 1,
+      "image": {"width_px": )" +
+         std::to_string(size_px) + R"(, "height_px": )" + std::to_string(size_px) +
+         R"(, "band": "infrared", "utc": "2024-03-20T12:00:00Z"},
+      "sensor": {"model": "frame", "focal_length_px": )" +
+         std::to_string(focal_px) + R"(, "principal_point_px": [)" + c + ", " + c + R"(]},
+      "satellite": {"subsatellite_lon_deg": 10, "distance_m": 42164000}})" +
+         (extra.empty() ? "" : ",\n    " + extra) + "}";
+}
+
 }  // namespace limbus
