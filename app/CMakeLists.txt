@@ -22,6 +22,7 @@ add_executable(limbus
   cli/main.cc
   cli/disk_command.cc
   cli/geo_command.cc
+  cli/meta_command.cc
   cli/plugins_command.cc
   cli/simulate_command.cc
   cli/targets_command.cc

@@ -1,11 +1,15 @@
 # The one place where limbus looks for its dependencies (Debian 12 packages).
 #   libeigen3-dev 3.4, libopencv-dev 4.6, libgeographiclib-dev 2.1,
 #   libceres-dev 2.1, nlohmann-json3-dev, libcli11-dev, libvtk9-dev 9.1,
-#   libgtest-dev, libbenchmark-dev, libproj-dev (tests only).
+#   libgtest-dev, libbenchmark-dev, libproj-dev (tests only); libbz2-dev and
+#   libnetcdf-dev for the real formats (bzip2 HRIT, GOES-R ABI netCDF).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Ceres 2.1 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
 
 # GeographicLib 2.1 on Debian ships a find module, not a config package.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
@@ -29,7 +33,6 @@ endif()
 
 if(LIMBUS_BUILD_TESTS)
   find_package(GTest REQUIRED)
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
 endif()
 if(LIMBUS_BUILD_BENCHMARKS)

@@ -19,7 +19,11 @@ add_library(limbus_core SHARED
   src/disk/disk_pipeline.cc
   src/targets/target_geolocation.cc
   src/io/disk_report.cc
+  src/io/goes_netcdf.cc
+  src/io/hrit.cc
+  src/io/hrit_image.cc
   src/io/image_file.cc
+  src/io/image_input.cc
   src/io/limits.cc
   src/io/metadata.cc
   src/io/output_files.cc
@@ -47,7 +51,7 @@ target_include_directories(limbus_core
 # library only, privately, so nothing downstream links it a second time.
 target_link_libraries(limbus_core
   PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json
+  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF
           $<BUILD_INTERFACE:limbus_warnings>)
 
 install(TARGETS limbus_core EXPORT limbusTargets

@@ -11,6 +11,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "limbus/io/image_input.h"
+#include "limbus/io/metadata.h"
 #include "limbus/io/target_observations.h"
 
 namespace limbus::app {
@@ -33,12 +35,18 @@ Command RegisterDisk(CLI::App& app);
 Command RegisterView(CLI::App& app);
 Command RegisterTargets(CLI::App& app);
 Command RegisterPlugins(CLI::App& app);
+Command RegisterMeta(CLI::App& app);
 std::string VersionReport();
 
 // Runs the target estimators (`method`: collinearity, sines, optimal or all)
 // on an observation file, prints each estimate to `os` and returns the
 // report `targets solve --report` writes (format "limbus-target-report").
 TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
+
+// The metadata of an image: from `meta_path` when given (recorded in the
+// input's navigation sources), else what the reader derived from the file;
+// InputError naming the file when neither exists (a PNG without --meta).
+ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input);
 
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);

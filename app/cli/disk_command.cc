@@ -7,7 +7,7 @@
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
-#include "limbus/io/image_file.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/output_files.h"
 #include "viewer/viewer.h"
 
@@ -15,26 +15,38 @@ namespace limbus::app {
 namespace {
 
 struct DiskOptions {
-  std::string image, meta, report, points, screenshot, size = "1024x1024";
+  std::vector<std::string> images;
+  std::string meta, report, points, screenshot, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
   ViewOptions view;              // --overlay, --no-default-overlays
 };
 
+// Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
+void PrintSource(const ImageInput& input) {
+  std::cout << "read: " << input.format << ", " << input.files.size() << (input.files.size() == 1 ? " file" : " files")
+            << ", " << input.image.cols << " x " << input.image.rows << " px\n";
+  for (const std::string& note : input.notes) std::cout << "  note: " << note << "\n";
+}
+
 int RunDisk(const DiskOptions& o) {
   const DiskPipelineOptions& po = o.pipeline;
   po.Check();
-  OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}},
-                      {{"image", o.image}, {"--meta", o.meta}});
-  const ImageMetadata meta = LoadImageMetadata(o.meta);
-  const cv::Mat image = ReadGreyImage(o.image);
+  std::vector<NamedPath> inputs = {{"--meta", o.meta}};
+  for (const std::string& image : o.images) inputs.push_back({"image", image});
+  OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}}, inputs);
+  ImageInput input = ReadImageInput({o.images.begin(), o.images.end()});
+  const ImageMetadata meta = MetadataFor(o.meta, &input);
+  const cv::Mat& image = input.image;
+  PrintSource(input);
   DiskReport report;
   try {
     report = RunDiskPipeline(image, meta, po);
   } catch (const DiskPipelineError& e) {
-    std::cerr << "limbus disk: cannot geo-reference " << o.image << ": " << e.what() << "\n";
+    std::cerr << "limbus disk: cannot geo-reference " << input.files.front() << ": " << e.what() << "\n";
     return 3;
   }
-  outputs.WriteText(o.report, DiskReportToJson(report, meta, po, o.image, o.points), "report");
+  const std::string& image_path = input.files.front();
+  outputs.WriteText(o.report, DiskReportToJson(report, meta, po, image_path, o.points, &input), "report");
   if (!o.points.empty()) outputs.WriteText(o.points, PointsCsv(report), "points file");
 
   const auto& c = report.corrections;
@@ -53,7 +65,7 @@ int RunDisk(const DiskOptions& o) {
     v.screenshot = o.screenshot;
     v.write_to = outputs.Staging(o.screenshot);
     ParseSize(o.size, &v);
-    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, o.image), v);
+    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path), v);
     if (status != 0) return status;
   }
   outputs.Commit();
@@ -65,8 +77,13 @@ int RunDisk(const DiskOptions& o) {
 Command RegisterDisk(CLI::App& app) {
   auto o = std::make_shared<DiskOptions>();
   CLI::App* sub = app.add_subcommand("disk", "Geo-reference a full-disk image from its limb");
-  sub->add_option("image", o->image, "Image (8- or 16-bit PNG or TIFF)")->required();
-  sub->add_option("--meta", o->meta, "Nominal image metadata JSON")->required();
+  sub->add_option("images", o->images,
+                  "The image: an 8- or 16-bit PNG or TIFF (with --meta), the HRIT/LRIT segments of one image (JMA or "
+                  "EUMETSAT, plain or bzip2, any order, with the SEVIRI prologue), or a GOES-R ABI netCDF")
+      ->required();
+  sub->add_option("--meta", o->meta,
+                  "Image metadata JSON (docs/metadata.md): required for PNG/TIFF; for the other formats it replaces "
+                  "the navigation read from the file");
   sub->add_option("--report", o->report, "Output report JSON")->required();
   sub->add_option("--points", o->points, "Output CSV of every edge point with its flag and residual");
   sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")

@@ -32,6 +32,7 @@ std::pair<double, double> ParseNumberPair(const std::string& text, const std::st
 namespace {
 
 struct GeoOptions {
+  std::vector<std::string> images;
   std::string meta;
   std::string lonlat;
   std::string pixel;
@@ -39,7 +40,13 @@ struct GeoOptions {
 };
 
 int RunGeo(const GeoOptions& o) {
-  const ImageMetadata meta = LoadImageMetadata(o.meta);
+  ImageMetadata meta;
+  if (o.images.empty()) {
+    meta = LoadImageMetadata(o.meta);
+  } else {
+    ImageInput input = ReadImageInput({o.images.begin(), o.images.end()});
+    meta = MetadataFor(o.meta, &input);
+  }
   const ImagingGeometry geometry = meta.Geometry();
   nlohmann::ordered_json out;
   std::ostringstream text;
@@ -101,13 +108,17 @@ int RunGeo(const GeoOptions& o) {
 Command RegisterGeo(CLI::App& app) {
   auto options = std::make_shared<GeoOptions>();
   CLI::App* sub = app.add_subcommand("geo", "Longitude/latitude of a pixel, or the pixel of a longitude/latitude");
-  sub->add_option("--meta", options->meta, "Image metadata JSON (docs/metadata.md)")->required();
+  sub->add_option("images", options->images,
+                  "The image's files (HRIT segments, GOES-R netCDF): the navigation is read from them");
+  sub->add_option("--meta", options->meta, "Image metadata JSON (docs/metadata.md), instead of or over the files");
   auto* lonlat = sub->add_option("--lonlat", options->lonlat, "LON,LAT in degrees (east, north): print its pixel");
   auto* pixel =
       sub->add_option("--pixel", options->pixel, "COL,LINE (0-based, pixel centres at integers): print its lon/lat");
   lonlat->excludes(pixel);
   sub->add_flag("--json", options->json, "Print one JSON object instead of text");
   return {sub, [options] {
+            if (options->images.empty() && options->meta.empty())
+              throw UsageError("geo: give the image's files or --meta META.json");
             if (options->lonlat.empty() == options->pixel.empty())
               throw UsageError("geo: give exactly one of --lonlat LON,LAT or --pixel COL,LINE");
             return RunGeo(*options);

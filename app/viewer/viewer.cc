@@ -30,7 +30,7 @@
 
 #include "limbus/conventions.h"
 #include "limbus/io/disk_report.h"
-#include "limbus/io/image_file.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/limits.h"
 #include "viewer/headless.h"
 #include "viewer/overlays.h"
@@ -164,8 +164,9 @@ std::string LocateBesideReport(const std::string& file, const std::string& repor
 
 std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::string& path) {
   const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
-  std::vector<NamedPath> inputs = {{"report", path},
-                                   {"the report's image", LocateBesideReport(summary.image_path, path)}};
+  std::vector<NamedPath> inputs = {{"report", path}};
+  for (const std::string& file : summary.image_files)
+    inputs.push_back({"the report's image", LocateBesideReport(file, path)});
   if (!summary.points_path.empty())
     inputs.push_back({"the report's points file", LocateBesideReport(summary.points_path, path)});
   return inputs;
@@ -180,7 +181,9 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
     std::cerr
         << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
   }
-  return SceneInput(summary, points, ReadGreyImage(LocateBesideReport(summary.image_path, path)), summary.image_path);
+  std::vector<std::filesystem::path> files;
+  for (const std::string& file : summary.image_files) files.push_back(LocateBesideReport(file, path));
+  return SceneInput(summary, points, ReadImagePixels(files), summary.image_path);
 }
 
 namespace {

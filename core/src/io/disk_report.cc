@@ -1,5 +1,6 @@
 #include "limbus/io/disk_report.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -70,10 +71,23 @@ nlohmann::ordered_json PolynomialJson(const GeoreferencingPolynomial& p) {
           {"residual_max_px", p.max_px}};
 }
 
+nlohmann::ordered_json SourceJson(const ImageInput& in) {
+  nlohmann::ordered_json j;
+  j["format"] = in.format;
+  j["files"] = in.files;
+  nlohmann::ordered_json nav = nlohmann::ordered_json::array();
+  for (const NavigationSource& n : in.navigation)
+    nav.push_back({{"field", n.field}, {"value", n.value}, {"from", n.from}});
+  j["navigation"] = nav;
+  j["notes"] = in.notes;
+  if (in.actual_satellite_ecef_m) j["satellite_actual_ecef_m"] = internal::Vector3Json(*in.actual_satellite_ecef_m);
+  return j;
+}
+
 }  // namespace
 
 std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
-                             const std::string& image_path, const std::string& points_path) {
+                             const std::string& image_path, const std::string& points_path, const ImageInput* source) {
   nlohmann::ordered_json j;
   j["format"] = "limbus-disk-report";
   j["version"] = 1;
@@ -81,6 +95,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["image"] = image_path;
   j["metadata"] = meta.source;
   if (!points_path.empty()) j["points_file"] = points_path;
+  if (source) j["source"] = SourceJson(*source);
   j["options"] = {{"edge_mode", ToString(o.edge_mode)},
                   {"fit_method", ToString(o.fit_method)},
                   {"apriori_pointing_arcsec", ArcsecFromRad(o.apriori_pointing_rad)},
@@ -184,6 +199,8 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
                                       const std::string& points_path) {
   DiskReportSummary s;
   s.image_path = image_path;
+  s.image_files = {image_path};
+  s.source_format = "PNG/TIFF";
   s.points_path = points_path;
   s.fit_method = ToString(r.fit.method);
   s.edge_mode = ToString(o.edge_mode);
@@ -204,6 +221,16 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
     r.FailMessage("format", "expected \"limbus-disk-report\" (a report written by limbus disk)");
   DiskReportSummary s;
   s.image_path = r.String("image");
+  s.image_files = {s.image_path};
+  s.source_format = "PNG/TIFF";
+  if (const auto src = r.OptionalChild("source")) {
+    s.source_format = src->String("format");
+    const auto& files = doc["source"]["files"];
+    if (!files.is_array() || files.empty() ||
+        !std::all_of(files.begin(), files.end(), [](const auto& f) { return f.is_string(); }))
+      src->FailMessage("files", "expected a non-empty array of file names");
+    s.image_files = files.get<std::vector<std::string>>();
+  }
   s.points_path = r.StringOr("points_file", "");
   s.fit_method = r.Child("fit").String("method");
   s.edge_mode = r.Child("options").String("edge_mode");

@@ -147,10 +147,11 @@ ImageMetadata LoadImageMetadata(const std::filesystem::path& path) {
   return ParseImageMetadata(internal::ReadTextFile<MetadataError>(path, "metadata file"), path.string());
 }
 
-std::string ImageMetadataToJson(const ImageMetadata& m) {
+std::string ImageMetadataToJson(const ImageMetadata& m, const std::string& comment) {
   nlohmann::ordered_json j;
   j["format"] = kFormat;
   j["version"] = kVersion;
+  if (!comment.empty()) j["comment"] = comment;
   j["image"] = {
       {"width_px", m.width_px}, {"height_px", m.height_px}, {"band", ToString(m.band)}, {"utc", m.utc.ToIso8601()}};
   if (m.body.name() == "WGS84") {
@@ -175,7 +176,12 @@ std::string ImageMetadataToJson(const ImageMetadata& m) {
   }
   const Eigen::Vector3d& p = m.satellite.position_in_ecef_m;
   nlohmann::ordered_json sat;
-  sat["position_ecef_m"] = {p.x(), p.y(), p.z()};
+  if (p.z() == 0.0) {  // in the equatorial plane: the form a user reads and edits
+    sat["subsatellite_lon_deg"] = DegFromRad(std::atan2(p.y(), p.x()));
+    sat["distance_m"] = p.norm();
+  } else {
+    sat["position_ecef_m"] = {p.x(), p.y(), p.z()};
+  }
   sat["attitude"] = AnglesToJson(m.satellite.attitude);
   sat["mounting"] = AnglesToJson(m.satellite.mounting);
   j["satellite"] = sat;

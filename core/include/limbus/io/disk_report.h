@@ -12,13 +12,16 @@
 #include <vector>
 
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 
 namespace limbus {
 
+// `source`, when given, adds the report's "source" block: the format, the
+// files read and where each navigation value came from.
 std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata,
                              const DiskPipelineOptions& options, const std::string& image_path,
-                             const std::string& points_path = "");
+                             const std::string& points_path = "", const ImageInput* source = nullptr);
 void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
 std::string PointsCsv(const DiskReport& report);  // the text WritePointsCsv writes
 
@@ -30,8 +33,10 @@ std::vector<EdgePointRecord> ParsePointsCsv(std::istream& csv, const std::string
 // What a report says that a reader shows: the image and points it names, the
 // fit, the counts, the corrections and the image-space ellipses.
 struct DiskReportSummary {
-  std::string image_path;   // as written (relative to the working directory of limbus disk)
-  std::string points_path;  // empty when the report names none
+  std::string image_path;                // as written (relative to the working directory of limbus disk)
+  std::vector<std::string> image_files;  // every file of the image (HRIT segments, prologue); image_path first
+  std::string source_format;             // e.g. "JMA HRIT"; "PNG/TIFF" for a report without a source block
+  std::string points_path;               // empty when the report names none
   std::string fit_method, edge_mode;
   bool tilt_fixed = false;
   long long points_found = 0, points_kept = 0;

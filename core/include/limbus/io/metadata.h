@@ -56,7 +56,8 @@ struct ImageMetadata {
 
 ImageMetadata LoadImageMetadata(const std::filesystem::path& path);
 ImageMetadata ParseImageMetadata(std::string_view json_text, const std::string& source);
-std::string ImageMetadataToJson(const ImageMetadata& metadata);
+// `comment`, when not empty, is written as the sidecar's "comment".
+std::string ImageMetadataToJson(const ImageMetadata& metadata, const std::string& comment = "");
 void SaveImageMetadata(const ImageMetadata& metadata, const std::filesystem::path& path);
 
 }  // namespace limbus

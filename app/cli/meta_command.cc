@@ -1,0 +1,65 @@
+// `limbus meta`: the metadata limbus derives from an image file, in the
+// sidecar format of docs/metadata.md, so that a user can see and edit it.
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "limbus/io/output_files.h"
+
+namespace limbus::app {
+
+ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input) {
+  if (!meta_path.empty()) {
+    ImageMetadata meta = LoadImageMetadata(meta_path);
+    input->navigation = {{"all", "", "--meta " + meta_path}};
+    if (input->metadata) input->notes.push_back("the navigation read from the file is replaced by --meta " + meta_path);
+    return meta;
+  }
+  if (!input->metadata)
+    throw InputError(input->files.front() + ": a " + input->format +
+                     " file carries no navigation: give --meta META.json (docs/metadata.md)");
+  return *input->metadata;
+}
+
+namespace {
+
+std::string Comment(const ImageInput& input) {
+  std::string c = "derived by limbus meta from " + input.format + ":";
+  for (const std::string& f : input.files) c += " " + f;
+  for (const NavigationSource& n : input.navigation) c += "; " + n.field + " from " + n.from;
+  return c;
+}
+
+}  // namespace
+
+Command RegisterMeta(CLI::App& app) {
+  struct Options {
+    std::vector<std::string> images;
+    std::string out;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "meta", "Print the metadata limbus derives from an image file (HRIT segments, GOES-R netCDF) as a sidecar JSON");
+  sub->add_option("images", o->images, "The image's files, as limbus disk takes them")->required();
+  sub->add_option("--out", o->out, "Write the sidecar JSON here instead of printing it");
+  return {sub, [o] {
+            std::vector<NamedPath> inputs;
+            for (const std::string& image : o->images) inputs.push_back({"image", image});
+            OutputFiles outputs({{"--out", o->out}}, inputs);
+            ImageInput input = ReadImageInput({o->images.begin(), o->images.end()});
+            const ImageMetadata meta = MetadataFor("", &input);
+            const std::string json = ImageMetadataToJson(meta, Comment(input));
+            for (const NavigationSource& n : input.navigation)
+              std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
+            for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
+            if (o->out.empty()) {
+              std::cout << json;
+              return 0;
+            }
+            outputs.WriteText(o->out, json, "metadata file");
+            outputs.Commit();
+            return 0;
+          }};
+}
+
+}  // namespace limbus::app

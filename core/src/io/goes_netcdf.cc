@@ -1,0 +1,262 @@
+// GOES-R ABI netCDF (GOES-R Product User Guide, vol. 3 (L1b) and 5 (L2+),
+// section 5.1.2 "ABI Fixed Grid"): the fixed grid's scan angles x (east-west)
+// and y (north-south, positive north) in radians are x = x_offset + x_scale *
+// column and y = y_offset + y_scale * row; the projection variable
+// goes_imager_projection gives the perspective point height, the ellipsoid and
+// the sweep axis. Mapped onto limbus's CGMS model (sweep x, y positive south):
+// CFAC = 2^16 pi / (180 x_scale), COFF = -x_offset / x_scale, LFAC = -2^16 pi /
+// (180 y_scale), LOFF = -y_offset / y_scale.
+#include "io/goes_netcdf.h"
+
+#include <netcdf.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "limbus/common/errors.h"
+#include "limbus/conventions.h"
+#include "limbus/io/limits.h"
+
+namespace limbus::internal {
+namespace {
+
+class NetcdfFile {
+ public:
+  explicit NetcdfFile(const std::filesystem::path& path) : source_(path.string()) {
+    Check(nc_open(source_.c_str(), NC_NOWRITE, &id_), "cannot open as netCDF");
+  }
+  ~NetcdfFile() { nc_close(id_); }
+  NetcdfFile(const NetcdfFile&) = delete;
+  NetcdfFile& operator=(const NetcdfFile&) = delete;
+
+  const std::string& source() const { return source_; }
+  std::optional<int> FindVariable(const char* name) const {
+    int var = 0;
+    return nc_inq_varid(id_, name, &var) == NC_NOERR ? std::optional(var) : std::nullopt;
+  }
+  int Variable(const char* name, const std::string& why) const {
+    const auto var = FindVariable(name);
+    if (!var) throw InputError(source_ + ": no variable '" + name + "' (" + why + ")");
+    return *var;
+  }
+  std::optional<double> NumberAttribute(int var, const char* name) const {
+    double v = 0.0;
+    if (nc_get_att_double(id_, var, name, &v) != NC_NOERR || !std::isfinite(v)) return std::nullopt;
+    return v;
+  }
+  double RequiredNumber(int var, const char* var_name, const char* name) const {
+    const auto v = NumberAttribute(var, name);
+    if (!v) throw InputError(source_ + ": variable '" + var_name + "': no finite numeric attribute '" + name + "'");
+    return *v;
+  }
+  // A variable's first value (a scalar such as band_wavelength or t).
+  std::optional<double> ScalarNumber(const char* name) const {
+    const auto var = FindVariable(name);
+    if (!var) return std::nullopt;
+    std::size_t count = 1;
+    for (std::size_t n : Shape(*var)) count *= n;
+    if (count < 1 || count > 64) return std::nullopt;
+    std::vector<double> v(count);
+    if (nc_get_var_double(id_, *var, v.data()) != NC_NOERR || !std::isfinite(v[0])) return std::nullopt;
+    return v[0];
+  }
+  std::string TextAttribute(int var, const char* name) const {
+    std::size_t length = 0;
+    nc_type type = NC_NAT;
+    if (nc_inq_att(id_, var, name, &type, &length) != NC_NOERR || type != NC_CHAR || length > 4096) return "";
+    std::string s(length, '\0');
+    if (nc_get_att_text(id_, var, name, s.data()) != NC_NOERR) return "";
+    while (!s.empty() && s.back() == '\0') s.pop_back();
+    return s;
+  }
+  std::vector<std::size_t> Shape(int var) const {
+    int ndims = 0;
+    Check(nc_inq_varndims(id_, var, &ndims), "cannot read a variable's dimensions");
+    if (ndims < 0 || ndims > 8) throw InputError(source_ + ": a variable has " + std::to_string(ndims) + " dimensions");
+    std::vector<int> dims(static_cast<std::size_t>(ndims));
+    Check(nc_inq_vardimid(id_, var, dims.data()), "cannot read a variable's dimensions");
+    std::vector<std::size_t> shape;
+    for (int d : dims) {
+      std::size_t n = 0;
+      Check(nc_inq_dimlen(id_, d, &n), "cannot read a dimension's length");
+      shape.push_back(n);
+    }
+    return shape;
+  }
+  // Raw (unscaled) values of a whole variable, as int (shorts read as unsigned where _Unsigned says so).
+  std::vector<int> RawInts(int var, std::size_t count, bool as_unsigned) const {
+    std::vector<int> out(count);
+    if (as_unsigned) {
+      std::vector<unsigned short> raw(count);
+      Check(nc_get_var_ushort(id_, var, raw.data()), "cannot read the data");
+      std::copy(raw.begin(), raw.end(), out.begin());
+    } else {
+      Check(nc_get_var_int(id_, var, out.data()), "cannot read the data");
+    }
+    return out;
+  }
+
+ private:
+  void Check(int status, const std::string& what) const {
+    if (status != NC_NOERR) throw InputError(source_ + ": " + what + " (" + nc_strerror(status) + ")");
+  }
+  std::string source_;
+  int id_ = -1;
+};
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << v;
+  return s.str();
+}
+
+struct Axis {
+  double scale = 0.0, offset = 0.0;
+  std::size_t size = 0;
+};
+
+Axis ReadAxis(const NetcdfFile& f, const char* name) {
+  const int var = f.Variable(name, "the ABI fixed grid scan angle, radians");
+  Axis a;
+  a.scale = f.RequiredNumber(var, name, "scale_factor");
+  a.offset = f.RequiredNumber(var, name, "add_offset");
+  const auto shape = f.Shape(var);
+  if (shape.size() != 1 || a.scale == 0.0)
+    throw InputError(f.source() + ": variable '" + name + "': expected one dimension and a non-zero scale_factor");
+  a.size = shape[0];
+  return a;
+}
+
+void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMetadata* m, ImageInput* out) {
+  const char* name = "goes_imager_projection";
+  const int var = f.Variable(name, "the ABI fixed grid projection");
+  const double h = f.RequiredNumber(var, name, "perspective_point_height");
+  const double a = f.RequiredNumber(var, name, "semi_major_axis");
+  const double b = f.RequiredNumber(var, name, "semi_minor_axis");
+  const double lon = f.RequiredNumber(var, name, "longitude_of_projection_origin");
+  const std::string sweep = f.TextAttribute(var, "sweep_angle_axis");
+  if (!(a > 6.0e6 && a < 7.0e6 && b > 6.0e6 && b <= a && h > 1.0e7 && h < 1.0e8 && std::fabs(lon) <= 360.0))
+    throw InputError(f.source() + ": variable '" + name + "': semi axes " + Fixed(a, 10) + ", " + Fixed(b, 10) +
+                     " m, height " + Fixed(h, 10) + " m or longitude " + Fixed(lon, 8) +
+                     " deg out of range (expected an Earth ellipsoid and a geostationary height)");
+  if (sweep != "x" && sweep != "y")
+    throw InputError(f.source() + ": variable '" + name + "': attribute 'sweep_angle_axis' must be \"x\" or \"y\", got \"" +
+                     sweep + "\"");
+  m->body = BodyEllipsoid(a, b, "GOES-R fixed grid ellipsoid");
+  m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon), a + h);
+  CgmsParameters p;
+  constexpr double k = 65536.0 * kPi / 180.0;
+  p.cfac = k / x.scale;
+  p.coff = -x.offset / x.scale;
+  p.lfac = -k / y.scale;
+  p.loff = -y.offset / y.scale;
+  p.sweep = sweep == "x" ? Sweep::kX : Sweep::kY;
+  m->sensor = std::make_shared<CgmsGeosSensor>(p);
+  const std::string from = std::string(name) + " attributes";
+  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon, 8), from + " longitude_of_projection_origin"});
+  out->navigation.push_back({"satellite.distance_m", Fixed(a + h, 10), from + " semi_major_axis + perspective_point_height"});
+  out->navigation.push_back({"body", Fixed(a, 10) + " / " + Fixed(b, 12) + " m", from + " semi_major_axis, semi_minor_axis"});
+  out->navigation.push_back({"sensor", "cfac " + Fixed(p.cfac, 10) + ", lfac " + Fixed(p.lfac, 10) + ", coff " +
+                                           Fixed(p.coff, 10) + ", loff " + Fixed(p.loff, 10) + ", sweep " + sweep,
+                             "x and y scale_factor and add_offset (PUG fixed grid), sweep_angle_axis"});
+}
+
+void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
+  if (const auto w = f.ScalarNumber("band_wavelength")) {
+    m->band = *w < 3.0 ? Band::kVisible : Band::kInfrared;
+    out->navigation.push_back({"image.band", ToString(m->band),
+                               "band_wavelength " + Fixed(*w, 4) + " um (below 3 um: reflected sunlight)"});
+  } else if (const auto id = f.ScalarNumber("band_id")) {
+    m->band = *id <= 6 ? Band::kVisible : Band::kInfrared;
+    out->navigation.push_back({"image.band", ToString(m->band), "band_id " + Fixed(*id, 3) + " (1-6 reflective)"});
+  } else {
+    throw InputError(f.source() + ": neither 'band_wavelength' nor 'band_id': cannot tell a visible from an infrared "
+                                  "band; give --meta");
+  }
+  if (const auto t = f.ScalarNumber("t")) {  // seconds since 2000-01-01T12:00:00Z, mid-scan (PUG)
+    constexpr double kJ2000Unix = 946728000.0;
+    const double unix_s = kJ2000Unix + *t;
+    m->utc.unix_seconds = static_cast<long long>(std::floor(unix_s));
+    m->utc.fraction_s = unix_s - static_cast<double>(m->utc.unix_seconds);
+    out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "variable t (mid-scan, seconds since J2000)"});
+    return;
+  }
+  const std::string start = f.TextAttribute(NC_GLOBAL, "time_coverage_start");
+  try {
+    m->utc = UtcTime::Parse(start);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(f.source() + ": no variable 't' and global attribute 'time_coverage_start' \"" + start +
+                     "\" is not a time: " + e.what());
+  }
+  out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "global attribute time_coverage_start"});
+}
+
+// The stored values as a 16-bit image, fill values 0; DQF counted into a note.
+cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int cols, ImageInput* out) {
+  const bool as_unsigned = f.TextAttribute(var, "_Unsigned") == "true";
+  const auto fill = f.NumberAttribute(var, "_FillValue");
+  const double scale = f.NumberAttribute(var, "scale_factor").value_or(1.0);
+  const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  const std::vector<int> raw = f.RawInts(var, n, as_unsigned);
+  int lo = 65535, hi = 0;
+  for (int v : raw)
+    if (!fill || v != static_cast<int>(*fill)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (hi < lo) throw InputError(f.source() + ": variable '" + name + "' holds only fill values");
+  if (lo < 0 || hi > 65535)
+    throw InputError(f.source() + ": variable '" + name + "' holds values " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + "; limbus reads 0 to 65535 (unsigned 16-bit)");
+  cv::Mat image(rows, cols, CV_16UC1);
+  auto* o = image.ptr<std::uint16_t>();
+  long long filled = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool is_fill = fill && raw[i] == static_cast<int>(*fill);
+    filled += is_fill ? 1 : 0;
+    const int v = is_fill ? 0 : scale < 0 ? hi - raw[i] : raw[i];
+    o[i] = static_cast<std::uint16_t>(v);
+  }
+  out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") +
+                       "), " + std::to_string(filled) + " fill values set to 0" +
+                       (scale < 0 ? "; negative scale_factor: turned round so the disk is bright" : ""));
+  if (const auto dqf = f.FindVariable("DQF")) {
+    const std::vector<int> q = f.RawInts(*dqf, n, false);
+    long long counts[5] = {};
+    for (int v : q)
+      if (v >= 0 && v <= 4) ++counts[v];
+    out->notes.push_back("DQF: " + std::to_string(counts[0]) + " good, " + std::to_string(counts[1]) +
+                         " conditionally usable, " + std::to_string(counts[2]) + " out of range, " +
+                         std::to_string(counts[3]) + " no value, " + std::to_string(counts[4]) +
+                         " focal plane temperature exceeded (pixels kept as stored)");
+  }
+  return image;
+}
+
+}  // namespace
+
+ImageInput ReadGoesNetcdf(const std::filesystem::path& path) {
+  NetcdfFile f(path);
+  ImageInput out;
+  out.format = "GOES-R ABI netCDF";
+  out.files = {path.string()};
+  ImageMetadata m;
+  m.source = path.string();
+  const char* data_name = f.FindVariable("Rad") ? "Rad" : "CMI";
+  const int data = f.Variable(data_name, "the ABI radiance (L1b Rad) or cloud and moisture imagery (L2 CMI)");
+  const auto shape = f.Shape(data);
+  const Axis x = ReadAxis(f, "x"), y = ReadAxis(f, "y");
+  if (shape.size() != 2 || shape[0] != y.size || shape[1] != x.size)
+    throw InputError(f.source() + ": variable '" + data_name + "' must be (y, x) = (" + std::to_string(y.size) + ", " +
+                     std::to_string(x.size) + ")");
+  if (static_cast<std::uint64_t>(shape[0]) * shape[1] > kMaxImagePixels || shape[0] < 1 || shape[1] < 1)
+    throw InputError(f.source() + ": " + std::to_string(shape[1]) + " x " + std::to_string(shape[0]) +
+                     " pixels: outside 1 to the limit of " + std::to_string(kMaxImagePixels));
+  m.width_px = static_cast<int>(shape[1]);
+  m.height_px = static_cast<int>(shape[0]);
+  ReadProjection(f, x, y, &m, &out);
+  ReadBandAndTime(f, &m, &out);
+  out.image = ReadPixels(f, data, data_name, m.height_px, m.width_px, &out);
+  out.metadata = m;
+  return out;
+}
+
+}  // namespace limbus::internal

@@ -1,0 +1,461 @@
+#include "limbus/io/hrit.h"
+
+#include <bzlib.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "limbus/common/errors.h"
+#include "limbus/io/limits.h"
+
+namespace limbus {
+namespace {
+
+constexpr long long kCdsEpochUnixDays = -4383;  // 1958-01-01 is 4383 days before 1970-01-01
+constexpr double kMjdUnixDays = 40587.0;        // MJD of 1970-01-01
+
+// Big-endian reads from [begin, end) of a buffer, each checked against the end;
+// `where` names the record in messages.
+class ByteCursor {
+ public:
+  ByteCursor(const std::vector<unsigned char>& b, std::size_t begin, std::size_t end, std::string source,
+             std::string where)
+      : b_(b), at_(begin), end_(end), source_(std::move(source)), where_(std::move(where)) {}
+  std::uint64_t Unsigned(int bytes) {
+    Need(static_cast<std::size_t>(bytes));
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v = (v << 8) | b_[at_++];
+    return v;
+  }
+  std::int32_t Int32() { return static_cast<std::int32_t>(static_cast<std::uint32_t>(Unsigned(4))); }
+  double Float64() {
+    const std::uint64_t bits = Unsigned(8);
+    double v;
+    std::memcpy(&v, &bits, 8);
+    return v;
+  }
+  float Float32() {
+    const auto bits = static_cast<std::uint32_t>(Unsigned(4));
+    float v;
+    std::memcpy(&v, &bits, 4);
+    return v;
+  }
+  std::string Text(std::size_t n) {
+    Need(n);
+    std::string s(reinterpret_cast<const char*>(b_.data() + at_), n);
+    at_ += n;
+    return s;
+  }
+  void Skip(std::size_t n) {
+    Need(n);
+    at_ += n;
+  }
+  std::size_t left() const { return end_ - at_; }
+  std::size_t at() const { return at_; }
+
+ private:
+  void Need(std::size_t n) const {
+    if (n > end_ - at_)
+      throw InputError(source_ + ": " + where_ + " ends at byte " + std::to_string(end_) + ", but " +
+                       std::to_string(n) + " more bytes are needed at byte " + std::to_string(at_) +
+                       " (truncated or corrupt HRIT file)");
+  }
+  const std::vector<unsigned char>& b_;
+  std::size_t at_, end_;
+  std::string source_, where_;
+};
+
+// CCSDS day segmented time: days since 1958-01-01 (u16) and milliseconds of the day (u32).
+double CdsUnixSeconds(ByteCursor& c) {
+  const auto days = static_cast<long long>(c.Unsigned(2));
+  const auto ms = static_cast<double>(c.Unsigned(4));
+  return static_cast<double>((days + kCdsEpochUnixDays) * 86400) + ms / 1000.0;
+}
+
+UtcTime UtcFromUnix(double unix_s) {
+  UtcTime t;
+  t.unix_seconds = static_cast<long long>(std::floor(unix_s));
+  t.fraction_s = unix_s - static_cast<double>(t.unix_seconds);
+  return t;
+}
+
+// "KEY:=VALUE" items separated by '\r' (JMA's text records).
+std::vector<std::pair<std::string, std::string>> KeyValues(const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(text);
+  std::string item;
+  while (std::getline(in, item, '\r')) {
+    const auto eq = item.find(":=");
+    if (eq != std::string::npos) out.emplace_back(item.substr(0, eq), item.substr(eq + 2));
+  }
+  return out;
+}
+
+double ParseNumber(const std::string& text, const std::string& source, const std::string& where) {
+  double v = 0.0;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  while (first < last && *first == ' ') ++first;
+  if (first < last && *first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (ec != std::errc() || ptr != last || !std::isfinite(v))
+    throw InputError(source + ": " + where + ": expected a number, got \"" + text + "\"");
+  return v;
+}
+
+// JMA's per-line text records: "LINE:=n\rCOFF:=..\rLOFF:=.." (130) and "LINE:=n\rTIME:=mjd" (131).
+void ParseJmaLineRecords(int type, const std::string& text, HritHeader* h) {
+  const std::string where = "header record " + std::to_string(type);
+  int line = 0;
+  for (const auto& [key, value] : KeyValues(text)) {
+    const double v = ParseNumber(value, h->source, where + " " + key);
+    if (key == "LINE") {
+      line = static_cast<int>(v);
+      if (type == 130) h->compensation.push_back({line, 0.0, 0.0});
+    } else if (type == 131 && key == "TIME") {
+      h->line_times.push_back({line, (v - kMjdUnixDays) * 86400.0});
+    } else if (type == 130 && !h->compensation.empty() && (key == "COFF" || key == "LOFF")) {
+      (key == "COFF" ? h->compensation.back().coff : h->compensation.back().loff) = v;
+    }
+  }
+}
+
+HritAgency AgencyFromAnnotation(const std::string& annotation, const std::string& source) {
+  if (annotation.rfind("H-000-", 0) == 0 || annotation.rfind("L-000-", 0) == 0) return HritAgency::kEumetsat;
+  if (annotation.rfind("IMG_", 0) == 0) return HritAgency::kJma;
+  throw InputError(source + ": unknown agency: annotation (header record 4) \"" + annotation +
+                   "\" follows neither EUMETSAT's naming (H-000-... or L-000-...) nor JMA's (IMG_...); limbus "
+                   "decodes HRIT/LRIT from these two agencies only");
+}
+
+void ParseSegmentRecord(ByteCursor& c, std::size_t body, HritHeader* h) {
+  if (!h->agency)
+    throw InputError(h->source + ": header record 128 comes before the annotation (record 4) that names the agency");
+  const std::size_t expected = *h->agency == HritAgency::kJma ? 4 : 10;
+  if (body != expected)
+    throw InputError(h->source + ": header record 128 is " + std::to_string(body + 3) + " bytes; " +
+                     ToString(*h->agency) + "'s segment identification is " + std::to_string(expected + 3));
+  h->has_segment = true;
+  if (*h->agency == HritAgency::kJma) {
+    h->segment = static_cast<int>(c.Unsigned(1));
+    h->segment_last = static_cast<int>(c.Unsigned(1));
+    h->first_line = static_cast<int>(c.Unsigned(2));
+  } else {
+    h->spacecraft_id = static_cast<int>(c.Unsigned(2));
+    h->channel_id = static_cast<int>(c.Unsigned(1));
+    h->segment = static_cast<int>(c.Unsigned(2));
+    h->segment_first = static_cast<int>(c.Unsigned(2));
+    h->segment_last = static_cast<int>(c.Unsigned(2));
+    c.Skip(1);
+  }
+}
+
+void ParseNavigationRecord(ByteCursor& c, HritHeader* h) {
+  h->has_navigation = true;
+  std::string name = c.Text(32);
+  name.erase(std::find(name.begin(), name.end(), '\0'), name.end());
+  while (!name.empty() && name.back() == ' ') name.pop_back();
+  h->projection = name;
+  h->cfac = c.Int32();
+  h->lfac = c.Int32();
+  h->coff = c.Int32();
+  h->loff = c.Int32();
+  if (name.rfind("GEOS(", 0) != 0 || name.back() != ')')
+    throw InputError(h->source + ": header record 2: projection \"" + name +
+                     "\" is not the geostationary GEOS(lon) limbus navigates");
+  h->projection_lon_deg = ParseNumber(name.substr(5, name.size() - 6), h->source, "header record 2 projection");
+  if (h->cfac == 0 || h->lfac == 0)
+    throw InputError(h->source + ": header record 2: CFAC and LFAC must be non-zero, got " + std::to_string(h->cfac) +
+                     " and " + std::to_string(h->lfac));
+}
+
+// EUMETSAT type 129: per line its number (i32), mean acquisition time (CDS), three quality bytes.
+void ParseLineQuality(ByteCursor& c, std::size_t body, HritHeader* h) {
+  for (std::size_t n = body / 13; n > 0; --n) {
+    const int line = c.Int32();
+    const double t = CdsUnixSeconds(c);
+    const auto validity = c.Unsigned(1);
+    c.Skip(2);
+    if (validity != 0 && t > 0.0) h->line_times.push_back({line, t});
+  }
+}
+
+void ParseRecord(int type, ByteCursor& c, std::size_t body, HritHeader* h) {
+  switch (type) {
+    case 1:
+      h->has_structure = true;
+      h->bits_per_pixel = static_cast<int>(c.Unsigned(1));
+      h->columns = static_cast<int>(c.Unsigned(2));
+      h->lines = static_cast<int>(c.Unsigned(2));
+      h->compression = static_cast<int>(c.Unsigned(1));
+      break;
+    case 2:
+      ParseNavigationRecord(c, h);
+      break;
+    case 3:
+      h->data_function = c.Text(body);
+      break;
+    case 4:
+      h->annotation = c.Text(body);
+      h->annotation.erase(std::find(h->annotation.begin(), h->annotation.end(), '\0'), h->annotation.end());
+      h->agency = AgencyFromAnnotation(h->annotation, h->source);
+      break;
+    case 5:
+      c.Skip(1);  // P-field
+      h->time_stamp = UtcFromUnix(CdsUnixSeconds(c));
+      break;
+    case 128:
+      ParseSegmentRecord(c, body, h);
+      break;
+    case 129:
+      if (h->agency == HritAgency::kEumetsat) ParseLineQuality(c, body, h);
+      break;
+    case 130:
+    case 131:
+      if (h->agency == HritAgency::kJma) ParseJmaLineRecords(type, c.Text(body), h);
+      break;
+    default:
+      break;  // records limbus does not use (key, error information, ...)
+  }
+}
+
+// One bzip2 stream from `s`; returns BZ_STREAM_END when it ended cleanly.
+int Bunzip2Stream(bz_stream* s, std::vector<unsigned char>* out, std::size_t limit) {
+  if (BZ2_bzDecompressInit(s, 0, 0) != BZ_OK) return BZ_CONFIG_ERROR;
+  int rc = BZ_OK;
+  std::vector<char> chunk(1 << 20);
+  while (rc == BZ_OK) {
+    s->next_out = chunk.data();
+    s->avail_out = static_cast<unsigned>(chunk.size());
+    rc = BZ2_bzDecompress(s);
+    out->insert(out->end(), chunk.data(), chunk.data() + (chunk.size() - s->avail_out));
+    if (out->size() > limit) rc = BZ_MEM_ERROR;
+    if (rc == BZ_OK && s->avail_in == 0 && s->avail_out != 0) rc = BZ_UNEXPECTED_EOF;
+  }
+  BZ2_bzDecompressEnd(s);
+  return rc;
+}
+
+// A bzip2 file, which may hold several concatenated streams (as JMA's do).
+std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const std::string& source) {
+  // At most one full Himawari 0.5 km segment and its header, decompressed: a
+  // "bzip2 bomb" stops there with an error instead of filling memory.
+  const std::size_t limit = 2 * static_cast<std::size_t>(kMaxImagePixels) + (16u << 20);
+  std::vector<unsigned char> out;
+  bz_stream s{};
+  s.next_in = reinterpret_cast<char*>(const_cast<unsigned char*>(in.data()));
+  s.avail_in = static_cast<unsigned>(in.size());
+  do {
+    const int rc = Bunzip2Stream(&s, &out, limit);
+    if (rc != BZ_STREAM_END)
+      throw InputError(source + ": bzip2 data are " +
+                       (rc == BZ_MEM_ERROR ? "larger than " + std::to_string(limit >> 20) + " MiB decompressed"
+                                           : std::string("truncated or corrupt (bzip2 error ") + std::to_string(rc) +
+                                                 ")"));
+  } while (s.avail_in >= 3 && s.next_in[0] == 'B' && s.next_in[1] == 'Z' && s.next_in[2] == 'h');
+  return out;
+}
+
+}  // namespace
+
+std::string ToString(HritAgency agency) { return agency == HritAgency::kJma ? "JMA" : "EUMETSAT"; }
+
+std::string HritHeader::ImageKey() const {
+  std::string key = annotation;
+  if (agency == HritAgency::kEumetsat) {  // fields separated by '-': the sixth (index 4 after "H") is the segment
+    std::size_t at = 0;
+    for (int field = 0; field < 5 && at != std::string::npos; ++field) at = key.find('-', at + 1);
+    const std::size_t end = at == std::string::npos ? at : key.find('-', at + 1);
+    if (at != std::string::npos && end != std::string::npos) key.replace(at + 1, end - at - 1, end - at - 1, '*');
+  } else if (agency == HritAgency::kJma) {  // IMG_DK01B11_202009201110_010: the last field
+    const std::size_t at = key.rfind('_');
+    if (at != std::string::npos) key = key.substr(0, at);
+  }
+  return key;
+}
+
+bool LooksLikeHrit(const unsigned char* b, std::size_t size) {
+  return size >= 16 && b[0] == 0 && b[1] == 0 && b[2] == 16 && b[3] <= 2;  // type 0, length 16, file type 0/1/2 ...
+}
+
+HritFile ParseHrit(std::vector<unsigned char> bytes, const std::string& source) {
+  HritFile f;
+  HritHeader& h = f.header;
+  h.source = source;
+  if (bytes.size() < 16 || bytes[0] != 0 || bytes[1] != 0 || bytes[2] != 16)
+    throw InputError(source + ": not an HRIT/LRIT file (it does not start with a 16-byte primary header, type 0)");
+  ByteCursor primary(bytes, 3, 16, source, "primary header");
+  h.file_type = static_cast<int>(primary.Unsigned(1));
+  h.header_length = static_cast<std::uint32_t>(primary.Unsigned(4));
+  h.data_length_bits = primary.Unsigned(8);
+  if (h.header_length < 16 || h.header_length > bytes.size())
+    throw InputError(source + ": primary header: total header length " + std::to_string(h.header_length) +
+                     " bytes is past the end of the " + std::to_string(bytes.size()) + "-byte file");
+  std::size_t at = 16;
+  while (at < h.header_length) {
+    ByteCursor head(bytes, at, h.header_length, source, "header record at byte " + std::to_string(at));
+    const int type = static_cast<int>(head.Unsigned(1));
+    const auto length = static_cast<std::size_t>(head.Unsigned(2));
+    if (length < 3 || at + length > h.header_length)
+      throw InputError(source + ": header record " + std::to_string(type) + " at byte " + std::to_string(at) +
+                       " has length " + std::to_string(length) + ", which runs past the header's end at byte " +
+                       std::to_string(h.header_length));
+    ByteCursor body(bytes, at + 3, at + length, source, "header record " + std::to_string(type));
+    ParseRecord(type, body, length - 3, &h);
+    at += length;
+  }
+  f.bytes = std::move(bytes);
+  return f;
+}
+
+HritFile ReadHritFile(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(source + ": cannot open the file (" + ec.message() + ")");
+  if (size > 2 * kMaxImagePixels + (16u << 20))
+    throw InputError(source + ": the file is " + std::to_string(size >> 20) + " MiB, larger than any HRIT segment");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  if (!in) throw InputError(source + ": cannot read the file");
+  if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h') bytes = Bunzip2(bytes, source);
+  return ParseHrit(std::move(bytes), source);
+}
+
+cv::Mat UnpackHritPixels(const HritFile& file) {
+  const HritHeader& h = file.header;
+  if (!h.has_structure || h.columns <= 0 || h.lines <= 0)
+    throw InputError(h.source + ": no image structure (header record 1): not an image segment");
+  if (h.compression != 0)
+    throw InputError(h.source + ": the image data are compressed (header record 1 compression flag " +
+                     std::to_string(h.compression) +
+                     (h.agency == HritAgency::kEumetsat ? ": EUMETSAT wavelet compression" : "") +
+                     "); limbus reads uncompressed segments only: decompress it first with EUMETSAT's Public "
+                     "Wavelet Transform Decompression Library (xRITDecompress)");
+  if (h.bits_per_pixel < 1 || h.bits_per_pixel > 16)
+    throw InputError(h.source + ": header record 1: " + std::to_string(h.bits_per_pixel) +
+                     " bits per pixel; limbus reads 1 to 16");
+  const std::uint64_t pixels = static_cast<std::uint64_t>(h.columns) * static_cast<std::uint64_t>(h.lines);
+  const std::uint64_t bits = pixels * static_cast<std::uint64_t>(h.bits_per_pixel);
+  const std::uint64_t available = (file.bytes.size() - h.header_length) * 8ull;
+  if (bits > available || bits > h.data_length_bits)
+    throw InputError(h.source + ": truncated: " + std::to_string(h.columns) + " x " + std::to_string(h.lines) +
+                     " pixels of " + std::to_string(h.bits_per_pixel) + " bits need " + std::to_string(bits / 8) +
+                     " bytes of data, the file holds " + std::to_string(available / 8) + " and its header announces " +
+                     std::to_string(h.data_length_bits / 8));
+  cv::Mat counts(h.lines, h.columns, CV_16UC1);
+  const unsigned char* data = file.bytes.data() + h.header_length;
+  auto* out = counts.ptr<std::uint16_t>();
+  if (h.bits_per_pixel == 16) {
+    for (std::uint64_t i = 0; i < pixels; ++i) out[i] = static_cast<std::uint16_t>((data[2 * i] << 8) | data[2 * i + 1]);
+  } else if (h.bits_per_pixel == 8) {
+    for (std::uint64_t i = 0; i < pixels; ++i) out[i] = data[i];
+  } else {  // a big-endian bit stream, most significant bit first (10-bit SEVIRI)
+    const int nb = h.bits_per_pixel;
+    std::uint64_t bit = 0;
+    for (std::uint64_t i = 0; i < pixels; ++i, bit += static_cast<std::uint64_t>(nb)) {
+      const std::uint64_t byte = bit >> 3;
+      std::uint32_t window = static_cast<std::uint32_t>(data[byte]) << 16;
+      if (byte + 1 < available / 8) window |= static_cast<std::uint32_t>(data[byte + 1]) << 8;
+      if (byte + 2 < available / 8) window |= data[byte + 2];
+      out[i] = static_cast<std::uint16_t>((window >> (24 - nb - static_cast<int>(bit & 7))) & ((1u << nb) - 1));
+    }
+  }
+  return counts;
+}
+
+bool JmaDataFunction::ValueFallsWithCount() const {
+  if (table.size() < 2) return false;
+  const auto last = std::find_if(table.rbegin(), table.rend(), [&](const auto& p) { return p.first <= max_valid_count; });
+  return last != table.rend() && last->second < table.front().second;
+}
+
+JmaDataFunction ParseJmaDataFunction(const HritHeader& h) {
+  JmaDataFunction f;
+  const std::string where = "header record 3 (image data function)";
+  for (const auto& [key, value] : KeyValues(h.data_function)) {
+    if (key == "_NAME") {
+      f.name = value;
+    } else if (key == "_UNIT") {
+      f.unit = value;
+    } else if (!key.empty() && std::all_of(key.begin(), key.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+      const double count = ParseNumber(key, h.source, where);
+      f.table.emplace_back(static_cast<int>(count), ParseNumber(value, h.source, where + " count " + key));
+    }
+  }
+  if (f.table.size() < 2) throw InputError(h.source + ": " + where + " has fewer than two count:=value pairs");
+  std::sort(f.table.begin(), f.table.end());
+  for (const auto& [count, value] : f.table)
+    if (count < 65535) f.max_valid_count = std::max(f.max_valid_count, count);
+  return f;
+}
+
+std::optional<Eigen::Vector3d> SeviriPrologue::PositionEcefM(double unix_s) const {
+  for (const OrbitPiece& p : orbit) {
+    if (unix_s < p.start_unix_s || unix_s >= p.end_unix_s) continue;
+    // Chebyshev series on [start, end] mapped to [-1, 1], with half the first
+    // coefficient (EUM/MSG/ICD/105's convention: f = sum c_k T_k - c_0 / 2).
+    const double u = 2.0 * (unix_s - p.start_unix_s) / (p.end_unix_s - p.start_unix_s) - 1.0;
+    auto series = [u](const double* c) {
+      double t0 = 1.0, t1 = u, sum = c[0] * t0 + c[1] * t1;
+      for (int k = 2; k < 8; ++k) {
+        const double t2 = 2.0 * u * t1 - t0;
+        sum += c[k] * t2;
+        t0 = t1;
+        t1 = t2;
+      }
+      return (sum - 0.5 * c[0]) * 1000.0;
+    };
+    return Eigen::Vector3d(series(p.x), series(p.y), series(p.z));
+  }
+  return std::nullopt;
+}
+
+SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
+  const HritHeader& h = file.header;
+  SeviriPrologue p;
+  p.source = h.source;
+  if (h.file_type != 128) throw InputError(h.source + ": not a SEVIRI prologue (file type " +
+                                           std::to_string(h.file_type) + ", expected 128)");
+  const std::size_t base = h.header_length, end = file.bytes.size();
+  ByteCursor c(file.bytes, base, end, h.source, "SEVIRI prologue");
+  p.satellite_id = static_cast<int>(c.Unsigned(2));
+  p.nominal_lon_deg = c.Float32();
+  c.Skip(1 + 28 + 12);  // status, SatelliteOperations, orbit period
+  for (int i = 0; i < 100; ++i) {
+    SeviriPrologue::OrbitPiece piece;
+    piece.start_unix_s = CdsUnixSeconds(c);
+    piece.end_unix_s = CdsUnixSeconds(c);
+    for (double* axis : {piece.x, piece.y, piece.z})
+      for (int k = 0; k < 8; ++k) axis[k] = c.Float64();
+    c.Skip(3 * 64);  // velocities
+    if (piece.end_unix_s > piece.start_unix_s && std::isfinite(piece.x[0])) p.orbit.push_back(piece);
+  }
+  // Attitude (20420), spin rate (8), UTC correlation (59): then PlannedAcquisitionTime.
+  c.Skip(20420 + 8 + 59);
+  const double cycle = CdsUnixSeconds(c) + static_cast<double>(c.Unsigned(2)) * 1e-6;  // + microseconds
+  p.repeat_cycle_start = UtcFromUnix(cycle);
+  // To ProjectionDescription: rest of PlannedAcquisitionTime (22), RadiometerStatus (54),
+  // RadiometerSettings (586), RadiometerOperations (30), CelestialBodiesPosition (326042), RelationToImage (16).
+  c.Skip(2 + 20 + 54 + 586 + 30 + 326042 + 16 + 1);
+  p.projection_lon_deg = c.Float32();
+  // GeometricProcessing closes the prologue: OptAxisDistances (336), EarthModel (type u8, three f64 km), ...
+  if (end - base < 17653) throw InputError(h.source + ": SEVIRI prologue is too short for its geometric processing");
+  ByteCursor earth(file.bytes, end - 17653 + 336 + 1, end, h.source, "SEVIRI prologue EarthModel");
+  p.earth_equatorial_m = earth.Float64() * 1000.0;
+  p.earth_polar_m = earth.Float64() * 1000.0;
+  if (!(p.earth_equatorial_m > 6.0e6 && p.earth_equatorial_m < 7.0e6 && p.earth_polar_m > 6.0e6 &&
+        p.earth_polar_m <= p.earth_equatorial_m) ||
+      !std::isfinite(p.projection_lon_deg) || std::fabs(p.projection_lon_deg) > 180.0)
+    throw InputError(h.source + ": SEVIRI prologue: Earth model (" + std::to_string(p.earth_equatorial_m) + ", " +
+                     std::to_string(p.earth_polar_m) + " m) or sub-satellite longitude (" +
+                     std::to_string(p.projection_lon_deg) + " deg) out of range: not a Level 1.5 prologue?");
+  return p;
+}
+
+}  // namespace limbus

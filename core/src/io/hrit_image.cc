@@ -1,0 +1,311 @@
+// The HRIT segments of one image stacked in line order, with the metadata
+// their headers (and a SEVIRI prologue) give.
+#include "io/hrit_image.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "limbus/common/errors.h"
+#include "limbus/conventions.h"
+#include "limbus/io/hrit.h"
+
+namespace limbus::internal {
+namespace {
+
+// CGMS LRIT/HRIT Global Specification (CGMS 03), section 4.4.3.2: the
+// normalized geostationary projection's Earth model and satellite distance.
+constexpr double kCgmsEquatorialRadiusM = 6378169.0;
+constexpr double kCgmsPolarRadiusM = 6356583.8;
+constexpr double kCgmsSatelliteDistanceM = 42164000.0;
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+struct Segment {
+  HritFile file;
+  long long start_row = 0;  // first row relative to the row of scan angle y = 0
+};
+
+// The row (0-based, within the segment) of y = 0: EUMETSAT's LOFF is per
+// segment, JMA's is the full disk's with the segment's first line in record 128.
+long long RowOfY0(const HritHeader& h) {
+  if (h.agency == HritAgency::kJma) return static_cast<long long>(h.loff) - h.first_line;
+  return static_cast<long long>(h.loff) - 1;
+}
+
+void CheckSegmentHeaders(const HritHeader& h) {
+  if (!h.has_structure) throw InputError(h.source + ": no image structure record (type 1)");
+  if (!h.has_navigation) throw InputError(h.source + ": no image navigation record (type 2): nothing to navigate by");
+  if (!h.agency) throw InputError(h.source + ": no annotation record (type 4): the agency is unknown");
+  if (!h.has_segment) throw InputError(h.source + ": no segment identification record (type 128)");
+  if (h.agency == HritAgency::kJma && h.first_line < 1)
+    throw InputError(h.source + ": header record 128: first line " + std::to_string(h.first_line) +
+                     ", expected 1 or more");
+  if (h.agency == HritAgency::kEumetsat && h.channel_id == 12)
+    throw InputError(h.source + ": SEVIRI HRV (channel 12) has a moving window and its own grid; limbus reads the "
+                                "VIS/IR channels 1-11");
+}
+
+void CheckSameImage(const HritHeader& a, const HritHeader& b) {
+  auto fail = [&](const std::string& what, const std::string& va, const std::string& vb) {
+    throw InputError("mixed images in one call: " + a.source + " and " + b.source + " differ in " + what + " (" + va +
+                     " and " + vb + "); give the segments of one image");
+  };
+  if (a.agency != b.agency) fail("agency", ToString(*a.agency), ToString(*b.agency));
+  if (a.ImageKey() != b.ImageKey()) fail("annotation", a.annotation, b.annotation);
+  if (a.projection != b.projection) fail("projection", a.projection, b.projection);
+  if (a.columns != b.columns) fail("columns", std::to_string(a.columns), std::to_string(b.columns));
+  if (a.bits_per_pixel != b.bits_per_pixel)
+    fail("bits per pixel", std::to_string(a.bits_per_pixel), std::to_string(b.bits_per_pixel));
+  if (a.cfac != b.cfac || a.lfac != b.lfac || a.coff != b.coff)
+    fail("CFAC/LFAC/COFF", std::to_string(a.cfac) + "/" + std::to_string(a.lfac) + "/" + std::to_string(a.coff),
+         std::to_string(b.cfac) + "/" + std::to_string(b.lfac) + "/" + std::to_string(b.coff));
+  if (a.data_function != b.data_function) fail("data function (record 3)", "one table", "another");
+}
+
+// Sorted by line, contiguous, no segment twice; InputError naming the gap otherwise.
+void OrderSegments(std::vector<Segment>* segments) {
+  for (Segment& s : *segments) s.start_row = -RowOfY0(s.file.header);
+  std::sort(segments->begin(), segments->end(),
+            [](const Segment& a, const Segment& b) { return a.start_row < b.start_row; });
+  for (std::size_t i = 1; i < segments->size(); ++i) {
+    const HritHeader& prev = (*segments)[i - 1].file.header;
+    const HritHeader& next = (*segments)[i].file.header;
+    const long long expected = (*segments)[i - 1].start_row + prev.lines;
+    if ((*segments)[i].start_row == (*segments)[i - 1].start_row)
+      throw InputError("segment " + std::to_string(next.segment) + " is given twice: " + prev.source + " and " +
+                       next.source);
+    if ((*segments)[i].start_row != expected) {
+      std::string missing;
+      for (int k = std::min(prev.segment, next.segment) + 1; k < std::max(prev.segment, next.segment); ++k)
+        missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+      throw InputError("segment" + std::string(missing.find(',') == std::string::npos ? " " : "s ") +
+                       (missing.empty() ? "?" : missing) + " missing between " + prev.source + " (segment " +
+                       std::to_string(prev.segment) + ") and " + next.source + " (segment " +
+                       std::to_string(next.segment) + "): give " + (missing.find(',') == std::string::npos ? "it" : "them") +
+                       ", or process the two parts separately");
+    }
+  }
+}
+
+// EUMETSAT's prologue beside a segment: the same name with channel "_________" and segment "PRO______".
+std::optional<std::filesystem::path> ProloguePath(const std::filesystem::path& segment) {
+  std::string name = segment.filename().string();
+  std::vector<std::string> fields;
+  std::stringstream in(name);
+  for (std::string f; std::getline(in, f, '-');) fields.push_back(f);
+  if (fields.size() != 8) return std::nullopt;
+  fields[4] = "_________";
+  fields[5] = "PRO______";
+  std::string joined;
+  for (std::size_t i = 0; i < fields.size(); ++i) joined += (i ? "-" : "") + fields[i];
+  const auto path = segment.parent_path() / joined;
+  return std::filesystem::exists(path) ? std::optional(path) : std::nullopt;
+}
+
+// Counts to a disk-brighter-than-space image: JMA infrared counts are turned round.
+cv::Mat Brightness(const cv::Mat& counts, const HritHeader& h, ImageInput* out) {
+  if (h.agency != HritAgency::kJma || h.data_function.empty()) return counts;
+  const JmaDataFunction f = ParseJmaDataFunction(h);
+  const bool falls = f.ValueFallsWithCount();
+  cv::Mat image(counts.size(), CV_16UC1);
+  const auto max_valid = static_cast<std::uint16_t>(f.max_valid_count);
+  long long invalid = 0;
+  for (int r = 0; r < counts.rows; ++r) {
+    const auto* in = counts.ptr<std::uint16_t>(r);
+    auto* o = image.ptr<std::uint16_t>(r);
+    for (int c = 0; c < counts.cols; ++c) {
+      const bool valid = in[c] <= max_valid;
+      invalid += valid ? 0 : 1;
+      o[c] = !valid ? 0 : falls ? static_cast<std::uint16_t>(max_valid - in[c]) : in[c];
+    }
+  }
+  if (invalid > 0)
+    out->notes.push_back(h.source + ": " + std::to_string(invalid) + " pixels above the data function's last valid count " +
+                         std::to_string(f.max_valid_count) + " (error or outside the scan) set to 0");
+  return image;
+}
+
+void AddJmaNotes(const std::vector<Segment>& segments, ImageInput* out) {
+  const HritHeader& h = segments.front().file.header;
+  const JmaDataFunction f = ParseJmaDataFunction(h);
+  out->notes.push_back("data function (record 3): " + f.name + " in " + f.unit + ", counts 0-" +
+                       std::to_string(f.max_valid_count) +
+                       (f.ValueFallsWithCount() ? "; the value falls as the count rises (infrared: warm is low), so "
+                                                  "the image is " + std::to_string(f.max_valid_count) +
+                                                      " - count (disk brighter than space)"
+                                                : "; counts used as they are"));
+  double worst = 0.0;
+  bool any = false;
+  for (const Segment& s : segments)
+    for (const HritCompensation& c : s.file.header.compensation) {
+      any = true;
+      worst = std::max({worst, std::fabs(c.coff - s.file.header.coff), std::fabs(c.loff - s.file.header.loff)});
+    }
+  if (!any)
+    out->notes.push_back("no JMA image compensation record (type 130): COFF and LOFF of record 2 used for every line");
+  else if (worst < 1e-6)
+    out->notes.push_back("JMA image compensation (record 130) equals record 2's COFF and LOFF on every line: "
+                         "nothing to apply");
+  else
+    out->notes.push_back("JMA image compensation (record 130) differs from record 2 by up to " + Fixed(worst, 3) +
+                         " px and is NOT applied (limbus's sensor model has one COFF/LOFF per image): navigation "
+                         "errors of that size are expected");
+}
+
+std::optional<double> MidScanTime(const std::vector<Segment>& segments) {
+  double first = HUGE_VAL, last = -HUGE_VAL;
+  for (const Segment& s : segments)
+    for (const HritLineTime& t : s.file.header.line_times) {
+      first = std::min(first, t.unix_s);
+      last = std::max(last, t.unix_s);
+    }
+  if (!(first <= last)) return std::nullopt;
+  return 0.5 * (first + last);
+}
+
+void SetTime(const std::vector<Segment>& segments, ImageMetadata* m, ImageInput* out) {
+  const HritHeader& h = segments.front().file.header;
+  const char* record = h.agency == HritAgency::kJma ? "record 131 (observation time per line)"
+                                                    : "record 129 (line mean acquisition times)";
+  if (const auto mid = MidScanTime(segments)) {
+    m->utc.unix_seconds = static_cast<long long>(std::floor(*mid));
+    m->utc.fraction_s = *mid - static_cast<double>(m->utc.unix_seconds);
+    out->navigation.push_back({"image.utc", m->utc.ToIso8601(), std::string("mid-scan of ") + record});
+  } else if (h.time_stamp) {
+    m->utc = *h.time_stamp;
+    out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "time stamp (record 5): no line times in the file"});
+  } else {
+    throw InputError(h.source + ": no time in the headers (neither line times nor a time stamp, record 5)");
+  }
+}
+
+void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prologue, ImageMetadata* m,
+                  ImageInput* out) {
+  double lon_deg = h.projection_lon_deg;
+  std::string lon_from = "navigation record 2 projection " + h.projection;
+  m->body = BodyEllipsoid(kCgmsEquatorialRadiusM, kCgmsPolarRadiusM, "CGMS");
+  std::string body_from = "CGMS LRIT/HRIT Global Specification 4.4.3.2 (the files carry none)";
+  if (prologue) {
+    lon_deg = prologue->projection_lon_deg;
+    lon_from = "SEVIRI prologue ProjectionDescription.LongitudeOfSSP (" + prologue->source + ")";
+    m->body = BodyEllipsoid(prologue->earth_equatorial_m, prologue->earth_polar_m, "SEVIRI L1.5 Earth model");
+    body_from = "SEVIRI prologue GeometricProcessing.EarthModel";
+    if (std::fabs(lon_deg - h.projection_lon_deg) > 1e-3)
+      out->notes.push_back("the prologue's sub-satellite longitude " + Fixed(lon_deg, 3) + " deg differs from " +
+                           h.projection + ": the prologue's is used");
+  }
+  m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), kCgmsSatelliteDistanceM);
+  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon_deg, 4), lon_from});
+  out->navigation.push_back({"satellite.distance_m", Fixed(kCgmsSatelliteDistanceM, 0),
+                             "CGMS normalized geostationary projection (the image is rectified to it)"});
+  out->navigation.push_back({"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " +
+                                         Fixed(m->body.polar_radius_m(), 1) + " m", body_from});
+  if (!prologue && h.agency == HritAgency::kEumetsat)
+    out->notes.push_back("no SEVIRI prologue given or found beside the segments: projection longitude from record 2, "
+                         "Earth model from the CGMS specification");
+  if (!prologue) return;
+  const auto actual = prologue->PositionEcefM(m->utc.unix_seconds + m->utc.fraction_s);
+  if (!actual) {
+    out->notes.push_back("the prologue's orbit polynomial does not cover the image time");
+    return;
+  }
+  out->actual_satellite_ecef_m = *actual;
+  const double r = actual->norm();
+  out->notes.push_back("actual satellite position from the prologue's orbit polynomial: lon " +
+                       Fixed(DegFromRad(std::atan2(actual->y(), actual->x())), 3) + " deg, lat " +
+                       Fixed(DegFromRad(std::asin(actual->z() / r)), 3) + " deg, " + Fixed(r / 1000.0, 3) +
+                       " km from the centre; not used for the reference ellipse: a Level 1.5 image is rectified to "
+                       "the nominal view from " + Fixed(lon_deg, 1) + " deg and 42164 km (EUM/MSG/ICD/105)");
+}
+
+ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::optional<SeviriPrologue>& prologue,
+                            int height, ImageInput* out) {
+  const HritHeader& h = segments.front().file.header;
+  ImageMetadata m;
+  m.source = h.source;
+  m.width_px = h.columns;
+  m.height_px = height;
+  if (h.agency == HritAgency::kJma) {
+    m.band = ParseJmaDataFunction(h).name == "VISIBLE" ? Band::kVisible : Band::kInfrared;
+    out->navigation.push_back({"image.band", ToString(m.band), "data function (record 3) _NAME"});
+  } else {
+    m.band = h.channel_id >= 1 && h.channel_id <= 3 ? Band::kVisible : Band::kInfrared;
+    out->navigation.push_back({"image.band", ToString(m.band),
+                               "segment record 128 channel " + std::to_string(h.channel_id) +
+                                   " (1-3 VIS0.6, VIS0.8, NIR1.6: reflected sunlight)"});
+  }
+  SetTime(segments, &m, out);
+  CgmsParameters p;
+  p.coff = h.coff - 1.0;
+  p.loff = static_cast<double>(-segments.front().start_row);
+  p.cfac = h.cfac;
+  p.lfac = h.lfac;
+  p.sweep = Sweep::kY;
+  m.sensor = std::make_shared<CgmsGeosSensor>(p);
+  out->navigation.push_back({"sensor", "cfac " + std::to_string(h.cfac) + ", lfac " + std::to_string(h.lfac) +
+                                           ", coff " + Fixed(p.coff, 1) + ", loff " + Fixed(p.loff, 1) + " (0-based)",
+                             std::string("navigation record 2 (COFF - 1; LOFF ") +
+                                 (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") +
+                                 "); sweep y (CGMS 03)"});
+  SetSatellite(h, prologue, &m, out);
+  return m;
+}
+
+}  // namespace
+
+ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
+  ImageInput out;
+  std::vector<Segment> segments;
+  std::optional<SeviriPrologue> prologue;
+  for (const auto& path : paths) {
+    HritFile f = ReadHritFile(path);
+    if (f.header.file_type == 128) {
+      prologue = ParseSeviriPrologue(f);
+    } else if (f.header.file_type == 0) {
+      CheckSegmentHeaders(f.header);
+      segments.push_back({std::move(f), 0});
+    } else if (f.header.file_type != 129) {
+      throw InputError(path.string() + ": HRIT file type " + std::to_string(f.header.file_type) +
+                       " is neither an image (0) nor a SEVIRI prologue (128) or epilogue (129)");
+    }
+  }
+  if (segments.empty()) throw InputError(paths.front().string() + ": no image segment among the files given");
+  for (const Segment& s : segments) CheckSameImage(segments.front().file.header, s.file.header);
+  const HritHeader& first = segments.front().file.header;
+  if (!prologue && first.agency == HritAgency::kEumetsat) {
+    if (const auto path = ProloguePath(first.source)) {
+      prologue = ParseSeviriPrologue(ReadHritFile(*path));
+      out.notes.push_back("SEVIRI prologue found beside the segments: " + path->string());
+    }
+  }
+  OrderSegments(&segments);
+  const HritHeader& top = segments.front().file.header;
+  out.format = ToString(*top.agency) + " HRIT";
+  int height = 0;
+  for (const Segment& s : segments) height += s.file.header.lines;
+  out.image = cv::Mat(height, top.columns, CV_16UC1);
+  int row = 0;
+  for (const Segment& s : segments) {
+    Brightness(UnpackHritPixels(s.file), s.file.header, &out).copyTo(out.image.rowRange(row, row + s.file.header.lines));
+    row += s.file.header.lines;
+    out.files.push_back(s.file.header.source);
+  }
+  if (prologue) out.files.push_back(prologue->source);
+  if (top.agency == HritAgency::kJma) AddJmaNotes(segments, &out);
+  std::string given;
+  for (const Segment& s : segments) given += (given.empty() ? "" : ", ") + std::to_string(s.file.header.segment);
+  out.notes.push_back("segments " + given + " of " + std::to_string(top.segment_first) + "-" +
+                      std::to_string(top.segment_last) + ", " + std::to_string(top.columns) + " x " +
+                      std::to_string(height) + " px, " + std::to_string(top.bits_per_pixel) + " bits");
+  out.metadata = BuildMetadata(segments, prologue, height, &out);
+  return out;
+}
+
+}  // namespace limbus::internal

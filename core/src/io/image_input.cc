@@ -1,0 +1,90 @@
+#include "limbus/io/image_input.h"
+
+#include <cstring>
+#include <fstream>
+
+#include "io/goes_netcdf.h"
+#include "io/hrit_image.h"
+#include "limbus/common/errors.h"
+#include "limbus/io/hrit.h"
+#include "limbus/io/image_file.h"
+
+namespace limbus {
+namespace {
+
+const char* kKnownFormats =
+    "PNG or TIFF (with --meta), HRIT/LRIT segments of JMA or EUMETSAT (plain or bzip2), GOES-R ABI netCDF";
+
+bool StartsWith(const unsigned char* head, std::size_t n, const char* magic, std::size_t m) {
+  return n >= m && std::memcmp(head, magic, m) == 0;
+}
+
+}  // namespace
+
+std::string ToString(ImageFormat format) {
+  switch (format) {
+    case ImageFormat::kPngOrTiff:
+      return "PNG/TIFF";
+    case ImageFormat::kHrit:
+      return "HRIT";
+    case ImageFormat::kNetcdf:
+      return "netCDF";
+    case ImageFormat::kSeviriNative:
+      return "SEVIRI native";
+    case ImageFormat::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+ImageFormat DetectImageFormat(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open the file");
+  unsigned char head[128] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  if (StartsWith(head, n, "\x89PNG\r\n\x1a\n", 8) || StartsWith(head, n, "II*\0", 4) ||
+      StartsWith(head, n, "MM\0*", 4))
+    return ImageFormat::kPngOrTiff;
+  if (LooksLikeHrit(head, n) || StartsWith(head, n, "BZh", 3)) return ImageFormat::kHrit;
+  if (StartsWith(head, n, "CDF\x01", 4) || StartsWith(head, n, "CDF\x02", 4) || StartsWith(head, n, "CDF\x05", 4) ||
+      StartsWith(head, n, "\x89HDF\r\n\x1a\n", 8))
+    return ImageFormat::kNetcdf;
+  const std::string text(reinterpret_cast<const char*>(head), n);
+  if (text.find("FormatName") != std::string::npos && text.find("NATIVE") != std::string::npos)
+    return ImageFormat::kSeviriNative;
+  return ImageFormat::kUnknown;
+}
+
+ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
+  if (files.empty()) throw InputError("no image file given");
+  std::vector<ImageFormat> formats;
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f)) throw InputError(f.string() + ": no such image file");
+    if (std::filesystem::is_directory(f)) throw InputError(f.string() + ": is a folder, not an image file");
+    formats.push_back(DetectImageFormat(f));
+    if (formats.back() == ImageFormat::kUnknown)
+      throw InputError(f.string() + ": not a format limbus reads (by its first bytes); limbus reads " +
+                       kKnownFormats);
+    if (formats.back() == ImageFormat::kSeviriNative)
+      throw InputError(f.string() + ": a SEVIRI native (.nat) file: recognised, but this limbus does not read it "
+                                    "yet; use the HRIT segments of the same image");
+    if (formats.back() != formats.front())
+      throw InputError("mixed formats in one call: " + files.front().string() + " is " + ToString(formats.front()) +
+                       ", " + f.string() + " is " + ToString(formats.back()));
+  }
+  if (formats.front() == ImageFormat::kHrit) return internal::ReadHritImage(files);
+  if (files.size() != 1)
+    throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
+                     " file is one image; only HRIT segments are given several at a time");
+  if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front());
+  ImageInput in;
+  in.image = ReadGreyImage(files.front());
+  in.format = "PNG/TIFF";
+  in.files = {files.front().string()};
+  return in;
+}
+
+cv::Mat ReadImagePixels(const std::vector<std::filesystem::path>& files) { return ReadImageInput(files).image; }
+
+}  // namespace limbus
