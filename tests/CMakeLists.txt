@@ -7,6 +7,8 @@ add_executable(limbus_core_tests
   disk_end_to_end_test.cc
   disk_simulator_test.cc
   ellipse_fit_test.cc
+  goes_netcdf_test.cc
+  hrit_test.cc
   report_io_test.cc
   imaging_geometry_test.cc
   metadata_test.cc
@@ -16,12 +18,12 @@ add_executable(limbus_core_tests
   target_geolocation_test.cc
   target_simulation_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ
+target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ PkgConfig::NETCDF
                       nlohmann_json::nlohmann_json limbus_warnings)
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 
 if(LIMBUS_BUILD_APP)
-  add_executable(limbus_cli_tests cli_test.cc bad_input_cli_test.cc)
+  add_executable(limbus_cli_tests cli_test.cc bad_input_cli_test.cc real_files_cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<BOOL:${LIMBUS_SANITIZE}>:LIMBUS_SANITIZE_BUILD>)

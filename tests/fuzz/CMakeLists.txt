@@ -1,6 +1,6 @@
 # libFuzzer harnesses (clang only): configure with -DLIMBUS_FUZZ=ON, or run
 # scripts/fuzz, which builds and runs them. One binary per reader.
-foreach(target metadata scenario observations disk_report target_report points_csv image)
+foreach(target metadata scenario observations disk_report target_report points_csv image hrit)
   add_executable(limbus_fuzz_${target} fuzz_readers.cc)
   target_compile_definitions(limbus_fuzz_${target} PRIVATE LIMBUS_FUZZ_TARGET="${target}")
   target_link_libraries(limbus_fuzz_${target} PRIVATE limbus::core)

@@ -13,6 +13,7 @@
 #include "limbus/common/errors.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
+#include "limbus/io/hrit.h"
 #include "limbus/io/image_file.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/target_observations.h"
@@ -42,6 +43,16 @@ void FuzzImage(const std::uint8_t* data, size_t size) {
   limbus::RunDiskPipeline(image, m);
 }
 
+// HRIT bytes: headers, then what a segment or a prologue gives.
+void FuzzHrit(const std::uint8_t* data, size_t size) {
+  const limbus::HritFile f = limbus::ParseHrit({data, data + size}, "fuzz.hrit");
+  const limbus::HritHeader& h = f.header;
+  (void)h.ImageKey();
+  if (!h.data_function.empty()) limbus::ParseJmaDataFunction(h).ValueFallsWithCount();
+  if (h.file_type == 128) limbus::ParseSeviriPrologue(f).PositionEcefM(0.0);
+  if (h.has_structure && static_cast<long long>(h.columns) * h.lines <= (1 << 20)) limbus::UnpackHritPixels(f);
+}
+
 void Fuzz(const std::uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const std::string target = LIMBUS_FUZZ_TARGET;
@@ -60,6 +71,8 @@ void Fuzz(const std::uint8_t* data, size_t size) {
     limbus::ParsePointsCsv(in, "fuzz.csv");
   } else if (target == "image") {
     FuzzImage(data, size);
+  } else if (target == "hrit") {
+    FuzzHrit(data, size);
   }
 }
 

@@ -8,11 +8,11 @@
 // (180 y_scale), LOFF = -y_offset / y_scale.
 #include "io/goes_netcdf.h"
 
-#include <netcdf.h>
-
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+
+#include <netcdf.h>
 
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
@@ -141,8 +141,8 @@ void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMeta
                      " m, height " + Fixed(h, 10) + " m or longitude " + Fixed(lon, 8) +
                      " deg out of range (expected an Earth ellipsoid and a geostationary height)");
   if (sweep != "x" && sweep != "y")
-    throw InputError(f.source() + ": variable '" + name + "': attribute 'sweep_angle_axis' must be \"x\" or \"y\", got \"" +
-                     sweep + "\"");
+    throw InputError(f.source() + ": variable '" + name +
+                     "': attribute 'sweep_angle_axis' must be \"x\" or \"y\", got \"" + sweep + "\"");
   m->body = BodyEllipsoid(a, b, "GOES-R fixed grid ellipsoid");
   m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon), a + h);
   CgmsParameters p;
@@ -154,25 +154,30 @@ void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMeta
   p.sweep = sweep == "x" ? Sweep::kX : Sweep::kY;
   m->sensor = std::make_shared<CgmsGeosSensor>(p);
   const std::string from = std::string(name) + " attributes";
-  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon, 8), from + " longitude_of_projection_origin"});
-  out->navigation.push_back({"satellite.distance_m", Fixed(a + h, 10), from + " semi_major_axis + perspective_point_height"});
-  out->navigation.push_back({"body", Fixed(a, 10) + " / " + Fixed(b, 12) + " m", from + " semi_major_axis, semi_minor_axis"});
-  out->navigation.push_back({"sensor", "cfac " + Fixed(p.cfac, 10) + ", lfac " + Fixed(p.lfac, 10) + ", coff " +
-                                           Fixed(p.coff, 10) + ", loff " + Fixed(p.loff, 10) + ", sweep " + sweep,
+  out->navigation.push_back(
+      {"satellite.subsatellite_lon_deg", Fixed(lon, 8), from + " longitude_of_projection_origin"});
+  out->navigation.push_back(
+      {"satellite.distance_m", Fixed(a + h, 10), from + " semi_major_axis + perspective_point_height"});
+  out->navigation.push_back(
+      {"body", Fixed(a, 10) + " / " + Fixed(b, 12) + " m", from + " semi_major_axis, semi_minor_axis"});
+  out->navigation.push_back({"sensor",
+                             "cfac " + Fixed(p.cfac, 10) + ", lfac " + Fixed(p.lfac, 10) + ", coff " +
+                                 Fixed(p.coff, 10) + ", loff " + Fixed(p.loff, 10) + ", sweep " + sweep,
                              "x and y scale_factor and add_offset (PUG fixed grid), sweep_angle_axis"});
 }
 
 void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
   if (const auto w = f.ScalarNumber("band_wavelength")) {
     m->band = *w < 3.0 ? Band::kVisible : Band::kInfrared;
-    out->navigation.push_back({"image.band", ToString(m->band),
-                               "band_wavelength " + Fixed(*w, 4) + " um (below 3 um: reflected sunlight)"});
+    out->navigation.push_back(
+        {"image.band", ToString(m->band), "band_wavelength " + Fixed(*w, 4) + " um (below 3 um: reflected sunlight)"});
   } else if (const auto id = f.ScalarNumber("band_id")) {
     m->band = *id <= 6 ? Band::kVisible : Band::kInfrared;
     out->navigation.push_back({"image.band", ToString(m->band), "band_id " + Fixed(*id, 3) + " (1-6 reflective)"});
   } else {
-    throw InputError(f.source() + ": neither 'band_wavelength' nor 'band_id': cannot tell a visible from an infrared "
-                                  "band; give --meta");
+    throw InputError(f.source() +
+                     ": neither 'band_wavelength' nor 'band_id': cannot tell a visible from an infrared "
+                     "band; give --meta");
   }
   if (const auto t = f.ScalarNumber("t")) {  // seconds since 2000-01-01T12:00:00Z, mid-scan (PUG)
     constexpr double kJ2000Unix = 946728000.0;
@@ -215,8 +220,8 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
     const int v = is_fill ? 0 : scale < 0 ? hi - raw[i] : raw[i];
     o[i] = static_cast<std::uint16_t>(v);
   }
-  out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") +
-                       "), " + std::to_string(filled) + " fill values set to 0" +
+  out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") + "), " +
+                       std::to_string(filled) + " fill values set to 0" +
                        (scale < 0 ? "; negative scale_factor: turned round so the disk is bright" : ""));
   if (const auto dqf = f.FindVariable("DQF")) {
     const std::vector<int> q = f.RawInts(*dqf, n, false);

@@ -1,13 +1,13 @@
 #include "limbus/io/hrit.h"
 
-#include <bzlib.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include <bzlib.h>
 
 #include "limbus/common/errors.h"
 #include "limbus/io/limits.h"
@@ -253,9 +253,9 @@ std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const s
     const int rc = Bunzip2Stream(&s, &out, limit);
     if (rc != BZ_STREAM_END)
       throw InputError(source + ": bzip2 data are " +
-                       (rc == BZ_MEM_ERROR ? "larger than " + std::to_string(limit >> 20) + " MiB decompressed"
-                                           : std::string("truncated or corrupt (bzip2 error ") + std::to_string(rc) +
-                                                 ")"));
+                       (rc == BZ_MEM_ERROR
+                            ? "larger than " + std::to_string(limit >> 20) + " MiB decompressed"
+                            : std::string("truncated or corrupt (bzip2 error ") + std::to_string(rc) + ")"));
   } while (s.avail_in >= 3 && s.next_in[0] == 'B' && s.next_in[1] == 'Z' && s.next_in[2] == 'h');
   return out;
 }
@@ -279,7 +279,10 @@ std::string HritHeader::ImageKey() const {
 }
 
 bool LooksLikeHrit(const unsigned char* b, std::size_t size) {
-  return size >= 16 && b[0] == 0 && b[1] == 0 && b[2] == 16 && b[3] <= 2;  // type 0, length 16, file type 0/1/2 ...
+  if (size < 16 || b[0] != 0 || b[1] != 0 || b[2] != 16) return false;  // record type 0 of length 16
+  const std::uint32_t header_length =
+      (std::uint32_t{b[4]} << 24) | (std::uint32_t{b[5]} << 16) | (std::uint32_t{b[6]} << 8) | std::uint32_t{b[7]};
+  return header_length >= 16;
 }
 
 HritFile ParseHrit(std::vector<unsigned char> bytes, const std::string& source) {
@@ -352,7 +355,8 @@ cv::Mat UnpackHritPixels(const HritFile& file) {
   const unsigned char* data = file.bytes.data() + h.header_length;
   auto* out = counts.ptr<std::uint16_t>();
   if (h.bits_per_pixel == 16) {
-    for (std::uint64_t i = 0; i < pixels; ++i) out[i] = static_cast<std::uint16_t>((data[2 * i] << 8) | data[2 * i + 1]);
+    for (std::uint64_t i = 0; i < pixels; ++i)
+      out[i] = static_cast<std::uint16_t>((data[2 * i] << 8) | data[2 * i + 1]);
   } else if (h.bits_per_pixel == 8) {
     for (std::uint64_t i = 0; i < pixels; ++i) out[i] = data[i];
   } else {  // a big-endian bit stream, most significant bit first (10-bit SEVIRI)
@@ -371,7 +375,8 @@ cv::Mat UnpackHritPixels(const HritFile& file) {
 
 bool JmaDataFunction::ValueFallsWithCount() const {
   if (table.size() < 2) return false;
-  const auto last = std::find_if(table.rbegin(), table.rend(), [&](const auto& p) { return p.first <= max_valid_count; });
+  const auto last =
+      std::find_if(table.rbegin(), table.rend(), [&](const auto& p) { return p.first <= max_valid_count; });
   return last != table.rend() && last->second < table.front().second;
 }
 
@@ -420,8 +425,9 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   const HritHeader& h = file.header;
   SeviriPrologue p;
   p.source = h.source;
-  if (h.file_type != 128) throw InputError(h.source + ": not a SEVIRI prologue (file type " +
-                                           std::to_string(h.file_type) + ", expected 128)");
+  if (h.file_type != 128)
+    throw InputError(h.source + ": not a SEVIRI prologue (file type " + std::to_string(h.file_type) +
+                     ", expected 128)");
   const std::size_t base = h.header_length, end = file.bytes.size();
   ByteCursor c(file.bytes, base, end, h.source, "SEVIRI prologue");
   p.satellite_id = static_cast<int>(c.Unsigned(2));

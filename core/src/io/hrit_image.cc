@@ -48,8 +48,9 @@ void CheckSegmentHeaders(const HritHeader& h) {
     throw InputError(h.source + ": header record 128: first line " + std::to_string(h.first_line) +
                      ", expected 1 or more");
   if (h.agency == HritAgency::kEumetsat && h.channel_id == 12)
-    throw InputError(h.source + ": SEVIRI HRV (channel 12) has a moving window and its own grid; limbus reads the "
-                                "VIS/IR channels 1-11");
+    throw InputError(h.source +
+                     ": SEVIRI HRV (channel 12) has a moving window and its own grid; limbus reads the "
+                     "VIS/IR channels 1-11");
 }
 
 void CheckSameImage(const HritHeader& a, const HritHeader& b) {
@@ -88,7 +89,8 @@ void OrderSegments(std::vector<Segment>* segments) {
       throw InputError("segment" + std::string(missing.find(',') == std::string::npos ? " " : "s ") +
                        (missing.empty() ? "?" : missing) + " missing between " + prev.source + " (segment " +
                        std::to_string(prev.segment) + ") and " + next.source + " (segment " +
-                       std::to_string(next.segment) + "): give " + (missing.find(',') == std::string::npos ? "it" : "them") +
+                       std::to_string(next.segment) + "): give " +
+                       (missing.find(',') == std::string::npos ? "it" : "them") +
                        ", or process the two parts separately");
     }
   }
@@ -127,20 +129,21 @@ cv::Mat Brightness(const cv::Mat& counts, const HritHeader& h, ImageInput* out) 
     }
   }
   if (invalid > 0)
-    out->notes.push_back(h.source + ": " + std::to_string(invalid) + " pixels above the data function's last valid count " +
-                         std::to_string(f.max_valid_count) + " (error or outside the scan) set to 0");
+    out->notes.push_back(h.source + ": " + std::to_string(invalid) +
+                         " pixels above the data function's last valid count " + std::to_string(f.max_valid_count) +
+                         " (error or outside the scan) set to 0");
   return image;
 }
 
 void AddJmaNotes(const std::vector<Segment>& segments, ImageInput* out) {
   const HritHeader& h = segments.front().file.header;
   const JmaDataFunction f = ParseJmaDataFunction(h);
-  out->notes.push_back("data function (record 3): " + f.name + " in " + f.unit + ", counts 0-" +
-                       std::to_string(f.max_valid_count) +
-                       (f.ValueFallsWithCount() ? "; the value falls as the count rises (infrared: warm is low), so "
-                                                  "the image is " + std::to_string(f.max_valid_count) +
-                                                      " - count (disk brighter than space)"
-                                                : "; counts used as they are"));
+  out->notes.push_back(
+      "data function (record 3): " + f.name + " in " + f.unit + ", counts 0-" + std::to_string(f.max_valid_count) +
+      (f.ValueFallsWithCount() ? "; the value falls as the count rises (infrared: warm is low), so "
+                                 "the image is " +
+                                     std::to_string(f.max_valid_count) + " - count (disk brighter than space)"
+                               : "; counts used as they are"));
   double worst = 0.0;
   bool any = false;
   for (const Segment& s : segments)
@@ -151,8 +154,9 @@ void AddJmaNotes(const std::vector<Segment>& segments, ImageInput* out) {
   if (!any)
     out->notes.push_back("no JMA image compensation record (type 130): COFF and LOFF of record 2 used for every line");
   else if (worst < 1e-6)
-    out->notes.push_back("JMA image compensation (record 130) equals record 2's COFF and LOFF on every line: "
-                         "nothing to apply");
+    out->notes.push_back(
+        "JMA image compensation (record 130) equals record 2's COFF and LOFF on every line: "
+        "nothing to apply");
   else
     out->notes.push_back("JMA image compensation (record 130) differs from record 2 by up to " + Fixed(worst, 3) +
                          " px and is NOT applied (limbus's sensor model has one COFF/LOFF per image): navigation "
@@ -205,11 +209,12 @@ void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prol
   out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon_deg, 4), lon_from});
   out->navigation.push_back({"satellite.distance_m", Fixed(kCgmsSatelliteDistanceM, 0),
                              "CGMS normalized geostationary projection (the image is rectified to it)"});
-  out->navigation.push_back({"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " +
-                                         Fixed(m->body.polar_radius_m(), 1) + " m", body_from});
+  out->navigation.push_back(
+      {"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " + Fixed(m->body.polar_radius_m(), 1) + " m", body_from});
   if (!prologue && h.agency == HritAgency::kEumetsat)
-    out->notes.push_back("no SEVIRI prologue given or found beside the segments: projection longitude from record 2, "
-                         "Earth model from the CGMS specification");
+    out->notes.push_back(
+        "no SEVIRI prologue given or found beside the segments: projection longitude from record 2, "
+        "Earth model from the CGMS specification");
   if (!prologue) return;
   const auto actual = prologue->PositionEcefM(m->utc.unix_seconds + m->utc.fraction_s);
   if (!actual) {
@@ -222,7 +227,8 @@ void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prol
                        Fixed(DegFromRad(std::atan2(actual->y(), actual->x())), 3) + " deg, lat " +
                        Fixed(DegFromRad(std::asin(actual->z() / r)), 3) + " deg, " + Fixed(r / 1000.0, 3) +
                        " km from the centre; not used for the reference ellipse: a Level 1.5 image is rectified to "
-                       "the nominal view from " + Fixed(lon_deg, 1) + " deg and 42164 km (EUM/MSG/ICD/105)");
+                       "the nominal view from " +
+                       Fixed(lon_deg, 1) + " deg and 42164 km (EUM/MSG/ICD/105)");
 }
 
 ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::optional<SeviriPrologue>& prologue,
@@ -249,11 +255,13 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   p.lfac = h.lfac;
   p.sweep = Sweep::kY;
   m.sensor = std::make_shared<CgmsGeosSensor>(p);
-  out->navigation.push_back({"sensor", "cfac " + std::to_string(h.cfac) + ", lfac " + std::to_string(h.lfac) +
-                                           ", coff " + Fixed(p.coff, 1) + ", loff " + Fixed(p.loff, 1) + " (0-based)",
-                             std::string("navigation record 2 (COFF - 1; LOFF ") +
-                                 (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") +
-                                 "); sweep y (CGMS 03)"});
+  out->navigation.push_back(
+      {"sensor",
+       "cfac " + std::to_string(h.cfac) + ", lfac " + std::to_string(h.lfac) + ", coff " + Fixed(p.coff, 1) +
+           ", loff " + Fixed(p.loff, 1) + " (0-based)",
+       std::string("navigation record 2 (COFF - 1; LOFF ") +
+           (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") +
+           "); sweep y (CGMS 03)"});
   SetSatellite(h, prologue, &m, out);
   return m;
 }
@@ -293,7 +301,8 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   out.image = cv::Mat(height, top.columns, CV_16UC1);
   int row = 0;
   for (const Segment& s : segments) {
-    Brightness(UnpackHritPixels(s.file), s.file.header, &out).copyTo(out.image.rowRange(row, row + s.file.header.lines));
+    Brightness(UnpackHritPixels(s.file), s.file.header, &out)
+        .copyTo(out.image.rowRange(row, row + s.file.header.lines));
     row += s.file.header.lines;
     out.files.push_back(s.file.header.source);
   }

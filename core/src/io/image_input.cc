@@ -43,8 +43,7 @@ ImageFormat DetectImageFormat(const std::filesystem::path& path) {
   unsigned char head[128] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
   const auto n = static_cast<std::size_t>(in.gcount());
-  if (StartsWith(head, n, "\x89PNG\r\n\x1a\n", 8) || StartsWith(head, n, "II*\0", 4) ||
-      StartsWith(head, n, "MM\0*", 4))
+  if (StartsWith(head, n, "\x89PNG\r\n\x1a\n", 8) || StartsWith(head, n, "II*\0", 4) || StartsWith(head, n, "MM\0*", 4))
     return ImageFormat::kPngOrTiff;
   if (LooksLikeHrit(head, n) || StartsWith(head, n, "BZh", 3)) return ImageFormat::kHrit;
   if (StartsWith(head, n, "CDF\x01", 4) || StartsWith(head, n, "CDF\x02", 4) || StartsWith(head, n, "CDF\x05", 4) ||
@@ -64,11 +63,11 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
     if (std::filesystem::is_directory(f)) throw InputError(f.string() + ": is a folder, not an image file");
     formats.push_back(DetectImageFormat(f));
     if (formats.back() == ImageFormat::kUnknown)
-      throw InputError(f.string() + ": not a format limbus reads (by its first bytes); limbus reads " +
-                       kKnownFormats);
+      throw InputError(f.string() + ": not a format limbus reads (by its first bytes); limbus reads " + kKnownFormats);
     if (formats.back() == ImageFormat::kSeviriNative)
-      throw InputError(f.string() + ": a SEVIRI native (.nat) file: recognised, but this limbus does not read it "
-                                    "yet; use the HRIT segments of the same image");
+      throw InputError(f.string() +
+                       ": a SEVIRI native (.nat) file: recognised, but this limbus does not read it "
+                       "yet; use the HRIT segments of the same image");
     if (formats.back() != formats.front())
       throw InputError("mixed formats in one call: " + files.front().string() + " is " + ToString(formats.front()) +
                        ", " + f.string() + " is " + ToString(formats.back()));

@@ -67,8 +67,8 @@ struct HritHeader {
   std::string projection;  // e.g. "GEOS(140.70)"
   double projection_lon_deg = 0.0;
   std::int32_t cfac = 0, lfac = 0, coff = 0, loff = 0;
-  std::string data_function;  // type 3, '\r' separated
-  std::string annotation;     // type 4
+  std::string data_function;          // type 3, '\r' separated
+  std::string annotation;             // type 4
   std::optional<UtcTime> time_stamp;  // type 5
   std::optional<HritAgency> agency;   // nullopt only for a file without annotation
   // type 128
@@ -100,10 +100,10 @@ cv::Mat UnpackHritPixels(const HritFile& file);
 
 // JMA's type 3 table (count -> value), its name and unit.
 struct JmaDataFunction {
-  std::string name, unit;                           // e.g. "INFRARED", "KELVIN"
-  std::vector<std::pair<int, double>> table;        // ascending counts
-  int max_valid_count = 0;                          // largest count below the error count 65535
-  bool ValueFallsWithCount() const;                 // infrared: counts fall as temperature rises
+  std::string name, unit;                     // e.g. "INFRARED", "KELVIN"
+  std::vector<std::pair<int, double>> table;  // ascending counts
+  int max_valid_count = 0;                    // largest count below the error count 65535
+  bool ValueFallsWithCount() const;           // infrared: counts fall as temperature rises
 };
 JmaDataFunction ParseJmaDataFunction(const HritHeader& header);
 

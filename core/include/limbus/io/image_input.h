@@ -32,12 +32,12 @@ struct NavigationSource {
 };
 
 struct ImageInput {
-  cv::Mat image;                                  // CV_8U or CV_16U, disk brighter than space
-  std::optional<ImageMetadata> metadata;          // derived from the file; nullopt for PNG/TIFF
-  std::string format;                             // e.g. "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
-  std::vector<std::string> files;                 // the files read, in line order
-  std::vector<NavigationSource> navigation;       // where each derived value came from
-  std::vector<std::string> notes;                 // what was applied, assumed or left out
+  cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
+  std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
+  std::string format;                                      // e.g. "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
+  std::vector<std::string> files;                          // the files read, in line order
+  std::vector<NavigationSource> navigation;                // where each derived value came from
+  std::vector<std::string> notes;                          // what was applied, assumed or left out
   std::optional<Eigen::Vector3d> actual_satellite_ecef_m;  // from an orbit record, when there is one
 };
 

@@ -1,0 +1,297 @@
+// The HRIT reader on the real files of tests/data/realdata (provenance in its
+// README): decoded headers against ../shared/realdata/README.md's table, the
+// stacking of segments, the pixels against an independent decode, the
+// navigation against the CGMS 03 formulas, and every bad file an InputError.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "limbus/common/errors.h"
+#include "limbus/conventions.h"
+#include "limbus/io/hrit.h"
+#include "limbus/io/image_input.h"
+#include "test_util.h"
+
+namespace limbus {
+namespace {
+
+std::filesystem::path Real(const std::string& name) { return test::SourceDir() / "tests/data/realdata" / name; }
+const std::string kB11 = "IMG_DK01B11_202009201110_010.hrit.bz2";
+const std::string kMsg4 = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__";
+const std::string kMsg5 = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
+const std::string kMsgPro = "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__";
+const std::string kMsg3 = "H-000-MSG3__-MSG3________-WV_073___-000008___-201311271015-C_";
+
+double UnixOf(int year, int month, int day, int h, int m, double s) {
+  char date[32];
+  std::snprintf(date, sizeof date, "%04d-%02d-%02dT00:00:00Z", year, month, day);
+  return static_cast<double>(UtcTime::Parse(date).unix_seconds) + h * 3600.0 + m * 60.0 + s;
+}
+double Unix(const UtcTime& t) { return static_cast<double>(t.unix_seconds) + t.fraction_s; }
+
+struct Expected {
+  std::string file, agency;
+  int bits, columns, lines, compression;
+  std::string projection;
+  int cfac, lfac, coff, loff, segment, segment_first, segment_last, first_line, spacecraft, channel;
+};
+
+// ../shared/realdata/README.md, "Decoded headers" (first_line: JMA's record 128; 0 for EUMETSAT).
+const Expected kTable[] = {
+    {"IMG_DK01B05_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375,
+     1375, 10, 1, 10, 2476, 0, 0},
+    {"IMG_DK01B06_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375,
+     1375, 10, 1, 10, 2476, 0, 0},
+    {kB11, "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375, 1375, 10, 1, 10, 2476, 0, 0},
+    {kMsg4, "EUMETSAT", 10, 3712, 464, 0, "GEOS(+000.0)", -13642337, -13642337, 1856, 464, 4, 1, 8, 0, 322, 9},
+    {kMsg5, "EUMETSAT", 10, 3712, 464, 0, "GEOS(+000.0)", -13642337, -13642337, 1856, 0, 5, 1, 8, 0, 322, 9},
+    {kMsg3, "EUMETSAT", 10, 3712, 464, 1, "GEOS(+000.0)", -13642337, -13642337, 1856, -1392, 8, 1, 8, 0, 323, 6},
+};
+
+TEST(Hrit, DecodedHeadersEqualTheRealdataReadmeTable) {
+  for (const Expected& e : kTable) {
+    SCOPED_TRACE(e.file);
+    const HritHeader h = ReadHritFile(Real(e.file)).header;
+    ASSERT_TRUE(h.agency.has_value());
+    EXPECT_EQ(ToString(*h.agency), e.agency);
+    EXPECT_EQ(h.file_type, 0);
+    EXPECT_EQ(h.bits_per_pixel, e.bits);
+    EXPECT_EQ(h.columns, e.columns);
+    EXPECT_EQ(h.lines, e.lines);
+    EXPECT_EQ(h.compression, e.compression);
+    EXPECT_EQ(h.projection, e.projection);
+    EXPECT_EQ(h.cfac, e.cfac);
+    EXPECT_EQ(h.lfac, e.lfac);
+    EXPECT_EQ(h.coff, e.coff);
+    EXPECT_EQ(h.loff, e.loff);
+    EXPECT_EQ(h.segment, e.segment);
+    EXPECT_EQ(h.segment_first, e.segment_first);
+    EXPECT_EQ(h.segment_last, e.segment_last);
+    EXPECT_EQ(h.first_line, e.first_line);
+    EXPECT_EQ(h.spacecraft_id, e.spacecraft);
+    EXPECT_EQ(h.channel_id, e.channel);
+  }
+}
+
+TEST(Hrit, ImageTimesComeFromTheLineTimesOfTheHeaders) {
+  // Himawari full-disk scans start at the nominal slot (11:10 here) and take 10 min;
+  // segment 10 of 10 is the last part of the scan.
+  const ImageInput him = ReadImageInput({Real(kB11)});
+  const double t = Unix(him.metadata->utc);
+  EXPECT_GT(t, UnixOf(2020, 9, 20, 11, 15, 0));
+  EXPECT_LT(t, UnixOf(2020, 9, 20, 11, 20, 0));
+  // SEVIRI's repeat cycle is 15 min from 14:00; record 129 of segment 4 says line 1393 was
+  // taken at 14:04:57.761 (CDS day 19276, 50697761 ms, decoded with Python's struct).
+  const ImageInput msg = ReadImageInput({Real(kMsg4), Real(kMsg5)});
+  const double m = Unix(msg.metadata->utc);
+  EXPECT_GT(m, UnixOf(2010, 10, 11, 14, 4, 57.761));
+  EXPECT_LT(m, UnixOf(2010, 10, 11, 14, 15, 0));
+}
+
+TEST(Hrit, MsgSegmentsStackTo3712x928WithTheZeroBasedLineOffsetInAnyOrder) {
+  for (const auto& order : {std::vector<std::string>{kMsg4, kMsg5}, std::vector<std::string>{kMsg5, kMsg4}}) {
+    const ImageInput in = ReadImageInput({Real(order[0]), Real(order[1])});
+    EXPECT_EQ(in.image.cols, 3712);
+    EXPECT_EQ(in.image.rows, 928);
+    ASSERT_TRUE(in.metadata);
+    const auto* s = dynamic_cast<const CgmsGeosSensor*>(in.metadata->sensor.get());
+    ASSERT_NE(s, nullptr);
+    EXPECT_EQ(s->parameters().loff, 463.0);  // segment 4's LOFF 464, 1-based
+    EXPECT_EQ(s->parameters().coff, 1855.0);
+    EXPECT_EQ(s->parameters().sweep, Sweep::kY);
+    EXPECT_EQ(in.files.front(), Real(kMsg4).string());  // line order: segment 4 first
+    EXPECT_EQ(in.format, "EUMETSAT HRIT");
+  }
+}
+
+TEST(Hrit, HimawariSegmentRowsLandAtFullDiskLines2476To2750) {
+  const ImageInput in = ReadImageInput({Real(kB11)});
+  ASSERT_EQ(in.image.rows, 275);
+  const auto* s = dynamic_cast<const CgmsGeosSensor*>(in.metadata->sensor.get());
+  ASSERT_NE(s, nullptr);
+  // CGMS 03: y = (l - LOFF) 2^16 / LFAC degrees with l the 1-based full-disk line.
+  for (const int row : {0, 137, 274}) {
+    const double full_disk_line = 2476 + row;
+    const double y_deg = (full_disk_line - 1375.0) * 65536.0 / 10233137.0;
+    EXPECT_NEAR(s->ScanAnglesFromPixel({1374.0, row}).y(), RadFromDeg(y_deg), 1e-12) << "row " << row;
+  }
+}
+
+// An independent unpacking: bit by bit, most significant first.
+int BitByBit(const std::vector<unsigned char>& bytes, std::size_t offset, std::uint64_t index, int bits) {
+  int v = 0;
+  for (int k = 0; k < bits; ++k) {
+    const std::uint64_t b = index * static_cast<std::uint64_t>(bits) + static_cast<std::uint64_t>(k);
+    v = (v << 1) | ((bytes[offset + (b >> 3)] >> (7 - (b & 7))) & 1);
+  }
+  return v;
+}
+
+TEST(Hrit, PixelsEqualAnIndependentDecode) {
+  for (const std::string& name : {kB11, kMsg4}) {
+    SCOPED_TRACE(name);
+    const HritFile f = ReadHritFile(Real(name));
+    const cv::Mat counts = UnpackHritPixels(f);
+    long long mismatches = 0;
+    for (int r = 0; r < counts.rows; ++r)
+      for (int c = 0; c < counts.cols; ++c)
+        mismatches += counts.at<std::uint16_t>(r, c) !=
+                      BitByBit(f.bytes, f.header.header_length,
+                               static_cast<std::uint64_t>(r) * static_cast<std::uint64_t>(counts.cols) +
+                                   static_cast<std::uint64_t>(c),
+                               f.header.bits_per_pixel);
+    EXPECT_EQ(mismatches, 0);
+  }
+  // Values decoded with Python (tests/data/realdata/README.md).
+  const cv::Mat him = UnpackHritPixels(ReadHritFile(Real(kB11)));
+  const int row0[10] = {657, 656, 654, 652, 651, 651, 652, 653, 653, 654};
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(him.at<std::uint16_t>(0, 1370 + i), row0[i]);
+  EXPECT_EQ(him.at<std::uint16_t>(274, 1375), 1023);  // space below the south limb
+  const cv::Mat msg = UnpackHritPixels(ReadHritFile(Real(kMsg4)));
+  EXPECT_EQ(cv::sum(msg.row(463))[0], 1719406.0);
+  EXPECT_EQ(cv::sum(msg.row(0))[0], 1831176.0);
+  EXPECT_EQ(msg.at<std::uint16_t>(463, 53), 0);
+  EXPECT_EQ(msg.at<std::uint16_t>(463, 54), 246);
+  EXPECT_EQ(msg.at<std::uint16_t>(231, 1856), 524);
+}
+
+TEST(Hrit, JmaInfraredIsTurnedRoundByItsDataFunctionAndVisibleIsNot) {
+  // B11's table maps count 0 to 330 K and 1023 to 130 K: the disk (warm) has low counts.
+  const ImageInput ir = ReadImageInput({Real(kB11)});
+  EXPECT_EQ(ir.metadata->band, Band::kInfrared);
+  EXPECT_EQ(ir.image.at<std::uint16_t>(0, 1370), 1023 - 657);
+  EXPECT_EQ(ir.image.at<std::uint16_t>(274, 1375), 0);  // space is dark
+  const ImageInput vis = ReadImageInput({Real("IMG_DK01B05_202009201110_010.hrit.bz2")});
+  EXPECT_EQ(vis.metadata->band, Band::kVisible);  // B05 1.6 um: its data function says VISIBLE, ALBEDO(%)
+  const cv::Mat counts = UnpackHritPixels(ReadHritFile(Real("IMG_DK01B05_202009201110_010.hrit.bz2")));
+  EXPECT_EQ(cv::norm(counts, vis.image, cv::NORM_INF), 0.0);  // no count above 1023 in this file
+}
+
+TEST(Hrit, SeviriPrologueGivesProjectionLongitudeEarthModelAndOrbit) {
+  const SeviriPrologue p = ParseSeviriPrologue(ReadHritFile(Real(kMsgPro)));
+  EXPECT_EQ(p.satellite_id, 322);  // Meteosat-9
+  EXPECT_EQ(p.projection_lon_deg, 0.0);
+  EXPECT_NEAR(p.earth_equatorial_m, 6378169.0, 1e-6);  // the CGMS model, EUM/MSG/ICD/105
+  EXPECT_NEAR(p.earth_polar_m, 6356583.8, 1e-6);
+  // The orbit polynomial at 14:05:44 UTC, evaluated separately in Python:
+  // lon 0.5591691 deg, lat -0.3460419 deg, 42161.876 km from the centre.
+  const auto r = p.PositionEcefM(UnixOf(2010, 10, 11, 14, 5, 44));
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NEAR(r->norm(), 42161876.036, 1.0);
+  EXPECT_NEAR(DegFromRad(std::atan2(r->y(), r->x())), 0.5591691, 1e-6);
+  EXPECT_NEAR(DegFromRad(std::asin(r->z() / r->norm())), -0.3460419, 1e-6);
+  // The rectified image is navigated from the nominal view; the orbit is reported, not used.
+  const ImageInput in = ReadImageInput({Real(kMsg4), Real(kMsg5), Real(kMsgPro)});
+  ASSERT_TRUE(in.actual_satellite_ecef_m.has_value());
+  EXPECT_NEAR(in.metadata->satellite.distance_m(), 42164000.0, 1e-6);
+}
+
+// CGMS 03 (LRIT/HRIT Global Specification 4.4.3.2), written out here: the
+// 1-based column and line of a geodetic point, sweep y.
+Eigen::Vector2d CgmsPixel(double lon_deg, double lat_deg, double sub_lon_deg, double cfac, double lfac, double coff,
+                          double loff) {
+  const double req = 6378.169, rpol = 6356.5838, h = 42164.0;
+  const double lat = RadFromDeg(lat_deg), dlon = RadFromDeg(lon_deg - sub_lon_deg);
+  const double c_lat = std::atan(rpol * rpol / (req * req) * std::tan(lat));
+  const double e2 = (req * req - rpol * rpol) / (req * req);
+  const double rl = rpol / std::sqrt(1.0 - e2 * std::cos(c_lat) * std::cos(c_lat));
+  const double r1 = h - rl * std::cos(c_lat) * std::cos(dlon);
+  const double r2 = -rl * std::cos(c_lat) * std::sin(dlon);
+  const double r3 = rl * std::sin(c_lat);
+  const double rn = std::sqrt(r1 * r1 + r2 * r2 + r3 * r3);
+  const double x = DegFromRad(std::atan(-r2 / r1)), y = DegFromRad(std::asin(-r3 / rn));
+  return {coff + x * cfac / 65536.0, loff + y * lfac / 65536.0};
+}
+
+TEST(Hrit, NavigationFromTheHeadersIsTheCgmsFormula) {
+  struct Case {
+    std::vector<std::string> files;
+    double sub_lon, cfac, lfac, coff, loff_0based_image;  // loff: 1-based line of y = 0 minus the image's first line
+  };
+  const Case cases[] = {{{kB11}, 140.7, 10233137, 10233137, 1375, 1375.0 - 2476.0 + 1.0},
+                        {{kMsg4, kMsg5}, 0.0, -13642337, -13642337, 1856, 464.0}};
+  const double points[][2] = {{0.0, 0.0}, {60.0, -50.0}, {-70.0, 10.0}, {20.0, -75.0}, {75.0, 5.0}};
+  for (const Case& c : cases) {
+    std::vector<std::filesystem::path> paths;
+    for (const auto& f : c.files) paths.push_back(Real(f));
+    const ImageMetadata m = *ReadImageInput(paths).metadata;
+    const ImagingGeometry g = m.Geometry();
+    for (const auto& p : points) {
+      const double lon = c.sub_lon + p[0], lat = p[1];
+      const PixelLookup hit = g.PixelFromGeodetic({RadFromDeg(lon), RadFromDeg(lat), 0.0});
+      ASSERT_EQ(hit.visibility, Visibility::kVisible) << lon << ", " << lat;
+      // 1-based CGMS pixel -> limbus's 0-based pixel of the stacked image.
+      const Eigen::Vector2d cgms = CgmsPixel(lon, lat, c.sub_lon, c.cfac, c.lfac, c.coff, c.loff_0based_image);
+      EXPECT_NEAR(hit.pixel.x(), cgms.x() - 1.0, 1e-6) << c.files.front() << " at " << lon << ", " << lat;
+      EXPECT_NEAR(hit.pixel.y(), cgms.y() - 1.0, 1e-6) << c.files.front() << " at " << lon << ", " << lat;
+    }
+  }
+}
+
+// --- bad files ------------------------------------------------------------
+
+std::vector<unsigned char> Bytes(const std::string& name) {
+  std::ifstream in(Real(name), std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::filesystem::path Write(const std::string& name, const std::vector<unsigned char>& bytes) {
+  const auto path = std::filesystem::temp_directory_path() / ("limbus_hrit_test_" + name);
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
+                                              static_cast<std::streamsize>(bytes.size()));
+  return path;
+}
+
+void ExpectInputError(const std::vector<std::filesystem::path>& files, const std::string& needle) {
+  try {
+    ReadImageInput(files);
+    ADD_FAILURE() << "no error for " << files.front();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
+  auto seg4 = Bytes(kMsg4);
+  ExpectInputError({Write("truncated", {seg4.begin(), seg4.end() - 1000})}, "truncated");
+  auto past_end = seg4;
+  past_end.resize(6000);  // the header is 6198 bytes
+  ExpectInputError({Write("header_past_end", past_end)}, "past the end");
+  auto long_record = seg4;
+  long_record[16 + 1] = 0x7f;  // record 1's length now runs past the header
+  ExpectInputError({Write("record_past_header", long_record)}, "runs past the header");
+  auto agency = Bytes(kMsg4);
+  const std::size_t annotation = 16 + 9 + 51 + 3;  // records 0, 1, 2, then record 4's body
+  agency[annotation] = 'X';
+  ExpectInputError({Write("unknown_agency", agency)}, "unknown agency");
+  ExpectInputError({Real(kMsg4), Real(kB11)}, "mixed images");
+  ExpectInputError({Real(kMsg3)}, "xRITDecompress");
+  ExpectInputError({Real(kMsg4), Real(kMsg4)}, "given twice");
+  // Segment 6 made from segment 5 (record 128's segment number, record 2's LOFF): segment 5 is then missing.
+  auto seg6 = Bytes(kMsg5);
+  const std::size_t nav = 16 + 9;  // record 2: type, length, 32-byte name, CFAC, LFAC, COFF, LOFF
+  const std::int32_t loff6 = -464;
+  for (int k = 0; k < 4; ++k) seg6[nav + 3 + 32 + 12 + k] = static_cast<unsigned char>(loff6 >> (24 - 8 * k));
+  const std::size_t seg_record = nav + 51 + 64 + 10;  // after records 2, 4 and 5
+  ASSERT_EQ(seg6[seg_record], 128);
+  seg6[seg_record + 3 + 2 + 1 + 1] = 6;
+  const auto name6 = std::string(kMsg5).replace(kMsg5.find("000005"), 6, "000006");
+  ExpectInputError({Real(kMsg4), Write(name6, seg6)}, "segment 5 missing");
+  ExpectInputError({Write("text.txt", {'h', 'e', 'l', 'l', 'o'})}, "not a format limbus reads");
+}
+
+TEST(Hrit, ParseHritNeverReadsPastTheBytes) {
+  const auto seg = Bytes(kMsg4);
+  for (std::size_t n : {0ul, 3ul, 15ul, 16ul, 17ul, 100ul, 6197ul}) {
+    try {
+      ParseHrit({seg.begin(), seg.begin() + static_cast<long>(n)}, "cut");
+      ADD_FAILURE() << "no error at " << n << " bytes";
+    } catch (const InputError&) {
+    }
+  }
+}
+
+}  // namespace
+}  // namespace limbus

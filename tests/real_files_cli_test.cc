@@ -1,0 +1,103 @@
+// limbus meta, geo, disk and view on the real HRIT files of tests/data/realdata
+// (provenance in its README), as a user runs them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+
+namespace limbus {
+namespace {
+
+std::string Real(const std::string& name) {
+  return (std::filesystem::path(LIMBUS_SOURCE_DIR) / "tests/data/realdata" / name).string();
+}
+const std::string kB11 = Real("IMG_DK01B11_202009201110_010.hrit.bz2");
+const std::string kMsg = Real("H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__") + " " +
+                         Real("H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__");
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_real_cli_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+nlohmann::json Json(const std::string& text) { return nlohmann::json::parse(text.substr(text.find('{'))); }
+
+TEST(RealFilesCli, MetaThenGeoPutTheSubsatellitePointAtCoffAndLoff) {
+  // CGMS 03: the sub-satellite point has scan angles 0, i.e. column COFF and line LOFF
+  // (1-based); limbus's pixels are 0-based and the Himawari segment starts at line 2476.
+  struct Case {
+    std::string files, sub_lon;
+    double column, line;
+  };
+  const Case cases[] = {{kB11, "140.7", 1375.0 - 1.0, 1375.0 - 2476.0}, {kMsg, "0", 1856.0 - 1.0, 464.0 - 1.0}};
+  const auto dir = TempDir("meta_geo");
+  int n = 0;
+  for (const Case& c : cases) {
+    std::string meta_name = "m";
+    meta_name += std::to_string(n++);
+    const std::string meta = (dir / (meta_name + ".json")).string();
+    const RunResult m = RunLimbus("meta " + c.files + " --out " + meta);
+    ASSERT_EQ(m.exit_status, 0) << m.output;
+    for (const std::string& how : {"--meta " + meta, c.files}) {
+      const RunResult g = RunLimbus("geo " + how + " --lonlat " + c.sub_lon + ",0 --json");
+      ASSERT_EQ(g.exit_status, 0) << g.output;
+      const auto j = Json(g.output);
+      EXPECT_NEAR(j["column"].get<double>(), c.column, 1e-6) << how;
+      EXPECT_NEAR(j["line"].get<double>(), c.line, 1e-6) << how;
+    }
+  }
+}
+
+TEST(RealFilesCli, DiskReadsTheHritFileAndTheReportSaysWhereTheNavigationCameFrom) {
+  const auto dir = TempDir("disk");
+  const std::string report = (dir / "r.json").string(), points = (dir / "p.csv").string();
+  const RunResult r = RunLimbus("disk " + kB11 + " --report " + report + " --points " + points);
+  // Exit 0 or 3 (a result judged implausible) are both answers; 2 (bad input) is not.
+  ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
+  EXPECT_NE(r.output.find("read: JMA HRIT"), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["source"]["format"], "JMA HRIT");
+  EXPECT_EQ(j["source"]["files"][0], kB11);
+  std::set<std::string> fields;
+  for (const auto& n : j["source"]["navigation"]) fields.insert(n["field"].get<std::string>());
+  for (const char* f : {"image.utc", "image.band", "sensor", "satellite.subsatellite_lon_deg", "satellite.distance_m"})
+    EXPECT_TRUE(fields.count(f)) << f;
+  // The view reads the image again from the report's source files.
+  const RunResult v =
+      RunLimbus("view " + report + " --screenshot " + (dir / "v.png").string() + " --size 800x400", true);
+  EXPECT_EQ(v.exit_status, 0) << v.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "v.png"));
+}
+
+TEST(RealFilesCli, BadRealInputsExitTwoNamingTheFile) {
+  const std::string compressed = Real("H-000-MSG3__-MSG3________-WV_073___-000008___-201311271015-C_");
+  const auto dir = TempDir("bad");
+  const std::string report = (dir / "r.json").string();
+  struct Case {
+    std::string args, needle;
+  };
+  const Case cases[] = {
+      {"disk " + compressed + " --report " + report, "xRITDecompress"},
+      {"disk " + kB11 + " " + kMsg + " --report " + report, "mixed images"},
+      {"disk " + std::string(LIMBUS_SOURCE_DIR) + "/tests/data/baselines/disk_input.png --report " + report,
+       "give --meta"},
+      {"meta " + compressed, "compressed"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = RunLimbus(c.args);
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.needle), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(report)) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace limbus
