@@ -14,7 +14,9 @@ add_library(limbus_core SHARED
   src/disk/segmentation.cc
   src/disk/limb_edge_points.cc
   src/disk/outlier_rules.cc
+  src/disk/result_quality.cc
   src/disk/ellipse_fit.cc
+  src/disk/correction_estimate.cc
   src/disk/corrections.cc
   src/disk/disk_pipeline.cc
   src/targets/target_geolocation.cc

@@ -3,13 +3,13 @@
 // GOES-R Product User Guide (PUG, vol. 3, L1b Rad; fixed grid section 5.1.2),
 // and checks the navigation against the PUG's worked example:
 // x = -0.024052 rad, y = 0.095340 rad from 75.0 W is 33.846162 N, 84.690932 W.
-#include <gtest/gtest.h>
-#include <netcdf.h>
-
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
+#include <netcdf.h>
 
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"

@@ -2,15 +2,16 @@
 // README): decoded headers against ../shared/realdata/README.md's table, the
 // stacking of segments, the pixels against an independent decode, the
 // navigation against the CGMS 03 formulas, and every bad file an InputError.
-#include <gtest/gtest.h>
+#include "limbus/io/hrit.h"
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
+#include <gtest/gtest.h>
+
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
-#include "limbus/io/hrit.h"
 #include "limbus/io/image_input.h"
 #include "test_util.h"
 
@@ -40,10 +41,10 @@ struct Expected {
 
 // ../shared/realdata/README.md, "Decoded headers" (first_line: JMA's record 128; 0 for EUMETSAT).
 const Expected kTable[] = {
-    {"IMG_DK01B05_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375,
-     1375, 10, 1, 10, 2476, 0, 0},
-    {"IMG_DK01B06_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375,
-     1375, 10, 1, 10, 2476, 0, 0},
+    {"IMG_DK01B05_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375, 1375,
+     10, 1, 10, 2476, 0, 0},
+    {"IMG_DK01B06_202009201110_010.hrit.bz2", "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375, 1375,
+     10, 1, 10, 2476, 0, 0},
     {kB11, "JMA", 16, 2750, 275, 0, "GEOS(140.70)", 10233137, 10233137, 1375, 1375, 10, 1, 10, 2476, 0, 0},
     {kMsg4, "EUMETSAT", 10, 3712, 464, 0, "GEOS(+000.0)", -13642337, -13642337, 1856, 464, 4, 1, 8, 0, 322, 9},
     {kMsg5, "EUMETSAT", 10, 3712, 464, 0, "GEOS(+000.0)", -13642337, -13642337, 1856, 0, 5, 1, 8, 0, 322, 9},
@@ -239,8 +240,8 @@ std::vector<unsigned char> Bytes(const std::string& name) {
 
 std::filesystem::path Write(const std::string& name, const std::vector<unsigned char>& bytes) {
   const auto path = std::filesystem::temp_directory_path() / ("limbus_hrit_test_" + name);
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                              static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   return path;
 }
 

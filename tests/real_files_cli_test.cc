@@ -1,11 +1,10 @@
 // limbus meta, geo, disk and view on the real HRIT files of tests/data/realdata
 // (provenance in its README), as a user runs them.
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
 #include <set>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"

@@ -16,6 +16,9 @@ namespace {
 
 struct DiskOptions {
   std::vector<std::string> images;
+  bool estimate_given = false;
+  double max_limb_sun_zenith_deg = 75.0;
+  std::string estimate_why;
   std::string meta, report, points, screenshot, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
   ViewOptions view;              // --overlay, --no-default-overlays
@@ -28,7 +31,8 @@ void PrintSource(const ImageInput& input) {
   for (const std::string& note : input.notes) std::cout << "  note: " << note << "\n";
 }
 
-int RunDisk(const DiskOptions& o) {
+int RunDisk(DiskOptions o) {
+  o.pipeline.max_limb_solar_zenith_rad = RadFromDeg(o.max_limb_sun_zenith_deg);
   const DiskPipelineOptions& po = o.pipeline;
   po.Check();
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
@@ -36,6 +40,15 @@ int RunDisk(const DiskOptions& o) {
   OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}}, inputs);
   ImageInput input = ReadImageInput({o.images.begin(), o.images.end()});
   const ImageMetadata meta = MetadataFor(o.meta, &input);
+  if (!o.estimate_given) {
+    // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
+    const bool known = o.meta.empty() && input.format != "PNG/TIFF";
+    o.pipeline.estimate = known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
+    o.estimate_why = known ? "default: the " + input.format + " navigation fixes the distance"
+                           : "default: the distance comes from the sidecar with its uncertainty";
+  }
+  input.notes.push_back("the disk's size measures the " + ToString(o.pipeline.estimate) +
+                        (o.estimate_given ? " (--estimate)" : " (" + o.estimate_why + ")"));
   const cv::Mat& image = input.image;
   PrintSource(input);
   DiskReport report;
@@ -49,13 +62,15 @@ int RunDisk(const DiskOptions& o) {
   outputs.WriteText(o.report, DiskReportToJson(report, meta, po, image_path, o.points, &input), "report");
   if (!o.points.empty()) outputs.WriteText(o.points, PointsCsv(report), "points file");
 
-  const auto& c = report.corrections;
   std::cout << std::fixed << std::setprecision(2) << "points: " << report.points.size() << " found, "
             << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
-            << report.fit.rms_residual << " m\n"
-            << "corrections: pitch " << c.pitch_arcsec << " arcsec, roll " << c.roll_arcsec << " arcsec, yaw "
-            << c.yaw_arcsec << " arcsec" << (report.fit.tilt_fixed ? " (tilt fixed)" : "") << ", altitude "
-            << c.altitude_m << " m, scale epsilon " << std::setprecision(6) << c.scale_epsilon << "\n";
+            << report.fit.rms_residual << " m; edge " << ToString(report.edge.edge) << "; size measures "
+            << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + o.estimate_why + ")") << "\n";
+  const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points);
+  for (const std::string& line : EstimateTextLines(summary)) {
+    const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
+    (alarm ? std::cerr : std::cout) << (alarm ? "limbus disk: " : "  ") << line << "\n";
+  }
   double total = 0;
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
   std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report
@@ -69,6 +84,10 @@ int RunDisk(const DiskOptions& o) {
     if (status != 0) return status;
   }
   outputs.Commit();
+  if (!report.quality.ok) {
+    std::cerr << "limbus disk: the result is implausible (see the report's quality block): exit 3\n";
+    return 3;
+  }
   return 0;
 }
 
@@ -95,6 +114,16 @@ Command RegisterDisk(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
   sub->add_option("--limb-height-m", o->pipeline.limb_height_m,
                   "Apparent limb height of the atmosphere to compensate, 0 to 200000 m");
+  sub->add_option("--max-limb-sun-zenith-deg", o->max_limb_sun_zenith_deg,
+                  "Visible bands: edge points where the Sun is further than this from the zenith at the limb are "
+                  "twilight and not used, 0 to 180 (default 75)")
+      ->check(CLI::Range(0.0, 180.0));
+  sub->add_option("--estimate", o->pipeline.estimate,
+                  "What the disk's size measures: altitude (the distance is uncertain) or limb-height (the "
+                  "distance is known). Default: limb-height for HRIT and netCDF products (fixed projection), "
+                  "altitude for a PNG/TIFF with a sidecar")
+      ->transform(CLI::CheckedTransformer(EstimateNames(), CLI::ignore_case))
+      ->each([o](const std::string&) { o->estimate_given = true; });
   sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, &o->view);

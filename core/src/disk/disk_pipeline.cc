@@ -3,9 +3,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "limbus/common/enum_names.h"
+#include "limbus/geometry/sun.h"
 
 namespace limbus {
 namespace {
@@ -80,8 +82,24 @@ void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskRep
   report->points = std::move(edges.points);
 }
 
-// 1.3: every point to the auxiliary plane; one the model cannot place is a segmentation reject.
+// Cosine of the solar zenith angle where the pixel's ray grazes the body (its
+// point nearest the body's centre): how the limb there is lit.
+double LimbSunCosine(const PipelineContext& ctx, const Eigen::Vector2d& pixel, const Eigen::Vector3d& sun) {
+  const Eigen::Vector3d v = ctx.geometry.ViewDirectionInEcef(pixel).normalized();
+  const Eigen::Vector3d tangent = ctx.p0 - ctx.p0.dot(v) * v;
+  return ctx.apparent.Normal(tangent).normalized().dot(sun);
+}
+
+// 1.3: every point to the auxiliary plane; one the model cannot place is a
+// segmentation reject. In visible bands a point where the Sun stands lower
+// than max_limb_solar_zenith_rad allows is one too: a twilight limb is lit at
+// grazing incidence and its edge lies inside the limb by an amount no model
+// here knows (the night Himawari B05/B06 segments of tests/data/realdata).
 void AuxPlaneStage(const PipelineContext& ctx, DiskReport* report) {
+  const bool visible = ctx.meta.band == Band::kVisible;
+  const Eigen::Vector3d sun = visible ? SunDirectionInEcef(ctx.meta.utc) : Eigen::Vector3d::Zero();
+  const double min_cos = std::cos(ctx.options.max_limb_solar_zenith_rad);
+  long long twilight = 0;
   for (auto& p : report->points) {
     const auto q = ctx.geometry.AuxFromPixel(p.pixel);
     if (q) {
@@ -89,7 +107,12 @@ void AuxPlaneStage(const PipelineContext& ctx, DiskReport* report) {
     } else {
       p.flag = PointFlag::kSegmentation;
     }
+    if (visible && p.flag == PointFlag::kKept && LimbSunCosine(ctx, p.pixel, sun) < min_cos) {
+      p.flag = PointFlag::kSegmentation;
+      ++twilight;
+    }
   }
+  report->twilight_points = twilight;
 }
 
 // Pixel size at the limb in metres on the plane: spacing of neighbouring pixels' aux points.
@@ -125,6 +148,9 @@ void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
     std::ostringstream msg;
     msg << ctx.meta.source << ": too few edge points: " << kept << " kept of " << report->points.size()
         << " found (need " << o.min_points << "); is the disk in the frame and lit?";
+    if (report->twilight_points > 0)
+      msg << " " << report->twilight_points << " points lie on a twilight limb (the Sun more than "
+          << DegFromRad(o.max_limb_solar_zenith_rad) << " deg from the zenith there): night";
     throw DiskPipelineError(msg.str());
   }
 }
@@ -144,32 +170,151 @@ std::optional<Ellipse> FitImageEllipse(const std::vector<Eigen::Vector2d>& px) {
   return c ? EllipseFromConic(*c) : std::nullopt;
 }
 
-// 1.8: corrections; control points (22) and the geo-referencing polynomial
-// (observed pixel -> the pixel its twin on the reference ellipse has in the
-// nominal geometry); the image-space ellipses (the limb in pixels is close
-// to, not exactly, an ellipse).
-void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
+// The reference limb in pixels (close to, not exactly, an ellipse).
+void ReferenceImageEllipse(const PipelineContext& ctx, DiskReport* report) {
   const ImagingGeometry& g = ctx.geometry;
-  const Ellipse& e = report->fit.ellipse;
-  report->corrections = ComputeCorrections(e, report->fit.tilt_fixed, ctx.p0, report->reference, ctx.apparent);
-  std::vector<Eigen::Vector2d> from, to, kept_px;
-  for (const auto& p : report->points) {
-    if (p.flag != PointFlag::kKept) continue;
-    kept_px.push_back(p.pixel);
-    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, report->reference));
-    if (!twin_px) continue;
-    from.push_back(p.pixel);
-    to.push_back(*twin_px);
-  }
-  report->polynomial = FitGeoreferencingPolynomial(from, to, ctx.options.polynomial_degree);
-  if (const auto fe = FitImageEllipse(kept_px)) report->fitted_image_px = *fe;
   std::vector<Eigen::Vector2d> ref_px;
   for (const auto& x : LimbTangencyPoints(ctx.apparent, ctx.p0, 720)) {
     const auto px = g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (x - ctx.p0));
     if (px) ref_px.push_back(*px);
   }
   if (const auto re = FitImageEllipse(ref_px)) report->reference_image_px = *re;
+}
+
+// The estimate's limb in pixels (720 points of its auxiliary-plane ellipse
+// through the nominal geometry: on a short arc a fit to the kept pixels alone
+// would extrapolate) and its centre's shift from the reference's.
+void EstimateImageEllipse(const PipelineContext& ctx, DiskReport* report) {
+  std::vector<Eigen::Vector2d> px;
+  for (int k = 0; k < 720; ++k)
+    if (const auto p = ctx.geometry.PixelFromAux(report->estimate.ellipse_aux_m.PointAt(k * kPi / 360.0)))
+      px.push_back(*p);
+  if (const auto fe = FitImageEllipse(px)) report->fitted_image_px = *fe;
   report->corrections.centre_shift_px = (report->fitted_image_px.centre - report->reference_image_px.centre).norm();
+}
+
+// The priors of the estimate from the options, the band and the edge.
+CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
+  const DiskPipelineOptions& o = ctx.options;
+  CorrectionPriors p;
+  p.pointing_sigma_rad = o.apriori_pointing_rad / 3.0;
+  p.yaw_sigma_rad = o.apriori_yaw_rad / 3.0;
+  p.altitude_sigma_m = std::max(1.0, o.distance_uncertainty_m / 3.0);
+  const auto [mean, sigma] = LimbHeightPrior(ctx.meta.band);
+  p.limb_height_mean_m = std::isnan(o.limb_height_prior_mean_m) ? mean : o.limb_height_prior_mean_m;
+  p.limb_height_sigma_m = std::isnan(o.limb_height_prior_sigma_m) ? sigma : o.limb_height_prior_sigma_m;
+  p.epsilon_sigma = o.scale_epsilon_sigma;
+  p.fixed_limb_height_m = o.limb_height_m;
+  p.size = edge == EdgeType::kMasked ? SizeParameter::kNuisance : o.estimate;
+  return p;
+}
+
+// The MAP estimate (disk/correction_estimate.h), started from the fit's corrections.
+void EstimateStage(const PipelineContext& ctx, DiskReport* report) {
+  report->edge = ClassifyEdge(ctx.image, report->points, report->reference_image_px.centre);
+  const CorrectionPriors priors = PriorsFor(ctx, report->edge.edge);
+  const Corrections& fit = report->corrections;
+  Eigen::Matrix<double, 5, 1> start;
+  start << RadFromArcsec(fit.pitch_arcsec), RadFromArcsec(fit.roll_arcsec),
+      report->fit.tilt_fixed ? 0.0 : RadFromArcsec(fit.yaw_arcsec),
+      priors.size == SizeParameter::kLimbHeight ? priors.limb_height_mean_m : 0.0, 1.0;
+  if (std::fabs(start[0]) > ctx.options.apriori_pointing_rad || std::fabs(start[1]) > ctx.options.apriori_pointing_rad)
+    start[0] = start[1] = 0.0;  // a fit that ran away is no start
+  report->estimate =
+      EstimateCorrections(report->KeptAux(), priors, ctx.meta.body, ctx.p0, start, report->fit.tilt_fixed);
+  if (!report->estimate.ok)
+    throw DiskPipelineError(ctx.meta.source + ": the estimate failed: " + report->estimate.message);
+  const auto& v = report->estimate.value;
+  report->corrections.pitch_arcsec = v[0];
+  report->corrections.roll_arcsec = v[1];
+  report->corrections.yaw_arcsec = v[2];
+  report->corrections.altitude_m = v[3];
+  report->corrections.scale_epsilon = v[4];
+}
+
+// The checks of an implausible result (ResultQuality): outside the ranges (16)
+// admits, a size no atmosphere gives, edge points that do not lie on an ellipse.
+void QualityStage(const PipelineContext& ctx, DiskReport* report) {
+  const DiskPipelineOptions& o = ctx.options;
+  const CorrectionEstimate& e = report->estimate;
+  ResultQuality& q = report->quality;
+  char buf[400];
+  const double pointing = ArcsecFromRad(o.apriori_pointing_rad);
+  for (int k = 0; k < 2; ++k)
+    if (std::fabs(e.value[static_cast<size_t>(k)]) > pointing) {
+      std::snprintf(buf, sizeof buf, "%s %.1f\" is outside the a-priori pointing range +-%.1f\" (16)",
+                    k == 0 ? "pitch" : "roll", e.value[static_cast<size_t>(k)], pointing);
+      q.errors.emplace_back(buf);
+    }
+  if (e.status[3] == ParameterStatus::kEstimated && std::fabs(e.value[3]) > o.distance_uncertainty_m) {
+    std::snprintf(buf, sizeof buf, "altitude %.0f m is outside the a-priori distance range +-%.0f m (16)", e.value[3],
+                  o.distance_uncertainty_m);
+    q.errors.emplace_back(buf);
+  }
+  if (e.status[5] == ParameterStatus::kEstimated && (e.value[5] < -5e3 || e.value[5] > 60e3)) {
+    std::snprintf(buf, sizeof buf, "limb height %.1f km is no atmosphere's (expected -5 to 60 km)", e.value[5] / 1e3);
+    q.errors.emplace_back(buf);
+  }
+  const double pixel_m = PixelSizeAtLimb_m(ctx, report->reference);
+  if (e.rms_residual_m > pixel_m) {
+    std::snprintf(buf, sizeof buf,
+                  "the edge points scatter %.2f px (rms) about the estimate, more than 1 px: the edge is not the "
+                  "limb ellipse the method fits",
+                  e.rms_residual_m / pixel_m);
+    q.errors.emplace_back(buf);
+  }
+  // The priors against the data: the chi-square the priors add to the free
+  // fit's, with the free fit's residual as the noise and N_eff points, against
+  // chi-square with 5 degrees of freedom at p = 0.001 (20.5).
+  const double fit_rms = std::max(report->fit.rms_residual, 1e-3);
+  const double added_chi2 =
+      e.effective_points * (e.rms_residual_m * e.rms_residual_m - fit_rms * fit_rms) / (fit_rms * fit_rms);
+  if (added_chi2 > 20.5) {
+    std::snprintf(buf, sizeof buf,
+                  "the priors and the data disagree (chi-square %.1f > 20.5 for 5 parameters, p < 0.001): rms %.0f m "
+                  "about the estimate, %.0f m about the free ellipse fit, %.0f independent points",
+                  added_chi2, e.rms_residual_m, report->fit.rms_residual, e.effective_points);
+    q.errors.emplace_back(buf);
+  }
+  if (e.effective_points < 0.05 * static_cast<double>(e.points)) {
+    std::snprintf(buf, sizeof buf,
+                  "residuals correlated along the limb: %lld points count as %.0f independent ones (sigmas "
+                  "inflated by %.1f)",
+                  e.points, e.effective_points, std::sqrt(static_cast<double>(e.points) / e.effective_points));
+    q.warnings.emplace_back(buf);
+  }
+  if (report->edge.edge == EdgeType::kMasked) {
+    std::snprintf(buf, sizeof buf,
+                  "edge: masked (%.0f %% of the points step from the fill value within 1 px): the altitude and the "
+                  "limb height are not measured; the centre assumes the mask is concentric with the limb",
+                  100.0 * report->edge.masked_share);
+    q.warnings.emplace_back(buf);
+  }
+  q.ok = q.errors.empty();
+}
+
+// 1.8: the fit's corrections (the start, and the paper's values), the
+// estimate with priors, control points (22) from the estimate's ellipse and
+// the geo-referencing polynomial (observed pixel -> the pixel its twin on the
+// reference ellipse has in the nominal geometry), then the quality checks.
+void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
+  const ImagingGeometry& g = ctx.geometry;
+  report->corrections =
+      ComputeCorrections(report->fit.ellipse, report->fit.tilt_fixed, ctx.p0, report->reference, ctx.apparent);
+  ReferenceImageEllipse(ctx, report);
+  EstimateStage(ctx, report);
+  EstimateImageEllipse(ctx, report);
+  const Ellipse& e = report->estimate.ellipse_aux_m;
+  std::vector<Eigen::Vector2d> from, to;
+  for (const auto& p : report->points) {
+    if (p.flag != PointFlag::kKept) continue;
+    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, report->reference));
+    if (!twin_px) continue;
+    from.push_back(p.pixel);
+    to.push_back(*twin_px);
+  }
+  report->polynomial = FitGeoreferencingPolynomial(from, to, ctx.options.polynomial_degree);
+  QualityStage(ctx, report);
 }
 
 }  // namespace
@@ -207,6 +352,10 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   return report;
 }
 
+std::pair<double, double> LimbHeightPrior(Band band) {
+  return band == Band::kInfrared ? std::pair{10e3, 10e3} : std::pair{10e3, 20e3};
+}
+
 std::vector<Eigen::Vector2d> DiskReport::KeptAux() const {
   std::vector<Eigen::Vector2d> out;
   for (const auto& p : points)
@@ -238,6 +387,17 @@ void DiskPipelineOptions::Check() const {
   if (!(segmentation_epsilon >= 0.0 && segmentation_epsilon < 0.5))
     fail("segmentation_epsilon", "a share in [0, 0.5)", segmentation_epsilon);
   in("min_coverage_for_tilt_rad", min_coverage_for_tilt_rad, 0.0, 2 * kPi, " rad");
+  if (!(apriori_yaw_rad > 0.0 && apriori_yaw_rad <= 0.1))
+    fail("apriori_yaw_rad", "a number in (0, 0.1] rad", apriori_yaw_rad);
+  if (!(scale_epsilon_sigma > 0.0 && scale_epsilon_sigma <= 0.1))
+    fail("scale_epsilon_sigma", "a number in (0, 0.1]", scale_epsilon_sigma);
+  if (!std::isnan(limb_height_prior_mean_m))
+    in("limb_height_prior_mean_m", limb_height_prior_mean_m, -10e3, 100e3, " m");
+  if (!std::isnan(limb_height_prior_sigma_m) &&
+      !(limb_height_prior_sigma_m > 0.0 && limb_height_prior_sigma_m <= 100e3))
+    fail("limb_height_prior_sigma_m", "a number in (0, 100000] m", limb_height_prior_sigma_m);
+  if (estimate == SizeParameter::kNuisance) fail("estimate", "altitude or limb-height", 0);
+  in("max_limb_solar_zenith_rad", max_limb_solar_zenith_rad, 0.0, kPi, " rad");
   in("polynomial_degree", polynomial_degree, 1, 5, "");
   in("min_lit_share", min_lit_share, 0.0, 1.0, "");
   in("min_points", min_points, 6, 1e7, "");

@@ -133,6 +133,24 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                       {"yaw_arcsec", c.yaw_arcsec},
                       {"altitude_m", c.altitude_m},
                       {"scale_epsilon", c.scale_epsilon}};
+  const CorrectionEstimate& est = r.estimate;
+  nlohmann::ordered_json uncertainty, status, prior;
+  for (size_t k = 0; k < 6; ++k) {
+    uncertainty[kCorrectionNames[k]] = est.sigma[k];
+    status[kCorrectionNames[k]] = ToString(est.status[k]);
+    prior[kCorrectionNames[k]] = {{"mean", est.prior_mean[k]}, {"sigma", est.prior_sigma[k]}};
+  }
+  j["corrections"]["limb_height_m"] = est.value[5];
+  j["uncertainty"] = uncertainty;
+  j["status"] = status;
+  j["estimate"] = {
+      {"size", ToString(est.size)}, {"point_sigma_m", est.point_sigma_m},       {"rms_residual_m", est.rms_residual_m},
+      {"points", est.points},       {"effective_points", est.effective_points}, {"prior", prior}};
+  j["quality"] = {{"ok", r.quality.ok},
+                  {"edge", ToString(r.edge.edge)},
+                  {"masked_share", r.edge.masked_share},
+                  {"errors", r.quality.errors},
+                  {"warnings", r.quality.warnings}};
   j["paper_corrections"] = {
       {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
@@ -209,10 +227,55 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
   s.points_kept = r.counts.count(PointFlag::kKept) ? r.counts.at(PointFlag::kKept) : 0;
   s.rms_residual_m = r.fit.rms_residual;
   s.corrections = r.corrections;
+  for (size_t k = 0; k < 6; ++k) {
+    s.sigma[k] = r.estimate.sigma[k];
+    s.status[k] = ToString(r.estimate.status[k]);
+  }
+  s.limb_height_m = r.estimate.value[5];
+  s.coverage_deg = DegFromRad(r.fit.coverage_rad);
+  s.quality_ok = r.quality.ok;
+  s.quality_errors = r.quality.errors;
+  s.quality_warnings = r.quality.warnings;
+  s.edge = ToString(r.edge.edge);
   s.fitted_image_px = r.fitted_image_px;
   s.reference_image_px = r.reference_image_px;
   return s;
 }
+
+namespace {
+
+// The estimate's sigmas and statuses and the quality block; a report written
+// before they existed has none (statuses "unknown").
+void ReadEstimateSummary(const Reader& r, const nlohmann::json& doc, DiskReportSummary* s) {
+  const auto uncertainty = r.OptionalChild("uncertainty");
+  const auto status = r.OptionalChild("status");
+  for (size_t k = 0; k < 6; ++k) {
+    if (uncertainty && uncertainty->Has(kCorrectionNames[k]))
+      s->sigma[k] = uncertainty->Number(kCorrectionNames[k], internal::NonNegative());
+    if (status && status->Has(kCorrectionNames[k]))
+      s->status[k] = status->String(kCorrectionNames[k], {"estimated", "prior", "fixed"});
+  }
+  const Reader c = r.Child("corrections");
+  if (c.Has("limb_height_m")) s->limb_height_m = c.Number("limb_height_m", internal::AnyFinite());
+  if (const auto q = r.OptionalChild("quality")) {
+    s->quality_ok = q->BoolOr("ok", true);
+    s->edge = q->StringOr("edge", "limb");
+    auto strings = [&](const char* key) {
+      std::vector<std::string> out;
+      const auto& a = doc["quality"][key];
+      if (!a.is_array()) q->FailMessage(key, "expected an array of strings");
+      for (const auto& x : a) {
+        if (!x.is_string()) q->FailMessage(key, "expected an array of strings");
+        out.push_back(x.get<std::string>());
+      }
+      return out;
+    };
+    s->quality_errors = strings("errors");
+    s->quality_warnings = strings("warnings");
+  }
+}
+
+}  // namespace
 
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source) {
   const nlohmann::json doc = Reader::ParseText(json_text, source);
@@ -245,25 +308,57 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   s.corrections.altitude_m = c.Number("altitude_m", internal::AnyFinite());
   s.corrections.scale_epsilon = c.Number("scale_epsilon", internal::Positive());
   s.corrections.centre_shift_px = r.Number("centre_shift_px", internal::NonNegative());
+  s.coverage_deg = r.Child("fit").NumberOr("coverage_deg", 360.0, internal::NonNegative());
+  ReadEstimateSummary(r, doc, &s);
   s.fitted_image_px = ImageEllipseFromJson(r.Child("fitted_ellipse_image"));
   s.reference_image_px = ImageEllipseFromJson(r.Child("reference_ellipse_image"));
   return s;
 }
 
+std::vector<std::string> EstimateTextLines(const DiskReportSummary& s) {
+  static const char* const kLabel[6] = {"pitch", "roll", "yaw", "altitude", "scale epsilon", "limb height"};
+  const double values[6] = {s.corrections.pitch_arcsec, s.corrections.roll_arcsec,   s.corrections.yaw_arcsec,
+                            s.corrections.altitude_m,   s.corrections.scale_epsilon, s.limb_height_m};
+  auto number = [](size_t k, double v) {
+    char b[40];
+    if (k < 3)
+      std::snprintf(b, sizeof b, "%.2f\"", v);
+    else if (k == 4)
+      std::snprintf(b, sizeof b, "%.6f", v);
+    else
+      std::snprintf(b, sizeof b, "%.0f m", v);
+    return std::string(b);
+  };
+  std::vector<std::string> lines;
+  for (size_t k = 0; k < 6; ++k) {
+    const std::string& st = s.status[k];
+    std::string line = std::string(kLabel[k]) + ": ";
+    if (st == "prior") {
+      char cover[60];
+      std::snprintf(cover, sizeof cover, "%.0f deg of limb", s.coverage_deg);
+      line += "not estimable from this arc (" + std::string(cover) + (s.edge == "masked" ? ", masked edge" : "") +
+              "): prior " + number(k, values[k]) + " +- " + number(k, s.sigma[k]);
+    } else if (st == "fixed") {
+      line += "fixed at " + number(k, values[k]) + (k == 3 ? " (the limb height is estimated)" : " (not estimated)");
+    } else {
+      line += number(k, values[k]) + (st == "unknown" ? "" : " +- " + number(k, s.sigma[k]));
+    }
+    lines.push_back(line);
+  }
+  for (const auto& e : s.quality_errors) lines.push_back("IMPLAUSIBLE: " + e);
+  for (const auto& w : s.quality_warnings) lines.push_back("warning: " + w);
+  return lines;
+}
+
 std::vector<std::string> CorrectionTextLines(const DiskReportSummary& s) {
-  const Corrections& c = s.corrections;
   char buf[200];
   std::vector<std::string> lines;
-  std::snprintf(buf, sizeof buf, "fit %s, edges %s", s.fit_method.c_str(), s.edge_mode.c_str());
+  std::snprintf(buf, sizeof buf, "fit %s, edges %s, edge type %s", s.fit_method.c_str(), s.edge_mode.c_str(),
+                s.edge.c_str());
   lines.emplace_back(buf);
-  std::snprintf(buf, sizeof buf, "pitch %+9.2f\"  roll %+9.2f\"  yaw %+8.1f\"%s", c.pitch_arcsec, c.roll_arcsec,
-                c.yaw_arcsec, s.tilt_fixed ? " (tilt fixed)" : "");
-  lines.emplace_back(buf);
-  std::snprintf(buf, sizeof buf, "altitude %+9.0f m  scale eps %.6f  centre shift %.3f px", c.altitude_m,
-                c.scale_epsilon, c.centre_shift_px);
-  lines.emplace_back(buf);
-  std::snprintf(buf, sizeof buf, "points: %lld found, %lld kept, rms %.1f m", s.points_found, s.points_kept,
-                s.rms_residual_m);
+  for (const auto& line : EstimateTextLines(s)) lines.push_back(line);
+  std::snprintf(buf, sizeof buf, "centre shift %.3f px; points: %lld found, %lld kept, rms %.1f m",
+                s.corrections.centre_shift_px, s.points_found, s.points_kept, s.rms_residual_m);
   lines.emplace_back(buf);
   return lines;
 }

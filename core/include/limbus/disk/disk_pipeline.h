@@ -9,6 +9,7 @@
 // time is recorded. The report's files are written and read by io/disk_report.h.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <string>
 #include <utility>
@@ -18,10 +19,12 @@
 #include <opencv2/core.hpp>
 
 #include "limbus/conventions.h"
+#include "limbus/disk/correction_estimate.h"
 #include "limbus/disk/corrections.h"
 #include "limbus/disk/ellipse_fit.h"
 #include "limbus/disk/limb_edge_points.h"
 #include "limbus/disk/outlier_rules.h"
+#include "limbus/disk/result_quality.h"
 #include "limbus/disk/segmentation.h"
 #include "limbus/geometry/reference_ellipse.h"
 #include "limbus/io/metadata.h"
@@ -61,6 +64,25 @@ struct DiskPipelineOptions {
   double segmentation_epsilon = 0.0;
   // Below this position-angle coverage, [0, 2 pi], the fit holds the tilt (yaw) at 0.
   double min_coverage_for_tilt_rad = kPi;
+  // What the disk's size measures (disk/correction_estimate.h): the altitude
+  // (the distance is uncertain) or the apparent limb height (the distance is
+  // known, as for a rectified product's fixed projection). A masked edge makes
+  // the size a nuisance whatever this says.
+  SizeParameter estimate = SizeParameter::kAltitude;
+  // Priors of the estimate. Pitch and roll: apriori_pointing_rad is their
+  // 3-sigma; the altitude: distance_uncertainty_m is its 3-sigma; the yaw:
+  // apriori_yaw_rad, (0, 0.1] rad, is its 3-sigma; epsilon: 1-sigma in (0, 0.1],
+  // 1e-4 by default: the sensor scale drifts slowly (the paper averages it over
+  // a day), and 1e-4 is 0.2 px across a 3712 px disk.
+  double apriori_yaw_rad = RadFromArcsec(1800.0);  // 0.5 deg
+  double scale_epsilon_sigma = 1e-4;
+  // The limb height's prior when it is estimated, m; NaN: the band's default
+  // (LimbHeightPrior below). Mean in [-10e3, 100e3], sigma in (0, 100e3].
+  double limb_height_prior_mean_m = std::numeric_limits<double>::quiet_NaN();
+  double limb_height_prior_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  // Visible bands: an edge point whose limb has the Sun further than this from
+  // the zenith is a twilight point, not used (flagged segmentation), [0, pi].
+  double max_limb_solar_zenith_rad = RadFromDeg(75.0);
   int polynomial_degree = 1;    // [1, 5]
   double min_lit_share = 0.03;  // visible images less lit than this are "night", [0, 1]
   int min_points = 100;         // kept points needed, [6, 10^7]
@@ -69,6 +91,15 @@ struct DiskPipelineOptions {
   void Check() const;
 };
 
+// The default prior of the apparent limb height (mean, sigma), m, by band.
+// Infrared: 10 +- 10 km. An 11 um tangent path turns optically thin near the
+// tropopause (10-15 km), so the limb's half-radiance level lies there; on the
+// real Himawari-8 B11 segment (tests/data/realdata) the limb's tail ends 2-3 px
+// (9-14 km) above the ellipsoid limb the header navigation predicts. Visible:
+// 10 +- 20 km, a wider prior: the bright limb of scattered sunlight has no
+// measurement here.
+std::pair<double, double> LimbHeightPrior(Band band);
+
 struct DiskReport {
   SegmentationSummary segmentation;
   std::vector<EdgePointRecord> points;
@@ -76,8 +107,12 @@ struct DiskReport {
   EllipseFit fit;                         // on the auxiliary plane: ellipse in metres
   ReferenceEllipse reference;             // with the limb height
   Ellipse fitted_image_px, reference_image_px;
-  Corrections corrections;
+  Corrections corrections;      // the estimate's values (the fit's are in `fit`, the paper's beside them)
+  CorrectionEstimate estimate;  // every correction with its sigma and status
+  EdgeClassification edge;      // the physical limb or a provider's mask
+  ResultQuality quality;        // !ok: implausible, exit 3 (the report is still written)
   GeoreferencingPolynomial polynomial;
+  long long twilight_points = 0;  // visible bands: edge points set aside on a twilight limb
   std::vector<std::pair<std::string, double>> stage_ms;
   std::vector<Eigen::Vector2d> KeptAux() const;
 };

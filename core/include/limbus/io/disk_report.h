@@ -6,6 +6,7 @@
 // read them through DiskReportSummary and ReadPointsCsv, never by hand.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <istream>
 #include <string>
@@ -42,6 +43,15 @@ struct DiskReportSummary {
   long long points_found = 0, points_kept = 0;
   double rms_residual_m = 0.0;
   Corrections corrections;  // pitch, roll, yaw, altitude, scale epsilon and the centre shift
+  // In kCorrectionNames order (pitch, roll, yaw, altitude, epsilon, limb height): 1-sigma and status
+  // ("estimated", "prior", "fixed"; "unknown" in a report without them).
+  std::array<double, 6> sigma{};
+  std::array<std::string, 6> status{"unknown", "unknown", "unknown", "unknown", "unknown", "unknown"};
+  double limb_height_m = 0.0;
+  bool quality_ok = true;
+  std::vector<std::string> quality_errors, quality_warnings;
+  std::string edge = "limb";
+  double coverage_deg = 360.0;  // position angle the kept points cover
   Ellipse fitted_image_px, reference_image_px;
 };
 
@@ -50,6 +60,10 @@ DiskReportSummary SummariseDiskReport(const DiskReport& report, const DiskPipeli
 // The report JSON's text; InputError naming `source` and the field otherwise.
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source);
 
+// Each correction with its 1-sigma, or why it is not estimated ("yaw: not
+// estimable from this arc (70 deg of limb): prior 0.00" +- 600.00""), then the
+// quality errors and warnings. What limbus disk prints and the view shows.
+std::vector<std::string> EstimateTextLines(const DiskReportSummary& summary);
 // The lines of text a view shows for a result (fit, corrections, counts).
 std::vector<std::string> CorrectionTextLines(const DiskReportSummary& summary);
 

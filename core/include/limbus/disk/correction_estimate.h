@@ -1,0 +1,105 @@
+// limbus/disk/correction_estimate.h -- the corrections as a maximum a
+// posteriori estimate with priors, a 1-sigma each and a status (issue 16).
+//
+// The ellipse fit alone (disk/ellipse_fit.h) lets a short arc put any bias
+// into the centre and the size together and cannot say how sure it is. Here
+// the kept edge points are fitted directly in the corrections
+//   theta = (pitch, roll, yaw, size, epsilon),  size = altitude or limb height,
+// through the forward model E(theta) (the predicted limb ellipse on the
+// auxiliary plane), with a Gaussian prior on each parameter:
+//   cost = sum_i (d_i(E(theta)) / sigma_pt)^2 + sum_k ((theta_k - mu_k) / sigma_k)^2,
+// d_i the Sampson distance of point i. The forward model inverts
+// ComputeCorrections (disk/corrections.h): the centre from pitch and roll
+// through the oblique limb cone, the tilt from yaw, the semi-axes from the
+// limb seen from distance D + altitude (of the body raised by the limb
+// height), their ratio multiplied by epsilon.
+//
+// sigma_pt is the RMS residual of the kept points about the estimate,
+// inflated by N / N_eff, where N_eff counts the independent points left when
+// neighbouring residuals along the limb are correlated (a systematic misfit:
+// atmosphere, texture, a mask): N_eff = N / (1 + 2 sum_k rho_k), rho_k the
+// residuals' autocorrelation at lag k along position angle, summed while
+// positive. The covariance is Ceres's, at the estimate.
+//
+// Status: `fixed` when the parameter is not estimated (the altitude when the
+// limb height is estimated, or the reverse); `prior` when the data did not
+// halve its prior sigma (the arc does not determine it: the value is, to
+// within the prior, the prior's); `estimated` otherwise.
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limbus/geometry/conic.h"
+#include "limbus/geometry/ellipsoid.h"
+#include "limbus/geometry/reference_ellipse.h"
+
+namespace limbus {
+
+enum class SizeParameter {
+  kAltitude,    // the satellite's distance error (the limb height fixed at its option value)
+  kLimbHeight,  // the apparent height of the limb above the body (the distance known)
+  kNuisance,    // a masked edge: the size is free and says nothing about either
+};
+std::string ToString(SizeParameter size);  // "altitude", "limb-height", "nuisance"
+std::vector<std::pair<std::string, SizeParameter>> EstimateNames();  // the two a user chooses from
+
+enum class ParameterStatus { kEstimated, kPrior, kFixed };
+std::string ToString(ParameterStatus status);  // "estimated", "prior", "fixed"
+
+// The corrections' names in the report, in the order of CorrectionEstimate's arrays.
+inline constexpr const char* kCorrectionNames[6] = {"pitch_arcsec", "roll_arcsec",   "yaw_arcsec",
+                                                    "altitude_m",   "scale_epsilon", "limb_height_m"};
+
+struct CorrectionPriors {
+  // 1-sigma of the priors; the means are 0 (epsilon 1) except the limb height's.
+  double pointing_sigma_rad = 0.0;  // pitch and roll
+  double yaw_sigma_rad = 0.0;
+  double altitude_sigma_m = 0.0;
+  double limb_height_mean_m = 0.0, limb_height_sigma_m = 0.0;
+  double epsilon_sigma = 0.0;
+  double fixed_limb_height_m = 0.0;  // with SizeParameter::kAltitude
+  SizeParameter size = SizeParameter::kAltitude;
+};
+
+struct CorrectionEstimate {
+  bool ok = false;
+  std::string message;
+  SizeParameter size = SizeParameter::kAltitude;  // what the size was taken to measure
+  // pitch_arcsec, roll_arcsec, yaw_arcsec, altitude_m, scale_epsilon, limb_height_m (kCorrectionNames)
+  std::array<double, 6> value{}, sigma{}, prior_mean{}, prior_sigma{};
+  std::array<ParameterStatus, 6> status{};
+  Ellipse ellipse_aux_m;         // E(theta) at the estimate
+  double point_sigma_m = 0.0;    // RMS residual about the estimate
+  double effective_points = 0;   // N_eff
+  long long points = 0;          // N
+  double rms_residual_m = 0.0;   // about the estimate (sigma_pt before the N / N_eff inflation)
+};
+
+// The limb ellipse on the nominal auxiliary plane predicted for theta =
+// (pitch_rad, roll_rad, yaw_rad, size, epsilon); `size` is the altitude (m)
+// or the limb height (m) as priors.size says (nuisance: a distance change, m).
+Ellipse PredictedLimbEllipse(const Eigen::Matrix<double, 5, 1>& theta, const CorrectionPriors& priors,
+                             const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m);
+
+// The MAP estimate from the kept points (auxiliary plane, metres) ordered by
+// nothing in particular; `start` is where the search begins (the ellipse
+// fit's corrections, or zeros). `hold_shape`: the points cover too little of
+// the limb to tell the ellipse's tilt and axis ratio (SPEC 1.7; the fit holds
+// them too): the yaw and epsilon stay at their prior means with the priors'
+// sigmas (status prior), and the others' sigmas are those given them. On the
+// simulator's 80 %-unlit visible crescent a free epsilon (sigma 1e-4) took
+// systematic edge errors for an aspect change and moved pitch by 5" and the
+// altitude by 5 km; held, 1.3" and 1.6 km.
+CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& kept_aux_m, const CorrectionPriors& priors,
+                                       const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m,
+                                       const Eigen::Matrix<double, 5, 1>& start, bool hold_shape = false);
+
+// N / (1 + 2 sum rho_k) for residuals ordered along the limb.
+double EffectivePointCount(const std::vector<double>& residuals_in_order);
+
+}  // namespace limbus

@@ -1,0 +1,267 @@
+#include "limbus/disk/correction_estimate.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "limbus/common/enum_names.h"
+#include "limbus/conventions.h"
+
+namespace limbus {
+namespace {
+
+using Vector5 = Eigen::Matrix<double, 5, 1>;
+
+constexpr EnumName<SizeParameter> kSizeNames[] = {
+    {"altitude", SizeParameter::kAltitude}, {"limb-height", SizeParameter::kLimbHeight}, {"nuisance", SizeParameter::kNuisance}};
+constexpr EnumName<ParameterStatus> kStatusNames[] = {
+    {"estimated", ParameterStatus::kEstimated}, {"prior", ParameterStatus::kPrior}, {"fixed", ParameterStatus::kFixed}};
+
+// Finite-difference steps: 0.002" of angle moves the limb by 0.4 m, far above
+// the rounding of a Sampson distance (1e-9 m) and far below the point noise.
+const double kSteps[5] = {1e-8, 1e-8, 1e-8, 1.0, 1e-8};
+
+// Centre of the cut of a limb cone of half-angle theta tilted by alpha with the plane at distance d.
+double ConeCentre(double alpha, double theta, double d) {
+  return d * std::sin(2 * alpha) / (std::cos(2 * theta) + std::cos(2 * alpha));
+}
+
+// Prior means and sigmas of theta; sigma 0 marks a parameter without a prior (a nuisance size).
+void PriorVectors(const CorrectionPriors& p, Vector5* mean, Vector5* sigma) {
+  *mean << 0.0, 0.0, 0.0, p.size == SizeParameter::kLimbHeight ? p.limb_height_mean_m : 0.0, 1.0;
+  *sigma << p.pointing_sigma_rad, p.pointing_sigma_rad, p.yaw_sigma_rad,
+      p.size == SizeParameter::kAltitude     ? p.altitude_sigma_m
+      : p.size == SizeParameter::kLimbHeight ? p.limb_height_sigma_m
+                                             : 0.0,
+      p.epsilon_sigma;
+}
+
+// The point residuals and the priors' as one Ceres cost: E(theta) is computed once per
+// evaluation, the Jacobian by central differences of the whole model.
+class LimbCost final : public ceres::CostFunction {
+ public:
+  LimbCost(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors, const BodyEllipsoid& body,
+           const Eigen::Vector3d& p0, double sigma_pt)
+      : points_(points), priors_(priors), body_(body), p0_(p0), sigma_pt_(sigma_pt) {
+    PriorVectors(priors, &mean_, &sigma_);
+    set_num_residuals(static_cast<int>(points.size()) + 5);
+    mutable_parameter_block_sizes()->push_back(5);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Vector5 theta = Eigen::Map<const Vector5>(parameters[0]);
+    if (!Residuals(theta, residuals)) return false;
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    const auto n = static_cast<std::size_t>(num_residuals());
+    std::vector<double> plus(n), minus(n);
+    for (int k = 0; k < 5; ++k) {
+      Vector5 up = theta, down = theta;
+      up[k] += kSteps[k];
+      down[k] -= kSteps[k];
+      if (!Residuals(up, plus.data()) || !Residuals(down, minus.data())) return false;
+      for (std::size_t i = 0; i < n; ++i) jacobians[0][i * 5 + static_cast<std::size_t>(k)] =
+          (plus[i] - minus[i]) / (2 * kSteps[k]);
+    }
+    return true;
+  }
+
+ private:
+  bool Residuals(const Vector5& theta, double* r) const {
+    const Ellipse e = PredictedLimbEllipse(theta, priors_, body_, p0_);
+    if (!(std::isfinite(e.semi_major) && std::isfinite(e.semi_minor) && e.semi_minor > 0 && e.centre.allFinite()))
+      return false;
+    const std::size_t n = points_.size();
+    for (std::size_t i = 0; i < n; ++i) r[i] = SampsonDistance(e, points_[i]) / sigma_pt_;
+    for (int k = 0; k < 5; ++k) r[n + static_cast<std::size_t>(k)] = sigma_[k] > 0 ? (theta[k] - mean_[k]) / sigma_[k] : 0.0;
+    return true;
+  }
+
+  const std::vector<Eigen::Vector2d>& points_;
+  CorrectionPriors priors_;
+  BodyEllipsoid body_;
+  Eigen::Vector3d p0_;
+  double sigma_pt_;
+  Vector5 mean_, sigma_;
+};
+
+std::vector<double> ResidualsAlongLimb(const std::vector<Eigen::Vector2d>& points, const Ellipse& e) {
+  std::vector<std::pair<double, double>> by_angle;
+  by_angle.reserve(points.size());
+  for (const auto& p : points)
+    by_angle.emplace_back(std::atan2(p.y() - e.centre.y(), p.x() - e.centre.x()), SampsonDistance(e, p));
+  std::sort(by_angle.begin(), by_angle.end());
+  std::vector<double> out;
+  out.reserve(by_angle.size());
+  for (const auto& [angle, r] : by_angle) out.push_back(r);
+  return out;
+}
+
+double Rms(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x * x;
+  return v.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(v.size()));
+}
+
+bool Solve(ceres::Problem& problem, double* theta) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  (void)theta;
+  return summary.IsSolutionUsable();
+}
+
+// Report units: arcsec for the angles, metres, epsilon as is.
+void FillValues(const Vector5& theta, const Eigen::Matrix<double, 5, 5>& cov, const CorrectionPriors& priors,
+                CorrectionEstimate* out) {
+  Vector5 mean, sigma;
+  PriorVectors(priors, &mean, &sigma);
+  out->size = priors.size;
+  const double unit[5] = {ArcsecFromRad(1.0), ArcsecFromRad(1.0), ArcsecFromRad(1.0), 1.0, 1.0};
+  // Parameter k of theta goes to slot k, except the size: altitude (3) or limb height (5).
+  const int size_slot = priors.size == SizeParameter::kLimbHeight ? 5 : 3;
+  for (int k = 0; k < 5; ++k) {
+    const int slot = k == 3 ? size_slot : k;
+    const auto s = static_cast<std::size_t>(slot);
+    out->value[s] = theta[k] * unit[k];
+    out->sigma[s] = std::sqrt(std::max(0.0, cov(k, k))) * unit[k];
+    out->prior_mean[s] = mean[k] * unit[k];
+    out->prior_sigma[s] = sigma[k] * unit[k];
+    out->status[s] = out->sigma[s] > 0.5 * out->prior_sigma[s] ? ParameterStatus::kPrior : ParameterStatus::kEstimated;
+  }
+  const auto fixed_slot = static_cast<std::size_t>(size_slot == 3 ? 5 : 3);
+  out->value[fixed_slot] = size_slot == 3 ? priors.fixed_limb_height_m : 0.0;
+  out->sigma[fixed_slot] = out->prior_sigma[fixed_slot] = 0.0;
+  out->prior_mean[fixed_slot] = out->value[fixed_slot];
+  out->status[fixed_slot] = ParameterStatus::kFixed;
+  if (priors.size == SizeParameter::kNuisance) {
+    // A masked edge: its size is the mask's, not the limb's; the altitude and the
+    // limb height are what their priors say.
+    for (const std::size_t s : {std::size_t{3}, std::size_t{5}}) {
+      out->value[s] = s == 3 ? 0.0 : priors.limb_height_mean_m;
+      out->sigma[s] = out->prior_sigma[s] = s == 3 ? priors.altitude_sigma_m : priors.limb_height_sigma_m;
+      out->prior_mean[s] = out->value[s];
+      out->status[s] = ParameterStatus::kPrior;
+    }
+  }
+}
+
+}  // namespace
+
+std::string ToString(SizeParameter size) { return NameOf(kSizeNames, size); }
+std::string ToString(ParameterStatus status) { return NameOf(kStatusNames, status); }
+std::vector<std::pair<std::string, SizeParameter>> EstimateNames() {
+  return {{"altitude", SizeParameter::kAltitude}, {"limb-height", SizeParameter::kLimbHeight}};
+}
+
+Ellipse PredictedLimbEllipse(const Vector5& theta, const CorrectionPriors& priors, const BodyEllipsoid& body,
+                             const Eigen::Vector3d& p0) {
+  const bool limb_height = priors.size == SizeParameter::kLimbHeight;
+  const double h = limb_height ? theta[3] : priors.fixed_limb_height_m;
+  const double altitude = limb_height ? 0.0 : theta[3];
+  const BodyEllipsoid raised(body.equatorial_radius_m() + h, body.polar_radius_m() + h, body.name());
+  const ReferenceEllipse ref = ReferenceEllipse::Compute(raised, p0);
+  const double d = ref.S().dot(p0);
+  const Eigen::Vector3d moved_p0 = p0.normalized() * (p0.norm() + altitude);
+  const ReferenceEllipse moved = altitude == 0.0 ? ref : ReferenceEllipse::Compute(raised, moved_p0);
+  const double plane = moved.S().dot(moved_p0);
+  const double root_eps = std::sqrt(theta[4]);
+  Ellipse e;
+  e.semi_major = moved.semi_major_m / plane * d * root_eps;
+  e.semi_minor = moved.semi_minor_m / plane * d / root_eps;
+  e.centre = {ConeCentre(-theta[0], std::atan(ref.semi_major_m / d), d),
+              ConeCentre(-theta[1], std::atan(ref.semi_minor_m / d), d)};
+  e.tilt_rad = theta[2];
+  return e;
+}
+
+double EffectivePointCount(const std::vector<double>& r) {
+  const std::size_t n = r.size();
+  if (n < 4) return static_cast<double>(n);
+  const double mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(n);
+  double var = 0.0;
+  for (double x : r) var += (x - mean) * (x - mean);
+  if (var <= 0.0) return static_cast<double>(n);
+  double sum_rho = 0.0;
+  for (std::size_t lag = 1; lag < n / 2; ++lag) {
+    double c = 0.0;
+    for (std::size_t i = 0; i + lag < n; ++i) c += (r[i] - mean) * (r[i + lag] - mean);
+    const double rho = c / var;
+    if (rho <= 0.0) break;
+    sum_rho += rho;
+  }
+  return std::max(1.0, static_cast<double>(n) / (1.0 + 2.0 * sum_rho));
+}
+
+CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors,
+                                       const BodyEllipsoid& body, const Eigen::Vector3d& p0, const Vector5& start,
+                                       bool hold_shape) {
+  CorrectionEstimate out;
+  out.points = static_cast<long long>(points.size());
+  if (points.size() < 6) {
+    out.message = "fewer than 6 points";
+    return out;
+  }
+  Vector5 theta = start;
+  if (hold_shape) {
+    theta[2] = 0.0;
+    theta[4] = 1.0;
+  }
+  double sigma_pt = std::max(1.0, Rms(ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0))));
+  for (int pass = 0; pass < 2; ++pass) {
+    ceres::Problem problem;
+    problem.AddResidualBlock(new LimbCost(points, priors, body, p0, sigma_pt), nullptr, theta.data());
+    if (hold_shape) problem.SetManifold(theta.data(), new ceres::SubsetManifold(5, {2, 4}));
+    if (!Solve(problem, theta.data())) {
+      out.message = "the estimate did not converge";
+      return out;
+    }
+    const std::vector<double> r = ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0));
+    out.rms_residual_m = Rms(r);
+    out.effective_points = EffectivePointCount(r);
+    sigma_pt = std::max(1e-3, out.rms_residual_m * std::sqrt(static_cast<double>(points.size()) / out.effective_points));
+  }
+  out.point_sigma_m = sigma_pt;
+  // The covariance with the final sigma_pt: (J^T J)^-1 at the estimate, inverted
+  // with the columns scaled to unit norm (pitch in radians and heights in metres
+  // differ by 10^7 in scale; an unscaled solver would drop the small directions).
+  const LimbCost cost(points, priors, body, p0, sigma_pt);
+  const auto n = static_cast<std::size_t>(cost.num_residuals());
+  std::vector<double> residuals(n), jacobian(n * 5);
+  const double* parameters[1] = {theta.data()};
+  double* jacobians[1] = {jacobian.data()};
+  if (!cost.Evaluate(parameters, residuals.data(), jacobians)) {
+    out.message = "no Jacobian at the estimate";
+    return out;
+  }
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> j(jacobian.data(),
+                                                                                       static_cast<long>(n), 5);
+  Eigen::Matrix<double, 5, 5> h = j.transpose() * j;
+  if (hold_shape) {  // not estimated: their uncertainty is their prior's, taken out of the others'
+    const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
+    for (const int k : {2, 4}) {
+      h.row(k).setZero();
+      h.col(k).setZero();
+      h(k, k) = 1.0 / (prior_sigma[k] * prior_sigma[k]);
+    }
+  }
+  const Vector5 scale = h.diagonal().cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix<double, 5, 5> cov =
+      scale.asDiagonal() * (scale.asDiagonal() * h * scale.asDiagonal()).inverse() * scale.asDiagonal();
+  if (!cov.allFinite()) {
+    out.message = "no covariance at the estimate";
+    return out;
+  }
+  FillValues(theta, cov, priors, &out);
+  out.ellipse_aux_m = PredictedLimbEllipse(theta, priors, body, p0);
+  out.ok = true;
+  return out;
+}
+
+}  // namespace limbus
