@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(limbus_core_tests
   conic_test.cc
   conventions_test.cc
+  correction_estimate_test.cc
   disk_pipeline_test.cc
   disk_end_to_end_test.cc
   disk_simulator_test.cc

@@ -1,5 +1,6 @@
 // limbus meta, geo, disk and view on the real HRIT files of tests/data/realdata
 // (provenance in its README), as a user runs them.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -74,6 +75,70 @@ TEST(RealFilesCli, DiskReadsTheHritFileAndTheReportSaysWhereTheNavigationCameFro
       RunLimbus("view " + report + " --screenshot " + (dir / "v.png").string() + " --size 800x400", true);
   EXPECT_EQ(v.exit_status, 0) << v.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "v.png"));
+}
+
+// Issue 16's regression bounds on the real files. Both products are navigated
+// by their agencies to about a pixel: 23" for Himawari's 4 km grid, 17.3" for
+// SEVIRI's 3 km grid. Those are the bounds; a value may miss them only with a
+// sigma that says so (the interval value +- 3 sigma must reach the navigated
+// range), or with a status that says the arc does not determine it.
+nlohmann::json RunDiskReport(const std::string& files, const std::string& name, RunResult* run) {
+  const auto dir = TempDir(name);
+  const std::string report = (dir / "r.json").string();
+  *run = RunLimbus("disk " + files + " --report " + report);
+  if (!std::filesystem::exists(report)) return {};
+  std::ifstream in(report);
+  return nlohmann::json::parse(in);
+}
+
+void ExpectWithinNavigation(const nlohmann::json& j, const char* name, double bound_arcsec) {
+  const double v = j["corrections"][name].get<double>(), s = j["uncertainty"][name].get<double>();
+  if (j["status"][name] == "prior") return;
+  EXPECT_LE(std::fabs(v) - 3.0 * s, bound_arcsec) << name << " " << v << " +- " << s;
+}
+
+TEST(RealFilesCli, HimawariB11SegmentGivesPointingWithinItsSigmaOfThe1PxNavigation) {
+  RunResult r;
+  const auto j = RunDiskReport(kB11, "b11", &r);
+  ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
+  ASSERT_FALSE(j.is_null()) << r.output;
+  EXPECT_EQ(j["status"]["yaw_arcsec"], "prior");  // 70 deg of limb cannot show a tilt
+  EXPECT_EQ(j["estimate"]["size"], "limb-height");
+  ExpectWithinNavigation(j, "pitch_arcsec", 23.0);
+  ExpectWithinNavigation(j, "roll_arcsec", 23.0);
+  // The issue's physical range for the apparent limb height of an 8.6 um limb.
+  const double h = j["corrections"]["limb_height_m"].get<double>();
+  EXPECT_GE(h, 0.0);
+  EXPECT_LE(h, 30e3);
+  EXPECT_NE(r.output.find("yaw: not estimable from this arc"), std::string::npos) << r.output;
+}
+
+TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeWithPointingWithin1Px) {
+  RunResult r;
+  const auto j = RunDiskReport(kMsg, "msg", &r);
+  ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
+  ASSERT_FALSE(j.is_null()) << r.output;
+  EXPECT_EQ(j["quality"]["edge"], "masked");
+  EXPECT_EQ(j["status"]["altitude_m"], "prior");
+  EXPECT_EQ(j["status"]["limb_height_m"], "prior");
+  for (const char* name : {"pitch_arcsec", "roll_arcsec"}) {
+    EXPECT_LE(std::fabs(j["corrections"][name].get<double>()), 17.3) << name;
+    EXPECT_EQ(j["status"][name], "estimated") << name;
+  }
+}
+
+TEST(RealFilesCli, HimawariNightBandsAreNightOrSayHowLittleTheySee) {
+  for (const char* band : {"B05", "B06"}) {
+    RunResult r;
+    const auto j = RunDiskReport(Real(std::string("IMG_DK01") + band + "_202009201110_010.hrit.bz2"), band, &r);
+    if (r.exit_status == 3 && j.is_null()) {
+      EXPECT_NE(r.output.find("night"), std::string::npos) << r.output;
+      continue;
+    }
+    ASSERT_FALSE(j.is_null()) << r.output;
+    ExpectWithinNavigation(j, "pitch_arcsec", 23.0);
+    ExpectWithinNavigation(j, "roll_arcsec", 23.0);
+  }
 }
 
 TEST(RealFilesCli, BadRealInputsExitTwoNamingTheFile) {

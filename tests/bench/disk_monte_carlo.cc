@@ -4,13 +4,16 @@
 // Kanatani-Cramer-Rao bound for the same point noise.
 //
 //   build/tests/bench/limbus_disk_monte_carlo --case a --images 100 [--threads 2] [--json out.json]
+//   (the "estimate" row is the pipeline's own answer, the MAP estimate with priors, with its reported
+//   1-sigma and the ratio of its RMS error to that sigma: 1 means the sigma is honest)
 //   (--case may also name a scenario file: its own noise, with random true errors;
 //   --min-coverage-deg sets the coverage below which the tilt is fixed, default 180)
 //
 // Cases: a) SEVIRI-like infrared full disk, strong impulse and additive-
 // multiplicative noise; b) visible, 80 % of the disk unlit; c) visible, 90 %
 // unlit; d) infrared with a 10 km atmosphere limb height, not compensated
-// (d) and compensated (d+). True errors: roll and pitch uniform in +-2 arcmin,
+// (d) and compensated (d+); cap, band, quarter) the IR disk cropped like real
+// HRIT segments. True errors: roll and pitch uniform in +-2 arcmin,
 // yaw in +-0.1 deg, distance in +-10 km.
 #include <algorithm>
 #include <atomic>
@@ -39,6 +42,9 @@ namespace {
 
 struct Errors {
   std::vector<double> roll, pitch, centre_px, yaw, altitude_km;
+  // The estimate only: its reported 1-sigma per image, and how often each status came.
+  std::vector<double> sigma_roll, sigma_pitch, sigma_yaw, sigma_altitude_km;
+  std::map<std::string, int> yaw_status, altitude_status;
   int failures = 0;
   int fallbacks = 0;  // OpenCV: fitEllipseDirect/AMS returned fitEllipse's own answer
 };
@@ -107,13 +113,25 @@ Case MakeCase(const std::string& id, const std::string& source_dir) {
     c.scenario = LoadDiskScenario(ir);
     c.scenario.scene.atmosphere_height_m = 10000.0;
     c.limb_heights_m = {0.0, 10000.0};
+  } else if (id == "cap" || id == "band" || id == "quarter") {
+    // Partial disks like real HRIT segments, cropped from the IR full disk (3712 x 3712, SEVIRI grid:
+    // LFAC < 0, so the last lines are the north): a 1/10 polar cap (Himawari's segment 10 of 10), a 1/8
+    // equatorial band with both limbs (two Meteosat segments), a quarter disk.
+    c.scenario = LoadDiskScenario(ir);
+    const int n = c.scenario.nominal.height_px;
+    auto scan_aligned = [](int line) { return line - line % 3; };  // crops keep the 3-line scans whole
+    if (id == "cap") c.scenario.crop = CropWindow{0, scan_aligned(n - n / 10), n, n - scan_aligned(n - n / 10)};
+    if (id == "band") c.scenario.crop = CropWindow{0, scan_aligned(n / 2 - n / 16), n, n / 8};
+    if (id == "quarter") c.scenario.crop = CropWindow{0, 0, n / 2, n / 2};
+    c.description = "SEVIRI-like IR, cropped: " + id;
+    c.limb_heights_m = {0.0};
   } else if (id.size() > 5 && id.substr(id.size() - 5) == ".json") {
     c.description = "scenario " + id;
     c.name = std::filesystem::path(id).stem().string();
     c.scenario = LoadDiskScenario(id);
     c.limb_heights_m = {c.scenario.scene.atmosphere_height_m};
   } else {
-    std::fprintf(stderr, "unknown case '%s' (a, b, c, d, or a scenario file)\n", id.c_str());
+    std::fprintf(stderr, "unknown case '%s' (a, b, c, d, cap, band, quarter, or a scenario file)\n", id.c_str());
     std::exit(2);
   }
   return c;
@@ -220,7 +238,8 @@ int main(int argc, char** argv) {
       ArcsecFromRad(std::acos(g0.ViewDirectionInEcef(mid).dot(g0.ViewDirectionInEcef(mid + Eigen::Vector2d(1, 0)))));
   std::printf("case %s: %s; %d images\n", c.name.c_str(), c.description.c_str(), images);
 
-  const std::vector<std::string> methods = {"paper",
+  const std::vector<std::string> methods = {"estimate",
+                                            "paper",
                                             "known-ratio",
                                             "halir-flusser",
                                             "geometric",
@@ -260,6 +279,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "image %d: %s\n", k, e.what());
           continue;
         }
+        results["estimate"] = report->corrections;
         const std::vector<Eigen::Vector2d> kept = report->KeptAux();
         const ImagingGeometry g = sim.metadata.Geometry();
         const Eigen::Vector3d p0 = g.satellite().position_in_ecef_m;
@@ -320,6 +340,15 @@ int main(int argc, char** argv) {
             continue;
           }
           const Corrections& r = *it->second;
+          if (m == "estimate") {
+            const CorrectionEstimate& est = report->estimate;
+            e.sigma_pitch.push_back(est.sigma[0]);
+            e.sigma_roll.push_back(est.sigma[1]);
+            e.sigma_yaw.push_back(est.sigma[2]);
+            e.sigma_altitude_km.push_back(est.sigma[3] / 1000.0);
+            e.yaw_status[ToString(est.status[2])]++;
+            e.altitude_status[ToString(est.status[3])]++;
+          }
           e.roll.push_back(r.roll_arcsec - t.roll_arcsec);
           e.pitch.push_back(r.pitch_arcsec - t.pitch_arcsec);
           e.centre_px.push_back(std::hypot(r.roll_arcsec - t.roll_arcsec, r.pitch_arcsec - t.pitch_arcsec) / px_arcsec);
@@ -364,6 +393,30 @@ int main(int argc, char** argv) {
                {"altitude_bias_km", Mean(e.altitude_km)},
                {"failures", e.failures},
                {"opencv_fallbacks_to_fitEllipse", e.fallbacks}};
+    }
+    {
+      // The estimate's honesty: RMS error over RMS reported sigma, per parameter (1 is honest).
+      const Errors& e = by_method["estimate"];
+      auto ratio = [](const std::vector<double>& err, const std::vector<double>& sig) { return Rms(err) / Rms(sig); };
+      std::printf("%-26s %9.3f %9.3f %9s %9.1f %9.3f   (RMS of the reported 1-sigma)\n", "estimate sigma",
+                  Rms(e.sigma_roll), Rms(e.sigma_pitch), "", Rms(e.sigma_yaw), Rms(e.sigma_altitude_km));
+      std::printf("%-26s %9.2f %9.2f %9s %9.2f %9.2f   (RMS error / RMS sigma)\n", "estimate error/sigma",
+                  ratio(e.roll, e.sigma_roll), ratio(e.pitch, e.sigma_pitch), "", ratio(e.yaw, e.sigma_yaw),
+                  ratio(e.altitude_km, e.sigma_altitude_km));
+      std::string statuses;
+      for (const auto& [name, count] : e.yaw_status) statuses += " yaw " + name + " " + std::to_string(count);
+      for (const auto& [name, count] : e.altitude_status)
+        statuses += ", altitude " + name + " " + std::to_string(count);
+      std::printf("%-26s%s\n", "estimate status:", statuses.c_str());
+      rj["estimate_sigma"] = {{"roll_arcsec", Rms(e.sigma_roll)},
+                              {"pitch_arcsec", Rms(e.sigma_pitch)},
+                              {"yaw_arcsec", Rms(e.sigma_yaw)},
+                              {"altitude_km", Rms(e.sigma_altitude_km)}};
+      rj["estimate_error_over_sigma"] = {{"roll", ratio(e.roll, e.sigma_roll)},
+                                         {"pitch", ratio(e.pitch, e.sigma_pitch)},
+                                         {"yaw", ratio(e.yaw, e.sigma_yaw)},
+                                         {"altitude", ratio(e.altitude_km, e.sigma_altitude_km)}};
+      rj["estimate_status"] = {{"yaw", e.yaw_status}, {"altitude", e.altitude_status}};
     }
     std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f\n", "Cramer-Rao bound (geom.)", Rms(br), Rms(bp),
                 std::hypot(Rms(br), Rms(bp)) / px_arcsec, Rms(by), Rms(ba));

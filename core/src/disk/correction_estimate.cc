@@ -1,10 +1,10 @@
 #include "limbus/disk/correction_estimate.h"
 
-#include <ceres/ceres.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+
+#include <ceres/ceres.h>
 
 #include "limbus/common/enum_names.h"
 #include "limbus/conventions.h"
@@ -14,8 +14,9 @@ namespace {
 
 using Vector5 = Eigen::Matrix<double, 5, 1>;
 
-constexpr EnumName<SizeParameter> kSizeNames[] = {
-    {"altitude", SizeParameter::kAltitude}, {"limb-height", SizeParameter::kLimbHeight}, {"nuisance", SizeParameter::kNuisance}};
+constexpr EnumName<SizeParameter> kSizeNames[] = {{"altitude", SizeParameter::kAltitude},
+                                                  {"limb-height", SizeParameter::kLimbHeight},
+                                                  {"nuisance", SizeParameter::kNuisance}};
 constexpr EnumName<ParameterStatus> kStatusNames[] = {
     {"estimated", ParameterStatus::kEstimated}, {"prior", ParameterStatus::kPrior}, {"fixed", ParameterStatus::kFixed}};
 
@@ -61,8 +62,8 @@ class LimbCost final : public ceres::CostFunction {
       up[k] += kSteps[k];
       down[k] -= kSteps[k];
       if (!Residuals(up, plus.data()) || !Residuals(down, minus.data())) return false;
-      for (std::size_t i = 0; i < n; ++i) jacobians[0][i * 5 + static_cast<std::size_t>(k)] =
-          (plus[i] - minus[i]) / (2 * kSteps[k]);
+      for (std::size_t i = 0; i < n; ++i)
+        jacobians[0][i * 5 + static_cast<std::size_t>(k)] = (plus[i] - minus[i]) / (2 * kSteps[k]);
     }
     return true;
   }
@@ -74,7 +75,8 @@ class LimbCost final : public ceres::CostFunction {
       return false;
     const std::size_t n = points_.size();
     for (std::size_t i = 0; i < n; ++i) r[i] = SampsonDistance(e, points_[i]) / sigma_pt_;
-    for (int k = 0; k < 5; ++k) r[n + static_cast<std::size_t>(k)] = sigma_[k] > 0 ? (theta[k] - mean_[k]) / sigma_[k] : 0.0;
+    for (int k = 0; k < 5; ++k)
+      r[n + static_cast<std::size_t>(k)] = sigma_[k] > 0 ? (theta[k] - mean_[k]) / sigma_[k] : 0.0;
     return true;
   }
 
@@ -225,7 +227,8 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     const std::vector<double> r = ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0));
     out.rms_residual_m = Rms(r);
     out.effective_points = EffectivePointCount(r);
-    sigma_pt = std::max(1e-3, out.rms_residual_m * std::sqrt(static_cast<double>(points.size()) / out.effective_points));
+    sigma_pt =
+        std::max(1e-3, out.rms_residual_m * std::sqrt(static_cast<double>(points.size()) / out.effective_points));
   }
   out.point_sigma_m = sigma_pt;
   // The covariance with the final sigma_pt: (J^T J)^-1 at the estimate, inverted
@@ -241,7 +244,7 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     return out;
   }
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> j(jacobian.data(),
-                                                                                       static_cast<long>(n), 5);
+                                                                                      static_cast<long>(n), 5);
   Eigen::Matrix<double, 5, 5> h = j.transpose() * j;
   if (hold_shape) {  // not estimated: their uncertainty is their prior's, taken out of the others'
     const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
@@ -252,8 +255,16 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     }
   }
   const Vector5 scale = h.diagonal().cwiseSqrt().cwiseInverse();
-  const Eigen::Matrix<double, 5, 5> cov =
+  Eigen::Matrix<double, 5, 5> cov =
       scale.asDiagonal() * (scale.asDiagonal() * h * scale.asDiagonal()).inverse() * scale.asDiagonal();
+  // The edge's unknown radial bias (all points shifted by delta, sigma given):
+  // the estimate moves by -cov J^T (1 / sigma_pt) delta; its variance is added.
+  if (priors.edge_radial_sigma_m > 0.0) {
+    Vector5 jt_one = j.topRows(static_cast<long>(points.size())).colwise().sum().transpose() / sigma_pt;
+    if (hold_shape) jt_one[2] = jt_one[4] = 0.0;
+    const Vector5 response = cov * jt_one;
+    cov += response * response.transpose() * (priors.edge_radial_sigma_m * priors.edge_radial_sigma_m);
+  }
   if (!cov.allFinite()) {
     out.message = "no covariance at the estimate";
     return out;

@@ -206,6 +206,9 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
   p.epsilon_sigma = o.scale_epsilon_sigma;
   p.fixed_limb_height_m = o.limb_height_m;
   p.size = edge == EdgeType::kMasked ? SizeParameter::kNuisance : o.estimate;
+  const double radial_px =
+      std::isnan(o.edge_radial_sigma_px) ? EdgeRadialSigmaPx(ctx.meta.band) : o.edge_radial_sigma_px;
+  p.edge_radial_sigma_m = radial_px * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   return p;
 }
 
@@ -352,6 +355,8 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   return report;
 }
 
+double EdgeRadialSigmaPx(Band band) { return band == Band::kInfrared ? 0.01 : 0.05; }
+
 std::pair<double, double> LimbHeightPrior(Band band) {
   return band == Band::kInfrared ? std::pair{10e3, 10e3} : std::pair{10e3, 20e3};
 }
@@ -391,6 +396,7 @@ void DiskPipelineOptions::Check() const {
     fail("apriori_yaw_rad", "a number in (0, 0.1] rad", apriori_yaw_rad);
   if (!(scale_epsilon_sigma > 0.0 && scale_epsilon_sigma <= 0.1))
     fail("scale_epsilon_sigma", "a number in (0, 0.1]", scale_epsilon_sigma);
+  if (!std::isnan(edge_radial_sigma_px)) in("edge_radial_sigma_px", edge_radial_sigma_px, 0.0, 10.0, " px");
   if (!std::isnan(limb_height_prior_mean_m))
     in("limb_height_prior_mean_m", limb_height_prior_mean_m, -10e3, 100e3, " m");
   if (!std::isnan(limb_height_prior_sigma_m) &&

@@ -19,7 +19,8 @@
 // neighbouring residuals along the limb are correlated (a systematic misfit:
 // atmosphere, texture, a mask): N_eff = N / (1 + 2 sum_k rho_k), rho_k the
 // residuals' autocorrelation at lag k along position angle, summed while
-// positive. The covariance is Ceres's, at the estimate.
+// positive. The covariance is (J^T J)^-1 at the estimate plus the response to
+// an unknown radial bias of the edge (CorrectionPriors::edge_radial_sigma_m).
 //
 // Status: `fixed` when the parameter is not estimated (the altitude when the
 // limb height is estimated, or the reverse); `prior` when the data did not
@@ -45,7 +46,7 @@ enum class SizeParameter {
   kLimbHeight,  // the apparent height of the limb above the body (the distance known)
   kNuisance,    // a masked edge: the size is free and says nothing about either
 };
-std::string ToString(SizeParameter size);  // "altitude", "limb-height", "nuisance"
+std::string ToString(SizeParameter size);                            // "altitude", "limb-height", "nuisance"
 std::vector<std::pair<std::string, SizeParameter>> EstimateNames();  // the two a user chooses from
 
 enum class ParameterStatus { kEstimated, kPrior, kFixed };
@@ -63,6 +64,11 @@ struct CorrectionPriors {
   double limb_height_mean_m = 0.0, limb_height_sigma_m = 0.0;
   double epsilon_sigma = 0.0;
   double fixed_limb_height_m = 0.0;  // with SizeParameter::kAltitude
+  // 1-sigma of a radial bias common to all edge points (the edge locator's, on
+  // this kind of limb), m; added to the covariance through the estimate's
+  // linear response. It goes mostly into the size, and on a short arc into the
+  // centre too.
+  double edge_radial_sigma_m = 0.0;
   SizeParameter size = SizeParameter::kAltitude;
 };
 
@@ -73,11 +79,11 @@ struct CorrectionEstimate {
   // pitch_arcsec, roll_arcsec, yaw_arcsec, altitude_m, scale_epsilon, limb_height_m (kCorrectionNames)
   std::array<double, 6> value{}, sigma{}, prior_mean{}, prior_sigma{};
   std::array<ParameterStatus, 6> status{};
-  Ellipse ellipse_aux_m;         // E(theta) at the estimate
-  double point_sigma_m = 0.0;    // RMS residual about the estimate
-  double effective_points = 0;   // N_eff
-  long long points = 0;          // N
-  double rms_residual_m = 0.0;   // about the estimate (sigma_pt before the N / N_eff inflation)
+  Ellipse ellipse_aux_m;        // E(theta) at the estimate
+  double point_sigma_m = 0.0;   // RMS residual about the estimate
+  double effective_points = 0;  // N_eff
+  long long points = 0;         // N
+  double rms_residual_m = 0.0;  // about the estimate (sigma_pt before the N / N_eff inflation)
 };
 
 // The limb ellipse on the nominal auxiliary plane predicted for theta =

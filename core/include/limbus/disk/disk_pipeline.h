@@ -78,6 +78,9 @@ struct DiskPipelineOptions {
   double scale_epsilon_sigma = 1e-4;
   // The limb height's prior when it is estimated, m; NaN: the band's default
   // (LimbHeightPrior below). Mean in [-10e3, 100e3], sigma in (0, 100e3].
+  // The edge locator's radial bias budget, px at the limb, [0, 10]; NaN: the
+  // band's default (EdgeRadialSigmaPx below).
+  double edge_radial_sigma_px = std::numeric_limits<double>::quiet_NaN();
   double limb_height_prior_mean_m = std::numeric_limits<double>::quiet_NaN();
   double limb_height_prior_sigma_m = std::numeric_limits<double>::quiet_NaN();
   // Visible bands: an edge point whose limb has the Sun further than this from
@@ -99,6 +102,16 @@ struct DiskPipelineOptions {
 // 10 +- 20 km, a wider prior: the bright limb of scattered sunlight has no
 // measurement here.
 std::pair<double, double> LimbHeightPrior(Band band);
+
+// The default radial bias budget of the edge locator, px: 0.01 in infrared,
+// 0.05 in visible bands. Measured by the Monte Carlo (tests/bench/
+// limbus_disk_monte_carlo, 30 images): the altitude error beyond the noise
+// corresponds to a radial bias of 0.006 px on the simulator's infrared limb
+// (case a) and about 0.05 px on its 80 %-unlit visible crescent (case b);
+// rounded up. Real limbs have their own (the atmosphere: --estimate
+// limb-height); the residuals' correlation inflates the sigmas for what the
+// points show.
+double EdgeRadialSigmaPx(Band band);
 
 struct DiskReport {
   SegmentationSummary segmentation;
