@@ -1,6 +1,7 @@
 // Bad input as a hostile user gives it (issue 14): never a crash, never a
 // hang, never a destroyed input, never half a result; a message naming the
 // file and field, exit 2. Each test reproduces one row of the probe.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -161,6 +162,41 @@ void WritePngHeader(const std::string& path, std::uint32_t width, std::uint32_t 
 }
 
 // Row 8: inputs that asked for too much, or too little.
+// Row 4: well-formed input whose result cannot be right -- a disk clipped by the
+// frame, metadata with the distance doubled, a satellite 20 000 km off the
+// equator -- gives a quality error and exit 3, never a silent number; the
+// report is still written, with the reasons in its quality block.
+TEST_F(BadInput, AnImplausibleResultIsExitThreeWithItsReasons) {
+  const std::string scenario = Path("clip_scenario.json");
+  std::ofstream(scenario) << FrameScenarioJson(400, 1100, R"("render": {"supersampling": 2})");
+  const std::string clipped = Path("clip.png"), clipped_meta = Path("clip.meta.json");
+  ASSERT_EQ(RunLimbus("simulate-disk --scenario " + scenario + " --image " + clipped + " --meta " + clipped_meta +
+                      " --truth " + Path("ct.json") + " --roll-arcsec=3000")
+                .exit_status,
+            0);
+  nlohmann::json meta = nlohmann::json::parse(ReadAll(meta_));
+  meta["satellite"] = {{"subsatellite_lon_deg", 10}, {"distance_m", 2 * 42164000.0}};
+  std::ofstream(Path("far.meta.json")) << meta.dump();
+  const double z = 20000e3, rho = std::sqrt(42164e3 * 42164e3 - z * z), lon = 10.0 * 3.14159265358979 / 180.0;
+  meta["satellite"] = {{"position_ecef_m", {rho * std::cos(lon), rho * std::sin(lon), z}}};
+  std::ofstream(Path("north.meta.json")) << meta.dump();
+  for (const auto& [image, m] : {std::pair{clipped, clipped_meta}, std::pair{image_, Path("far.meta.json")},
+                                 std::pair{image_, Path("north.meta.json")}}) {
+    const std::string report = Path("r.json");
+    fs::remove(report);
+    const RunResult r = RunLimbus("disk " + image + " --meta " + m + " --report " + report);
+    EXPECT_EQ(r.exit_status, 3) << m << "\n" << r.output;
+    EXPECT_TRUE(Contains(r.output, "implausible") || Contains(r.output, "cannot geo-reference")) << r.output;
+    if (fs::exists(report)) {
+      const auto j = nlohmann::json::parse(ReadAll(report));
+      EXPECT_FALSE(j["quality"]["ok"].get<bool>()) << m;
+      EXPECT_FALSE(j["quality"]["errors"].empty()) << m;
+    }
+  }
+  // The same image with its own metadata is fine.
+  EXPECT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("good.json")).exit_status, 0);
+}
+
 TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
   WritePngHeader(Path("huge.png"), 100000, 100000);
   const RunResult huge = RunLimbus("disk " + Path("huge.png") + " --meta " + meta_ + " --report " + Path("r.json"));

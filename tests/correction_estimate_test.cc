@@ -3,13 +3,14 @@
 // repeated noisy arcs (the 0.8-1.25), the effective point count, the
 // masked-edge test on real and simulated limbs, and the quality verdicts on
 // the real files of tests/data/realdata.
-#include <gtest/gtest.h>
+#include "limbus/disk/correction_estimate.h"
 
 #include <cmath>
 #include <random>
 
+#include <gtest/gtest.h>
+
 #include "limbus/conventions.h"
-#include "limbus/disk/correction_estimate.h"
 #include "limbus/disk/corrections.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
