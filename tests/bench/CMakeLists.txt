@@ -14,3 +14,8 @@ target_link_libraries(limbus_bench_pipeline PRIVATE limbus::core benchmark::benc
 
 add_executable(limbus_bench_targets targets_bench.cc)
 target_link_libraries(limbus_bench_targets PRIVATE limbus::core benchmark::benchmark limbus_warnings)
+
+add_executable(limbus_bench_readers readers_bench.cc)
+target_compile_definitions(limbus_bench_readers PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(limbus_bench_readers PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} PkgConfig::NETCDF
+                      limbus_warnings)
