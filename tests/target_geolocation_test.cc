@@ -2,6 +2,7 @@
 #include "limbus/targets/target_geolocation.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -127,7 +128,7 @@ TEST(TargetGeolocation, BadInputIsAClearError) {
   nan[4].direction.x() = std::nan("");
   expect_error(nan, "ray 4: direction is not finite");
   auto inf = rays;
-  inf[2].camera_position_m.z() = INFINITY;
+  inf[2].camera_position_m.z() = std::numeric_limits<double>::infinity();
   expect_error(inf, "ray 2: camera_position_m is not finite");
   auto not_unit = rays;
   not_unit[1].direction *= 1.01;

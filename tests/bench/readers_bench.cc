@@ -3,13 +3,12 @@
 // tests/data/realdata (provenance in its README) and a 5424 x 5424 GOES-R ABI
 // netCDF-4 written here once with libnetcdf (the full-disk 2 km grid).
 //   build/tests/bench/limbus_bench_readers --benchmark_repetitions=3
-#include <benchmark/benchmark.h>
-#include <netcdf.h>
-
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+#include <netcdf.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 

@@ -431,7 +431,7 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   const std::size_t base = h.header_length, end = file.bytes.size();
   ByteCursor c(file.bytes, base, end, h.source, "SEVIRI prologue");
   p.satellite_id = static_cast<int>(c.Unsigned(2));
-  p.nominal_lon_deg = c.Float32();
+  p.nominal_lon_deg = static_cast<double>(c.Float32());
   c.Skip(1 + 28 + 12);  // status, SatelliteOperations, orbit period
   for (int i = 0; i < 100; ++i) {
     SeviriPrologue::OrbitPiece piece;
@@ -449,7 +449,7 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   // To ProjectionDescription: rest of PlannedAcquisitionTime (22), RadiometerStatus (54),
   // RadiometerSettings (586), RadiometerOperations (30), CelestialBodiesPosition (326042), RelationToImage (16).
   c.Skip(2 + 20 + 54 + 586 + 30 + 326042 + 16 + 1);
-  p.projection_lon_deg = c.Float32();
+  p.projection_lon_deg = static_cast<double>(c.Float32());
   // GeometricProcessing closes the prologue: OptAxisDistances (336), EarthModel (type u8, three f64 km), ...
   if (end - base < 17653) throw InputError(h.source + ": SEVIRI prologue is too short for its geometric processing");
   ByteCursor earth(file.bytes, end - 17653 + 336 + 1, end, h.source, "SEVIRI prologue EarthModel");

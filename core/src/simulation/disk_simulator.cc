@@ -699,7 +699,7 @@ class DiskSimulation {
     for (int j = 0; j < crop_.height_px; ++j) {
       const float* in = radiance.ptr<float>(j);
       for (int i = 0; i < crop_.width_px; ++i) {
-        double v = in[i];
+        double v = static_cast<double>(in[i]);
         if (noisy)
           v = v * (1.0 + sc_.noise.multiplicative_sigma * rng_.Gaussian()) + sc_.noise.additive_sigma * rng_.Gaussian();
         const double dn = std::clamp(std::round(v * max_dn), 0.0, max_dn);
