@@ -308,10 +308,18 @@ void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
   EstimateStage(ctx, report);
   EstimateImageEllipse(ctx, report);
   const Ellipse& e = report->estimate.ellipse_aux_m;
+  // The twins go to the limb of the body the estimate's limb belongs to: raised
+  // by the estimated limb height when that is what the size measured.
+  const double h = report->estimate.size == SizeParameter::kLimbHeight ? report->estimate.value[5] : 0.0;
+  const ReferenceEllipse twin_ref =
+      h == 0.0 ? report->reference
+               : ReferenceEllipse::Compute(BodyEllipsoid(ctx.meta.body.equatorial_radius_m() + h,
+                                                         ctx.meta.body.polar_radius_m() + h, ctx.meta.body.name()),
+                                           ctx.p0);
   std::vector<Eigen::Vector2d> from, to;
   for (const auto& p : report->points) {
     if (p.flag != PointFlag::kKept) continue;
-    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, report->reference));
+    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, twin_ref));
     if (!twin_px) continue;
     from.push_back(p.pixel);
     to.push_back(*twin_px);
