@@ -30,7 +30,6 @@ double UnixOf(int year, int month, int day, int h, int m, double s) {
   std::snprintf(date, sizeof date, "%04d-%02d-%02dT00:00:00Z", year, month, day);
   return static_cast<double>(UtcTime::Parse(date).unix_seconds) + h * 3600.0 + m * 60.0 + s;
 }
-double Unix(const UtcTime& t) { return static_cast<double>(t.unix_seconds) + t.fraction_s; }
 
 struct Expected {
   std::string file, agency;
@@ -80,13 +79,13 @@ TEST(Hrit, ImageTimesComeFromTheLineTimesOfTheHeaders) {
   // Himawari full-disk scans start at the nominal slot (11:10 here) and take 10 min;
   // segment 10 of 10 is the last part of the scan.
   const ImageInput him = ReadImageInput({Real(kB11)});
-  const double t = Unix(him.metadata->utc);
+  const double t = him.metadata->utc.UnixSeconds();
   EXPECT_GT(t, UnixOf(2020, 9, 20, 11, 15, 0));
   EXPECT_LT(t, UnixOf(2020, 9, 20, 11, 20, 0));
   // SEVIRI's repeat cycle is 15 min from 14:00; record 129 of segment 4 says line 1393 was
   // taken at 14:04:57.761 (CDS day 19276, 50697761 ms, decoded with Python's struct).
   const ImageInput msg = ReadImageInput({Real(kMsg4), Real(kMsg5)});
-  const double m = Unix(msg.metadata->utc);
+  const double m = msg.metadata->utc.UnixSeconds();
   EXPECT_GT(m, UnixOf(2010, 10, 11, 14, 4, 57.761));
   EXPECT_LT(m, UnixOf(2010, 10, 11, 14, 15, 0));
 }
@@ -281,6 +280,14 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   const auto name6 = std::string(kMsg5).replace(kMsg5.find("000005"), 6, "000006");
   ExpectInputError({Real(kMsg4), Write(name6, seg6)}, "segment 5 missing");
   ExpectInputError({Write("text.txt", {'h', 'e', 'l', 'l', 'o'})}, "not a format limbus reads");
+}
+
+TEST(Hrit, AFuzzerFoundLineNumberOutOfRangeIsAnInputError) {
+  // tests/fuzz/corpus/hrit/regression-line-overflow.bin: record 131 with LINE:=2.75e30.
+  std::ifstream in(test::SourceDir() / "tests/fuzz/corpus/hrit/regression-line-overflow.bin", std::ios::binary);
+  std::vector<unsigned char> bytes{std::istreambuf_iterator<char>(in), {}};
+  ASSERT_FALSE(bytes.empty());
+  EXPECT_THROW(ParseHrit(bytes, "regression"), InputError);
 }
 
 TEST(Hrit, ParseHritNeverReadsPastTheBytes) {

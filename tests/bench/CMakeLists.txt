@@ -17,5 +17,6 @@ target_link_libraries(limbus_bench_targets PRIVATE limbus::core benchmark::bench
 
 add_executable(limbus_bench_readers readers_bench.cc)
 target_compile_definitions(limbus_bench_readers PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(limbus_bench_readers PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(limbus_bench_readers PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} PkgConfig::NETCDF
                       limbus_warnings)

@@ -57,6 +57,13 @@ UtcTime UtcTime::Parse(std::string_view text) {
   return t;
 }
 
+UtcTime UtcTime::FromUnixSeconds(double unix_s) {
+  UtcTime t;
+  t.unix_seconds = static_cast<long long>(std::floor(unix_s));
+  t.fraction_s = unix_s - static_cast<double>(t.unix_seconds);
+  return t;
+}
+
 std::string UtcTime::ToIso8601() const {
   long long days = unix_seconds / 86400, rem = unix_seconds % 86400;
   if (rem < 0) {

@@ -182,8 +182,7 @@ void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
   if (const auto t = f.ScalarNumber("t")) {  // seconds since 2000-01-01T12:00:00Z, mid-scan (PUG)
     constexpr double kJ2000Unix = 946728000.0;
     const double unix_s = kJ2000Unix + *t;
-    m->utc.unix_seconds = static_cast<long long>(std::floor(unix_s));
-    m->utc.fraction_s = unix_s - static_cast<double>(m->utc.unix_seconds);
+    m->utc = UtcTime::FromUnixSeconds(unix_s);
     out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "variable t (mid-scan, seconds since J2000)"});
     return;
   }

@@ -76,13 +76,6 @@ double CdsUnixSeconds(ByteCursor& c) {
   return static_cast<double>((days + kCdsEpochUnixDays) * 86400) + ms / 1000.0;
 }
 
-UtcTime UtcFromUnix(double unix_s) {
-  UtcTime t;
-  t.unix_seconds = static_cast<long long>(std::floor(unix_s));
-  t.fraction_s = unix_s - static_cast<double>(t.unix_seconds);
-  return t;
-}
-
 // "KEY:=VALUE" items separated by '\r' (JMA's text records).
 std::vector<std::pair<std::string, std::string>> KeyValues(const std::string& text) {
   std::vector<std::pair<std::string, std::string>> out;
@@ -114,6 +107,8 @@ void ParseJmaLineRecords(int type, const std::string& text, HritHeader* h) {
   for (const auto& [key, value] : KeyValues(text)) {
     const double v = ParseNumber(value, h->source, where + " " + key);
     if (key == "LINE") {
+      if (!(v >= 0.0 && v <= 1e6 && v == std::floor(v)))
+        throw InputError(h->source + ": " + where + ": LINE must be a line number, 0 to 1000000, got " + value);
       line = static_cast<int>(v);
       if (type == 130) h->compensation.push_back({line, 0.0, 0.0});
     } else if (type == 131 && key == "TIME") {
@@ -206,7 +201,7 @@ void ParseRecord(int type, ByteCursor& c, std::size_t body, HritHeader* h) {
       break;
     case 5:
       c.Skip(1);  // P-field
-      h->time_stamp = UtcFromUnix(CdsUnixSeconds(c));
+      h->time_stamp = UtcTime::FromUnixSeconds(CdsUnixSeconds(c));
       break;
     case 128:
       ParseSegmentRecord(c, body, h);
@@ -390,6 +385,8 @@ JmaDataFunction ParseJmaDataFunction(const HritHeader& h) {
       f.unit = value;
     } else if (!key.empty() && std::all_of(key.begin(), key.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
       const double count = ParseNumber(key, h.source, where);
+      if (count > 65535.0)
+        throw InputError(h.source + ": " + where + ": count " + key + " is above 65535 (16-bit counts)");
       f.table.emplace_back(static_cast<int>(count), ParseNumber(value, h.source, where + " count " + key));
     }
   }
@@ -445,7 +442,7 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   // Attitude (20420), spin rate (8), UTC correlation (59): then PlannedAcquisitionTime.
   c.Skip(20420 + 8 + 59);
   const double cycle = CdsUnixSeconds(c) + static_cast<double>(c.Unsigned(2)) * 1e-6;  // + microseconds
-  p.repeat_cycle_start = UtcFromUnix(cycle);
+  p.repeat_cycle_start = UtcTime::FromUnixSeconds(cycle);
   // To ProjectionDescription: rest of PlannedAcquisitionTime (22), RadiometerStatus (54),
   // RadiometerSettings (586), RadiometerOperations (30), CelestialBodiesPosition (326042), RelationToImage (16).
   c.Skip(2 + 20 + 54 + 586 + 30 + 326042 + 16 + 1);

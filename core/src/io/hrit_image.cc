@@ -179,8 +179,7 @@ void SetTime(const std::vector<Segment>& segments, ImageMetadata* m, ImageInput*
   const char* record = h.agency == HritAgency::kJma ? "record 131 (observation time per line)"
                                                     : "record 129 (line mean acquisition times)";
   if (const auto mid = MidScanTime(segments)) {
-    m->utc.unix_seconds = static_cast<long long>(std::floor(*mid));
-    m->utc.fraction_s = *mid - static_cast<double>(m->utc.unix_seconds);
+    m->utc = UtcTime::FromUnixSeconds(*mid);
     out->navigation.push_back({"image.utc", m->utc.ToIso8601(), std::string("mid-scan of ") + record});
   } else if (h.time_stamp) {
     m->utc = *h.time_stamp;
@@ -216,7 +215,7 @@ void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prol
         "no SEVIRI prologue given or found beside the segments: projection longitude from record 2, "
         "Earth model from the CGMS specification");
   if (!prologue) return;
-  const auto actual = prologue->PositionEcefM(m->utc.unix_seconds + m->utc.fraction_s);
+  const auto actual = prologue->PositionEcefM(m->utc.UnixSeconds());
   if (!actual) {
     out->notes.push_back("the prologue's orbit polynomial does not cover the image time");
     return;

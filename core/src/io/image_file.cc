@@ -30,10 +30,7 @@ void CheckPngSize(const unsigned char* head, size_t size, const std::string& sou
 // of its codecs claims them, and some abort on hostile input (the fuzzer found
 // its DICOM reader asserting on a file with "DICM" at byte 128).
 void CheckPngOrTiff(const unsigned char* head, size_t size, const std::string& source) {
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  const bool png = size >= 8 && std::memcmp(head, kPng, 8) == 0;
-  const bool tiff = size >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0);
-  if (!png && !tiff)
+  if (!LooksLikePngOrTiff(head, size))
     throw InputError(source +
                      ": not a PNG or TIFF file (by its first bytes); limbus reads 8- or 16-bit grey PNG or TIFF");
 }
@@ -49,6 +46,13 @@ cv::Mat ToGrey(cv::Mat im, const std::string& source) {
 }
 
 }  // namespace
+
+bool LooksLikePngOrTiff(const unsigned char* head, std::size_t size) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const bool png = size >= 8 && std::memcmp(head, kPng, 8) == 0;
+  const bool tiff = size >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0);
+  return png || tiff;
+}
 
 cv::Mat ReadGreyImage(const std::filesystem::path& path) {
   const std::string source = path.string();

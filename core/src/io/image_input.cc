@@ -43,8 +43,7 @@ ImageFormat DetectImageFormat(const std::filesystem::path& path) {
   unsigned char head[128] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
   const auto n = static_cast<std::size_t>(in.gcount());
-  if (StartsWith(head, n, "\x89PNG\r\n\x1a\n", 8) || StartsWith(head, n, "II*\0", 4) || StartsWith(head, n, "MM\0*", 4))
-    return ImageFormat::kPngOrTiff;
+  if (LooksLikePngOrTiff(head, n)) return ImageFormat::kPngOrTiff;
   if (LooksLikeHrit(head, n) || StartsWith(head, n, "BZh", 3)) return ImageFormat::kHrit;
   if (StartsWith(head, n, "CDF\x01", 4) || StartsWith(head, n, "CDF\x02", 4) || StartsWith(head, n, "CDF\x05", 4) ||
       StartsWith(head, n, "\x89HDF\r\n\x1a\n", 8))

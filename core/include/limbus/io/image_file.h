@@ -1,6 +1,7 @@
 // limbus/io/image_file.h -- reading a grey image file (PNG, TIFF: what OpenCV decodes).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -9,6 +10,8 @@
 
 namespace limbus {
 
+// True when the first bytes are a PNG's or a TIFF's signature.
+bool LooksLikePngOrTiff(const unsigned char* head, std::size_t size);
 // An 8- or 16-bit grey image (colour is converted); InputError naming the file otherwise.
 cv::Mat ReadGreyImage(const std::filesystem::path& path);
 // The same from the bytes of an image file; `source` names it in messages.
