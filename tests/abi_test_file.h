@@ -4,13 +4,13 @@
 // repository.
 #pragma once
 
-#include <netcdf.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <netcdf.h>
 
 namespace limbus::test {
 
