@@ -194,25 +194,48 @@ TEST(TargetGeolocation, OptimalCovarianceMatchesItsErrorsAndTheBound) {
 }
 
 TEST(TargetGeolocation, OptimalNamesAndRejectsOneMisidentifiedRay) {
-  auto rays = ExactRays(TrackPositions());
+  // Over 20 noise draws (one draw alone makes the error ratio below a matter
+  // of luck: one build saw 4.2, another 7): ray 5 points at a neighbouring
+  // feature 300 arcsec away, and the robust estimator names it every time.
+  const auto misidentify_ray_5 = [](std::vector<TargetRay> rays) {
+    const Eigen::Vector3d across = rays[5].direction.cross(Eigen::Vector3d::UnitZ()).normalized();
+    rays[5].direction = Eigen::AngleAxisd(RadFromArcsec(300.0), across) * rays[5].direction;
+    return rays;
+  };
   std::mt19937_64 rng(11);
+  const int draws = 20;
+  double col_sq = 0.0;
+  double robust_sq = 0.0;
+  double robust_var = 0.0;
+  for (int k = 0; k < draws; ++k) {
+    auto rays = ExactRays(TrackPositions());
+    Perturb(rays, rng);
+    const OptimalResult clean = EstimateOptimal(rays);
+    EXPECT_TRUE(clean.rejected_rays.empty()) << "draw " << k;
+    const auto bad = misidentify_ray_5(rays);
+    const OptimalResult robust = EstimateOptimal(bad);
+    ASSERT_EQ(robust.rejected_rays, std::vector<int>{5}) << "draw " << k;
+    EXPECT_GT(robust.whitened_residuals[5], 20.0) << "draw " << k;  // 300" against 2" per ray
+    // Without ray 5 the estimate is the clean one less one ray's information.
+    const double sigma = std::sqrt(robust.covariance_m2.trace());
+    EXPECT_LT((robust.position_m - clean.position_m).norm(), sigma) << "draw " << k;
+    col_sq += (EstimateByCollinearity(bad).position_m - kTarget).squaredNorm();
+    robust_sq += (robust.position_m - kTarget).squaredNorm();
+    robust_var += robust.covariance_m2.trace();
+  }
+  // Ray 5 moved by 300" misses the target by d = 300" x its range (about
+  // 1020 m); least squares over 12 rays of similar weight across the track
+  // moves by about d / 12. The robust estimate stays within its own sigma.
+  const double range_m = (TrackPositions()[5] - kTarget).norm();
+  const double pull_m = RadFromArcsec(300.0) * range_m / 12.0;
+  EXPECT_GT(std::sqrt(col_sq / draws), 0.8 * pull_m);
+  EXPECT_LT(std::sqrt(robust_sq / draws), 1.5 * std::sqrt(robust_var / draws));
+  EXPECT_LT(std::sqrt(robust_sq / draws), 0.5 * pull_m);
+  auto rays = ExactRays(TrackPositions());
   Perturb(rays, rng);
-  const OptimalResult clean = EstimateOptimal(rays);
-  EXPECT_TRUE(clean.rejected_rays.empty());
-  // Ray 5 points at a neighbouring feature 300 arcsec away.
-  auto bad = rays;
-  const Eigen::Vector3d across = bad[5].direction.cross(Eigen::Vector3d::UnitZ()).normalized();
-  bad[5].direction = Eigen::AngleAxisd(RadFromArcsec(300.0), across) * bad[5].direction;
-  const OptimalResult robust = EstimateOptimal(bad);
-  ASSERT_EQ(robust.rejected_rays, std::vector<int>{5});
-  EXPECT_GT(robust.whitened_residuals[5], 20.0);
-  const double sigma = std::sqrt(robust.covariance_m2.trace());
-  EXPECT_LT((robust.position_m - clean.position_m).norm(), sigma);
-  const double col_error = (EstimateByCollinearity(bad).position_m - kTarget).norm();
-  EXPECT_GT(col_error, 5.0 * (robust.position_m - kTarget).norm());
   OptimalOptions plain;
   plain.robust = false;
-  EXPECT_TRUE(EstimateOptimal(bad, {}, plain).rejected_rays.empty());
+  EXPECT_TRUE(EstimateOptimal(misidentify_ray_5(rays), {}, plain).rejected_rays.empty());
 }
 
 // A rotation shared by all rays about their camera axes (the calibration
