@@ -25,12 +25,14 @@ struct Grid {
   double x_offset = -0.151844 + 2048 * 5.6e-5, y_offset = 0.151844 - 768 * 5.6e-5;
   bool with_projection = true;
   nc_type attribute_type = NC_DOUBLE;  // real files store float; the PUG example is exact in double
+  int mode = NC_NETCDF4;               // real files are netCDF-4; NC_64BIT_DATA (CDF-5) for the fuzz seeds
 };
 
-inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g) {
-  const auto path = std::filesystem::temp_directory_path() / ("limbus_goes_test_" + name + ".nc");
+inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g,
+                                          std::filesystem::path folder = std::filesystem::temp_directory_path()) {
+  const auto path = folder / ("limbus_goes_test_" + name + ".nc");
   int nc = 0, dim_y = 0, dim_x = 0, rad = 0, dqf = 0, vx = 0, vy = 0, proj = 0, wl = 0, t = 0;
-  Check(nc_create(path.c_str(), NC_NETCDF4 | NC_CLOBBER, &nc));
+  Check(nc_create(path.c_str(), g.mode | NC_CLOBBER, &nc));
   nc_def_dim(nc, "y", static_cast<size_t>(g.rows), &dim_y);
   nc_def_dim(nc, "x", static_cast<size_t>(g.columns), &dim_x);
   const int dims[2] = {dim_y, dim_x};

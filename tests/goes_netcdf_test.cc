@@ -69,5 +69,35 @@ TEST(GoesNetcdf, AFileWithoutTheProjectionVariableIsAClearError) {
   }
 }
 
+// CDF-5 (classic, 64-bit data) has every type the ABI variables use; the
+// fuzz seeds are written in it. It reads the same as netCDF-4.
+TEST(GoesNetcdf, AClassicCdf5FileReadsAsTheNetcdf4One) {
+  Grid g;
+  g.mode = NC_64BIT_DATA;
+  const ImageInput classic = ReadImageInput({WriteAbiFile("cdf5", g)});
+  const ImageInput netcdf4 = ReadImageInput({WriteAbiFile("nc4", Grid{})});
+  EXPECT_EQ(cv::norm(classic.image, netcdf4.image, cv::NORM_INF), 0.0);
+  const auto p = classic.metadata->Geometry().PixelFromGeodetic({RadFromDeg(-84.690932), RadFromDeg(33.846162), 0.0});
+  EXPECT_NEAR(p.pixel.x(), 234.0, 1e-3);
+  EXPECT_NEAR(p.pixel.y(), 241.0, 1e-3);
+}
+
+// A grid step or an angle no fixed grid has (the Earth spans +-0.152 rad)
+// is an error naming the variable and the range, not a sensor with
+// infinite CFAC.
+TEST(GoesNetcdf, AScanAngleAxisOutsideAnyFixedGridIsAClearError) {
+  Grid g;
+  g.x_offset = 3.0;  // rad
+  const auto path = WriteAbiFile("offgrid", g);
+  try {
+    ReadImageInput({path});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("variable 'x'"), std::string::npos) << what;
+    EXPECT_NE(what.find("within +-0.5 rad"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace limbus

@@ -6,10 +6,12 @@
 // another exception, a leak, a slow input -- is a finding.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "io/goes_netcdf.h"  // private: the in-memory entry
 #include "limbus/common/errors.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
@@ -53,6 +55,15 @@ void FuzzHrit(const std::uint8_t* data, size_t size) {
   if (h.has_structure && static_cast<long long>(h.columns) * h.lines <= (1 << 20)) limbus::UnpackHritPixels(f);
 }
 
+// netCDF bytes in the classic formats (CDF-1, -2, -5: libnetcdf's own
+// parser), then the ABI reader on whatever libnetcdf accepts. netCDF-4 bytes
+// go to HDF5's parser, which is HDF5's to fuzz, not limbus's; the reader
+// sees both through the same nc_ calls, and CDF-5 has every type ABI uses.
+void FuzzNetcdf(const std::uint8_t* data, size_t size) {
+  if (size < 4 || std::memcmp(data, "CDF", 3) != 0) return;
+  limbus::internal::ReadGoesNetcdfMemory({data, data + size}, "fuzz.nc");
+}
+
 void Fuzz(const std::uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const std::string target = LIMBUS_FUZZ_TARGET;
@@ -73,6 +84,8 @@ void Fuzz(const std::uint8_t* data, size_t size) {
     FuzzImage(data, size);
   } else if (target == "hrit") {
     FuzzHrit(data, size);
+  } else if (target == "netcdf") {
+    FuzzNetcdf(data, size);
   }
 }
 

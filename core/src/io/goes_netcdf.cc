@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include <netcdf.h>
+#include <netcdf_mem.h>
 
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
@@ -25,6 +26,10 @@ class NetcdfFile {
  public:
   explicit NetcdfFile(const std::filesystem::path& path) : source_(path.string()) {
     Check(nc_open(source_.c_str(), NC_NOWRITE, &id_), "cannot open as netCDF");
+  }
+  // libnetcdf reads `bytes` in place; they must outlive the file.
+  NetcdfFile(std::vector<unsigned char>& bytes, std::string source) : source_(std::move(source)) {
+    Check(nc_open_mem(source_.c_str(), NC_NOWRITE, bytes.size(), bytes.data(), &id_), "cannot open as netCDF");
   }
   ~NetcdfFile() { nc_close(id_); }
   NetcdfFile(const NetcdfFile&) = delete;
@@ -54,8 +59,7 @@ class NetcdfFile {
   std::optional<double> ScalarNumber(const char* name) const {
     const auto var = FindVariable(name);
     if (!var) return std::nullopt;
-    std::size_t count = 1;
-    for (std::size_t n : Shape(*var)) count *= n;
+    const auto count = Count(*var);
     if (count < 1 || count > 64) return std::nullopt;
     std::vector<double> v(count);
     if (nc_get_var_double(id_, *var, v.data()) != NC_NOERR || !std::isfinite(v[0])) return std::nullopt;
@@ -84,8 +88,15 @@ class NetcdfFile {
     }
     return shape;
   }
+  // The number of values in a variable, saturating at SIZE_MAX.
+  std::size_t Count(int var) const {
+    std::size_t count = 1;
+    for (std::size_t n : Shape(var)) count = n != 0 && count > SIZE_MAX / n ? SIZE_MAX : count * n;
+    return count;
+  }
   // Raw (unscaled) values of a whole variable, as int (shorts read as unsigned where _Unsigned says so).
   std::vector<int> RawInts(int var, std::size_t count, bool as_unsigned) const {
+    if (Count(var) != count) throw InputError(source_ + ": a variable does not hold the values its shape says");
     std::vector<int> out(count);
     if (as_unsigned) {
       std::vector<unsigned short> raw(count);
@@ -125,6 +136,14 @@ Axis ReadAxis(const NetcdfFile& f, const char* name) {
   if (shape.size() != 1 || a.scale == 0.0)
     throw InputError(f.source() + ": variable '" + name + "': expected one dimension and a non-zero scale_factor");
   a.size = shape[0];
+  // The fixed grid spans the Earth's +-0.151872 rad (PUG 5.1.2.8); an axis
+  // beyond +-0.5 rad or with a step outside 1e-7..1e-2 rad is not a grid.
+  const double last = a.offset + a.scale * static_cast<double>(a.size == 0 ? 0 : a.size - 1);
+  const double step = std::fabs(a.scale);
+  if (!(step >= 1e-7 && step <= 1e-2 && std::fabs(a.offset) <= 0.5 && std::fabs(last) <= 0.5))
+    throw InputError(f.source() + ": variable '" + name + "': scale_factor " + Fixed(a.scale, 8) + " and add_offset " +
+                     Fixed(a.offset, 8) + " rad give scan angles to " + Fixed(last, 8) +
+                     " rad (expected a step of 1e-7 to 1e-2 rad within +-0.5 rad)");
   return a;
 }
 
@@ -204,8 +223,10 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
   const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
   const std::vector<int> raw = f.RawInts(var, n, as_unsigned);
   int lo = 65535, hi = 0;
+  // Compared as doubles: an int is exact in a double, and a fill value out of int range matches nothing.
+  const auto is_fill = [&fill](int v) { return fill && static_cast<double>(v) == *fill; };
   for (int v : raw)
-    if (!fill || v != static_cast<int>(*fill)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (!is_fill(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   if (hi < lo) throw InputError(f.source() + ": variable '" + name + "' holds only fill values");
   if (lo < 0 || hi > 65535)
     throw InputError(f.source() + ": variable '" + name + "' holds values " + std::to_string(lo) + " to " +
@@ -214,15 +235,17 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
   auto* o = image.ptr<std::uint16_t>();
   long long filled = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const bool is_fill = fill && raw[i] == static_cast<int>(*fill);
-    filled += is_fill ? 1 : 0;
-    const int v = is_fill ? 0 : scale < 0 ? hi - raw[i] : raw[i];
+    const bool fill_value = is_fill(raw[i]);
+    filled += fill_value ? 1 : 0;
+    const int v = fill_value ? 0 : scale < 0 ? hi - raw[i] : raw[i];
     o[i] = static_cast<std::uint16_t>(v);
   }
   out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") + "), " +
                        std::to_string(filled) + " fill values set to 0" +
                        (scale < 0 ? "; negative scale_factor: turned round so the disk is bright" : ""));
-  if (const auto dqf = f.FindVariable("DQF")) {
+  if (const auto dqf = f.FindVariable("DQF"); dqf && f.Count(*dqf) != n) {
+    out->notes.push_back("DQF: not counted, its shape differs from " + std::string(name) + "'s");
+  } else if (dqf) {
     const std::vector<int> q = f.RawInts(*dqf, n, false);
     long long counts[5] = {};
     for (int v : q)
@@ -237,13 +260,14 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
 
 }  // namespace
 
-ImageInput ReadGoesNetcdf(const std::filesystem::path& path) {
-  NetcdfFile f(path);
+namespace {
+
+ImageInput Read(const NetcdfFile& f) {
   ImageInput out;
   out.format = "GOES-R ABI netCDF";
-  out.files = {path.string()};
+  out.files = {f.source()};
   ImageMetadata m;
-  m.source = path.string();
+  m.source = f.source();
   const char* data_name = f.FindVariable("Rad") ? "Rad" : "CMI";
   const int data = f.Variable(data_name, "the ABI radiance (L1b Rad) or cloud and moisture imagery (L2 CMI)");
   const auto shape = f.Shape(data);
@@ -261,6 +285,14 @@ ImageInput ReadGoesNetcdf(const std::filesystem::path& path) {
   out.image = ReadPixels(f, data, data_name, m.height_px, m.width_px, &out);
   out.metadata = m;
   return out;
+}
+
+}  // namespace
+
+ImageInput ReadGoesNetcdf(const std::filesystem::path& path) { return Read(NetcdfFile(path)); }
+
+ImageInput ReadGoesNetcdfMemory(std::vector<unsigned char> bytes, const std::string& source) {
+  return Read(NetcdfFile(bytes, source));
 }
 
 }  // namespace limbus::internal

@@ -2,11 +2,15 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "limbus/io/image_input.h"
 
 namespace limbus::internal {
 
 ImageInput ReadGoesNetcdf(const std::filesystem::path& path);
+// The same from bytes in memory (the fuzz harness); `source` names them in errors.
+ImageInput ReadGoesNetcdfMemory(std::vector<unsigned char> bytes, const std::string& source);
 
 }  // namespace limbus::internal
