@@ -98,8 +98,10 @@ TEST(Hrit, MsgSegmentsStackTo3712x928WithTheZeroBasedLineOffsetInAnyOrder) {
     ASSERT_TRUE(in.metadata);
     const auto* s = dynamic_cast<const CgmsGeosSensor*>(in.metadata->sensor.get());
     ASSERT_NE(s, nullptr);
-    EXPECT_EQ(s->parameters().loff, 463.0);  // segment 4's LOFF 464, 1-based
-    EXPECT_EQ(s->parameters().coff, 1855.0);
+    // Segment 4's LOFF 464 and COFF 1856, 1-based, plus half a pixel for the
+    // prologue (found beside the segments): TypeOfEarthModel 1.
+    EXPECT_EQ(s->parameters().loff, 463.5);
+    EXPECT_EQ(s->parameters().coff, 1855.5);
     EXPECT_EQ(s->parameters().sweep, Sweep::kY);
     EXPECT_EQ(in.files.front(), Real(kMsg4).string());  // line order: segment 4 first
     EXPECT_EQ(in.format, "EUMETSAT HRIT");
@@ -175,6 +177,7 @@ TEST(Hrit, SeviriPrologueGivesProjectionLongitudeEarthModelAndOrbit) {
   EXPECT_EQ(p.projection_lon_deg, 0.0);
   EXPECT_NEAR(p.earth_equatorial_m, 6378169.0, 1e-6);  // the CGMS model, EUM/MSG/ICD/105
   EXPECT_NEAR(p.earth_polar_m, 6356583.8, 1e-6);
+  EXPECT_EQ(p.earth_model_type, 1);  // processed in 2010, before EUMETSAT's December 2017 correction
   // The orbit polynomial at 14:05:44 UTC, evaluated separately in Python:
   // lon 0.5591691 deg, lat -0.3460419 deg, 42161.876 km from the centre.
   const auto r = p.PositionEcefM(UnixOf(2010, 10, 11, 14, 5, 44));
@@ -210,8 +213,12 @@ TEST(Hrit, NavigationFromTheHeadersIsTheCgmsFormula) {
     std::vector<std::string> files;
     double sub_lon, cfac, lfac, coff, loff_0based_image;  // loff: 1-based line of y = 0 minus the image's first line
   };
+  // The Meteosat-9 image of 2010 has TypeOfEarthModel 1: its pixels lie 1.5 km
+  // (half a pixel) north and west of the GEOS grid, so a ground point is seen
+  // half a column further west (columns grow westward: CFAC < 0) and half a
+  // line further north (lines grow northward: LFAC < 0) than the formula says.
   const Case cases[] = {{{kB11}, 140.7, 10233137, 10233137, 1375, 1375.0 - 2476.0 + 1.0},
-                        {{kMsg4, kMsg5}, 0.0, -13642337, -13642337, 1856, 464.0}};
+                        {{kMsg4, kMsg5}, 0.0, -13642337, -13642337, 1856 + 0.5, 464.0 + 0.5}};
   const double points[][2] = {{0.0, 0.0}, {60.0, -50.0}, {-70.0, 10.0}, {20.0, -75.0}, {75.0, 5.0}};
   for (const Case& c : cases) {
     std::vector<std::filesystem::path> paths;

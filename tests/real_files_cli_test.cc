@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
+#include "limbus/disk/correction_estimate.h"
 
 namespace limbus {
 namespace {
@@ -36,7 +37,11 @@ TEST(RealFilesCli, MetaThenGeoPutTheSubsatellitePointAtCoffAndLoff) {
     std::string files, sub_lon;
     double column, line;
   };
-  const Case cases[] = {{kB11, "140.7", 1375.0 - 1.0, 1375.0 - 2476.0}, {kMsg, "0", 1856.0 - 1.0, 464.0 - 1.0}};
+  // The Meteosat-9 image of 2010 lies half a pixel north and west of its GEOS grid (the
+  // prologue's TypeOfEarthModel 1, EUM/MSG/ICD/105 3.1.4.2): half a column west and half a
+  // line north of COFF and LOFF, columns growing westward and lines northward.
+  const Case cases[] = {{kB11, "140.7", 1375.0 - 1.0, 1375.0 - 2476.0},
+                        {kMsg, "0", 1856.0 - 1.0 + 0.5, 464.0 - 1.0 + 0.5}};
   const auto dir = TempDir("meta_geo");
   int n = 0;
   for (const Case& c : cases) {
@@ -113,18 +118,25 @@ TEST(RealFilesCli, HimawariB11SegmentGivesPointingWithinItsSigmaOfThe1PxNavigati
   EXPECT_NE(r.output.find("yaw: not estimable from this arc"), std::string::npos) << r.output;
 }
 
-TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeWithPointingWithin1Px) {
+// The Meteosat segments' edge is the provider's mask, drawn on the image grid:
+// it says where EUMETSAT put the mask, not where the Earth is, so nothing is
+// claimed as a correction and no polynomial maps the mask onto the limb.
+TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeThatMeasuresNoCorrection) {
   RunResult r;
   const auto j = RunDiskReport(kMsg, "msg", &r);
   ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
   ASSERT_FALSE(j.is_null()) << r.output;
   EXPECT_EQ(j["quality"]["edge"], "masked");
-  EXPECT_EQ(j["status"]["altitude_m"], "prior");
-  EXPECT_EQ(j["status"]["limb_height_m"], "prior");
-  for (const char* name : {"pitch_arcsec", "roll_arcsec"}) {
-    EXPECT_LE(std::fabs(j["corrections"][name].get<double>()), 17.3) << name;
-    EXPECT_EQ(j["status"][name], "estimated") << name;
+  for (const char* name : kCorrectionNames) {
+    EXPECT_EQ(j["status"][name], "prior") << name;
+    EXPECT_EQ(j["corrections"][name], j["estimate"]["prior"][name]["mean"]) << name;
   }
+  EXPECT_FALSE(j["polynomial"]["fitted"].get<bool>());
+  // The mask's centre is kept as a diagnostic: within a pixel (17.3") of the grid's centre.
+  ASSERT_TRUE(j["estimate"].contains("mask_centre")) << j["estimate"].dump();
+  for (const char* name : {"pitch_arcsec", "roll_arcsec"})
+    EXPECT_LE(std::fabs(j["estimate"]["mask_centre"][name].get<double>()), 17.3) << name;
+  EXPECT_NE(r.output.find("not measured by a masked edge"), std::string::npos) << r.output;
 }
 
 TEST(RealFilesCli, HimawariNightBandsAreNightOrSayHowLittleTheySee) {

@@ -143,12 +143,19 @@ void FillValues(const Vector5& theta, const Eigen::Matrix<double, 5, 5>& cov, co
   out->prior_mean[fixed_slot] = out->value[fixed_slot];
   out->status[fixed_slot] = ParameterStatus::kFixed;
   if (priors.size == SizeParameter::kNuisance) {
-    // A masked edge: its size is the mask's, not the limb's; the altitude and the
-    // limb height are what their priors say.
-    for (const std::size_t s : {std::size_t{3}, std::size_t{5}}) {
-      out->value[s] = s == 3 ? 0.0 : priors.limb_height_mean_m;
-      out->sigma[s] = out->prior_sigma[s] = s == 3 ? priors.altitude_sigma_m : priors.limb_height_sigma_m;
-      out->prior_mean[s] = out->value[s];
+    // A masked edge: the mask is drawn on the image grid, so its centre and size
+    // say where the provider put it, not where the Earth is. The mask's centre is
+    // kept as a diagnostic; every correction is its prior.
+    out->mask_centre_measured = true;
+    out->mask_centre_arcsec = {out->value[0], out->value[1]};
+    out->mask_centre_sigma_arcsec = {out->sigma[0], out->sigma[1]};
+    out->prior_mean[3] = 0.0;
+    out->prior_sigma[3] = priors.altitude_sigma_m;
+    out->prior_mean[5] = priors.limb_height_mean_m;
+    out->prior_sigma[5] = priors.limb_height_sigma_m;
+    for (std::size_t s = 0; s < 6; ++s) {
+      out->value[s] = out->prior_mean[s];
+      out->sigma[s] = out->prior_sigma[s];
       out->status[s] = ParameterStatus::kPrior;
     }
   }

@@ -75,6 +75,12 @@ GeoreferencingPolynomial FitGeoreferencingPolynomial(const std::vector<Eigen::Ve
   for (int total = 0; total <= degree; ++total)
     for (int j = 0; j <= total; ++j) poly.exponents.emplace_back(total - j, j);
   poly.unknowns = static_cast<int>(poly.exponents.size());
+  if (from_px.size() < static_cast<size_t>(poly.unknowns) || from_px.size() != to_px.size()) {
+    poly.unknowns = 0;
+    poly.exponents.clear();
+    return poly;
+  }
+  poly.fitted = true;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : from_px) mean += p;
   mean /= static_cast<double>(from_px.size());

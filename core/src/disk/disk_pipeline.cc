@@ -288,9 +288,12 @@ void QualityStage(const PipelineContext& ctx, DiskReport* report) {
   }
   if (report->edge.edge == EdgeType::kMasked) {
     std::snprintf(buf, sizeof buf,
-                  "edge: masked (%.0f %% of the points step from the fill value within 1 px): the altitude and the "
-                  "limb height are not measured; the centre assumes the mask is concentric with the limb",
-                  100.0 * report->edge.masked_share);
+                  "edge: masked (%.0f %% of the points step from the fill value within 1 px): a provider's mask is "
+                  "drawn on the image grid, not on the Earth, so it measures neither the attitude nor the distance; "
+                  "the corrections are their priors and no geo-referencing polynomial is fitted. The mask's centre "
+                  "lies %.2f\" +- %.2f\" (pitch), %.2f\" +- %.2f\" (roll) from the navigated disk centre",
+                  100.0 * report->edge.masked_share, e.mask_centre_arcsec.x(), e.mask_centre_sigma_arcsec.x(),
+                  e.mask_centre_arcsec.y(), e.mask_centre_sigma_arcsec.y());
     q.warnings.emplace_back(buf);
   }
   q.ok = q.errors.empty();
@@ -318,7 +321,7 @@ void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
                                            ctx.p0);
   std::vector<Eigen::Vector2d> from, to;
   for (const auto& p : report->points) {
-    if (p.flag != PointFlag::kKept) continue;
+    if (p.flag != PointFlag::kKept || report->estimate.mask_centre_measured) continue;  // a mask is no limb
     const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, twin_ref));
     if (!twin_px) continue;
     from.push_back(p.pixel);

@@ -60,7 +60,8 @@ nlohmann::ordered_json PolynomialJson(const GeoreferencingPolynomial& p) {
                      {"j", p.exponents[static_cast<size_t>(k)].second},
                      {"column", p.coefficients(k, 0)},
                      {"line", p.coefficients(k, 1)}});
-  return {{"degree", p.degree},
+  return {{"fitted", p.fitted},
+          {"degree", p.degree},
           {"unknowns", p.unknowns},
           {"rank", p.rank},
           {"origin_px", {p.origin_px.x(), p.origin_px.y()}},
@@ -146,6 +147,12 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["estimate"] = {
       {"size", ToString(est.size)}, {"point_sigma_m", est.point_sigma_m},       {"rms_residual_m", est.rms_residual_m},
       {"points", est.points},       {"effective_points", est.effective_points}, {"prior", prior}};
+  if (est.mask_centre_measured)
+    j["estimate"]["mask_centre"] = {
+        {"pitch_arcsec", est.mask_centre_arcsec.x()},
+        {"roll_arcsec", est.mask_centre_arcsec.y()},
+        {"sigma_arcsec", {est.mask_centre_sigma_arcsec.x(), est.mask_centre_sigma_arcsec.y()}},
+        {"means", "where the provider's mask is centred from the navigated disk centre; not a correction"}};
   j["quality"] = {{"ok", r.quality.ok},
                   {"edge", ToString(r.edge.edge)},
                   {"masked_share", r.edge.masked_share},
@@ -336,8 +343,9 @@ std::vector<std::string> EstimateTextLines(const DiskReportSummary& s) {
     if (st == "prior") {
       char cover[60];
       std::snprintf(cover, sizeof cover, "%.0f deg of limb", s.coverage_deg);
-      line += "not estimable from this arc (" + std::string(cover) + (s.edge == "masked" ? ", masked edge" : "") +
-              "): prior " + number(k, values[k]) + " +- " + number(k, s.sigma[k]);
+      line += (s.edge == "masked" ? std::string("not measured by a masked edge")
+                                  : "not estimable from this arc (" + std::string(cover) + ")") +
+              ": prior " + number(k, values[k]) + " +- " + number(k, s.sigma[k]);
     } else if (st == "fixed") {
       line += "fixed at " + number(k, values[k]) + (k == 3 ? " (the limb height is estimated)" : " (not estimated)");
     } else {

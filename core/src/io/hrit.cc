@@ -449,7 +449,12 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   p.projection_lon_deg = static_cast<double>(c.Float32());
   // GeometricProcessing closes the prologue: OptAxisDistances (336), EarthModel (type u8, three f64 km), ...
   if (end - base < 17653) throw InputError(h.source + ": SEVIRI prologue is too short for its geometric processing");
-  ByteCursor earth(file.bytes, end - 17653 + 336 + 1, end, h.source, "SEVIRI prologue EarthModel");
+  ByteCursor earth(file.bytes, end - 17653 + 336, end, h.source, "SEVIRI prologue EarthModel");
+  p.earth_model_type = static_cast<int>(earth.Unsigned(1));
+  if (p.earth_model_type != 1 && p.earth_model_type != 2)
+    throw InputError(h.source + ": SEVIRI prologue GeometricProcessing.EarthModel.TypeOfEarthModel is " +
+                     std::to_string(p.earth_model_type) +
+                     ": expected 1 (image offset 1.5 km from the GEOS grid, before December 2017) or 2");
   p.earth_equatorial_m = earth.Float64() * 1000.0;
   p.earth_polar_m = earth.Float64() * 1000.0;
   if (!(p.earth_equatorial_m > 6.0e6 && p.earth_equatorial_m < 7.0e6 && p.earth_polar_m > 6.0e6 &&

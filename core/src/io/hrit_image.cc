@@ -253,14 +253,27 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   p.cfac = h.cfac;
   p.lfac = h.lfac;
   p.sweep = Sweep::kY;
+  std::string offset_from;
+  if (prologue && prologue->HasHalfPixelOffset()) {
+    // The pixels lie 1.5 km north and west of the GEOS grid record 2 describes,
+    // so the ground each pixel sees is half a pixel south and east: COFF and
+    // LOFF move by half a pixel against the directions of CFAC and LFAC.
+    p.coff -= std::copysign(0.5, p.cfac);
+    p.loff -= std::copysign(0.5, p.lfac);
+    offset_from = "; half a pixel added for the prologue's TypeOfEarthModel 1";
+    out->notes.push_back(
+        "SEVIRI prologue EarthModel.TypeOfEarthModel 1 (processed before December 2017): the image lies 1.5 km "
+        "north and west of the nominal GEOS grid (EUM/MSG/ICD/105 section 3.1.4.2); COFF and LOFF moved by half a "
+        "pixel to match");
+  }
   m.sensor = std::make_shared<CgmsGeosSensor>(p);
   out->navigation.push_back(
       {"sensor",
        "cfac " + std::to_string(h.cfac) + ", lfac " + std::to_string(h.lfac) + ", coff " + Fixed(p.coff, 1) +
            ", loff " + Fixed(p.loff, 1) + " (0-based)",
        std::string("navigation record 2 (COFF - 1; LOFF ") +
-           (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") +
-           "); sweep y (CGMS 03)"});
+           (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") + ")" +
+           offset_from + "; sweep y (CGMS 03)"});
   SetSatellite(h, prologue, &m, out);
   return m;
 }

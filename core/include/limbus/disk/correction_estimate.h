@@ -84,6 +84,12 @@ struct CorrectionEstimate {
   double effective_points = 0;  // N_eff
   long long points = 0;         // N
   double rms_residual_m = 0.0;  // about the estimate (sigma_pt before the N / N_eff inflation)
+  // A masked edge (SizeParameter::kNuisance) measures the mask, not the Earth:
+  // a provider's mask is drawn on the image grid, so the corrections are the
+  // priors (status prior) and where the mask's centre lies from the navigated
+  // disk centre is kept here, as pitch and roll with their 1-sigma, arcsec.
+  bool mask_centre_measured = false;
+  Eigen::Vector2d mask_centre_arcsec = Eigen::Vector2d::Zero(), mask_centre_sigma_arcsec = Eigen::Vector2d::Zero();
 };
 
 // The limb ellipse on the nominal auxiliary plane predicted for theta =

@@ -47,6 +47,7 @@ Eigen::Vector2d TwinOnReference(const Eigen::Vector2d& point_aux_m, const Ellips
 // Observed pixel -> reference pixel as a polynomial of total degree `degree`
 // in the normalised pixel ((m, n) - origin) / scale.
 struct GeoreferencingPolynomial {
+  bool fitted = false;  // false: no control points (a masked edge, fewer points than unknowns)
   int degree = 1;
   int rank = 0, unknowns = 0;    // points on one conic leave degree >= 2 rank-deficient
   Eigen::MatrixXd coefficients;  // unknowns x 2 (column, line), monomials of normalised (m, n)

@@ -116,6 +116,12 @@ struct SeviriPrologue {
   double projection_lon_deg = 0.0;  // ProjectionDescription.LongitudeOfSSP: the rectified image's GEOS(lon)
   UtcTime repeat_cycle_start;       // PlannedAcquisitionTime.TrueRepeatCycleStart
   double earth_equatorial_m = 0.0, earth_polar_m = 0.0;  // GeometricProcessing.EarthModel
+  // EarthModel.TypeOfEarthModel: 1 in images processed before December 2017,
+  // which lie 1.5 km (half a VIS/IR pixel) north and west of the nominal GEOS
+  // grid; 2 once EUMETSAT corrected that (MSG Level 1.5 Image Data Format
+  // Description, EUM/MSG/ICD/105, section 3.1.4.2).
+  int earth_model_type = 0;
+  bool HasHalfPixelOffset() const { return earth_model_type == 1; }
   struct OrbitPiece {
     double start_unix_s = 0.0, end_unix_s = 0.0;
     double x[8] = {}, y[8] = {}, z[8] = {};  // Chebyshev coefficients, km
