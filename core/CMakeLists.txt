@@ -22,6 +22,7 @@ add_library(limbus_core SHARED
   src/targets/target_geolocation.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc
+  src/io/seviri_native.cc
   src/io/hrit.cc
   src/io/hrit_image.cc
   src/io/image_file.cc

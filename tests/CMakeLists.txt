@@ -15,6 +15,7 @@ add_executable(limbus_core_tests
   metadata_test.cc
   reference_ellipse_test.cc
   sensor_model_test.cc
+  seviri_native_test.cc
   sun_test.cc
   target_geolocation_test.cc
   target_simulation_test.cc)
@@ -27,7 +28,7 @@ if(LIMBUS_BUILD_APP)
   add_executable(limbus_cli_tests cli_test.cc bad_input_cli_test.cc real_files_cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
-                             LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<BOOL:${LIMBUS_SANITIZE}>:LIMBUS_SANITIZE_BUILD>)
+                             LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<OR:$<BOOL:${LIMBUS_SANITIZE}>,$<BOOL:${LIMBUS_FUZZ}>>:LIMBUS_SANITIZE_BUILD>)
   target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
   gtest_discover_tests(limbus_cli_tests DISCOVERY_MODE PRE_TEST)

@@ -178,6 +178,13 @@ TEST(Hrit, SeviriPrologueGivesProjectionLongitudeEarthModelAndOrbit) {
   EXPECT_NEAR(p.earth_equatorial_m, 6378169.0, 1e-6);  // the CGMS model, EUM/MSG/ICD/105
   EXPECT_NEAR(p.earth_polar_m, 6356583.8, 1e-6);
   EXPECT_EQ(p.earth_model_type, 1);  // processed in 2010, before EUMETSAT's December 2017 correction
+  // The VIS/IR reference grid: 3712 x 3712 from the south-east corner, steps of
+  // 3.0004 km (the CGMS CFAC 13642337: 2^16 / deg(step / 35785.831 km)).
+  EXPECT_EQ(p.grid_lines, 3712);
+  EXPECT_EQ(p.grid_columns, 3712);
+  EXPECT_EQ(p.grid_origin, 2);
+  EXPECT_NEAR(p.grid_column_step_km, 3.0004032, 1e-6);
+  EXPECT_NEAR(p.grid_line_step_km, 3.0004032, 1e-6);
   // The orbit polynomial at 14:05:44 UTC, evaluated separately in Python:
   // lon 0.5591691 deg, lat -0.3460419 deg, 42161.876 km from the centre.
   const auto r = p.PositionEcefM(UnixOf(2010, 10, 11, 14, 5, 44));

@@ -48,6 +48,10 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 // InputError naming the file when neither exists (a PNG without --meta).
 ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input);
 
+// --channel NAME on a subcommand that reads image files: the SEVIRI native
+// channel to read (ReadOptions::channel).
+void AddChannelOption(CLI::App* sub, ReadOptions* options);
+
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);
 

@@ -22,6 +22,7 @@ struct DiskOptions {
   std::string meta, report, points, screenshot, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
   ViewOptions view;              // --overlay, --no-default-overlays
+  ReadOptions read;              // --channel
 };
 
 // Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
@@ -38,7 +39,7 @@ int RunDisk(DiskOptions o) {
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
   OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}}, inputs);
-  ImageInput input = ReadImageInput({o.images.begin(), o.images.end()});
+  ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
   const ImageMetadata meta = MetadataFor(o.meta, &input);
   if (!o.estimate_given) {
     // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
@@ -100,6 +101,7 @@ Command RegisterDisk(CLI::App& app) {
                   "The image: an 8- or 16-bit PNG or TIFF (with --meta), the HRIT/LRIT segments of one image (JMA or "
                   "EUMETSAT, plain or bzip2, any order, with the SEVIRI prologue), or a GOES-R ABI netCDF")
       ->required();
+  AddChannelOption(sub, &o->read);
   sub->add_option("--meta", o->meta,
                   "Image metadata JSON (docs/metadata.md): required for PNG/TIFF; for the other formats it replaces "
                   "the navigation read from the file");

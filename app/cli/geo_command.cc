@@ -37,6 +37,7 @@ struct GeoOptions {
   std::string lonlat;
   std::string pixel;
   bool json = false;
+  ReadOptions read;
 };
 
 int RunGeo(const GeoOptions& o) {
@@ -44,7 +45,7 @@ int RunGeo(const GeoOptions& o) {
   if (o.images.empty()) {
     meta = LoadImageMetadata(o.meta);
   } else {
-    ImageInput input = ReadImageInput({o.images.begin(), o.images.end()});
+    ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
     meta = MetadataFor(o.meta, &input);
   }
   const ImagingGeometry geometry = meta.Geometry();
@@ -111,6 +112,7 @@ Command RegisterGeo(CLI::App& app) {
   sub->add_option("images", options->images,
                   "The image's files (HRIT segments, GOES-R netCDF): the navigation is read from them");
   sub->add_option("--meta", options->meta, "Image metadata JSON (docs/metadata.md), instead of or over the files");
+  AddChannelOption(sub, &options->read);
   auto* lonlat = sub->add_option("--lonlat", options->lonlat, "LON,LAT in degrees (east, north): print its pixel");
   auto* pixel =
       sub->add_option("--pixel", options->pixel, "COL,LINE (0-based, pixel centres at integers): print its lon/lat");

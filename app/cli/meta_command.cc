@@ -21,6 +21,11 @@ ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input) {
   return *input->metadata;
 }
 
+void AddChannelOption(CLI::App* sub, ReadOptions* options) {
+  sub->add_option("--channel", options->channel,
+                  "SEVIRI native files: the VIS/IR channel to read (VIS006 ... IR_134; default IR_108)");
+}
+
 namespace {
 
 std::string Comment(const ImageInput& input) {
@@ -36,17 +41,20 @@ Command RegisterMeta(CLI::App& app) {
   struct Options {
     std::vector<std::string> images;
     std::string out;
+    ReadOptions read;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "meta", "Print the metadata limbus derives from an image file (HRIT segments, GOES-R netCDF) as a sidecar JSON");
+  CLI::App* sub = app.add_subcommand("meta",
+                                     "Print the metadata limbus derives from an image file (HRIT segments, GOES-R "
+                                     "netCDF, SEVIRI native) as a sidecar JSON");
   sub->add_option("images", o->images, "The image's files, as limbus disk takes them")->required();
   sub->add_option("--out", o->out, "Write the sidecar JSON here instead of printing it");
+  AddChannelOption(sub, &o->read);
   return {sub, [o] {
             std::vector<NamedPath> inputs;
             for (const std::string& image : o->images) inputs.push_back({"image", image});
             OutputFiles outputs({{"--out", o->out}}, inputs);
-            ImageInput input = ReadImageInput({o->images.begin(), o->images.end()});
+            ImageInput input = ReadImageInput({o->images.begin(), o->images.end()}, o->read);
             const ImageMetadata meta = MetadataFor("", &input);
             const std::string json = ImageMetadataToJson(meta, Comment(input));
             for (const NavigationSource& n : input.navigation)

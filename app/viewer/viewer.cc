@@ -183,7 +183,9 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
   }
   std::vector<std::filesystem::path> files;
   for (const std::string& file : summary.image_files) files.push_back(LocateBesideReport(file, path));
-  return SceneInput(summary, points, ReadImagePixels(files), summary.image_path);
+  ReadOptions read;
+  read.channel = summary.source_channel;
+  return SceneInput(summary, points, ReadImagePixels(files, read), summary.image_path);
 }
 
 namespace {

@@ -76,6 +76,7 @@ nlohmann::ordered_json SourceJson(const ImageInput& in) {
   nlohmann::ordered_json j;
   j["format"] = in.format;
   j["files"] = in.files;
+  if (!in.channel.empty()) j["channel"] = in.channel;
   nlohmann::ordered_json nav = nlohmann::ordered_json::array();
   for (const NavigationSource& n : in.navigation)
     nav.push_back({{"field", n.field}, {"value", n.value}, {"from", n.from}});
@@ -300,6 +301,7 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
         !std::all_of(files.begin(), files.end(), [](const auto& f) { return f.is_string(); }))
       src->FailMessage("files", "expected a non-empty array of file names");
     s.image_files = files.get<std::vector<std::string>>();
+    s.source_channel = src->StringOr("channel", "");
   }
   s.points_path = r.StringOr("points_file", "");
   s.fit_method = r.Child("fit").String("method");

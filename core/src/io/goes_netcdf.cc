@@ -15,6 +15,7 @@
 #include <netcdf.h>
 #include <netcdf_mem.h>
 
+#include "io/number_text.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/io/limits.h"
@@ -116,12 +117,6 @@ class NetcdfFile {
   int id_ = -1;
 };
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
-
 struct Axis {
   double scale = 0.0, offset = 0.0;
   std::size_t size = 0;
@@ -141,9 +136,9 @@ Axis ReadAxis(const NetcdfFile& f, const char* name) {
   const double last = a.offset + a.scale * static_cast<double>(a.size == 0 ? 0 : a.size - 1);
   const double step = std::fabs(a.scale);
   if (!(step >= 1e-7 && step <= 1e-2 && std::fabs(a.offset) <= 0.5 && std::fabs(last) <= 0.5))
-    throw InputError(f.source() + ": variable '" + name + "': scale_factor " + Fixed(a.scale, 8) + " and add_offset " +
-                     Fixed(a.offset, 8) + " rad give scan angles to " + Fixed(last, 8) +
-                     " rad (expected a step of 1e-7 to 1e-2 rad within +-0.5 rad)");
+    throw InputError(f.source() + ": variable '" + name + "': scale_factor " + Significant(a.scale, 8) +
+                     " and add_offset " + Significant(a.offset, 8) + " rad give scan angles to " +
+                     Significant(last, 8) + " rad (expected a step of 1e-7 to 1e-2 rad within +-0.5 rad)");
   return a;
 }
 
@@ -156,8 +151,9 @@ void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMeta
   const double lon = f.RequiredNumber(var, name, "longitude_of_projection_origin");
   const std::string sweep = f.TextAttribute(var, "sweep_angle_axis");
   if (!(a > 6.0e6 && a < 7.0e6 && b > 6.0e6 && b <= a && h > 1.0e7 && h < 1.0e8 && std::fabs(lon) <= 360.0))
-    throw InputError(f.source() + ": variable '" + name + "': semi axes " + Fixed(a, 10) + ", " + Fixed(b, 10) +
-                     " m, height " + Fixed(h, 10) + " m or longitude " + Fixed(lon, 8) +
+    throw InputError(f.source() + ": variable '" + name + "': semi axes " + Significant(a, 10) + ", " +
+                     Significant(b, 10) + " m, height " + Significant(h, 10) + " m or longitude " +
+                     Significant(lon, 8) +
                      " deg out of range (expected an Earth ellipsoid and a geostationary height)");
   if (sweep != "x" && sweep != "y")
     throw InputError(f.source() + ": variable '" + name +
@@ -174,25 +170,26 @@ void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMeta
   m->sensor = std::make_shared<CgmsGeosSensor>(p);
   const std::string from = std::string(name) + " attributes";
   out->navigation.push_back(
-      {"satellite.subsatellite_lon_deg", Fixed(lon, 8), from + " longitude_of_projection_origin"});
+      {"satellite.subsatellite_lon_deg", Significant(lon, 8), from + " longitude_of_projection_origin"});
   out->navigation.push_back(
-      {"satellite.distance_m", Fixed(a + h, 10), from + " semi_major_axis + perspective_point_height"});
+      {"satellite.distance_m", Significant(a + h, 10), from + " semi_major_axis + perspective_point_height"});
   out->navigation.push_back(
-      {"body", Fixed(a, 10) + " / " + Fixed(b, 12) + " m", from + " semi_major_axis, semi_minor_axis"});
+      {"body", Significant(a, 10) + " / " + Significant(b, 12) + " m", from + " semi_major_axis, semi_minor_axis"});
   out->navigation.push_back({"sensor",
-                             "cfac " + Fixed(p.cfac, 10) + ", lfac " + Fixed(p.lfac, 10) + ", coff " +
-                                 Fixed(p.coff, 10) + ", loff " + Fixed(p.loff, 10) + ", sweep " + sweep,
+                             "cfac " + Significant(p.cfac, 10) + ", lfac " + Significant(p.lfac, 10) + ", coff " +
+                                 Significant(p.coff, 10) + ", loff " + Significant(p.loff, 10) + ", sweep " + sweep,
                              "x and y scale_factor and add_offset (PUG fixed grid), sweep_angle_axis"});
 }
 
 void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
   if (const auto w = f.ScalarNumber("band_wavelength")) {
     m->band = *w < 3.0 ? Band::kVisible : Band::kInfrared;
-    out->navigation.push_back(
-        {"image.band", ToString(m->band), "band_wavelength " + Fixed(*w, 4) + " um (below 3 um: reflected sunlight)"});
+    out->navigation.push_back({"image.band", ToString(m->band),
+                               "band_wavelength " + Significant(*w, 4) + " um (below 3 um: reflected sunlight)"});
   } else if (const auto id = f.ScalarNumber("band_id")) {
     m->band = *id <= 6 ? Band::kVisible : Band::kInfrared;
-    out->navigation.push_back({"image.band", ToString(m->band), "band_id " + Fixed(*id, 3) + " (1-6 reflective)"});
+    out->navigation.push_back(
+        {"image.band", ToString(m->band), "band_id " + Significant(*id, 3) + " (1-6 reflective)"});
   } else {
     throw InputError(f.source() +
                      ": neither 'band_wavelength' nor 'band_id': cannot tell a visible from an infrared "

@@ -9,72 +9,17 @@
 
 #include <bzlib.h>
 
+#include "io/byte_cursor.h"
 #include "limbus/common/errors.h"
 #include "limbus/io/limits.h"
 
 namespace limbus {
 namespace {
 
-constexpr long long kCdsEpochUnixDays = -4383;  // 1958-01-01 is 4383 days before 1970-01-01
-constexpr double kMjdUnixDays = 40587.0;        // MJD of 1970-01-01
+using internal::ByteCursor;
+using internal::CdsUnixSeconds;
 
-// Big-endian reads from [begin, end) of a buffer, each checked against the end;
-// `where` names the record in messages.
-class ByteCursor {
- public:
-  ByteCursor(const std::vector<unsigned char>& b, std::size_t begin, std::size_t end, std::string source,
-             std::string where)
-      : b_(b), at_(begin), end_(end), source_(std::move(source)), where_(std::move(where)) {}
-  std::uint64_t Unsigned(int bytes) {
-    Need(static_cast<std::size_t>(bytes));
-    std::uint64_t v = 0;
-    for (int i = 0; i < bytes; ++i) v = (v << 8) | b_[at_++];
-    return v;
-  }
-  std::int32_t Int32() { return static_cast<std::int32_t>(static_cast<std::uint32_t>(Unsigned(4))); }
-  double Float64() {
-    const std::uint64_t bits = Unsigned(8);
-    double v;
-    std::memcpy(&v, &bits, 8);
-    return v;
-  }
-  float Float32() {
-    const auto bits = static_cast<std::uint32_t>(Unsigned(4));
-    float v;
-    std::memcpy(&v, &bits, 4);
-    return v;
-  }
-  std::string Text(std::size_t n) {
-    Need(n);
-    std::string s(reinterpret_cast<const char*>(b_.data() + at_), n);
-    at_ += n;
-    return s;
-  }
-  void Skip(std::size_t n) {
-    Need(n);
-    at_ += n;
-  }
-  std::size_t left() const { return end_ - at_; }
-  std::size_t at() const { return at_; }
-
- private:
-  void Need(std::size_t n) const {
-    if (n > end_ - at_)
-      throw InputError(source_ + ": " + where_ + " ends at byte " + std::to_string(end_) + ", but " +
-                       std::to_string(n) + " more bytes are needed at byte " + std::to_string(at_) +
-                       " (truncated or corrupt HRIT file)");
-  }
-  const std::vector<unsigned char>& b_;
-  std::size_t at_, end_;
-  std::string source_, where_;
-};
-
-// CCSDS day segmented time: days since 1958-01-01 (u16) and milliseconds of the day (u32).
-double CdsUnixSeconds(ByteCursor& c) {
-  const auto days = static_cast<long long>(c.Unsigned(2));
-  const auto ms = static_cast<double>(c.Unsigned(4));
-  return static_cast<double>((days + kCdsEpochUnixDays) * 86400) + ms / 1000.0;
-}
+constexpr double kMjdUnixDays = 40587.0;  // MJD of 1970-01-01
 
 // "KEY:=VALUE" items separated by '\r' (JMA's text records).
 std::vector<std::pair<std::string, std::string>> KeyValues(const std::string& text) {
@@ -355,15 +300,7 @@ cv::Mat UnpackHritPixels(const HritFile& file) {
   } else if (h.bits_per_pixel == 8) {
     for (std::uint64_t i = 0; i < pixels; ++i) out[i] = data[i];
   } else {  // a big-endian bit stream, most significant bit first (10-bit SEVIRI)
-    const int nb = h.bits_per_pixel;
-    std::uint64_t bit = 0;
-    for (std::uint64_t i = 0; i < pixels; ++i, bit += static_cast<std::uint64_t>(nb)) {
-      const std::uint64_t byte = bit >> 3;
-      std::uint32_t window = static_cast<std::uint32_t>(data[byte]) << 16;
-      if (byte + 1 < available / 8) window |= static_cast<std::uint32_t>(data[byte + 1]) << 8;
-      if (byte + 2 < available / 8) window |= data[byte + 2];
-      out[i] = static_cast<std::uint16_t>((window >> (24 - nb - static_cast<int>(bit & 7))) & ((1u << nb) - 1));
-    }
+    internal::UnpackBits(data, available / 8, h.bits_per_pixel, out, pixels);
   }
   return counts;
 }
@@ -420,13 +357,19 @@ std::optional<Eigen::Vector3d> SeviriPrologue::PositionEcefM(double unix_s) cons
 
 SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   const HritHeader& h = file.header;
-  SeviriPrologue p;
-  p.source = h.source;
   if (h.file_type != 128)
     throw InputError(h.source + ": not a SEVIRI prologue (file type " + std::to_string(h.file_type) +
                      ", expected 128)");
-  const std::size_t base = h.header_length, end = file.bytes.size();
-  ByteCursor c(file.bytes, base, end, h.source, "SEVIRI prologue");
+  return ParseSeviriLevel15Header(file.bytes, h.header_length, file.bytes.size(), h.source);
+}
+
+SeviriPrologue ParseSeviriLevel15Header(const std::vector<unsigned char>& bytes, std::size_t base, std::size_t end,
+                                        const std::string& source) {
+  SeviriPrologue p;
+  p.source = source;
+  if (base > end || end > bytes.size())
+    throw InputError(source + ": the SEVIRI Level 1.5 header lies outside the file");
+  ByteCursor c(bytes, base, end, source, "SEVIRI prologue");
   p.satellite_id = static_cast<int>(c.Unsigned(2));
   p.nominal_lon_deg = static_cast<double>(c.Float32());
   c.Skip(1 + 28 + 12);  // status, SatelliteOperations, orbit period
@@ -447,12 +390,18 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   // RadiometerSettings (586), RadiometerOperations (30), CelestialBodiesPosition (326042), RelationToImage (16).
   c.Skip(2 + 20 + 54 + 586 + 30 + 326042 + 16 + 1);
   p.projection_lon_deg = static_cast<double>(c.Float32());
+  // ReferenceGridVIS_IR: NumberOfLines, NumberOfColumns (i32), LineDirGridStep, ColumnDirGridStep (f32 km), GridOrigin.
+  p.grid_lines = c.Int32();
+  p.grid_columns = c.Int32();
+  p.grid_line_step_km = static_cast<double>(c.Float32());
+  p.grid_column_step_km = static_cast<double>(c.Float32());
+  p.grid_origin = static_cast<int>(c.Unsigned(1));
   // GeometricProcessing closes the prologue: OptAxisDistances (336), EarthModel (type u8, three f64 km), ...
-  if (end - base < 17653) throw InputError(h.source + ": SEVIRI prologue is too short for its geometric processing");
-  ByteCursor earth(file.bytes, end - 17653 + 336, end, h.source, "SEVIRI prologue EarthModel");
+  if (end - base < 17653) throw InputError(source + ": SEVIRI prologue is too short for its geometric processing");
+  ByteCursor earth(bytes, end - 17653 + 336, end, source, "SEVIRI prologue EarthModel");
   p.earth_model_type = static_cast<int>(earth.Unsigned(1));
   if (p.earth_model_type != 1 && p.earth_model_type != 2)
-    throw InputError(h.source + ": SEVIRI prologue GeometricProcessing.EarthModel.TypeOfEarthModel is " +
+    throw InputError(source + ": SEVIRI prologue GeometricProcessing.EarthModel.TypeOfEarthModel is " +
                      std::to_string(p.earth_model_type) +
                      ": expected 1 (image offset 1.5 km from the GEOS grid, before December 2017) or 2");
   p.earth_equatorial_m = earth.Float64() * 1000.0;
@@ -460,7 +409,7 @@ SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   if (!(p.earth_equatorial_m > 6.0e6 && p.earth_equatorial_m < 7.0e6 && p.earth_polar_m > 6.0e6 &&
         p.earth_polar_m <= p.earth_equatorial_m) ||
       !std::isfinite(p.projection_lon_deg) || std::fabs(p.projection_lon_deg) > 180.0)
-    throw InputError(h.source + ": SEVIRI prologue: Earth model (" + std::to_string(p.earth_equatorial_m) + ", " +
+    throw InputError(source + ": SEVIRI prologue: Earth model (" + std::to_string(p.earth_equatorial_m) + ", " +
                      std::to_string(p.earth_polar_m) + " m) or sub-satellite longitude (" +
                      std::to_string(p.projection_lon_deg) + " deg) out of range: not a Level 1.5 prologue?");
   return p;

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/number_text.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/io/hrit.h"
@@ -20,12 +21,6 @@ namespace {
 constexpr double kCgmsEquatorialRadiusM = 6378169.0;
 constexpr double kCgmsPolarRadiusM = 6356583.8;
 constexpr double kCgmsSatelliteDistanceM = 42164000.0;
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 struct Segment {
   HritFile file;
@@ -191,31 +186,42 @@ void SetTime(const std::vector<Segment>& segments, ImageMetadata* m, ImageInput*
 
 void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prologue, ImageMetadata* m,
                   ImageInput* out) {
-  double lon_deg = h.projection_lon_deg;
-  std::string lon_from = "navigation record 2 projection " + h.projection;
-  m->body = BodyEllipsoid(kCgmsEquatorialRadiusM, kCgmsPolarRadiusM, "CGMS");
-  std::string body_from = "CGMS LRIT/HRIT Global Specification 4.4.3.2 (the files carry none)";
   if (prologue) {
-    lon_deg = prologue->projection_lon_deg;
-    lon_from = "SEVIRI prologue ProjectionDescription.LongitudeOfSSP (" + prologue->source + ")";
-    m->body = BodyEllipsoid(prologue->earth_equatorial_m, prologue->earth_polar_m, "SEVIRI L1.5 Earth model");
-    body_from = "SEVIRI prologue GeometricProcessing.EarthModel";
-    if (std::fabs(lon_deg - h.projection_lon_deg) > 1e-3)
-      out->notes.push_back("the prologue's sub-satellite longitude " + Fixed(lon_deg, 3) + " deg differs from " +
-                           h.projection + ": the prologue's is used");
+    if (std::fabs(prologue->projection_lon_deg - h.projection_lon_deg) > 1e-3)
+      out->notes.push_back("the prologue's sub-satellite longitude " + Fixed(prologue->projection_lon_deg, 3) +
+                           " deg differs from " + h.projection + ": the prologue's is used");
+    ApplySeviriLevel15Header(*prologue, m, out);
+    return;
   }
-  m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), kCgmsSatelliteDistanceM);
-  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon_deg, 4), lon_from});
+  m->body = BodyEllipsoid(kCgmsEquatorialRadiusM, kCgmsPolarRadiusM, "CGMS");
+  m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(h.projection_lon_deg), kCgmsSatelliteDistanceM);
+  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(h.projection_lon_deg, 4),
+                             "navigation record 2 projection " + h.projection});
   out->navigation.push_back({"satellite.distance_m", Fixed(kCgmsSatelliteDistanceM, 0),
                              "CGMS normalized geostationary projection (the image is rectified to it)"});
   out->navigation.push_back(
-      {"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " + Fixed(m->body.polar_radius_m(), 1) + " m", body_from});
-  if (!prologue && h.agency == HritAgency::kEumetsat)
+      {"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " + Fixed(m->body.polar_radius_m(), 1) + " m",
+       "CGMS LRIT/HRIT Global Specification 4.4.3.2 (the files carry none)"});
+  if (h.agency == HritAgency::kEumetsat)
     out->notes.push_back(
         "no SEVIRI prologue given or found beside the segments: projection longitude from record 2, "
         "Earth model from the CGMS specification");
-  if (!prologue) return;
-  const auto actual = prologue->PositionEcefM(m->utc.UnixSeconds());
+}
+
+}  // namespace
+
+void ApplySeviriLevel15Header(const SeviriPrologue& prologue, ImageMetadata* m, ImageInput* out) {
+  const double lon_deg = prologue.projection_lon_deg;
+  m->body = BodyEllipsoid(prologue.earth_equatorial_m, prologue.earth_polar_m, "SEVIRI L1.5 Earth model");
+  m->satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon_deg), kCgmsSatelliteDistanceM);
+  out->navigation.push_back({"satellite.subsatellite_lon_deg", Fixed(lon_deg, 4),
+                             "SEVIRI prologue ProjectionDescription.LongitudeOfSSP (" + prologue.source + ")"});
+  out->navigation.push_back({"satellite.distance_m", Fixed(kCgmsSatelliteDistanceM, 0),
+                             "CGMS normalized geostationary projection (the image is rectified to it)"});
+  out->navigation.push_back(
+      {"body", Fixed(m->body.equatorial_radius_m(), 1) + " / " + Fixed(m->body.polar_radius_m(), 1) + " m",
+       "SEVIRI prologue GeometricProcessing.EarthModel"});
+  const auto actual = prologue.PositionEcefM(m->utc.UnixSeconds());
   if (!actual) {
     out->notes.push_back("the prologue's orbit polynomial does not cover the image time");
     return;
@@ -229,6 +235,22 @@ void SetSatellite(const HritHeader& h, const std::optional<SeviriPrologue>& prol
                        "the nominal view from " +
                        Fixed(lon_deg, 1) + " deg and 42164 km (EUM/MSG/ICD/105)");
 }
+
+std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, CgmsParameters* p, ImageInput* out) {
+  if (!prologue.HasHalfPixelOffset()) return "";
+  // The pixels lie 1.5 km north and west of the GEOS grid the navigation
+  // describes, so the ground each pixel sees is half a pixel south and east:
+  // COFF and LOFF move by half a pixel against the directions of CFAC and LFAC.
+  p->coff -= std::copysign(0.5, p->cfac);
+  p->loff -= std::copysign(0.5, p->lfac);
+  out->notes.push_back(
+      "SEVIRI prologue EarthModel.TypeOfEarthModel 1 (processed before December 2017): the image lies 1.5 km "
+      "north and west of the nominal GEOS grid (EUM/MSG/ICD/105 section 3.1.4.2); COFF and LOFF moved by half a "
+      "pixel to match");
+  return "; half a pixel added for the prologue's TypeOfEarthModel 1";
+}
+
+namespace {
 
 ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::optional<SeviriPrologue>& prologue,
                             int height, ImageInput* out) {
@@ -253,19 +275,7 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   p.cfac = h.cfac;
   p.lfac = h.lfac;
   p.sweep = Sweep::kY;
-  std::string offset_from;
-  if (prologue && prologue->HasHalfPixelOffset()) {
-    // The pixels lie 1.5 km north and west of the GEOS grid record 2 describes,
-    // so the ground each pixel sees is half a pixel south and east: COFF and
-    // LOFF move by half a pixel against the directions of CFAC and LFAC.
-    p.coff -= std::copysign(0.5, p.cfac);
-    p.loff -= std::copysign(0.5, p.lfac);
-    offset_from = "; half a pixel added for the prologue's TypeOfEarthModel 1";
-    out->notes.push_back(
-        "SEVIRI prologue EarthModel.TypeOfEarthModel 1 (processed before December 2017): the image lies 1.5 km "
-        "north and west of the nominal GEOS grid (EUM/MSG/ICD/105 section 3.1.4.2); COFF and LOFF moved by half a "
-        "pixel to match");
-  }
+  const std::string offset_from = prologue ? ApplyHalfPixelOffset(*prologue, &p, out) : "";
   m.sensor = std::make_shared<CgmsGeosSensor>(p);
   out->navigation.push_back(
       {"sensor",

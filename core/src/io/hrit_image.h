@@ -2,12 +2,23 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
+#include "limbus/geometry/sensor_model.h"
+#include "limbus/io/hrit.h"
 #include "limbus/io/image_input.h"
 
 namespace limbus::internal {
 
 ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths);
+
+// Shared with the SEVIRI native reader. From a Level 1.5 header: the Earth
+// model, the sub-satellite longitude at 42164 km, and the actual orbit as a
+// note (m->utc must be set), each with its navigation source.
+void ApplySeviriLevel15Header(const SeviriPrologue& prologue, ImageMetadata* m, ImageInput* out);
+// TypeOfEarthModel 1: COFF and LOFF moved by half a pixel (and a note); returns
+// the words for the sensor's navigation source, empty when nothing was moved.
+std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, CgmsParameters* p, ImageInput* out);
 
 }  // namespace limbus::internal

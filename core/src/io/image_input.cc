@@ -1,10 +1,13 @@
 #include "limbus/io/image_input.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 
 #include "io/goes_netcdf.h"
 #include "io/hrit_image.h"
+#include "io/seviri_native.h"
 #include "limbus/common/errors.h"
 #include "limbus/io/hrit.h"
 #include "limbus/io/image_file.h"
@@ -13,7 +16,8 @@ namespace limbus {
 namespace {
 
 const char* kKnownFormats =
-    "PNG or TIFF (with --meta), HRIT/LRIT segments of JMA or EUMETSAT (plain or bzip2), GOES-R ABI netCDF";
+    "PNG or TIFF (with --meta), HRIT/LRIT segments of JMA or EUMETSAT (plain or bzip2), GOES-R ABI netCDF, "
+    "SEVIRI native (.nat)";
 
 bool StartsWith(const unsigned char* head, std::size_t n, const char* magic, std::size_t m) {
   return n >= m && std::memcmp(head, magic, m) == 0;
@@ -48,13 +52,14 @@ ImageFormat DetectImageFormat(const std::filesystem::path& path) {
   if (StartsWith(head, n, "CDF\x01", 4) || StartsWith(head, n, "CDF\x02", 4) || StartsWith(head, n, "CDF\x05", 4) ||
       StartsWith(head, n, "\x89HDF\r\n\x1a\n", 8))
     return ImageFormat::kNetcdf;
-  const std::string text(reinterpret_cast<const char*>(head), n);
-  if (text.find("FormatName") != std::string::npos && text.find("NATIVE") != std::string::npos)
-    return ImageFormat::kSeviriNative;
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  if (internal::LooksLikeSeviriNative(head, n) || extension == ".nat") return ImageFormat::kSeviriNative;
   return ImageFormat::kUnknown;
 }
 
-ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
+ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const ReadOptions& options) {
   if (files.empty()) throw InputError("no image file given");
   std::vector<ImageFormat> formats;
   for (const auto& f : files) {
@@ -63,10 +68,6 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
     formats.push_back(DetectImageFormat(f));
     if (formats.back() == ImageFormat::kUnknown)
       throw InputError(f.string() + ": not a format limbus reads (by its first bytes); limbus reads " + kKnownFormats);
-    if (formats.back() == ImageFormat::kSeviriNative)
-      throw InputError(f.string() +
-                       ": a SEVIRI native (.nat) file: recognised, but this limbus does not read it "
-                       "yet; use the HRIT segments of the same image");
     if (formats.back() != formats.front())
       throw InputError("mixed formats in one call: " + files.front().string() + " is " + ToString(formats.front()) +
                        ", " + f.string() + " is " + ToString(formats.back()));
@@ -76,6 +77,7 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
                      " file is one image; only HRIT segments are given several at a time");
   if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front());
+  if (formats.front() == ImageFormat::kSeviriNative) return internal::ReadSeviriNative(files.front(), options.channel);
   ImageInput in;
   in.image = ReadGreyImage(files.front());
   in.format = "PNG/TIFF";
@@ -83,6 +85,8 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files) {
   return in;
 }
 
-cv::Mat ReadImagePixels(const std::vector<std::filesystem::path>& files) { return ReadImageInput(files).image; }
+cv::Mat ReadImagePixels(const std::vector<std::filesystem::path>& files, const ReadOptions& options) {
+  return ReadImageInput(files, options).image;
+}
 
 }  // namespace limbus

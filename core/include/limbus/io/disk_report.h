@@ -37,6 +37,7 @@ struct DiskReportSummary {
   std::string image_path;                // as written (relative to the working directory of limbus disk)
   std::vector<std::string> image_files;  // every file of the image (HRIT segments, prologue); image_path first
   std::string source_format;             // e.g. "JMA HRIT"; "PNG/TIFF" for a report without a source block
+  std::string source_channel;            // the channel of a multi-channel file (SEVIRI native), else empty
   std::string points_path;               // empty when the report names none
   std::string fit_method, edge_mode;
   bool tilt_fixed = false;

@@ -122,6 +122,10 @@ struct SeviriPrologue {
   // Description, EUM/MSG/ICD/105, section 3.1.4.2).
   int earth_model_type = 0;
   bool HasHalfPixelOffset() const { return earth_model_type == 1; }
+  // ImageDescription.ReferenceGridVIS_IR: 3712 x 3712, steps about 3.0004 km at
+  // the sub-satellite point, origin 2 = south-east (line 1 south, column 1 east).
+  int grid_lines = 0, grid_columns = 0, grid_origin = -1;
+  double grid_line_step_km = 0.0, grid_column_step_km = 0.0;
   struct OrbitPiece {
     double start_unix_s = 0.0, end_unix_s = 0.0;
     double x[8] = {}, y[8] = {}, z[8] = {};  // Chebyshev coefficients, km
@@ -132,5 +136,10 @@ struct SeviriPrologue {
   std::optional<Eigen::Vector3d> PositionEcefM(double unix_s) const;
 };
 SeviriPrologue ParseSeviriPrologue(const HritFile& file);
+// The same records from bytes [begin, end): begin just after the 15HeaderVersion
+// byte (the HRIT prologue has none), end where GeometricProcessing ends (the
+// HRIT prologue's end; before IMPFConfiguration in a native file).
+SeviriPrologue ParseSeviriLevel15Header(const std::vector<unsigned char>& bytes, std::size_t begin, std::size_t end,
+                                        const std::string& source);
 
 }  // namespace limbus

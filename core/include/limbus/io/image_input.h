@@ -1,6 +1,6 @@
 // limbus/io/image_input.h -- any image limbus reads, recognised by its content:
 // PNG or TIFF (navigation from a sidecar), HRIT/LRIT segments of JMA or
-// EUMETSAT (plain or bzip2), GOES-R ABI netCDF. For the operational formats
+// EUMETSAT (plain or bzip2), GOES-R ABI netCDF, SEVIRI native (VIS/IR). For the operational formats
 // the navigation comes from the file and each value says where it came from.
 //
 // The pixels come out as an 8- or 16-bit grey image with the disk brighter
@@ -22,7 +22,8 @@ namespace limbus {
 
 enum class ImageFormat { kPngOrTiff, kHrit, kNetcdf, kSeviriNative, kUnknown };
 std::string ToString(ImageFormat format);
-// From the first bytes (bzip2 is looked into); kUnknown when nothing matches.
+// From the first bytes (bzip2 is looked into), or the name ".nat" for a SEVIRI
+// native file without its ASCII archive header; kUnknown when nothing matches.
 ImageFormat DetectImageFormat(const std::filesystem::path& path);
 
 // One navigation value and where it came from, e.g.
@@ -35,20 +36,27 @@ struct ImageInput {
   cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
   std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
   std::string format;                                      // e.g. "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
+  std::string channel;                                     // the channel read from a multi-channel file, else empty
   std::vector<std::string> files;                          // the files read, in line order
   std::vector<NavigationSource> navigation;                // where each derived value came from
   std::vector<std::string> notes;                          // what was applied, assumed or left out
   std::optional<Eigen::Vector3d> actual_satellite_ecef_m;  // from an orbit record, when there is one
 };
 
-// Reads the image files of one image: one PNG/TIFF, one netCDF, or the HRIT
-// segments of one image in any order (with a SEVIRI prologue and epilogue
-// among them or beside them). InputError (exit 2) naming the file and the
-// reason for anything else: mixed images, a missing segment between two given
-// ones, a compressed segment, an unknown format.
-ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files);
+struct ReadOptions {
+  // A SEVIRI native file holds several channels: the VIS/IR one to read
+  // ("IR_108" when empty). Other formats hold one and ignore it.
+  std::string channel;
+};
+
+// Reads the image files of one image: one PNG/TIFF, one netCDF, one SEVIRI
+// native file, or the HRIT segments of one image in any order (with a SEVIRI
+// prologue and epilogue among them or beside them). InputError (exit 2)
+// naming the file and the reason for anything else: mixed images, a missing
+// segment between two given ones, a compressed segment, an unknown format.
+ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const ReadOptions& options = {});
 
 // The pixels only (for the viewer), from the same files.
-cv::Mat ReadImagePixels(const std::vector<std::filesystem::path>& files);
+cv::Mat ReadImagePixels(const std::vector<std::filesystem::path>& files, const ReadOptions& options = {});
 
 }  // namespace limbus
