@@ -86,6 +86,29 @@ nlohmann::ordered_json SourceJson(const ImageInput& in) {
   return j;
 }
 
+// The estimate's sigmas, statuses and priors (issue 16), and for a masked edge where the mask lies.
+void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out) {
+  nlohmann::ordered_json& j = *out;
+  nlohmann::ordered_json uncertainty, status, prior;
+  for (size_t k = 0; k < 6; ++k) {
+    uncertainty[kCorrectionNames[k]] = est.sigma[k];
+    status[kCorrectionNames[k]] = ToString(est.status[k]);
+    prior[kCorrectionNames[k]] = {{"mean", est.prior_mean[k]}, {"sigma", est.prior_sigma[k]}};
+  }
+  j["corrections"]["limb_height_m"] = est.value[5];
+  j["uncertainty"] = uncertainty;
+  j["status"] = status;
+  j["estimate"] = {
+      {"size", ToString(est.size)}, {"point_sigma_m", est.point_sigma_m},       {"rms_residual_m", est.rms_residual_m},
+      {"points", est.points},       {"effective_points", est.effective_points}, {"prior", prior}};
+  if (est.mask_centre_measured)
+    j["estimate"]["mask_centre"] = {
+        {"pitch_arcsec", est.mask_centre_arcsec.x()},
+        {"roll_arcsec", est.mask_centre_arcsec.y()},
+        {"sigma_arcsec", {est.mask_centre_sigma_arcsec.x(), est.mask_centre_sigma_arcsec.y()}},
+        {"means", "where the provider's mask is centred from the navigated disk centre; not a correction"}};
+}
+
 }  // namespace
 
 std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
@@ -135,25 +158,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                       {"yaw_arcsec", c.yaw_arcsec},
                       {"altitude_m", c.altitude_m},
                       {"scale_epsilon", c.scale_epsilon}};
-  const CorrectionEstimate& est = r.estimate;
-  nlohmann::ordered_json uncertainty, status, prior;
-  for (size_t k = 0; k < 6; ++k) {
-    uncertainty[kCorrectionNames[k]] = est.sigma[k];
-    status[kCorrectionNames[k]] = ToString(est.status[k]);
-    prior[kCorrectionNames[k]] = {{"mean", est.prior_mean[k]}, {"sigma", est.prior_sigma[k]}};
-  }
-  j["corrections"]["limb_height_m"] = est.value[5];
-  j["uncertainty"] = uncertainty;
-  j["status"] = status;
-  j["estimate"] = {
-      {"size", ToString(est.size)}, {"point_sigma_m", est.point_sigma_m},       {"rms_residual_m", est.rms_residual_m},
-      {"points", est.points},       {"effective_points", est.effective_points}, {"prior", prior}};
-  if (est.mask_centre_measured)
-    j["estimate"]["mask_centre"] = {
-        {"pitch_arcsec", est.mask_centre_arcsec.x()},
-        {"roll_arcsec", est.mask_centre_arcsec.y()},
-        {"sigma_arcsec", {est.mask_centre_sigma_arcsec.x(), est.mask_centre_sigma_arcsec.y()}},
-        {"means", "where the provider's mask is centred from the navigated disk centre; not a correction"}};
+  AddEstimateJson(r.estimate, &j);
   j["quality"] = {{"ok", r.quality.ok},
                   {"edge", ToString(r.edge.edge)},
                   {"masked_share", r.edge.masked_share},
