@@ -5,6 +5,7 @@ find_package(X11 REQUIRED)
 add_library(limbus_viewer STATIC
   viewer/builtin_overlays.cc
   viewer/disk_scene.cc
+  viewer/layout.cc
   viewer/overlays.cc
   viewer/plugins.cc
   viewer/scene_parts.cc

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 
 #include <Eigen/Core>
 #include <gtest/gtest.h>
@@ -246,12 +248,31 @@ TEST(RenderBaseline, DiskAndTargetScenesMatchTheirBaselines) {
   struct Case {
     const char *report, *size, *baseline;
   };
-  for (const Case& c : {Case{"disk_report.json", "512x512", "disk_view.png"},
-                        Case{"target_report.json", "800x400", "target_view.png"}}) {
-    const std::string out = (dir / c.baseline).string();
-    const RunResult r = RunLimbus("view " + (data / c.report).string() + " --screenshot " + out + " --size " + c.size,
-                                  /*without_display=*/true);
+  // A square simulated disk, the 10:1 Himawari strip and the 4:1 Meteosat band
+  // (reports of the real files in tests/data/realdata, written from this folder
+  // so their relative paths resolve), and the target view.
+  for (const Case& c :
+       {Case{"disk_report.json", "512x512", "disk_view.png"}, Case{"strip_report.json", "1600x600", "strip_view.png"},
+        Case{"band_report.json", "1600x600", "band_view.png"},
+        Case{"target_report.json", "800x400", "target_view.png"}}) {
+    const std::string out = (dir / c.baseline).string(), layout = out + ".layout.json";
+    const RunResult r = RunLimbus(
+        "view " + (data / c.report).string() + " --screenshot " + out + " --size " + c.size + " --layout " + layout,
+        /*without_display=*/true);
     ASSERT_EQ(r.exit_status, 0) << r.output;
+    // Issue 12: nothing is drawn over the image.
+    const auto l = nlohmann::json::parse(std::ifstream(layout));
+    std::map<std::string, std::array<int, 4>> rects;
+    for (const auto& v : l["viewports"]) rects[v["name"]] = v["rect"].get<std::array<int, 4>>();
+    if (std::string(c.report) != "target_report.json") {
+      ASSERT_TRUE(rects.count("image")) << l.dump();
+      const auto im = rects["image"];
+      for (const auto& [name, q] : rects) {
+        if (name == "image") continue;
+        EXPECT_FALSE(q[0] < im[2] && im[0] < q[2] && q[1] < im[3] && im[1] < q[3])
+            << c.report << ": " << name << " overlaps the image";
+      }
+    }
     if (update) {
       std::filesystem::copy_file(out, data / c.baseline, std::filesystem::copy_options::overwrite_existing);
       continue;
@@ -275,6 +296,37 @@ TEST(RenderBaseline, DiskAndTargetScenesMatchTheirBaselines) {
               << kBaselineThresholdPx << ")\n";
   }
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
+// Issue 12: what cannot be drawn is said, in the view and on stderr, and the
+// rest is drawn: a report without its points file, a points file of another
+// image, an image that cannot be found.
+TEST(Cli, ViewSaysWhatIsMissingAndDrawsTheRest) {
+  const auto data = test::SourceDir() / "tests" / "data" / "baselines";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_view_missing_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const nlohmann::json base = nlohmann::json::parse(std::ifstream(data / "disk_report.json"));
+  struct Case {
+    std::string name, expected;
+    std::function<void(nlohmann::json&)> change;
+  };
+  const Case cases[] = {
+      {"nopoints", "no points file: the report was written without --points", [](auto& r) { r.erase("points_file"); }},
+      {"otherpoints", "not this report's points?",
+       [&](auto& r) { r["points_file"] = (data / "strip_points.csv").string(); }},
+      {"noimage", "the image cannot be read", [](auto& r) { r["image"] = "/nonexistent/limbus.png"; }}};
+  for (const Case& c : cases) {
+    nlohmann::json r = base;
+    r["image"] = (data / "disk_input.png").string();
+    r["points_file"] = (data / "disk_points.csv").string();
+    c.change(r);
+    const std::string report = (dir / (c.name + ".json")).string(), png = (dir / (c.name + ".png")).string();
+    std::ofstream(report) << r.dump();
+    const RunResult v = RunLimbus("view " + report + " --screenshot " + png + " --size 400x400", true);
+    EXPECT_EQ(v.exit_status, 0) << c.name << ": " << v.output;
+    EXPECT_NE(v.output.find(c.expected), std::string::npos) << c.name << ": " << v.output;
+    EXPECT_TRUE(std::filesystem::exists(png)) << c.name;
+  }
 }
 
 TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {

@@ -22,6 +22,7 @@
 #include "limbus/conventions.h"
 #include "limbus/geometry/ellipsoid.h"
 #include "viewer/disk_scene.h"
+#include "viewer/layout.h"
 #include "viewer/overlays.h"
 #include "viewer/plugins.h"
 #include "viewer/target_scene.h"
@@ -82,16 +83,99 @@ TEST(DiskScene, EachFlagHasItsPointsColourAndLegendEntry) {
   EXPECT_NEAR(s.correction_magnification, 15.0 / std::hypot(2.0, 1.5), 1e-9);
 }
 
-TEST(DiskScene, InsetsSitOnTheLimbAndAtTheWorstPoint) {
+TEST(DiskScene, InsetsSitOnKeptPointsAndAtTheWorstPoint) {
   const DiskSceneInput in = KnownInput();
   const DiskScene s = BuildDiskScene(in);
   ASSERT_EQ(s.insets.size(), 5u);
-  // Top of the display is the smallest line; right the largest column.
-  EXPECT_NEAR(s.insets[0].centre_px.y(), in.fitted_px.centre.y() - 149.1, 0.5);
-  EXPECT_NEAR(s.insets[1].centre_px.x(), in.fitted_px.centre.x() + 150.2, 0.5);
-  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(in.fitted_px.Implicit(s.insets[i].centre_px), 0.0, 1e-9);
+  // Four kept points (on the fitted ellipse), labelled by position angle.
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(in.fitted_px.Implicit(s.insets[i].centre_px), 0.0, 1e-6);
+    EXPECT_EQ(s.insets[i].label.rfind("PA ", 0), 0u) << s.insets[i].label;
+  }
   // The worst kept point has the largest |residual|: kept point 49, 490 m.
   EXPECT_NE(s.insets[4].label.find("490 m"), std::string::npos) << s.insets[4].label;
+}
+
+// The insets go where the limb is: on a 60-deg arc at the bottom of the
+// disk, all four lie on it and spread along it (a quarter of it apart), none
+// at the top or the sides where a partial disk has no limb.
+TEST(ViewLayout, InsetsSpreadAlongTheArcThePointsCover) {
+  const Eigen::Vector2d centre(1000.0, -500.0);
+  std::vector<Eigen::Vector2d> arc;  // position angles -120 to -60 deg (below the centre as drawn)
+  for (int i = 0; i <= 600; ++i) {
+    const double pa = RadFromDeg(-120.0 + 0.1 * i);
+    arc.push_back(centre + 1400.0 * Eigen::Vector2d(std::cos(pa), -std::sin(pa)));
+  }
+  const auto spots = SpreadInsets(arc, centre, 4);
+  ASSERT_EQ(spots.size(), 4u);
+  const double expected[4] = {-112.5, -97.5, -82.5, -67.5};  // the middles of the arc's quarters
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d d = spots[static_cast<size_t>(i)].centre_px - centre;
+    EXPECT_NEAR(DegFromRad(std::atan2(-d.y(), d.x())), expected[i], 0.2);
+    char label[32];
+    std::snprintf(label, sizeof label, "PA %.0f deg", expected[i]);
+    EXPECT_EQ(spots[static_cast<size_t>(i)].label.substr(0, 4), std::string(label).substr(0, 4));
+  }
+  // An arc across +-180 deg (the left limb) is one arc, not two ends.
+  std::vector<Eigen::Vector2d> left;
+  for (int i = 0; i <= 400; ++i) {
+    const double pa = RadFromDeg(160.0 + 0.1 * i);
+    left.push_back(centre + 1400.0 * Eigen::Vector2d(std::cos(pa), -std::sin(pa)));
+  }
+  for (const auto& spot : SpreadInsets(left, centre, 4)) EXPECT_LT(spot.centre_px.x(), centre.x() - 1300.0);
+  EXPECT_TRUE(SpreadInsets({}, centre, 4).empty());
+}
+
+// Issue 12: a square full disk, a 10:1 strip (the Himawari segment) and a 4:1
+// band (the Meteosat segments), each at the sizes analysts use: the image
+// keeps its aspect ratio, nothing overlaps it or another panel, all inside.
+TEST(ViewLayout, NoPanelOverlapsTheImageForAnyShape) {
+  struct Case {
+    int w, h, cols, rows;
+  };
+  const Case cases[] = {{1024, 1024, 3712, 3712}, {1600, 600, 2750, 275}, {1600, 600, 3712, 928},
+                        {1024, 1024, 2750, 275},  {800, 1200, 3712, 928}, {640, 480, 600, 600}};
+  for (const Case& c : cases) {
+    const ViewLayout l = LayoutDiskView(c.w, c.h, c.cols, c.rows, 5);
+    const PixelRect* image = l.Find("image");
+    ASSERT_NE(image, nullptr);
+    const std::string at = std::to_string(c.w) + "x" + std::to_string(c.h) + " for " + std::to_string(c.cols) + "x" +
+                           std::to_string(c.rows);
+    // Aspect within one pixel of rounding.
+    EXPECT_NEAR(image->width() * static_cast<double>(c.rows) / c.cols, image->height(), 1.0) << at;
+    for (const auto& v : l.viewports) {
+      EXPECT_GE(v.rect.x0, 0) << at << " " << v.name;
+      EXPECT_GE(v.rect.y0, 0) << at << " " << v.name;
+      EXPECT_LE(v.rect.x1, c.w) << at << " " << v.name;
+      EXPECT_LE(v.rect.y1, c.h) << at << " " << v.name;
+      EXPECT_GT(v.rect.width(), 0) << at << " " << v.name;
+      for (const auto& o : l.viewports) {
+        if (&o == &v) continue;
+        EXPECT_FALSE(v.rect.Intersects(o.rect)) << at << ": " << v.name << " and " << o.name;
+      }
+    }
+    for (const char* name : {"text", "legend", "chart", "inset0", "inset4"}) EXPECT_NE(l.Find(name), nullptr) << name;
+  }
+  // VTK's viewport is y up: the top-left quarter is (0, 0.5)-(0.5, 1).
+  const auto vp = PixelRect{0, 0, 50, 50}.VtkViewport(100, 100);
+  EXPECT_EQ(vp, (std::array<double, 4>{0.0, 0.5, 0.5, 1.0}));
+}
+
+TEST(ViewLayout, LongLinesWrapAtSpacesAndTheTextFitsItsPanel) {
+  const std::vector<std::string> lines = {"short",
+                                          std::string(30, 'x') + " " + std::string(10, 'y') + " tail words here"};
+  const auto wrapped = WrapLines(lines, 20);
+  for (const auto& w : wrapped) EXPECT_LE(w.size(), 20u) << w;
+  EXPECT_EQ(wrapped.front(), "short");
+  std::string joined;
+  for (const auto& w : wrapped) joined += w;
+  for (const char* word : {"yyyyyyyyyy", "tail", "words", "here"}) EXPECT_NE(joined.find(word), std::string::npos);
+  std::vector<std::string> many(20, "a line of the report that says something about the fit");
+  std::vector<std::string> out;
+  const PixelRect panel{0, 0, 400, 300};
+  const int font = FitTextToRect(many, panel, 20, &out);
+  EXPECT_LT(font, 20);
+  EXPECT_LE(1.2 * font * static_cast<double>(out.size()), panel.height());
 }
 
 TEST(ResidualChart, OneSeriesPerRuleWithPointsAndTheKeptRangeFixed) {

@@ -19,7 +19,7 @@ struct DiskOptions {
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
   std::string estimate_why;
-  std::string meta, report, points, screenshot, size = "1024x1024";
+  std::string meta, report, points, screenshot, layout, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
   ViewOptions view;              // --overlay, --no-default-overlays
   ReadOptions read;              // --channel
@@ -38,7 +38,9 @@ int RunDisk(DiskOptions o) {
   po.Check();
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}}, inputs);
+  if (!o.layout.empty() && o.screenshot.empty()) throw InputError("--layout " + o.layout + ": needs --screenshot");
+  OutputFiles outputs(
+      {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
   ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
   const ImageMetadata meta = MetadataFor(o.meta, &input);
   if (!o.estimate_given) {
@@ -80,6 +82,7 @@ int RunDisk(DiskOptions o) {
     ViewOptions v = o.view;
     v.screenshot = o.screenshot;
     v.write_to = outputs.Staging(o.screenshot);
+    if (!o.layout.empty()) v.layout_to = outputs.Staging(o.layout);
     ParseSize(o.size, &v);
     const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path), v);
     if (status != 0) return status;
@@ -127,6 +130,7 @@ Command RegisterDisk(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(EstimateNames(), CLI::ignore_case))
       ->each([o](const std::string&) { o->estimate_given = true; });
   sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
+  AddLayoutOption(sub, &o->layout);
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, &o->view);
   sub->add_option("--degree", o->pipeline.polynomial_degree,

@@ -38,7 +38,7 @@ struct SimulateTargetsOptions {
 };
 
 struct SolveOptions {
-  std::string obs, report, method = "all", screenshot, size = "1024x512";
+  std::string obs, report, method = "all", screenshot, layout, size = "1024x512";
 };
 
 nlohmann::json MatrixJson(const Eigen::Matrix4d& m) {
@@ -346,7 +346,9 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 namespace {
 
 int RunSolve(const SolveOptions& o) {
-  OutputFiles outputs({{"--report", o.report}, {"--screenshot", o.screenshot}}, {{"observation file", o.obs}});
+  if (!o.layout.empty() && o.screenshot.empty()) throw InputError("--layout " + o.layout + ": needs --screenshot");
+  OutputFiles outputs({{"--report", o.report}, {"--screenshot", o.screenshot}, {"--layout", o.layout}},
+                      {{"observation file", o.obs}});
   std::ostream& os = std::cout;
   const TargetReport report = SolveTargetObservations(o.obs, o.method, os);
   if (!o.report.empty()) outputs.WriteText(o.report, TargetReportToJson(report), "report");
@@ -354,6 +356,7 @@ int RunSolve(const SolveOptions& o) {
     ViewOptions v;
     v.screenshot = o.screenshot;
     v.write_to = outputs.Staging(o.screenshot);
+    if (!o.layout.empty()) v.layout_to = outputs.Staging(o.layout);
     ParseSize(o.size, &v);
     const int status = ShowTargetScene(TargetSceneInputFromReport(report), v);
     if (status != 0) return status;
@@ -410,6 +413,7 @@ Command RegisterTargets(CLI::App& app) {
   solve->add_option("--report", v->report, "Output JSON: estimates, covariance, rays (limbus view shows it)");
   solve->add_option("--screenshot", v->screenshot, "Also render the target scene offscreen to this PNG");
   solve->add_option("--size", v->size, "Screenshot size WxH (default 1024x512)");
+  AddLayoutOption(solve, &v->layout);
 
   return {targets, [s, v, sim, solve] {
             if (sim->parsed()) return RunSimulateTargets(*s);

@@ -8,7 +8,7 @@ namespace limbus::app {
 
 Command RegisterView(CLI::App& app) {
   struct Options {
-    std::string report, screenshot, size = "1024x1024";
+    std::string report, screenshot, layout, size = "1024x1024";
   };
   auto o = std::make_shared<Options>();
   auto v = std::make_shared<ViewOptions>();
@@ -20,6 +20,7 @@ Command RegisterView(CLI::App& app) {
       ->required();
   sub->add_option("--screenshot", o->screenshot, "Render offscreen to this PNG instead of opening a window");
   sub->add_option("--size", o->size, "Window or screenshot size WxH (default 1024x1024)");
+  AddLayoutOption(sub, &o->layout);
   AddOverlayOptions(sub, v.get());
   return {sub, [o, v] {
             v->screenshot = o->screenshot;
@@ -27,10 +28,11 @@ Command RegisterView(CLI::App& app) {
             const nlohmann::json document = ReadJsonFile(o->report, "report");
             const std::string format = ReportFormat(document, o->report);
             // The screenshot may overwrite neither the report nor the files it names.
-            OutputFiles outputs({{"--screenshot", o->screenshot}}, format == "limbus-disk-report"
-                                                                       ? DiskReportInputs(document, o->report)
-                                                                       : std::vector<NamedPath>{{"report", o->report}});
+            OutputFiles outputs({{"--screenshot", o->screenshot}, {"--layout", o->layout}},
+                                format == "limbus-disk-report" ? DiskReportInputs(document, o->report)
+                                                               : std::vector<NamedPath>{{"report", o->report}});
             if (!o->screenshot.empty()) v->write_to = outputs.Staging(o->screenshot).string();
+            if (!o->layout.empty()) v->layout_to = outputs.Staging(o->layout).string();
             int status = 0;
             if (format == "limbus-target-report")
               status = ShowTargetScene(TargetSceneInputFromReport(ParseTargetReport(document.dump(), o->report)), *v);

@@ -17,6 +17,7 @@
 #include <vtkUnsignedShortArray.h>
 
 #include "limbus/conventions.h"
+#include "viewer/layout.h"
 
 namespace limbus::app {
 namespace {
@@ -170,19 +171,14 @@ void AddPointLayers(const DiskSceneInput& in, DiskScene* out) {
   }
 }
 
-// Insets: top, right, bottom, left as shown (line 0 at the top), and the worst kept point.
+// Insets: four kept points spread along the arc the points cover (labelled by
+// position angle), and the worst kept point.
 std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
-  const Ellipse& f = in.fitted_px;
-  auto extreme = [&](const Eigen::Vector2d& towards) {  // the ellipse point furthest that way
-    Eigen::Vector2d best = f.PointAt(0.0);
-    for (int i = 1; i < 720; ++i) {
-      const Eigen::Vector2d p = f.PointAt(2 * kPi * i / 720);
-      if (p.dot(towards) > best.dot(towards)) best = p;
-    }
-    return best;
-  };
-  std::vector<DiskScene::Inset> insets = {
-      {"top", extreme({0, -1})}, {"right", extreme({1, 0})}, {"bottom", extreme({0, 1})}, {"left", extreme({-1, 0})}};
+  std::vector<Eigen::Vector2d> kept, any;
+  for (const auto& p : in.points) (p.flag == "kept" ? kept : any).push_back(p.pixel);
+  std::vector<DiskScene::Inset> insets;
+  for (const InsetSpot& s : SpreadInsets(kept.empty() ? any : kept, in.fitted_px.centre, 4))
+    insets.push_back({s.label, s.centre_px});
   const ScenePoint* worst = nullptr;
   for (const auto& p : in.points)
     if (p.flag == "kept" && (!worst || std::abs(p.residual_m) > std::abs(worst->residual_m))) worst = &p;
@@ -191,7 +187,6 @@ std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
     std::snprintf(label, sizeof label, "worst kept: %.0f m", worst->residual_m);
     insets.push_back({label, worst->pixel});
   }
-
   return insets;
 }
 
@@ -208,9 +203,8 @@ void AddLegendAndText(const DiskSceneInput& in, DiskScene* out) {
                   static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
     entries.push_back({buf, style.colour});
   }
-  scene.legend = MakeLegend(entries, 0.70, 0.80, 0.29, 0.19);
+  scene.legend = MakeLegend(entries, 0.02, 0.02, 0.96, 0.96);  // fills its own panel (ShowDiskScene)
   for (const auto& e : entries) scene.legend_entries.push_back(e.text);
-  scene.renderer->AddActor2D(scene.legend);
 
   std::string text;
   for (const auto& line : in.text_lines) text += line + "\n";
@@ -220,7 +214,6 @@ void AddLegendAndText(const DiskSceneInput& in, DiskScene* out) {
   scene.text->GetTextProperty()->SetColor(1, 1, 1);
   scene.text->GetTextProperty()->SetFontFamilyToCourier();
   scene.text->SetPosition(10, 10);
-  scene.renderer->AddActor2D(scene.text);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "limbus/io/image_input.h"
 #include "limbus/io/limits.h"
 #include "viewer/headless.h"
+#include "viewer/layout.h"
 #include "viewer/overlays.h"
 
 namespace limbus::app {
@@ -99,6 +100,12 @@ void AddOverlayOptions(CLI::App* command, ViewOptions* o) {
   command->add_flag(
       "--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
       "Leave out the built-in overlays (residual whiskers, limb coverage)");
+}
+
+void AddLayoutOption(CLI::App* command, std::string* path) {
+  command->add_option("--layout", *path,
+                      "Also write each viewport's name and pixel rectangle (x right, y down from the top left) as "
+                      "JSON: {\"viewports\": [{\"name\": \"image\", \"rect\": [x0, y0, x1, y1]}, ...]}");
 }
 
 void ParseSize(const std::string& text, ViewOptions* o) {
@@ -174,21 +181,48 @@ std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::stri
 
 DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::string& path) {
   const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
+  // What cannot be drawn is said, in the view and on stderr; the rest is drawn.
+  std::vector<std::string> missing;
   std::vector<EdgePointRecord> points;
   if (!summary.points_path.empty()) {
     points = ReadPointsCsv(LocateBesideReport(summary.points_path, path));
+    long long found = static_cast<long long>(points.size()), kept = 0;
+    for (const auto& p : points) kept += p.flag == PointFlag::kKept ? 1 : 0;
+    if (found != summary.points_found || kept != summary.points_kept)
+      missing.push_back("the points file " + summary.points_path + " holds " + std::to_string(found) + " points, " +
+                        std::to_string(kept) + " kept; the report says " + std::to_string(summary.points_found) + ", " +
+                        std::to_string(summary.points_kept) + ": not this report's points?");
   } else {
-    std::cerr
-        << "limbus view: the report names no points file (run limbus disk with --points); showing ellipses only\n";
+    missing.push_back(
+        "no points file: the report was written without --points (limbus disk ... --points P.csv); "
+        "drawing the ellipses only");
   }
   std::vector<std::filesystem::path> files;
   for (const std::string& file : summary.image_files) files.push_back(LocateBesideReport(file, path));
   ReadOptions read;
   read.channel = summary.source_channel;
-  return SceneInput(summary, points, ReadImagePixels(files, read), summary.image_path);
+  cv::Mat image;
+  try {
+    image = ReadImagePixels(files, read);
+  } catch (const InputError& e) {
+    missing.push_back(std::string("the image cannot be read: ") + e.what() + "; drawing without it");
+  }
+  DiskSceneInput in = SceneInput(summary, points, image, summary.image_path);
+  for (const auto& m : missing) {
+    std::cerr << "limbus view: " << m << "\n";
+    in.text_lines.push_back("warning: " + m);
+  }
+  return in;
 }
 
 namespace {
+
+// The layout JSON (--layout) to its staging file.
+void WriteLayout(const std::string& path, const std::string& json) {
+  std::ofstream out(path, std::ios::binary);
+  out << json;
+  if (!out) throw InputError(path + ": cannot write the layout file");
+}
 
 // Renders the window offscreen and writes it to o.screenshot.
 int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
@@ -262,10 +296,13 @@ int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
   window->SetMultiSamples(0);
   window->SetSize(o.width_px, o.height_px);
   window->SetWindowName("limbus: target geolocation");
-  scene.overview->SetViewport(0.0, 0.0, 0.5, 1.0);
-  scene.zoom->SetViewport(0.5, 0.0, 1.0, 1.0);
-  window->AddRenderer(scene.overview);
-  window->AddRenderer(scene.zoom);
+  const ViewLayout layout = LayoutTargetView(o.width_px, o.height_px);
+  for (const auto& [name, renderer] : {std::pair{"overview", scene.overview}, {"zoom", scene.zoom}}) {
+    const auto vp = layout.Find(name)->VtkViewport(o.width_px, o.height_px);
+    renderer->SetViewport(vp[0], vp[1], vp[2], vp[3]);
+    window->AddRenderer(renderer);
+  }
+  if (!o.layout_to.empty()) WriteLayout(o.layout_to, LayoutJson(layout, o.width_px, o.height_px));
   if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
   auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
   interactor->SetRenderWindow(window);
@@ -290,25 +327,72 @@ void AimParallel(vtkRenderer* r, const Eigen::Vector2d& centre_world, double hal
   r->ResetCameraClippingRange();
 }
 
-// A row of magnified limb insets at the bottom of the window (the scene's actors at pixel scale).
-void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const ViewOptions& o, double row_height) {
-  const int n_insets = static_cast<int>(scene.insets.size());
-  for (int i = 0; i < n_insets; ++i) {
+// The magnified limb insets, each in its rectangle of the layout (the scene's actors at pixel scale).
+void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const ViewLayout& layout,
+                       const ViewOptions& o) {
+  for (std::size_t i = 0; i < scene.insets.size(); ++i) {
+    const PixelRect* rect = layout.Find("inset" + std::to_string(i));
+    if (!rect) continue;
     auto r = vtkSmartPointer<vtkRenderer>::New();
-    r->SetViewport(static_cast<double>(i) / n_insets, 0.0, static_cast<double>(i + 1) / n_insets, row_height);
+    const auto vp = rect->VtkViewport(o.width_px, o.height_px);
+    r->SetViewport(vp[0], vp[1], vp[2], vp[3]);
     r->SetBackground(0.12, 0.12, 0.16);
     if (scene.image_actor) r->AddActor(scene.image_actor);
     for (const auto& [name, actor] : scene.layer_actors) r->AddActor(actor);
     auto label = vtkSmartPointer<vtkTextActor>::New();
-    label->SetInput(scene.insets[static_cast<size_t>(i)].label.c_str());
-    label->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 80));
+    label->SetInput(scene.insets[i].label.c_str());
+    label->GetTextProperty()->SetFontSize(layout.font_px);
     label->GetTextProperty()->SetColor(1, 1, 1);
     label->SetPosition(4, 4);
     r->AddActor2D(label);
-    const Eigen::Vector2d c = scene.insets[static_cast<size_t>(i)].centre_px;
-    AimParallel(r, {c.x(), -c.y()}, 6.0);  // +-6 px: pixels, points and both ellipses at pixel scale
-    window->AddRenderer(r);                // the window keeps a reference
+    const Eigen::Vector2d c = scene.insets[i].centre_px;
+    // +-6 px tall: pixels, points and both ellipses at pixel scale.
+    AimParallel(r, {c.x(), -c.y()}, 6.0);
+    window->AddRenderer(r);  // the window keeps a reference
   }
+}
+
+// A panel renderer: a dark background in the layout's rectangle.
+vtkSmartPointer<vtkRenderer> PanelRenderer(vtkRenderWindow* window, const PixelRect& rect, const ViewOptions& o) {
+  auto r = vtkSmartPointer<vtkRenderer>::New();
+  const auto vp = rect.VtkViewport(o.width_px, o.height_px);
+  r->SetViewport(vp[0], vp[1], vp[2], vp[3]);
+  r->SetBackground(0.02, 0.02, 0.04);
+  window->AddRenderer(r);
+  return r;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& line : lines) text += line + "\n";
+  return text;
+}
+
+// The text panel: the report's lines in white from the top, then its
+// warnings and implausibility verdicts in orange, wrapped and sized to fit.
+void FillTextPanel(vtkRenderer* r, DiskScene& scene, const std::vector<std::string>& lines, const PixelRect& rect,
+                   int font_px) {
+  std::vector<std::string> plain, alerts, wrapped;
+  for (const auto& line : lines)
+    (line.rfind("warning:", 0) == 0 || line.rfind("IMPLAUSIBLE:", 0) == 0 ? alerts : plain).push_back(line);
+  std::vector<std::string> all = plain;
+  all.insert(all.end(), alerts.begin(), alerts.end());
+  const int font = FitTextToRect(all, rect, font_px, &wrapped);
+  const int columns = static_cast<int>((rect.width() - 8) / (0.6 * font));
+  const std::vector<std::string> top = WrapLines(plain, columns), bottom = WrapLines(alerts, columns);
+  scene.text->SetInput(Joined(top).c_str());
+  vtkTextProperty* tp = scene.text->GetTextProperty();
+  tp->SetFontSize(font);
+  tp->SetVerticalJustificationToTop();
+  scene.text->SetPosition(6, rect.height() - 4);
+  r->AddActor2D(scene.text);
+  if (bottom.empty()) return;
+  auto warn = vtkSmartPointer<vtkTextActor>::New();
+  warn->SetInput(Joined(bottom).c_str());
+  warn->GetTextProperty()->ShallowCopy(tp);
+  warn->GetTextProperty()->SetColor(1.0, 0.6, 0.2);
+  warn->SetPosition(6, rect.height() - 4 - static_cast<int>(std::lround(1.2 * font * static_cast<double>(top.size()))));
+  r->AddActor2D(warn);
 }
 
 // The interactive window: keys toggle layers, a click or 'p' prints the point under the mouse.
@@ -379,26 +463,41 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
       RunOverlays(input, plugins, overlay_names);  // InputError before any window
   DiskScene scene = BuildDiskScene(input);
   AddOverlaysToScene(scene, overlays);
-  scene.text->GetTextProperty()->SetFontSize(std::max(9, o.height_px / 64));
+  // Without the image (it could not be read), frame the reference ellipse from pixel (0, 0).
+  const Ellipse& ref = input.reference_px;
+  const int cols =
+      input.image.empty() ? static_cast<int>(std::ceil(ref.centre.x() + 1.1 * ref.semi_major)) + 1 : input.image.cols;
+  const int rows =
+      input.image.empty() ? static_cast<int>(std::ceil(ref.centre.y() + 1.1 * ref.semi_major)) + 1 : input.image.rows;
+  const ViewLayout layout = LayoutDiskView(o.width_px, o.height_px, cols, rows, static_cast<int>(scene.insets.size()));
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
   window->SetMultiSamples(0);
   window->SetSize(o.width_px, o.height_px);
-  window->AddRenderer(scene.renderer);
   window->SetWindowName("limbus: disk result");
-  // Layout: the whole image above, a row of magnified limb insets below.
-  constexpr double kInsetRow = 0.2;
-  scene.renderer->SetViewport(0.0, kInsetRow, 1.0, 1.0);
-  // Fixed camera: the whole image, parallel projection.
-  const double w = input.image.empty() ? 1000 : input.image.cols, h = input.image.empty() ? 1000 : input.image.rows;
-  const double aspect = static_cast<double>(o.width_px) / (o.height_px * (1.0 - kInsetRow));
-  AimParallel(scene.renderer, {0.5 * (w - 1), -0.5 * (h - 1)}, 0.51 * std::max(h, w / aspect));
-  // Residual against position angle, kept and rejected points, over the main view's lower right.
+  // The image in a viewport of its own aspect ratio; the camera frames it exactly.
+  const PixelRect& image_rect = *layout.Find("image");
+  const auto vp = image_rect.VtkViewport(o.width_px, o.height_px);
+  scene.renderer->SetViewport(vp[0], vp[1], vp[2], vp[3]);
+  window->AddRenderer(scene.renderer);
+  const double aspect = static_cast<double>(image_rect.width()) / image_rect.height();
+  AimParallel(scene.renderer, {0.5 * (cols - 1), -0.5 * (rows - 1)}, 0.5 * std::max<double>(rows, cols / aspect));
+  // Text, legend and the residual chart in their own panels, never over the image.
+  // The text: what the text lines say (the lines already end with the plugins' own lines).
+  std::string text = scene.text->GetInput() ? scene.text->GetInput() : "";
+  std::vector<std::string> lines;
+  for (std::size_t at = 0, next; at < text.size(); at = next + 1) {
+    next = text.find('\n', at);
+    if (next == std::string::npos) next = text.size();
+    lines.push_back(text.substr(at, next - at));
+  }
+  FillTextPanel(PanelRenderer(window, *layout.Find("text"), o), scene, lines, *layout.Find("text"), layout.font_px);
+  PanelRenderer(window, *layout.Find("legend"), o)->AddActor2D(scene.legend);
   vtkSmartPointer<vtkRenderer> chart_renderer = ResidualChartRenderer(input, o);
-  chart_renderer->SetViewport(0.58, kInsetRow + 0.01, 0.995, kInsetRow + 0.30);
-  chart_renderer->SetLayer(1);
-  window->SetNumberOfLayers(2);
+  const auto cvp = layout.Find("chart")->VtkViewport(o.width_px, o.height_px);
+  chart_renderer->SetViewport(cvp[0], cvp[1], cvp[2], cvp[3]);
   window->AddRenderer(chart_renderer);
-  AddInsetRenderers(window, scene, o, kInsetRow);
+  AddInsetRenderers(window, scene, layout, o);
+  if (!o.layout_to.empty()) WriteLayout(o.layout_to, LayoutJson(layout, o.width_px, o.height_px));
   if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
 
   return RunDiskInteractor(window, scene, input);

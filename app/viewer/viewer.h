@@ -19,6 +19,7 @@ namespace limbus::app {
 struct ViewOptions {
   std::string screenshot;  // empty: interactive window
   std::string write_to;    // where the screenshot's bytes go (a staging file), when not `screenshot` itself
+  std::string layout_to;   // --layout: where each viewport's rectangle is written (a staging file); empty: not
   int width_px = 1024, height_px = 1024;
   bool default_overlays = true;       // the built-in plugin's overlays and analyses
   std::vector<std::string> overlays;  // more, by name, from any loaded plugin
@@ -26,6 +27,8 @@ struct ViewOptions {
 
 // Adds --overlay and --no-default-overlays to a command.
 void AddOverlayOptions(CLI::App* command, ViewOptions* options);
+// Adds --layout LAYOUT.json (each viewport's name and pixel rectangle) to a command.
+void AddLayoutOption(CLI::App* command, std::string* path);
 
 // "WxH" -> width, height; InputError otherwise.
 void ParseSize(const std::string& text, ViewOptions* options);
