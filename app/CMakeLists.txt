@@ -6,6 +6,7 @@ add_library(limbus_viewer STATIC
   viewer/builtin_overlays.cc
   viewer/disk_scene.cc
   viewer/layout.cc
+  viewer/series.cc
   viewer/overlays.cc
   viewer/plugins.cc
   viewer/scene_parts.cc

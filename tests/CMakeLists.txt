@@ -60,6 +60,7 @@ if(LIMBUS_BUILD_APP)
 
   add_executable(limbus_viewer_tests viewer_test.cc)
   target_compile_definitions(limbus_viewer_tests PRIVATE TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+                             LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              EXAMPLE_PLUGIN_DIR="$<TARGET_FILE_DIR:limbus_example_plugin>")
   add_dependencies(limbus_viewer_tests limbus_test_abi_mismatch limbus_test_missing_symbol limbus_test_failing
                    limbus_example_plugin)

@@ -329,6 +329,37 @@ TEST(Cli, ViewSaysWhatIsMissingAndDrawsTheRest) {
   }
 }
 
+// `limbus view DIR` of a day of reports: the series screenshot, its layout,
+// and the weighted means printed (24 reports edited from the baseline report:
+// pitch 10" + hour with sigma 2", so the mean is 21.5" +- 2/sqrt(24)").
+TEST(Cli, ViewOfAFolderOfReportsDrawsTheDayAndPrintsItsMeans) {
+  const auto data = test::SourceDir() / "tests" / "data" / "baselines";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_view_series_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "day");
+  nlohmann::json base = nlohmann::json::parse(std::ifstream(data / "disk_report.json"));
+  for (int hour = 0; hour < 24; ++hour) {
+    nlohmann::json r = base;
+    char utc[32], name[32];
+    std::snprintf(utc, sizeof utc, "2024-06-12T%02d:15:00Z", hour);
+    std::snprintf(name, sizeof name, "r%02d.json", hour);
+    r["image_utc"] = utc;
+    r["corrections"]["pitch_arcsec"] = 10.0 + hour;
+    r["uncertainty"]["pitch_arcsec"] = 2.0;
+    r["status"]["pitch_arcsec"] = "estimated";
+    std::ofstream(dir / "day" / name) << r.dump();
+  }
+  const std::string png = (dir / "day.png").string(), layout = (dir / "day.layout.json").string();
+  const RunResult v = RunLimbus(
+      "view " + (dir / "day").string() + " --screenshot " + png + " --layout " + layout + " --size 900x900", true);
+  ASSERT_EQ(v.exit_status, 0) << v.output;
+  EXPECT_NE(v.output.find("24 reports, 2024-06-12T00:15:00"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("pitch (arcsec): weighted mean 21.5 +- 0.41 over 24 estimated"), std::string::npos)
+      << v.output;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  const auto l = nlohmann::json::parse(std::ifstream(layout));
+  EXPECT_EQ(l["viewports"].size(), 6u);  // five charts and the text
+}
+
 TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {
   const auto dir = std::filesystem::temp_directory_path() / ("limbus_targets_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

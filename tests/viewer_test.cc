@@ -2,12 +2,15 @@
 // with no display needed; the screenshot itself is tested through the CLI.
 #include "viewer/viewer.h"
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <unistd.h>
 #include <vtkAxis.h>
 #include <vtkCellData.h>
 #include <vtkChartXY.h>
@@ -20,11 +23,16 @@
 #include <vtkTable.h>
 
 #include "limbus/conventions.h"
+#include "limbus/disk/disk_pipeline.h"
 #include "limbus/geometry/ellipsoid.h"
+#include "limbus/io/disk_report.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "small_scenarios.h"
 #include "viewer/disk_scene.h"
 #include "viewer/layout.h"
 #include "viewer/overlays.h"
 #include "viewer/plugins.h"
+#include "viewer/series.h"
 #include "viewer/target_scene.h"
 
 namespace limbus::app {
@@ -159,6 +167,48 @@ TEST(ViewLayout, NoPanelOverlapsTheImageForAnyShape) {
   // VTK's viewport is y up: the top-left quarter is (0, 0.5)-(0.5, 1).
   const auto vp = PixelRect{0, 0, 50, 50}.VtkViewport(100, 100);
   EXPECT_EQ(vp, (std::array<double, 4>{0.0, 0.5, 0.5, 1.0}));
+}
+
+// Issue 12's day at a glance: 24 simulated images an hour apart with the
+// pitch drifting 2"/h; the series reads their reports back in time order and
+// its weighted mean of pitch is the same-weighted mean of the truths within
+// three of its sigmas.
+TEST(Series, TwentyFourSimulatedReportsGiveTheTruthsWeightedMean) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_series_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<double> truth_pitch, unix_s;
+  for (int hour = 23; hour >= 0; --hour) {  // written out of order on purpose
+    DiskScenario sc = test::SmallScenario();
+    sc.nominal.width_px = sc.nominal.height_px = 464;
+    sc.nominal.sensor =
+        std::make_shared<CgmsGeosSensor>(CgmsParameters{231.5, 231.5, -13642337.0 / 8, -13642337.0 / 8, Sweep::kY});
+    sc.nominal.utc = UtcTime::FromUnixSeconds(1718150400.0 + 3600.0 * hour);  // 2024-06-12T00:00Z + hours
+    sc.truth.attitude_error.pitch_rad = RadFromArcsec(-20.0 + 2.0 * hour);
+    sc.seed = static_cast<std::uint64_t>(100 + hour);
+    const SimulatedDisk sim = SimulateDisk(sc);
+    const DiskReport r = RunDiskPipeline(sim.image, sim.metadata);
+    char name[32];
+    std::snprintf(name, sizeof name, "r%02d.json", 23 - hour);
+    std::ofstream(dir / name) << DiskReportToJson(r, sim.metadata, DiskPipelineOptions{}, "sim.png");
+    truth_pitch.insert(truth_pitch.begin(), sim.truth.pitch_arcsec);
+    unix_s.insert(unix_s.begin(), sim.metadata.utc.UnixSeconds());
+  }
+  const SeriesInput series = SeriesFromReports({dir.string()});
+  ASSERT_EQ(series.points.size(), 24u);
+  double sw = 0.0, swt = 0.0;
+  for (std::size_t i = 0; i < 24; ++i) {
+    EXPECT_NEAR(series.points[i].unix_s, unix_s[i], 1e-3) << i;
+    ASSERT_EQ(series.points[i].status[0], "estimated") << i;
+    const double w = 1.0 / (series.points[i].sigma[0] * series.points[i].sigma[0]);
+    sw += w, swt += w * truth_pitch[i];
+  }
+  const SeriesMean m = WeightedMean(series, 0);
+  EXPECT_EQ(m.n, 24);
+  EXPECT_NEAR(m.mean, swt / sw, 3.0 * m.sigma) << "sigma " << m.sigma;
+  // The drift shows as a spread far above the mean's sigma: 2"/h over 24 h is 13.8" RMS.
+  EXPECT_GT(m.spread, 10.0);
+  const auto lines = SeriesTextLines(series);
+  EXPECT_NE(lines[1].find("pitch (arcsec): weighted mean"), std::string::npos) << lines[1];
 }
 
 TEST(ViewLayout, LongLinesWrapAtSpacesAndTheTextFitsItsPanel) {

@@ -75,6 +75,17 @@ ViewLayout LayoutDiskView(int width_px, int height_px, int image_cols, int image
   return layout;
 }
 
+ViewLayout LayoutSeriesView(int width_px, int height_px, int charts) {
+  ViewLayout layout;
+  layout.font_px = std::clamp(static_cast<int>(std::lround(std::min(width_px, height_px) / 60.0)), 9, 24);
+  const int charts_h = height_px * 80 / 100;
+  for (int i = 0; i < charts; ++i)
+    layout.viewports.push_back(
+        {"chart" + std::to_string(i), {0, charts_h * i / charts, width_px, charts_h * (i + 1) / charts}});
+  layout.viewports.push_back({"text", {0, charts_h, width_px, height_px}});
+  return layout;
+}
+
 ViewLayout LayoutTargetView(int width_px, int height_px) {
   ViewLayout layout;
   layout.font_px = std::clamp(static_cast<int>(std::lround(std::min(width_px, height_px) / 60.0)), 9, 28);

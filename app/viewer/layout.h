@@ -42,6 +42,10 @@ struct ViewLayout {
 // `width_px` x `height_px` with `insets` magnified insets (0: no inset row).
 ViewLayout LayoutDiskView(int width_px, int height_px, int image_cols, int image_rows, int insets);
 
+// The series view: `charts` charts ("chart0", ...) stacked top to bottom over
+// four fifths of the height, the text below them.
+ViewLayout LayoutSeriesView(int width_px, int height_px, int charts);
+
 // The target view: the 3-D overview on the left half, the zoom on the right.
 ViewLayout LayoutTargetView(int width_px, int height_px);
 

@@ -217,13 +217,6 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
 
 namespace {
 
-// The layout JSON (--layout) to its staging file.
-void WriteLayout(const std::string& path, const std::string& json) {
-  std::ofstream out(path, std::ios::binary);
-  out << json;
-  if (!out) throw InputError(path + ": cannot write the layout file");
-}
-
 // Renders the window offscreen and writes it to o.screenshot.
 int WriteScreenshot(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
   window->SetOffScreenRendering(1);
@@ -287,6 +280,22 @@ class ClickImageStyle : public vtkInteractorStyleImage {
 vtkStandardNewMacro(ClickImageStyle)
 
 }  // namespace
+
+void WriteLayout(const std::string& path, const std::string& json) {
+  std::ofstream out(path, std::ios::binary);
+  out << json;
+  if (!out) throw InputError(path + ": cannot write the layout file");
+}
+
+int RenderOrInteract(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
+  if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
+  auto interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  interactor->SetRenderWindow(window);
+  std::cout << "q quits\n";
+  window->Render();
+  interactor->Start();
+  return 0;
+}
 
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
   DisplayGuard display(o.screenshot.empty() ? DisplayUse::kWindow : DisplayUse::kOffscreen);  // before any VTK window

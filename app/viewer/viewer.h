@@ -14,6 +14,8 @@
 #include "viewer/disk_scene.h"
 #include "viewer/target_scene.h"
 
+class vtkRenderWindow;
+
 namespace limbus::app {
 
 struct ViewOptions {
@@ -46,6 +48,12 @@ std::vector<NamedPath> DiskReportInputs(const nlohmann::json& report, const std:
 
 // The residual-against-position-angle chart (VTK charts), in its own renderer.
 vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);
+
+// The layout JSON (--layout) to its staging file; InputError when it cannot be written.
+void WriteLayout(const std::string& path, const std::string& json);
+class DisplayGuard;
+// A screenshot when options.screenshot is set, else an interactive window until it is closed.
+int RenderOrInteract(vtkRenderWindow* window, const ViewOptions& options, const DisplayGuard& display);
 
 // Renders (starting Xvfb when there is no display); returns the exit status.
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);

@@ -118,6 +118,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["version"] = 1;
   j["limbus_version"] = Version();
   j["image"] = image_path;
+  j["image_utc"] = meta.utc.ToIso8601();
   j["metadata"] = meta.source;
   if (!points_path.empty()) j["points_file"] = points_path;
   if (source) j["source"] = SourceJson(*source);
@@ -299,6 +300,14 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   s.image_path = r.String("image");
   s.image_files = {s.image_path};
   s.source_format = "PNG/TIFF";
+  if (r.Has("image_utc")) {
+    const std::string utc = r.String("image_utc");
+    try {
+      s.image_utc = UtcTime::Parse(utc);
+    } catch (const std::invalid_argument& e) {
+      r.FailMessage("image_utc", std::string("expected an ISO 8601 UTC time: ") + e.what());
+    }
+  }
   if (const auto src = r.OptionalChild("source")) {
     s.source_format = src->String("format");
     const auto& files = doc["source"]["files"];

@@ -9,6 +9,7 @@
 #include <array>
 #include <filesystem>
 #include <istream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct DiskReportSummary {
   std::vector<std::string> image_files;  // every file of the image (HRIT segments, prologue); image_path first
   std::string source_format;             // e.g. "JMA HRIT"; "PNG/TIFF" for a report without a source block
   std::string source_channel;            // the channel of a multi-channel file (SEVIRI native), else empty
+  std::optional<UtcTime> image_utc;      // the image's time (a report before it was written has none)
   std::string points_path;               // empty when the report names none
   std::string fit_method, edge_mode;
   bool tilt_fixed = false;
