@@ -64,7 +64,7 @@ ViewLayout LayoutDiskView(int width_px, int height_px, int image_cols, int image
     layout.viewports.push_back({"legend", {x0, t, width_px, l}});
     layout.viewports.push_back({"chart", {x0, l, width_px, top_h}});
   } else {  // side by side in the band below the image
-    const int y0 = image.y1, t = width_px * 45 / 100, l = width_px * 66 / 100;
+    const int y0 = image.y1, t = width_px * 52 / 100, l = width_px * 70 / 100;
     layout.viewports.push_back({"text", {0, y0, t, top_h}});
     layout.viewports.push_back({"legend", {t, y0, l, top_h}});
     layout.viewports.push_back({"chart", {l, y0, width_px, top_h}});
@@ -131,11 +131,15 @@ std::vector<std::string> WrapLines(const std::vector<std::string>& lines, int co
   return out;
 }
 
+int TextColumns(const PixelRect& rect, int font_px) {
+  return static_cast<int>((rect.width() - 12) / (0.65 * std::max(font_px, 1)));
+}
+
 int FitTextToRect(const std::vector<std::string>& lines, const PixelRect& rect, int font_px,
                   std::vector<std::string>* wrapped) {
-  // A monospaced glyph is about 0.6 of the font size wide; a line 1.2 high.
+  // A line is about 1.2 of the font size high.
   for (int f = std::max(font_px, 7); f >= 7; --f) {
-    *wrapped = WrapLines(lines, static_cast<int>((rect.width() - 8) / (0.6 * f)));
+    *wrapped = WrapLines(lines, TextColumns(rect, f));
     if (1.2 * f * static_cast<double>(wrapped->size()) + 8 <= rect.height()) return f;
   }
   return 7;

@@ -56,6 +56,10 @@ std::string LayoutJson(const ViewLayout& layout, int width_px, int height_px);
 // is longer than `columns` characters; continuation lines start with two spaces.
 std::vector<std::string> WrapLines(const std::vector<std::string>& lines, int columns);
 
+// How many characters of a monospaced font of `font_px` fit across `rect`
+// (a glyph is about 0.65 of the font size wide in VTK's Courier).
+int TextColumns(const PixelRect& rect, int font_px);
+
 // The font size (at most `font_px`, at least 7) at which `lines`, wrapped to
 // the rectangle's width in a monospaced font, fit its height (at 7 they may
 // still overflow); `wrapped` gets the lines as they will be drawn.

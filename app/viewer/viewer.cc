@@ -128,6 +128,10 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
   in.reference_px = summary.reference_image_px;
   for (const auto& p : points) in.points.push_back({p.pixel, ToString(p.flag), p.residual_m});
   in.text_lines.push_back(title);
+  std::string source =
+      "source: " + summary.source_format + (summary.source_channel.empty() ? "" : " " + summary.source_channel) + ",";
+  for (const auto& f : summary.image_files) source += " " + std::filesystem::path(f).filename().string();
+  in.text_lines.push_back(source);
   for (const auto& line : CorrectionTextLines(summary)) in.text_lines.push_back(line);
   return in;
 }
@@ -387,7 +391,7 @@ void FillTextPanel(vtkRenderer* r, DiskScene& scene, const std::vector<std::stri
   std::vector<std::string> all = plain;
   all.insert(all.end(), alerts.begin(), alerts.end());
   const int font = FitTextToRect(all, rect, font_px, &wrapped);
-  const int columns = static_cast<int>((rect.width() - 8) / (0.6 * font));
+  const int columns = TextColumns(rect, font);
   const std::vector<std::string> top = WrapLines(plain, columns), bottom = WrapLines(alerts, columns);
   scene.text->SetInput(Joined(top).c_str());
   vtkTextProperty* tp = scene.text->GetTextProperty();
