@@ -36,7 +36,7 @@ endif()
 
 # The installed package works for a project outside this tree. Not under the
 # sanitizers: the consumer is built without them and could not load the core.
-if(NOT LIMBUS_SANITIZE)
+if(NOT LIMBUS_SANITIZE AND NOT LIMBUS_FUZZ)
   add_test(NAME install.find_package_consumer
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer

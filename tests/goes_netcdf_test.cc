@@ -15,6 +15,7 @@
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/io/image_input.h"
+#include "test_util.h"
 
 namespace limbus {
 namespace {
@@ -96,6 +97,36 @@ TEST(GoesNetcdf, AScanAngleAxisOutsideAnyFixedGridIsAClearError) {
     const std::string what = e.what();
     EXPECT_NE(what.find("variable 'x'"), std::string::npos) << what;
     EXPECT_NE(what.find("within +-0.5 rad"), std::string::npos) << what;
+  }
+}
+
+// Found by the netCDF harness: a CDF-5 header whose name length asks for
+// 550 TB. libnetcdf 4.9.0 tries to allocate it before reading the name; the
+// allocation fails, libnetcdf says so, and limbus gives the file and the reason.
+// The same for a variable whose header claims 2^32 dimensions (libnetcdf's
+// new_x_NC_var asks for 16 GB and then finds the file too short).
+TEST(GoesNetcdf, AHeaderAskingForAnImpossibleAllocationIsAClearError) {
+  for (const char* name : {"regression-huge-name.cdf5", "regression-huge-var-dims.cdf5"}) {
+    const auto path = test::SourceDir() / "tests/fuzz/corpus/netcdf" / name;
+    try {
+      ReadImageInput({path});
+      ADD_FAILURE() << "no error for " << name;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot open as netCDF"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Found by the netCDF harness: a variable t of 2e37 s overflowed the
+// conversion to whole seconds (UBSan). t must be a time of this century.
+TEST(GoesNetcdf, ATimeOutOfRangeIsAnErrorNamingTheVariable) {
+  const auto path = test::SourceDir() / "tests/fuzz/corpus/netcdf/regression-time-overflow.cdf5";
+  try {
+    ReadImageInput({path});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 't'"), std::string::npos) << e.what();
   }
 }
 

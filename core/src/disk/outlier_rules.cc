@@ -72,6 +72,15 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     // The paper's G: cosine between the directions to (0, 0) and to the local centre.
     const Eigen::Vector2d u = -c, v = local_centre - c;
     g[i] = u.dot(v) / (u.norm() * v.norm());
+    if (robust) {
+      // The same two features in variables whose noise is symmetric: the signed
+      // angle between those directions (G = cos of it is one-sided near 1), and
+      // the curvature 1/R (a short arc's radius is heavy-tailed: 1/curvature).
+      // Tested with the paper's mean and MAD-scaled 3 sigma on a skewed G and R,
+      // about 13 % of clean simulated points fell out (issue 16).
+      g[i] = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
+      radius[i] = 1.0 / radius[i];
+    }
   }
   CentreAndScale g_stats = MeanAndDeviationOfFinite(g), r_stats = MeanAndDeviationOfFinite(radius);
   if (robust) {

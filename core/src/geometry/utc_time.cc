@@ -58,6 +58,9 @@ UtcTime UtcTime::Parse(std::string_view text) {
 }
 
 UtcTime UtcTime::FromUnixSeconds(double unix_s) {
+  // +-1e13 s is +-300 000 years: far beyond any image, well inside long long.
+  if (!(std::fabs(unix_s) <= 1e13))
+    throw std::invalid_argument("a time of " + std::to_string(unix_s) + " s from 1970 is no image's time");
   UtcTime t;
   t.unix_seconds = static_cast<long long>(std::floor(unix_s));
   t.fraction_s = unix_s - static_cast<double>(t.unix_seconds);

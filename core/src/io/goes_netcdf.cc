@@ -197,6 +197,9 @@ void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
   }
   if (const auto t = f.ScalarNumber("t")) {  // seconds since 2000-01-01T12:00:00Z, mid-scan (PUG)
     constexpr double kJ2000Unix = 946728000.0;
+    if (!(*t >= 0.0 && *t <= 3.16e9))
+      throw InputError(f.source() + ": variable 't' is " + Significant(*t, 6) +
+                       ": expected seconds since 2000-01-01T12:00:00Z, 0 to 3.16e9 (this century)");
     const double unix_s = kJ2000Unix + *t;
     m->utc = UtcTime::FromUnixSeconds(unix_s);
     out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "variable t (mid-scan, seconds since J2000)"});

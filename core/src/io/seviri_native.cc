@@ -122,16 +122,39 @@ Layout ReadLayout(const std::vector<unsigned char>& head, bool archive, const st
   return l;
 }
 
-std::vector<unsigned char> ReadBytes(std::ifstream& in, std::size_t offset, std::size_t n, const std::string& what,
-                                     const std::string& source) {
-  std::vector<unsigned char> b(n);
-  in.seekg(static_cast<std::streamoff>(offset));
-  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
-  if (static_cast<std::size_t>(in.gcount()) != n)
-    throw InputError(source + ": truncated: " + what + " needs bytes " + std::to_string(offset) + " to " +
-                     std::to_string(offset + n) + " (the file ends before)");
-  return b;
-}
+// The file's bytes, read where they are needed (a full-disk native file is
+// 270 MB; one channel is a tenth of it), or bytes in memory (the fuzz harness).
+class NativeBytes {
+ public:
+  explicit NativeBytes(const std::filesystem::path& path) : source_(path.string()), file_(path, std::ios::binary) {
+    if (!file_) throw InputError(source_ + ": cannot open the file");
+  }
+  NativeBytes(const std::vector<unsigned char>& memory, std::string source)
+      : source_(std::move(source)), memory_(&memory) {}
+  const std::string& source() const { return source_; }
+  std::vector<unsigned char> Read(std::size_t offset, std::size_t n, const std::string& what) {
+    std::vector<unsigned char> b(n);
+    std::size_t got = 0;
+    if (memory_) {
+      got = offset < memory_->size() ? std::min(n, memory_->size() - offset) : 0;
+      std::copy_n(memory_->begin() + static_cast<std::ptrdiff_t>(std::min(offset, memory_->size())), got, b.begin());
+    } else {
+      file_.clear();
+      file_.seekg(static_cast<std::streamoff>(offset));
+      file_.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
+      got = static_cast<std::size_t>(std::max<std::streamsize>(0, file_.gcount()));
+    }
+    if (got != n)
+      throw InputError(source_ + ": truncated: " + what + " needs bytes " + std::to_string(offset) + " to " +
+                       std::to_string(offset + n) + " (the file ends before)");
+    return b;
+  }
+
+ private:
+  std::string source_;
+  std::ifstream file_;
+  const std::vector<unsigned char>* memory_ = nullptr;
+};
 
 int ChannelIndex(const std::string& channel, const Layout& l, const std::string& source) {
   const std::string name = channel.empty() ? "IR_108" : channel;
@@ -147,7 +170,8 @@ int ChannelIndex(const std::string& channel, const Layout& l, const std::string&
 }
 
 // The counts of one channel, line by line, each line record checked.
-cv::Mat ReadChannel(std::ifstream& in, const Layout& l, int index, const std::string& source, double* mid_unix_s) {
+cv::Mat ReadChannel(NativeBytes& in, const Layout& l, int index, double* mid_unix_s) {
+  const std::string& source = in.source();
   std::size_t slot = 0;  // the channel's record among the selected VIS/IR ones
   for (int k = 0; k < index; ++k) slot += l.bands[static_cast<std::size_t>(k)] == 'X' ? 1 : 0;
   const std::size_t line_bytes = l.LineBytes(l.stored_columns);
@@ -156,7 +180,7 @@ cv::Mat ReadChannel(std::ifstream& in, const Layout& l, int index, const std::st
   double first = 0.0, last = 0.0;
   for (int r = 0; r < l.Lines(); ++r) {
     const std::size_t at = l.header_bytes + static_cast<std::size_t>(r) * l.RecordBytes() + slot * line_bytes;
-    const auto b = ReadBytes(in, at, line_bytes, "line " + std::to_string(l.south + r), source);
+    const auto b = in.Read(at, line_bytes, "line " + std::to_string(l.south + r));
     ByteCursor c(b, kPacketBytes, b.size(), source, "line record");
     c.Skip(1 + 2 + 10);
     const auto line = static_cast<long long>(c.Unsigned(4));
@@ -187,17 +211,15 @@ bool LooksLikeSeviriNative(const unsigned char* head, std::size_t n) {
   return n >= sizeof kArchiveStart - 1 && std::memcmp(head, kArchiveStart, sizeof kArchiveStart - 1) == 0;
 }
 
-ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string& channel) {
-  const std::string source = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(source + ": cannot open the file");
-  unsigned char first[64] = {};
-  in.read(reinterpret_cast<char*>(first), sizeof first);
-  const bool archive = LooksLikeSeviriNative(first, static_cast<std::size_t>(in.gcount()));
-  in.clear();
+namespace {
+
+ImageInput Read(NativeBytes& in, const std::string& channel) {
+  const std::string source = in.source();
+  const auto first = in.Read(0, sizeof kArchiveStart - 1, "the first bytes");
+  const bool archive = LooksLikeSeviriNative(first.data(), first.size());
   const std::size_t header_bytes =
       (archive ? kMainHeaderBytes + kSecondaryHeaderBytes : 0) + kPacketBytes + kDataHeaderBytes;
-  const auto head = ReadBytes(in, 0, header_bytes, "the header", source);
+  const auto head = in.Read(0, header_bytes, "the header");
   const Layout l = ReadLayout(head, archive, source);
   const std::size_t data_header = header_bytes - kDataHeaderBytes;
   const SeviriPrologue p = ParseSeviriLevel15Header(head, data_header + 1, header_bytes - kImpfBytes, source);
@@ -216,7 +238,7 @@ ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string
   out.files = {source};
   out.channel = kChannels[static_cast<std::size_t>(index)];
   double mid_unix_s = 0.0;
-  out.image = ReadChannel(in, l, index, source, &mid_unix_s);
+  out.image = ReadChannel(in, l, index, &mid_unix_s);
   ImageMetadata m;
   m.source = source;
   m.width_px = l.Columns();
@@ -257,6 +279,19 @@ ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string
   ApplySeviriLevel15Header(p, &m, &out);
   out.metadata = m;
   return out;
+}
+
+}  // namespace
+
+ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string& channel) {
+  NativeBytes in(path);
+  return Read(in, channel);
+}
+
+ImageInput ReadSeviriNativeMemory(const std::vector<unsigned char>& bytes, const std::string& source,
+                                  const std::string& channel) {
+  NativeBytes in(bytes, source);
+  return Read(in, channel);
 }
 
 }  // namespace limbus::internal

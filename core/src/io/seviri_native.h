@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "limbus/io/image_input.h"
 
@@ -16,5 +17,8 @@ bool LooksLikeSeviriNative(const unsigned char* head, std::size_t n);
 // for anything this reader does not read (HRV, a grid origin other than
 // south-east) or that contradicts the layout its header states.
 ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string& channel);
+// The same from bytes in memory (the fuzz harness); `source` names them in errors.
+ImageInput ReadSeviriNativeMemory(const std::vector<unsigned char>& bytes, const std::string& source,
+                                  const std::string& channel);
 
 }  // namespace limbus::internal

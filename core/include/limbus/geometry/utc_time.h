@@ -13,7 +13,7 @@ struct UtcTime {
   // Parses "YYYY-MM-DDThh:mm:ss[.fff]Z"; throws std::invalid_argument otherwise.
   static UtcTime Parse(std::string_view iso8601);
   // From seconds since 1970-01-01T00:00:00Z (finite).
-  static UtcTime FromUnixSeconds(double unix_s);
+  static UtcTime FromUnixSeconds(double unix_s);  // std::invalid_argument beyond +-1e13 s (not a time)
   double UnixSeconds() const { return static_cast<double>(unix_seconds) + fraction_s; }
   std::string ToIso8601() const;
   // Days since J2000.0 (2000-01-01T12:00:00 UTC), as used by solar ephemerides.
