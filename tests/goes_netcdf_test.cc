@@ -105,7 +105,20 @@ TEST(GoesNetcdf, AScanAngleAxisOutsideAnyFixedGridIsAClearError) {
 // allocation fails, libnetcdf says so, and limbus gives the file and the reason.
 // The same for a variable whose header claims 2^32 dimensions (libnetcdf's
 // new_x_NC_var asks for 16 GB and then finds the file too short).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LIMBUS_TEST_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define LIMBUS_TEST_UNDER_ASAN 1
+#endif
 TEST(GoesNetcdf, AHeaderAskingForAnImpossibleAllocationIsAClearError) {
+#ifdef LIMBUS_TEST_UNDER_ASAN
+  // ASan's allocator aborts on the 550 TB request and backs the 16 GB one with
+  // shadow memory: its behaviour, not production's, which this test is about.
+  GTEST_SKIP() << "libnetcdf's oversized allocations are tested without AddressSanitizer";
+#endif
   for (const char* name : {"regression-huge-name.cdf5", "regression-huge-var-dims.cdf5"}) {
     const auto path = test::SourceDir() / "tests/fuzz/corpus/netcdf" / name;
     try {
