@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
+#include <set>
 
 #include <Eigen/Core>
 #include <gtest/gtest.h>
@@ -358,6 +360,80 @@ TEST(Cli, ViewOfAFolderOfReportsDrawsTheDayAndPrintsItsMeans) {
   EXPECT_TRUE(std::filesystem::exists(png));
   const auto l = nlohmann::json::parse(std::ifstream(layout));
   EXPECT_EQ(l["viewports"].size(), 6u);  // five charts and the text
+}
+
+std::string FileText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Issue 13: `limbus batch` over the real files (five images: two geo-referenced,
+// three failing with their reasons, the wavelet-compressed one among them).
+// Resumable: a second run redoes nothing and writes the same summary. Sharded:
+// 1/3, 2/3, 3/3 cover every image once and their merge is the single run's.
+TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
+  const auto real = test::SourceDir() / "tests" / "data" / "realdata";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_batch_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string all = (dir / "all").string();
+  const RunResult first = RunLimbus("batch " + real.string() + " --out " + all + " --threads 2");
+  EXPECT_EQ(first.exit_status, 3) << first.output;  // some images failed
+  EXPECT_NE(first.output.find("5 images: 2 done, 0 already done, 0 implausible, 3 failed"), std::string::npos)
+      << first.output;
+  const std::string summary = FileText(dir / "all" / "summary.csv");
+  for (const char* text : {"IMG_DK01B11_202009201110,2020-09-20T11:19:", ",failed,", "xRITDecompress", "night"})
+    EXPECT_NE(summary.find(text), std::string::npos) << text << " not in\n" << summary;
+  const RunResult again = RunLimbus("batch " + real.string() + " --out " + all + " --threads 1");
+  EXPECT_NE(again.output.find("2 already done"), std::string::npos) << again.output;
+  EXPECT_EQ(FileText(dir / "all" / "summary.csv"), summary);
+  std::string merge_dirs;
+  std::set<std::string> seen;
+  for (int k = 1; k <= 3; ++k) {
+    const auto shard = dir / ("shard" + std::to_string(k));
+    RunLimbus("batch " + real.string() + " --out " + shard.string() + " --shard " + std::to_string(k) + "/3");
+    for (const auto& e : std::filesystem::directory_iterator(shard)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("summary", 0) == 0) continue;
+      EXPECT_TRUE(seen.insert(name).second) << name << " in two shards";
+    }
+    merge_dirs += " " + shard.string();
+  }
+  EXPECT_EQ(seen.size(), 5u);  // 2 reports and 3 failure notes: every image once
+  const RunResult merged = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "merged").string());
+  ASSERT_EQ(merged.exit_status, 0) << merged.output;
+  EXPECT_EQ(FileText(dir / "merged" / "summary.csv"), summary);
+}
+
+// Killed part way (SIGKILL: no clean-up runs), a batch leaves only complete
+// reports, and run again it ends with the uninterrupted run's summary.
+TEST(Cli, ABatchKilledPartWayResumesToTheSameSummary) {
+  const auto b11 = test::SourceDir() / "tests" / "data" / "realdata" / "IMG_DK01B11_202009201110_010.hrit.bz2";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_batch_kill_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string manifest = (dir / "day.txt").string();
+  {
+    std::ofstream m(manifest);
+    for (int i = 0; i < 16; ++i) m << b11.string() << "\n";
+  }
+  RunLimbus("batch " + manifest + " --out " + (dir / "whole").string() + " --threads 2");
+  const std::string whole = FileText(dir / "whole" / "summary.csv");
+  ASSERT_FALSE(whole.empty());
+  const std::string out = (dir / "killed").string();
+  RunLimbus("batch " + manifest + " --out " + out + " --threads 1", false, "", "timeout -s KILL 0.6");
+  int reports = 0;
+  for (const auto& e : std::filesystem::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() < 12 || name.substr(name.size() - 12) != ".report.json") continue;
+    ++reports;
+    EXPECT_TRUE(nlohmann::json::accept(FileText(e.path()))) << name << " is half-written";
+  }
+  std::cout << "killed after " << reports << " of 16 reports\n";
+  const RunResult resumed = RunLimbus("batch " + manifest + " --out " + out + " --threads 2");
+  EXPECT_EQ(resumed.exit_status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find(std::to_string(reports) + " already done"), std::string::npos) << resumed.output;
+  EXPECT_EQ(FileText(dir / "killed" / "summary.csv"), whole);
 }
 
 TEST(Cli, TargetsSimulateWritesThePapersLayoutAndSolveReadsItsObservations) {

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "limbus/disk/correction_estimate.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/target_observations.h"
@@ -36,6 +37,7 @@ Command RegisterView(CLI::App& app);
 Command RegisterTargets(CLI::App& app);
 Command RegisterPlugins(CLI::App& app);
 Command RegisterMeta(CLI::App& app);
+Command RegisterBatch(CLI::App& app);
 std::string VersionReport();
 
 // Runs the target estimators (`method`: collinearity, sines, optimal or all)
@@ -47,6 +49,11 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 // input's navigation sources), else what the reader derived from the file;
 // InputError naming the file when neither exists (a PNG without --meta).
 ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input);
+
+// What the disk's size measures when --estimate is not given: the limb height
+// for a product whose fixed projection gives the distance (HRIT, netCDF,
+// native, without --meta), else the altitude; `why` says which and why.
+SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::string* why);
 
 // --channel NAME on a subcommand that reads image files: the SEVIRI native
 // channel to read (ReadOptions::channel).

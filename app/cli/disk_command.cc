@@ -32,6 +32,18 @@ void PrintSource(const ImageInput& input) {
   for (const std::string& note : input.notes) std::cout << "  note: " << note << "\n";
 }
 
+}  // namespace
+
+SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::string* why) {
+  // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
+  const bool known = !meta_given && input.format != "PNG/TIFF";
+  *why = known ? "default: the " + input.format + " navigation fixes the distance"
+               : "default: the distance comes from the sidecar with its uncertainty";
+  return known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
+}
+
+namespace {
+
 int RunDisk(DiskOptions o) {
   o.pipeline.max_limb_solar_zenith_rad = RadFromDeg(o.max_limb_sun_zenith_deg);
   const DiskPipelineOptions& po = o.pipeline;
@@ -43,13 +55,7 @@ int RunDisk(DiskOptions o) {
       {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
   ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
   const ImageMetadata meta = MetadataFor(o.meta, &input);
-  if (!o.estimate_given) {
-    // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
-    const bool known = o.meta.empty() && input.format != "PNG/TIFF";
-    o.pipeline.estimate = known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
-    o.estimate_why = known ? "default: the " + input.format + " navigation fixes the distance"
-                           : "default: the distance comes from the sidecar with its uncertainty";
-  }
+  if (!o.estimate_given) o.pipeline.estimate = DefaultEstimate(input, !o.meta.empty(), &o.estimate_why);
   input.notes.push_back("the disk's size measures the " + ToString(o.pipeline.estimate) +
                         (o.estimate_given ? " (--estimate)" : " (" + o.estimate_why + ")"));
   const cv::Mat& image = input.image;

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   const std::vector<limbus::app::Command> commands = {
       limbus::app::RegisterGeo(app),  limbus::app::RegisterSimulateDisk(app), limbus::app::RegisterDisk(app),
       limbus::app::RegisterView(app), limbus::app::RegisterTargets(app),      limbus::app::RegisterPlugins(app),
-      limbus::app::RegisterMeta(app)};
+      limbus::app::RegisterMeta(app), limbus::app::RegisterBatch(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,338 @@
+// `limbus batch`: many images, one report each, one summary for the run
+// (issue 13). Resumable (an image whose report is complete is skipped),
+// never half-written (every output is staged and renamed), a failing image is
+// recorded and the run goes on, `--shard K/N` gives N processes a
+// deterministic share each, `--merge` joins their summaries.
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include "cli/commands.h"
+#include "limbus/common/errors.h"
+#include "limbus/disk/correction_estimate.h"
+#include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/disk_report.h"
+#include "limbus/io/image_input.h"
+#include "limbus/io/limits.h"
+#include "limbus/io/output_files.h"
+#include "viewer/series.h"
+
+namespace limbus::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One image: its files (HRIT segments are found beside each other by the
+// reader, so one segment names them all only when given; here every file of
+// the image is listed) and a name for its outputs.
+struct BatchImage {
+  std::string id;
+  std::vector<fs::path> files;
+  fs::path meta;  // a PNG/TIFF's sidecar, <stem>.meta.json beside it
+};
+
+bool IsSidecarOrAncillary(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.size() > 10 && name.substr(name.size() - 10) == ".meta.json";
+}
+
+// HRIT segments of one image share their name but for the segment field:
+// JMA "IMG_DK01B11_202009201110_010" (the last "_NNN"), EUMETSAT
+// "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__" (the
+// sixth field). Prologues and epilogues are found by the reader beside them.
+std::string ImageKey(const fs::path& p, ImageFormat format) {
+  std::string name = p.filename().string();
+  if (format != ImageFormat::kHrit) return name;
+  if (name.size() > 4 && name.substr(name.size() - 4) == ".bz2") name.erase(name.size() - 4);
+  if (name.rfind("IMG_", 0) == 0) {
+    const auto u = name.rfind('_');
+    return u == std::string::npos ? name : name.substr(0, u);
+  }
+  std::vector<std::string> fields;
+  std::stringstream in(name);
+  for (std::string f; std::getline(in, f, '-');) fields.push_back(f);
+  if (fields.size() >= 7) fields[5] = "*";
+  std::string key;
+  for (const auto& f : fields) key += (key.empty() ? "" : "-") + f;
+  return key;
+}
+
+bool IsProEpi(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.find("-PRO______-") != std::string::npos || name.find("-EPI______-") != std::string::npos;
+}
+
+std::string SafeId(std::string key) {
+  for (char& c : key)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
+  return key;
+}
+
+// Files, folders (every image file in them) and manifests (a text file,
+// one image per line: its files separated by spaces; '#' starts a comment).
+std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs) {
+  std::map<std::string, BatchImage> by_key;
+  auto add_file = [&](const fs::path& p, const std::string& forced_key) {
+    if (IsSidecarOrAncillary(p) || IsProEpi(p)) return;
+    const ImageFormat f = DetectImageFormat(p);
+    if (f == ImageFormat::kUnknown) return;
+    const std::string key = forced_key.empty() ? ImageKey(p, f) : forced_key;
+    BatchImage& im = by_key[key];
+    im.id = SafeId(key);
+    im.files.push_back(p);
+    if (f == ImageFormat::kPngOrTiff) im.meta = p.parent_path() / (p.stem().string() + ".meta.json");
+  };
+  for (const std::string& given : inputs) {
+    const fs::path p(given);
+    if (!fs::exists(p)) throw InputError(given + ": no such file or folder");
+    if (fs::is_directory(p)) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(p))
+        if (e.is_regular_file()) files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) add_file(f, "");
+    } else if (DetectImageFormat(p) != ImageFormat::kUnknown) {
+      add_file(p, "");
+    } else {  // a manifest
+      const std::string text = ReadTextFile(given, "manifest");
+      std::istringstream lines(text);
+      int n = 0;
+      for (std::string line; std::getline(lines, line);) {
+        ++n;
+        line = line.substr(0, line.find('#'));
+        std::istringstream words(line);
+        std::vector<std::string> files{std::istream_iterator<std::string>(words), {}};
+        if (files.empty()) continue;
+        for (const auto& f : files) {
+          const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : p.parent_path() / f;
+          if (!fs::exists(fp)) throw InputError(given + ": line " + std::to_string(n) + ": no such file " + f);
+          add_file(fp, given + ":" + std::to_string(n) + ":" + fs::path(files.front()).filename().string());
+        }
+      }
+    }
+  }
+  std::vector<BatchImage> images;
+  for (auto& [key, im] : by_key) {
+    std::sort(im.files.begin(), im.files.end());
+    images.push_back(std::move(im));
+  }
+  std::sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  return images;
+}
+
+struct Outcome {
+  std::string id, status, reason;  // status: ok, implausible, failed, skipped
+  double seconds = 0.0;
+};
+
+// A report already in DIR that parses is done.
+bool Done(const fs::path& report) {
+  if (!fs::exists(report)) return false;
+  try {
+    ParseDiskReport(ReadTextFile(report.string(), "report"), report.string());
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPipelineOptions& base) {
+  const auto start = std::chrono::steady_clock::now();
+  Outcome o{im.id, "ok", "", 0.0};
+  const fs::path report = out_dir / (im.id + ".report.json");
+  const fs::path failed = out_dir / (im.id + ".failed.txt");
+  try {
+    std::vector<NamedPath> inputs;
+    for (const auto& f : im.files) inputs.push_back({"image", f});
+    OutputFiles outputs({{"report", report}}, inputs);
+    ImageInput input = ReadImageInput(im.files);
+    const std::string meta_path = input.metadata || im.meta.empty() ? "" : im.meta.string();
+    const ImageMetadata meta = MetadataFor(meta_path, &input);
+    DiskPipelineOptions po = base;
+    std::string why;
+    po.estimate = DefaultEstimate(input, !meta_path.empty(), &why);
+    input.notes.push_back("the disk's size measures the " + ToString(po.estimate) + " (" + why + ")");
+    const DiskReport r = RunDiskPipeline(input.image, meta, po);
+    outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), "", &input), "report");
+    outputs.Commit();
+    if (!r.quality.ok) o.status = "implausible", o.reason = r.quality.errors.front();
+    fs::remove(failed);
+  } catch (const std::exception& e) {  // InputError, DiskPipelineError: recorded, the run goes on
+    o.status = "failed";
+    o.reason = e.what();
+    OutputFiles outputs({{"failure note", failed}}, {});
+    outputs.WriteText(failed, o.reason + "\n", "failure note");
+    outputs.Commit();
+  }
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return o;
+}
+
+std::string CsvField(std::string s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
+}
+
+// summary.csv and summary.json from every report and failure note in the folders.
+void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
+  std::vector<std::string> reports;
+  std::vector<std::pair<std::string, std::string>> failures;
+  for (const auto& d : dirs)
+    for (const auto& e : fs::directory_iterator(d)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 12 && name.substr(name.size() - 12) == ".report.json") reports.push_back(e.path().string());
+      if (name.size() > 11 && name.substr(name.size() - 11) == ".failed.txt")
+        failures.emplace_back(name.substr(0, name.size() - 11), ReadTextFile(e.path().string(), "failure note"));
+    }
+  std::sort(reports.begin(), reports.end(),
+            [](const auto& a, const auto& b) { return fs::path(a).filename() < fs::path(b).filename(); });
+  std::sort(failures.begin(), failures.end());
+  std::ostringstream csv;
+  csv << std::setprecision(10) << "id,image_utc,status,quality";
+  for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n;
+  csv << "\n";
+  nlohmann::ordered_json images = nlohmann::ordered_json::array();
+  SeriesInput series = reports.empty() ? SeriesInput{} : SeriesFromReports(reports);
+  for (const SeriesPoint& p : series.points) {
+    const std::string id = fs::path(p.report).filename().string();
+    const std::string short_id = id.substr(0, id.size() - 12);
+    const DiskReportSummary s = ParseDiskReport(ReadTextFile(p.report, "report"), p.report);
+    const std::string utc = UtcTime::FromUnixSeconds(p.unix_s).ToIso8601();
+    csv << CsvField(short_id) << "," << utc << ",ok," << (s.quality_ok ? "ok" : "implausible");
+    nlohmann::ordered_json j = {{"id", short_id}, {"image_utc", utc}, {"status", "ok"}, {"quality_ok", s.quality_ok}};
+    for (std::size_t k = 0; k < 6; ++k) {
+      csv << "," << p.value[k] << "," << p.sigma[k] << "," << p.status[k];
+      j[kCorrectionNames[k]] = {{"value", p.value[k]}, {"sigma", p.sigma[k]}, {"status", p.status[k]}};
+    }
+    csv << "\n";
+    j["quality_errors"] = s.quality_errors;
+    j["quality_warnings"] = s.quality_warnings;
+    images.push_back(j);
+  }
+  for (const auto& [id, reason] : failures) {
+    csv << CsvField(id) << ",,failed," << CsvField(reason.substr(0, reason.find('\n'))) << "\n";
+    images.push_back({{"id", id}, {"status", "failed"}, {"reason", reason.substr(0, reason.find('\n'))}});
+  }
+  nlohmann::ordered_json means;
+  for (std::size_t k = 0; k < 5; ++k) {
+    const SeriesMean m = series.points.empty() ? SeriesMean{} : WeightedMean(series, k);
+    means[kCorrectionNames[k]] = {{"weighted_mean", m.mean}, {"sigma", m.sigma}, {"spread", m.spread}, {"n", m.n}};
+  }
+  nlohmann::ordered_json summary = {
+      {"format", "limbus-batch-summary"}, {"version", 1},  {"images", images}, {"reports", series.points.size()},
+      {"failed", failures.size()},        {"means", means}};
+  OutputFiles outputs({{"summary.csv", out_dir / "summary.csv"}, {"summary.json", out_dir / "summary.json"}}, {});
+  outputs.WriteText(out_dir / "summary.csv", csv.str(), "summary");
+  outputs.WriteText(out_dir / "summary.json", summary.dump(2) + "\n", "summary");
+  outputs.Commit();
+}
+
+struct BatchOptions {
+  std::vector<std::string> inputs, merge;
+  std::string out, shard;
+  int threads = 0;
+  DiskPipelineOptions pipeline;
+};
+
+std::pair<int, int> ParseShard(const std::string& text) {
+  int k = 0, n = 0;
+  char slash = 0;
+  std::istringstream in(text);
+  if (!(in >> k >> slash >> n) || slash != '/' || n < 1 || k < 1 || k > n || !in.eof())
+    throw InputError("--shard: expected K/N with 1 <= K <= N, got \"" + text + "\"");
+  return {k, n};
+}
+
+int RunBatch(const BatchOptions& o) {
+  if (o.out.empty()) throw InputError("--out DIR is required");
+  fs::create_directories(o.out);
+  if (!o.merge.empty()) {
+    std::vector<fs::path> dirs(o.merge.begin(), o.merge.end());
+    WriteSummary(dirs, o.out);
+    std::cout << "merged " << dirs.size() << " folders into " << (fs::path(o.out) / "summary.csv").string() << "\n";
+    return 0;
+  }
+  std::vector<BatchImage> images = CollectImages(o.inputs);
+  if (!o.shard.empty()) {  // a deterministic share: every N-th image of the sorted list
+    const auto [k, n] = ParseShard(o.shard);
+    std::vector<BatchImage> mine;
+    for (std::size_t i = 0; i < images.size(); ++i)
+      if (static_cast<int>(i % static_cast<std::size_t>(n)) == k - 1) mine.push_back(images[i]);
+    images = std::move(mine);
+  }
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::atomic<std::size_t> next{0};
+  std::mutex lock;
+  std::vector<Outcome> outcomes;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < images.size();) {
+      const fs::path report = fs::path(o.out) / (images[i].id + ".report.json");
+      const Outcome r = Done(report) ? Outcome{images[i].id, "skipped", "report present", 0.0}
+                                     : ProcessImage(images[i], o.out, o.pipeline);
+      std::lock_guard<std::mutex> g(lock);
+      outcomes.push_back(r);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double rate = static_cast<double>(outcomes.size()) / std::max(elapsed, 1e-3);
+      if (tty) {
+        std::fprintf(stderr, "\r%zu/%zu images, %.2f/s, %.0f s left   ", outcomes.size(), images.size(), rate,
+                     static_cast<double>(images.size() - outcomes.size()) / rate);
+      } else {
+        std::fprintf(stderr, "%s %s %.2f s%s%s\n", r.id.c_str(), r.status.c_str(), r.seconds,
+                     r.reason.empty() ? "" : ": ", r.reason.substr(0, r.reason.find('\n')).c_str());
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (tty) std::fprintf(stderr, "\n");
+  WriteSummary({fs::path(o.out)}, o.out);
+  int failed = 0, implausible = 0, skipped = 0;
+  for (const auto& r : outcomes)
+    failed += r.status == "failed", implausible += r.status == "implausible", skipped += r.status == "skipped";
+  std::cout << images.size() << " images: " << images.size() - failed - implausible - skipped << " done, " << skipped
+            << " already done, " << implausible << " implausible, " << failed << " failed; summary in "
+            << (fs::path(o.out) / "summary.csv").string() << "\n";
+  return failed + implausible > 0 ? 3 : 0;
+}
+
+}  // namespace
+
+Command RegisterBatch(CLI::App& app) {
+  auto o = std::make_shared<BatchOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "batch", "Geo-reference many images (files, folders or manifests): a report each and one summary");
+  sub->add_option("inputs", o->inputs,
+                  "Image files (HRIT segments are grouped by name), folders of them, or manifests (one image per "
+                  "line: its files)");
+  sub->add_option("--out", o->out, "Folder for the reports, summary.csv and summary.json")->required();
+  sub->add_option("--threads", o->threads, "Images processed at once (default: all cores)")->check(CLI::Range(1, 256));
+  sub->add_option("--shard", o->shard, "K/N: the K-th of N deterministic shares of the inputs");
+  sub->add_option("--merge", o->merge, "Join the summaries of these output folders into --out instead")
+      ->expected(1, -1);
+  return {sub, [o] {
+            if (o->inputs.empty() && o->merge.empty()) throw InputError("limbus batch: give inputs or --merge DIR...");
+            return RunBatch(*o);
+          }};
+}
+
+}  // namespace limbus::app
