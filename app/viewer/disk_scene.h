@@ -1,7 +1,8 @@
 // The disk-result scene: the image in grey (window/level from its histogram),
 // the fitted and the reference ellipse, both centres and the magnified
 // correction vector, edge points coloured by the rule that kept or rejected
-// them, a legend and a text panel. Built from plain data (a report and its
+// them, a legend and a text panel (each placed by viewer/layout.h in its own
+// viewport when shown). Built from plain data (a report and its
 // points), so tests can check the scene's geometry without a display.
 //
 // World coordinates: column m at x = m, line n at y = -n, so the image shows
@@ -60,9 +61,10 @@ struct DiskScene {
   // Plugin overlays, by overlay name: on the full view only (at the insets'
   // pixel scale they would hide what the insets are for).
   std::map<std::string, vtkSmartPointer<vtkActor>> overlay_actors;
-  // Magnified views of the limb where sub-pixel differences show: the top,
-  // right, bottom and left of the fitted ellipse and the kept point with the
-  // largest residual (pixel coordinates).
+  // Magnified views of the limb where sub-pixel differences show: four kept
+  // points spread along the arc the points cover, labelled by position angle
+  // (viewer/layout.h SpreadInsets), and the kept point with the largest
+  // residual (pixel coordinates).
   struct Inset {
     std::string label;
     Eigen::Vector2d centre_px;
