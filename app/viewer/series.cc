@@ -143,7 +143,8 @@ SeriesInput SeriesFromReports(const std::vector<std::string>& paths) {
     }
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator(path))
-      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+      if (e.is_regular_file() && e.path().extension() == ".json" && e.path().filename() != "summary.json")
+        files.push_back(e.path());  // a limbus batch folder's summary is not a report
     std::sort(files.begin(), files.end());
     for (const auto& f : files) AddReport(f, &out);
   }

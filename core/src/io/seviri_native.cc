@@ -91,9 +91,14 @@ int IntField(const std::map<std::string, std::string>& h, const std::string& nam
   return v;
 }
 
+// The header's size: with or without the ASCII archive header.
+std::size_t HeaderBytes(bool archive) {
+  return (archive ? kMainHeaderBytes + kSecondaryHeaderBytes : 0) + kPacketBytes + kDataHeaderBytes;
+}
+
 Layout ReadLayout(const std::vector<unsigned char>& head, bool archive, const std::string& source) {
   Layout l;
-  l.header_bytes = (archive ? kMainHeaderBytes + kSecondaryHeaderBytes : 0) + kPacketBytes + kDataHeaderBytes;
+  l.header_bytes = HeaderBytes(archive);
   if (!archive) return l;
   const auto h = ProductHeader(head, kMainHeaderBytes, kSecondaryHeaderBytes);
   const auto bands = h.find("SelectedBandIDs");
@@ -217,8 +222,7 @@ ImageInput Read(NativeBytes& in, const std::string& channel) {
   const std::string source = in.source();
   const auto first = in.Read(0, sizeof kArchiveStart - 1, "the first bytes");
   const bool archive = LooksLikeSeviriNative(first.data(), first.size());
-  const std::size_t header_bytes =
-      (archive ? kMainHeaderBytes + kSecondaryHeaderBytes : 0) + kPacketBytes + kDataHeaderBytes;
+  const std::size_t header_bytes = HeaderBytes(archive);
   const auto head = in.Read(0, header_bytes, "the header");
   const Layout l = ReadLayout(head, archive, source);
   const std::size_t data_header = header_bytes - kDataHeaderBytes;
