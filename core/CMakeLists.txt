@@ -31,6 +31,7 @@ add_library(limbus_core SHARED
   src/io/metadata.cc
   src/io/output_files.cc
   src/io/target_observations.cc
+  src/simulation/disk_series.cc
   src/simulation/disk_simulator.cc
   src/simulation/target_simulation.cc
   src/version.cc

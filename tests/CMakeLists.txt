@@ -32,6 +32,14 @@ if(LIMBUS_BUILD_APP)
   target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
   gtest_discover_tests(limbus_cli_tests DISCOVERY_MODE PRE_TEST)
+
+  # A simulated day through a single-node Slurm the test starts and stops, and
+  # through GNU parallel: the merged summaries equal one process's. Skipped
+  # (exit 77) where slurm-wlm, munge or parallel are not installed.
+  add_test(NAME batch.slurm_array_and_parallel_day
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch/slurm_day_test.sh $<TARGET_FILE:limbus> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm_day)
+  set_tests_properties(batch.slurm_array_and_parallel_day PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 # The installed package works for a project outside this tree. Not under the

@@ -1,5 +1,6 @@
 // The limbus program as a user runs it: exit status and what it prints.
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -401,8 +402,125 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
   }
   EXPECT_EQ(seen.size(), 5u);  // 2 reports and 3 failure notes: every image once
   const RunResult merged = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "merged").string());
-  ASSERT_EQ(merged.exit_status, 0) << merged.output;
+  ASSERT_EQ(merged.exit_status, 3) << merged.output;  // as the single run: some images failed
   EXPECT_EQ(FileText(dir / "merged" / "summary.csv"), summary);
+  // A merge of an incomplete set of shards is refused, naming what is missing.
+  const RunResult two = RunLimbus("batch --merge " + (dir / "shard1").string() + " " + (dir / "shard3").string() +
+                                  " --out " + (dir / "bad").string());
+  EXPECT_EQ(two.exit_status, 2) << two.output;
+  EXPECT_NE(two.output.find("shard 2/3 is missing"), std::string::npos) << two.output;
+  std::filesystem::remove(dir / "shard2" / "summary.json");  // as a shard killed before it finished
+  const RunResult killed = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "bad").string());
+  EXPECT_EQ(killed.exit_status, 2) << killed.output;
+  EXPECT_NE(killed.output.find("shard2: no summary.json"), std::string::npos) << killed.output;
+}
+
+namespace {
+
+// Each image's truth (its .truth.json's corrections) beside the batch
+// summary's value, sigma and status: the normalised errors of the estimated ones.
+struct DayScore {
+  std::map<std::string, std::vector<double>> z;  // per correction name
+  int done = 0, failed = 0;
+  std::vector<std::string> reasons;
+};
+
+DayScore ScoreDay(const std::filesystem::path& day, const std::filesystem::path& out) {
+  DayScore score;
+  const auto summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  for (const auto& im : summary["images"]) {
+    if (im["status"] != "ok") {
+      ++score.failed;
+      score.reasons.push_back(im["reason"].get<std::string>());
+      continue;
+    }
+    ++score.done;
+    const std::string id = im["id"].get<std::string>();  // day-NNN.png
+    const auto truth = nlohmann::json::parse(std::ifstream(day / (id.substr(0, id.size() - 4) + ".truth.json")));
+    for (const char* name : {"pitch_arcsec", "roll_arcsec", "yaw_arcsec", "altitude_m", "scale_epsilon"}) {
+      if (im[name]["status"] != "estimated") continue;
+      const double err = im[name]["value"].get<double>() - truth["corrections"][name].get<double>();
+      score.z[name].push_back(err / im[name]["sigma"].get<double>());
+    }
+  }
+  return score;
+}
+
+double RmsOf(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+}  // namespace
+
+// A simulated infrared day (12 images 2 h apart at half SEVIRI resolution)
+// with a drift of every correction: each estimated correction against its
+// image's truth and the day's epsilon mean against the truth's mean.
+// Bounds: no estimate more than 5 of its sigmas off (a confident wrong number),
+// the RMS normalised error under 2 (a sigma understated by half would show),
+// the daily mean within 3 of its sigmas. Figures in the README (Batch).
+TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_day_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string scenario = (dir / "day.json").string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(scenario) << R"({"format": "limbus-disk-scenario", "version": 1,
+ "metadata": {"format": "limbus-image-metadata", "version": 1,
+   "image": {"width_px": 1856, "height_px": 1856, "band": "infrared", "utc": "2024-03-20T00:00:00Z"},
+   "sensor": {"model": "cgms_geos", "sweep": "y", "coff": 928, "loff": 928, "cfac": -6821168.5, "lfac": -6821168.5},
+   "satellite": {"subsatellite_lon_deg": 0.0, "distance_m": 42164000.0}},
+ "truth": {"roll_arcsec": 40.0, "pitch_arcsec": -30.0, "yaw_arcsec": 100.0, "distance_error_m": 2000.0},
+ "scene": {"space_level": 0.01, "disk_level": 0.8, "limb_darkening": 0.35},
+ "noise": {"additive_sigma": 0.01, "multiplicative_sigma": 0.02},
+ "render": {"bits": 16, "supersampling": 4, "psf_sigma_px": 0.5}})";
+  const RunResult sim = RunLimbus("simulate-day --scenario " + scenario + " --out " + (dir / "day").string() +
+                                  " --images 12 --interval-min 120 --pitch-drift 2 --roll-drift -1.5 --yaw-drift 5 "
+                                  "--altitude-drift 100 --epsilon-drift 2e-6");
+  ASSERT_EQ(sim.exit_status, 0) << sim.output;
+  const RunResult run = RunLimbus("batch " + (dir / "day").string() + " --out " + (dir / "out").string());
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const DayScore score = ScoreDay(dir / "day", dir / "out");
+  EXPECT_EQ(score.done, 12);
+  for (const char* name : {"pitch_arcsec", "roll_arcsec", "yaw_arcsec", "altitude_m", "scale_epsilon"}) {
+    const auto& z = score.z.at(name);
+    EXPECT_EQ(z.size(), 12u) << name << " not estimated on every image of a full disk";
+    for (double v : z) EXPECT_LT(std::abs(v), 5.0) << name;
+    EXPECT_LT(RmsOf(z), 2.0) << name;
+  }
+  // The day's epsilon: the summary's inverse-variance mean against the truth's mean.
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"));
+  double truth_mean = 0;
+  for (int k = 0; k < 12; ++k) truth_mean += 1.0 + 2e-6 * 2.0 * k;
+  truth_mean /= 12;
+  const auto& eps = summary["means"]["scale_epsilon"];
+  EXPECT_EQ(eps["n"].get<int>(), 12);
+  EXPECT_LT(std::abs(eps["weighted_mean"].get<double>() - truth_mean), 3.0 * eps["sigma"].get<double>());
+}
+
+// The visible day of the Slurm test (tests/batch/slurm_day_test.sh) scored:
+// lit to 92 % unlit, the noon image refused (the Sun behind the satellite
+// lights the whole limb at grazing incidence), pitch and roll never a
+// confident wrong number.
+TEST(Cli, AVisibleDayFromLitToUnlitFailsOnlyWhereTheLimbIsUnusable) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_vday_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto scenario = test::SourceDir() / "tests" / "data" / "scenarios" / "day_visible_464.json";
+  const RunResult sim = RunLimbus("simulate-day --scenario " + scenario.string() + " --out " + (dir / "day").string() +
+                                  " --images 24 --interval-min 40 --start 2024-03-20T06:00:00Z --pitch-drift 2");
+  ASSERT_EQ(sim.exit_status, 0) << sim.output;
+  const auto truth_csv = FileText(dir / "day" / "truth.csv");
+  EXPECT_NE(truth_csv.find("day-024,2024-03-20T21:20:00Z"), std::string::npos) << truth_csv;
+  const RunResult run = RunLimbus("batch " + (dir / "day").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(run.exit_status, 3) << run.output;
+  const DayScore score = ScoreDay(dir / "day", dir / "out");
+  EXPECT_EQ(score.done, 23);
+  ASSERT_EQ(score.failed, 1);
+  EXPECT_NE(score.reasons[0].find("grazing incidence"), std::string::npos) << score.reasons[0];
+  for (const char* name : {"pitch_arcsec", "roll_arcsec"}) {
+    EXPECT_EQ(score.z.at(name).size(), 23u) << name;
+    for (double v : score.z.at(name)) EXPECT_LT(std::abs(v), 5.0) << name;
+  }
 }
 
 // Killed part way (SIGKILL: no clean-up runs), a batch leaves only complete

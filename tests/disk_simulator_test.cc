@@ -12,6 +12,7 @@
 
 #include "limbus/conventions.h"
 #include "limbus/geometry/sun.h"
+#include "limbus/simulation/disk_series.h"
 #include "small_scenarios.h"
 #include "test_util.h"
 
@@ -290,6 +291,35 @@ TEST(DiskScenario, BadFilesNameTheField) {
       for (const auto& p : c.parts) EXPECT_NE(msg.find(p), std::string::npos) << msg;
     }
   }
+}
+
+// A day series: image k at start + k interval, its true state the base's
+// plus drift x hours, its own seed; bad counts and intervals named.
+TEST(DaySeries, DriftsTheTrueStateAndMovesTheImageTime) {
+  DiskScenario base = LoadDiskScenario(LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json");
+  DaySeriesOptions o;
+  o.images = 5;
+  o.interval_s = 1800.0;
+  o.drift.pitch_arcsec_per_h = 4.0;
+  o.drift.scale_epsilon_per_h = 1e-6;
+  o.drift.distance_m_per_h = -200.0;
+  const auto day = DaySeries(base, o);
+  ASSERT_EQ(day.size(), 5u);
+  for (int k = 0; k < 5; ++k) {
+    const auto& s = day[static_cast<size_t>(k)];
+    EXPECT_DOUBLE_EQ(s.nominal.utc.UnixSeconds(), base.nominal.utc.UnixSeconds() + 1800.0 * k);
+    EXPECT_NEAR(ArcsecFromRad(s.truth.attitude_error.pitch_rad),
+                ArcsecFromRad(base.truth.attitude_error.pitch_rad) + 2.0 * k, 1e-9);
+    EXPECT_EQ(s.truth.attitude_error.roll_rad, base.truth.attitude_error.roll_rad);
+    EXPECT_NEAR(s.truth.scale_epsilon, 1.0 + 0.5e-6 * k, 1e-15);
+    EXPECT_NEAR(s.truth.distance_error_m, base.truth.distance_error_m - 100.0 * k, 1e-9);
+    EXPECT_EQ(s.seed, base.seed + static_cast<std::uint64_t>(k));
+  }
+  o.images = 0;
+  EXPECT_THROW(DaySeries(base, o), ScenarioError);
+  o.images = 3;
+  o.interval_s = 0.0;
+  EXPECT_THROW(DaySeries(base, o), ScenarioError);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -191,7 +192,22 @@ std::string CsvField(std::string s) {
 }
 
 // summary.csv and summary.json from every report and failure note in the folders.
-void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
+// The report's stage times (its "time_ms" block), null when it has none.
+nlohmann::ordered_json StageTimes(const std::string& report) {
+  const auto j = nlohmann::ordered_json::parse(ReadTextFile(report, "report"), nullptr, false);
+  return !j.is_discarded() && j.is_object() && j.contains("time_ms") ? j["time_ms"] : nlohmann::ordered_json();
+}
+
+// A shard's record in its summary.json: which share it is and how many images
+// that share holds, so that a merge can tell a complete set of shards.
+struct ShardRecord {
+  int k = 0, n = 0;
+  std::size_t images = 0;
+};
+
+// Returns the number of failed images.
+std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir,
+                         const std::optional<ShardRecord>& shard = std::nullopt) {
   std::vector<std::string> reports;
   std::vector<std::pair<std::string, std::string>> failures;
   for (const auto& d : dirs)
@@ -205,7 +221,7 @@ void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
             [](const auto& a, const auto& b) { return fs::path(a).filename() < fs::path(b).filename(); });
   std::sort(failures.begin(), failures.end());
   std::ostringstream csv;
-  csv << std::setprecision(10) << "id,image_utc,status,quality";
+  csv << std::setprecision(10) << "id,image_utc,status,quality,source_format,edge,coverage_deg,points_kept";
   for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n;
   csv << "\n";
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
@@ -215,8 +231,16 @@ void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
     const std::string short_id = id.substr(0, id.size() - 12);
     const DiskReportSummary s = ParseDiskReport(ReadTextFile(p.report, "report"), p.report);
     const std::string utc = UtcTime::FromUnixSeconds(p.unix_s).ToIso8601();
-    csv << CsvField(short_id) << "," << utc << ",ok," << (s.quality_ok ? "ok" : "implausible");
-    nlohmann::ordered_json j = {{"id", short_id}, {"image_utc", utc}, {"status", "ok"}, {"quality_ok", s.quality_ok}};
+    csv << CsvField(short_id) << "," << utc << ",ok," << (s.quality_ok ? "ok" : "implausible") << ","
+        << CsvField(s.source_format) << "," << s.edge << "," << s.coverage_deg << "," << s.points_kept;
+    nlohmann::ordered_json j = {{"id", short_id},
+                                {"image_utc", utc},
+                                {"status", "ok"},
+                                {"quality_ok", s.quality_ok},
+                                {"source_format", s.source_format},
+                                {"edge", s.edge},
+                                {"coverage_deg", s.coverage_deg},
+                                {"points_kept", s.points_kept}};
     for (std::size_t k = 0; k < 6; ++k) {
       csv << "," << p.value[k] << "," << p.sigma[k] << "," << p.status[k];
       j[kCorrectionNames[k]] = {{"value", p.value[k]}, {"sigma", p.sigma[k]}, {"status", p.status[k]}};
@@ -224,10 +248,11 @@ void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
     csv << "\n";
     j["quality_errors"] = s.quality_errors;
     j["quality_warnings"] = s.quality_warnings;
+    j["timing_ms"] = StageTimes(p.report);  // in summary.json only: a rerun's times differ, its numbers do not
     images.push_back(j);
   }
   for (const auto& [id, reason] : failures) {
-    csv << CsvField(id) << ",,failed," << CsvField(reason.substr(0, reason.find('\n'))) << "\n";
+    csv << CsvField(id) << ",,failed," << CsvField(reason.substr(0, reason.find('\n'))) << ",,,,\n";
     images.push_back({{"id", id}, {"status", "failed"}, {"reason", reason.substr(0, reason.find('\n'))}});
   }
   nlohmann::ordered_json means;
@@ -238,10 +263,55 @@ void WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir) {
   nlohmann::ordered_json summary = {
       {"format", "limbus-batch-summary"}, {"version", 1},  {"images", images}, {"reports", series.points.size()},
       {"failed", failures.size()},        {"means", means}};
+  if (shard) summary["shard"] = {{"k", shard->k}, {"n", shard->n}, {"images", shard->images}};
   OutputFiles outputs({{"summary.csv", out_dir / "summary.csv"}, {"summary.json", out_dir / "summary.json"}}, {});
   outputs.WriteText(out_dir / "summary.csv", csv.str(), "summary");
   outputs.WriteText(out_dir / "summary.json", summary.dump(2) + "\n", "summary");
   outputs.Commit();
+  return failures.size();
+}
+
+// Folders of one sharded run (each summary.json with a shard record) must be
+// all N shards, each once and complete; InputError naming the folder otherwise.
+// Folders without shard records (plain runs) are merged as they are.
+void CheckShards(const std::vector<fs::path>& dirs) {
+  std::map<int, fs::path> seen;
+  int n = 0;
+  bool any_plain = false;
+  for (const auto& d : dirs) {
+    const fs::path summary = d / "summary.json";
+    if (!fs::exists(summary)) {
+      throw InputError(d.string() +
+                       ": no summary.json: the run into this folder did not finish (run it again, it "
+                       "resumes)");
+    }
+    const auto j = nlohmann::json::parse(ReadTextFile(summary.string(), "summary"), nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw InputError(summary.string() + ": not a limbus batch summary");
+    if (!j.contains("shard")) {
+      any_plain = true;
+      continue;
+    }
+    const auto& sh = j["shard"];
+    const int k = sh.value("k", 0), dn = sh.value("n", 0);
+    const std::size_t want = sh.value("images", std::size_t{0});
+    const std::size_t have = j.value("reports", std::size_t{0}) + j.value("failed", std::size_t{0});
+    if (n != 0 && dn != n)
+      throw InputError(summary.string() + ": field 'shard.n': " + std::to_string(dn) + " shares where " +
+                       seen.begin()->second.string() + " has " + std::to_string(n));
+    n = dn;
+    if (seen.count(k))
+      throw InputError(d.string() + ": shard " + std::to_string(k) + "/" + std::to_string(n) + " is also in " +
+                       seen[k].string());
+    seen[k] = d;
+    if (have < want)
+      throw InputError(d.string() + ": shard " + std::to_string(k) + "/" + std::to_string(n) + " has " +
+                       std::to_string(have) + " of its " + std::to_string(want) + " images (run it again)");
+  }
+  if (n == 0) return;
+  if (any_plain) throw InputError("--merge: some folders are shards of a run and some are not");
+  for (int k = 1; k <= n; ++k)
+    if (!seen.count(k))
+      throw InputError("--merge: shard " + std::to_string(k) + "/" + std::to_string(n) + " is missing");
 }
 
 struct BatchOptions {
@@ -265,17 +335,21 @@ int RunBatch(const BatchOptions& o) {
   fs::create_directories(o.out);
   if (!o.merge.empty()) {
     std::vector<fs::path> dirs(o.merge.begin(), o.merge.end());
-    WriteSummary(dirs, o.out);
-    std::cout << "merged " << dirs.size() << " folders into " << (fs::path(o.out) / "summary.csv").string() << "\n";
-    return 0;
+    CheckShards(dirs);
+    const std::size_t failed = WriteSummary(dirs, o.out);
+    std::cout << "merged " << dirs.size() << " folders into " << (fs::path(o.out) / "summary.csv").string() << ", "
+              << failed << " failed images\n";
+    return failed > 0 ? 3 : 0;
   }
   std::vector<BatchImage> images = CollectImages(o.inputs);
+  std::optional<ShardRecord> shard;
   if (!o.shard.empty()) {  // a deterministic share: every N-th image of the sorted list
     const auto [k, n] = ParseShard(o.shard);
     std::vector<BatchImage> mine;
     for (std::size_t i = 0; i < images.size(); ++i)
       if (static_cast<int>(i % static_cast<std::size_t>(n)) == k - 1) mine.push_back(images[i]);
     images = std::move(mine);
+    shard = ShardRecord{k, n, images.size()};
   }
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   std::atomic<std::size_t> next{0};
@@ -305,7 +379,7 @@ int RunBatch(const BatchOptions& o) {
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (tty) std::fprintf(stderr, "\n");
-  WriteSummary({fs::path(o.out)}, o.out);
+  WriteSummary({fs::path(o.out)}, o.out, shard);
   int failed = 0, implausible = 0, skipped = 0;
   for (const auto& r : outcomes)
     failed += r.status == "failed", implausible += r.status == "implausible", skipped += r.status == "skipped";

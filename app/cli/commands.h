@@ -32,6 +32,7 @@ struct Command {
 
 Command RegisterGeo(CLI::App& app);
 Command RegisterSimulateDisk(CLI::App& app);
+Command RegisterSimulateDay(CLI::App& app);
 Command RegisterDisk(CLI::App& app);
 Command RegisterView(CLI::App& app);
 Command RegisterTargets(CLI::App& app);

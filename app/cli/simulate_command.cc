@@ -1,5 +1,7 @@
-// `limbus simulate-disk`: render a synthetic full-disk image with known truth.
+// `limbus simulate-disk`: render a synthetic full-disk image with known truth;
+// `limbus simulate-day`: a series of them with a slow drift and the Sun moving.
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -9,6 +11,7 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/io/output_files.h"
+#include "limbus/simulation/disk_series.h"
 #include "limbus/simulation/disk_simulator.h"
 
 namespace limbus::app {
@@ -87,7 +90,89 @@ int RunSimulate(const SimulateOptions& o) {
   return 0;
 }
 
+struct SimulateDayOptions {
+  std::string scenario, out, start;
+  int images = 24;
+  double interval_min = 60.0;
+  DayDrift drift;
+};
+
+// DIR/day-NNN.png with its .meta.json and .truth.json, and DIR/truth.csv:
+// each image's time and the corrections the pipeline should report.
+int RunSimulateDay(const SimulateDayOptions& o) {
+  namespace fs = std::filesystem;
+  const DiskScenario base = LoadDiskScenario(o.scenario);
+  DaySeriesOptions d;
+  d.images = o.images;
+  d.interval_s = 60.0 * o.interval_min;
+  d.drift = o.drift;
+  if (!o.start.empty()) {
+    try {
+      d.start = UtcTime::Parse(o.start);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--start: ") + e.what());
+    }
+  }
+  const std::vector<DiskScenario> day = DaySeries(base, d);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (!fs::is_directory(o.out)) throw InputError(o.out + ": cannot create the output folder (--out)");
+  std::ostringstream csv;
+  csv << std::setprecision(12)
+      << "id,image_utc,pitch_arcsec,roll_arcsec,yaw_arcsec,altitude_m,scale_epsilon,lit_share\n";
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < day.size(); ++k) {
+    std::ostringstream id;
+    id << "day-" << std::setw(3) << std::setfill('0') << k + 1;
+    const fs::path stem = fs::path(o.out) / id.str();
+    const std::string image = stem.string() + ".png", meta = stem.string() + ".meta.json",
+                      truth = stem.string() + ".truth.json";
+    const SimulatedDisk sim = SimulateDisk(day[k]);
+    OutputFiles outputs({{"image", image}, {"metadata", meta}, {"truth", truth}}, {{"--scenario", o.scenario}});
+    WriteImage(sim.image, outputs.Staging(image));
+    outputs.WriteText(meta, ImageMetadataToJson(sim.metadata), "metadata file");
+    outputs.WriteText(truth, sim.truth.ToJson(), "truth file");
+    outputs.Commit();
+    const DiskTruth& t = sim.truth;
+    csv << id.str() << "," << sim.metadata.utc.ToIso8601() << "," << t.pitch_arcsec << "," << t.roll_arcsec << ","
+        << t.yaw_arcsec << "," << t.altitude_m << "," << t.scale_epsilon << "," << t.lit_share << "\n";
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cerr << "simulate-day: " << k + 1 << " / " << day.size() << " " << sim.metadata.utc.ToIso8601() << " lit "
+              << std::fixed << std::setprecision(2) << t.lit_share << ", " << std::setprecision(1) << s << " s\n"
+              << std::defaultfloat;
+  }
+  const std::string truth_csv = (fs::path(o.out) / "truth.csv").string();
+  OutputFiles table({{"truth.csv", truth_csv}}, {{"--scenario", o.scenario}});
+  table.WriteText(truth_csv, csv.str(), "truth table");
+  table.Commit();
+  std::cout << "wrote " << day.size() << " images with their metadata and truth, and " << truth_csv << "\n";
+  return 0;
+}
+
 }  // namespace
+
+Command RegisterSimulateDay(CLI::App& app) {
+  auto o = std::make_shared<SimulateDayOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate-day",
+      "Render a series of disks (a simulated day) with a slow drift and the Sun moving, truth per image");
+  sub->add_option("--scenario", o->scenario, "Scenario JSON (resources/scenarios/)")->required();
+  sub->add_option("--out", o->out, "Folder for day-NNN.png, .meta.json, .truth.json and truth.csv")->required();
+  sub->add_option("--images", o->images, "Number of images")->check(CLI::Range(1, 1000));
+  sub->add_option("--interval-min", o->interval_min, "Minutes between image times")->check(CLI::Range(0.01, 1440.0));
+  sub->add_option("--start", o->start, "The first image's time (default: the scenario's), e.g. 2024-03-20T00:00:00Z");
+  sub->add_option("--pitch-drift", o->drift.pitch_arcsec_per_h, "Pitch drift, arcsec per hour")
+      ->check(CLI::Range(-3600.0, 3600.0));
+  sub->add_option("--roll-drift", o->drift.roll_arcsec_per_h, "Roll drift, arcsec per hour")
+      ->check(CLI::Range(-3600.0, 3600.0));
+  sub->add_option("--yaw-drift", o->drift.yaw_arcsec_per_h, "Yaw drift, arcsec per hour")
+      ->check(CLI::Range(-3600.0, 3600.0));
+  sub->add_option("--altitude-drift", o->drift.distance_m_per_h, "Distance error drift, m per hour")
+      ->check(CLI::Range(-1e5, 1e5));
+  sub->add_option("--epsilon-drift", o->drift.scale_epsilon_per_h, "Scan scale epsilon drift, per hour")
+      ->check(CLI::Range(-1e-3, 1e-3));
+  return {sub, [o] { return RunSimulateDay(*o); }};
+}
 
 Command RegisterSimulateDisk(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();

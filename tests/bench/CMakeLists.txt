@@ -20,3 +20,12 @@ target_compile_definitions(limbus_bench_readers PRIVATE LIMBUS_SOURCE_DIR="${PRO
 target_include_directories(limbus_bench_readers PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(limbus_bench_readers PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} PkgConfig::NETCDF
                       limbus_warnings)
+
+if(LIMBUS_BUILD_APP)
+  # limbus batch end to end on a simulated day, 1 and 2 threads (a program; minutes the first time).
+  add_executable(limbus_bench_batch batch_throughput.cc)
+  target_compile_definitions(limbus_bench_batch PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             LIMBUS_EXE="$<TARGET_FILE:limbus>")
+  target_link_libraries(limbus_bench_batch PRIVATE limbus_warnings)
+  add_dependencies(limbus_bench_batch limbus)
+endif()

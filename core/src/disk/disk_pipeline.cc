@@ -150,7 +150,13 @@ void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
         << " found (need " << o.min_points << "); is the disk in the frame and lit?";
     if (report->twilight_points > 0)
       msg << " " << report->twilight_points << " points lie on a twilight limb (the Sun more than "
-          << DegFromRad(o.max_limb_solar_zenith_rad) << " deg from the zenith there): night";
+          << DegFromRad(o.max_limb_solar_zenith_rad)
+          << " deg from the zenith there): "
+          // A lit disk with no usable limb: the Sun stands behind the satellite
+          // (near local noon below it), so every limb point is lit at grazing incidence.
+          << (report->segmentation.lit_share_model > 0.5
+                  ? "the Sun is behind the satellite and lights the whole limb at grazing incidence"
+                  : "night");
     throw DiskPipelineError(msg.str());
   }
 }

@@ -1,0 +1,107 @@
+// Throughput of `limbus batch` on a simulated day, with 1 and 2 threads in the
+// same run (a benchmark program, not a test: the figures go to the README).
+//
+//   build/tests/bench/limbus_bench_batch [--images N] [--scenario S.json]
+//       [--repetitions R] [--work DIR] [--threads 1,2]
+//
+// Simulates the day once into WORK/day (kept: a second run reuses it), then
+// for each thread count runs `limbus batch WORK/day --out WORK/out-T` R times
+// from an empty output folder and reports the median wall time, images per
+// second, and the ratio to one thread. End to end: reading the PNG and its
+// sidecar, the method, the report written. Default: 24 SEVIRI-like 3712 x
+// 3712 16-bit infrared images (resources/scenarios/seviri_ir_scenario.json).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int Run(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<int> ParseThreads(const std::string& text) {
+  std::vector<int> out;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(std::stoi(item));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int images = 24, repetitions = 3;
+  std::string scenario = LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json";
+  fs::path work = fs::temp_directory_path() / "limbus_bench_batch";
+  std::vector<int> threads = {1, 2};
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--images") {
+      images = std::stoi(value);
+    } else if (flag == "--scenario") {
+      scenario = value;
+    } else if (flag == "--repetitions") {
+      repetitions = std::stoi(value);
+    } else if (flag == "--work") {
+      work = value;
+    } else if (flag == "--threads") {
+      threads = ParseThreads(value);
+    } else {
+      std::cerr << "unknown option " << flag << "\n";
+      return 2;
+    }
+  }
+  if (images < 1 || repetitions < 1 || threads.empty()) {
+    std::cerr << "--images, --repetitions: >= 1; --threads: a list such as 1,2\n";
+    return 2;
+  }
+  const fs::path day = work / ("day-" + std::to_string(images));
+  if (!fs::exists(day / "truth.csv")) {
+    std::cerr << "simulating " << images << " images into " << day << " (once)\n";
+    const std::string cmd = std::string(LIMBUS_EXE) + " simulate-day --scenario " + scenario + " --out " +
+                            day.string() + " --images " + std::to_string(images) +
+                            " --interval-min 60 --pitch-drift 2 --roll-drift -1.5 --yaw-drift 5 --epsilon-drift "
+                            "2e-6 2>/dev/null >/dev/null";
+    if (Run(cmd) != 0) {
+      std::cerr << "simulate-day failed: " << cmd << "\n";
+      return 1;
+    }
+  }
+  std::uintmax_t bytes = 0;
+  for (const auto& e : fs::directory_iterator(day))
+    if (e.path().extension() == ".png") bytes += e.file_size();
+  std::printf("limbus batch on %d images (%.0f MB of PNG), median of %d runs\n", images, bytes / 1e6, repetitions);
+  std::printf("%8s %10s %10s %10s\n", "threads", "wall_s", "images/s", "speed-up");
+  double one = 0.0;
+  for (int t : threads) {
+    std::vector<double> wall;
+    for (int r = 0; r < repetitions; ++r) {
+      const fs::path out = work / ("out-" + std::to_string(t));
+      fs::remove_all(out);
+      const auto start = std::chrono::steady_clock::now();
+      const int status = Run(std::string(LIMBUS_EXE) + " batch " + day.string() + " --out " + out.string() +
+                             " --threads " + std::to_string(t) + " >/dev/null 2>&1");
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      if (status != 0 && status != 3) {
+        std::cerr << "limbus batch exited " << status << "\n";
+        return 1;
+      }
+    }
+    std::sort(wall.begin(), wall.end());
+    const double median = wall[wall.size() / 2];
+    if (one == 0.0) one = median;
+    std::printf("%8d %10.3f %10.2f %10.2f\n", t, median, images / median, one / median);
+  }
+  return 0;
+}
