@@ -1,7 +1,11 @@
 // Speed of the disk pipeline on a SEVIRI-size 16-bit image already decoded,
 // on one core, per stage, beside OpenCV's pixel-level threshold +
-// findContours + fitEllipse on the same image (the ratio is the figure).
+// findContours + fitEllipse on the same image (the ratio is the figure:
+// BM_DiskPipeline_Default / BM_OpenCvPeer in --benchmark_format=json).
 //   build/tests/bench/limbus_bench_pipeline --benchmark_repetitions=5
+#include <map>
+#include <string>
+
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,10 +24,8 @@ const limbus::SimulatedDisk& Image() {
   return sim;
 }
 
-void BM_LimbusDiskPipeline(benchmark::State& state) {
+void RunPipeline(benchmark::State& state, const limbus::DiskPipelineOptions& o, const std::string& label) {
   const auto& sim = Image();
-  limbus::DiskPipelineOptions o;
-  o.edge_mode = static_cast<limbus::EdgeMode>(state.range(0));
   std::map<std::string, double> stage_sum;
   for (auto _ : state) {
     const limbus::DiskReport r = limbus::RunDiskPipeline(sim.image, sim.metadata, o);
@@ -32,14 +34,33 @@ void BM_LimbusDiskPipeline(benchmark::State& state) {
   }
   for (const auto& [stage, ms] : stage_sum)
     state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
-  state.SetLabel(limbus::ToString(o.edge_mode) + " edges, geometric fit");
+  state.SetLabel(label);
 }
-BENCHMARK(BM_LimbusDiskPipeline)
-    ->Arg(static_cast<int>(limbus::EdgeMode::kArea))
-    ->Arg(static_cast<int>(limbus::EdgeMode::kPaper))
-    ->Unit(benchmark::kMillisecond);
 
-void BM_OpenCvThresholdContoursFitEllipse(benchmark::State& state) {
+// The default pipeline: area edges in the limb band, geometric fit, the estimate.
+void BM_DiskPipeline_Default(benchmark::State& state) {
+  RunPipeline(state, limbus::DiskPipelineOptions{}, "default: limb band, area edges, geometric fit");
+}
+BENCHMARK(BM_DiskPipeline_Default)->Unit(benchmark::kMillisecond);
+
+// The same on the full frame (the paper's segmentation): what the band saves.
+void BM_DiskPipeline_FullFrame(benchmark::State& state) {
+  limbus::DiskPipelineOptions o;
+  o.limb_band = false;
+  RunPipeline(state, o, "full frame, area edges, geometric fit");
+}
+BENCHMARK(BM_DiskPipeline_FullFrame)->Unit(benchmark::kMillisecond);
+
+// The paper's edge points (the bilinear surface, 20 points per tetrad).
+void BM_DiskPipeline_PaperEdges(benchmark::State& state) {
+  limbus::DiskPipelineOptions o;
+  o.edge_mode = limbus::EdgeMode::kPaper;
+  RunPipeline(state, o, "limb band, paper edges, geometric fit");
+}
+BENCHMARK(BM_DiskPipeline_PaperEdges)->Unit(benchmark::kMillisecond);
+
+// The pixel-level peer: 8-bit Otsu threshold, findContours, fitEllipse.
+void BM_OpenCvPeer(benchmark::State& state) {
   const auto& sim = Image();
   for (auto _ : state) {
     cv::Mat binary;
@@ -56,7 +77,7 @@ void BM_OpenCvThresholdContoursFitEllipse(benchmark::State& state) {
   }
   state.SetLabel("8-bit Otsu threshold, findContours, fitEllipse (pixel level)");
 }
-BENCHMARK(BM_OpenCvThresholdContoursFitEllipse)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvPeer)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

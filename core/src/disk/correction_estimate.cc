@@ -74,7 +74,7 @@ class LimbCost final : public ceres::CostFunction {
     if (!(std::isfinite(e.semi_major) && std::isfinite(e.semi_minor) && e.semi_minor > 0 && e.centre.allFinite()))
       return false;
     const std::size_t n = points_.size();
-    for (std::size_t i = 0; i < n; ++i) r[i] = SampsonDistance(e, points_[i]) / sigma_pt_;
+    SampsonDistances(e, points_, r, 1.0 / sigma_pt_);
     for (int k = 0; k < 5; ++k)
       r[n + static_cast<std::size_t>(k)] = sigma_[k] > 0 ? (theta[k] - mean_[k]) / sigma_[k] : 0.0;
     return true;

@@ -78,7 +78,7 @@ void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskRep
   // on position angle, and per-sector profiles would add noise with a cos 2phi
   // part that the tilt picks up); per 10 deg in visible bands, where it does.
   if (o.edge_mode == EdgeMode::kArea && o.limb_profile)
-    RefineAreaEdges(edges, ctx.image, seg.labels, eo.centre_px, ctx.meta.band == Band::kVisible ? 36 : 1);
+    RefineAreaEdges(edges, ctx.image, seg, eo.centre_px, ctx.meta.band == Band::kVisible ? 36 : 1);
   report->points = std::move(edges.points);
 }
 
@@ -124,6 +124,18 @@ double PixelSizeAtLimb_m(const PipelineContext& ctx, const ReferenceEllipse& ref
                                     .value_or(Eigen::Vector2d(ctx.meta.width_px / 2.0, ctx.meta.height_px / 2.0));
   const auto q0 = g.AuxFromPixel(probe), q1 = g.AuxFromPixel(probe + Eigen::Vector2d(1, 0));
   return (q0 && q1) ? (*q1 - *q0).norm() : 1.0;
+}
+
+// Half-width of the limb band on the auxiliary plane: what (16) admits (the
+// centre offset R_c and the radius range) plus the atmosphere's margin and
+// 12 px for the edge locator's reach (its profiles look 6 px either side);
+// 0 when the band is off.
+double LimbBandHalfWidth_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
+  const DiskPipelineOptions& o = ctx.options;
+  if (!o.limb_band) return 0.0;
+  const double r_c = ref.S().dot(ctx.p0) * std::tan(o.apriori_pointing_rad);
+  const double size = ref.semi_major_m * o.distance_uncertainty_m / ctx.p0.norm();
+  return r_c + size + o.limb_band_margin_m + 12.0 * PixelSizeAtLimb_m(ctx, ref);
 }
 
 // 1.6: (16), (17), (18), then the counts; DiskPipelineError with too few kept points.
@@ -356,7 +368,8 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
 
   const Segmentation seg =
-      SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent, {o.segmentation_epsilon, o.min_lit_share});
+      SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent,
+                          {o.segmentation_epsilon, o.min_lit_share, LimbBandHalfWidth_m(ctx, report.reference)});
   report.segmentation = seg.summary;
   timer.Mark("segmentation");
   EdgePointStage(ctx, seg, &report);
@@ -406,6 +419,7 @@ void DiskPipelineOptions::Check() const {
   in("fourier_terms", fourier_terms, 1, 20, "");
   in("fourier_passes", fourier_passes, 0, 20, "");
   in("limb_height_m", limb_height_m, 0.0, 200e3, " m");
+  in("limb_band_margin_m", limb_band_margin_m, 0.0, 1e6, " m");
   if (!(segmentation_epsilon >= 0.0 && segmentation_epsilon < 0.5))
     fail("segmentation_epsilon", "a share in [0, 0.5)", segmentation_epsilon);
   in("min_coverage_for_tilt_rad", min_coverage_for_tilt_rad, 0.0, 2 * kPi, " rad");

@@ -32,14 +32,12 @@ Ellipse Unpack(const Vector5d& v) { return {{v[0], v[1]}, v[2], v[3], v[4]}; }
 
 Eigen::VectorXd SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
   Eigen::VectorXd d(static_cast<Eigen::Index>(pts.size()));
-  for (size_t i = 0; i < pts.size(); ++i) d[static_cast<Eigen::Index>(i)] = SampsonDistance(e, pts[i]);
+  SampsonDistances(e, pts, d.data());
   return d;
 }
 
 double RmsResidual(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
-  double sum = 0.0;
-  for (const auto& p : pts) sum += std::pow(SampsonDistance(e, p), 2);
-  return std::sqrt(sum / static_cast<double>(pts.size()));
+  return std::sqrt(SampsonDistances(e, pts).squaredNorm() / static_cast<double>(pts.size()));
 }
 
 // Gauss-Newton covariance of the geometric residuals at `e`, for the free
@@ -252,6 +250,38 @@ struct SampsonResidual {
   Eigen::Vector2d p_;
 };
 
+// Every point's residual in one Ceres block (one block per point costs Ceres
+// more bookkeeping than the residuals): `Residual` is a functor of N
+// parameters for one point, differentiated with Jets point by point.
+template <typename Residual, int N>
+class AllPointsCost final : public ceres::SizedCostFunction<ceres::DYNAMIC, N> {
+ public:
+  explicit AllPointsCost(std::vector<Residual> residuals) : residuals_(std::move(residuals)) {
+    this->set_num_residuals(static_cast<int>(residuals_.size()));
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* x = parameters[0];
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      for (std::size_t i = 0; i < residuals_.size(); ++i)
+        if (!residuals_[i](x, residuals + i)) return false;
+      return true;
+    }
+    using Jet = ceres::Jet<double, N>;
+    Jet xj[N];
+    for (int k = 0; k < N; ++k) xj[k] = Jet(x[k], k);
+    for (std::size_t i = 0; i < residuals_.size(); ++i) {
+      Jet r;
+      if (!residuals_[i](xj, &r)) return false;
+      residuals[i] = r.a;
+      for (int k = 0; k < N; ++k) jacobians[0][i * N + static_cast<std::size_t>(k)] = r.v[k];
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Residual> residuals_;
+};
+
 // Small dense problems (3 or 5 parameters): QR, tight tolerances, one thread.
 bool SolveGeometric(ceres::Problem& problem, std::string* message) {
   ceres::Solver::Options options;
@@ -297,10 +327,9 @@ EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const
   double x[3] = {(start.ellipse.centre.x() - n.mean.x()) * n.scale, (start.ellipse.centre.y() - n.mean.y()) * n.scale,
                  start.ellipse.semi_major * n.scale};
   ceres::Problem problem;
-  for (const auto& q : n.points)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidualKnownRatio, 1, 3>(
-                                 new SampsonResidualKnownRatio(q, o.known_axis_ratio)),
-                             nullptr, x);
+  std::vector<SampsonResidualKnownRatio> residuals;
+  for (const auto& q : n.points) residuals.emplace_back(q, o.known_axis_ratio);
+  problem.AddResidualBlock(new AllPointsCost<SampsonResidualKnownRatio, 3>(std::move(residuals)), nullptr, x);
   if (!SolveGeometric(problem, &fit.message)) return fit;
   const double a = std::abs(x[2]) / n.scale;
   fit.ok = true;
@@ -329,9 +358,8 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   double x[5] = {(e0.centre.x() - n.mean.x()) * n.scale, (e0.centre.y() - n.mean.y()) * n.scale,
                  e0.semi_major * n.scale, e0.semi_minor * n.scale, e0.tilt_rad};
   ceres::Problem problem;
-  for (const auto& q : n.points)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonResidual, 1, 5>(new SampsonResidual(q)), nullptr,
-                             x);
+  std::vector<SampsonResidual> residuals(n.points.begin(), n.points.end());
+  problem.AddResidualBlock(new AllPointsCost<SampsonResidual, 5>(std::move(residuals)), nullptr, x);
   if (!SolveGeometric(problem, &fit.message)) return fit;
   Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()},
             std::abs(x[2]) / n.scale,

@@ -24,8 +24,8 @@ struct LevelCrossing {
 // pair's midpoint along the radius. A limb has the disk inside and space
 // outside along the radius, with contrast; a terminator (night inside) or a
 // dim cusp does not, and is not limb-like.
-void LocalLevels(const cv::Mat& image, const cv::Mat& lab, const Eigen::Vector2d& mid, const Eigen::Vector2d& centre_px,
-                 double min_contrast, LevelCrossing* c) {
+void LocalLevels(const cv::Mat& image, const Segmentation& seg, const Eigen::Vector2d& mid,
+                 const Eigen::Vector2d& centre_px, double min_contrast, LevelCrossing* c) {
   const int w = image.cols, h = image.rows;
   const Eigen::Vector2d u = (mid - centre_px).normalized();
   double in_sum = 0, out_sum = 0;
@@ -35,9 +35,9 @@ void LocalLevels(const cv::Mat& image, const cv::Mat& lab, const Eigen::Vector2d
               nn = static_cast<int>(std::lround(mid.y() - k * u.y()));
     const int mo = static_cast<int>(std::lround(mid.x() + k * u.x())),
               no_ = static_cast<int>(std::lround(mid.y() + k * u.y()));
-    if (mi >= 0 && nn >= 0 && mi < w && nn < h && lab.at<std::uint8_t>(nn, mi) == kDiskPixel)
+    if (mi >= 0 && nn >= 0 && mi < w && nn < h && seg.Label(mi, nn) == kDiskPixel)
       in_sum += PixelValue(image, mi, nn), ++ni;
-    if (mo >= 0 && no_ >= 0 && mo < w && no_ < h && lab.at<std::uint8_t>(no_, mo) == kSpacePixel)
+    if (mo >= 0 && no_ >= 0 && mo < w && no_ < h && seg.Label(mo, no_) == kSpacePixel)
       out_sum += PixelValue(image, mo, no_), ++no;
   }
   c->limb_like = ni >= 2 && no >= 2 && (in_sum / ni - out_sum / no) >= min_contrast;
@@ -54,26 +54,28 @@ template <typename OnCrossing>
 void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
                           const EdgePointOptions& o, OnCrossing&& on_crossing) {
   const int w = image.cols, h = image.rows;
-  const cv::Mat& lab = seg.labels;
-  const cv::Mat& band = seg.near_boundary;
+  const PixelRegion& region = seg.region;
   const double min_contrast = o.min_local_contrast * (seg.summary.limb_level - seg.summary.space_level);
   for (int n = 0; n < h; ++n) {
-    const std::uint8_t* band_row = band.ptr<std::uint8_t>(n);
-    for (int m = 0; m < w; ++m) {
-      if (!band_row[m]) continue;
-      const double v = PixelValue(image, m, n);
-      for (int dir = 0; dir < 2; ++dir) {
-        const int m2 = m + (dir == 0), n2 = n + (dir == 1);
-        if (m2 >= w || n2 >= h || !band.at<std::uint8_t>(n2, m2)) continue;
-        if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
-        LevelCrossing c;
-        c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = PixelValue(image, m2, n2), c.level = o.level;
-        if (o.local_level)
-          LocalLevels(image, lab, Eigen::Vector2d(0.5 * (m + m2), 0.5 * (n + n2)), o.centre_px, min_contrast, &c);
-        if ((c.v - c.level) * (c.v2 - c.level) >= 0.0) continue;
-        c.label = lab.at<std::uint8_t>(n, m);
-        c.label2 = lab.at<std::uint8_t>(n2, m2);
-        on_crossing(c);
+    for (int k = 0; k < region.SpanCount(n); ++k) {
+      const auto& span = region.SpanAt(n, k);
+      for (int m = span.begin; m < span.end; ++m) {
+        const std::uint8_t here = seg.labels[span.offset + static_cast<std::size_t>(m - span.begin)];
+        if (!(here & Segmentation::kNearBoundaryBit)) continue;
+        const double v = PixelValue(image, m, n);
+        for (int dir = 0; dir < 2; ++dir) {
+          const int m2 = m + (dir == 0), n2 = n + (dir == 1);
+          if (m2 >= w || n2 >= h || !seg.NearBoundary(m2, n2)) continue;
+          if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
+          LevelCrossing c;
+          c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = PixelValue(image, m2, n2), c.level = o.level;
+          if (o.local_level)
+            LocalLevels(image, seg, Eigen::Vector2d(0.5 * (m + m2), 0.5 * (n + n2)), o.centre_px, min_contrast, &c);
+          if ((c.v - c.level) * (c.v2 - c.level) >= 0.0) continue;
+          c.label = static_cast<std::uint8_t>(here & ~Segmentation::kNearBoundaryBit);
+          c.label2 = seg.Label(m2, n2);
+          on_crossing(c);
+        }
       }
     }
   }
@@ -108,7 +110,6 @@ std::vector<EdgePointRecord> MarchingSquaresEdgePoints(const cv::Mat& image, con
 bool AreaEdge(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans, const EdgePointOptions& o,
               const LevelCrossing& c, Eigen::Vector2d* edge, AreaWindow* window) {
   const int w = image.cols, h = image.rows, m = c.m, n = c.n, dm = c.m2 - c.m, dn = c.n2 - c.n;
-  const cv::Mat& lab = seg.labels;
   const Eigen::Vector2d step(dm, dn);
   const Eigen::Vector2d radial = (LinearCrossing(c) - o.centre_px).normalized();
   if (std::abs(step.dot(radial)) < std::sqrt(0.5)) return false;
@@ -116,7 +117,7 @@ bool AreaEdge(const cv::Mat& image, const Segmentation& seg, const ScanStructure
   double l_in = local ? c.level_in : seg.summary.limb_level;
   double l_out = local ? c.level_out : seg.summary.space_level;
   auto usable = [&](int mm, int nn) {
-    return mm >= 0 && nn >= 0 && mm < w && nn < h && lab.at<std::uint8_t>(nn, mm) != kFlaggedPixel &&
+    return mm >= 0 && nn >= 0 && mm < w && nn < h && seg.Label(mm, nn) != kFlaggedPixel &&
            (step.y() == 0 || scans.ScanOfLine(nn) == scans.ScanOfLine(n));
   };
   int first = 0, last = 1;
@@ -133,8 +134,8 @@ bool AreaEdge(const cv::Mat& image, const Segmentation& seg, const ScanStructure
     for (int k = 1; k <= 2; ++k) {
       const int ki = inside_low ? first - k : last + k, ko = inside_low ? last + k : first - k;
       const int mi = m + ki * dm, ni_ = n + ki * dn, mo = m + ko * dm, no_ = n + ko * dn;
-      if (usable(mi, ni_) && lab.at<std::uint8_t>(ni_, mi) == kDiskPixel) in2 += PixelValue(image, mi, ni_), ++ci;
-      if (usable(mo, no_) && lab.at<std::uint8_t>(no_, mo) == kSpacePixel) out2 += PixelValue(image, mo, no_), ++co;
+      if (usable(mi, ni_) && seg.Label(mi, ni_) == kDiskPixel) in2 += PixelValue(image, mi, ni_), ++ci;
+      if (usable(mo, no_) && seg.Label(mo, no_) == kSpacePixel) out2 += PixelValue(image, mo, no_), ++co;
     }
     if (ci > 0 && co > 0 && in2 / ci - out2 / co >= min_contrast) l_in = in2 / ci, l_out = out2 / co;
   }
@@ -169,34 +170,36 @@ std::vector<EdgePointRecord> PaperEdgePoints(const cv::Mat& image, const Segment
                                              double level) {
   std::vector<EdgePointRecord> out;
   const int w = image.cols, h = image.rows;
-  const cv::Mat& lab = seg.labels;
+  const PixelRegion& region = seg.region;
   for (int n = 0; n + 1 < h; ++n) {
     if (scans.ScanOfLine(n) != scans.ScanOfLine(n + 1)) continue;
-    for (int m = 0; m + 1 < w; ++m) {
-      const std::uint8_t labels[4] = {lab.at<std::uint8_t>(n, m), lab.at<std::uint8_t>(n, m + 1),
-                                      lab.at<std::uint8_t>(n + 1, m), lab.at<std::uint8_t>(n + 1, m + 1)};
-      auto any = [&](std::uint8_t want) { return std::find(labels, labels + 4, want) != labels + 4; };
-      const bool any_space = any(kSpacePixel), any_disk = any(kDiskPixel), any_flagged = any(kFlaggedPixel);
-      if (!(any_disk && (any_space || any_flagged))) continue;
-      const double b11 = PixelValue(image, m, n), b21 = PixelValue(image, m + 1, n), b12 = PixelValue(image, m, n + 1),
-                   b22 = PixelValue(image, m + 1, n + 1);
-      const double lo = std::min({b11, b21, b12, b22}), hi = std::max({b11, b21, b12, b22});
-      if (!(level > lo && level < hi)) continue;
-      const PointFlag flag = (any_flagged || !any_space) ? PointFlag::kSegmentation : PointFlag::kKept;
-      const double cross = b11 + b22 - b12 - b21;
-      for (int k = 0; k < 10; ++k) {
-        const double s = 0.1 * k;
-        // Step dm = s, solve for dn.
-        const double den_n = (b12 - b11) + cross * s;
-        if (den_n != 0.0) {
-          const double dn = (level - b11 - (b21 - b11) * s) / den_n;
-          if (dn >= 0.0 && dn < 1.0) out.push_back({{m + s, n + dn}, Eigen::Vector2d::Zero(), flag, 0.0});
-        }
-        // Step dn = s, solve for dm.
-        const double den_m = (b21 - b11) + cross * s;
-        if (den_m != 0.0) {
-          const double dm = (level - b11 - (b12 - b11) * s) / den_m;
-          if (dm >= 0.0 && dm < 1.0) out.push_back({{m + dm, n + s}, Eigen::Vector2d::Zero(), flag, 0.0});
+    for (int span = 0; span < region.SpanCount(n); ++span) {
+      for (int m = region.SpanAt(n, span).begin; m < region.SpanAt(n, span).end && m + 1 < w; ++m) {
+        const std::uint8_t labels[4] = {seg.Label(m, n), seg.Label(m + 1, n), seg.Label(m, n + 1),
+                                        seg.Label(m + 1, n + 1)};
+        auto any = [&](std::uint8_t want) { return std::find(labels, labels + 4, want) != labels + 4; };
+        const bool any_space = any(kSpacePixel), any_disk = any(kDiskPixel), any_flagged = any(kFlaggedPixel);
+        if (!(any_disk && (any_space || any_flagged))) continue;
+        const double b11 = PixelValue(image, m, n), b21 = PixelValue(image, m + 1, n),
+                     b12 = PixelValue(image, m, n + 1), b22 = PixelValue(image, m + 1, n + 1);
+        const double lo = std::min({b11, b21, b12, b22}), hi = std::max({b11, b21, b12, b22});
+        if (!(level > lo && level < hi)) continue;
+        const PointFlag flag = (any_flagged || !any_space) ? PointFlag::kSegmentation : PointFlag::kKept;
+        const double cross = b11 + b22 - b12 - b21;
+        for (int k = 0; k < 10; ++k) {
+          const double s = 0.1 * k;
+          // Step dm = s, solve for dn.
+          const double den_n = (b12 - b11) + cross * s;
+          if (den_n != 0.0) {
+            const double dn = (level - b11 - (b21 - b11) * s) / den_n;
+            if (dn >= 0.0 && dn < 1.0) out.push_back({{m + s, n + dn}, Eigen::Vector2d::Zero(), flag, 0.0});
+          }
+          // Step dn = s, solve for dm.
+          const double den_m = (b21 - b11) + cross * s;
+          if (den_m != 0.0) {
+            const double dm = (level - b11 - (b12 - b11) * s) / den_m;
+            if (dm >= 0.0 && dm < 1.0) out.push_back({{m + dm, n + s}, Eigen::Vector2d::Zero(), flag, 0.0});
+          }
         }
       }
     }
@@ -214,12 +217,12 @@ int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px, int sec
   return std::clamp(static_cast<int>((a + kPi) / (2 * kPi) * sectors), 0, sectors - 1);
 }
 
-LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
+LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                              const Eigen::Vector2d& centre_px, int sectors) {
   const int w = image.cols, h = image.rows;
   auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
     const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
-    if (m < 0 || n < 0 || m >= w || n >= h || labels.at<std::uint8_t>(n, m) != want) return false;
+    if (m < 0 || n < 0 || m >= w || n >= h || seg.Label(m, n) != want) return false;
     *v = PixelValue(image, m, n);
     return true;
   };
@@ -312,9 +315,9 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg,
   return {};
 }
 
-void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
+void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors) {
-  const LimbProfiles profiles = FitLimbProfiles(edges, image, labels, centre_px, sectors);
+  const LimbProfiles profiles = FitLimbProfiles(edges, image, seg, centre_px, sectors);
   for (size_t i = 0; i < edges.points.size(); ++i) {
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;

@@ -3,23 +3,82 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <vector>
 
-#include <opencv2/imgproc.hpp>
-
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
+#include "limbus/geometry/reference_ellipse.h"
 #include "limbus/geometry/sun.h"
 
 namespace limbus {
+
+// ---- PixelRegion -------------------------------------------------------------
+
+PixelRegion PixelRegion::FullFrame(int width, int height) {
+  PixelRegion r;
+  r.width_ = width, r.height_ = height, r.full_frame_ = true;
+  r.lines_.assign(static_cast<std::size_t>(height), Line{0, width - 1, 0, -1});
+  r.BuildSpans();
+  return r;
+}
+
+PixelRegion PixelRegion::Band(int width, int height, std::vector<Line> lines) {
+  PixelRegion r;
+  r.width_ = width, r.height_ = height, r.full_frame_ = false;
+  r.lines_ = std::move(lines);
+  r.lines_.resize(static_cast<std::size_t>(height));
+  r.BuildSpans();
+  return r;
+}
+
+void PixelRegion::BuildSpans() {
+  spans_.assign(static_cast<std::size_t>(height_), {});
+  span_count_.assign(static_cast<std::size_t>(height_), 0);
+  std::size_t offset = 0;
+  for (int n = 0; n < height_; ++n) {
+    const Line& l = lines_[static_cast<std::size_t>(n)];
+    const int lo = std::max(0, l.outer_lo), hi = std::min(width_ - 1, l.outer_hi);
+    auto add = [&](int a, int b) {  // inclusive [a, b]
+      if (b < a) return;
+      auto& count = span_count_[static_cast<std::size_t>(n)];
+      spans_[static_cast<std::size_t>(n)][count] = {a, b + 1, offset};
+      offset += static_cast<std::size_t>(b - a + 1);
+      ++count;
+    };
+    if (l.inner_hi < l.inner_lo || l.inner_hi < lo || l.inner_lo > hi) {
+      add(lo, hi);
+    } else {
+      add(lo, std::min(hi, l.inner_lo - 1));
+      add(std::max(lo, l.inner_hi + 1), hi);
+    }
+  }
+  size_ = offset;
+}
+
+bool PixelRegion::BeyondOuter(int m, int n) const {
+  if (m < 0 || n < 0 || m >= width_ || n >= height_ || Index(m, n) >= 0) return false;
+  const Line& l = lines_[static_cast<std::size_t>(n)];
+  return m < l.outer_lo || m > l.outer_hi;
+}
+
+bool PixelRegion::WithinInner(int m, int n) const {
+  if (m < 0 || n < 0 || m >= width_ || n >= height_ || Index(m, n) >= 0) return false;
+  const Line& l = lines_[static_cast<std::size_t>(n)];
+  return m >= l.inner_lo && m <= l.inner_hi;
+}
+
 namespace {
 
-// eta_k, the lit share and epsilon from the nominal geometry, sampled on a grid.
-void ModelSpaceShare(const ImageMetadata& meta, const ImagingGeometry& geometry, const BodyEllipsoid& apparent,
-                     const SegmentationOptions& o, SegmentationSummary* s) {
+// ---- the model: space share, lit share, epsilon ----------------------------------
+
+// The disk-wide lit share and eta_k of the full frame from the nominal geometry,
+// sampled on a grid of `step` px.
+void ModelFullFrame(const ImageMetadata& meta, const ImagingGeometry& geometry, const BodyEllipsoid& apparent, int step,
+                    double* eta, double* lit_share) {
   const int w = meta.width_px, h = meta.height_px;
-  const int step = std::max(1, std::min(w, h) / 512);
   const Eigen::Vector3d p0 = geometry.satellite().position_in_ecef_m;
   const Eigen::Vector3d sun = SunDirectionInEcef(meta.utc);
   long long samples = 0, hits = 0, lit = 0;
@@ -35,39 +94,177 @@ void ModelSpaceShare(const ImageMetadata& meta, const ImagingGeometry& geometry,
   }
   if (hits == 0)
     throw DiskPipelineError(meta.source + ": the model puts no part of the disk in this image (disk out of frame)");
-  s->eta_model = 1.0 - static_cast<double>(hits) / static_cast<double>(samples);
-  s->lit_share_model = meta.band == Band::kVisible ? static_cast<double>(lit) / static_cast<double>(hits) : 1.0;
-  if (meta.band == Band::kVisible && s->lit_share_model < o.min_lit_share) {
+  *eta = 1.0 - static_cast<double>(hits) / static_cast<double>(samples);
+  *lit_share = meta.band == Band::kVisible ? static_cast<double>(lit) / static_cast<double>(hits) : 1.0;
+}
+
+void CheckNight(const ImageMetadata& meta, const SegmentationOptions& o, double lit_share) {
+  if (meta.band == Band::kVisible && lit_share < o.min_lit_share) {
     std::ostringstream msg;
-    msg << meta.source << ": night image: only " << std::setprecision(3) << 100 * s->lit_share_model
+    msg << meta.source << ": night image: only " << std::setprecision(3) << 100 * lit_share
         << " % of the visible disk is lit at " << meta.utc.ToIso8601() << " (need " << 100 * o.min_lit_share << " %)";
     throw DiskPipelineError(msg.str());
   }
+}
+
+// The paper's frame: eta_k, the lit share and epsilon from the nominal geometry.
+void ModelSpaceShare(const ImageMetadata& meta, const ImagingGeometry& geometry, const BodyEllipsoid& apparent,
+                     const SegmentationOptions& o, SegmentationSummary* s) {
+  const int w = meta.width_px, h = meta.height_px;
+  ModelFullFrame(meta, geometry, apparent, std::max(1, std::min(w, h) / 512), &s->eta_model, &s->lit_share_model);
+  CheckNight(meta, o, s->lit_share_model);
   s->eta_used = 1.0 - (1.0 - s->eta_model) * s->lit_share_model;
   const double disk_px = (1.0 - s->eta_model) * w * h;
   const double radius_px = std::sqrt(disk_px / kPi);
   s->epsilon = o.epsilon > 0 ? o.epsilon : 2.0 * 2 * kPi * radius_px / (static_cast<double>(w) * h);
 }
 
-// The histogram and b_P: b_min is the largest value below which fewer than
-// eta - epsilon of the pixels lie, b_max the first above which more than
-// eta + epsilon do.
-void HistogramThreshold(const cv::Mat& image, SegmentationSummary* s) {
-  const int w = image.cols, h = image.rows;
-  const int bins = image.depth() == CV_16U ? 65536 : 256;
-  std::vector<long long> hist(static_cast<size_t>(bins), 0);
-  if (image.depth() == CV_16U) {
-    for (int n = 0; n < h; ++n) {
-      const auto* row = image.ptr<std::uint16_t>(n);
-      for (int m = 0; m < w; ++m) ++hist[row[m]];
-    }
-  } else {
-    for (int n = 0; n < h; ++n) {
-      const auto* row = image.ptr<std::uint8_t>(n);
-      for (int m = 0; m < w; ++m) ++hist[row[m]];
+// ---- the limb band -----------------------------------------------------------
+
+// The nominal limb ellipse of the auxiliary plane grown by `offset_m` on both
+// axes, through the nominal geometry into pixels; nullopt if a vertex has no pixel.
+std::optional<std::vector<Eigen::Vector2d>> LimbPolygon(const ImagingGeometry& g, const ReferenceEllipse& ref,
+                                                        double offset_m, int vertices) {
+  std::vector<Eigen::Vector2d> poly;
+  poly.reserve(static_cast<std::size_t>(vertices));
+  for (int k = 0; k < vertices; ++k) {
+    const double t = 2 * kPi * k / vertices;
+    const auto px =
+        g.PixelFromAux({(ref.semi_major_m + offset_m) * std::cos(t), (ref.semi_minor_m + offset_m) * std::sin(t)});
+    if (!px || !px->allFinite()) return std::nullopt;
+    poly.push_back(*px);
+  }
+  return poly;
+}
+
+// Per image line, the columns whose centres a closed convex polygon covers
+// ([lo, hi], hi < lo when none).
+std::vector<std::pair<int, int>> ScanPolygon(const std::vector<Eigen::Vector2d>& poly, int height) {
+  std::vector<double> lo(static_cast<std::size_t>(height), std::numeric_limits<double>::infinity()),
+      hi(static_cast<std::size_t>(height), -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& p = poly[i];
+    const Eigen::Vector2d& q = poly[(i + 1) % poly.size()];
+    const double y0 = std::min(p.y(), q.y()), y1 = std::max(p.y(), q.y());
+    const int n0 = std::max(0, static_cast<int>(std::ceil(y0))),
+              n1 = std::min(height - 1, static_cast<int>(std::floor(y1)));
+    for (int n = n0; n <= n1; ++n) {
+      const double x = q.y() == p.y() ? p.x() : p.x() + (n - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
+      auto& l = lo[static_cast<std::size_t>(n)];
+      auto& u = hi[static_cast<std::size_t>(n)];
+      l = std::min({l, x, q.y() == p.y() ? q.x() : x});
+      u = std::max({u, x, q.y() == p.y() ? q.x() : x});
     }
   }
-  const double total = static_cast<double>(w) * h;
+  std::vector<std::pair<int, int>> out(static_cast<std::size_t>(height), {0, -1});
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    if (!(hi[n] >= lo[n])) continue;
+    const double a = std::max(-1.0, std::ceil(lo[n])), b = std::min(4.0e6, std::floor(hi[n]));
+    out[n] = {static_cast<int>(a), static_cast<int>(b)};
+  }
+  return out;
+}
+
+struct BandGeometry {
+  PixelRegion region;
+  std::vector<std::pair<int, int>> model;  // per line: columns inside the model limb
+  double half_width_px = 0.0;
+  double limb_length_px = 0.0;  // of the model limb inside the frame
+};
+
+// The band, or nullopt with `why` when it cannot be drawn.
+std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeometry& g, const BodyEllipsoid& apparent,
+                                     double half_width_m, std::string* why) {
+  constexpr int kVertices = 1024;  // about 11 px apart on a SEVIRI disk: 0.01 px of chord error
+  const ReferenceEllipse ref = ReferenceEllipse::Compute(apparent, g.satellite().position_in_ecef_m);
+  const auto model = LimbPolygon(g, ref, 0.0, kVertices);
+  const auto outer = LimbPolygon(g, ref, half_width_m, kVertices);
+  const bool has_inner = ref.semi_minor_m - half_width_m > 0.1 * ref.semi_minor_m;
+  const auto inner = has_inner ? LimbPolygon(g, ref, -half_width_m, kVertices) : std::nullopt;
+  if (!model || !outer || (has_inner && !inner)) {
+    *why = "the band about the model limb has no pixels in this geometry";
+    return std::nullopt;
+  }
+  const int w = meta.width_px, h = meta.height_px;
+  const auto o = ScanPolygon(*outer, h), m = ScanPolygon(*model, h);
+  const auto in =
+      inner ? ScanPolygon(*inner, h) : std::vector<std::pair<int, int>>(static_cast<std::size_t>(h), {0, -1});
+  std::vector<PixelRegion::Line> lines(static_cast<std::size_t>(h));
+  for (std::size_t n = 0; n < lines.size(); ++n) lines[n] = {o[n].first, o[n].second, in[n].first, in[n].second};
+  BandGeometry b{PixelRegion::Band(w, h, std::move(lines)), m, ((*outer)[0] - (*model)[0]).norm(), 0.0};
+  for (std::size_t i = 0; i < model->size(); ++i) {
+    const Eigen::Vector2d& p = (*model)[i];
+    const Eigen::Vector2d& q = (*model)[(i + 1) % model->size()];
+    const Eigen::Vector2d mid = 0.5 * (p + q);
+    if (mid.x() >= -0.5 && mid.y() >= -0.5 && mid.x() <= w - 0.5 && mid.y() <= h - 0.5)
+      b.limb_length_px += (q - p).norm();
+  }
+  if (b.region.size() == 0 || b.limb_length_px <= 0.0) {
+    *why = "the model limb does not cross the frame";
+    return std::nullopt;
+  }
+  return b;
+}
+
+// eta_k, the lit share and epsilon of the band's pixels.
+void ModelBandShare(const ImageMetadata& meta, const ImagingGeometry& g, const BodyEllipsoid& apparent,
+                    const BandGeometry& band, const SegmentationOptions& o, SegmentationSummary* s) {
+  double eta_frame = 0.0;
+  // The night check is about the whole disk: a coarse grid of the frame.
+  ModelFullFrame(meta, g, apparent, std::max(1, std::min(meta.width_px, meta.height_px) / 128), &eta_frame,
+                 &s->lit_share_model);
+  CheckNight(meta, o, s->lit_share_model);
+  const PixelRegion& r = band.region;
+  long long inside = 0;
+  for (int n = 0; n < r.height(); ++n)
+    for (int k = 0; k < r.SpanCount(n); ++k) {
+      const auto& sp = r.SpanAt(n, k);
+      const auto& [lo, hi] = band.model[static_cast<std::size_t>(n)];
+      inside += std::max(0, std::min(sp.end - 1, hi) - std::max(sp.begin, lo) + 1);
+    }
+  const double total = static_cast<double>(r.size());
+  s->eta_model = 1.0 - static_cast<double>(inside) / total;
+  double lit_band = 1.0;
+  if (meta.band == Band::kVisible) {
+    // The band's own lit share: its disk pixels on a 3 px grid.
+    const Eigen::Vector3d p0 = g.satellite().position_in_ecef_m, sun = SunDirectionInEcef(meta.utc);
+    long long hits = 0, lit = 0;
+    for (int n = 1; n < r.height(); n += 3)
+      for (int k = 0; k < r.SpanCount(n); ++k)
+        for (int m = r.SpanAt(n, k).begin + 1; m < r.SpanAt(n, k).end; m += 3) {
+          const Eigen::Vector3d d = g.ViewDirectionInEcef(Eigen::Vector2d(m, n));
+          const auto l = apparent.IntersectRay(p0, d);
+          if (!l) continue;
+          ++hits;
+          lit += apparent.Normal(p0 + *l * d).dot(sun) > 0.0;
+        }
+    lit_band = hits > 0 ? static_cast<double>(lit) / static_cast<double>(hits) : 0.0;
+  }
+  s->eta_used = 1.0 - (1.0 - s->eta_model) * lit_band;
+  s->epsilon = o.epsilon > 0 ? o.epsilon : 2.0 * band.limb_length_px / total;
+}
+
+// ---- threshold -----------------------------------------------------------------
+
+// The histogram of the region and b_P: b_min is the largest value below which
+// fewer than eta - epsilon of the pixels lie, b_max the first above which
+// more than eta + epsilon do.
+void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, SegmentationSummary* s) {
+  const bool sixteen = image.depth() == CV_16U;
+  const int bins = sixteen ? 65536 : 256;
+  std::vector<long long> hist(static_cast<std::size_t>(bins), 0);
+  for (int n = 0; n < region.height(); ++n)
+    for (int k = 0; k < region.SpanCount(n); ++k) {
+      const auto& sp = region.SpanAt(n, k);
+      if (sixteen) {
+        const auto* row = image.ptr<std::uint16_t>(n);
+        for (int m = sp.begin; m < sp.end; ++m) ++hist[row[m]];
+      } else {
+        const auto* row = image.ptr<std::uint8_t>(n);
+        for (int m = sp.begin; m < sp.end; ++m) ++hist[row[m]];
+      }
+    }
+  const double total = static_cast<double>(region.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;
   long long cum = 0;
   int b_min = 0, b_max = bins - 1;
@@ -78,7 +275,7 @@ void HistogramThreshold(const cv::Mat& image, SegmentationSummary* s) {
       b_max = b;
       found_max = true;
     }
-    cum += hist[static_cast<size_t>(b)];
+    cum += hist[static_cast<std::size_t>(b)];
     if (static_cast<double>(cum) / total < eta_min) b_min = b;  // largest b with sum_{b' <= b} < eta_min
   }
   s->b_min = b_min;
@@ -86,150 +283,297 @@ void HistogramThreshold(const cv::Mat& image, SegmentationSummary* s) {
   s->threshold = 0.5 * (b_min + b_max);
 }
 
-constexpr std::uint8_t kForeground = 255;
+// ---- O_d and O_k: connected components of runs -------------------------------
 
-// A full-size seed well inside the largest bright region of a 4x subsampled
-// copy: a 4 x 4 block that is all foreground (an isolated noisy pixel would
-// not do), else the first foreground pixel of that region; (-1, -1) for none.
-cv::Point DiskSeed(const cv::Mat& binary) {
-  const int w = binary.cols, h = binary.rows;
-  cv::Mat small, small_labels, small_stats, small_centroids;
-  cv::resize(binary, small, cv::Size(), 0.25, 0.25, cv::INTER_NEAREST);
-  const int small_count =
-      cv::connectedComponentsWithStats(small, small_labels, small_stats, small_centroids, 8, CV_32S);
-  int best = -1, best_area = 0;
-  for (int k = 1; k < small_count; ++k) {
-    const int area = small_stats.at<int>(k, cv::CC_STAT_AREA);
-    if (area > best_area) best_area = area, best = k;
+// A run of bright (> b_P) or dark pixels along one span of one line, [a, b).
+struct Run {
+  int n = 0, a = 0, b = 0;
+  bool bright = false;
+  std::size_t offset = 0;  // storage index of column a
+};
+
+struct RunComponents {
+  std::vector<Run> runs;
+  std::vector<std::size_t> line_begin;  // runs of line n: [line_begin[n], line_begin[n + 1])
+  std::vector<int> parent;
+  int Find(int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return i;
   }
-  cv::Point seed(-1, -1), fallback(-1, -1);
-  if (best <= 0) return seed;
-  for (int y = 0; y < small.rows && seed.x < 0; ++y) {
-    for (int x = 0; x < small.cols && seed.x < 0; ++x) {
-      if (small_labels.at<int>(y, x) != best) continue;
-      bool full = true;
-      for (int dy = 0; dy < 4 && full; ++dy)
-        for (int dx = 0; dx < 4 && full; ++dx) {
-          const int fx = std::min(w - 1, 4 * x + dx), fy = std::min(h - 1, 4 * y + dy);
-          full = binary.at<std::uint8_t>(fy, fx) == kForeground;
-        }
-      if (full) seed = {4 * x, 4 * y};
-      if (fallback.x < 0 && binary.at<std::uint8_t>(std::min(h - 1, 4 * y), std::min(w - 1, 4 * x)) == kForeground)
-        fallback = {std::min(w - 1, 4 * x), std::min(h - 1, 4 * y)};
+  void Union(int i, int j) {
+    i = Find(i), j = Find(j);
+    if (i != j) parent[static_cast<std::size_t>(std::max(i, j))] = std::min(i, j);
+  }
+};
+
+template <typename T>
+void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshold, RunComponents* rc) {
+  for (int n = 0; n < region.height(); ++n) {
+    rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
+    const T* row = image.ptr<T>(n);
+    for (int k = 0; k < region.SpanCount(n); ++k) {
+      const auto& sp = region.SpanAt(n, k);
+      int a = sp.begin;
+      bool bright = row[a] > threshold;
+      for (int m = sp.begin + 1; m <= sp.end; ++m) {
+        const bool here = m < sp.end && row[m] > threshold;
+        if (m < sp.end && here == bright) continue;
+        rc->runs.push_back({n, a, m, bright, sp.offset + static_cast<std::size_t>(a - sp.begin)});
+        a = m, bright = here;
+      }
     }
   }
-  return seed.x < 0 ? fallback : seed;
+  rc->line_begin[static_cast<std::size_t>(region.height())] = rc->runs.size();
 }
 
-// Binary image and connected components: O_d = the largest foreground
-// component (8-connected), O_k = the background components touching the
-// border (4-connected); the rest is flagged. Done with flood fills on one
-// 8-bit image instead of full-size 32-bit label images.
-void LabelDiskAndSpace(const cv::Mat& image, const ImageMetadata& meta, Segmentation* seg) {
+// Runs of every line, joined across lines: bright runs 8-connected, dark 4-connected.
+RunComponents ConnectRuns(const cv::Mat& image, const PixelRegion& region, double threshold) {
+  RunComponents rc;
+  rc.line_begin.assign(static_cast<std::size_t>(region.height()) + 1, 0);
+  if (image.depth() == CV_16U) {
+    AppendRuns<std::uint16_t>(image, region, threshold, &rc);
+  } else {
+    AppendRuns<std::uint8_t>(image, region, threshold, &rc);
+  }
+  rc.parent.resize(rc.runs.size());
+  for (std::size_t i = 0; i < rc.parent.size(); ++i) rc.parent[i] = static_cast<int>(i);
+  for (int n = 0; n + 1 < region.height(); ++n) {
+    std::size_t j0 = rc.line_begin[static_cast<std::size_t>(n) + 1];
+    const std::size_t j_end = rc.line_begin[static_cast<std::size_t>(n) + 2];
+    for (std::size_t i = rc.line_begin[static_cast<std::size_t>(n)]; i < rc.line_begin[static_cast<std::size_t>(n) + 1];
+         ++i) {
+      const Run& r = rc.runs[i];
+      while (j0 < j_end && rc.runs[j0].b < r.a) ++j0;  // runs ending before r's 8-neighbourhood
+      for (std::size_t j = j0; j < j_end && rc.runs[j].a <= r.b; ++j) {
+        const Run& q = rc.runs[j];
+        if (q.bright != r.bright) continue;
+        const bool touch = r.bright ? (r.a <= q.b && q.a <= r.b) : (r.a < q.b && q.a < r.b);
+        if (touch) rc.Union(static_cast<int>(i), static_cast<int>(j));
+      }
+    }
+  }
+  return rc;
+}
+
+// Does a run reach the band's inner edge (bright, 8-neighbours) or space
+// beyond its outer edge or the frame's border (dark, 4-neighbours)?
+bool RunReachesInner(const PixelRegion& region, const Run& r) {
+  if (region.WithinInner(r.a - 1, r.n) || region.WithinInner(r.b, r.n)) return true;
+  for (int dn : {-1, 1}) {
+    const int n = r.n + dn;
+    if (n < 0 || n >= region.height()) continue;
+    const auto& l = region.LineAt(n);
+    const int lo = std::max({0, l.inner_lo, r.a - 1}), hi = std::min({region.width() - 1, l.inner_hi, r.b});
+    if (lo <= hi) return true;
+  }
+  return false;
+}
+
+bool RunReachesSpace(const PixelRegion& region, const Run& r) {
+  if (r.a == 0 || r.b == region.width() || r.n == 0 || r.n == region.height() - 1) return true;
+  if (region.BeyondOuter(r.a - 1, r.n) || region.BeyondOuter(r.b, r.n)) return true;
+  for (int dn : {-1, 1}) {
+    const auto& l = region.LineAt(r.n + dn);
+    if (r.a < l.outer_lo || r.b - 1 > l.outer_hi) return true;
+  }
+  return false;
+}
+
+// (m, n) in one of O_d and O_k, (m2, n2) its right or lower neighbour in the other.
+struct BoundaryPair {
+  int m = 0, n = 0, m2 = 0, n2 = 0;
+};
+
+// The boundary from the labelled runs: where two runs of a span meet, and where
+// runs of consecutive lines overlap.
+std::vector<BoundaryPair> BoundaryPairs(const RunComponents& rc, const std::vector<std::uint8_t>& run_label,
+                                        int height) {
+  std::vector<BoundaryPair> out;
+  auto differ = [&](std::size_t i, std::size_t j) {
+    const std::uint8_t a = run_label[i], b = run_label[j];
+    return a != kFlaggedPixel && b != kFlaggedPixel && a != b;
+  };
+  for (int n = 0; n < height; ++n) {
+    const std::size_t begin = rc.line_begin[static_cast<std::size_t>(n)],
+                      end = rc.line_begin[static_cast<std::size_t>(n) + 1];
+    for (std::size_t i = begin; i + 1 < end; ++i)
+      if (rc.runs[i].b == rc.runs[i + 1].a && differ(i, i + 1)) out.push_back({rc.runs[i].b - 1, n, rc.runs[i].b, n});
+    if (n + 1 >= height) continue;
+    std::size_t j0 = end;
+    const std::size_t j_end = rc.line_begin[static_cast<std::size_t>(n) + 2];
+    for (std::size_t i = begin; i < end; ++i) {
+      const Run& r = rc.runs[i];
+      while (j0 < j_end && rc.runs[j0].b <= r.a) ++j0;
+      for (std::size_t j = j0; j < j_end && rc.runs[j].a < r.b; ++j) {
+        if (!differ(i, j)) continue;
+        for (int c = std::max(r.a, rc.runs[j].a); c < std::min(r.b, rc.runs[j].b); ++c) out.push_back({c, n, c, n + 1});
+      }
+    }
+  }
+  return out;
+}
+
+// Labels from the components: O_d, O_k, flagged; the area and centroid of O_d;
+// the boundary between them.
+std::vector<BoundaryPair> LabelRegion(const cv::Mat& image, const ImageMetadata& meta, Segmentation* seg) {
   SegmentationSummary& s = seg->summary;
-  const int w = image.cols, h = image.rows;
-  cv::Mat lab;
-  cv::compare(image, cv::Scalar(s.threshold), lab, cv::CMP_GT);  // 255 where V > b_P
-  int disk_area = 0;
-  const cv::Point seed = DiskSeed(lab);
-  if (seed.x >= 0) disk_area = cv::floodFill(lab, seed, cv::Scalar(kDiskPixel), nullptr, cv::Scalar(), cv::Scalar(), 8);
-  const double expected_lit_px = (1.0 - s.eta_model) * w * h * s.lit_share_model;
-  if (disk_area < 0.1 * expected_lit_px) {
+  const PixelRegion& region = seg->region;
+  RunComponents rc = ConnectRuns(image, region, s.threshold);
+  const std::size_t count = rc.runs.size();
+  std::vector<long long> area(count, 0);
+  std::vector<char> inner(count, 0), space(count, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    const Run& r = rc.runs[i];
+    const auto root = static_cast<std::size_t>(rc.Find(static_cast<int>(i)));
+    area[root] += r.b - r.a;
+    if (r.bright && !region.full_frame() && !inner[root]) inner[root] = RunReachesInner(region, r);
+    if (!r.bright && !space[root]) space[root] = RunReachesSpace(region, r);
+  }
+  // O_d: in a band, every bright component reaching the inner edge (they join
+  // through the disk); in the full frame, or when none does, the largest.
+  std::vector<char> disk(count, 0);
+  long long disk_area = 0;
+  std::size_t largest = count;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!rc.runs[i].bright || static_cast<std::size_t>(rc.Find(static_cast<int>(i))) != i) continue;
+    if (inner[i]) disk[i] = 1, disk_area += area[i];
+    if (largest == count || area[i] > area[largest]) largest = i;
+  }
+  if (disk_area == 0 && largest < count) disk[largest] = 1, disk_area = area[largest];
+  const double expected_lit_px = (1.0 - s.eta_model) * static_cast<double>(region.size()) * s.lit_share_model;
+  if (static_cast<double>(disk_area) < 0.1 * expected_lit_px) {
     std::ostringstream msg;
     msg << meta.source << ": no disk found: the largest bright region has " << disk_area
         << " px where the model expects about " << static_cast<long long>(expected_lit_px) << " (threshold "
         << s.threshold << ")";
     throw DiskPipelineError(msg.str());
   }
-  auto fill_space = [&](int m, int n) {
-    if (lab.at<std::uint8_t>(n, m) == 0)
-      cv::floodFill(lab, cv::Point(m, n), cv::Scalar(kSpacePixel), nullptr, cv::Scalar(), cv::Scalar(), 4);
-  };
-  for (int m = 0; m < w; ++m) fill_space(m, 0), fill_space(m, h - 1);
-  for (int n = 0; n < h; ++n) fill_space(0, n), fill_space(w - 1, n);
-  // Anything not filled is flagged (unfilled background is already 0 == kFlaggedPixel).
+  seg->labels.resize(region.size());
+  std::vector<std::uint8_t> run_label(count);
   long long flagged = 0, centroid_n = 0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-  for (int n = 0; n < h; ++n) {
-    std::uint8_t* row = lab.ptr<std::uint8_t>(n);
-    for (int m = 0; m < w; ++m) {
-      if (row[m] == kForeground) row[m] = kFlaggedPixel;
-      if (row[m] == kFlaggedPixel) ++flagged;
-      if (row[m] == kDiskPixel && (m % 8 == 0) && (n % 8 == 0)) centroid += Eigen::Vector2d(m, n), ++centroid_n;
-    }
+  for (std::size_t i = 0; i < count; ++i) {
+    const Run& r = rc.runs[i];
+    const auto root = static_cast<std::size_t>(rc.Find(static_cast<int>(i)));
+    const std::uint8_t label =
+        r.bright ? (disk[root] ? kDiskPixel : kFlaggedPixel) : (space[root] ? kSpacePixel : kFlaggedPixel);
+    run_label[i] = label;
+    std::fill_n(seg->labels.begin() + static_cast<std::ptrdiff_t>(r.offset), r.b - r.a, label);
+    if (label == kFlaggedPixel) flagged += r.b - r.a;
+    if (label == kDiskPixel && r.n % 8 == 0)
+      for (int m = (r.a + 7) / 8 * 8; m < r.b; m += 8) centroid += Eigen::Vector2d(m, r.n), ++centroid_n;
   }
-  seg->labels = lab;
   s.disk_pixels = disk_area;
   s.flagged_pixels = flagged;
   seg->disk_centroid_px =
       centroid_n > 0 ? Eigen::Vector2d(centroid / static_cast<double>(centroid_n)) : Eigen::Vector2d::Zero();
+  return BoundaryPairs(rc, run_label, region.height());
 }
 
 // Levels: space (O_k pixels 3 px outside the disk) and the disk at the limb
-// (O_d pixels 2 px inside), sampled along rows and columns at the boundary;
-// 0 where there is no such pixel.
-void BoundaryLevels(const cv::Mat& image, Segmentation* seg) {
-  const int w = image.cols, h = image.rows;
-  const cv::Mat& labels = seg->labels;
+// (O_d pixels 2 px inside), sampled along lines and columns at the boundary;
+// 0 where there is no such pixel. Then the near-boundary flags: within 2 px
+// (chessboard) of a boundary pixel.
+void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>& pairs, Segmentation* seg) {
   std::vector<double> space_values, limb_values;
-  auto sample_boundary = [&](int m, int n, int dm, int dn) {
-    // (m, n) in O_d next to (m + dm, n + dn) in O_k.
-    const int mi = m - 2 * dm, ni = n - 2 * dn, mo = m + 3 * dm, no = n + 3 * dn;
-    if (mi < 0 || ni < 0 || mi >= w || ni >= h || mo < 0 || no < 0 || mo >= w || no >= h) return;
-    if (labels.at<std::uint8_t>(ni, mi) == kDiskPixel) limb_values.push_back(PixelValue(image, mi, ni));
-    if (labels.at<std::uint8_t>(no, mo) == kSpacePixel) space_values.push_back(PixelValue(image, mo, no));
-  };
-  for (int n = 0; n < h; ++n) {
-    const std::uint8_t* row = labels.ptr<std::uint8_t>(n);
-    for (int m = 0; m + 1 < w; ++m) {
-      if (row[m] == kDiskPixel && row[m + 1] == kSpacePixel) sample_boundary(m, n, 1, 0);
-      if (row[m] == kSpacePixel && row[m + 1] == kDiskPixel) sample_boundary(m + 1, n, -1, 0);
-      if (n + 1 < h) {
-        const std::uint8_t below = labels.at<std::uint8_t>(n + 1, m);
-        if (row[m] == kDiskPixel && below == kSpacePixel) sample_boundary(m, n, 0, 1);
-        if (row[m] == kSpacePixel && below == kDiskPixel) sample_boundary(m, n + 1, 0, -1);
-      }
-    }
+  for (const auto& [m, n, m2, n2] : pairs) {
+    const bool first_disk = seg->Label(m, n) == kDiskPixel;
+    const int md = first_disk ? m : m2, nd = first_disk ? n : n2;                    // the disk pixel
+    const int dm = first_disk ? m2 - m : m - m2, dn = first_disk ? n2 - n : n - n2;  // toward space
+    const int mi = md - 2 * dm, ni = nd - 2 * dn, mo = md + 3 * dm, no = nd + 3 * dn;
+    if (seg->region.Index(mi, ni) < 0 || seg->region.Index(mo, no) < 0) continue;
+    if (seg->Label(mi, ni) == kDiskPixel) limb_values.push_back(PixelValue(image, mi, ni));
+    if (seg->Label(mo, no) == kSpacePixel) space_values.push_back(PixelValue(image, mo, no));
   }
   seg->summary.space_level = space_values.empty() ? 0.0 : Median(std::move(space_values));
   seg->summary.limb_level = limb_values.empty() ? 0.0 : Median(std::move(limb_values));
+  // The square of 5 x 5 px about either pixel of a pair: 6 x 5 or 5 x 6 about the pair.
+  for (const auto& [m, n, m2, n2] : pairs)
+    for (int y = n - 2; y <= n2 + 2; ++y)
+      for (int x = m - 2; x <= m2 + 2; ++x) {
+        const long long i = seg->region.Index(x, y);
+        if (i >= 0) seg->labels[static_cast<std::size_t>(i)] |= Segmentation::kNearBoundaryBit;
+      }
 }
 
-// Pixels within 2 px (chessboard) of a disk-space boundary: a 5 x 5 square
-// painted around each boundary pixel (cheaper than two full-image dilations).
-cv::Mat NearBoundaryBand(const cv::Mat& labels) {
-  const int w = labels.cols, h = labels.rows;
-  cv::Mat band = cv::Mat::zeros(h, w, CV_8U);
-  auto paint = [&](int m, int n) {
-    for (int y = std::max(0, n - 2); y <= std::min(h - 1, n + 2); ++y) {
-      std::uint8_t* row = band.ptr<std::uint8_t>(y);
-      for (int x = std::max(0, m - 2); x <= std::min(w - 1, m + 2); ++x) row[x] = 255;
-    }
-  };
-  for (int n = 0; n < h; ++n) {
-    const std::uint8_t* row = labels.ptr<std::uint8_t>(n);
-    const std::uint8_t* below = n + 1 < h ? labels.ptr<std::uint8_t>(n + 1) : nullptr;
-    for (int m = 0; m < w; ++m) {
-      const std::uint8_t v = row[m];
-      if (v == kFlaggedPixel) continue;
-      if (m + 1 < w && row[m + 1] != kFlaggedPixel && row[m + 1] != v) paint(m, n), paint(m + 1, n);
-      if (below && below[m] != kFlaggedPixel && below[m] != v) paint(m, n), paint(m, n + 1);
+// Boundary pixels within `reach` px of the band's edge (not the frame's): the
+// limb found is where the band was cut, not where the band put it.
+long long BoundaryAtBandEdge(const PixelRegion& r, const std::vector<BoundaryPair>& pairs, int reach) {
+  long long near = 0;
+  for (const auto& p : pairs) {
+    for (const auto& [dm, dn] : {std::pair{reach, 0}, {-reach, 0}, {0, reach}, {0, -reach}}) {
+      const int x = p.m + dm, y = p.n + dn;
+      if (x >= 0 && y >= 0 && x < r.width() && y < r.height() && r.Index(x, y) < 0) {
+        ++near;
+        break;
+      }
     }
   }
-  return band;
+  return near;
+}
+
+// `at_band_edge`: how many boundary pairs lie within `reach` px of the band's
+// edge, and of how many (left alone when null).
+Segmentation SegmentRegion(const cv::Mat& image, const ImageMetadata& meta, PixelRegion region,
+                           const SegmentationSummary& model, std::pair<long long, long long>* at_band_edge = nullptr,
+                           int reach = 8) {
+  Segmentation seg;
+  seg.summary = model;
+  seg.region = std::move(region);
+  seg.summary.region_pixels = static_cast<long long>(seg.region.size());
+  HistogramThreshold(image, seg.region, &seg.summary);
+  const std::vector<BoundaryPair> pairs = LabelRegion(image, meta, &seg);
+  BoundaryLevelsAndBand(image, pairs, &seg);
+  if (at_band_edge)
+    *at_band_edge = {BoundaryAtBandEdge(seg.region, pairs, reach), static_cast<long long>(pairs.size())};
+  return seg;
+}
+
+// The band's segmentation, or nullopt with `why` (then the full frame is used).
+std::optional<Segmentation> SegmentBand(const cv::Mat& image, const ImageMetadata& meta, const ImagingGeometry& g,
+                                        const BodyEllipsoid& apparent, const SegmentationOptions& o, std::string* why) {
+  auto band = LimbBand(meta, g, apparent, o.band_half_width_m, why);
+  if (!band) return std::nullopt;
+  SegmentationSummary model;
+  ModelBandShare(meta, g, apparent, *band, o, &model);  // a night image is refused here, band or not
+  model.region = "limb band";
+  model.band_half_width_px = band->half_width_px;
+  try {
+    // The edge locator looks up to 6 px either side of the boundary.
+    std::pair<long long, long long> at_edge;
+    Segmentation seg = SegmentRegion(image, meta, std::move(band->region), model, &at_edge, 8);
+    const auto [near, boundary] = at_edge;
+    if (near > std::max<long long>(5, boundary / 200)) {
+      std::ostringstream msg;
+      msg << near << " of the " << boundary << " boundary pixels found lie within 8 px of the edge of the +-"
+          << std::fixed << std::setprecision(0) << band->half_width_px
+          << " px limb band (pointing or distance off by more than their a-priori uncertainties?)";
+      *why = msg.str();
+      return std::nullopt;
+    }
+    return seg;
+  } catch (const DiskPipelineError& e) {
+    *why = std::string("no disk in the limb band (") + e.what() + ")";
+    return std::nullopt;
+  }
 }
 
 }  // namespace
 
 Segmentation SegmentDiskAndSpace(const cv::Mat& image, const ImageMetadata& meta, const ImagingGeometry& geometry,
                                  const BodyEllipsoid& apparent, const SegmentationOptions& options) {
-  Segmentation seg;
-  ModelSpaceShare(meta, geometry, apparent, options, &seg.summary);
-  HistogramThreshold(image, &seg.summary);
-  LabelDiskAndSpace(image, meta, &seg);
-  BoundaryLevels(image, &seg);
-  seg.near_boundary = NearBoundaryBand(seg.labels);
-  return seg;
+  std::string why;
+  if (options.band_half_width_m > 0.0) {
+    if (auto seg = SegmentBand(image, meta, geometry, apparent, options, &why)) return std::move(*seg);
+  }
+  SegmentationSummary model;
+  ModelSpaceShare(meta, geometry, apparent, options, &model);
+  model.region = "full frame";
+  if (!why.empty()) model.region_note = "limb band not used: " + why;
+  return SegmentRegion(image, meta, PixelRegion::FullFrame(image.cols, image.rows), model);
 }
 
 }  // namespace limbus

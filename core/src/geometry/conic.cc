@@ -115,13 +115,34 @@ std::optional<Conic> FitConicAlgebraic(const std::vector<Eigen::Vector2d>& point
   return DenormaliseConic(eig.eigenvectors().col(0), *n);
 }
 
-double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p) {
-  const double c = std::cos(e.tilt_rad), s = std::sin(e.tilt_rad);
-  const Eigen::Vector2d d = p - e.centre;
-  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
-  const double a2 = e.semi_major * e.semi_major, b2 = e.semi_minor * e.semi_minor;
-  const double f = u * u / a2 + v * v / b2 - 1.0;
-  return f / (2.0 * std::hypot(u / a2, v / b2));
+namespace {
+
+// The ellipse's axes and inverse squared semi-axes, for Sampson distances.
+struct SampsonFrame {
+  explicit SampsonFrame(const Ellipse& e)
+      : c(std::cos(e.tilt_rad)),
+        s(std::sin(e.tilt_rad)),
+        ia2(1.0 / (e.semi_major * e.semi_major)),
+        ib2(1.0 / (e.semi_minor * e.semi_minor)),
+        centre(e.centre) {}
+  double operator()(const Eigen::Vector2d& p) const {
+    const double dx = p.x() - centre.x(), dy = p.y() - centre.y();
+    const double u = c * dx + s * dy, v = -s * dx + c * dy;
+    const double f = u * u * ia2 + v * v * ib2 - 1.0;
+    const double gu = u * ia2, gv = v * ib2;  // half the gradient; |.| well inside double range for any limb
+    return f / (2.0 * std::sqrt(gu * gu + gv * gv));
+  }
+  double c, s, ia2, ib2;
+  Eigen::Vector2d centre;
+};
+
+}  // namespace
+
+double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p) { return SampsonFrame(e)(p); }
+
+void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale) {
+  const SampsonFrame frame(e);
+  for (std::size_t i = 0; i < points.size(); ++i) out[i] = scale * frame(points[i]);
 }
 
 }  // namespace limbus

@@ -142,7 +142,11 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                        {"limb_level", s.limb_level},
                        {"edge_level", s.edge_level},
                        {"disk_pixels", s.disk_pixels},
-                       {"flagged_pixels", s.flagged_pixels}};
+                       {"flagged_pixels", s.flagged_pixels},
+                       {"region", s.region},
+                       {"region_pixels", s.region_pixels},
+                       {"band_half_width_px", s.band_half_width_px}};
+  if (!s.region_note.empty()) j["segmentation"]["region_note"] = s.region_note;
   nlohmann::ordered_json counts;
   counts["found"] = r.points.size();
   for (PointFlag f : kAllPointFlags) counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;

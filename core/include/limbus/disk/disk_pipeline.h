@@ -62,6 +62,12 @@ struct DiskPipelineOptions {
   double limb_height_m = 0.0;
   // Segmentation epsilon (share of pixels), [0, 0.5); 0: a 2-pixel band along the model limb.
   double segmentation_epsilon = 0.0;
+  // Segment only the limb band (segmentation.h): the annulus (16) admits, the
+  // centre offset R_c and the radius range, widened by limb_band_margin_m for
+  // the atmosphere and by the edge locator's reach (12 px); false: the full
+  // frame, as the paper does. Either way the report says which was used.
+  bool limb_band = true;
+  double limb_band_margin_m = 60e3;  // [0, 1e6] m, on top of the limb height
   // Below this position-angle coverage, [0, 2 pi], the fit holds the tilt (yaw) at 0.
   double min_coverage_for_tilt_rad = kPi;
   // What the disk's size measures (disk/correction_estimate.h): the altitude

@@ -83,7 +83,7 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& segm
 // pixels 2 to 6 px inside, the space level from pixels 2 to 6 px outside, and
 // redoes each kept area-mode point's sum with the level each pixel's covered
 // part really has.
-void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const cv::Mat& labels,
+void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors);
 
 std::string ToString(EdgeMode mode);   // "paper", "marching-squares", "area"

@@ -42,6 +42,9 @@ std::optional<Conic> FitConicAlgebraic(const std::vector<Eigen::Vector2d>& point
 // First-order (Sampson) distance of p from the ellipse, in p's unit:
 // F / |grad F| with F = (u/a)^2 + (v/b)^2 - 1 in the ellipse's axes; > 0 outside.
 double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p);
+// The same for many points (the ellipse's trigonometry once): out[i] =
+// scale * SampsonDistance(e, points[i]).
+void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale = 1.0);
 
 // Points moved to their centroid and scaled so that their mean distance from
 // it is `mean_distance` (q = scale (p - mean)): the conditioning every conic
