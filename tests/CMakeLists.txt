@@ -14,6 +14,7 @@ add_executable(limbus_core_tests
   imaging_geometry_test.cc
   metadata_test.cc
   reference_ellipse_test.cc
+  segmentation_test.cc
   sensor_model_test.cc
   seviri_native_test.cc
   sun_test.cc

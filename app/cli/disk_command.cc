@@ -75,6 +75,8 @@ int RunDisk(DiskOptions o) {
             << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
             << report.fit.rms_residual << " m; edge " << ToString(report.edge.edge) << "; size measures "
             << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + o.estimate_why + ")") << "\n";
+  if (!report.segmentation.region_note.empty())
+    std::cout << "  note: segmented the full frame; " << report.segmentation.region_note << "\n";
   const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points);
   for (const std::string& line : EstimateTextLines(summary)) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
@@ -120,6 +122,10 @@ Command RegisterDisk(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
   sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")
       ->transform(CLI::CheckedTransformer(EdgeModeNames(), CLI::ignore_case));
+  sub->add_flag(
+      "--full-frame", [o](std::int64_t) { o->pipeline.limb_band = false; },
+      "Segment the whole frame as the paper does (default: the limb band (16) admits; the report says "
+      "which was used)");
   sub->add_option("--local-level", o->pipeline.local_level,
                   "Edge level per point from the pixels either side (default: visible bands only)")
       ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
