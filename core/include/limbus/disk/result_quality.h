@@ -20,7 +20,8 @@ std::string ToString(EdgeType edge);  // "limb", "masked"
 // A provider's mask sets space to a fill value up to a hard step inside the
 // limb: no atmospheric tail, no blur, no pixel part space and part disk. A
 // kept point looks masked when, along its radius from `centre_px`, the pixels
-// 0.5, 1, 2 and 3 px outward are exactly the image's minimum (the fill) and
+// 0.5, 1, 2 and 3 px outward are exactly the fill -- the least value of all
+// the points' outward pixels (a mask's fill is the image's minimum) -- and
 // the pixel 0.5 px inward holds at least 60 % of the disk's value 2-3 px
 // inward. The edge is masked when at least 60 % of the kept points look so. A
 // physical limb fails the first test (the atmosphere's tail, the optics' blur,
