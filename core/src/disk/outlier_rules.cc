@@ -41,7 +41,9 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     ang3[k + n] = angle[idx[k]];
     ang3[k + 2 * n] = angle[idx[k]] + 2 * kPi;
   }
-  auto at = [&](size_t k) -> const Eigen::Vector2d& { return pts[idx[k % n]].aux_m; };
+  std::vector<Eigen::Vector2d> sorted(3 * n);  // the points in angle order, three times (no modulo in the loop)
+  for (size_t k = 0; k < 3 * n; ++k) sorted[k] = pts[idx[k % n]].aux_m;
+  auto at = [&](size_t k) -> const Eigen::Vector2d& { return sorted[k]; };
   size_t lo = 0, hi = 0;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d& c = at(i);
@@ -53,14 +55,18 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
     Eigen::Vector3d atb = Eigen::Vector3d::Zero();
     int count = 0;
+    double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
+    const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
     for (size_t k = lo; k < hi; ++k) {
-      if ((at(k) - c).squaredNorm() >= r_o * r_o) continue;
+      const Eigen::Vector2d d = at(k) - c;
+      if (d.squaredNorm() >= r_o2) continue;
       ++count;
-      const Eigen::Vector2d q = (at(k) - c) / r_o;
-      const Eigen::Vector3d row(q.x(), q.y(), 1.0);
-      ata += row * row.transpose();
-      atb -= row * q.squaredNorm();
+      const double x = d.x() * inv_r_o, y = d.y() * inv_r_o, q2 = x * x + y * y;
+      sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
+      sxq += x * q2, syq += y * q2, sq += q2;
     }
+    ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
+    atb << -sxq, -syq, -sq;
     if (count < 5) continue;
     const Eigen::Vector3d sol = ata.ldlt().solve(atb);
     if (!sol.allFinite()) continue;
@@ -98,38 +104,40 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
 }
 
 void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes, bool robust) {
-  for (int pass = 0; pass < passes; ++pass) {
-    std::vector<size_t> idx;
-    for (size_t i = 0; i < pts.size(); ++i)
-      if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
-    const int cols = 2 * terms + 1;
-    if (static_cast<int>(idx.size()) <= 2 * cols) return;
-    Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(cols, cols);
-    Eigen::VectorXd atb = Eigen::VectorXd::Zero(cols);
-    std::vector<double> phi(idx.size()), r(idx.size());
-    auto basis = [&](double a) {
-      Eigen::VectorXd row(cols);
-      row[0] = 1.0;
-      for (int k = 1; k <= terms; ++k) row[2 * k - 1] = std::cos(k * a), row[2 * k] = std::sin(k * a);
-      return row;
-    };
-    for (size_t k = 0; k < idx.size(); ++k) {
-      const Eigen::Vector2d& p = pts[idx[k]].aux_m;
-      phi[k] = std::atan2(p.y(), p.x());
-      r[k] = p.norm();
-      const Eigen::VectorXd row = basis(phi[k]);
-      ata += row * row.transpose();
-      atb += row * r[k];
+  const int cols = 2 * terms + 1;
+  // Position angle and radius of every point, and its row of the basis
+  // (1, cos phi, sin phi, ..., cos L phi, sin L phi) by the angle-addition recurrence.
+  Eigen::MatrixXd basis(static_cast<Eigen::Index>(pts.size()), cols);
+  Eigen::VectorXd radius(static_cast<Eigen::Index>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    const Eigen::Vector2d& p = pts[i].aux_m;
+    radius[row] = p.norm();
+    const double phi = std::atan2(p.y(), p.x()), c1 = std::cos(phi), s1 = std::sin(phi);
+    basis(row, 0) = 1.0;
+    double c = 1.0, s = 0.0;
+    for (int k = 1; k <= terms; ++k) {
+      const double ck = c * c1 - s * s1, sk = s * c1 + c * s1;
+      c = ck, s = sk;
+      basis(row, 2 * k - 1) = c, basis(row, 2 * k) = s;
     }
-    const Eigen::VectorXd coef = ata.ldlt().solve(atb);
-    std::vector<double> d(idx.size());
-    for (size_t k = 0; k < idx.size(); ++k) d[k] = r[k] - basis(phi[k]).dot(coef);
+  }
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<Eigen::Index> idx;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (pts[i].flag == PointFlag::kKept) idx.push_back(static_cast<Eigen::Index>(i));
+    if (static_cast<int>(idx.size()) <= 2 * cols) return;
+    const Eigen::MatrixXd b = basis(idx, Eigen::all);
+    const Eigen::VectorXd r = radius(idx);
+    const Eigen::VectorXd coef = (b.transpose() * b).ldlt().solve(b.transpose() * r);
+    const Eigen::VectorXd residual = r - b * coef;
+    const std::vector<double> d(residual.data(), residual.data() + residual.size());
     CentreAndScale stats = MeanAndDeviationOfFinite(d);
     if (robust) stats = RobustCentreAndScale(d, stats);
     int rejected = 0;
     for (size_t k = 0; k < idx.size(); ++k) {
       if (std::abs(d[k] - stats.centre) > 3 * stats.scale) {
-        pts[idx[k]].flag = PointFlag::kFourier18;
+        pts[static_cast<size_t>(idx[k])].flag = PointFlag::kFourier18;
         ++rejected;
       }
     }
