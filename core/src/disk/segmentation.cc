@@ -252,18 +252,25 @@ void ModelBandShare(const ImageMetadata& meta, const ImagingGeometry& g, const B
 void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, SegmentationSummary* s) {
   const bool sixteen = image.depth() == CV_16U;
   const int bins = sixteen ? 65536 : 256;
-  std::vector<long long> hist(static_cast<std::size_t>(bins), 0);
+  // Two interleaved counts: neighbouring pixels of space share a bin, and one
+  // count would wait on its own previous increment.
+  std::vector<std::uint32_t> even(static_cast<std::size_t>(bins), 0), odd(static_cast<std::size_t>(bins), 0);
+  auto count = [&](const auto* row, int begin, int end) {
+    int m = begin;
+    for (; m + 1 < end; m += 2) ++even[row[m]], ++odd[row[m + 1]];
+    if (m < end) ++even[row[m]];
+  };
   for (int n = 0; n < region.height(); ++n)
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& sp = region.SpanAt(n, k);
       if (sixteen) {
-        const auto* row = image.ptr<std::uint16_t>(n);
-        for (int m = sp.begin; m < sp.end; ++m) ++hist[row[m]];
+        count(image.ptr<std::uint16_t>(n), sp.begin, sp.end);
       } else {
-        const auto* row = image.ptr<std::uint8_t>(n);
-        for (int m = sp.begin; m < sp.end; ++m) ++hist[row[m]];
+        count(image.ptr<std::uint8_t>(n), sp.begin, sp.end);
       }
     }
+  std::vector<long long> hist(static_cast<std::size_t>(bins));
+  for (std::size_t b = 0; b < hist.size(); ++b) hist[b] = static_cast<long long>(even[b]) + odd[b];
   const double total = static_cast<double>(region.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;
   long long cum = 0;
@@ -311,19 +318,22 @@ struct RunComponents {
 
 template <typename T>
 void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshold, RunComponents* rc) {
+  // Integer values: v > threshold exactly when v > floor(threshold).
+  const long long t = static_cast<long long>(std::floor(threshold));
   for (int n = 0; n < region.height(); ++n) {
     rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& sp = region.SpanAt(n, k);
       int a = sp.begin;
-      bool bright = row[a] > threshold;
-      for (int m = sp.begin + 1; m <= sp.end; ++m) {
-        const bool here = m < sp.end && row[m] > threshold;
-        if (m < sp.end && here == bright) continue;
+      bool bright = row[a] > t;
+      for (int m = sp.begin + 1; m < sp.end; ++m) {
+        const bool here = row[m] > t;
+        if (here == bright) continue;
         rc->runs.push_back({n, a, m, bright, sp.offset + static_cast<std::size_t>(a - sp.begin)});
         a = m, bright = here;
       }
+      rc->runs.push_back({n, a, sp.end, bright, sp.offset + static_cast<std::size_t>(a - sp.begin)});
     }
   }
   rc->line_begin[static_cast<std::size_t>(region.height())] = rc->runs.size();
