@@ -266,7 +266,7 @@ LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, 
 double MeanProfileLevel(double a, double b, double t0, double t1) {
   t0 = std::max(0.0, t0);
   if (t1 <= t0 + 1e-9) return a + b * std::sqrt(std::max(0.0, t0));
-  return a + b * (2.0 / 3.0) * (std::pow(t1, 1.5) - std::pow(t0, 1.5)) / (t1 - t0);
+  return a + b * (2.0 / 3.0) * (t1 * std::sqrt(t1) - t0 * std::sqrt(t0)) / (t1 - t0);  // t^1.5 without pow
 }
 
 // Two passes of the window sum with each pixel's profile level at its depth.
