@@ -2,8 +2,10 @@
 // same run (a benchmark program, not a test: the figures go to the README).
 //
 //   build/tests/bench/limbus_bench_batch [--images N] [--scenario S.json]
-//       [--repetitions R] [--work DIR] [--threads 1,2]
+//       [--repetitions R] [--work DIR] [--threads 1,2] [--input DIR|MANIFEST --images N]
 //
+// --input times an existing folder or manifest of N images instead (real HRIT
+// segments, say) and reports the input bytes per second.
 // Simulates the day once into WORK/day (kept: a second run reuses it), then
 // for each thread count runs `limbus batch WORK/day --out WORK/out-T` R times
 // from an empty output folder and reports the median wall time, images per
@@ -15,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -45,6 +48,7 @@ int main(int argc, char** argv) {
   std::string scenario = LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json";
   fs::path work = fs::temp_directory_path() / "limbus_bench_batch";
   std::vector<int> threads = {1, 2};
+  std::string input;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--images") {
@@ -55,6 +59,8 @@ int main(int argc, char** argv) {
       repetitions = std::stoi(value);
     } else if (flag == "--work") {
       work = value;
+    } else if (flag == "--input") {
+      input = value;
     } else if (flag == "--threads") {
       threads = ParseThreads(value);
     } else {
@@ -66,23 +72,37 @@ int main(int argc, char** argv) {
     std::cerr << "--images, --repetitions: >= 1; --threads: a list such as 1,2\n";
     return 2;
   }
-  const fs::path day = work / ("day-" + std::to_string(images));
-  if (!fs::exists(day / "truth.csv")) {
-    std::cerr << "simulating " << images << " images into " << day << " (once)\n";
-    const std::string cmd = std::string(LIMBUS_EXE) + " simulate-day --scenario " + scenario + " --out " +
-                            day.string() + " --images " + std::to_string(images) +
-                            " --interval-min 60 --pitch-drift 2 --roll-drift -1.5 --yaw-drift 5 --epsilon-drift "
-                            "2e-6 2>/dev/null >/dev/null";
-    if (Run(cmd) != 0) {
-      std::cerr << "simulate-day failed: " << cmd << "\n";
-      return 1;
-    }
-  }
+  fs::path day = work / ("day-" + std::to_string(images));
   std::uintmax_t bytes = 0;
-  for (const auto& e : fs::directory_iterator(day))
-    if (e.path().extension() == ".png") bytes += e.file_size();
-  std::printf("limbus batch on %d images (%.0f MB of PNG), median of %d runs\n", images, bytes / 1e6, repetitions);
-  std::printf("%8s %10s %10s %10s\n", "threads", "wall_s", "images/s", "speed-up");
+  if (!input.empty()) {
+    day = input;
+    if (fs::is_directory(day)) {
+      for (const auto& e : fs::directory_iterator(day)) bytes += e.file_size();
+    } else {  // a manifest: every file of every line
+      std::ifstream in(input);
+      for (std::string line; std::getline(in, line);) {
+        std::istringstream words(line.substr(0, line.find('#')));
+        for (std::string f; words >> f;) bytes += fs::file_size(fs::path(f).is_absolute() ? fs::path(f) : day.parent_path() / f);
+      }
+    }
+  } else {
+    if (!fs::exists(day / "truth.csv")) {
+      std::cerr << "simulating " << images << " images into " << day << " (once)\n";
+      const std::string cmd = std::string(LIMBUS_EXE) + " simulate-day --scenario " + scenario + " --out " +
+                              day.string() + " --images " + std::to_string(images) +
+                              " --interval-min 60 --pitch-drift 2 --roll-drift -1.5 --yaw-drift 5 --epsilon-drift "
+                              "2e-6 2>/dev/null >/dev/null";
+      if (Run(cmd) != 0) {
+        std::cerr << "simulate-day failed: " << cmd << "\n";
+        return 1;
+      }
+    }
+    for (const auto& e : fs::directory_iterator(day))
+      if (e.path().extension() == ".png") bytes += e.file_size();
+  }
+  std::printf("limbus batch on %d images of %s (%.0f MB of input), median of %d runs\n", images,
+              day.string().c_str(), static_cast<double>(bytes) / 1e6, repetitions);
+  std::printf("%8s %10s %10s %10s %10s\n", "threads", "wall_s", "images/s", "MB/s", "speed-up");
   double one = 0.0;
   for (int t : threads) {
     std::vector<double> wall;
@@ -101,7 +121,8 @@ int main(int argc, char** argv) {
     std::sort(wall.begin(), wall.end());
     const double median = wall[wall.size() / 2];
     if (one == 0.0) one = median;
-    std::printf("%8d %10.3f %10.2f %10.2f\n", t, median, images / median, one / median);
+    std::printf("%8d %10.3f %10.2f %10.1f %10.2f\n", t, median, images / median,
+                static_cast<double>(bytes) / 1e6 / median, one / median);
   }
   return 0;
 }
