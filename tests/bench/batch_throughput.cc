@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
       std::ifstream in(input);
       for (std::string line; std::getline(in, line);) {
         std::istringstream words(line.substr(0, line.find('#')));
-        for (std::string f; words >> f;) bytes += fs::file_size(fs::path(f).is_absolute() ? fs::path(f) : day.parent_path() / f);
+        for (std::string f; words >> f;)
+          bytes += fs::file_size(fs::path(f).is_absolute() ? fs::path(f) : day.parent_path() / f);
       }
     }
   } else {
@@ -100,8 +101,8 @@ int main(int argc, char** argv) {
     for (const auto& e : fs::directory_iterator(day))
       if (e.path().extension() == ".png") bytes += e.file_size();
   }
-  std::printf("limbus batch on %d images of %s (%.0f MB of input), median of %d runs\n", images,
-              day.string().c_str(), static_cast<double>(bytes) / 1e6, repetitions);
+  std::printf("limbus batch on %d images of %s (%.0f MB of input), median of %d runs\n", images, day.string().c_str(),
+              static_cast<double>(bytes) / 1e6, repetitions);
   std::printf("%8s %10s %10s %10s %10s\n", "threads", "wall_s", "images/s", "MB/s", "speed-up");
   double one = 0.0;
   for (int t : threads) {

@@ -7,7 +7,8 @@
 //   (the "estimate" row is the pipeline's own answer, the MAP estimate with priors, with its reported
 //   1-sigma and the ratio of its RMS error to that sigma: 1 means the sigma is honest)
 //   (--case may also name a scenario file: its own noise, with random true errors;
-//   --min-coverage-deg sets the coverage below which the tilt is fixed, default 180)
+//   --min-coverage-deg sets the coverage below which the tilt is fixed, default 180;
+//   --full-frame segments the whole frame instead of the limb band)
 //
 // Cases: a) SEVIRI-like infrared full disk, strong impulse and additive-
 // multiplicative noise; b) visible, 80 % of the disk unlit; c) visible, 90 %
@@ -207,6 +208,7 @@ int main(int argc, char** argv) {
   int images = 100, threads = 2;
   unsigned seed = 20241212;
   double min_coverage_deg = 180.0;
+  bool full_frame = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -222,10 +224,12 @@ int main(int argc, char** argv) {
       json_path = next();
     else if (a == "--min-coverage-deg")
       min_coverage_deg = std::stod(next());
+    else if (a == "--full-frame")
+      full_frame = true;
     else {
       std::fprintf(stderr,
                    "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
-                   " [--min-coverage-deg D]\n",
+                   " [--min-coverage-deg D] [--full-frame]\n",
                    argv[0]);
       return 2;
     }
@@ -269,6 +273,7 @@ int main(int argc, char** argv) {
         DiskPipelineOptions o;
         o.limb_height_m = limb_height;
         o.min_coverage_for_tilt_rad = RadFromDeg(min_coverage_deg);
+        o.limb_band = !full_frame;
         std::map<std::string, std::optional<Corrections>> results;
         std::optional<DiskReport> report;
         try {

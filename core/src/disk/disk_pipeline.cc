@@ -130,12 +130,13 @@ double PixelSizeAtLimb_m(const PipelineContext& ctx, const ReferenceEllipse& ref
 // centre offset R_c and the radius range) plus the atmosphere's margin and
 // 12 px for the edge locator's reach (its profiles look 6 px either side);
 // 0 when the band is off.
-double LimbBandHalfWidth_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
+// Also the range itself (R_c plus the radius range), for the threshold's epsilon.
+std::pair<double, double> LimbBandHalfWidth_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
   const DiskPipelineOptions& o = ctx.options;
-  if (!o.limb_band) return 0.0;
+  if (!o.limb_band) return {0.0, 0.0};
   const double r_c = ref.S().dot(ctx.p0) * std::tan(o.apriori_pointing_rad);
   const double size = ref.semi_major_m * o.distance_uncertainty_m / ctx.p0.norm();
-  return r_c + size + o.limb_band_margin_m + 12.0 * PixelSizeAtLimb_m(ctx, ref);
+  return {r_c + size + o.limb_band_margin_m + 12.0 * PixelSizeAtLimb_m(ctx, ref), r_c + size};
 }
 
 // 1.6: (16), (17), (18), then the counts; DiskPipelineError with too few kept points.
@@ -367,9 +368,10 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
                             geometry.satellite().position_in_ecef_m};
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
 
+  const auto [band_half_width_m, limb_range_m] = LimbBandHalfWidth_m(ctx, report.reference);
   const Segmentation seg =
       SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent,
-                          {o.segmentation_epsilon, o.min_lit_share, LimbBandHalfWidth_m(ctx, report.reference)});
+                          {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m});
   report.segmentation = seg.summary;
   timer.Mark("segmentation");
   EdgePointStage(ctx, seg, &report);

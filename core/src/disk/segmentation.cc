@@ -241,7 +241,11 @@ void ModelBandShare(const ImageMetadata& meta, const ImagingGeometry& g, const B
     lit_band = hits > 0 ? static_cast<double>(lit) / static_cast<double>(hits) : 0.0;
   }
   s->eta_used = 1.0 - (1.0 - s->eta_model) * lit_band;
-  s->epsilon = o.epsilon > 0 ? o.epsilon : 2.0 * band.limb_length_px / total;
+  // The pixels the limb may sweep: +-range about the model limb, on either side
+  // at most the share there is (the quantiles stay inside the histogram).
+  const double range_px = band.half_width_px * o.limb_position_range_m / o.band_half_width_m;
+  const double swept = 2.0 * std::max(1.0, range_px) * band.limb_length_px / total;
+  s->epsilon = o.epsilon > 0 ? o.epsilon : std::min(swept, 0.9 * std::min(s->eta_used, 1.0 - s->eta_used));
 }
 
 // ---- threshold -----------------------------------------------------------------

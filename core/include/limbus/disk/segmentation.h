@@ -98,6 +98,12 @@ struct SegmentationOptions {
   // Half-width of the limb band on the auxiliary plane, m, about the nominal
   // limb; <= 0: segment the full frame.
   double band_half_width_m = 0.0;
+  // How far (16) lets the limb move from the nominal one, m on the auxiliary
+  // plane (the centre offset R_c plus the radius range). In the band the share
+  // of space is uncertain by the pixels that movement sweeps, and epsilon
+  // brackets that (in the full frame the paper's 2-pixel band does: a shift
+  // there changes little of the frame's share).
+  double limb_position_range_m = 0.0;
 };
 
 struct SegmentationSummary {
