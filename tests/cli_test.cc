@@ -498,6 +498,36 @@ TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
   EXPECT_LT(std::abs(eps["weighted_mean"].get<double>() - truth_mean), 3.0 * eps["sigma"].get<double>());
 }
 
+// Batch extras: each image's points file and QA screenshot beside its report
+// (rendered headless: a private Xvfb when there is no display); an image
+// missing one of them is redone on the next run, the others are skipped.
+TEST(Cli, BatchWritesPointsAndScreenshotsAndRedoesWhatIsMissing) {
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_bextra_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto scenario = test::SourceDir() / "tests" / "data" / "scenarios" / "day_visible_464.json";
+  ASSERT_EQ(RunLimbus("simulate-day --scenario " + scenario.string() + " --out " + (dir / "day").string() +
+                      " --images 2 --interval-min 120")
+                .exit_status,
+            0);
+  const std::string run =
+      "batch " + (dir / "day").string() + " --out " + (dir / "out").string() + " --points --screenshots --size 320x240";
+  const RunResult first = RunLimbus(run, true);
+  ASSERT_EQ(first.exit_status, 0) << first.output;
+  for (const char* id : {"day-001.png", "day-002.png"}) {
+    const auto stem = dir / "out" / id;
+    const cv::Mat qa = cv::imread(stem.string() + ".qa.png", cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(qa.cols, 320) << id;
+    EXPECT_EQ(qa.rows, 240) << id;
+    EXPECT_GT(FileText(stem.string() + ".points.csv").size(), 1000u) << id;
+    const auto report = nlohmann::json::parse(std::ifstream(stem.string() + ".report.json"));
+    EXPECT_NE(report.dump().find(std::string(id) + ".points.csv"), std::string::npos) << id;
+  }
+  std::filesystem::remove(dir / "out" / "day-002.png.qa.png");
+  const RunResult again = RunLimbus(run, true);
+  EXPECT_NE(again.output.find("2 images: 1 done, 1 already done"), std::string::npos) << again.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "day-002.png.qa.png"));
+}
+
 // The visible day of the Slurm test (tests/batch/slurm_day_test.sh) scored:
 // lit to 92 % unlit, the noon image refused (the Sun behind the satellite
 // lights the whole limb at grazing incidence), pitch and roll never a

@@ -31,7 +31,9 @@
 #include "limbus/io/image_input.h"
 #include "limbus/io/limits.h"
 #include "limbus/io/output_files.h"
+#include "viewer/headless.h"
 #include "viewer/series.h"
+#include "viewer/viewer.h"
 
 namespace limbus::app {
 namespace {
@@ -152,15 +154,34 @@ bool Done(const fs::path& report) {
   }
 }
 
-Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPipelineOptions& base) {
+// What a run writes per image besides the report.
+struct ExtraOutputs {
+  bool points = false;       // ID.points.csv
+  bool screenshots = false;  // ID.qa.png, the QA view
+  std::string size = "1024x1024";
+};
+
+// VTK renders one window at a time per process (and the display guard may set
+// DISPLAY for the run): screenshots are taken one by one whatever --threads says.
+std::mutex& RenderLock() {
+  static std::mutex lock;
+  return lock;
+}
+
+Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPipelineOptions& base,
+                     const ExtraOutputs& extra) {
   const auto start = std::chrono::steady_clock::now();
   Outcome o{im.id, "ok", "", 0.0};
   const fs::path report = out_dir / (im.id + ".report.json");
   const fs::path failed = out_dir / (im.id + ".failed.txt");
+  const fs::path points = out_dir / (im.id + ".points.csv"), qa = out_dir / (im.id + ".qa.png");
   try {
     std::vector<NamedPath> inputs;
     for (const auto& f : im.files) inputs.push_back({"image", f});
-    OutputFiles outputs({{"report", report}}, inputs);
+    std::vector<NamedPath> outs{{"report", report}};
+    if (extra.points) outs.push_back({"points", points});
+    if (extra.screenshots) outs.push_back({"screenshot", qa});
+    OutputFiles outputs(outs, inputs);
     ImageInput input = ReadImageInput(im.files);
     const std::string meta_path = input.metadata || im.meta.empty() ? "" : im.meta.string();
     const ImageMetadata meta = MetadataFor(meta_path, &input);
@@ -169,7 +190,18 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     po.estimate = DefaultEstimate(input, !meta_path.empty(), &why);
     input.notes.push_back("the disk's size measures the " + ToString(po.estimate) + " (" + why + ")");
     const DiskReport r = RunDiskPipeline(input.image, meta, po);
-    outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), "", &input), "report");
+    const std::string points_name = extra.points ? points.filename().string() : "";
+    outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), points_name, &input), "report");
+    if (extra.points) outputs.WriteText(points, PointsCsv(r), "points file");
+    if (extra.screenshots) {
+      ViewOptions v;
+      v.screenshot = qa.string();
+      v.write_to = outputs.Staging(qa);
+      ParseSize(extra.size, &v);
+      std::lock_guard<std::mutex> g(RenderLock());
+      if (ShowDiskScene(SceneInputFromReport(r, po, input.image, input.files.front()), v) != 0)
+        throw InputError(qa.string() + ": the QA view could not be rendered");
+    }
     outputs.Commit();
     if (!r.quality.ok) o.status = "implausible", o.reason = r.quality.errors.front();
     fs::remove(failed);
@@ -319,6 +351,7 @@ struct BatchOptions {
   std::string out, shard;
   int threads = 0;
   DiskPipelineOptions pipeline;
+  ExtraOutputs extra;
 };
 
 std::pair<int, int> ParseShard(const std::string& text) {
@@ -351,6 +384,10 @@ int RunBatch(const BatchOptions& o) {
     images = std::move(mine);
     shard = ShardRecord{k, n, images.size()};
   }
+  // One display for the run's screenshots (a private Xvfb when there is none),
+  // not one Xvfb per image.
+  std::optional<DisplayGuard> display;
+  if (o.extra.screenshots) display.emplace(DisplayUse::kOffscreen);
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   std::atomic<std::size_t> next{0};
   std::mutex lock;
@@ -360,8 +397,12 @@ int RunBatch(const BatchOptions& o) {
   auto worker = [&] {
     for (std::size_t i; (i = next++) < images.size();) {
       const fs::path report = fs::path(o.out) / (images[i].id + ".report.json");
-      const Outcome r = Done(report) ? Outcome{images[i].id, "skipped", "report present", 0.0}
-                                     : ProcessImage(images[i], o.out, o.pipeline);
+      // Done: a parsable report, and the extra outputs asked for this time.
+      const bool done = Done(report) &&
+                        (!o.extra.points || fs::exists(fs::path(o.out) / (images[i].id + ".points.csv"))) &&
+                        (!o.extra.screenshots || fs::exists(fs::path(o.out) / (images[i].id + ".qa.png")));
+      const Outcome r = done ? Outcome{images[i].id, "skipped", "report present", 0.0}
+                             : ProcessImage(images[i], o.out, o.pipeline, o.extra);
       std::lock_guard<std::mutex> g(lock);
       outcomes.push_back(r);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -403,6 +444,10 @@ Command RegisterBatch(CLI::App& app) {
   sub->add_option("--shard", o->shard, "K/N: the K-th of N deterministic shares of the inputs");
   sub->add_option("--merge", o->merge, "Join the summaries of these output folders into --out instead")
       ->expected(1, -1);
+  sub->add_flag("--points", o->extra.points, "Also write ID.points.csv (every edge point with its flag)");
+  sub->add_flag("--screenshots", o->extra.screenshots,
+                "Also render each image's QA view to ID.qa.png (offscreen; Xvfb is started when there is no display)");
+  sub->add_option("--size", o->extra.size, "Screenshot size WxH (default 1024x1024)");
   return {sub, [o] {
             if (o->inputs.empty() && o->merge.empty()) throw InputError("limbus batch: give inputs or --merge DIR...");
             return RunBatch(*o);
