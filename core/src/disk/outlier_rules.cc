@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Cholesky>
 
@@ -17,6 +18,37 @@ void RejectByRadius16(std::vector<EdgePointRecord>& pts, double r_lo, double r_h
     if (r < r_lo || r > r_hi) p.flag = PointFlag::kRadius16;
   }
 }
+
+namespace {
+
+// The circle x^2 + y^2 + a x + b y + c = 0 through the points [lo, hi) within
+// r_o of c, in coordinates local to c scaled by r_o: (squared radius, centre),
+// nullopt with fewer than 5 points or no real circle.
+std::optional<Eigen::Vector3d> LocalCircleCentre(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
+                                                 const Eigen::Vector2d& c, double r_o) {
+  int count = 0;
+  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
+  const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
+  for (size_t k = lo; k < hi; ++k) {
+    const Eigen::Vector2d d = sorted[k] - c;
+    if (d.squaredNorm() >= r_o2) continue;
+    ++count;
+    const double x = d.x() * inv_r_o, y = d.y() * inv_r_o, q2 = x * x + y * y;
+    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
+    sxq += x * q2, syq += y * q2, sq += q2;
+  }
+  if (count < 5) return std::nullopt;
+  Eigen::Matrix3d ata;
+  ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
+  const Eigen::Vector3d sol = ata.ldlt().solve(Eigen::Vector3d(-sxq, -syq, -sq));
+  if (!sol.allFinite()) return std::nullopt;
+  const Eigen::Vector2d centre = -0.5 * sol.head<2>();
+  const double r2 = centre.squaredNorm() - sol[2];
+  if (!(r2 > 0)) return std::nullopt;
+  return Eigen::Vector3d(r2, centre.x(), centre.y());
+}
+
+}  // namespace
 
 void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust) {
   std::vector<size_t> idx;
@@ -43,37 +75,17 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   }
   std::vector<Eigen::Vector2d> sorted(3 * n);  // the points in angle order, three times (no modulo in the loop)
   for (size_t k = 0; k < 3 * n; ++k) sorted[k] = pts[idx[k % n]].aux_m;
-  auto at = [&](size_t k) -> const Eigen::Vector2d& { return sorted[k]; };
   size_t lo = 0, hi = 0;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d& c = at(i);
+    const Eigen::Vector2d& c = sorted[i];
     const double a0 = ang3[i + n];
     while (ang3[lo] < a0 - window) ++lo;
     if (hi < lo) hi = lo;
     while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
-    // Circle x^2 + y^2 + a x + b y + c = 0 in coordinates local to the point, scaled by r_o.
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    int count = 0;
-    double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
-    const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
-    for (size_t k = lo; k < hi; ++k) {
-      const Eigen::Vector2d d = at(k) - c;
-      if (d.squaredNorm() >= r_o2) continue;
-      ++count;
-      const double x = d.x() * inv_r_o, y = d.y() * inv_r_o, q2 = x * x + y * y;
-      sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
-      sxq += x * q2, syq += y * q2, sq += q2;
-    }
-    ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
-    atb << -sxq, -syq, -sq;
-    if (count < 5) continue;
-    const Eigen::Vector3d sol = ata.ldlt().solve(atb);
-    if (!sol.allFinite()) continue;
-    const Eigen::Vector2d centre_local = -0.5 * sol.head<2>();
-    const double r2 = centre_local.squaredNorm() - sol[2];
-    if (!(r2 > 0)) continue;
-    const Eigen::Vector2d local_centre = c + r_o * centre_local;
+    const auto centre_local = LocalCircleCentre(sorted, lo, hi, c, r_o);
+    if (!centre_local) continue;
+    const double r2 = centre_local->x();  // squared radius, in units of r_o
+    const Eigen::Vector2d local_centre = c + r_o * centre_local->tail<2>();
     radius[i] = r_o * std::sqrt(r2);
     // The paper's G: cosine between the directions to (0, 0) and to the local centre.
     const Eigen::Vector2d u = -c, v = local_centre - c;
