@@ -117,6 +117,35 @@ TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
   EXPECT_GT(kept, 5900);  // clean limb points stay
 }
 
+// A clean limb whose points are twice as dense at some position angles as at
+// others (area-mode points on a pixel grid: one per line or column near the
+// axes, fewer at 45 deg) and carry a few spikes: the robust rule (17) judges
+// each point by its own local fit's sigma and fits past the spikes, so it
+// keeps the clean points of the sparse arcs. Bound: two features tested at 3
+// sigma reject about 0.5 % of Gaussian points; 1.5 % leaves room for the
+// sampling of about 4200 points (one scale for all: 8.5 % of them fell out).
+TEST(OutlierRules, LocalCircle17KeepsCleanPointsWhereThePointsAreSparse) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 200.0);
+  std::vector<EdgePointRecord> pts;
+  for (double t = 0; t < 2 * kPi;) {
+    EdgePointRecord r;
+    const Eigen::Vector2d p = kLimb.PointAt(t);
+    r.aux_m = p + noise(rng) * (p - kLimb.centre).normalized();
+    pts.push_back(r);
+    t += 2 * kPi / 6000.0 * (1.0 + 0.5 * (1.0 - std::cos(4 * t)));  // density 1x to 2x every 90 deg
+  }
+  for (size_t k = 50; k < pts.size(); k += 400) pts[k].aux_m *= 1.0 + 3000.0 / 6.45e6;  // 3 km spikes
+  RejectByLocalCircle17(pts, 150e3, true, true);
+  long long clean = 0, rejected = 0;
+  for (size_t k = 0; k < pts.size(); ++k) {
+    if (k >= 50 && (k - 50) % 400 == 0) continue;
+    ++clean;
+    rejected += pts[k].flag == PointFlag::kLocalCircle17;
+  }
+  EXPECT_LT(static_cast<double>(rejected) / static_cast<double>(clean), 0.015) << rejected << " of " << clean;
+}
+
 TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
   auto pts = CleanLimb(kLimb, 5000, 300.0, 3);
   for (int k = 0; k < 30; ++k) pts[static_cast<size_t>(100 * k + 7)].aux_m *= 1.0 + 4000.0 / 6.45e6;  // 4 km spikes

@@ -152,7 +152,8 @@ void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
     return p.flag == PointFlag::kSegmentation && (r < r_lo || r > r_hi);
   });
   RejectByRadius16(report->points, r_lo, r_hi);
-  RejectByLocalCircle17(report->points, o.neighbourhood_px * PixelSizeAtLimb_m(ctx, ref), o.robust_statistics);
+  RejectByLocalCircle17(report->points, o.neighbourhood_px * PixelSizeAtLimb_m(ctx, ref), o.robust_statistics,
+                        ctx.meta.band == Band::kInfrared);
   RejectByFourier18(report->points, o.fourier_terms, o.fourier_passes, o.robust_statistics);
   for (PointFlag f : kAllPointFlags) report->counts[f] = 0;
   for (const auto& p : report->points) ++report->counts[p.flag];

@@ -22,35 +22,127 @@ void RejectByRadius16(std::vector<EdgePointRecord>& pts, double r_lo, double r_h
 namespace {
 
 // The circle x^2 + y^2 + a x + b y + c = 0 through the points [lo, hi) within
-// r_o of c, in coordinates local to c scaled by r_o: (squared radius, centre),
+// r_o of c, in coordinates local to c scaled by r_o.
+struct LocalCircle {
+  double r2 = 0.0;                                           // squared radius, in r_o^2
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();          // in r_o from c
+  Eigen::Vector3d solution = Eigen::Vector3d::Zero();        // (a, b, c)
+  Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
+};
+
 // nullopt with fewer than 5 points or no real circle.
-std::optional<Eigen::Vector3d> LocalCircleCentre(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
-                                                 const Eigen::Vector2d& c, double r_o) {
+// Residual band about a first circle: a point takes part when its distance
+// from that circle (in r_o) lies in [low, high].
+struct ResidualBand {
+  const LocalCircle* circle = nullptr;
+  double low = 0.0, high = 0.0;
+  bool Admits(const Eigen::Vector2d& q) const {
+    if (!circle) return true;
+    const double r = (q - circle->centre).norm() - std::sqrt(circle->r2);
+    return r >= low && r <= high;
+  }
+};
+
+std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
+                                          const Eigen::Vector2d& c, double r_o, const ResidualBand& band = {}) {
   int count = 0;
   double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
   for (size_t k = lo; k < hi; ++k) {
     const Eigen::Vector2d d = sorted[k] - c;
     if (d.squaredNorm() >= r_o2) continue;
-    ++count;
     const double x = d.x() * inv_r_o, y = d.y() * inv_r_o, q2 = x * x + y * y;
+    if (!band.Admits({x, y})) continue;
+    ++count;
     sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
     sxq += x * q2, syq += y * q2, sq += q2;
   }
   if (count < 5) return std::nullopt;
   Eigen::Matrix3d ata;
   ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
-  const Eigen::Vector3d sol = ata.ldlt().solve(Eigen::Vector3d(-sxq, -syq, -sq));
-  if (!sol.allFinite()) return std::nullopt;
-  const Eigen::Vector2d centre = -0.5 * sol.head<2>();
-  const double r2 = centre.squaredNorm() - sol[2];
-  if (!(r2 > 0)) return std::nullopt;
-  return Eigen::Vector3d(r2, centre.x(), centre.y());
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+  LocalCircle out;
+  out.solution = ldlt.solve(Eigen::Vector3d(-sxq, -syq, -sq));
+  if (!out.solution.allFinite()) return std::nullopt;
+  out.centre = -0.5 * out.solution.head<2>();
+  out.r2 = out.centre.squaredNorm() - out.solution[2];
+  if (!(out.r2 > 0)) return std::nullopt;
+  out.inverse_normal = ldlt.solve(Eigen::Matrix3d::Identity());
+  return out;
+}
+
+// The same fit again without the neighbours more than 3 robust sigmas off the
+// first circle: one spike among the neighbours (an impulse pixel, a star on
+// the limb) bends every local circle it is part of, and the clean points
+// around it would be judged by a circle they do not lie on.
+std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
+                                                const Eigen::Vector2d& c, double r_o) {
+  const auto first = FitLocalCircle(sorted, lo, hi, c, r_o);
+  if (!first) return first;
+  std::vector<double> residual;
+  const double radius = std::sqrt(first->r2);
+  for (size_t k = lo; k < hi; ++k) {
+    const Eigen::Vector2d q = (sorted[k] - c) / r_o;
+    if (q.squaredNorm() < 1.0) residual.push_back((q - first->centre).norm() - radius);
+  }
+  const CentreAndScale rs = RobustCentreAndScale(std::move(residual), {});
+  return FitLocalCircle(sorted, lo, hi, c, r_o, {&*first, rs.centre - 3.0 * rs.scale, rs.centre + 3.0 * rs.scale});
+}
+
+// The robust features of a local circle and their relative sigmas, from the
+// fit's own covariance (all points share one noise level, so a common factor
+// is left out): the signed angle between the directions to (0, 0) and to the
+// local centre, and the curvature 1/R. A point whose neighbourhood holds fewer
+// points, or lies where the edge points are sparser along the limb (every
+// 45 deg of position angle on a pixel grid), has noisier features; one scale
+// for all rejected whole arcs of such clean points (issue 16).
+struct RobustFeatures {
+  double angle = 0.0, angle_sigma = 0.0, curvature = 0.0, curvature_sigma = 0.0;
+};
+
+RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double r_o) {
+  RobustFeatures f;
+  const Eigen::Vector2d u = -c, v = r_o * lc.centre;
+  f.angle = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
+  // d angle = (unit normal of v) . d centre / |centre|, d centre = -d(a, b) / 2.
+  const Eigen::Vector2d normal = Eigen::Vector2d(-lc.centre.y(), lc.centre.x()).normalized();
+  f.angle_sigma = 0.5 * std::sqrt(normal.dot(lc.inverse_normal.topLeftCorner<2, 2>() * normal)) / lc.centre.norm();
+  // curvature = 1 / (r_o sqrt(r2)), r2 = (a^2 + b^2) / 4 - c.
+  f.curvature = 1.0 / (r_o * std::sqrt(lc.r2));
+  const Eigen::Vector3d grad_r2(0.5 * lc.solution[0], 0.5 * lc.solution[1], -1.0);
+  f.curvature_sigma = f.curvature / (2.0 * lc.r2) * std::sqrt(grad_r2.dot(lc.inverse_normal * grad_r2));
+  return f;
+}
+
+// Flags kept points whose standardised features lie more than 3 sigma (the
+// robust scale of the standardised values) from the median.
+void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<size_t>& idx,
+                      std::vector<EdgePointRecord>& pts) {
+  std::vector<double> angle, curvature;
+  for (const auto& x : f)
+    if (x.angle_sigma > 0) angle.push_back(x.angle), curvature.push_back(x.curvature);
+  if (angle.size() < 10) return;
+  const double angle_centre = RobustCentreAndScale(angle, {}).centre,
+               curvature_centre = RobustCentreAndScale(curvature, {}).centre;
+  std::vector<double> za, zc;
+  for (const auto& x : f) {
+    if (!(x.angle_sigma > 0)) continue;
+    za.push_back((x.angle - angle_centre) / x.angle_sigma);
+    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
+  }
+  const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
+  for (size_t i = 0; i < f.size(); ++i) {
+    const RobustFeatures& x = f[i];
+    if (!(x.angle_sigma > 0)) continue;
+    const double a = (x.angle - angle_centre) / x.angle_sigma, k = (x.curvature - curvature_centre) / x.curvature_sigma;
+    if (std::abs(a - sa.centre) > 3 * sa.scale || std::abs(k - sc.centre) > 3 * sc.scale)
+      pts[idx[i]].flag = PointFlag::kLocalCircle17;
+  }
 }
 
 }  // namespace
 
-void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust) {
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust, bool per_point_sigma) {
   std::vector<size_t> idx;
   for (size_t i = 0; i < pts.size(); ++i)
     if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
@@ -60,6 +152,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return angle[a] < angle[b]; });
   const size_t n = idx.size();
   std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
+  std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
   // Neighbours lie within r_o along the curve: search a window of position
   // angle around each point (three copies of the sorted angles handle the
   // wrap), then keep those within r_o.
@@ -82,32 +175,27 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     while (ang3[lo] < a0 - window) ++lo;
     if (hi < lo) hi = lo;
     while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
-    const auto centre_local = LocalCircleCentre(sorted, lo, hi, c, r_o);
-    if (!centre_local) continue;
-    const double r2 = centre_local->x();  // squared radius, in units of r_o
-    const Eigen::Vector2d local_centre = c + r_o * centre_local->tail<2>();
-    radius[i] = r_o * std::sqrt(r2);
-    // The paper's G: cosine between the directions to (0, 0) and to the local centre.
-    const Eigen::Vector2d u = -c, v = local_centre - c;
-    g[i] = u.dot(v) / (u.norm() * v.norm());
+    const auto lc =
+        per_point_sigma ? FitLocalCircleRobust(sorted, lo, hi, c, r_o) : FitLocalCircle(sorted, lo, hi, c, r_o);
+    if (!lc) continue;
     if (robust) {
-      // The same two features in variables whose noise is symmetric: the signed
-      // angle between those directions (G = cos of it is one-sided near 1), and
-      // the curvature 1/R (a short arc's radius is heavy-tailed: 1/curvature).
-      // Tested with the paper's mean and MAD-scaled 3 sigma on a skewed G and R,
-      // about 13 % of clean simulated points fell out (issue 16).
-      g[i] = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
-      radius[i] = 1.0 / radius[i];
+      robust_features[i] = Features(*lc, c, r_o);
+      continue;
     }
+    // The paper's G: cosine between the directions to (0, 0) and to the local centre, and R.
+    const Eigen::Vector2d u = -c, v = r_o * lc->centre;
+    radius[i] = r_o * std::sqrt(lc->r2);
+    g[i] = u.dot(v) / (u.norm() * v.norm());
   }
-  CentreAndScale g_stats = MeanAndDeviationOfFinite(g), r_stats = MeanAndDeviationOfFinite(radius);
   if (robust) {
-    std::vector<double> gf, rf;
-    for (size_t i = 0; i < n; ++i)
-      if (std::isfinite(g[i])) gf.push_back(g[i]), rf.push_back(radius[i]);
-    g_stats = RobustCentreAndScale(std::move(gf), g_stats);
-    r_stats = RobustCentreAndScale(std::move(rf), r_stats);
+    if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
+      for (auto& f : robust_features)
+        if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;
+    FlagStandardised(robust_features, idx, pts);
+    return;
   }
+  // The paper's test: mean and standard deviation of G and R.
+  const CentreAndScale g_stats = MeanAndDeviationOfFinite(g), r_stats = MeanAndDeviationOfFinite(radius);
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(g[i])) continue;
     if (std::abs(g[i] - g_stats.centre) > 3 * g_stats.scale || std::abs(radius[i] - r_stats.centre) > 3 * r_stats.scale)

@@ -17,8 +17,16 @@ namespace limbus {
 // (16): flags kept points whose radius |(X, Y)| is outside [r_lo_m, r_hi_m].
 void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
 // (17): local circle through the neighbours within r_o_m along the limb; 3-sigma
-// on the direction cosine G and on the local radius R.
-void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true);
+// on the direction cosine G and on the local radius R (the paper), or (robust)
+// on the signed angle between the directions to the centre and to the local
+// centre and on the curvature 1/R about their medians. `per_point_sigma`
+// (robust only): each point's features over their sigma from its own local
+// fit, refitted without the neighbours 3 robust sigmas off the first circle --
+// on the SEVIRI infrared sample 7.7 % of the clean points fall out without it,
+// 3.1 % with it; on a half-lit visible disk it keeps the crescent's ends, whose
+// edges pull pitch, so the pipeline asks for it in infrared bands only.
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true,
+                           bool per_point_sigma = false);
 // (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
 // up to `passes` times while it rejects anything.
 void RejectByFourier18(std::vector<EdgePointRecord>& points, int terms, int passes, bool robust = true);
