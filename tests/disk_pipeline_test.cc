@@ -122,28 +122,35 @@ TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
 // axes, fewer at 45 deg) and carry a few spikes: the robust rule (17) judges
 // each point by its own local fit's sigma and fits past the spikes, so it
 // keeps the clean points of the sparse arcs. Bound: two features tested at 3
-// sigma reject about 0.5 % of Gaussian points; 1.5 % leaves room for the
-// sampling of about 4200 points (one scale for all: 8.5 % of them fell out).
+// sigma reject 0.54 % of Gaussian points; the features of neighbours share
+// most of their points (about 100 per neighbourhood, so 10 limbs of 4200
+// points give some 420 independent values), which puts 3 standard errors at
+// 3 sqrt(0.0054 / 420) = 1.1 %: the rate must stay under 1.7 %. With one
+// scale for all points, 8.5 % fell out.
 TEST(OutlierRules, LocalCircle17KeepsCleanPointsWhereThePointsAreSparse) {
-  std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0, 200.0);
-  std::vector<EdgePointRecord> pts;
-  for (double t = 0; t < 2 * kPi;) {
-    EdgePointRecord r;
-    const Eigen::Vector2d p = kLimb.PointAt(t);
-    r.aux_m = p + noise(rng) * (p - kLimb.centre).normalized();
-    pts.push_back(r);
-    t += 2 * kPi / 6000.0 * (1.0 + 0.5 * (1.0 - std::cos(4 * t)));  // density 1x to 2x every 90 deg
-  }
-  for (size_t k = 50; k < pts.size(); k += 400) pts[k].aux_m *= 1.0 + 3000.0 / 6.45e6;  // 3 km spikes
-  RejectByLocalCircle17(pts, 150e3, true, true);
   long long clean = 0, rejected = 0;
-  for (size_t k = 0; k < pts.size(); ++k) {
-    if (k >= 50 && (k - 50) % 400 == 0) continue;
-    ++clean;
-    rejected += pts[k].flag == PointFlag::kLocalCircle17;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0, 200.0);
+    std::vector<EdgePointRecord> pts;
+    for (double t = 0; t < 2 * kPi;) {
+      EdgePointRecord r;
+      const Eigen::Vector2d p = kLimb.PointAt(t);
+      r.aux_m = p + noise(rng) * (p - kLimb.centre).normalized();
+      pts.push_back(r);
+      t += 2 * kPi / 6000.0 * (1.0 + 0.5 * (1.0 - std::cos(4 * t)));  // density 1x to 2x every 90 deg
+    }
+    for (size_t k = 50; k < pts.size(); k += 400) pts[k].aux_m *= 1.0 + 3000.0 / 6.45e6;  // 3 km spikes
+    RejectByLocalCircle17(pts, 150e3, true, true);
+    for (size_t k = 0; k < pts.size(); ++k) {
+      if (k >= 50 && (k - 50) % 400 == 0) continue;
+      ++clean;
+      rejected += pts[k].flag == PointFlag::kLocalCircle17;
+    }
   }
-  EXPECT_LT(static_cast<double>(rejected) / static_cast<double>(clean), 0.015) << rejected << " of " << clean;
+  const double rate = static_cast<double>(rejected) / static_cast<double>(clean);
+  std::printf("[ rule 17 ] %lld of %lld clean points rejected (%.2f %%)\n", rejected, clean, 100 * rate);
+  EXPECT_LT(rate, 0.017);
 }
 
 TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {

@@ -71,22 +71,43 @@ std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& so
   return out;
 }
 
-// The same fit again without the neighbours more than 3 robust sigmas off the
-// first circle: one spike among the neighbours (an impulse pixel, a star on
-// the limb) bends every local circle it is part of, and the clean points
-// around it would be judged by a circle they do not lie on.
+// The same fit again without the neighbours more than 3 robust sigmas off the first
+// circle (1.4826 median absolute deviations about the median residual): one
+// spike among the neighbours (an impulse pixel, a star on the limb) bends
+// every local circle it is part of, and the clean points around it would be
+// judged by a circle they do not lie on. (A 3-rms clip instead: 2.0 % of a
+// synthetic clean limb's points rejected against 1.4 %, 3.5 % of the SEVIRI
+// sample's against 3.1 %.)
+// The residuals' median and 3-sigma limit change slowly along the limb: they
+// are computed when `scale` asks (every 4th point) and reused in between.
+struct ResidualScale {
+  bool recompute = true;
+  double centre = 0.0, limit = 0.0;
+};
+
 std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
-                                                const Eigen::Vector2d& c, double r_o) {
+                                                const Eigen::Vector2d& c, double r_o, ResidualScale* scale) {
   const auto first = FitLocalCircle(sorted, lo, hi, c, r_o);
   if (!first) return first;
-  std::vector<double> residual;
+  if (!scale->recompute && scale->limit > 0.0)
+    return FitLocalCircle(sorted, lo, hi, c, r_o,
+                          {&*first, scale->centre - scale->limit, scale->centre + scale->limit});
   const double radius = std::sqrt(first->r2);
+  thread_local std::vector<double> residual;  // reused: no allocation per point
+  residual.clear();
   for (size_t k = lo; k < hi; ++k) {
     const Eigen::Vector2d q = (sorted[k] - c) / r_o;
     if (q.squaredNorm() < 1.0) residual.push_back((q - first->centre).norm() - radius);
   }
-  const CentreAndScale rs = RobustCentreAndScale(std::move(residual), {});
-  return FitLocalCircle(sorted, lo, hi, c, r_o, {&*first, rs.centre - 3.0 * rs.scale, rs.centre + 3.0 * rs.scale});
+  // Median and 1.4826 MAD in place.
+  const auto mid = residual.begin() + static_cast<std::ptrdiff_t>(residual.size() / 2);
+  std::nth_element(residual.begin(), mid, residual.end());
+  const double centre = *mid;
+  for (double& r : residual) r = std::abs(r - centre);
+  std::nth_element(residual.begin(), mid, residual.end());
+  const double limit = 3.0 * 1.4826 * *mid;
+  scale->centre = centre, scale->limit = limit;
+  return FitLocalCircle(sorted, lo, hi, c, r_o, {&*first, centre - limit, centre + limit});
 }
 
 // The robust features of a local circle and their relative sigmas, from the
@@ -169,14 +190,16 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   std::vector<Eigen::Vector2d> sorted(3 * n);  // the points in angle order, three times (no modulo in the loop)
   for (size_t k = 0; k < 3 * n; ++k) sorted[k] = pts[idx[k % n]].aux_m;
   size_t lo = 0, hi = 0;
+  ResidualScale residual_scale;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d& c = sorted[i];
     const double a0 = ang3[i + n];
     while (ang3[lo] < a0 - window) ++lo;
     if (hi < lo) hi = lo;
     while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
-    const auto lc =
-        per_point_sigma ? FitLocalCircleRobust(sorted, lo, hi, c, r_o) : FitLocalCircle(sorted, lo, hi, c, r_o);
+    residual_scale.recompute = i % 4 == 0;
+    const auto lc = per_point_sigma ? FitLocalCircleRobust(sorted, lo, hi, c, r_o, &residual_scale)
+                                    : FitLocalCircle(sorted, lo, hi, c, r_o);
     if (!lc) continue;
     if (robust) {
       robust_features[i] = Features(*lc, c, r_o);

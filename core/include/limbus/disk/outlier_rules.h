@@ -23,7 +23,7 @@ void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, doubl
 // (robust only): each point's features over their sigma from its own local
 // fit, refitted without the neighbours 3 robust sigmas off the first circle --
 // on the SEVIRI infrared sample 7.7 % of the clean points fall out without it,
-// 3.1 % with it; on a half-lit visible disk it keeps the crescent's ends, whose
+// 3.3 % with it; on a half-lit visible disk it keeps the crescent's ends, whose
 // edges pull pitch, so the pipeline asks for it in infrared bands only.
 void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true,
                            bool per_point_sigma = false);
