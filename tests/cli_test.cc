@@ -485,8 +485,13 @@ TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
   for (const char* name : {"pitch_arcsec", "roll_arcsec", "yaw_arcsec", "altitude_m", "scale_epsilon"}) {
     const auto& z = score.z.at(name);
     EXPECT_EQ(z.size(), 12u) << name << " not estimated on every image of a full disk";
-    for (double v : z) EXPECT_LT(std::abs(v), 5.0) << name;
+    double largest = 0;
+    for (double v : z) {
+      EXPECT_LT(std::abs(v), 5.0) << name;
+      largest = std::max(largest, std::abs(v));
+    }
     EXPECT_LT(RmsOf(z), 2.0) << name;
+    std::printf("[ day     ] %-14s RMS error/sigma %.2f, largest %.2f sigma\n", name, RmsOf(z), largest);
   }
   // The day's epsilon: the summary's inverse-variance mean against the truth's mean.
   const auto summary = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"));
@@ -496,6 +501,8 @@ TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
   const auto& eps = summary["means"]["scale_epsilon"];
   EXPECT_EQ(eps["n"].get<int>(), 12);
   EXPECT_LT(std::abs(eps["weighted_mean"].get<double>() - truth_mean), 3.0 * eps["sigma"].get<double>());
+  std::printf("[ day     ] daily epsilon %.8f +- %.1e, truth %.8f\n", eps["weighted_mean"].get<double>(),
+              eps["sigma"].get<double>(), truth_mean);
 }
 
 // Batch extras: each image's points file and QA screenshot beside its report
