@@ -409,6 +409,15 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
                                   " --out " + (dir / "bad").string());
   EXPECT_EQ(two.exit_status, 2) << two.output;
   EXPECT_NE(two.output.find("shard 2/3 is missing"), std::string::npos) << two.output;
+  {  // a hand-edited shard record is named
+    const auto path = dir / "shard3" / "summary.json";
+    auto j = nlohmann::json::parse(std::ifstream(path));
+    j["shard"]["n"] = "three";
+    std::ofstream(path) << j.dump();
+    const RunResult edited = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "bad").string());
+    EXPECT_EQ(edited.exit_status, 2) << edited.output;
+    EXPECT_NE(edited.output.find("field 'shard.n': expected a whole number"), std::string::npos) << edited.output;
+  }
   std::filesystem::remove(dir / "shard2" / "summary.json");  // as a shard killed before it finished
   const RunResult killed = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "bad").string());
   EXPECT_EQ(killed.exit_status, 2) << killed.output;

@@ -323,10 +323,17 @@ void CheckShards(const std::vector<fs::path>& dirs) {
       any_plain = true;
       continue;
     }
+    // Whole numbers where the run wrote them; a hand-edited file is named, not thrown past.
+    auto count = [&](const nlohmann::json& parent, const char* key, const std::string& field) {
+      if (!parent.is_object() || !parent.contains(key) || !parent[key].is_number_unsigned())
+        throw InputError(summary.string() + ": field '" + field + "': expected a whole number >= 0");
+      return parent[key].get<std::size_t>();
+    };
     const auto& sh = j["shard"];
-    const int k = sh.value("k", 0), dn = sh.value("n", 0);
-    const std::size_t want = sh.value("images", std::size_t{0});
-    const std::size_t have = j.value("reports", std::size_t{0}) + j.value("failed", std::size_t{0});
+    const auto k = static_cast<int>(std::min<std::size_t>(count(sh, "k", "shard.k"), 1u << 20));
+    const auto dn = static_cast<int>(std::min<std::size_t>(count(sh, "n", "shard.n"), 1u << 20));
+    const std::size_t want = count(sh, "images", "shard.images");
+    const std::size_t have = count(j, "reports", "reports") + count(j, "failed", "failed");
     if (n != 0 && dn != n)
       throw InputError(summary.string() + ": field 'shard.n': " + std::to_string(dn) + " shares where " +
                        seen.begin()->second.string() + " has " + std::to_string(n));
