@@ -89,10 +89,12 @@ class LimbCost final : public ceres::CostFunction {
 };
 
 std::vector<double> ResidualsAlongLimb(const std::vector<Eigen::Vector2d>& points, const Ellipse& e) {
+  std::vector<double> distance(points.size());
+  SampsonDistances(e, points, distance.data());
   std::vector<std::pair<double, double>> by_angle;
   by_angle.reserve(points.size());
-  for (const auto& p : points)
-    by_angle.emplace_back(std::atan2(p.y() - e.centre.y(), p.x() - e.centre.x()), SampsonDistance(e, p));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    by_angle.emplace_back(std::atan2(points[i].y() - e.centre.y(), points[i].x() - e.centre.x()), distance[i]);
   std::sort(by_angle.begin(), by_angle.end());
   std::vector<double> out;
   out.reserve(by_angle.size());

@@ -130,8 +130,8 @@ double PixelSizeAtLimb_m(const PipelineContext& ctx, const ReferenceEllipse& ref
 // centre offset R_c and the radius range) plus the atmosphere's margin and
 // 12 px for the edge locator's reach (its profiles look 6 px either side);
 // 0 when the band is off.
-// Also the range itself (R_c plus the radius range), for the threshold's epsilon.
-std::pair<double, double> LimbBandHalfWidth_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
+// Returns (half-width, the range itself: R_c plus the radius range, for the threshold's epsilon).
+std::pair<double, double> LimbBandWidths_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
   const DiskPipelineOptions& o = ctx.options;
   if (!o.limb_band) return {0.0, 0.0};
   const double r_c = ref.S().dot(ctx.p0) * std::tan(o.apriori_pointing_rad);
@@ -369,7 +369,7 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
                             geometry.satellite().position_in_ecef_m};
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
 
-  const auto [band_half_width_m, limb_range_m] = LimbBandHalfWidth_m(ctx, report.reference);
+  const auto [band_half_width_m, limb_range_m] = LimbBandWidths_m(ctx, report.reference);
   const Segmentation seg =
       SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent,
                           {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m});
