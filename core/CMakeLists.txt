@@ -33,6 +33,7 @@ add_library(limbus_core SHARED
   src/io/target_observations.cc
   src/simulation/disk_series.cc
   src/simulation/disk_simulator.cc
+  src/simulation/earth_surface.cc
   src/simulation/target_simulation.cc
   src/version.cc
 )

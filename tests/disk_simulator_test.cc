@@ -236,6 +236,80 @@ TEST(DiskSimulator, TextureModulatesTheDiskByLongitude) {
               1.0 / 255);
 }
 
+// NASA's Blue Marble from Debian's xplanet-images (scripts/setup-deps installs it).
+constexpr const char* kBlueMarble = "/usr/share/xplanet/images/earth.jpg";
+
+double ValueAt(const SimulatedDisk& sim, double lat_deg, double lon_deg) {
+  const Eigen::Vector2d p =
+      sim.metadata.Geometry().PixelFromGeodetic({RadFromDeg(lon_deg), RadFromDeg(lat_deg), 0}).pixel;
+  return Value(sim.image, static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+}
+
+TEST(DiskSimulator, AnEarthTextureMakesTheVisibleOceanDarkAndTheInfraredIceCold) {
+  ASSERT_TRUE(std::filesystem::exists(kBlueMarble)) << kBlueMarble << " is missing: run scripts/setup-deps";
+  DiskScenario sc = FlatBrightDisk();
+  sc.truth = {};
+  sc.scene.texture_path = kBlueMarble;
+  sc.scene.texture_map = TextureMap::kEarth;
+  sc.scene.texture_strength = 1.0;
+  sc.render.supersampling = 2;
+  const SimulatedDisk ir = SimulateDisk(sc);
+  // Places of one kind over several degrees, far from coasts: the Gulf of Guinea and the South
+  // Atlantic (open ocean), the Libyan desert, Antarctica's ice sheet (75 deg from the sub-satellite
+  // point, inside the 81 deg of the view). Infrared: the ocean warm and uniform (0.92), land by its
+  // colour in [0.78, 1], ice cold (0.6).
+  EXPECT_NEAR(ValueAt(ir, -76.0, 5.0), 0.6, 0.02);
+  EXPECT_NEAR(ValueAt(ir, 0.0, -5.0), 0.92, 0.01);
+  EXPECT_NEAR(ValueAt(ir, -30.0, -15.0), 0.92, 0.01);
+  const double sahara_ir = ValueAt(ir, 25.0, 22.0);
+  EXPECT_GE(sahara_ir, 0.78);
+  EXPECT_LE(sahara_ir, 1.0);
+  sc.nominal.band = Band::kVisible;
+  sc.nominal.utc = UtcTime::Parse("2024-03-20T12:00:00Z");  // the Sun near the sub-satellite point
+  sc.scene.night_level = 0.0;
+  const SimulatedDisk vis = SimulateDisk(sc);
+  // Visible: albedo is the picture's luminance; the desert is several times the dark ocean.
+  const double ocean = ValueAt(vis, 0.0, -5.0), desert = ValueAt(vis, 25.0, 22.0);
+  EXPECT_LT(ocean, 0.15);
+  EXPECT_GT(desert, 3.0 * ocean);
+}
+
+TEST(DiskSimulator, CloudsChangeTheLimbWithinAFewPixelsAndFollowTheSeed) {
+  DiskScenario sc = FlatBrightDisk();
+  sc.truth = {};
+  sc.scene.clouds.cover = 0.5;
+  sc.scene.clouds.infrared_level = 0.4;
+  sc.render.supersampling = 2;
+  const SimulatedDisk a = SimulateDisk(sc);
+  // Along the true limb, 3 px inside it: brightness between the cloud level (0.4) and clear (1.0),
+  // both present, changing between samples 3 px apart (about 35 km of limb at this quarter resolution).
+  const Ellipse limb = a.truth.apparent_limb_px.ellipse;
+  std::vector<double> v;
+  for (int k = 0; k < 2000; ++k) {
+    const double phi = 2 * kPi * k / 2000;
+    const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+    const Eigen::Vector2d p = limb.centre + u * (limb.semi_major - 3.0);
+    v.push_back(Value(a.image, static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))));
+  }
+  int clear = 0, cloudy = 0;
+  double step = 0.0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    clear += v[k] > 0.9;
+    cloudy += v[k] < 0.6;
+    step += std::abs(v[(k + 1) % v.size()] - v[k]);
+  }
+  EXPECT_GT(clear, 100);
+  EXPECT_GT(cloudy, 100);
+  // Mean change between neighbours (limb circumference ~2850 px, so ~1.4 px apart): above 1 % of the
+  // 0.6 contrast; a field smooth at the 4000 km scale only would change by ~1e-3 per step.
+  EXPECT_GT(step / static_cast<double>(v.size()), 0.006);
+  const SimulatedDisk again = SimulateDisk(sc);
+  EXPECT_EQ(cv::norm(a.image, again.image, cv::NORM_INF), 0.0);
+  sc.seed += 1;
+  const SimulatedDisk other = SimulateDisk(sc);
+  EXPECT_GT(cv::norm(a.image, other.image, cv::NORM_INF), 0.3);
+}
+
 TEST(DiskSimulator, WritesPngAndTiffAndRefusesOtherTypes) {
   const SimulatedDisk sim = SimulateDisk(SmallScenario());
   const auto dir = std::filesystem::temp_directory_path();
@@ -252,7 +326,8 @@ TEST(DiskSimulator, WritesPngAndTiffAndRefusesOtherTypes) {
 
 TEST(DiskScenario, SampleScenariosLoad) {
   for (const char* name :
-       {"seviri_ir_scenario.json", "seviri_vis_scenario.json", "goes_scenario.json", "elektro_l_scenario.json"}) {
+       {"seviri_ir_scenario.json", "seviri_vis_scenario.json", "goes_scenario.json", "elektro_l_scenario.json",
+        "seviri_ir_textured_scenario.json", "seviri_vis_textured_scenario.json"}) {
     const DiskScenario sc = LoadDiskScenario(test::ResourcePath(std::string("scenarios/") + name));
     EXPECT_GT(sc.nominal.width_px, 1000) << name;
   }

@@ -269,6 +269,30 @@ double MeanProfileLevel(double a, double b, double t0, double t1) {
   return a + b * (2.0 / 3.0) * (t1 * std::sqrt(t1) - t0 * std::sqrt(t0)) / (t1 - t0);  // t^1.5 without pow
 }
 
+// The ratio of this point's disk brightness to its sector's profile: the
+// median over depths 2-4 px of (value - space) / (profile - space), from the
+// pixels on its own radius (the nearest a limb's texture lets be sampled
+// without the edge pixel: at SEVIRI scale 250-400 km of ground from the
+// tangent point). 1 where fewer than two of them are disk pixels.
+double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, const Segmentation& seg,
+                         const Eigen::Vector2d& centre_px, double a, double b, double space) {
+  const Eigen::Vector2d u = (edge - centre_px).normalized();
+  std::array<double, 3> ratios{};
+  int count = 0;
+  for (int d = 2; d <= 4; ++d) {
+    const Eigen::Vector2d q = edge - d * u;
+    const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
+    if (m < 0 || n < 0 || m >= image.cols || n >= image.rows || seg.Label(m, n) != kDiskPixel) continue;
+    const double profile = a + b * std::sqrt((edge - Eigen::Vector2d(m, n)).dot(u));
+    if (!(profile - space > 0)) continue;
+    ratios[static_cast<size_t>(count++)] = (PixelValue(image, m, n) - space) / (profile - space);
+  }
+  if (count < 2) return 1.0;
+  const double r0 = ratios[0], r1 = ratios[1];
+  const double k = count == 3 ? std::max(std::min(r0, r1), std::min(std::max(r0, r1), ratios[2])) : 0.5 * (r0 + r1);
+  return std::clamp(k, 0.25, 4.0);
+}
+
 // Two passes of the window sum with each pixel's profile level at its depth.
 Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& win, const cv::Mat& image,
                               const Eigen::Vector2d& centre_px, double a, double b, double space) {
@@ -324,7 +348,9 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
     const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
     const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
     if (!std::isfinite(a) || !std::isfinite(slope) || !std::isfinite(space)) continue;
-    p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, a, slope, space);
+    // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).
+    const double k = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space);
+    p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, space + k * (a - space), k * slope, space);
   }
 }
 

@@ -19,6 +19,7 @@
 #include "limbus/conventions.h"
 #include "limbus/geometry/sun.h"
 #include "limbus/io/limits.h"
+#include "simulation/earth_surface.h"
 
 namespace limbus {
 namespace {
@@ -29,6 +30,9 @@ using namespace internal;
 constexpr const char* kScenarioFormat = "limbus-disk-scenario";
 constexpr const char* kTruthFormat = "limbus-disk-truth";
 constexpr double kLimbBandPx = 2.0;  // pixels this close to the limb get analytic coverage
+// With a texture or clouds, pixels this close to the limb get the N x N grid:
+// the edge locator's windows and the limb profile (RefineAreaEdges) lie within.
+constexpr double kTextureGridPx = 16.0;
 
 // Deterministic random numbers: the engine is fully specified by the standard;
 // the distributions are written here so the bytes do not depend on the library.
@@ -96,6 +100,7 @@ class TrueView {
  public:
   TrueView(const DiskScenario& sc, const ImagingGeometry& truth, const Eigen::Vector3d& sun)
       : scene_(sc.scene),
+        clouds_(sc.scene.clouds, sc.seed),
         sensor_(truth.sensor()),
         eps_(sc.truth.scale_epsilon),
         p0_(truth.satellite().position_in_ecef_m),
@@ -117,12 +122,15 @@ class TrueView {
         std::min(std::acos(std::clamp(d0.dot(dx), -1.0, 1.0)), std::acos(std::clamp(d0.dot(dy), -1.0, 1.0)));
     halo_extent_px_ = scene_.halo_level > 0.0 ? 7.0 * scene_.halo_scale_height_m / a_ / k_ / pixel_angle_rad_ : 0.0;
     if (!scene_.texture_path.empty()) {
-      cv::Mat t = cv::imread(scene_.texture_path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
+      const cv::Mat t = cv::imread(scene_.texture_path, cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH);
       if (t.empty())
-        throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path);
-      const double scale = t.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0;
-      t.convertTo(texture_, CV_32F, scale);
+        throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path +
+                            (scene_.texture_map == TextureMap::kEarth
+                                 ? " (the sample scenarios use Debian's xplanet-images: scripts/setup-deps)"
+                                 : ""));
+      texture_ = SurfaceBrightness(t, scene_.texture_map, visible_);
     }
+    cloud_level_ = visible_ ? scene_.clouds.visible_level : scene_.clouds.infrared_level;
   }
 
   // Unit ECEF direction of a (true, uncropped) pixel position.
@@ -180,7 +188,15 @@ class TrueView {
     return value;
   }
 
+  // Surface texture under the clouds.
   double TextureFactor(const Eigen::Vector3d& x) const {
+    const double surface = SurfaceFactor(x);
+    if (clouds_.empty()) return surface;
+    const double c = clouds_.Opacity(x);
+    return surface * (1.0 - c) + cloud_level_ * c;
+  }
+
+  double SurfaceFactor(const Eigen::Vector3d& x) const {
     if (texture_.empty()) return 1.0;
     const double lon = std::atan2(x.y(), x.x());
     const double lat = std::atan2(x.z() * a_ * a_, b_ * b_ * std::hypot(x.x(), x.y()));
@@ -199,11 +215,13 @@ class TrueView {
     return 1.0 - scene_.texture_strength + scene_.texture_strength * t;
   }
 
-  bool has_texture() const { return !texture_.empty(); }
+  bool has_texture() const { return !texture_.empty() || !clouds_.empty(); }
   double halo_extent_px() const { return halo_extent_px_; }
 
  private:
   const SceneOptions& scene_;
+  internal::CloudField clouds_;
+  double cloud_level_ = 1.0;
   const SensorModel& sensor_;
   double eps_;
   Eigen::Vector3d p0_;
@@ -306,7 +324,7 @@ class PixelIntegrator {
     const double centre_value = view_.Radiance(d, &r.centre_hit, &r.sun_cosine);
     if (std::abs(f) < kLimbBandPx) {
       r.value = analytic_ ? LimbPixel(rays, i, c, f) : GridMean(rays, i);
-    } else if (n_ > 1 && (everywhere_ || (r.centre_hit && view_.has_texture()) ||
+    } else if (n_ > 1 && (everywhere_ || (r.centre_hit && view_.has_texture() && std::abs(f) < kTextureGridPx) ||
                           (!r.centre_hit && f < view_.halo_extent_px() + kLimbBandPx))) {
       r.value = GridMean(rays, i);
     } else {
@@ -443,7 +461,8 @@ TrueState ReadTruth(const Reader& t) {
 void ReadScene(const Reader& s, const std::filesystem::path& base_dir, SceneOptions* out) {
   auto& o = *out;
   s.RejectUnknown({"space_level", "disk_level", "limb_darkening", "night_level", "atmosphere_height_m", "halo_level",
-                   "halo_scale_height_m", "texture", "texture_strength", "stars", "star_level"});
+                   "halo_scale_height_m", "texture", "texture_map", "texture_strength", "clouds", "stars",
+                   "star_level"});
   o.space_level = s.NumberOr("space_level", o.space_level, InRange(0, 1));
   o.disk_level = s.NumberOr("disk_level", o.disk_level, InRange(0, 1));
   o.limb_darkening = s.NumberOr("limb_darkening", o.limb_darkening, InRange(0, 1));
@@ -452,7 +471,17 @@ void ReadScene(const Reader& s, const std::filesystem::path& base_dir, SceneOpti
   o.halo_level = s.NumberOr("halo_level", o.halo_level, InRange(0, 1));
   o.halo_scale_height_m = s.NumberOr("halo_scale_height_m", o.halo_scale_height_m, InRange(1, 200e3));
   if (s.Has("texture")) o.texture_path = (base_dir / s.String("texture")).string();
+  if (s.Has("texture_map"))
+    o.texture_map = s.String("texture_map", {"grey", "earth"}) == "earth" ? TextureMap::kEarth : TextureMap::kGrey;
   o.texture_strength = s.NumberOr("texture_strength", o.texture_strength, InRange(0, 1));
+  if (const auto c = s.OptionalChild("clouds")) {
+    c->RejectUnknown({"cover", "infrared_level", "visible_level", "smallest_km", "largest_km"});
+    o.clouds.cover = c->NumberOr("cover", o.clouds.cover, InRange(0, 0.99));
+    o.clouds.infrared_level = c->NumberOr("infrared_level", o.clouds.infrared_level, InRange(0, 1));
+    o.clouds.visible_level = c->NumberOr("visible_level", o.clouds.visible_level, InRange(0, 1));
+    o.clouds.smallest_km = c->NumberOr("smallest_km", o.clouds.smallest_km, InRange(0.5, 1000));
+    o.clouds.largest_km = c->NumberOr("largest_km", o.clouds.largest_km, InRange(o.clouds.smallest_km, 20000));
+  }
   o.stars = s.IntegerOr("stars", 0, 0, 100000);
   o.star_level = s.NumberOr("star_level", o.star_level, InRange(0, 1));
 }

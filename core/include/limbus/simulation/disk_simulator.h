@@ -13,7 +13,8 @@
 // edge (the limb's curvature radius is > 1000 px, so the error is < 1e-4 px);
 // the radiance on either side is the mean of an N x N grid of samples of that
 // side. Smooth regions take one sample at the centre unless
-// `supersample_everywhere` (or a texture) asks for the N x N grid there too.
+// `supersample_everywhere` asks for the N x N grid there too; a texture or
+// clouds ask for it within 16 px of the limb (where the edge is measured).
 // tests/disk_simulator_test.cc measures the 50 % edge crossing of a flat disk
 // against the true limb all around.
 //
@@ -21,7 +22,9 @@
 // apparent limb); infrared: a warm disk with linear limb darkening
 // L = L0 (1 - u (1 - mu)); visible: Lambertian under the Sun of the image's
 // UTC time plus a night level; a soft exponential halo above the limb;
-// optional equirectangular texture; stars in space.
+// optional equirectangular texture (grey, or a colour Earth mapped per band)
+// and procedural clouds (earth_surface.h), supersampled within 16 px of the
+// limb; stars in space.
 // Disturbances: limb clutter, PSF (Gaussian), multiplicative and additive
 // Gaussian noise, impulse (salt-and-pepper) pixels, cropping by the frame.
 #pragma once
@@ -46,6 +49,21 @@ class ScenarioError : public InputError {
   using InputError::InputError;
 };
 
+// How a surface image becomes brightness: its grey value, or (kEarth) the
+// band's brightness derived from a colour picture of the Earth
+// (core/src/simulation/earth_surface.h).
+enum class TextureMap { kGrey, kEarth };
+
+// Procedural clouds (fractal noise on the sphere), cold in infrared, bright in
+// the visible; none when cover is 0.
+struct CloudOptions {
+  double cover = 0.0;            // share of the sphere under cloud, [0, 1)
+  double infrared_level = 0.45;  // brightness factor of an opaque cloud top in infrared
+  double visible_level = 0.9;    // ... in visible bands
+  double smallest_km = 4.0;      // finest scale of the field
+  double largest_km = 4000.0;    // coarsest
+};
+
 struct SceneOptions {
   double space_level = 0.02;         // radiance of empty space, share of full scale [0, 1]
   double disk_level = 0.75;          // IR: radiance at mu = 1; visible: albedo under an overhead Sun
@@ -54,8 +72,10 @@ struct SceneOptions {
   double atmosphere_height_m = 0.0;  // apparent limb height above the body, >= 0
   double halo_level = 0.0;           // halo radiance just above the apparent limb
   double halo_scale_height_m = 6000.0;
-  std::string texture_path;       // equirectangular grey image, lon -180..180, lat 90..-90
+  std::string texture_path;  // equirectangular grey image, lon -180..180, lat 90..-90
+  TextureMap texture_map = TextureMap::kGrey;
   double texture_strength = 0.5;  // radiance *= 1 - strength + strength * texture
+  CloudOptions clouds;            // over the surface: factor = texture (1 - opacity) + level opacity
   int stars = 0;                  // stars in space, none touching the disk
   double star_level = 0.9;
 };
