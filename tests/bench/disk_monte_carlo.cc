@@ -14,8 +14,9 @@
 // multiplicative noise; b) visible, 80 % of the disk unlit; c) visible, 90 %
 // unlit; d) infrared with a 10 km atmosphere limb height, not compensated
 // (d) and compensated (d+); cap, band, quarter) the IR disk cropped like real
-// HRIT segments. True errors: roll and pitch uniform in +-2 arcmin,
-// yaw in +-0.1 deg, distance in +-10 km.
+// HRIT segments; textured, textured-vis) the IR and the 80 % unlit visible disk
+// over a textured Earth (resources/scenarios/seviri_*_textured_scenario.json). True errors: roll and pitch uniform in
+// +-2 arcmin, yaw in +-0.1 deg, distance in +-10 km.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -109,6 +110,16 @@ Case MakeCase(const std::string& id, const std::string& source_dir) {
     c.description = std::string("SEVIRI-like visible, ") + (id == "b" ? "80" : "90") + " % unlit at " +
                     c.scenario.nominal.utc.ToIso8601();
     c.limb_heights_m = {0.0};
+  } else if (id == "textured" || id == "textured-vis") {
+    // The textured Earth (Blue Marble + 50 % fractal cloud; a new cloud field per image, from its seed).
+    const bool vis_case = id == "textured-vis";
+    c.scenario = LoadDiskScenario(source_dir + "/resources/scenarios/seviri_" + (vis_case ? "vis" : "ir") +
+                                  "_textured_scenario.json");
+    if (vis_case) c.scenario.nominal.utc = UtcTime::Parse(UtcForLitShare(c.scenario.nominal, 0.2));
+    c.description = std::string("SEVIRI-like ") +
+                    (vis_case ? "visible, 80 % unlit at " + c.scenario.nominal.utc.ToIso8601() : std::string("IR")) +
+                    ", textured Earth (Blue Marble, 50 % fractal cloud, a new field per image)";
+    c.limb_heights_m = {0.0};
   } else if (id == "d") {
     c.description = "SEVIRI-like IR, 10 km atmosphere limb height: d = not compensated, d+ = compensated";
     c.scenario = LoadDiskScenario(ir);
@@ -132,7 +143,9 @@ Case MakeCase(const std::string& id, const std::string& source_dir) {
     c.scenario = LoadDiskScenario(id);
     c.limb_heights_m = {c.scenario.scene.atmosphere_height_m};
   } else {
-    std::fprintf(stderr, "unknown case '%s' (a, b, c, d, cap, band, quarter, or a scenario file)\n", id.c_str());
+    std::fprintf(stderr,
+                 "unknown case '%s' (a, b, c, d, cap, band, quarter, textured, textured-vis, or a scenario file)\n",
+                 id.c_str());
     std::exit(2);
   }
   return c;
@@ -208,7 +221,7 @@ int main(int argc, char** argv) {
   int images = 100, threads = 2;
   unsigned seed = 20241212;
   double min_coverage_deg = 180.0;
-  bool full_frame = false;
+  bool full_frame = false, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -226,10 +239,12 @@ int main(int argc, char** argv) {
       min_coverage_deg = std::stod(next());
     else if (a == "--full-frame")
       full_frame = true;
+    else if (a == "--verbose")
+      verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
-                   " [--min-coverage-deg D] [--full-frame]\n",
+                   " [--min-coverage-deg D] [--full-frame] [--verbose]\n",
                    argv[0]);
       return 2;
     }
@@ -285,6 +300,13 @@ int main(int argc, char** argv) {
           continue;
         }
         results["estimate"] = report->corrections;
+        if (verbose)
+          std::fprintf(stderr,
+                       "image %d (seed %llu): estimate pitch %+.3f\" roll %+.3f\" altitude %+.3f km, %lld kept%s%s\n",
+                       k, static_cast<unsigned long long>(sc.seed), report->corrections.pitch_arcsec - t.pitch_arcsec,
+                       report->corrections.roll_arcsec - t.roll_arcsec,
+                       (report->corrections.altitude_m - t.altitude_m) / 1000.0, report->counts[PointFlag::kKept],
+                       report->segmentation.region_note.empty() ? "" : "; ", report->segmentation.region_note.c_str());
         const std::vector<Eigen::Vector2d> kept = report->KeptAux();
         const ImagingGeometry g = sim.metadata.Geometry();
         const Eigen::Vector3d p0 = g.satellite().position_in_ecef_m;
@@ -408,6 +430,9 @@ int main(int argc, char** argv) {
       std::printf("%-26s %9.2f %9.2f %9s %9.2f %9.2f   (RMS error / RMS sigma)\n", "estimate error/sigma",
                   ratio(e.roll, e.sigma_roll), ratio(e.pitch, e.sigma_pitch), "", ratio(e.yaw, e.sigma_yaw),
                   ratio(e.altitude_km, e.sigma_altitude_km));
+      std::printf("%-26s %9.4f px  (mean roll and pitch error over the pixel's %.2f\")\n", "estimate centre bias",
+                  std::hypot(Mean(e.roll), Mean(e.pitch)) / px_arcsec, px_arcsec);
+      rj["estimate_centre_bias_px"] = std::hypot(Mean(e.roll), Mean(e.pitch)) / px_arcsec;
       std::string statuses;
       for (const auto& [name, count] : e.yaw_status) statuses += " yaw " + name + " " + std::to_string(count);
       for (const auto& [name, count] : e.altitude_status)

@@ -370,9 +370,9 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
 
   const auto [band_half_width_m, limb_range_m] = LimbBandWidths_m(ctx, report.reference);
-  const Segmentation seg =
-      SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent,
-                          {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m});
+  const Segmentation seg = SegmentDiskAndSpace(
+      image, meta, ctx.geometry, ctx.apparent,
+      {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m, o.limb_band_margin_m});
   report.segmentation = seg.summary;
   timer.Mark("segmentation");
   EdgePointStage(ctx, seg, &report);

@@ -121,41 +121,90 @@ struct RobustFeatures {
   double angle = 0.0, angle_sigma = 0.0, curvature = 0.0, curvature_sigma = 0.0;
 };
 
+// The curvature is signed, > 0 when the local centre lies on the disk's side:
+// a nearly straight neighbourhood whose noise bends it the other way has a
+// small negative curvature (and an angle near 0), not a large positive one
+// with an angle near pi -- unsigned, the noisier neighbourhoods' median
+// curvature was biased up to 20x the limb's and clean, precise arcs fell out.
 RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double r_o) {
   RobustFeatures f;
-  const Eigen::Vector2d u = -c, v = r_o * lc.centre;
+  const Eigen::Vector2d u = -c;
+  Eigen::Vector2d v = r_o * lc.centre;
+  const double side = u.dot(v) >= 0.0 ? 1.0 : -1.0;
+  v *= side;
   f.angle = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
   // d angle = (unit normal of v) . d centre / |centre|, d centre = -d(a, b) / 2.
   const Eigen::Vector2d normal = Eigen::Vector2d(-lc.centre.y(), lc.centre.x()).normalized();
   f.angle_sigma = 0.5 * std::sqrt(normal.dot(lc.inverse_normal.topLeftCorner<2, 2>() * normal)) / lc.centre.norm();
   // curvature = 1 / (r_o sqrt(r2)), r2 = (a^2 + b^2) / 4 - c.
-  f.curvature = 1.0 / (r_o * std::sqrt(lc.r2));
+  const double curvature = 1.0 / (r_o * std::sqrt(lc.r2));
   const Eigen::Vector3d grad_r2(0.5 * lc.solution[0], 0.5 * lc.solution[1], -1.0);
-  f.curvature_sigma = f.curvature / (2.0 * lc.r2) * std::sqrt(grad_r2.dot(lc.inverse_normal * grad_r2));
+  f.curvature = side * curvature;
+  f.curvature_sigma = curvature / (2.0 * lc.r2) * std::sqrt(grad_r2.dot(lc.inverse_normal * grad_r2));
   return f;
 }
 
+// The median of `value` with weights 1 / variance.
+double WeightedMedian(const std::vector<double>& value, const std::vector<double>& variance) {
+  std::vector<std::pair<double, double>> vw;
+  vw.reserve(value.size());
+  double total = 0.0;
+  for (size_t i = 0; i < value.size(); ++i) {
+    const double w = 1.0 / variance[i];
+    vw.emplace_back(value[i], w);
+    total += w;
+  }
+  std::sort(vw.begin(), vw.end());
+  double cum = 0.0;
+  for (const auto& [v, w] : vw) {
+    cum += w;
+    if (cum >= 0.5 * total) return v;
+  }
+  return vw.back().first;
+}
+
 // Flags kept points whose standardised features lie more than 3 sigma (the
-// robust scale of the standardised values) from the median.
+// robust scale of the standardised values) from the median. A feature's
+// spread is its own sigma (the local fit's noise) and one shared excess tau
+// (a random effect): the limb's texture moves the edge points of whole arcs
+// together, which no point's own fit sees, and without tau its z-scores are
+// largest where the points are densest -- arcs of clean points fell out.
+// tau^2 = robust variance of the feature - median of the sigma^2, >= 0.
 void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<size_t>& idx,
                       std::vector<EdgePointRecord>& pts) {
-  std::vector<double> angle, curvature;
+  std::vector<double> angle, curvature, angle_var, curvature_var;
   for (const auto& x : f)
-    if (x.angle_sigma > 0) angle.push_back(x.angle), curvature.push_back(x.curvature);
+    if (x.angle_sigma > 0) {
+      angle.push_back(x.angle), curvature.push_back(x.curvature);
+      angle_var.push_back(x.angle_sigma * x.angle_sigma),
+          curvature_var.push_back(x.curvature_sigma * x.curvature_sigma);
+    }
   if (angle.size() < 10) return;
-  const double angle_centre = RobustCentreAndScale(angle, {}).centre,
-               curvature_centre = RobustCentreAndScale(curvature, {}).centre;
+  // Centres: medians weighted by 1 / sigma^2, so the precise neighbourhoods
+  // set them and the imprecise ones (short arcs after the refit, whose
+  // curvature is biased upward) do not pull them off the precise ones.
+  CentreAndScale ra = RobustCentreAndScale(angle, {}), rc = RobustCentreAndScale(curvature, {});
+  ra.centre = WeightedMedian(angle, angle_var);
+  rc.centre = WeightedMedian(curvature, curvature_var);
+  const double tau2_angle = std::max(0.0, ra.scale * ra.scale - Median(angle_var)),
+               tau2_curvature = std::max(0.0, rc.scale * rc.scale - Median(curvature_var));
+  auto z = [&](const RobustFeatures& x) {
+    return std::make_pair(
+        (x.angle - ra.centre) / std::sqrt(x.angle_sigma * x.angle_sigma + tau2_angle),
+        (x.curvature - rc.centre) / std::sqrt(x.curvature_sigma * x.curvature_sigma + tau2_curvature));
+  };
   std::vector<double> za, zc;
   for (const auto& x : f) {
     if (!(x.angle_sigma > 0)) continue;
-    za.push_back((x.angle - angle_centre) / x.angle_sigma);
-    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
+    const auto [a, k] = z(x);
+    za.push_back(a);
+    zc.push_back(k);
   }
   const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
   for (size_t i = 0; i < f.size(); ++i) {
     const RobustFeatures& x = f[i];
     if (!(x.angle_sigma > 0)) continue;
-    const double a = (x.angle - angle_centre) / x.angle_sigma, k = (x.curvature - curvature_centre) / x.curvature_sigma;
+    const auto [a, k] = z(x);
     if (std::abs(a - sa.centre) > 3 * sa.scale || std::abs(k - sc.centre) > 3 * sc.scale)
       pts[idx[i]].flag = PointFlag::kLocalCircle17;
   }

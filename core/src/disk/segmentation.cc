@@ -170,11 +170,16 @@ struct BandGeometry {
   std::vector<std::pair<int, int>> model;  // per line: columns inside the model limb
   double half_width_px = 0.0;
   double limb_length_px = 0.0;  // of the model limb inside the frame
+  // Per line: columns inside the limb moved in by (16)'s range (surely disk),
+  // and inside the limb moved out by the range and the atmosphere margin
+  // (outside them surely space); empty when the polygons cannot be drawn.
+  std::vector<std::pair<int, int>> sure_disk, not_sure_space;
 };
 
 // The band, or nullopt with `why` when it cannot be drawn.
 std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeometry& g, const BodyEllipsoid& apparent,
-                                     double half_width_m, std::string* why) {
+                                     const SegmentationOptions& opt, std::string* why) {
+  const double half_width_m = opt.band_half_width_m;
   constexpr int kVertices = 1024;  // about 11 px apart on a SEVIRI disk: 0.01 px of chord error
   const ReferenceEllipse ref = ReferenceEllipse::Compute(apparent, g.satellite().position_in_ecef_m);
   const auto model = LimbPolygon(g, ref, 0.0, kVertices);
@@ -191,7 +196,7 @@ std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeo
       inner ? ScanPolygon(*inner, h) : std::vector<std::pair<int, int>>(static_cast<std::size_t>(h), {0, -1});
   std::vector<PixelRegion::Line> lines(static_cast<std::size_t>(h));
   for (std::size_t n = 0; n < lines.size(); ++n) lines[n] = {o[n].first, o[n].second, in[n].first, in[n].second};
-  BandGeometry b{PixelRegion::Band(w, h, std::move(lines)), m, ((*outer)[0] - (*model)[0]).norm(), 0.0};
+  BandGeometry b{PixelRegion::Band(w, h, std::move(lines)), m, ((*outer)[0] - (*model)[0]).norm(), 0.0, {}, {}};
   for (std::size_t i = 0; i < model->size(); ++i) {
     const Eigen::Vector2d& p = (*model)[i];
     const Eigen::Vector2d& q = (*model)[(i + 1) % model->size()];
@@ -202,6 +207,13 @@ std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeo
   if (b.region.size() == 0 || b.limb_length_px <= 0.0) {
     *why = "the model limb does not cross the frame";
     return std::nullopt;
+  }
+  const double range_m = opt.limb_position_range_m;
+  const auto disk = ref.semi_minor_m - range_m > 0 ? LimbPolygon(g, ref, -range_m, kVertices) : std::nullopt;
+  const auto space = LimbPolygon(g, ref, range_m + opt.atmosphere_margin_m, kVertices);
+  if (disk && space && range_m + opt.atmosphere_margin_m < half_width_m) {
+    b.sure_disk = ScanPolygon(*disk, h);
+    b.not_sure_space = ScanPolygon(*space, h);
   }
   return b;
 }
@@ -292,6 +304,63 @@ void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, Segment
   s->b_min = b_min;
   s->b_max = b_max;
   s->threshold = 0.5 * (b_min + b_max);
+}
+
+// b_min, b_max from the band's surely-space and surely-disk pixels (see the
+// header), in place of the share bracket's when that one's b_P (already in
+// `s`) lies above the 2nd percentile of the surely-disk pixels; false, leaving
+// `s` alone, when it does not, when either set has too few pixels, or when
+// the two overlap (an unlit disk in a visible band looks like space).
+// Per line: columns of the surely-disk pixels, and columns outside which they are surely space.
+struct SurePixels {
+  const std::vector<std::pair<int, int>>& disk;
+  const std::vector<std::pair<int, int>>& not_space;
+};
+
+bool SurePixelThreshold(const cv::Mat& image, const PixelRegion& r, const SurePixels& sure, SegmentationSummary* s) {
+  if (sure.disk.empty()) return false;
+  const bool sixteen = image.depth() == CV_16U;
+  const std::size_t bins = sixteen ? 65536 : 256;
+  std::vector<std::uint32_t> space(bins, 0), disk(bins, 0);
+  long long n_space = 0, n_disk = 0;
+  for (int n = 0; n < r.height(); ++n) {
+    const auto [dlo, dhi] = sure.disk[static_cast<std::size_t>(n)];
+    const auto [slo, shi] = sure.not_space[static_cast<std::size_t>(n)];
+    for (int k = 0; k < r.SpanCount(n); ++k) {
+      const auto& sp = r.SpanAt(n, k);
+      for (int m = sp.begin; m < sp.end; ++m) {
+        const auto v = static_cast<std::size_t>(sixteen ? image.at<std::uint16_t>(n, m) : image.at<std::uint8_t>(n, m));
+        if (m >= dlo && m <= dhi) {
+          ++disk[v], ++n_disk;
+        } else if (m < slo || m > shi) {
+          ++space[v], ++n_space;
+        }
+      }
+    }
+  }
+  constexpr long long kMinPixels = 200;
+  if (n_space < kMinPixels || n_disk < kMinPixels) return false;
+  auto quantile = [&](const std::vector<std::uint32_t>& h, long long total, double q) {
+    long long cum = 0;
+    for (std::size_t b = 0; b < h.size(); ++b) {
+      cum += h[b];
+      if (static_cast<double>(cum) >= q * static_cast<double>(total)) return static_cast<double>(b);
+    }
+    return static_cast<double>(h.size() - 1);
+  };
+  // Percentiles, not extremes: impulse pixels (0 or full scale) and stars are
+  // rarer than 1 % of either set in any image the method can handle.
+  const double space_high = quantile(space, n_space, 0.99), disk_low = quantile(disk, n_disk, 0.02);
+  if (!(disk_low > space_high + 1.0) || s->threshold < disk_low) return false;
+  s->b_min = space_high;
+  s->b_max = disk_low;
+  // A quarter of the way, not half: the limb itself is dimmer than the surely-
+  // disk pixels further in (limb darkening; a cold polar limb: Himawari-8 B11's
+  // south limb rises to 30-40 counts where those pixels' 2nd percentile is 83,
+  // and halfway would make its last pixels space).
+  s->threshold = space_high + 0.25 * (disk_low - space_high);
+  s->threshold_source = "sure pixels";
+  return true;
 }
 
 // ---- O_d and O_k: connected components of runs -------------------------------
@@ -531,14 +600,18 @@ long long BoundaryAtBandEdge(const PixelRegion& r, const std::vector<BoundaryPai
 
 // `at_band_edge`: how many boundary pairs lie within `reach` px of the band's
 // edge, and of how many (left alone when null).
+// `sure`: the band's surely-space and surely-disk pixels, whose threshold
+// replaces the share bracket's when that one would make more than 2 % of the
+// surely-disk pixels space (SurePixelThreshold).
 Segmentation SegmentRegion(const cv::Mat& image, const ImageMetadata& meta, PixelRegion region,
-                           const SegmentationSummary& model, std::pair<long long, long long>* at_band_edge = nullptr,
-                           int reach = 8) {
+                           const SegmentationSummary& model, const SurePixels* sure = nullptr,
+                           std::pair<long long, long long>* at_band_edge = nullptr, int reach = 8) {
   Segmentation seg;
   seg.summary = model;
   seg.region = std::move(region);
   seg.summary.region_pixels = static_cast<long long>(seg.region.size());
   HistogramThreshold(image, seg.region, &seg.summary);
+  if (sure) SurePixelThreshold(image, seg.region, *sure, &seg.summary);
   const std::vector<BoundaryPair> pairs = LabelRegion(image, meta, &seg);
   BoundaryLevelsAndBand(image, pairs, &seg);
   if (at_band_edge)
@@ -549,7 +622,7 @@ Segmentation SegmentRegion(const cv::Mat& image, const ImageMetadata& meta, Pixe
 // The band's segmentation, or nullopt with `why` (then the full frame is used).
 std::optional<Segmentation> SegmentBand(const cv::Mat& image, const ImageMetadata& meta, const ImagingGeometry& g,
                                         const BodyEllipsoid& apparent, const SegmentationOptions& o, std::string* why) {
-  auto band = LimbBand(meta, g, apparent, o.band_half_width_m, why);
+  auto band = LimbBand(meta, g, apparent, o, why);
   if (!band) return std::nullopt;
   SegmentationSummary model;
   ModelBandShare(meta, g, apparent, *band, o, &model);  // a night image is refused here, band or not
@@ -558,7 +631,8 @@ std::optional<Segmentation> SegmentBand(const cv::Mat& image, const ImageMetadat
   try {
     // The edge locator looks up to 6 px either side of the boundary.
     std::pair<long long, long long> at_edge;
-    Segmentation seg = SegmentRegion(image, meta, std::move(band->region), model, &at_edge, 8);
+    const SurePixels sure{band->sure_disk, band->not_sure_space};
+    Segmentation seg = SegmentRegion(image, meta, std::move(band->region), model, &sure, &at_edge, 8);
     const auto [near, boundary] = at_edge;
     if (near > std::max<long long>(5, boundary / 200)) {
       std::ostringstream msg;

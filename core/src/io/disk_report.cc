@@ -138,6 +138,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                        {"b_min", s.b_min},
                        {"b_max", s.b_max},
                        {"threshold", s.threshold},
+                       {"threshold_source", s.threshold_source},
                        {"space_level", s.space_level},
                        {"limb_level", s.limb_level},
                        {"edge_level", s.edge_level},

@@ -19,6 +19,12 @@
 // the limb found comes within a few pixels of its edge (pointing or distance
 // off by more than their uncertainties), the full frame is segmented as the
 // paper does (O_d the largest bright region) and the summary says why.
+// In the band the limb may lie anywhere within (16)'s range, so epsilon must
+// bracket the share that range sweeps -- most of the band; b_max then falls in
+// the disk's bright part, and dark disk near the limb (cold cloud tops) would
+// be space. There b_min and b_max come instead from the pixels that are
+// surely space (beyond the range and the atmosphere margin) and surely disk
+// (inside the range): see SegmentationSummary::threshold_source.
 #pragma once
 
 #include <array>
@@ -104,6 +110,10 @@ struct SegmentationOptions {
   // brackets that (in the full frame the paper's 2-pixel band does: a shift
   // there changes little of the frame's share).
   double limb_position_range_m = 0.0;
+  // Beyond that range, how far the atmosphere may still show (m on the
+  // auxiliary plane): band pixels further out than range + margin are surely
+  // space, those further in than the range surely disk.
+  double atmosphere_margin_m = 0.0;
 };
 
 struct SegmentationSummary {
@@ -112,14 +122,20 @@ struct SegmentationSummary {
   double lit_share_model = 1.0;
   double epsilon = 0.0;
   double b_min = 0.0, b_max = 0.0, threshold = 0.0;  // b_P = (b_min + b_max) / 2
-  double space_level = 0.0, limb_level = 0.0;        // medians: space, disk pixels at the limb
-  double edge_level = 0.0;                           // b_n used for the edge points
-  long long disk_pixels = 0;                         // area of O_d among the examined pixels
-  long long flagged_pixels = 0;                      // neither O_k nor O_d
-  std::string region = "full frame";                 // "limb band" or "full frame"
-  std::string region_note;                           // why the full frame, when a band was asked for
-  double band_half_width_px = 0.0;                   // at the first polygon vertex; 0 for the full frame
-  long long region_pixels = 0;                       // pixels examined
+  // How b_min and b_max were found: "share bracket" (the paper's: the values
+  // at eta -+ epsilon of the examined pixels), or in the band "sure pixels"
+  // (the 99th percentile of the surely-space pixels and the 2nd of the surely-
+  // disk ones, when these are apart: a disk with dark clouds, cold poles or
+  // dark ocean at the limb puts the share bracket's b_max in its bright part).
+  std::string threshold_source = "share bracket";
+  double space_level = 0.0, limb_level = 0.0;  // medians: space, disk pixels at the limb
+  double edge_level = 0.0;                     // b_n used for the edge points
+  long long disk_pixels = 0;                   // area of O_d among the examined pixels
+  long long flagged_pixels = 0;                // neither O_k nor O_d
+  std::string region = "full frame";           // "limb band" or "full frame"
+  std::string region_note;                     // why the full frame, when a band was asked for
+  double band_half_width_px = 0.0;             // at the first polygon vertex; 0 for the full frame
+  long long region_pixels = 0;                 // pixels examined
 };
 
 struct Segmentation {
