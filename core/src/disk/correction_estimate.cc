@@ -210,6 +210,34 @@ double EffectivePointCount(const std::vector<double>& r) {
   return std::max(1.0, static_cast<double>(n) / (1.0 + 2.0 * sum_rho));
 }
 
+// The texture term of CorrectionPriors: runs of consecutive points (in
+// position angle) move together by delta_b, independent between runs; the
+// estimate moves by -cov sum_b (J_b^T 1) delta_b / sigma_pt.
+void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points,
+                          const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>& j,
+                          double sigma_pt, const CorrectionPriors& priors, bool hold_shape,
+                          Eigen::Matrix<double, 5, 5>* cov) {
+  const std::size_t n = points.size();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points) mean += p / static_cast<double>(n);
+  std::vector<std::pair<double, std::size_t>> order;
+  order.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    order.emplace_back(std::atan2(points[i].y() - mean.y(), points[i].x() - mean.x()), i);
+  std::sort(order.begin(), order.end());
+  const auto run =
+      static_cast<std::size_t>(std::clamp(std::lround(priors.edge_texture_run_points), 1L, static_cast<long>(n)));
+  Eigen::Matrix<double, 5, 5> meat = Eigen::Matrix<double, 5, 5>::Zero();
+  for (std::size_t b = 0; b < n; b += run) {
+    Vector5 sum = Vector5::Zero();
+    for (std::size_t k = b; k < std::min(n, b + run); ++k) sum += j.row(static_cast<long>(order[k].second)).transpose();
+    if (hold_shape) sum[2] = sum[4] = 0.0;
+    meat += sum * sum.transpose();
+  }
+  const double s = priors.edge_texture_sigma_m / sigma_pt;
+  *cov += *cov * meat * *cov * (s * s);
+}
+
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors,
                                        const BodyEllipsoid& body, const Eigen::Vector3d& p0, const Vector5& start,
                                        bool hold_shape) {
@@ -273,6 +301,11 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     if (hold_shape) jt_one[2] = jt_one[4] = 0.0;
     const Vector5 response = cov * jt_one;
     cov += response * response.transpose() * (priors.edge_radial_sigma_m * priors.edge_radial_sigma_m);
+  }
+  if (priors.edge_texture_sigma_m > 0.0) {
+    AddTextureCovariance(points, j, sigma_pt, priors, hold_shape, &cov);
+    out.edge_texture_sigma_m = priors.edge_texture_sigma_m;
+    out.edge_texture_run_points = priors.edge_texture_run_points;
   }
   if (!cov.allFinite()) {
     out.message = "no covariance at the estimate";

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "limbus/common/enum_names.h"
+#include "limbus/common/statistics.h"
 #include "limbus/geometry/sun.h"
 
 namespace limbus {
@@ -232,10 +233,40 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
   return p;
 }
 
+// The texture term of the priors from the kept points' radial contrast
+// (EdgePointRecord): its variance along the limb less the pixel noise's (half
+// the variance of neighbour differences, where the texture is nearly the same),
+// times 1.5 px per unit of relative brightness (the edge pixel's mean coverage
+// and one covered pixel of the window, normalised by it); runs as long as the
+// contrast's own correlation along the limb.
+void TexturePriors(const PipelineContext& ctx, const DiskReport& report, CorrectionPriors* p) {
+  std::vector<std::pair<double, double>> by_angle;
+  for (const auto& e : report.points)
+    if (e.flag == PointFlag::kKept && std::isfinite(e.radial_contrast))
+      by_angle.emplace_back(std::atan2(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
+  if (by_angle.size() < 50) return;
+  std::sort(by_angle.begin(), by_angle.end());
+  std::vector<double> q, dq;
+  for (std::size_t i = 0; i < by_angle.size(); ++i) {
+    q.push_back(by_angle[i].second);
+    if (i > 0) dq.push_back(by_angle[i].second - by_angle[i - 1].second);
+  }
+  const double s_q = RobustCentreAndScale(q, {}).scale, s_dq = RobustCentreAndScale(dq, {}).scale;
+  const double texture_var = s_q * s_q - 0.5 * s_dq * s_dq;
+  if (!(texture_var > 0.0)) return;
+  constexpr double kPxPerRelativeBrightness = 1.5;
+  p->edge_texture_sigma_m =
+      kPxPerRelativeBrightness * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
+  // The contrast's correlation is the texture's diluted by the noise's share of its variance.
+  const double total_run = static_cast<double>(q.size()) / EffectivePointCount(q);
+  p->edge_texture_run_points = 1.0 + (total_run - 1.0) * s_q * s_q / texture_var;
+}
+
 // The MAP estimate (disk/correction_estimate.h), started from the fit's corrections.
 void EstimateStage(const PipelineContext& ctx, DiskReport* report) {
   report->edge = ClassifyEdge(ctx.image, report->points, report->reference_image_px.centre);
-  const CorrectionPriors priors = PriorsFor(ctx, report->edge.edge);
+  CorrectionPriors priors = PriorsFor(ctx, report->edge.edge);
+  TexturePriors(ctx, *report, &priors);
   const Corrections& fit = report->corrections;
   Eigen::Matrix<double, 5, 1> start;
   start << RadFromArcsec(fit.pitch_arcsec), RadFromArcsec(fit.roll_arcsec),

@@ -274,10 +274,12 @@ double MeanProfileLevel(double a, double b, double t0, double t1) {
 // pixels on its own radius (the nearest a limb's texture lets be sampled
 // without the edge pixel: at SEVIRI scale 250-400 km of ground from the
 // tangent point). 1 where fewer than two of them are disk pixels.
+// `radial_contrast`: the ratio at 2 px minus that at 4 px (EdgePointRecord).
 double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, const Segmentation& seg,
-                         const Eigen::Vector2d& centre_px, double a, double b, double space) {
+                         const Eigen::Vector2d& centre_px, double a, double b, double space, double* radial_contrast) {
   const Eigen::Vector2d u = (edge - centre_px).normalized();
   std::array<double, 3> ratios{};
+  std::array<bool, 3> have{};
   int count = 0;
   for (int d = 2; d <= 4; ++d) {
     const Eigen::Vector2d q = edge - d * u;
@@ -285,8 +287,11 @@ double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, cons
     if (m < 0 || n < 0 || m >= image.cols || n >= image.rows || seg.Label(m, n) != kDiskPixel) continue;
     const double profile = a + b * std::sqrt((edge - Eigen::Vector2d(m, n)).dot(u));
     if (!(profile - space > 0)) continue;
+    have[static_cast<size_t>(d - 2)] = true;
     ratios[static_cast<size_t>(count++)] = (PixelValue(image, m, n) - space) / (profile - space);
   }
+  *radial_contrast = count == 3 || (have[0] && have[2]) ? ratios[0] - ratios[static_cast<size_t>(count - 1)]
+                                                        : std::numeric_limits<double>::quiet_NaN();
   if (count < 2) return 1.0;
   const double r0 = ratios[0], r1 = ratios[1];
   const double k = count == 3 ? std::max(std::min(r0, r1), std::min(std::max(r0, r1), ratios[2])) : 0.5 * (r0 + r1);
@@ -349,7 +354,7 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
     const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
     if (!std::isfinite(a) || !std::isfinite(slope) || !std::isfinite(space)) continue;
     // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).
-    const double k = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space);
+    const double k = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space, &p.radial_contrast);
     p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, space + k * (a - space), k * slope, space);
   }
 }

@@ -101,6 +101,9 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
   j["estimate"] = {
       {"size", ToString(est.size)}, {"point_sigma_m", est.point_sigma_m},       {"rms_residual_m", est.rms_residual_m},
       {"points", est.points},       {"effective_points", est.effective_points}, {"prior", prior}};
+  if (est.edge_texture_sigma_m > 0.0)
+    j["estimate"]["edge_texture"] = {{"sigma_m", est.edge_texture_sigma_m},
+                                     {"run_points", est.edge_texture_run_points}};
   if (est.mask_centre_measured)
     j["estimate"]["mask_centre"] = {
         {"pitch_arcsec", est.mask_centre_arcsec.x()},

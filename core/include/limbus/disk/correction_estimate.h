@@ -69,6 +69,13 @@ struct CorrectionPriors {
   // linear response. It goes mostly into the size, and on a short arc into the
   // centre too.
   double edge_radial_sigma_m = 0.0;
+  // The limb's texture (land, ocean, cloud): edge errors of 1-sigma
+  // edge_texture_sigma_m, m, shared by runs of edge_texture_run_points
+  // consecutive points along the limb and independent between runs; added
+  // like the radial bias. A fit cannot see the part of such errors that looks
+  // like a centre shift, so the residuals alone underestimate it.
+  double edge_texture_sigma_m = 0.0;
+  double edge_texture_run_points = 1.0;
   SizeParameter size = SizeParameter::kAltitude;
 };
 
@@ -83,6 +90,8 @@ struct CorrectionEstimate {
   double point_sigma_m = 0.0;   // RMS residual about the estimate
   double effective_points = 0;  // N_eff
   long long points = 0;         // N
+  // The texture term used (CorrectionPriors::edge_texture_*): 0 when none.
+  double edge_texture_sigma_m = 0.0, edge_texture_run_points = 0.0;
   double rms_residual_m = 0.0;  // about the estimate (sigma_pt before the N / N_eff inflation)
   // A masked edge (SizeParameter::kNuisance) measures the mask, not the Earth:
   // a provider's mask is drawn on the image grid, so the corrections are the

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -50,6 +51,10 @@ struct EdgePointRecord {
   Eigen::Vector2d aux_m = Eigen::Vector2d::Zero();
   PointFlag flag = PointFlag::kKept;
   double residual_m = 0.0;  // signed distance from the fitted ellipse (> 0 outside)
+  // Area mode, after RefineAreaEdges: the point's brightness 2 px inside over
+  // its profile's, minus the same 4 px inside -- how much the limb's texture
+  // changes over 2 px of depth there (NaN where not measured).
+  double radial_contrast = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct EdgePointOptions {
