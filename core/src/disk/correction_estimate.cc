@@ -216,7 +216,7 @@ double EffectivePointCount(const std::vector<double>& r) {
 void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points,
                           const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>& j,
                           double sigma_pt, const CorrectionPriors& priors, bool hold_shape,
-                          Eigen::Matrix<double, 5, 5>* cov) {
+                          const Eigen::Matrix<double, 5, 5>& data_cov, Eigen::Matrix<double, 5, 5>* cov) {
   const std::size_t n = points.size();
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p / static_cast<double>(n);
@@ -235,7 +235,7 @@ void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points,
     meat += sum * sum.transpose();
   }
   const double s = priors.edge_texture_sigma_m / sigma_pt;
-  *cov += *cov * meat * *cov * (s * s);
+  *cov += data_cov * meat * data_cov * (s * s);
 }
 
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors,
@@ -294,18 +294,20 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
   const Vector5 scale = h.diagonal().cwiseSqrt().cwiseInverse();
   Eigen::Matrix<double, 5, 5> cov =
       scale.asDiagonal() * (scale.asDiagonal() * h * scale.asDiagonal()).inverse() * scale.asDiagonal();
+  // Both bias terms below respond through the data's covariance, taken before either is added.
+  const Eigen::Matrix<double, 5, 5> data_cov = cov;
+  if (priors.edge_texture_sigma_m > 0.0) {
+    AddTextureCovariance(points, j, sigma_pt, priors, hold_shape, data_cov, &cov);
+    out.edge_texture_sigma_m = priors.edge_texture_sigma_m;
+    out.edge_texture_run_points = priors.edge_texture_run_points;
+  }
   // The edge's unknown radial bias (all points shifted by delta, sigma given):
   // the estimate moves by -cov J^T (1 / sigma_pt) delta; its variance is added.
   if (priors.edge_radial_sigma_m > 0.0) {
     Vector5 jt_one = j.topRows(static_cast<long>(points.size())).colwise().sum().transpose() / sigma_pt;
     if (hold_shape) jt_one[2] = jt_one[4] = 0.0;
-    const Vector5 response = cov * jt_one;
+    const Vector5 response = data_cov * jt_one;
     cov += response * response.transpose() * (priors.edge_radial_sigma_m * priors.edge_radial_sigma_m);
-  }
-  if (priors.edge_texture_sigma_m > 0.0) {
-    AddTextureCovariance(points, j, sigma_pt, priors, hold_shape, &cov);
-    out.edge_texture_sigma_m = priors.edge_texture_sigma_m;
-    out.edge_texture_run_points = priors.edge_texture_run_points;
   }
   if (!cov.allFinite()) {
     out.message = "no covariance at the estimate";

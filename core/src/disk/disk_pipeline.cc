@@ -235,7 +235,8 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
 
 // The texture term of the priors from the kept points' radial contrast
 // (EdgePointRecord): its variance along the limb less the pixel noise's (half
-// the variance of neighbour differences, where the texture is nearly the same),
+// the variance of differences 4 points apart, where the texture is nearly the
+// same and the pixels are others),
 // times 1.5 px per unit of relative brightness (the edge pixel's mean coverage
 // and one covered pixel of the window, normalised by it); runs as long as the
 // contrast's own correlation along the limb.
@@ -246,10 +247,11 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
       by_angle.emplace_back(std::atan2(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
   if (by_angle.size() < 50) return;
   std::sort(by_angle.begin(), by_angle.end());
+  constexpr std::size_t kLag = 4;  // past the pixels neighbouring points share, within the texture's scale
   std::vector<double> q, dq;
   for (std::size_t i = 0; i < by_angle.size(); ++i) {
     q.push_back(by_angle[i].second);
-    if (i > 0) dq.push_back(by_angle[i].second - by_angle[i - 1].second);
+    if (i >= kLag) dq.push_back(by_angle[i].second - by_angle[i - kLag].second);
   }
   const double s_q = RobustCentreAndScale(q, {}).scale, s_dq = RobustCentreAndScale(dq, {}).scale;
   const double texture_var = s_q * s_q - 0.5 * s_dq * s_dq;

@@ -298,6 +298,28 @@ double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, cons
   return std::clamp(k, 0.25, 4.0);
 }
 
+// The relative brightness variation along the limb that is texture, not
+// pixel noise: the robust spread of the points' scales (in position-angle
+// order) less half that of differences 4 points apart (past the pixels
+// neighbours share, within the texture's scale). Untextured simulated disks:
+// 0-0.005; textured: 0.18-0.53; Himawari-8 B11's real limb: 0.44.
+double LimbTextureShare(const std::vector<std::pair<double, size_t>>& order, const std::vector<double>& scale) {
+  constexpr size_t kLag = 4;
+  if (order.size() < 50) return 0.0;
+  std::vector<double> k, d;
+  for (const auto& [angle, i] : order) k.push_back(scale[i]);
+  for (size_t j = kLag; j < k.size(); ++j) d.push_back(k[j] - k[j - kLag]);
+  const double sk = RobustCentreAndScale(k, {}).scale, sd = RobustCentreAndScale(d, {}).scale;
+  return std::sqrt(std::max(0.0, sk * sk - 0.5 * sd * sd));
+}
+
+// Below this texture share the per-point scale is left out (1): its own
+// noise then costs more than the texture (on untextured quarter disks it
+// moved pitch, roll and the size together by up to 0.5"); above, a 2 %
+// brightness change moves an edge by ~0.03 px, three times the infrared
+// radial budget.
+constexpr double kMinLimbTexture = 0.02;
+
 // Two passes of the window sum with each pixel's profile level at its depth.
 Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& win, const cv::Mat& image,
                               const Eigen::Vector2d& centre_px, double a, double b, double space) {
@@ -347,14 +369,25 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg,
 void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors) {
   const LimbProfiles profiles = FitLimbProfiles(edges, image, seg, centre_px, sectors);
+  std::vector<std::pair<double, size_t>> order;  // (position angle, point) of the points refined
+  std::vector<double> scale(edges.points.size(), 1.0);
   for (size_t i = 0; i < edges.points.size(); ++i) {
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
     const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
     if (!std::isfinite(a) || !std::isfinite(slope) || !std::isfinite(space)) continue;
+    scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space, &p.radial_contrast);
+    order.emplace_back(std::atan2(p.pixel.y() - centre_px.y(), p.pixel.x() - centre_px.x()), i);
+  }
+  std::sort(order.begin(), order.end());
+  const bool textured = LimbTextureShare(order, scale) > kMinLimbTexture;
+  for (const auto& [angle, i] : order) {
+    EdgePointRecord& p = edges.points[i];
+    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
+    const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
     // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).
-    const double k = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space, &p.radial_contrast);
+    const double k = textured ? scale[i] : 1.0;
     p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, space + k * (a - space), k * slope, space);
   }
 }
