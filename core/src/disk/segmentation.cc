@@ -323,18 +323,29 @@ bool SurePixelThreshold(const cv::Mat& image, const PixelRegion& r, const SurePi
   const std::size_t bins = sixteen ? 65536 : 256;
   std::vector<std::uint32_t> space(bins, 0), disk(bins, 0);
   long long n_space = 0, n_disk = 0;
+  // Columns [a, b) of line n into a histogram.
+  auto add = [&](int n, int a, int b, std::vector<std::uint32_t>& h, long long& count) {
+    if (b <= a) return;
+    count += b - a;
+    if (sixteen) {
+      const auto* row = image.ptr<std::uint16_t>(n);
+      for (int m = a; m < b; ++m) ++h[row[m]];
+    } else {
+      const auto* row = image.ptr<std::uint8_t>(n);
+      for (int m = a; m < b; ++m) ++h[row[m]];
+    }
+  };
   for (int n = 0; n < r.height(); ++n) {
     const auto [dlo, dhi] = sure.disk[static_cast<std::size_t>(n)];
     const auto [slo, shi] = sure.not_space[static_cast<std::size_t>(n)];
     for (int k = 0; k < r.SpanCount(n); ++k) {
       const auto& sp = r.SpanAt(n, k);
-      for (int m = sp.begin; m < sp.end; ++m) {
-        const auto v = static_cast<std::size_t>(sixteen ? image.at<std::uint16_t>(n, m) : image.at<std::uint8_t>(n, m));
-        if (m >= dlo && m <= dhi) {
-          ++disk[v], ++n_disk;
-        } else if (m < slo || m > shi) {
-          ++space[v], ++n_space;
-        }
+      add(n, std::max(sp.begin, dlo), std::min(sp.end, dhi + 1), disk, n_disk);
+      if (shi < slo) {  // no disk on this line: all of the span is surely space
+        add(n, sp.begin, sp.end, space, n_space);
+      } else {
+        add(n, sp.begin, std::min(sp.end, slo), space, n_space);
+        add(n, std::max(sp.begin, shi + 1), sp.end, space, n_space);
       }
     }
   }
