@@ -236,10 +236,10 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
 // The texture term of the priors from the kept points' radial contrast
 // (EdgePointRecord): its variance along the limb less the pixel noise's (half
 // the variance of differences 4 points apart, where the texture is nearly the
-// same and the pixels are others),
-// times 1.5 px per unit of relative brightness (the edge pixel's mean coverage
-// and one covered pixel of the window, normalised by it); runs as long as the
-// contrast's own correlation along the limb.
+// same and the pixels are others), times 1.5 px per unit of relative
+// brightness (the edge pixel's mean coverage and one covered pixel of the
+// window, normalised by it); runs as long as the contrast's own correlation
+// along the limb.
 void TexturePriors(const PipelineContext& ctx, const DiskReport& report, CorrectionPriors* p) {
   std::vector<std::pair<double, double>> by_angle;
   for (const auto& e : report.points)

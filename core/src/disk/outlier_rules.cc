@@ -164,47 +164,33 @@ double WeightedMedian(const std::vector<double>& value, const std::vector<double
 }
 
 // Flags kept points whose standardised features lie more than 3 sigma (the
-// robust scale of the standardised values) from the median. A feature's
-// spread is its own sigma (the local fit's noise) and one shared excess tau
-// (a random effect): the limb's texture moves the edge points of whole arcs
-// together, which no point's own fit sees, and without tau its z-scores are
-// largest where the points are densest -- arcs of clean points fell out.
-// tau^2 = robust variance of the feature - median of the sigma^2, >= 0.
+// robust scale of the standardised values) from their centres.
 void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<size_t>& idx,
                       std::vector<EdgePointRecord>& pts) {
   std::vector<double> angle, curvature, angle_var, curvature_var;
   for (const auto& x : f)
     if (x.angle_sigma > 0) {
       angle.push_back(x.angle), curvature.push_back(x.curvature);
-      angle_var.push_back(x.angle_sigma * x.angle_sigma),
-          curvature_var.push_back(x.curvature_sigma * x.curvature_sigma);
+      angle_var.push_back(x.angle_sigma * x.angle_sigma);
+      curvature_var.push_back(x.curvature_sigma * x.curvature_sigma);
     }
   if (angle.size() < 10) return;
   // Centres: medians weighted by 1 / sigma^2, so the precise neighbourhoods
-  // set them and the imprecise ones (short arcs after the refit, whose
-  // curvature is biased upward) do not pull them off the precise ones.
-  CentreAndScale ra = RobustCentreAndScale(angle, {}), rc = RobustCentreAndScale(curvature, {});
-  ra.centre = WeightedMedian(angle, angle_var);
-  rc.centre = WeightedMedian(curvature, curvature_var);
-  const double tau2_angle = std::max(0.0, ra.scale * ra.scale - Median(angle_var)),
-               tau2_curvature = std::max(0.0, rc.scale * rc.scale - Median(curvature_var));
-  auto z = [&](const RobustFeatures& x) {
-    return std::make_pair(
-        (x.angle - ra.centre) / std::sqrt(x.angle_sigma * x.angle_sigma + tau2_angle),
-        (x.curvature - rc.centre) / std::sqrt(x.curvature_sigma * x.curvature_sigma + tau2_curvature));
-  };
+  // set them and the imprecise ones (short arcs after the refit) do not pull
+  // them off the precise ones.
+  const double angle_centre = WeightedMedian(angle, angle_var),
+               curvature_centre = WeightedMedian(curvature, curvature_var);
   std::vector<double> za, zc;
   for (const auto& x : f) {
     if (!(x.angle_sigma > 0)) continue;
-    const auto [a, k] = z(x);
-    za.push_back(a);
-    zc.push_back(k);
+    za.push_back((x.angle - angle_centre) / x.angle_sigma);
+    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
   }
   const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
   for (size_t i = 0; i < f.size(); ++i) {
     const RobustFeatures& x = f[i];
     if (!(x.angle_sigma > 0)) continue;
-    const auto [a, k] = z(x);
+    const double a = (x.angle - angle_centre) / x.angle_sigma, k = (x.curvature - curvature_centre) / x.curvature_sigma;
     if (std::abs(a - sa.centre) > 3 * sa.scale || std::abs(k - sc.centre) > 3 * sc.scale)
       pts[idx[i]].flag = PointFlag::kLocalCircle17;
   }

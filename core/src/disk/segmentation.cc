@@ -306,17 +306,18 @@ void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, Segment
   s->threshold = 0.5 * (b_min + b_max);
 }
 
-// b_min, b_max from the band's surely-space and surely-disk pixels (see the
-// header), in place of the share bracket's when that one's b_P (already in
-// `s`) lies above the 2nd percentile of the surely-disk pixels; false, leaving
-// `s` alone, when it does not, when either set has too few pixels, or when
-// the two overlap (an unlit disk in a visible band looks like space).
 // Per line: columns of the surely-disk pixels, and columns outside which they are surely space.
 struct SurePixels {
   const std::vector<std::pair<int, int>>& disk;
   const std::vector<std::pair<int, int>>& not_space;
 };
 
+// b_min, b_max and b_P from the band's surely-space and surely-disk pixels
+// (see the header), in place of the share bracket's when that one's b_P
+// (already in `s`) lies above the 2nd percentile of the surely-disk pixels;
+// false, leaving `s` alone, when it does not, when either set has too few
+// pixels, or when the two overlap (an unlit disk in a visible band looks like
+// space).
 bool SurePixelThreshold(const cv::Mat& image, const PixelRegion& r, const SurePixels& sure, SegmentationSummary* s) {
   if (sure.disk.empty()) return false;
   const bool sixteen = image.depth() == CV_16U;

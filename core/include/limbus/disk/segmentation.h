@@ -121,12 +121,13 @@ struct SegmentationSummary {
   double eta_used = 0.0;   // after the lit-share correction (visible)
   double lit_share_model = 1.0;
   double epsilon = 0.0;
-  double b_min = 0.0, b_max = 0.0, threshold = 0.0;  // b_P = (b_min + b_max) / 2
-  // How b_min and b_max were found: "share bracket" (the paper's: the values
-  // at eta -+ epsilon of the examined pixels), or in the band "sure pixels"
-  // (the 99th percentile of the surely-space pixels and the 2nd of the surely-
-  // disk ones, when these are apart: a disk with dark clouds, cold poles or
-  // dark ocean at the limb puts the share bracket's b_max in its bright part).
+  double b_min = 0.0, b_max = 0.0, threshold = 0.0;  // b_P
+  // How they were found: "share bracket" (the paper's: b_min, b_max the values
+  // at eta -+ epsilon of the examined pixels, b_P halfway), or in the band
+  // "sure pixels" (b_min the 99th percentile of the surely-space pixels, b_max
+  // the 2nd of the surely-disk ones, b_P a quarter of the way, used when the
+  // share bracket's b_P lies above that b_max: a disk with dark clouds or a
+  // cold polar limb puts the bracket's b_max in its bright part).
   std::string threshold_source = "share bracket";
   double space_level = 0.0, limb_level = 0.0;  // medians: space, disk pixels at the limb
   double edge_level = 0.0;                     // b_n used for the edge points
