@@ -274,6 +274,21 @@ TEST(DiskSimulator, AnEarthTextureMakesTheVisibleOceanDarkAndTheInfraredIceCold)
   EXPECT_GT(desert, 3.0 * ocean);
 }
 
+TEST(DiskSimulator, AMissingEarthTextureNamesTheFieldAndThePackage) {
+  DiskScenario sc = FlatBrightDisk();
+  sc.scene.texture_path = "/nonexistent/earth.jpg";
+  sc.scene.texture_map = TextureMap::kEarth;
+  try {
+    SimulateDisk(sc);
+    ADD_FAILURE() << "no error for a missing texture";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'scene.texture'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("/nonexistent/earth.jpg"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("xplanet-images"), std::string::npos) << msg;
+  }
+}
+
 TEST(DiskSimulator, CloudsChangeTheLimbWithinAFewPixelsAndFollowTheSeed) {
   DiskScenario sc = FlatBrightDisk();
   sc.truth = {};
@@ -351,6 +366,10 @@ TEST(DiskScenario, BadFilesNameTheField) {
       {good + R"(, "crop": {"column": 3000, "line": 0, "width_px": 1000, "height_px": 10}})", {"'crop.width_px'"}},
       {good + R"(, "noise": {"clutter": [{"size_px": 3}]}})", {"'noise.clutter[0].position_angle_deg'", "missing"}},
       {good + R"(, "scene": {"stars": -1}})", {"'scene.stars'"}},
+      {good + R"(, "scene": {"texture_map": "colour"}})", {"'scene.texture_map'", "earth"}},
+      {good + R"(, "scene": {"clouds": {"cover": 1.5}}})", {"'scene.clouds.cover'", "[0, 0.99]"}},
+      {good + R"(, "scene": {"clouds": {"smallest_km": 50, "largest_km": 10}}})", {"'scene.clouds.largest_km'"}},
+      {good + R"(, "scene": {"clouds": {"cloud": 1}}})", {"'scene.clouds.cloud'", "not part of the schema"}},
       {good + R"(, "sceen": {}})", {"'sceen'", "not part of the schema"}},
       {R"({"format": "limbus-disk-scenario", "version": 1, "metadata": "nowhere.json"})",
        {"'metadata'", "cannot open"}},
