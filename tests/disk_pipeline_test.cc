@@ -98,10 +98,11 @@ Eigen::Vector3d EdgeOffsetFromTruthPx(const DiskReport& r, const SimulatedDisk& 
 // image (before the per-point profile scale: 0.58 px on the full-resolution
 // disk). The 0.05 px centre bias is for full 3712^2 disks, a mean over
 // cloud fields: limbus_disk_monte_carlo --case textured measures it (0.012 px
-// over 20 images). Not asserted, because it does not hold: pitch and roll
-// within 3 of their reported sigmas -- the sigmas do not see the arcs the
-// texture biases together (errors up to 3.4 sigma here; Monte Carlo RMS
-// error / sigma 1.6 to 1.9).
+// over 20 images). Not asserted, because it does not hold in general: pitch
+// and roll within 3 of their reported sigmas -- the sigmas see only part of
+// what the texture does to whole arcs (here errors up to 2.8 sigma with the
+// estimate's texture term, 3.4 without; on full disks the Monte Carlo's RMS
+// error / sigma is 1.65 for roll, 1.29 for pitch).
 TEST(DiskPipeline, TexturedLimbsKeepTheEdgeCentreWithinThePapersHalfPixel) {
   const char* kBlueMarble = "/usr/share/xplanet/images/earth.jpg";
   ASSERT_TRUE(std::filesystem::exists(kBlueMarble)) << kBlueMarble << " is missing: run scripts/setup-deps";
