@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
@@ -143,6 +144,32 @@ std::vector<EdgePointRecord> CleanLimb(const Ellipse& e, int n, double sigma, un
     out.push_back(r);
   }
   return out;
+}
+
+// The texture statistic of the edge points: structure (here levels constant
+// over runs of 50, like a limb's texture over many neighbouring points) is
+// counted, white noise is not.
+TEST(Statistics, RobustVarianceAboveNoiseCountsStructureNotNoise) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> level(0.0, 0.2), noise(0.0, 0.05);
+  std::vector<double> structured, white, levels;
+  for (int block = 0; block < 1000; ++block) {
+    levels.push_back(level(rng));
+    for (int k = 0; k < 50; ++k) {
+      structured.push_back(levels.back() + noise(rng));
+      white.push_back(noise(rng));
+    }
+  }
+  const CentreAndScale truth = MeanAndDeviationOfFinite(levels);
+  const double v = RobustVarianceAboveNoise(structured, 4), w = RobustVarianceAboveNoise(white, 4);
+  std::printf("[ texture  ] structure variance %.5f (levels drawn: %.5f), white noise %.6f (its variance 0.0025)\n", v,
+              truth.scale * truth.scale, w);
+  // 8 % of the lag-4 differences straddle a level change (the robust scale
+  // sets them aside), and the robust variance of a Gaussian sample of 50 000
+  // is good to ~1 %: within 5 % (measured 1.4 %).
+  EXPECT_NEAR(v, truth.scale * truth.scale, 0.05 * truth.scale * truth.scale);
+  EXPECT_LT(w, 0.1 * 0.0025);
+  EXPECT_EQ(RobustVarianceAboveNoise({1.0, 2.0, 3.0}, 4), 0.0);
 }
 
 const Ellipse kLimb{{3000.0, -2000.0}, 6452000.0, 6430000.0, 0.0};

@@ -247,15 +247,13 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
       by_angle.emplace_back(std::atan2(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
   if (by_angle.size() < 50) return;
   std::sort(by_angle.begin(), by_angle.end());
-  constexpr std::size_t kLag = 4;  // past the pixels neighbouring points share, within the texture's scale
-  std::vector<double> q, dq;
-  for (std::size_t i = 0; i < by_angle.size(); ++i) {
-    q.push_back(by_angle[i].second);
-    if (i >= kLag) dq.push_back(by_angle[i].second - by_angle[i - kLag].second);
-  }
-  const double s_q = RobustCentreAndScale(q, {}).scale, s_dq = RobustCentreAndScale(dq, {}).scale;
-  const double texture_var = s_q * s_q - 0.5 * s_dq * s_dq;
+  std::vector<double> q;
+  q.reserve(by_angle.size());
+  for (const auto& [angle, contrast] : by_angle) q.push_back(contrast);
+  // Lag 4: past the pixels neighbouring points share, within the texture's scale.
+  const double texture_var = RobustVarianceAboveNoise(q, 4);
   if (!(texture_var > 0.0)) return;
+  const double s_q = RobustCentreAndScale(q, {}).scale;
   constexpr double kPxPerRelativeBrightness = 1.5;
   p->edge_texture_sigma_m =
       kPxPerRelativeBrightness * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());

@@ -304,13 +304,11 @@ double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, cons
 // neighbours share, within the texture's scale). Untextured simulated disks:
 // 0-0.005; textured: 0.18-0.53; Himawari-8 B11's real limb: 0.44.
 double LimbTextureShare(const std::vector<std::pair<double, size_t>>& order, const std::vector<double>& scale) {
-  constexpr size_t kLag = 4;
   if (order.size() < 50) return 0.0;
-  std::vector<double> k, d;
+  std::vector<double> k;
+  k.reserve(order.size());
   for (const auto& [angle, i] : order) k.push_back(scale[i]);
-  for (size_t j = kLag; j < k.size(); ++j) d.push_back(k[j] - k[j - kLag]);
-  const double sk = RobustCentreAndScale(k, {}).scale, sd = RobustCentreAndScale(d, {}).scale;
-  return std::sqrt(std::max(0.0, sk * sk - 0.5 * sd * sd));
+  return std::sqrt(RobustVarianceAboveNoise(k, 4));
 }
 
 // Below this texture share the per-point scale is left out (1): its own

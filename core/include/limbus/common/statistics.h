@@ -8,6 +8,7 @@
 // outliers cannot inflate (the 3-sigma tests of rules (17) and (18)).
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 namespace limbus {
@@ -26,5 +27,12 @@ CentreAndScale RobustCentreAndScale(std::vector<double> sample, const CentreAndS
 // Mean and population standard deviation of the finite values; {0, 0} with
 // none, sd 0 with one.
 CentreAndScale MeanAndDeviationOfFinite(const std::vector<double>& sample);
+
+// The variance of a sequence that is structure, not white noise: the robust
+// variance of the values less half that of differences `lag` apart (structure
+// longer than the lag cancels in them, independent noise doubles), >= 0; 0
+// with fewer than lag + 10 values. The limb's texture along the edge points
+// (limb_edge_points.cc, disk_pipeline.cc).
+double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag);
 
 }  // namespace limbus
