@@ -233,8 +233,12 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     if (hi < lo) hi = lo;
     while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
     residual_scale.recompute = i % 4 == 0;
-    const auto lc = per_point_sigma ? FitLocalCircleRobust(sorted, lo, hi, c, r_o, &residual_scale)
-                                    : FitLocalCircle(sorted, lo, hi, c, r_o);
+    // Robust: refitted without the neighbours far off the first circle, in
+    // every band (an impulse spike on a visible limb bent every circle within
+    // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
+    // fell out in runs around spikes, 13 % with the refit).
+    const auto lc =
+        robust ? FitLocalCircleRobust(sorted, lo, hi, c, r_o, &residual_scale) : FitLocalCircle(sorted, lo, hi, c, r_o);
     if (!lc) continue;
     if (robust) {
       robust_features[i] = Features(*lc, c, r_o);
