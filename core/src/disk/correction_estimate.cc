@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 #include <ceres/ceres.h>
 
@@ -210,13 +211,45 @@ double EffectivePointCount(const std::vector<double>& r) {
   return std::max(1.0, static_cast<double>(n) / (1.0 + 2.0 * sum_rho));
 }
 
+using JacobianMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>;
+
+// Errors shared by groups of points (SharedEdgeError): every point of group g
+// moves by delta_g, independent between groups; the estimate moves by
+// -cov sum_g (J_g^T 1) delta_g / sigma_pt, and the covariance of that is
+// added. Returns the number of groups and their RMS sigma.
+std::pair<int, double> AddSharedErrorCovariance(const std::vector<SharedEdgeError>& errors, const JacobianMap& j,
+                                                double sigma_pt, bool hold_shape,
+                                                const Eigen::Matrix<double, 5, 5>& data_cov,
+                                                Eigen::Matrix<double, 5, 5>* cov) {
+  int groups = 0;
+  for (const auto& e : errors) groups = std::max(groups, e.group + 1);
+  std::vector<Vector5> sum(static_cast<std::size_t>(groups), Vector5::Zero());
+  std::vector<double> sigma(static_cast<std::size_t>(groups), 0.0);
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (errors[i].group < 0) continue;
+    const auto g = static_cast<std::size_t>(errors[i].group);
+    sum[g] += j.row(static_cast<long>(i)).transpose();
+    sigma[g] = errors[i].sigma_m;
+  }
+  Eigen::Matrix<double, 5, 5> meat = Eigen::Matrix<double, 5, 5>::Zero();
+  int used = 0;
+  double sum_var = 0.0;
+  for (std::size_t g = 0; g < sum.size(); ++g) {
+    if (!(sigma[g] > 0.0)) continue;
+    Vector5 s = sum[g] * (sigma[g] / sigma_pt);
+    if (hold_shape) s[2] = s[4] = 0.0;
+    meat += s * s.transpose();
+    ++used, sum_var += sigma[g] * sigma[g];
+  }
+  *cov += data_cov * meat * data_cov;
+  return {used, used > 0 ? std::sqrt(sum_var / used) : 0.0};
+}
+
 // The texture term of CorrectionPriors: runs of consecutive points (in
-// position angle) move together by delta_b, independent between runs; the
-// estimate moves by -cov sum_b (J_b^T 1) delta_b / sigma_pt.
-void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points,
-                          const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>& j,
-                          double sigma_pt, const CorrectionPriors& priors, bool hold_shape,
-                          const Eigen::Matrix<double, 5, 5>& data_cov, Eigen::Matrix<double, 5, 5>* cov) {
+// position angle) share an error, independent between runs.
+void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points, const JacobianMap& j, double sigma_pt,
+                          const CorrectionPriors& priors, bool hold_shape, const Eigen::Matrix<double, 5, 5>& data_cov,
+                          Eigen::Matrix<double, 5, 5>* cov) {
   const std::size_t n = points.size();
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p / static_cast<double>(n);
@@ -227,15 +260,30 @@ void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points,
   std::sort(order.begin(), order.end());
   const auto run =
       static_cast<std::size_t>(std::clamp(std::lround(priors.edge_texture_run_points), 1L, static_cast<long>(n)));
-  Eigen::Matrix<double, 5, 5> meat = Eigen::Matrix<double, 5, 5>::Zero();
-  for (std::size_t b = 0; b < n; b += run) {
-    Vector5 sum = Vector5::Zero();
-    for (std::size_t k = b; k < std::min(n, b + run); ++k) sum += j.row(static_cast<long>(order[k].second)).transpose();
-    if (hold_shape) sum[2] = sum[4] = 0.0;
-    meat += sum * sum.transpose();
+  std::vector<SharedEdgeError> runs(n);
+  for (std::size_t k = 0; k < n; ++k) runs[order[k].second] = {static_cast<int>(k / run), priors.edge_texture_sigma_m};
+  AddSharedErrorCovariance(runs, j, sigma_pt, hold_shape, data_cov, cov);
+}
+
+// The edge's errors its residuals cannot show (CorrectionPriors): the
+// texture's runs, the sector profiles' sampling errors, and the radial bias
+// common to all points (one group: the estimate moves by -cov J^T 1 delta /
+// sigma_pt), each through the data's covariance, taken before any is added.
+void AddEdgeErrorCovariance(const std::vector<Eigen::Vector2d>& points, const JacobianMap& j, double sigma_pt,
+                            const CorrectionPriors& priors, bool hold_shape, CorrectionEstimate* out,
+                            Eigen::Matrix<double, 5, 5>* cov) {
+  const Eigen::Matrix<double, 5, 5> data_cov = *cov;
+  if (priors.edge_texture_sigma_m > 0.0) {
+    AddTextureCovariance(points, j, sigma_pt, priors, hold_shape, data_cov, cov);
+    out->edge_texture_sigma_m = priors.edge_texture_sigma_m;
+    out->edge_texture_run_points = priors.edge_texture_run_points;
   }
-  const double s = priors.edge_texture_sigma_m / sigma_pt;
-  *cov += data_cov * meat * data_cov * (s * s);
+  if (priors.edge_profile_errors.size() == points.size())
+    std::tie(out->edge_profile_groups, out->edge_profile_sigma_m) =
+        AddSharedErrorCovariance(priors.edge_profile_errors, j, sigma_pt, hold_shape, data_cov, cov);
+  if (priors.edge_radial_sigma_m > 0.0)
+    AddSharedErrorCovariance(std::vector<SharedEdgeError>(points.size(), {0, priors.edge_radial_sigma_m}), j, sigma_pt,
+                             hold_shape, data_cov, cov);
 }
 
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors,
@@ -280,8 +328,7 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     out.message = "no Jacobian at the estimate";
     return out;
   }
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> j(jacobian.data(),
-                                                                                      static_cast<long>(n), 5);
+  const JacobianMap j(jacobian.data(), static_cast<long>(n), 5);
   Eigen::Matrix<double, 5, 5> h = j.transpose() * j;
   if (hold_shape) {  // not estimated: their uncertainty is their prior's, taken out of the others'
     const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
@@ -294,21 +341,7 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
   const Vector5 scale = h.diagonal().cwiseSqrt().cwiseInverse();
   Eigen::Matrix<double, 5, 5> cov =
       scale.asDiagonal() * (scale.asDiagonal() * h * scale.asDiagonal()).inverse() * scale.asDiagonal();
-  // Both bias terms below respond through the data's covariance, taken before either is added.
-  const Eigen::Matrix<double, 5, 5> data_cov = cov;
-  if (priors.edge_texture_sigma_m > 0.0) {
-    AddTextureCovariance(points, j, sigma_pt, priors, hold_shape, data_cov, &cov);
-    out.edge_texture_sigma_m = priors.edge_texture_sigma_m;
-    out.edge_texture_run_points = priors.edge_texture_run_points;
-  }
-  // The edge's unknown radial bias (all points shifted by delta, sigma given):
-  // the estimate moves by -cov J^T (1 / sigma_pt) delta; its variance is added.
-  if (priors.edge_radial_sigma_m > 0.0) {
-    Vector5 jt_one = j.topRows(static_cast<long>(points.size())).colwise().sum().transpose() / sigma_pt;
-    if (hold_shape) jt_one[2] = jt_one[4] = 0.0;
-    const Vector5 response = data_cov * jt_one;
-    cov += response * response.transpose() * (priors.edge_radial_sigma_m * priors.edge_radial_sigma_m);
-  }
+  AddEdgeErrorCovariance(points, j, sigma_pt, priors, hold_shape, &out, &cov);
   if (!cov.allFinite()) {
     out.message = "no covariance at the estimate";
     return out;

@@ -236,10 +236,8 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
 // The texture term of the priors from the kept points' radial contrast
 // (EdgePointRecord): its variance along the limb less the pixel noise's (half
 // the variance of differences 4 points apart, where the texture is nearly the
-// same and the pixels are others), times 1.5 px per unit of relative
-// brightness (the edge pixel's mean coverage and one covered pixel of the
-// window, normalised by it); runs as long as the contrast's own correlation
-// along the limb.
+// same and the pixels are others), times kEdgePxPerRelativeLevel; runs as
+// long as the contrast's own correlation along the limb.
 void TexturePriors(const PipelineContext& ctx, const DiskReport& report, CorrectionPriors* p) {
   std::vector<std::pair<double, double>> by_angle;
   for (const auto& e : report.points)
@@ -254,9 +252,8 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
   const double texture_var = RobustVarianceAboveNoise(q, 4);
   if (!(texture_var > 0.0)) return;
   const double s_q = RobustCentreAndScale(q, {}).scale;
-  constexpr double kPxPerRelativeBrightness = 1.5;
   p->edge_texture_sigma_m =
-      kPxPerRelativeBrightness * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
+      kEdgePxPerRelativeLevel * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   // The contrast's correlation is the texture's diluted by the noise's share of its variance.
   const double total_run = static_cast<double>(q.size()) / EffectivePointCount(q);
   p->edge_texture_run_points = 1.0 + (total_run - 1.0) * s_q * s_q / texture_var;
@@ -267,6 +264,10 @@ void EstimateStage(const PipelineContext& ctx, DiskReport* report) {
   report->edge = ClassifyEdge(ctx.image, report->points, report->reference_image_px.centre);
   CorrectionPriors priors = PriorsFor(ctx, report->edge.edge);
   TexturePriors(ctx, *report, &priors);
+  const double pixel_m = PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
+  for (const auto& p : report->points)
+    if (p.flag == PointFlag::kKept)
+      priors.edge_profile_errors.push_back({p.profile_sector, p.profile_sigma_px * pixel_m});
   const Corrections& fit = report->corrections;
   Eigen::Matrix<double, 5, 1> start;
   start << RadFromArcsec(fit.pitch_arcsec), RadFromArcsec(fit.roll_arcsec),

@@ -207,9 +207,22 @@ std::vector<EdgePointRecord> PaperEdgePoints(const cv::Mat& image, const Segment
   return out;
 }
 
-// A + B sqrt(depth) per sector, and the space level; NaN where a sector has too few samples.
-struct LimbProfiles {
-  std::vector<double> a, b, space;
+// A sector's disk brightness at depth t px inside the limb, A + B sqrt(t), its
+// space level (NaN where the sector has too few samples), and the 1-sigma of
+// the edges it gives from the sampling error of its fit (FitSectorProfile).
+struct LimbProfile {
+  double a = std::nan(""), b = std::nan(""), space = std::nan("");
+  double edge_sigma_px = 0.0, edge_sigma_scaled_px = 0.0;  // level from the sector's samples / each point's own
+  bool Usable() const { return std::isfinite(a) && std::isfinite(b) && std::isfinite(space); }
+  double Level(double t) const { return a + b * std::sqrt(t); }
+  // The mean level over the depths [t0, t1] a pixel's covered part spans.
+  double MeanLevel(double t0, double t1) const {
+    t0 = std::max(0.0, t0);
+    if (t1 <= t0 + 1e-9) return Level(t0);
+    return a + b * (2.0 / 3.0) * (t1 * std::sqrt(t1) - t0 * std::sqrt(t0)) / (t1 - t0);  // t^1.5 without pow
+  }
+  // The same profile with its contrast to space scaled by k.
+  LimbProfile Scaled(double k) const { return {space + k * (a - space), k * b, space, 0.0, 0.0}; }
 };
 
 int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px, int sectors) {
@@ -217,8 +230,81 @@ int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px, int sec
   return std::clamp(static_cast<int>((a + kPi) / (2 * kPi) * sectors), 0, sectors - 1);
 }
 
-LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
-                             const Eigen::Vector2d& centre_px, int sectors) {
+constexpr int kProfileDepths = 5;  // samples 2..6 px inside
+using DepthSamples = std::array<double, kProfileDepths>;
+
+// The standard error of a median of n samples of robust spread s.
+double MedianStandardError(double s, std::size_t n) { return 1.2533 * s / std::sqrt(static_cast<double>(n)); }
+
+// One sector's profile from its points' samples inside (2..6 px) and outside.
+// The shape is the median over the points of each one's brightness at a
+// depth over its own mean of the five, so that the texture along the limb
+// (land, ocean, cloud) cancels point by point; the level is the median of
+// those means. The median of the raw values at each depth would not do: a
+// textured limb's brightness is bimodal (clear, cloudy) and that median
+// slides between the modes as their shares change a little with depth (a
+// textured SEVIRI-like infrared sample: 23335 at 2 px to 18046 at 6 px where
+// the means fall by 4 %, a slope of the wrong sign that put its edge points
+// 0.34 px inside the limb). The edge sigmas: the medians' sampling errors
+// through the least-squares line to 1 px deep (the edge pixels' mean depth),
+// relative to the contrast there, times kEdgePxPerRelativeLevel; with each
+// point's own scale (taken 2-4 px deep) only the shape from 3 px to 1 px
+// counts, without it the level's error too. The points of a sector share it:
+// with ~30 points a sector (an eighth-resolution disk) it is as large as
+// their mean's noise.
+LimbProfile FitSectorProfile(const std::vector<DepthSamples>& inside, std::vector<double> outside) {
+  LimbProfile out;
+  if (inside.size() < 3 || outside.size() < 5) return out;
+  const double space = Median(std::move(outside));
+  std::vector<double> levels;
+  std::array<std::vector<double>, kProfileDepths> shape;
+  for (const auto& in : inside) {
+    double level = -space;
+    for (double v : in) level += v / kProfileDepths;
+    if (!(level > 0)) continue;
+    levels.push_back(level);
+    for (size_t k = 0; k < kProfileDepths; ++k) shape[k].push_back((in[k] - space) / level);
+  }
+  if (levels.size() < 3) return out;
+  const std::size_t n = levels.size();
+  const CentreAndScale level = RobustCentreAndScale(levels, {});
+  // Least squares of the shape's medians m_k on x_k = sqrt(depth_k); the
+  // fitted shape at x is sum_k w_k(x) m_k with w_k(x) = 1/K + (x - xbar)(x_k - xbar)/Sxx.
+  std::array<double, kProfileDepths> x{}, m{}, se{};
+  double xbar = 0.0;
+  for (size_t k = 0; k < kProfileDepths; ++k) {
+    x[k] = std::sqrt(static_cast<double>(k + 2));
+    const CentreAndScale c = RobustCentreAndScale(shape[k], {});
+    m[k] = c.centre, se[k] = MedianStandardError(c.scale, n);
+    xbar += x[k] / kProfileDepths;
+  }
+  double sxx = 0.0, sxm = 0.0, mbar = 0.0;
+  for (size_t k = 0; k < kProfileDepths; ++k) {
+    sxx += (x[k] - xbar) * (x[k] - xbar), sxm += (x[k] - xbar) * m[k];
+    mbar += m[k] / kProfileDepths;
+  }
+  const double slope = sxm / sxx, at_edge = mbar + slope * (1.0 - xbar);
+  out.space = space;
+  out.b = level.centre * slope;
+  out.a = space + level.centre * (mbar - slope * xbar);
+  double var_edge = 0.0, var_edge_from_3px = 0.0;
+  for (size_t k = 0; k < kProfileDepths; ++k) {
+    const double w1 = 1.0 / kProfileDepths + (1.0 - xbar) * (x[k] - xbar) / sxx;
+    const double w13 = (1.0 - std::sqrt(3.0)) * (x[k] - xbar) / sxx;
+    var_edge += w1 * w1 * se[k] * se[k], var_edge_from_3px += w13 * w13 * se[k] * se[k];
+  }
+  if (at_edge > 0.0) {
+    const double level_rel = MedianStandardError(level.scale, n) / level.centre;
+    out.edge_sigma_px = kEdgePxPerRelativeLevel * std::sqrt(var_edge / (at_edge * at_edge) + level_rel * level_rel);
+    out.edge_sigma_scaled_px = kEdgePxPerRelativeLevel * std::sqrt(var_edge_from_3px) / at_edge;
+  }
+  return out;
+}
+
+// The profile of each sector from the pixels 2..6 px inside its points and
+// its space level from those 2..6 px outside (FitSectorProfile).
+std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
+                                         const Eigen::Vector2d& centre_px, int sectors) {
   const int w = image.cols, h = image.rows;
   auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
     const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
@@ -226,47 +312,26 @@ LimbProfiles FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, 
     *v = PixelValue(image, m, n);
     return true;
   };
-  // Samples per sector: inside at depths 2..6, outside at 2..6.
-  std::vector<std::array<std::vector<double>, 5>> inside(static_cast<size_t>(sectors));
+  std::vector<std::vector<DepthSamples>> inside(static_cast<size_t>(sectors));
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
-  for (size_t i = 0; i < edges.points.size(); ++i) {
-    const EdgePointRecord& p = edges.points[i];
+  for (const EdgePointRecord& p : edges.points) {
     if (p.flag != PointFlag::kKept) continue;
     const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
     const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
-    for (int d = 2; d <= 6; ++d) {
+    DepthSamples in{};
+    bool all_inside = true;
+    for (int d = 2; d < 2 + kProfileDepths; ++d) {
       double v = 0;
-      if (sample(p.pixel - d * u, kDiskPixel, &v)) inside[b][static_cast<size_t>(d - 2)].push_back(v);
+      all_inside = all_inside && sample(p.pixel - d * u, kDiskPixel, &in[static_cast<size_t>(d - 2)]);
       if (sample(p.pixel + d * u, kSpacePixel, &v)) outside[b].push_back(v);
     }
+    if (all_inside) inside[b].push_back(in);
   }
-  LimbProfiles out{std::vector<double>(static_cast<size_t>(sectors), std::nan("")),
-                   std::vector<double>(static_cast<size_t>(sectors), std::nan("")),
-                   std::vector<double>(static_cast<size_t>(sectors), std::nan(""))};
-  for (size_t b = 0; b < static_cast<size_t>(sectors); ++b) {
-    // Least squares of the five medians on sqrt(depth).
-    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (int d = 2; d <= 6; ++d) {
-      const auto& v = inside[b][static_cast<size_t>(d - 2)];
-      if (v.size() < 3) continue;
-      const double x = std::sqrt(static_cast<double>(d)), y = Median(v);
-      s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
-    }
-    if (s1 >= 3 && outside[b].size() >= 5) {
-      const double det = s1 * sxx - sx * sx;
-      out.b[b] = (s1 * sxy - sx * sy) / det;
-      out.a[b] = (sy - out.b[b] * sx) / s1;
-      out.space[b] = Median(outside[b]);
-    }
-  }
+  std::vector<LimbProfile> out;
+  out.reserve(static_cast<size_t>(sectors));
+  for (size_t b = 0; b < static_cast<size_t>(sectors); ++b)
+    out.push_back(FitSectorProfile(inside[b], std::move(outside[b])));
   return out;
-}
-
-// Mean of A + B sqrt(t) over the depths [t0, t1] a pixel's covered part spans.
-double MeanProfileLevel(double a, double b, double t0, double t1) {
-  t0 = std::max(0.0, t0);
-  if (t1 <= t0 + 1e-9) return a + b * std::sqrt(std::max(0.0, t0));
-  return a + b * (2.0 / 3.0) * (t1 * std::sqrt(t1) - t0 * std::sqrt(t0)) / (t1 - t0);  // t^1.5 without pow
 }
 
 // The ratio of this point's disk brightness to its sector's profile: the
@@ -276,7 +341,7 @@ double MeanProfileLevel(double a, double b, double t0, double t1) {
 // tangent point). 1 where fewer than two of them are disk pixels.
 // `radial_contrast`: the ratio at 2 px minus that at 4 px (EdgePointRecord).
 double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, const Segmentation& seg,
-                         const Eigen::Vector2d& centre_px, double a, double b, double space, double* radial_contrast) {
+                         const Eigen::Vector2d& centre_px, const LimbProfile& profile, double* radial_contrast) {
   const Eigen::Vector2d u = (edge - centre_px).normalized();
   std::array<double, 3> ratios{};
   std::array<bool, 3> have{};
@@ -285,10 +350,10 @@ double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, cons
     const Eigen::Vector2d q = edge - d * u;
     const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
     if (m < 0 || n < 0 || m >= image.cols || n >= image.rows || seg.Label(m, n) != kDiskPixel) continue;
-    const double profile = a + b * std::sqrt((edge - Eigen::Vector2d(m, n)).dot(u));
-    if (!(profile - space > 0)) continue;
+    const double level = profile.Level((edge - Eigen::Vector2d(m, n)).dot(u)), space = profile.space;
+    if (!(level - space > 0)) continue;
     have[static_cast<size_t>(d - 2)] = true;
-    ratios[static_cast<size_t>(count++)] = (PixelValue(image, m, n) - space) / (profile - space);
+    ratios[static_cast<size_t>(count++)] = (PixelValue(image, m, n) - space) / (level - space);
   }
   *radial_contrast = count == 3 || (have[0] && have[2]) ? ratios[0] - ratios[static_cast<size_t>(count - 1)]
                                                         : std::numeric_limits<double>::quiet_NaN();
@@ -320,7 +385,7 @@ constexpr double kMinLimbTexture = 0.02;
 
 // Two passes of the window sum with each pixel's profile level at its depth.
 Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& win, const cv::Mat& image,
-                              const Eigen::Vector2d& centre_px, double a, double b, double space) {
+                              const Eigen::Vector2d& centre_px, const LimbProfile& profile) {
   const Eigen::Vector2d step(win.dm, win.dn);
   const Eigen::Vector2d u = (start - centre_px).normalized();
   const double half = 0.5 * (std::abs(u.x()) + std::abs(u.y()));  // half the pixel's extent along u
@@ -330,7 +395,7 @@ Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& wi
     for (int k = win.first; k <= win.last; ++k) {
       const Eigen::Vector2d x(win.m + k * win.dm, win.n + k * win.dn);
       const double depth = (edge - x).dot(u);  // > 0: the pixel centre is inside
-      const double l_in = MeanProfileLevel(a, b, depth - half, depth + half);
+      const double l_in = profile.MeanLevel(depth - half, depth + half), space = profile.space;
       if (!(l_in - space > 0)) return edge;
       sum += (PixelValue(image, static_cast<int>(x.x()), static_cast<int>(x.y())) - space) / (l_in - space);
     }
@@ -366,27 +431,27 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg,
 
 void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors) {
-  const LimbProfiles profiles = FitLimbProfiles(edges, image, seg, centre_px, sectors);
+  const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, image, seg, centre_px, sectors);
   std::vector<std::pair<double, size_t>> order;  // (position angle, point) of the points refined
   std::vector<double> scale(edges.points.size(), 1.0);
   for (size_t i = 0; i < edges.points.size(); ++i) {
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
-    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
-    const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
-    if (!std::isfinite(a) || !std::isfinite(slope) || !std::isfinite(space)) continue;
-    scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, a, slope, space, &p.radial_contrast);
+    const int sector = SectorOf(p.pixel, centre_px, sectors);
+    const LimbProfile& profile = profiles[static_cast<size_t>(sector)];
+    if (!profile.Usable()) continue;
+    p.profile_sector = sector;
+    scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, profile, &p.radial_contrast);
     order.emplace_back(std::atan2(p.pixel.y() - centre_px.y(), p.pixel.x() - centre_px.x()), i);
   }
   std::sort(order.begin(), order.end());
   const bool textured = LimbTextureShare(order, scale) > kMinLimbTexture;
   for (const auto& [angle, i] : order) {
     EdgePointRecord& p = edges.points[i];
-    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
-    const double a = profiles.a[b], slope = profiles.b[b], space = profiles.space[b];
+    const LimbProfile& profile = profiles[static_cast<size_t>(p.profile_sector)];
     // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).
-    const double k = textured ? scale[i] : 1.0;
-    p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, space + k * (a - space), k * slope, space);
+    p.pixel = RefineOneEdge(p.pixel, edges.windows[i], image, centre_px, profile.Scaled(textured ? scale[i] : 1.0));
+    p.profile_sigma_px = textured ? profile.edge_sigma_scaled_px : profile.edge_sigma_px;
   }
 }
 

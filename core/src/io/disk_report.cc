@@ -104,6 +104,8 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
   if (est.edge_texture_sigma_m > 0.0)
     j["estimate"]["edge_texture"] = {{"sigma_m", est.edge_texture_sigma_m},
                                      {"run_points", est.edge_texture_run_points}};
+  if (est.edge_profile_groups > 0)
+    j["estimate"]["edge_profile"] = {{"sectors", est.edge_profile_groups}, {"sigma_m", est.edge_profile_sigma_m}};
   if (est.mask_centre_measured)
     j["estimate"]["mask_centre"] = {
         {"pitch_arcsec", est.mask_centre_arcsec.x()},

@@ -56,6 +56,13 @@ std::string ToString(ParameterStatus status);  // "estimated", "prior", "fixed"
 inline constexpr const char* kCorrectionNames[6] = {"pitch_arcsec", "roll_arcsec",   "yaw_arcsec",
                                                     "altitude_m",   "scale_epsilon", "limb_height_m"};
 
+// A point's part in an error it shares with the other points of its group:
+// all of them move by one draw of 1-sigma sigma_m, m; group < 0: none.
+struct SharedEdgeError {
+  int group = -1;
+  double sigma_m = 0.0;
+};
+
 struct CorrectionPriors {
   // 1-sigma of the priors; the means are 0 (epsilon 1) except the limb height's.
   double pointing_sigma_rad = 0.0;  // pitch and roll
@@ -76,6 +83,11 @@ struct CorrectionPriors {
   // like a centre shift, so the residuals alone underestimate it.
   double edge_texture_sigma_m = 0.0;
   double edge_texture_run_points = 1.0;
+  // Edge errors shared by the points of each sector whose limb profile
+  // refined them (its sampling error, EdgePointRecord::profile_sigma_px):
+  // one entry per point, in the points' order; empty: none. Added like the
+  // texture term.
+  std::vector<SharedEdgeError> edge_profile_errors;
   SizeParameter size = SizeParameter::kAltitude;
 };
 
@@ -92,6 +104,10 @@ struct CorrectionEstimate {
   long long points = 0;         // N
   // The texture term used (CorrectionPriors::edge_texture_*): 0 when none.
   double edge_texture_sigma_m = 0.0, edge_texture_run_points = 0.0;
+  // The profile term used (CorrectionPriors::edge_profile_errors): its groups
+  // and their RMS 1-sigma, m; 0 when none.
+  int edge_profile_groups = 0;
+  double edge_profile_sigma_m = 0.0;
   double rms_residual_m = 0.0;  // about the estimate (sigma_pt before the N / N_eff inflation)
   // A masked edge (SizeParameter::kNuisance) measures the mask, not the Earth:
   // a provider's mask is drawn on the image grid, so the corrections are the

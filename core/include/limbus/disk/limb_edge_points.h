@@ -55,7 +55,17 @@ struct EdgePointRecord {
   // its profile's, minus the same 4 px inside -- how much the limb's texture
   // changes over 2 px of depth there (NaN where not measured).
   double radial_contrast = std::numeric_limits<double>::quiet_NaN();
+  // Area mode, after RefineAreaEdges: the sector whose profile refined the
+  // point (-1: none) and the 1-sigma error, px, that profile's sampling error
+  // gives every edge of the sector alike.
+  int profile_sector = -1;
+  double profile_sigma_px = 0.0;
 };
+
+// How far an edge moves, px, when the disk level its area sum is normalised
+// by is off by one unit of relative brightness: the edge pixel's mean
+// coverage (0.5) and one fully covered pixel of the window.
+inline constexpr double kEdgePxPerRelativeLevel = 1.5;
 
 struct EdgePointOptions {
   EdgeMode mode = EdgeMode::kArea;
