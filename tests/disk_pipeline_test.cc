@@ -238,31 +238,6 @@ TEST(OutlierRules, LocalCircle17KeepsCleanPointsWhereThePointsAreSparse) {
   EXPECT_LT(rate, 0.017);
 }
 
-// A clean limb whose centre lies off the auxiliary plane's origin by a
-// pointing error of 100" in each axis (within the pipeline's a-priori 200";
-// 29 km at the geostationary distance, 10 px at SEVIRI scale): the robust
-// angle is taken to the disk's own centre (the median of the local
-// circles'), so the error does not turn it into a sinusoid along the limb
-// that rejects the precise points at its crests. Taken to (0, 0): 2.2 % here
-// (23 % at 150"), and 2.8 % of the SEVIRI-like IR sample's clean points.
-// Bound as above: under 1.7 %.
-TEST(OutlierRules, LocalCircle17JudgesTheAngleFromTheDisksOwnCentre) {
-  const double off_m = 42164e3 * 100.0 / 206265.0;
-  const Ellipse limb{{off_m, -off_m}, 6452000.0, 6430000.0, 0.0};
-  long long rejected = 0, total = 0;
-  for (unsigned seed = 1; seed <= 4; ++seed) {
-    auto pts = CleanLimb(limb, 8000, 200.0, seed);
-    RejectByLocalCircle17(pts, 150e3, true, true);
-    total += static_cast<long long>(pts.size());
-    rejected +=
-        std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kLocalCircle17; });
-  }
-  const double rate = static_cast<double>(rejected) / static_cast<double>(total);
-  std::printf("[ rule 17 ] centre %.0f km off the origin: %lld of %lld clean points rejected (%.2f %%)\n",
-              off_m * std::sqrt(2.0) / 1e3, rejected, total, 100 * rate);
-  EXPECT_LT(rate, 0.017);
-}
-
 TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
   auto pts = CleanLimb(kLimb, 5000, 300.0, 3);
   for (int k = 0; k < 30; ++k) pts[static_cast<size_t>(100 * k + 7)].aux_m *= 1.0 + 4000.0 / 6.45e6;  // 4 km spikes

@@ -126,9 +126,9 @@ struct RobustFeatures {
 // small negative curvature (and an angle near 0), not a large positive one
 // with an angle near pi -- unsigned, the noisier neighbourhoods' median
 // curvature was biased up to 20x the limb's and clean, precise arcs fell out.
-RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double r_o, const Eigen::Vector2d& centre) {
+RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double r_o) {
   RobustFeatures f;
-  const Eigen::Vector2d u = centre - c;
+  const Eigen::Vector2d u = -c;
   Eigen::Vector2d v = r_o * lc.centre;
   const double side = u.dot(v) >= 0.0 ? 1.0 : -1.0;
   v *= side;
@@ -142,26 +142,6 @@ RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double 
   f.curvature = side * curvature;
   f.curvature_sigma = curvature / (2.0 * lc.r2) * std::sqrt(grad_r2.dot(lc.inverse_normal * grad_r2));
   return f;
-}
-
-// The disk's centre as the local circles see it: the median of their centres'
-// x and y. The robust angle is taken to it, not to (0, 0), the reference
-// centre the paper's G uses: a pointing error makes that angle a sinusoid
-// along the limb, and rule (17) rejected the precise points at its crests, as
-// many as the error was large -- the very error the disk is there to measure
-// (the SEVIRI-like IR sample, 78" off: 2.8 % of the clean points, all within
-// 60 deg of position angle; a synthetic clean limb 100" off in each axis
-// 2.2 %, 150" off 23 %).
-Eigen::Vector2d MedianCentre(const std::vector<std::optional<LocalCircle>>& circles,
-                             const std::vector<Eigen::Vector2d>& sorted, double r_o) {
-  std::vector<double> x, y;
-  for (size_t i = 0; i < circles.size(); ++i)
-    if (circles[i]) {
-      const Eigen::Vector2d c = sorted[i] + r_o * circles[i]->centre;
-      x.push_back(c.x()), y.push_back(c.y());
-    }
-  if (x.empty()) return Eigen::Vector2d::Zero();
-  return {Median(std::move(x)), Median(std::move(y))};
 }
 
 // The median of `value` with weights 1 / variance.
@@ -200,19 +180,17 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
   // them off the precise ones.
   const double angle_centre = WeightedMedian(angle, angle_var),
                curvature_centre = WeightedMedian(curvature, curvature_var);
-  auto z_angle = [&](const RobustFeatures& x) { return (x.angle - angle_centre) / x.angle_sigma; };
-  auto z_curvature = [&](const RobustFeatures& x) { return (x.curvature - curvature_centre) / x.curvature_sigma; };
   std::vector<double> za, zc;
   for (const auto& x : f) {
     if (!(x.angle_sigma > 0)) continue;
-    za.push_back(z_angle(x));
-    zc.push_back(z_curvature(x));
+    za.push_back((x.angle - angle_centre) / x.angle_sigma);
+    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
   }
   const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
   for (size_t i = 0; i < f.size(); ++i) {
     const RobustFeatures& x = f[i];
     if (!(x.angle_sigma > 0)) continue;
-    const double a = z_angle(x), k = z_curvature(x);
+    const double a = (x.angle - angle_centre) / x.angle_sigma, k = (x.curvature - curvature_centre) / x.curvature_sigma;
     if (std::abs(a - sa.centre) > 3 * sa.scale || std::abs(k - sc.centre) > 3 * sc.scale)
       pts[idx[i]].flag = PointFlag::kLocalCircle17;
   }
@@ -231,7 +209,6 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   const size_t n = idx.size();
   std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
   std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
-  std::vector<std::optional<LocalCircle>> circles(robust ? n : 0);
   // Neighbours lie within r_o along the curve: search a window of position
   // angle around each point (three copies of the sorted angles handle the
   // wrap), then keep those within r_o.
@@ -264,7 +241,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
         robust ? FitLocalCircleRobust(sorted, lo, hi, c, r_o, &residual_scale) : FitLocalCircle(sorted, lo, hi, c, r_o);
     if (!lc) continue;
     if (robust) {
-      circles[i] = lc;
+      robust_features[i] = Features(*lc, c, r_o);
       continue;
     }
     // The paper's G: cosine between the directions to (0, 0) and to the local centre, and R.
@@ -273,9 +250,6 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     g[i] = u.dot(v) / (u.norm() * v.norm());
   }
   if (robust) {
-    const Eigen::Vector2d centre = MedianCentre(circles, sorted, r_o);
-    for (size_t i = 0; i < n; ++i)
-      if (circles[i]) robust_features[i] = Features(*circles[i], sorted[i], r_o, centre);
     if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
       for (auto& f : robust_features)
         if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;

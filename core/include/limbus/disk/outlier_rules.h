@@ -18,15 +18,14 @@ namespace limbus {
 void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
 // (17): local circle through the neighbours within r_o_m along the limb; 3-sigma
 // on the direction cosine G and on the local radius R (the paper), or (robust)
-// on the signed angle between the directions to the disk's centre (the
-// median of the local circles' centres) and to the local centre and on the
-// curvature 1/R about their medians, each local circle refitted without the
-// neighbours 3 robust sigmas off the first one. `per_point_sigma` (robust
-// only): each point's features over their sigma from its own local fit -- on
-// the SEVIRI infrared sample 7.7 % of the clean points fell out without it,
-// 3.3 % with it, 0.02 % with the median centre; on a half-lit visible disk it
-// keeps the crescent's ends, whose edges pull pitch (case b's pitch 0.18" ->
-// 0.20" RMS with it), so the pipeline asks for it in infrared bands only.
+// on the signed angle between the directions to the centre and to the local
+// centre and on the curvature 1/R about their medians, each local circle
+// refitted without the neighbours 3 robust sigmas off the first one.
+// `per_point_sigma` (robust only): each point's features over their sigma
+// from its own local fit -- on the SEVIRI infrared sample 7.7 % of the clean
+// points fall out without it, 3.3 % with it; on a half-lit visible disk it
+// keeps the crescent's ends, whose edges pull pitch, so the pipeline asks for
+// it in infrared bands only.
 void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true,
                            bool per_point_sigma = false);
 // (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
