@@ -133,6 +133,30 @@ TEST(DiskPipeline, TexturedLimbsKeepTheEdgeCentreWithinThePapersHalfPixel) {
   }
 }
 
+// Issue 16: the limb profile of a textured limb. Its shape was the median of
+// the raw values at each depth 2-6 px, which slides between the clear and the
+// cloudy mode as their shares change a little with depth: on these two cloud
+// fields of the full-resolution textured scenario a slope of the wrong sign
+// put every edge 0.34 and 0.26 px inside the true limb (scripts/edge-truth).
+// The shape now comes from each point's samples over their own mean. Bound:
+// the radius within the paper's altitude accuracy, 1.5 km of distance, which
+// moves the SEVIRI limb by R / (D sqrt(D^2 - R^2)) x 1.5 km = 5.4 urad, 0.065
+// of its 83.8 urad pixel (measured +0.006 and +0.001 px).
+TEST(DiskPipeline, TexturedLimbsProfileKeepsTheEdgeOnTheLimbsRadius) {
+  const auto path = test::SourceDir() / "resources" / "scenarios" / "seviri_ir_textured_scenario.json";
+  for (const std::uint64_t seed : {20241215u, 20241221u}) {
+    DiskScenario sc = LoadDiskScenario(path.string());
+    sc.seed = seed;
+    const SimulatedDisk sim = SimulateDisk(sc);
+    const DiskReport r = RunDiskPipeline(sim.image, sim.metadata);
+    const double pixel_m = PixelMetres(sim.metadata.Geometry(), sim.truth.apparent_limb_px.ellipse.PointAt(0.0));
+    const Eigen::Vector3d off = EdgeOffsetFromTruthPx(r, sim, pixel_m);
+    std::printf("[ textured ] seed %llu: edge centre (%+.3f, %+.3f) px, radius %+.3f px\n",
+                static_cast<unsigned long long>(seed), off.x(), off.y(), off.z());
+    EXPECT_LT(std::abs(off.z()), 0.065) << "seed " << seed;
+  }
+}
+
 std::vector<EdgePointRecord> CleanLimb(const Ellipse& e, int n, double sigma, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, sigma);
