@@ -103,7 +103,7 @@ Eigen::Vector3d EdgeOffsetFromTruthPx(const DiskReport& r, const SimulatedDisk& 
 // and roll within 3 of their reported sigmas -- the sigmas see only part of
 // what the texture does to whole arcs (here errors up to 2.8 sigma with the
 // estimate's texture term, 3.4 without; on full disks the Monte Carlo's RMS
-// error / sigma is 1.16 for roll, 1.23 for pitch, 1.70 for the altitude over
+// error / sigma is 0.91 for roll, 0.97 for pitch, 1.37 for the altitude over
 // 100 images).
 TEST(DiskPipeline, TexturedLimbsKeepTheEdgeCentreWithinThePapersHalfPixel) {
   const char* kBlueMarble = "/usr/share/xplanet/images/earth.jpg";
