@@ -35,6 +35,42 @@ TEST(Conic, AlgebraicFitIsExactOnAnEarthSizedEllipse) {
   EXPECT_NEAR(fit->tilt_rad, e.tilt_rad, 1e-8);
 }
 
+// The analytic gradients of the Sampson distance against five-point central
+// differences of SampsonDistance itself, on an Earth-sized tilted ellipse with
+// points inside, on and outside the limb. A distance is rounded to about
+// 1.5e-9 m (a few 1e-16 of F times the radius, times the scale 2); the
+// stencil's error is 1.5 times that over the step plus step^4 / 30 of the fifth
+// derivative: with 100 m steps (fifth derivative ~ 1 / radius^4) about 2e-11 in
+// the centre and axis gradients, with 1e-3 rad of tilt (a tilt gradient of up
+// to 4e4 m/rad, a fifth derivative of up to 32 times that) about 2e-6 and 4e-8.
+TEST(Conic, SampsonGradientsMatchCentralDifferences) {
+  const Ellipse e{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(-201.8)};
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 24; ++i) {
+    const double t = 2 * kPi * i / 24.0, radial = (i % 3 - 1) * 3000.0;  // 3 km in, on, 3 km out
+    pts.push_back(e.PointAt(t) + radial * (e.PointAt(t) - e.centre).normalized());
+  }
+  std::vector<double> d(pts.size()), grad(5 * pts.size());
+  SampsonDistancesAndGradients(e, pts, d.data(), grad.data(), 2.0);
+  const double step[5] = {100.0, 100.0, 100.0, 100.0, 1e-3}, tolerance[5] = {1e-9, 1e-9, 1e-9, 1e-9, 1e-5};
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_DOUBLE_EQ(d[i], 2.0 * SampsonDistance(e, pts[i]));
+    for (int k = 0; k < 5; ++k) {
+      auto at = [&](double delta) {
+        Ellipse moved = e;
+        double* param[5] = {&moved.centre.x(), &moved.centre.y(), &moved.semi_major, &moved.semi_minor,
+                            &moved.tilt_rad};
+        *param[k] += delta;
+        return 2.0 * SampsonDistance(moved, pts[i]);
+      };
+      const double h = step[k];
+      const double numeric = (at(-2 * h) - 8 * at(-h) + 8 * at(h) - at(2 * h)) / (12 * h);
+      EXPECT_NEAR(grad[5 * i + static_cast<std::size_t>(k)], numeric, tolerance[k])
+          << "point " << i << " parameter " << k;
+    }
+  }
+}
+
 TEST(Conic, DegenerateInputsAreRefused) {
   EXPECT_FALSE(FitConicAlgebraic({{0, 0}, {1, 1}, {2, 2}, {3, 3}}).has_value());                  // too few
   EXPECT_FALSE(FitConicAlgebraic({{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}, {5, 5}}).has_value());  // collinear

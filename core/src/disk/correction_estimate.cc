@@ -52,28 +52,54 @@ class LimbCost final : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(5);
   }
 
+  // The Jacobian by the chain rule: the predicted ellipse's derivatives by
+  // central differences of the prediction (ten ellipses, no points), times each
+  // point's exact Sampson gradient. (Central differences of the whole model
+  // took ten passes over the points per evaluation: 9 of the 12 ms the
+  // estimate took on the SEVIRI-like sample.)
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Vector5 theta = Eigen::Map<const Vector5>(parameters[0]);
-    if (!Residuals(theta, residuals)) return false;
-    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
-    const auto n = static_cast<std::size_t>(num_residuals());
-    std::vector<double> plus(n), minus(n);
+    if (jacobians == nullptr || jacobians[0] == nullptr) return Residuals(theta, residuals);
+    Eigen::Matrix<double, 5, 5> ellipse_from_theta;  // d (centre x, centre y, a, b, tilt) / d theta
     for (int k = 0; k < 5; ++k) {
       Vector5 up = theta, down = theta;
       up[k] += kSteps[k];
       down[k] -= kSteps[k];
-      if (!Residuals(up, plus.data()) || !Residuals(down, minus.data())) return false;
-      for (std::size_t i = 0; i < n; ++i)
-        jacobians[0][i * 5 + static_cast<std::size_t>(k)] = (plus[i] - minus[i]) / (2 * kSteps[k]);
+      const Ellipse eu = PredictedLimbEllipse(up, priors_, body_, p0_),
+                    ed = PredictedLimbEllipse(down, priors_, body_, p0_);
+      if (!Usable(eu) || !Usable(ed)) return false;
+      ellipse_from_theta.col(k) << eu.centre.x() - ed.centre.x(), eu.centre.y() - ed.centre.y(),
+          eu.semi_major - ed.semi_major, eu.semi_minor - ed.semi_minor, eu.tilt_rad - ed.tilt_rad;
+      ellipse_from_theta.col(k) /= 2 * kSteps[k];
+    }
+    const Ellipse e = PredictedLimbEllipse(theta, priors_, body_, p0_);
+    if (!Usable(e)) return false;
+    const std::size_t n = points_.size();
+    double* jacobian = jacobians[0];
+    SampsonDistancesAndGradients(e, points_, residuals, jacobian, 1.0 / sigma_pt_);
+    using Row = Eigen::Map<Eigen::Matrix<double, 1, 5>>;
+    for (std::size_t i = 0; i < n; ++i) {
+      Row row(jacobian + 5 * i);
+      row = (row * ellipse_from_theta).eval();
+    }
+    for (int k = 0; k < 5; ++k) {
+      const std::size_t i = n + static_cast<std::size_t>(k);
+      residuals[i] = sigma_[k] > 0 ? (theta[k] - mean_[k]) / sigma_[k] : 0.0;
+      Row(jacobian + 5 * i).setZero();
+      if (sigma_[k] > 0) jacobian[5 * i + static_cast<std::size_t>(k)] = 1.0 / sigma_[k];
     }
     return true;
   }
 
  private:
+  static bool Usable(const Ellipse& e) {
+    return std::isfinite(e.semi_major) && std::isfinite(e.semi_minor) && e.semi_minor > 0 && e.centre.allFinite() &&
+           std::isfinite(e.tilt_rad);
+  }
+
   bool Residuals(const Vector5& theta, double* r) const {
     const Ellipse e = PredictedLimbEllipse(theta, priors_, body_, p0_);
-    if (!(std::isfinite(e.semi_major) && std::isfinite(e.semi_minor) && e.semi_minor > 0 && e.centre.allFinite()))
-      return false;
+    if (!Usable(e)) return false;
     const std::size_t n = points_.size();
     SampsonDistances(e, points_, r, 1.0 / sigma_pt_);
     for (int k = 0; k < 5; ++k)
@@ -111,7 +137,9 @@ double Rms(const std::vector<double>& v) {
 
 bool Solve(ceres::Problem& problem, double* theta) {
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
+  // Normal equations: five parameters, Jacobi-scaled by Ceres (pitch in radians
+  // and heights in metres), a third of dense QR's time on 8000 rows.
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = 50;
   options.function_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;

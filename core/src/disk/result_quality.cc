@@ -12,11 +12,13 @@ std::string ToString(EdgeType edge) { return edge == EdgeType::kMasked ? "masked
 EdgeClassification ClassifyEdge(const cv::Mat& image, const std::vector<EdgePointRecord>& points,
                                 const Eigen::Vector2d& centre_px) {
   EdgeClassification out;
+  const bool sixteen = image.depth() == CV_16U;
   auto value = [&](const Eigen::Vector2d& at, double* v) {
-    const long x = std::lround(at.x()), y = std::lround(at.y());
-    if (x < 0 || y < 0 || x >= image.cols || y >= image.rows) return false;
-    *v = image.depth() == CV_16U ? image.at<std::uint16_t>(static_cast<int>(y), static_cast<int>(x))
-                                 : image.at<std::uint8_t>(static_cast<int>(y), static_cast<int>(x));
+    // The nearest pixel (floor(x + 0.5): lround's result for every x >= -0.5, without its call).
+    const double fx = std::floor(at.x() + 0.5), fy = std::floor(at.y() + 0.5);
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < image.cols && fy < image.rows)) return false;
+    const int x = static_cast<int>(fx), y = static_cast<int>(fy);
+    *v = sixteen ? image.ptr<std::uint16_t>(y)[x] : image.ptr<std::uint8_t>(y)[x];
     return true;
   };
   // Per tested point: the four outward pixels and the three inward ones.
@@ -25,8 +27,16 @@ EdgeClassification ClassifyEdge(const cv::Mat& image, const std::vector<EdgePoin
   };
   std::vector<Samples> tested;
   double fill = std::numeric_limits<double>::infinity();
+  // Every stride-th kept point, about 2000 of them: a share of 2000 points has a
+  // standard error of at most 1.1 % against the 60 % test, and each point costs
+  // seven scattered reads of the image (3 of the 12 ms of the stage with all
+  // 8000 points of a SEVIRI disk).
+  const auto kept = static_cast<std::size_t>(
+      std::count_if(points.begin(), points.end(), [](const EdgePointRecord& p) { return p.flag == PointFlag::kKept; }));
+  const std::size_t stride = std::max<std::size_t>(1, kept / 2000);
+  std::size_t seen = 0;
   for (const auto& p : points) {
-    if (p.flag != PointFlag::kKept) continue;
+    if (p.flag != PointFlag::kKept || seen++ % stride != 0) continue;
     const Eigen::Vector2d radial = p.pixel - centre_px;
     if (radial.norm() < 1.0) continue;
     const Eigen::Vector2d u = radial.normalized();

@@ -145,4 +145,27 @@ void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& poin
   for (std::size_t i = 0; i < points.size(); ++i) out[i] = scale * frame(points[i]);
 }
 
+void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out,
+                                  double* gradient, double scale) {
+  const SampsonFrame f(e);
+  // d(1/a^2)/da and d(1/b^2)/db.
+  const double dia2 = -2.0 * f.ia2 / e.semi_major, dib2 = -2.0 * f.ib2 / e.semi_minor;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double dx = points[i].x() - f.centre.x(), dy = points[i].y() - f.centre.y();
+    const double u = f.c * dx + f.s * dy, v = -f.s * dx + f.c * dy;
+    const double big_f = u * u * f.ia2 + v * v * f.ib2 - 1.0;
+    const double gu = u * f.ia2, gv = v * f.ib2, g = std::sqrt(gu * gu + gv * gv);
+    const double r = big_f / (2.0 * g);
+    out[i] = scale * r;
+    // Per parameter: d u, d v, d(1/a^2), d(1/b^2).
+    const double du[5] = {-f.c, -f.s, 0.0, 0.0, v}, dv[5] = {f.s, -f.c, 0.0, 0.0, -u};
+    const double da[5] = {0.0, 0.0, dia2, 0.0, 0.0}, db[5] = {0.0, 0.0, 0.0, dib2, 0.0};
+    for (int k = 0; k < 5; ++k) {
+      const double d_f = 2.0 * (gu * du[k] + gv * dv[k]) + u * u * da[k] + v * v * db[k];
+      const double d_g = (gu * (f.ia2 * du[k] + u * da[k]) + gv * (f.ib2 * dv[k] + v * db[k])) / g;
+      gradient[5 * i + static_cast<std::size_t>(k)] = scale * (d_f / (2.0 * g) - r * d_g / g);
+    }
+  }
+}
+
 }  // namespace limbus

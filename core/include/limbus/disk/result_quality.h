@@ -26,7 +26,8 @@ std::string ToString(EdgeType edge);  // "limb", "masked"
 // inward. The edge is masked when at least 60 % of the kept points look so. A
 // physical limb fails the first test (the atmosphere's tail, the optics' blur,
 // noise); a noise-free area-sampled render passes on about 40 % of its points
-// only (where the pixel the limb crosses is more than 60 % covered).
+// only (where the pixel the limb crosses is more than 60 % covered). About
+// 2000 of the kept points are tested, evenly spaced in `points`.
 struct EdgeClassification {
   EdgeType edge = EdgeType::kLimb;
   double masked_share = 0.0;  // of the kept points tested

@@ -45,6 +45,11 @@ double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p);
 // The same for many points (the ellipse's trigonometry once): out[i] =
 // scale * SampsonDistance(e, points[i]).
 void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale = 1.0);
+// The same with each distance's gradient with respect to the ellipse's
+// (centre x, centre y, semi-major, semi-minor, tilt), exactly (the chain rule
+// through F and |grad F|): gradient[5 i + k] = scale * d out_i / d param_k.
+void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out,
+                                  double* gradient, double scale = 1.0);
 
 // Points moved to their centroid and scaled so that their mean distance from
 // it is `mean_distance` (q = scale (p - mean)): the conditioning every conic
