@@ -21,8 +21,8 @@ void RejectByRadius16(std::vector<EdgePointRecord>& pts, double r_lo, double r_h
 
 namespace {
 
-// The circle x^2 + y^2 + a x + b y + c = 0 through the points [lo, hi) within
-// r_o of c, in coordinates local to c scaled by r_o.
+// The circle x^2 + y^2 + a x + b y + c = 0 through the neighbours of a point
+// c (GatherNeighbours), in coordinates local to c scaled by r_o.
 struct LocalCircle {
   double r2 = 0.0;                                           // squared radius, in r_o^2
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();          // in r_o from c
@@ -30,7 +30,6 @@ struct LocalCircle {
   Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
 };
 
-// nullopt with fewer than 5 points or no real circle.
 // Residual band about a first circle: a point takes part when its distance
 // from that circle (in r_o) lies in [low, high].
 struct ResidualBand {
@@ -43,16 +42,25 @@ struct ResidualBand {
   }
 };
 
-std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
-                                          const Eigen::Vector2d& c, double r_o, const ResidualBand& band = {}) {
-  int count = 0;
-  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
+// The points of sorted[lo, hi) within r_o of c, in coordinates local to c
+// scaled by r_o: gathered once for both fits and the residuals between them.
+void GatherNeighbours(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi, const Eigen::Vector2d& c,
+                      double r_o, std::vector<Eigen::Vector2d>* local) {
+  local->clear();
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
   for (size_t k = lo; k < hi; ++k) {
     const Eigen::Vector2d d = sorted[k] - c;
-    if (d.squaredNorm() >= r_o2) continue;
-    const double x = d.x() * inv_r_o, y = d.y() * inv_r_o, q2 = x * x + y * y;
-    if (!band.Admits({x, y})) continue;
+    if (d.squaredNorm() < r_o2) local->push_back(d * inv_r_o);
+  }
+}
+
+// nullopt with fewer than 5 points or no real circle.
+std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& local, const ResidualBand& band = {}) {
+  int count = 0;
+  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
+  for (const Eigen::Vector2d& q : local) {
+    const double x = q.x(), y = q.y(), q2 = x * x + y * y;
+    if (!band.Admits(q)) continue;
     ++count;
     sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
     sxq += x * q2, syq += y * q2, sq += q2;
@@ -85,20 +93,15 @@ struct ResidualScale {
   double centre = 0.0, limit = 0.0;
 };
 
-std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi,
-                                                const Eigen::Vector2d& c, double r_o, ResidualScale* scale) {
-  const auto first = FitLocalCircle(sorted, lo, hi, c, r_o);
+std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& local, ResidualScale* scale) {
+  const auto first = FitLocalCircle(local);
   if (!first) return first;
   if (!scale->recompute && scale->limit > 0.0)
-    return FitLocalCircle(sorted, lo, hi, c, r_o,
-                          {&*first, scale->centre - scale->limit, scale->centre + scale->limit});
+    return FitLocalCircle(local, {&*first, scale->centre - scale->limit, scale->centre + scale->limit});
   const double radius = std::sqrt(first->r2);
   thread_local std::vector<double> residual;  // reused: no allocation per point
   residual.clear();
-  for (size_t k = lo; k < hi; ++k) {
-    const Eigen::Vector2d q = (sorted[k] - c) / r_o;
-    if (q.squaredNorm() < 1.0) residual.push_back((q - first->centre).norm() - radius);
-  }
+  for (const Eigen::Vector2d& q : local) residual.push_back((q - first->centre).norm() - radius);
   // Median and 1.4826 MAD in place.
   const auto mid = residual.begin() + static_cast<std::ptrdiff_t>(residual.size() / 2);
   std::nth_element(residual.begin(), mid, residual.end());
@@ -107,7 +110,7 @@ std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2
   std::nth_element(residual.begin(), mid, residual.end());
   const double limit = 3.0 * 1.4826 * *mid;
   scale->centre = centre, scale->limit = limit;
-  return FitLocalCircle(sorted, lo, hi, c, r_o, {&*first, centre - limit, centre + limit});
+  return FitLocalCircle(local, {&*first, centre - limit, centre + limit});
 }
 
 // The robust features of a local circle and their relative sigmas, from the
@@ -209,13 +212,10 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   const size_t n = idx.size();
   std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
   std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
-  // Neighbours lie within r_o along the curve: search a window of position
-  // angle around each point (three copies of the sorted angles handle the
-  // wrap), then keep those within r_o.
-  double mean_r = 0.0;
-  for (size_t i : idx) mean_r += pts[i].aux_m.norm();
-  mean_r /= static_cast<double>(n);
-  const double window = std::min(kPi, 1.5 * r_o / mean_r);
+  // Neighbours lie within r_o of the point: every point of the disk of radius
+  // r_o about c lies within asin(r_o / |c|) of c's position angle, so that
+  // window (three copies of the sorted angles handle the wrap) holds all of
+  // them and few more; the fits keep those within r_o.
   std::vector<double> ang3(3 * n);
   for (size_t k = 0; k < n; ++k) {
     ang3[k] = angle[idx[k]] - 2 * kPi;
@@ -226,19 +226,23 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   for (size_t k = 0; k < 3 * n; ++k) sorted[k] = pts[idx[k % n]].aux_m;
   size_t lo = 0, hi = 0;
   ResidualScale residual_scale;
+  std::vector<Eigen::Vector2d> local;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d& c = sorted[i];
-    const double a0 = ang3[i + n];
+    const double a0 = ang3[i + n], c_norm = c.norm();
+    const double window = c_norm > r_o ? std::asin(r_o / c_norm) : kPi;
     while (ang3[lo] < a0 - window) ++lo;
+    while (lo > 0 && ang3[lo - 1] >= a0 - window) --lo;  // a wider window than the last point's
     if (hi < lo) hi = lo;
     while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
+    while (hi > lo && ang3[hi - 1] > a0 + window) --hi;
     residual_scale.recompute = i % 4 == 0;
     // Robust: refitted without the neighbours far off the first circle, in
     // every band (an impulse spike on a visible limb bent every circle within
     // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
     // fell out in runs around spikes, 13 % with the refit).
-    const auto lc =
-        robust ? FitLocalCircleRobust(sorted, lo, hi, c, r_o, &residual_scale) : FitLocalCircle(sorted, lo, hi, c, r_o);
+    GatherNeighbours(sorted, lo, hi, c, r_o, &local);
+    const auto lc = robust ? FitLocalCircleRobust(local, &residual_scale) : FitLocalCircle(local);
     if (!lc) continue;
     if (robust) {
       robust_features[i] = Features(*lc, c, r_o);
