@@ -262,32 +262,76 @@ void ModelBandShare(const ImageMetadata& meta, const ImagingGeometry& g, const B
 
 // ---- threshold -----------------------------------------------------------------
 
-// The histogram of the region and b_P: b_min is the largest value below which
-// fewer than eta - epsilon of the pixels lie, b_max the first above which
-// more than eta + epsilon do.
-void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, SegmentationSummary* s) {
-  const bool sixteen = image.depth() == CV_16U;
-  const int bins = sixteen ? 65536 : 256;
-  // Two interleaved counts: neighbouring pixels of space share a bin, and one
-  // count would wait on its own previous increment.
-  std::vector<std::uint32_t> even(static_cast<std::size_t>(bins), 0), odd(static_cast<std::size_t>(bins), 0);
-  auto count = [&](const auto* row, int begin, int end) {
-    int m = begin;
-    for (; m + 1 < end; m += 2) ++even[row[m]], ++odd[row[m + 1]];
-    if (m < end) ++even[row[m]];
+// Per line: columns of the surely-disk pixels, and columns outside which they are surely space.
+struct SurePixels {
+  const std::vector<std::pair<int, int>>& disk;
+  const std::vector<std::pair<int, int>>& not_space;
+};
+
+// The value histograms of a region's pixels, from one pass over them: all of
+// them, and with `sure` the surely-space and surely-disk ones apart (the rest
+// are neither). One pass, not one per histogram: the counts are the cost (2.3 ns
+// a pixel on a 16-bit band of 1.45 M pixels).
+struct RegionHistograms {
+  std::vector<std::uint32_t> space, disk, rest;  // all = space + disk + rest
+  long long n_space = 0, n_disk = 0;
+  std::vector<long long> All() const {
+    std::vector<long long> all(rest.size());
+    for (std::size_t b = 0; b < all.size(); ++b)
+      all[b] = static_cast<long long>(rest[b]) + (space.empty() ? 0 : static_cast<long long>(space[b]) + disk[b]);
+    return all;
+  }
+};
+
+template <typename T>
+void CountRegion(const cv::Mat& image, const PixelRegion& r, const SurePixels* sure, RegionHistograms* h) {
+  // Columns [a, b) of a row into a histogram.
+  auto count = [](const T* row, int a, int b, std::vector<std::uint32_t>& hist) {
+    for (int m = a; m < b; ++m) ++hist[row[m]];
+    return static_cast<long long>(std::max(0, b - a));
   };
-  for (int n = 0; n < region.height(); ++n)
-    for (int k = 0; k < region.SpanCount(n); ++k) {
-      const auto& sp = region.SpanAt(n, k);
-      if (sixteen) {
-        count(image.ptr<std::uint16_t>(n), sp.begin, sp.end);
-      } else {
-        count(image.ptr<std::uint8_t>(n), sp.begin, sp.end);
+  for (int n = 0; n < r.height(); ++n) {
+    const T* row = image.ptr<T>(n);
+    for (int k = 0; k < r.SpanCount(n); ++k) {
+      const auto& sp = r.SpanAt(n, k);
+      if (!sure) {
+        count(row, sp.begin, sp.end, h->rest);
+        continue;
       }
+      const auto [dlo, dhi] = sure->disk[static_cast<std::size_t>(n)];
+      const auto [slo, shi] = sure->not_space[static_cast<std::size_t>(n)];
+      if (shi < slo) {  // no disk on this line: all of the span is surely space
+        h->n_space += count(row, sp.begin, sp.end, h->space);
+        continue;
+      }
+      // [begin, s0) space, [s0, d0) rest, [d0, d1) disk, [d1, s1) rest, [s1, end) space.
+      const int s0 = std::clamp(slo, sp.begin, sp.end), s1 = std::clamp(shi + 1, s0, sp.end);
+      const int d0 = dhi < dlo ? s1 : std::clamp(dlo, s0, s1), d1 = dhi < dlo ? s1 : std::clamp(dhi + 1, d0, s1);
+      h->n_space += count(row, sp.begin, s0, h->space) + count(row, s1, sp.end, h->space);
+      count(row, s0, d0, h->rest);
+      h->n_disk += count(row, d0, d1, h->disk);
+      count(row, d1, s1, h->rest);
     }
-  std::vector<long long> hist(static_cast<std::size_t>(bins));
-  for (std::size_t b = 0; b < hist.size(); ++b) hist[b] = static_cast<long long>(even[b]) + odd[b];
-  const double total = static_cast<double>(region.size());
+  }
+}
+
+RegionHistograms CountRegion(const cv::Mat& image, const PixelRegion& r, const SurePixels* sure) {
+  const std::size_t bins = image.depth() == CV_16U ? 65536 : 256;
+  RegionHistograms h;
+  h.rest.assign(bins, 0);
+  if (sure) h.space.assign(bins, 0), h.disk.assign(bins, 0);
+  if (image.depth() == CV_16U) {
+    CountRegion<std::uint16_t>(image, r, sure, &h);
+  } else {
+    CountRegion<std::uint8_t>(image, r, sure, &h);
+  }
+  return h;
+}
+
+// b_min is the largest value below which fewer than eta - epsilon of the
+// region's pixels lie, b_max the first above which more than eta + epsilon do.
+void HistogramThreshold(const std::vector<long long>& hist, double total, SegmentationSummary* s) {
+  const int bins = static_cast<int>(hist.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;
   long long cum = 0;
   int b_min = 0, b_max = bins - 1;
@@ -306,63 +350,26 @@ void HistogramThreshold(const cv::Mat& image, const PixelRegion& region, Segment
   s->threshold = 0.5 * (b_min + b_max);
 }
 
-// Per line: columns of the surely-disk pixels, and columns outside which they are surely space.
-struct SurePixels {
-  const std::vector<std::pair<int, int>>& disk;
-  const std::vector<std::pair<int, int>>& not_space;
-};
-
 // b_min, b_max and b_P from the band's surely-space and surely-disk pixels
 // (see the header), in place of the share bracket's when that one's b_P
 // (already in `s`) lies above the 2nd percentile of the surely-disk pixels;
 // false, leaving `s` alone, when it does not, when either set has too few
 // pixels, or when the two overlap (an unlit disk in a visible band looks like
 // space).
-bool SurePixelThreshold(const cv::Mat& image, const PixelRegion& r, const SurePixels& sure, SegmentationSummary* s) {
-  if (sure.disk.empty()) return false;
-  const bool sixteen = image.depth() == CV_16U;
-  const std::size_t bins = sixteen ? 65536 : 256;
-  std::vector<std::uint32_t> space(bins, 0), disk(bins, 0);
-  long long n_space = 0, n_disk = 0;
-  // Columns [a, b) of line n into a histogram.
-  auto add = [&](int n, int a, int b, std::vector<std::uint32_t>& h, long long& count) {
-    if (b <= a) return;
-    count += b - a;
-    if (sixteen) {
-      const auto* row = image.ptr<std::uint16_t>(n);
-      for (int m = a; m < b; ++m) ++h[row[m]];
-    } else {
-      const auto* row = image.ptr<std::uint8_t>(n);
-      for (int m = a; m < b; ++m) ++h[row[m]];
-    }
-  };
-  for (int n = 0; n < r.height(); ++n) {
-    const auto [dlo, dhi] = sure.disk[static_cast<std::size_t>(n)];
-    const auto [slo, shi] = sure.not_space[static_cast<std::size_t>(n)];
-    for (int k = 0; k < r.SpanCount(n); ++k) {
-      const auto& sp = r.SpanAt(n, k);
-      add(n, std::max(sp.begin, dlo), std::min(sp.end, dhi + 1), disk, n_disk);
-      if (shi < slo) {  // no disk on this line: all of the span is surely space
-        add(n, sp.begin, sp.end, space, n_space);
-      } else {
-        add(n, sp.begin, std::min(sp.end, slo), space, n_space);
-        add(n, std::max(sp.begin, shi + 1), sp.end, space, n_space);
-      }
-    }
-  }
+bool SurePixelThreshold(const RegionHistograms& h, SegmentationSummary* s) {
   constexpr long long kMinPixels = 200;
-  if (n_space < kMinPixels || n_disk < kMinPixels) return false;
-  auto quantile = [&](const std::vector<std::uint32_t>& h, long long total, double q) {
+  if (h.n_space < kMinPixels || h.n_disk < kMinPixels) return false;
+  auto quantile = [&](const std::vector<std::uint32_t>& hist, long long total, double q) {
     long long cum = 0;
-    for (std::size_t b = 0; b < h.size(); ++b) {
-      cum += h[b];
+    for (std::size_t b = 0; b < hist.size(); ++b) {
+      cum += hist[b];
       if (static_cast<double>(cum) >= q * static_cast<double>(total)) return static_cast<double>(b);
     }
-    return static_cast<double>(h.size() - 1);
+    return static_cast<double>(hist.size() - 1);
   };
   // Percentiles, not extremes: impulse pixels (0 or full scale) and stars are
   // rarer than 1 % of either set in any image the method can handle.
-  const double space_high = quantile(space, n_space, 0.99), disk_low = quantile(disk, n_disk, 0.02);
+  const double space_high = quantile(h.space, h.n_space, 0.99), disk_low = quantile(h.disk, h.n_disk, 0.02);
   if (!(disk_low > space_high + 1.0) || s->threshold < disk_low) return false;
   s->b_min = space_high;
   s->b_max = disk_low;
@@ -622,8 +629,10 @@ Segmentation SegmentRegion(const cv::Mat& image, const ImageMetadata& meta, Pixe
   seg.summary = model;
   seg.region = std::move(region);
   seg.summary.region_pixels = static_cast<long long>(seg.region.size());
-  HistogramThreshold(image, seg.region, &seg.summary);
-  if (sure) SurePixelThreshold(image, seg.region, *sure, &seg.summary);
+  const bool use_sure = sure && !sure->disk.empty();
+  const RegionHistograms hist = CountRegion(image, seg.region, use_sure ? sure : nullptr);
+  HistogramThreshold(hist.All(), static_cast<double>(seg.region.size()), &seg.summary);
+  if (use_sure) SurePixelThreshold(hist, &seg.summary);
   const std::vector<BoundaryPair> pairs = LabelRegion(image, meta, &seg);
   BoundaryLevelsAndBand(image, pairs, &seg);
   if (at_band_edge)
