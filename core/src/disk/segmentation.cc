@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <optional>
@@ -410,22 +412,40 @@ struct RunComponents {
 
 template <typename T>
 void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshold, RunComponents* rc) {
-  // Integer values: v > threshold exactly when v > floor(threshold).
-  const long long t = static_cast<long long>(std::floor(threshold));
+  // Integer values: v > threshold exactly when v > floor(threshold) (clamped to
+  // the type's range, where the comparison does not change).
+  const int t = static_cast<int>(std::clamp(std::floor(threshold), -1.0, 70000.0));
+  // Each span is thresholded into a mask first (a loop the compiler
+  // vectorises), and the runs are read off the mask eight pixels at a time where
+  // it does not change: runs are hundreds of pixels long, and one test and branch
+  // a pixel took 2.5 ns.
+  std::vector<std::uint8_t> mask;
   for (int n = 0; n < region.height(); ++n) {
     rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& sp = region.SpanAt(n, k);
-      int a = sp.begin;
-      bool bright = row[a] > t;
-      for (int m = sp.begin + 1; m < sp.end; ++m) {
-        const bool here = row[m] > t;
-        if (here == bright) continue;
-        rc->runs.push_back({n, a, m, bright, sp.offset + static_cast<std::size_t>(a - sp.begin)});
-        a = m, bright = here;
+      const int w = sp.end - sp.begin;
+      mask.resize(static_cast<std::size_t>(w));
+      const T* values = row + sp.begin;
+      for (int j = 0; j < w; ++j) mask[static_cast<std::size_t>(j)] = static_cast<int>(values[j]) > t;
+      auto add = [&](int a, int b, bool bright) {  // mask columns [a, b)
+        rc->runs.push_back({n, sp.begin + a, sp.begin + b, bright, sp.offset + static_cast<std::size_t>(a)});
+      };
+      int a = 0;
+      std::uint8_t side = mask[0];
+      for (int m = 1;;) {
+        const std::uint64_t same = side ? 0x0101010101010101ULL : 0;
+        for (std::uint64_t word; m + 8 <= w; m += 8) {
+          std::memcpy(&word, mask.data() + m, 8);
+          if (word != same) break;
+        }
+        while (m < w && mask[static_cast<std::size_t>(m)] == side) ++m;
+        if (m >= w) break;
+        add(a, m, side != 0);
+        a = m, side = mask[static_cast<std::size_t>(m)];
       }
-      rc->runs.push_back({n, a, sp.end, bright, sp.offset + static_cast<std::size_t>(a - sp.begin)});
+      add(a, w, side != 0);
     }
   }
   rc->line_begin[static_cast<std::size_t>(region.height())] = rc->runs.size();
