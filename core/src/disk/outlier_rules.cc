@@ -96,8 +96,15 @@ struct ResidualScale {
 std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& local, ResidualScale* scale) {
   const auto first = FitLocalCircle(local);
   if (!first) return first;
-  if (!scale->recompute && scale->limit > 0.0)
-    return FitLocalCircle(local, {&*first, scale->centre - scale->limit, scale->centre + scale->limit});
+  // The refit within [centre - limit, centre + limit] of the first circle; the
+  // first fit itself when that band holds every point (most neighbourhoods of a
+  // clean limb: the same points summed in the same order).
+  auto refit = [&](double centre, double limit) {
+    const ResidualBand band{&*first, centre - limit, centre + limit};
+    const bool all = std::all_of(local.begin(), local.end(), [&](const Eigen::Vector2d& q) { return band.Admits(q); });
+    return all ? first : FitLocalCircle(local, band);
+  };
+  if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
   const double radius = std::sqrt(first->r2);
   thread_local std::vector<double> residual;  // reused: no allocation per point
   residual.clear();
@@ -110,7 +117,7 @@ std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2
   std::nth_element(residual.begin(), mid, residual.end());
   const double limit = 3.0 * 1.4826 * *mid;
   scale->centre = centre, scale->limit = limit;
-  return FitLocalCircle(local, {&*first, centre - limit, centre + limit});
+  return refit(centre, limit);
 }
 
 // The robust features of a local circle and their relative sigmas, from the

@@ -612,12 +612,16 @@ void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>
   }
   seg->summary.space_level = space_values.empty() ? 0.0 : Median(std::move(space_values));
   seg->summary.limb_level = limb_values.empty() ? 0.0 : Median(std::move(limb_values));
-  // The square of 5 x 5 px about either pixel of a pair: 6 x 5 or 5 x 6 about the pair.
+  // The square of 5 x 5 px about either pixel of a pair: 6 x 5 or 5 x 6 about
+  // the pair, a line at a time (the columns a span holds are consecutive labels).
+  const PixelRegion& r = seg->region;
   for (const auto& [m, n, m2, n2] : pairs)
-    for (int y = n - 2; y <= n2 + 2; ++y)
-      for (int x = m - 2; x <= m2 + 2; ++x) {
-        const long long i = seg->region.Index(x, y);
-        if (i >= 0) seg->labels[static_cast<std::size_t>(i)] |= Segmentation::kNearBoundaryBit;
+    for (int y = std::max(0, n - 2); y <= std::min(r.height() - 1, n2 + 2); ++y)
+      for (int k = 0; k < r.SpanCount(y); ++k) {
+        const auto& sp = r.SpanAt(y, k);
+        const int a = std::max(sp.begin, m - 2), b = std::min(sp.end, m2 + 3);
+        for (int x = a; x < b; ++x)
+          seg->labels[sp.offset + static_cast<std::size_t>(x - sp.begin)] |= Segmentation::kNearBoundaryBit;
       }
 }
 
