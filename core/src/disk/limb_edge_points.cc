@@ -32,10 +32,10 @@ void LocalLevels(const cv::Mat& image, const Segmentation& seg, const Eigen::Vec
   double in_sum = 0, out_sum = 0;
   int ni = 0, no = 0;
   for (int k = 3; k <= 5; ++k) {
-    const int mi = static_cast<int>(std::lround(mid.x() - k * u.x())),
-              nn = static_cast<int>(std::lround(mid.y() - k * u.y()));
-    const int mo = static_cast<int>(std::lround(mid.x() + k * u.x())),
-              no_ = static_cast<int>(std::lround(mid.y() + k * u.y()));
+    const int mi = NearestPixelIndex(mid.x() - k * u.x()),
+              nn = NearestPixelIndex(mid.y() - k * u.y());
+    const int mo = NearestPixelIndex(mid.x() + k * u.x()),
+              no_ = NearestPixelIndex(mid.y() + k * u.y());
     if (mi >= 0 && nn >= 0 && mi < w && nn < h && seg.Label(mi, nn) == kDiskPixel)
       in_sum += PixelValue(image, mi, nn), ++ni;
     if (mo >= 0 && no_ >= 0 && mo < w && no_ < h && seg.Label(mo, no_) == kSpacePixel)
@@ -320,7 +320,7 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const cv::
                                          const Eigen::Vector2d& centre_px, int sectors) {
   const int w = image.cols, h = image.rows;
   auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
-    const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
+    const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
     if (m < 0 || n < 0 || m >= w || n >= h || seg.Label(m, n) != want) return false;
     *v = PixelValue(image, m, n);
     return true;
@@ -361,7 +361,7 @@ double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, cons
   int count = 0;
   for (int d = 2; d <= 4; ++d) {
     const Eigen::Vector2d q = edge - d * u;
-    const int m = static_cast<int>(std::lround(q.x())), n = static_cast<int>(std::lround(q.y()));
+    const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
     if (m < 0 || n < 0 || m >= image.cols || n >= image.rows || seg.Label(m, n) != kDiskPixel) continue;
     const double level = profile.Level((edge - Eigen::Vector2d(m, n)).dot(u)), space = profile.space;
     if (!(level - space > 0)) continue;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include "limbus/disk/segmentation.h"
+
 namespace limbus {
 
 std::string ToString(EdgeType edge) { return edge == EdgeType::kMasked ? "masked" : "limb"; }
@@ -14,10 +16,8 @@ EdgeClassification ClassifyEdge(const cv::Mat& image, const std::vector<EdgePoin
   EdgeClassification out;
   const bool sixteen = image.depth() == CV_16U;
   auto value = [&](const Eigen::Vector2d& at, double* v) {
-    // The nearest pixel (floor(x + 0.5): lround's result for every x >= -0.5, without its call).
-    const double fx = std::floor(at.x() + 0.5), fy = std::floor(at.y() + 0.5);
-    if (!(fx >= 0.0 && fy >= 0.0 && fx < image.cols && fy < image.rows)) return false;
-    const int x = static_cast<int>(fx), y = static_cast<int>(fy);
+    const int x = NearestPixelIndex(at.x()), y = NearestPixelIndex(at.y());
+    if (x < 0 || y < 0 || x >= image.cols || y >= image.rows) return false;
     *v = sixteen ? image.ptr<std::uint16_t>(y)[x] : image.ptr<std::uint8_t>(y)[x];
     return true;
   };

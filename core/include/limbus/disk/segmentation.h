@@ -165,6 +165,12 @@ struct Segmentation {
 Segmentation SegmentDiskAndSpace(const cv::Mat& image, const ImageMetadata& metadata, const ImagingGeometry& geometry,
                                  const BodyEllipsoid& apparent, const SegmentationOptions& options);
 
+// The index of the pixel whose centre is nearest to x (a half away from zero,
+// as std::lround) for x > -0.5; -1 for any smaller, huge or NaN x, an index
+// outside every frame. Without lround's library call: the edge stage makes
+// 220 000 of them on a SEVIRI disk.
+inline int NearestPixelIndex(double x) { return x > -0.5 && x < 2.0e9 ? static_cast<int>(x + 0.5) : -1; }
+
 // An 8- or 16-bit image's value at column m, line n.
 inline double PixelValue(const cv::Mat& image, int m, int n) {
   return image.depth() == CV_16U ? static_cast<double>(image.at<std::uint16_t>(n, m))
