@@ -12,7 +12,6 @@
 
 #include "limbus/common/enum_names.h"
 #include "limbus/common/errors.h"
-#include "limbus/common/numeric_diff.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
@@ -24,11 +23,6 @@ using Matrix5d = Eigen::Matrix<double, 5, 5>;
 // Fits run on points moved to their centroid and scaled to unit mean
 // distance (NormalisePoints), for conditioning; conics are mapped back.
 using Normalisation = NormalisedPoints;
-
-Vector5d Pack(const Ellipse& e) {
-  return (Vector5d() << e.centre.x(), e.centre.y(), e.semi_major, e.semi_minor, e.tilt_rad).finished();
-}
-Ellipse Unpack(const Vector5d& v) { return {{v[0], v[1]}, v[2], v[3], v[4]}; }
 
 Eigen::VectorXd SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
   Eigen::VectorXd d(static_cast<Eigen::Index>(pts.size()));
@@ -49,15 +43,18 @@ std::optional<Matrix5d> GeometricCovariance(const Ellipse& e, const std::vector<
   const int n = static_cast<int>(pts.size());
   if (n <= p) return std::nullopt;
   const double sigma = rms_residual * std::sqrt(static_cast<double>(n) / static_cast<double>(n - p));
-  const double scale = std::max(e.semi_major, 1e-300);
-  std::vector<double> steps;
-  for (int idx : free) steps.push_back(idx == 4 ? 1e-6 : 1e-6 * scale);
-  const Eigen::MatrixXd jacobian = CentralDifferenceJacobian(
-      Pack(e), free, steps, [&](const Vector5d& x) { return SampsonDistances(Unpack(x), pts); },
-      [&](Vector5d& x, int idx, double delta) {
-        x[idx] += delta;
-        if (ratio > 0 && idx == 2) x[3] = x[2] / ratio;
-      });
+  // The exact Sampson gradients (SampsonDistancesAndGradients); with a tied
+  // axis ratio, b = a / ratio moves with a.
+  std::vector<double> distance(pts.size()), gradient(5 * pts.size());
+  SampsonDistancesAndGradients(e, pts, distance.data(), gradient.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> all(
+      gradient.data(), static_cast<Eigen::Index>(pts.size()), 5);
+  Eigen::MatrixXd jacobian(static_cast<Eigen::Index>(pts.size()), p);
+  for (int k = 0; k < p; ++k) {
+    const int idx = free[static_cast<size_t>(k)];
+    jacobian.col(k) = all.col(idx);
+    if (ratio > 0 && idx == 2) jacobian.col(k) += all.col(3) / ratio;
+  }
   // Columns copied out: the products then sum in the same order for any point count.
   std::vector<Eigen::VectorXd> columns;
   for (int k = 0; k < p; ++k) columns.emplace_back(jacobian.col(k));
@@ -457,10 +454,10 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
 
 Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points,
                                                   double sigma) {
-  const Eigen::MatrixXd jacobian = CentralDifferenceJacobian(
-      Pack(e), {0, 1, 2, 3, 4},
-      {1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7 * e.semi_major, 1e-7},
-      [&](const Vector5d& x) { return SampsonDistances(Unpack(x), points); });
+  std::vector<double> distance(points.size()), gradient(5 * points.size());
+  SampsonDistancesAndGradients(e, points, distance.data(), gradient.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> jacobian(
+      gradient.data(), static_cast<Eigen::Index>(points.size()), 5);
   Matrix5d fisher = Matrix5d::Zero();
   for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
     const Vector5d grad = jacobian.row(i).transpose();

@@ -32,10 +32,8 @@ void LocalLevels(const cv::Mat& image, const Segmentation& seg, const Eigen::Vec
   double in_sum = 0, out_sum = 0;
   int ni = 0, no = 0;
   for (int k = 3; k <= 5; ++k) {
-    const int mi = NearestPixelIndex(mid.x() - k * u.x()),
-              nn = NearestPixelIndex(mid.y() - k * u.y());
-    const int mo = NearestPixelIndex(mid.x() + k * u.x()),
-              no_ = NearestPixelIndex(mid.y() + k * u.y());
+    const int mi = NearestPixelIndex(mid.x() - k * u.x()), nn = NearestPixelIndex(mid.y() - k * u.y());
+    const int mo = NearestPixelIndex(mid.x() + k * u.x()), no_ = NearestPixelIndex(mid.y() + k * u.y());
     if (mi >= 0 && nn >= 0 && mi < w && nn < h && seg.Label(mi, nn) == kDiskPixel)
       in_sum += PixelValue(image, mi, nn), ++ni;
     if (mo >= 0 && no_ >= 0 && mo < w && no_ < h && seg.Label(mo, no_) == kSpacePixel)

@@ -223,11 +223,16 @@ std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeo
 // eta_k, the lit share and epsilon of the band's pixels.
 void ModelBandShare(const ImageMetadata& meta, const ImagingGeometry& g, const BodyEllipsoid& apparent,
                     const BandGeometry& band, const SegmentationOptions& o, SegmentationSummary* s) {
-  double eta_frame = 0.0;
-  // The night check is about the whole disk: a coarse grid of the frame.
-  ModelFullFrame(meta, g, apparent, std::max(1, std::min(meta.width_px, meta.height_px) / 128), &eta_frame,
-                 &s->lit_share_model);
-  CheckNight(meta, o, s->lit_share_model);
+  // The night check is about the whole disk: a coarse grid of the frame (in
+  // the visible only; an infrared disk is all "lit", and the band exists, so the
+  // model has a disk in the frame).
+  s->lit_share_model = 1.0;
+  if (meta.band == Band::kVisible) {
+    double eta_frame = 0.0;
+    ModelFullFrame(meta, g, apparent, std::max(1, std::min(meta.width_px, meta.height_px) / 128), &eta_frame,
+                   &s->lit_share_model);
+    CheckNight(meta, o, s->lit_share_model);
+  }
   const PixelRegion& r = band.region;
   long long inside = 0;
   for (int n = 0; n < r.height(); ++n)
