@@ -34,6 +34,15 @@ double DistanceFromAngularSemiAxis(const BodyEllipsoid& body, const Eigen::Vecto
   return 0.5 * (lo + hi);
 }
 
+// x^i y^j by repeated multiplication: exact for the exponents 0-2 as std::pow
+// is, and without its library call per term (most of the fit's time).
+double Monomial(const Eigen::Vector2d& q, const std::pair<int, int>& exponent) {
+  double v = 1.0;
+  for (int i = 0; i < exponent.first; ++i) v *= q.x();
+  for (int j = 0; j < exponent.second; ++j) v *= q.y();
+  return v;
+}
+
 }  // namespace
 
 Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, const Eigen::Vector3d& satellite_in_ecef_m,
@@ -92,8 +101,7 @@ GeoreferencingPolynomial FitGeoreferencingPolynomial(const std::vector<Eigen::Ve
   for (size_t i = 0; i < from_px.size(); ++i) {
     const Eigen::Vector2d q = (from_px[i] - mean) / poly.scale_px;
     for (int k = 0; k < poly.unknowns; ++k)
-      a(static_cast<int>(i), k) = std::pow(q.x(), poly.exponents[static_cast<size_t>(k)].first) *
-                                  std::pow(q.y(), poly.exponents[static_cast<size_t>(k)].second);
+      a(static_cast<int>(i), k) = Monomial(q, poly.exponents[static_cast<size_t>(k)]);
     b.row(static_cast<int>(i)) = to_px[i].transpose();
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
@@ -114,9 +122,7 @@ Eigen::Vector2d GeoreferencingPolynomial::Apply(const Eigen::Vector2d& pixel) co
   const Eigen::Vector2d q = (pixel - origin_px) / scale_px;
   Eigen::Vector2d out = Eigen::Vector2d::Zero();
   for (int k = 0; k < unknowns; ++k) {
-    const double basis = std::pow(q.x(), exponents[static_cast<size_t>(k)].first) *
-                         std::pow(q.y(), exponents[static_cast<size_t>(k)].second);
-    out += basis * coefficients.row(k).transpose();
+    out += Monomial(q, exponents[static_cast<size_t>(k)]) * coefficients.row(k).transpose();
   }
   return out;
 }
