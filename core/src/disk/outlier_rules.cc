@@ -57,15 +57,25 @@ void GatherNeighbours(const std::vector<Eigen::Vector2d>& sorted, size_t lo, siz
 // nullopt with fewer than 5 points or no real circle.
 std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& local, const ResidualBand& band = {}) {
   int count = 0;
-  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sq = 0;
-  for (const Eigen::Vector2d& q : local) {
-    const double x = q.x(), y = q.y(), q2 = x * x + y * y;
-    if (!band.Admits(q)) continue;
+  // The sums of (x^2, y^2), (x, y) and (x q^2, y q^2) two lanes at a time (the
+  // same operations as one at a time, so the same sums), xy and q^2 alone.
+  Eigen::Vector2d s_sq = Eigen::Vector2d::Zero(), s_lin = Eigen::Vector2d::Zero(), s_q = Eigen::Vector2d::Zero();
+  double sxy = 0, sq = 0;
+  auto add = [&](const Eigen::Vector2d& q) {
+    const Eigen::Vector2d squares = q.cwiseProduct(q);
+    const double q2 = squares.x() + squares.y();
     ++count;
-    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
-    sxq += x * q2, syq += y * q2, sq += q2;
+    s_sq += squares, s_lin += q, s_q += q2 * q;
+    sxy += q.x() * q.y(), sq += q2;
+  };
+  if (band.circle) {
+    for (const Eigen::Vector2d& q : local)
+      if (band.Admits(q)) add(q);
+  } else {
+    for (const Eigen::Vector2d& q : local) add(q);
   }
   if (count < 5) return std::nullopt;
+  const double sxx = s_sq.x(), syy = s_sq.y(), sx = s_lin.x(), sy = s_lin.y(), sxq = s_q.x(), syq = s_q.y();
   Eigen::Matrix3d ata;
   ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
