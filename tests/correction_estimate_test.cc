@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/corrections.h"
 #include "limbus/disk/disk_pipeline.h"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace limbus {
 
@@ -41,6 +42,39 @@ double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t
   for (std::size_t i = lag; i < in_order.size(); ++i) d.push_back(in_order[i] - in_order[i - lag]);
   const double s = RobustCentreAndScale(in_order, {}).scale, sd = RobustCentreAndScale(d, {}).scale;
   return std::max(0.0, s * s - 0.5 * sd * sd);
+}
+
+double EffectivePointCount(const std::vector<double>& r) {
+  const std::size_t n = r.size();
+  if (n < 4) return static_cast<double>(n);
+  const double mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(n);
+  double var = 0.0;
+  for (double x : r) var += (x - mean) * (x - mean);
+  if (var <= 0.0) return static_cast<double>(n);
+  double sum_rho = 0.0;
+  for (std::size_t lag = 1; lag < n / 2; ++lag) {
+    double c = 0.0;
+    for (std::size_t i = 0; i + lag < n; ++i) c += (r[i] - mean) * (r[i + lag] - mean);
+    const double rho = c / var;
+    if (rho <= 0.0) break;
+    sum_rho += rho;
+  }
+  return std::max(1.0, static_cast<double>(n) / (1.0 + 2.0 * sum_rho));
+}
+
+double StructureRunLength(const std::vector<double>& q, double structure_var, double total_var) {
+  const double total_run = static_cast<double>(q.size()) / EffectivePointCount(q);
+  double run = 1.0 + (total_run - 1.0) * total_var / structure_var;
+  const double noise_var = std::max(0.0, total_var - structure_var);
+  for (std::size_t block = 16; 8 * block <= q.size(); block *= 4) {
+    std::vector<double> means;
+    for (std::size_t i = 0; i + block <= q.size(); i += block)
+      means.push_back(std::accumulate(q.begin() + static_cast<long>(i), q.begin() + static_cast<long>(i + block), 0.0) /
+                      static_cast<double>(block));
+    const double var = MeanAndDeviationOfFinite(means).scale;
+    run = std::max(run, (static_cast<double>(block) * var * var - noise_var) / structure_var);
+  }
+  return run;
 }
 
 }  // namespace limbus

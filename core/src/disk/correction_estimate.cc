@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <tuple>
 
 #include <ceres/ceres.h>
 
 #include "limbus/common/enum_names.h"
+#include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
@@ -219,24 +219,6 @@ Ellipse PredictedLimbEllipse(const Vector5& theta, const CorrectionPriors& prior
               ConeCentre(-theta[1], std::atan(ref.semi_minor_m / d), d)};
   e.tilt_rad = theta[2];
   return e;
-}
-
-double EffectivePointCount(const std::vector<double>& r) {
-  const std::size_t n = r.size();
-  if (n < 4) return static_cast<double>(n);
-  const double mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(n);
-  double var = 0.0;
-  for (double x : r) var += (x - mean) * (x - mean);
-  if (var <= 0.0) return static_cast<double>(n);
-  double sum_rho = 0.0;
-  for (std::size_t lag = 1; lag < n / 2; ++lag) {
-    double c = 0.0;
-    for (std::size_t i = 0; i + lag < n; ++i) c += (r[i] - mean) * (r[i + lag] - mean);
-    const double rho = c / var;
-    if (rho <= 0.0) break;
-    sum_rho += rho;
-  }
-  return std::max(1.0, static_cast<double>(n) / (1.0 + 2.0 * sum_rho));
 }
 
 using JacobianMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>;

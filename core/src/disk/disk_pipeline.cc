@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 #include <sstream>
 
 #include "limbus/common/enum_names.h"
@@ -234,35 +233,15 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
   return p;
 }
 
-// How many consecutive points (in position-angle order) the texture's edge
-// errors run together: from the contrast's autocorrelation up to its first
-// zero (diluted by the noise's share of its variance), or from the variance of
-// the means of blocks of L = 16, 64, 256, ... points while at least 8 blocks
-// fit (batch means: var = (texture_var run + noise_var) / L), whichever is
-// longer. Fractal cloud and land are correlated along the limb over all
-// scales: the first zero saw only the shortest (81-205 points on textured
-// samples where 256-point blocks give 281-474), and the textured Monte
-// Carlo's sigmas were too small by 1.35-2.0 (20 images).
-double TextureRunPoints(const std::vector<double>& q, double texture_var, double total_var) {
-  const double total_run = static_cast<double>(q.size()) / EffectivePointCount(q);
-  double run = 1.0 + (total_run - 1.0) * total_var / texture_var;
-  const double noise_var = std::max(0.0, total_var - texture_var);
-  for (std::size_t block = 16; 8 * block <= q.size(); block *= 4) {
-    std::vector<double> means;
-    for (std::size_t i = 0; i + block <= q.size(); i += block)
-      means.push_back(std::accumulate(q.begin() + static_cast<long>(i), q.begin() + static_cast<long>(i + block), 0.0) /
-                      static_cast<double>(block));
-    const double var = MeanAndDeviationOfFinite(means).scale;
-    run = std::max(run, (static_cast<double>(block) * var * var - noise_var) / texture_var);
-  }
-  return run;
-}
-
 // The texture term of the priors from the kept points' radial contrast
 // (EdgePointRecord): its variance along the limb less the pixel noise's (half
 // the variance of differences 4 points apart, where the texture is nearly the
 // same and the pixels are others), times kEdgePxPerRelativeLevel; runs as
-// long as the contrast's own correlation along the limb (TextureRunPoints).
+// long as the contrast's own correlation along the limb (StructureRunLength:
+// fractal cloud and land are correlated along the limb over all scales, and the
+// autocorrelation's first zero saw only the shortest, 81-205 points on textured
+// samples where 256-point blocks give 281-474; the textured Monte Carlo's sigmas
+// were too small by 1.35-2.0 over 20 images).
 void TexturePriors(const PipelineContext& ctx, const DiskReport& report, CorrectionPriors* p) {
   std::vector<std::pair<double, double>> by_angle;
   for (const auto& e : report.points)
@@ -279,7 +258,7 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
   const double s_q = RobustCentreAndScale(q, {}).scale;
   p->edge_texture_sigma_m =
       kEdgePxPerRelativeLevel * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
-  p->edge_texture_run_points = TextureRunPoints(q, texture_var, s_q * s_q);
+  p->edge_texture_run_points = StructureRunLength(q, texture_var, s_q * s_q);
 }
 
 // The MAP estimate (disk/correction_estimate.h), started from the fit's corrections.

@@ -35,4 +35,19 @@ CentreAndScale MeanAndDeviationOfFinite(const std::vector<double>& sample);
 // (limb_edge_points.cc, disk_pipeline.cc).
 double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag);
 
+// N / (1 + 2 sum rho_k) for values in order (residuals along the limb), the
+// sum over lags up to rho's first value <= 0; >= 1 (n for fewer than 4 values).
+double EffectivePointCount(const std::vector<double>& in_order);
+
+// How many consecutive values of a sequence share one error of the structure
+// part (of variance structure_var, in total_var with the white noise): its
+// integrated correlation length, so that a mean of N values has the variance
+// (structure_var run + noise var) / N. From the autocorrelation up to its first
+// zero (EffectivePointCount, diluted by the noise's share), or from the
+// variance of the means of blocks of L = 16, 64, 256, ... values while at least
+// 8 blocks fit (batch means), whichever is longer: structure correlated over
+// all scales (fractal cloud and land along a limb) shows its long scales in
+// the block means only. >= 1; needs at least 4 values and structure_var > 0.
+double StructureRunLength(const std::vector<double>& in_order, double structure_var, double total_var);
+
 }  // namespace limbus

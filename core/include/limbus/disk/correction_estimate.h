@@ -136,7 +136,4 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& kept_
                                        const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m,
                                        const Eigen::Matrix<double, 5, 1>& start, bool hold_shape = false);
 
-// N / (1 + 2 sum rho_k) for residuals ordered along the limb.
-double EffectivePointCount(const std::vector<double>& residuals_in_order);
-
 }  // namespace limbus
