@@ -254,8 +254,17 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
   for (const auto& [angle, contrast] : by_angle) q.push_back(contrast);
   // Lag 4: past the pixels neighbouring points share, within the texture's scale.
   const double texture_var = RobustVarianceAboveNoise(q, 4);
-  if (!(texture_var > 0.0)) return;
   const double s_q = RobustCentreAndScale(q, {}).scale;
+  // A texture, not the estimate's own sampling noise: on white noise of
+  // variance s^2 the statistic scatters about 0 with a standard error of
+  // sqrt(5.44 / N) s^2 (a MAD-based variance has 5.44 s^4 / N of variance,
+  // efficiency 0.37; the two it differences are correlated 0.5, which leaves
+  // one's worth). Below 3 of those the term is left out: on untextured
+  // simulated disks 2 of 8 images had 0.019 and 0.027 s^2 (N = 7750, 8131),
+  // and runs of 56-68 points of that noise inflated their sigmas up to 2x;
+  // textured ones 0.13-0.31 (IR), 0.09-0.64 (visible crescents).
+  const double detectable = 3.0 * std::sqrt(5.44 / static_cast<double>(q.size())) * s_q * s_q;
+  if (!(texture_var > detectable)) return;
   p->edge_texture_sigma_m =
       kEdgePxPerRelativeLevel * std::sqrt(texture_var) * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   p->edge_texture_run_points = StructureRunLength(q, texture_var, s_q * s_q);
