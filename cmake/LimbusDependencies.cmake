@@ -21,8 +21,10 @@ if(NOT TARGET GeographicLib::GeographicLib)
     INTERFACE_INCLUDE_DIRECTORIES "${GeographicLib_INCLUDE_DIRS}")
 endif()
 
+# The command lines of the app and of the benchmark programs.
+find_package(CLI11 2 REQUIRED)
+
 if(LIMBUS_BUILD_APP)
-  find_package(CLI11 2 REQUIRED)
   # Components listed: VTK 9.1's config fails messily without them.
   find_package(VTK 9.1 REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersSources FiltersGeneral

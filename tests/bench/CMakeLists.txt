@@ -6,7 +6,8 @@ target_link_libraries(limbus_bench_simulator PRIVATE limbus::core benchmark::ben
 # The Monte Carlo accuracy program for the disk method (not a test; minutes).
 add_executable(limbus_disk_monte_carlo disk_monte_carlo.cc)
 target_compile_definitions(limbus_disk_monte_carlo PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(limbus_disk_monte_carlo PRIVATE limbus::core nlohmann_json::nlohmann_json limbus_warnings)
+target_link_libraries(limbus_disk_monte_carlo PRIVATE limbus::core nlohmann_json::nlohmann_json CLI11::CLI11
+                      limbus_warnings)
 
 add_executable(limbus_bench_pipeline pipeline_bench.cc)
 target_compile_definitions(limbus_bench_pipeline PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,6 +27,6 @@ if(LIMBUS_BUILD_APP)
   add_executable(limbus_bench_batch batch_throughput.cc)
   target_compile_definitions(limbus_bench_batch PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>")
-  target_link_libraries(limbus_bench_batch PRIVATE limbus_warnings)
+  target_link_libraries(limbus_bench_batch PRIVATE CLI11::CLI11 limbus_warnings)
   add_dependencies(limbus_bench_batch limbus)
 endif()

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -34,13 +35,6 @@ int Run(const std::string& cmd) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::vector<int> ParseThreads(const std::string& text) {
-  std::vector<int> out;
-  std::istringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) out.push_back(std::stoi(item));
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,29 +43,15 @@ int main(int argc, char** argv) {
   fs::path work = fs::temp_directory_path() / "limbus_bench_batch";
   std::vector<int> threads = {1, 2};
   std::string input;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--images") {
-      images = std::stoi(value);
-    } else if (flag == "--scenario") {
-      scenario = value;
-    } else if (flag == "--repetitions") {
-      repetitions = std::stoi(value);
-    } else if (flag == "--work") {
-      work = value;
-    } else if (flag == "--input") {
-      input = value;
-    } else if (flag == "--threads") {
-      threads = ParseThreads(value);
-    } else {
-      std::cerr << "unknown option " << flag << "\n";
-      return 2;
-    }
-  }
-  if (images < 1 || repetitions < 1 || threads.empty()) {
-    std::cerr << "--images, --repetitions: >= 1; --threads: a list such as 1,2\n";
-    return 2;
-  }
+  CLI::App cli{"Throughput of limbus batch, end to end, with each thread count in the same run"};
+  cli.add_option("--images", images, "images to simulate, or to take from --input")->check(CLI::Range(1, 1000000));
+  cli.add_option("--scenario", scenario, "disk scenario to simulate")->check(CLI::ExistingFile);
+  cli.add_option("--repetitions", repetitions, "runs per thread count (median)")->check(CLI::Range(1, 1000000));
+  cli.add_option("--work", work, "work folder (the simulated day is kept there)");
+  cli.add_option("--input", input, "an existing folder or manifest instead of the simulated day")
+      ->check(CLI::ExistingPath);
+  cli.add_option("--threads", threads, "thread counts, such as 1,2")->delimiter(',')->check(CLI::Range(1, 1024));
+  CLI11_PARSE(cli, argc, argv);
   fs::path day = work / ("day-" + std::to_string(images));
   std::uintmax_t bytes = 0;
   if (!input.empty()) {

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -222,33 +223,17 @@ int main(int argc, char** argv) {
   unsigned seed = 20241212;
   double min_coverage_deg = 180.0;
   bool full_frame = false, verbose = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--case")
-      case_id = next();
-    else if (a == "--images")
-      images = std::stoi(next());
-    else if (a == "--threads")
-      threads = std::stoi(next());
-    else if (a == "--seed")
-      seed = static_cast<unsigned>(std::stoul(next()));
-    else if (a == "--json")
-      json_path = next();
-    else if (a == "--min-coverage-deg")
-      min_coverage_deg = std::stod(next());
-    else if (a == "--full-frame")
-      full_frame = true;
-    else if (a == "--verbose")
-      verbose = true;
-    else {
-      std::fprintf(stderr,
-                   "usage: %s --case a|b|c|d|SCENARIO.json [--images N] [--threads T] [--seed S] [--json FILE]"
-                   " [--min-coverage-deg D] [--full-frame] [--verbose]\n",
-                   argv[0]);
-      return 2;
-    }
-  }
+  CLI::App cli{"Monte Carlo of the disk method's corrections and their sigmas against known truth"};
+  cli.add_option("--case", case_id, "a, b, c, d, cap, band, quarter, textured, textured-vis or a SCENARIO.json");
+  cli.add_option("--images", images, "images")->check(CLI::Range(1, 1000000));
+  cli.add_option("--threads", threads, "threads")->check(CLI::Range(1, 1024));
+  cli.add_option("--seed", seed, "first image's seed");
+  cli.add_option("--json", json_path, "write the figures as JSON here");
+  cli.add_option("--min-coverage-deg", min_coverage_deg, "fit option min_coverage_for_tilt, degrees")
+      ->check(CLI::Range(0.0, 360.0));
+  cli.add_flag("--full-frame", full_frame, "segment the full frame, not the limb band");
+  cli.add_flag("--verbose", verbose, "per-image lines");
+  CLI11_PARSE(cli, argc, argv);
   const Case c = MakeCase(case_id, LIMBUS_SOURCE_DIR);
   // Angular size of a pixel at the image centre, for the centre error in pixels.
   const ImagingGeometry g0 = c.scenario.nominal.Geometry();
@@ -302,11 +287,14 @@ int main(int argc, char** argv) {
         results["estimate"] = report->corrections;
         if (verbose)
           std::fprintf(stderr,
-                       "image %d (seed %llu): estimate pitch %+.3f\" roll %+.3f\" altitude %+.3f km, %lld kept%s%s\n",
+                       "image %d (seed %llu): estimate pitch %+.3f\" roll %+.3f\" altitude %+.3f km, %lld kept, "
+                       "texture %.1f m in runs of %.0f, profile %.1f m%s%s\n",
                        k, static_cast<unsigned long long>(sc.seed), report->corrections.pitch_arcsec - t.pitch_arcsec,
                        report->corrections.roll_arcsec - t.roll_arcsec,
                        (report->corrections.altitude_m - t.altitude_m) / 1000.0, report->counts[PointFlag::kKept],
-                       report->segmentation.region_note.empty() ? "" : "; ", report->segmentation.region_note.c_str());
+                       report->estimate.edge_texture_sigma_m, report->estimate.edge_texture_run_points,
+                       report->estimate.edge_profile_sigma_m, report->segmentation.region_note.empty() ? "" : "; ",
+                       report->segmentation.region_note.c_str());
         const std::vector<Eigen::Vector2d> kept = report->KeptAux();
         const ImagingGeometry g = sim.metadata.Geometry();
         const Eigen::Vector3d p0 = g.satellite().position_in_ecef_m;
