@@ -74,6 +74,9 @@ std::vector<Eigen::Vector2d> NoisyArc(const Vector5& truth, const CorrectionPrio
 }
 
 // Monte Carlo of the estimator alone: 200 noisy arcs, the RMS error over the RMS reported sigma.
+// With the shape held, each arc's true yaw and epsilon are drawn from their priors (what the
+// priors claim of them): a held value off the truth moves the centre and size of a short arc,
+// and the sigmas must say so.
 struct Honesty {
   double pitch, roll, size;
 };
@@ -84,7 +87,9 @@ Honesty MeasureHonesty(double from_deg, double to_deg, SizeParameter size, bool 
   std::mt19937 rng(11);
   double e2[3] = {}, s2[3] = {};
   const int trials = 200;
+  std::normal_distribution<double> unit(0.0, 1.0);
   for (int k = 0; k < trials; ++k) {
+    if (hold_shape) truth[2] = priors.yaw_sigma_rad * unit(rng), truth[4] = 1.0 + priors.epsilon_sigma * unit(rng);
     const auto pts = NoisyArc(truth, priors, RadFromDeg(from_deg), RadFromDeg(to_deg), 800, 300.0, rng);
     Vector5 start;
     start << 0, 0, 0, size == SizeParameter::kAltitude ? 0.0 : 10e3, 1.0;

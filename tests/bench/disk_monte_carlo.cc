@@ -16,7 +16,8 @@
 // (d) and compensated (d+); cap, band, quarter) the IR disk cropped like real
 // HRIT segments; textured, textured-vis) the IR and the 80 % unlit visible disk
 // over a textured Earth (resources/scenarios/seviri_*_textured_scenario.json). True errors: roll and pitch uniform in
-// +-2 arcmin, yaw in +-0.1 deg, distance in +-10 km.
+// +-2 arcmin, yaw in +-0.1 deg, distance in +-10 km, epsilon in +-1.7e-4; the pipeline's yaw and
+// epsilon priors are set to those draws' standard deviations.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -217,6 +218,10 @@ std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int wh
 
 }  // namespace
 
+// The truths' ranges beyond roll and pitch (uniform draws): the yaw in +-0.1 deg, epsilon in
+// +-1.7e-4 (a standard deviation of 1e-4, the pipeline's default epsilon sigma).
+constexpr double kYawRangeArcsec = 360.0, kEpsilonRange = 1.7320508e-4;
+
 int main(int argc, char** argv) {
   std::string case_id = "a", json_path;
   int images = 100, threads = 2;
@@ -264,13 +269,20 @@ int main(int argc, char** argv) {
       DiskScenario sc = c.scenario;
       sc.seed = seed + static_cast<unsigned>(k);
       sc.truth.attitude_error = {RadFromArcsec(120.0 * u(rng)), RadFromArcsec(120.0 * u(rng)),
-                                 RadFromArcsec(360.0 * u(rng))};
+                                 RadFromArcsec(kYawRangeArcsec * u(rng))};
       sc.truth.distance_error_m = 10000.0 * u(rng);
+      sc.truth.scale_epsilon = 1.0 + kEpsilonRange * u(rng);
       const SimulatedDisk sim = SimulateDisk(sc);
       const DiskTruth& t = sim.truth;
       for (double limb_height : c.limb_heights_m) {
         const std::string run = c.limb_heights_m.size() > 1 && limb_height > 0 ? c.name + "+" : c.name;
         DiskPipelineOptions o;
+        // The priors of the yaw and epsilon describe the draws above (3 sigma of
+        // the yaw's uniform draw; epsilon's sigma): where the arc is too short to
+        // tell them, their priors' sigmas go into the others' (a held value off the
+        // truth moves a short arc's centre), and that is honest only if the priors are.
+        o.apriori_yaw_rad = RadFromArcsec(3.0 * kYawRangeArcsec / std::sqrt(3.0));
+        o.scale_epsilon_sigma = kEpsilonRange / std::sqrt(3.0);
         o.limb_height_m = limb_height;
         o.min_coverage_for_tilt_rad = RadFromDeg(min_coverage_deg);
         o.limb_band = !full_frame;

@@ -296,6 +296,33 @@ void AddEdgeErrorCovariance(const std::vector<Eigen::Vector2d>& points, const Ja
                              hold_shape, data_cov, cov);
 }
 
+// Held at their prior means, the yaw and epsilon are still only known to their
+// priors' sigmas, and a held value off the truth moves the free parameters:
+// by -H_FF^-1 H_FC (c - c0) (a "consider" covariance; F = pitch, roll, size,
+// C = yaw, epsilon, H the information of the data and the priors). A tilted
+// limb ellipse fitted untilted moves the centre of a short arc: on the
+// noise-free 1/10 polar cap with the scenario's true yaw of 150" pitch came
+// out 0.134" off (0.008 px; its edge points 0.000 px off in x), and without
+// this term the Monte Carlo's pitch sigma there was 1.65x too small.
+void AddHeldParameterCovariance(const Eigen::Matrix<double, 5, 5>& h_all, const Eigen::Matrix<double, 5, 5>& data_cov,
+                                const double prior_sigma[5], Eigen::Matrix<double, 5, 5>* cov) {
+  constexpr int kFree[3] = {0, 1, 3}, kHeld[2] = {2, 4};
+  Eigen::Matrix3d cov_ff;
+  Eigen::Matrix<double, 3, 2> h_fc;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) cov_ff(a, b) = data_cov(kFree[a], kFree[b]);
+    for (int b = 0; b < 2; ++b) h_fc(a, b) = h_all(kFree[a], kHeld[b]);
+  }
+  const Eigen::Matrix<double, 3, 2> sensitivity = -cov_ff * h_fc;  // d free / d held
+  const Eigen::Vector2d held_var(prior_sigma[2] * prior_sigma[2], prior_sigma[4] * prior_sigma[4]);
+  const Eigen::Matrix3d added = sensitivity * held_var.asDiagonal() * sensitivity.transpose();
+  const Eigen::Matrix<double, 3, 2> cross = sensitivity * held_var.asDiagonal();
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) (*cov)(kFree[a], kFree[b]) += added(a, b);
+    for (int b = 0; b < 2; ++b) (*cov)(kFree[a], kHeld[b]) = (*cov)(kHeld[b], kFree[a]) = cross(a, b);
+  }
+}
+
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& points, const CorrectionPriors& priors,
                                        const BodyEllipsoid& body, const Eigen::Vector3d& p0, const Vector5& start,
                                        bool hold_shape) {
@@ -339,9 +366,10 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     return out;
   }
   const JacobianMap j(jacobian.data(), static_cast<long>(n), 5);
-  Eigen::Matrix<double, 5, 5> h = j.transpose() * j;
-  if (hold_shape) {  // not estimated: their uncertainty is their prior's, taken out of the others'
-    const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
+  const Eigen::Matrix<double, 5, 5> h_all = j.transpose() * j;
+  Eigen::Matrix<double, 5, 5> h = h_all;
+  const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
+  if (hold_shape) {  // not estimated: their uncertainty is their prior's (the others' below)
     for (const int k : {2, 4}) {
       h.row(k).setZero();
       h.col(k).setZero();
@@ -351,7 +379,9 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
   const Vector5 scale = h.diagonal().cwiseSqrt().cwiseInverse();
   Eigen::Matrix<double, 5, 5> cov =
       scale.asDiagonal() * (scale.asDiagonal() * h * scale.asDiagonal()).inverse() * scale.asDiagonal();
+  const Eigen::Matrix<double, 5, 5> data_cov = cov;
   AddEdgeErrorCovariance(points, j, sigma_pt, priors, hold_shape, &out, &cov);
+  if (hold_shape) AddHeldParameterCovariance(h_all, data_cov, prior_sigma, &cov);
   if (!cov.allFinite()) {
     out.message = "no covariance at the estimate";
     return out;
