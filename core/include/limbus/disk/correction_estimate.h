@@ -128,7 +128,8 @@ Ellipse PredictedLimbEllipse(const Eigen::Matrix<double, 5, 1>& theta, const Cor
 // fit's corrections, or zeros). `hold_shape`: the points cover too little of
 // the limb to tell the ellipse's tilt and axis ratio (SPEC 1.7; the fit holds
 // them too): the yaw and epsilon stay at their prior means with the priors'
-// sigmas (status prior), and the others' sigmas are those given them. On the
+// sigmas (status prior), and the others' sigmas include what a held value off
+// the truth by its prior's sigma does to them (a consider covariance). On the
 // simulator's 80 %-unlit visible crescent a free epsilon (sigma 1e-4) took
 // systematic edge errors for an aspect change and moved pitch by 5" and the
 // altitude by 5 km; held, 1.3" and 1.6 km.
