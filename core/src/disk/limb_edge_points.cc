@@ -58,23 +58,24 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
   for (int n = 0; n < h; ++n) {
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& span = region.SpanAt(n, k);
-      const std::uint8_t* labels = seg.labels.data() + span.offset - static_cast<std::size_t>(span.begin);
+      const std::uint8_t* span_labels = seg.labels.data() + span.offset;  // column span.begin first
+      auto label_at = [&](int m) { return span_labels[static_cast<std::size_t>(m - span.begin)]; };
       for (int m = span.begin; m < span.end; ++m) {
         // Eight labels at a time where none is near the boundary (most of the band).
         constexpr std::uint64_t kBits = 0x8080808080808080ULL;
         static_assert(Segmentation::kNearBoundaryBit == 0x80);
         for (std::uint64_t word; m + 8 <= span.end; m += 8) {
-          std::memcpy(&word, labels + m, 8);
+          std::memcpy(&word, span_labels + (m - span.begin), 8);
           if (word & kBits) break;
         }
         if (m >= span.end) break;
-        const std::uint8_t here = labels[m];
+        const std::uint8_t here = label_at(m);
         if (!(here & Segmentation::kNearBoundaryBit)) continue;
         const double v = PixelValue(image, m, n);
         for (int dir = 0; dir < 2; ++dir) {
           const int m2 = m + (dir == 0), n2 = n + (dir == 1);
           // The right neighbour in the same span is the next label.
-          const bool near = dir == 0 && m2 < span.end ? (labels[m2] & Segmentation::kNearBoundaryBit) != 0
+          const bool near = dir == 0 && m2 < span.end ? (label_at(m2) & Segmentation::kNearBoundaryBit) != 0
                                                       : m2 < w && n2 < h && seg.NearBoundary(m2, n2);
           if (!near) continue;
           if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
