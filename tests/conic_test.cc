@@ -43,6 +43,7 @@ TEST(Conic, AlgebraicFitIsExactOnAnEarthSizedEllipse) {
 // derivative: with 100 m steps (fifth derivative ~ 1 / radius^4) about 2e-11 in
 // the centre and axis gradients, with 1e-3 rad of tilt (a tilt gradient of up
 // to 4e4 m/rad, a fifth derivative of up to 32 times that) about 2e-6 and 4e-8.
+// Tolerances 5x those (measured: 1.2e-11 and 1.6e-6).
 TEST(Conic, SampsonGradientsMatchCentralDifferences) {
   const Ellipse e{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(-201.8)};
   std::vector<Eigen::Vector2d> pts;
@@ -52,7 +53,7 @@ TEST(Conic, SampsonGradientsMatchCentralDifferences) {
   }
   std::vector<double> d(pts.size()), grad(5 * pts.size());
   SampsonDistancesAndGradients(e, pts, d.data(), grad.data(), 2.0);
-  const double step[5] = {100.0, 100.0, 100.0, 100.0, 1e-3}, tolerance[5] = {1e-9, 1e-9, 1e-9, 1e-9, 1e-5};
+  const double step[5] = {100.0, 100.0, 100.0, 100.0, 1e-3}, tolerance[5] = {1e-10, 1e-10, 1e-10, 1e-10, 1e-5};
   for (std::size_t i = 0; i < pts.size(); ++i) {
     EXPECT_DOUBLE_EQ(d[i], 2.0 * SampsonDistance(e, pts[i]));
     for (int k = 0; k < 5; ++k) {
