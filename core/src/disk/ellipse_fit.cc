@@ -30,6 +30,16 @@ Eigen::VectorXd SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vect
   return d;
 }
 
+// Each point's exact Sampson gradient (SampsonDistancesAndGradients) with
+// respect to (centre x, centre y, a, b, tilt), a row per point.
+using SampsonJacobian = Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>;
+SampsonJacobian SampsonGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
+  std::vector<double> distance(pts.size());
+  SampsonJacobian jacobian(static_cast<Eigen::Index>(pts.size()), 5);
+  SampsonDistancesAndGradients(e, pts, distance.data(), jacobian.data());
+  return jacobian;
+}
+
 double RmsResidual(const Ellipse& e, const std::vector<Eigen::Vector2d>& pts) {
   return std::sqrt(SampsonDistances(e, pts).squaredNorm() / static_cast<double>(pts.size()));
 }
@@ -43,12 +53,8 @@ std::optional<Matrix5d> GeometricCovariance(const Ellipse& e, const std::vector<
   const int n = static_cast<int>(pts.size());
   if (n <= p) return std::nullopt;
   const double sigma = rms_residual * std::sqrt(static_cast<double>(n) / static_cast<double>(n - p));
-  // The exact Sampson gradients (SampsonDistancesAndGradients); with a tied
-  // axis ratio, b = a / ratio moves with a.
-  std::vector<double> distance(pts.size()), gradient(5 * pts.size());
-  SampsonDistancesAndGradients(e, pts, distance.data(), gradient.data());
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> all(
-      gradient.data(), static_cast<Eigen::Index>(pts.size()), 5);
+  // With a tied axis ratio, b = a / ratio moves with a.
+  const SampsonJacobian all = SampsonGradients(e, pts);
   Eigen::MatrixXd jacobian(static_cast<Eigen::Index>(pts.size()), p);
   for (int k = 0; k < p; ++k) {
     const int idx = free[static_cast<size_t>(k)];
@@ -454,10 +460,7 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
 
 Eigen::Matrix<double, 5, 5> EllipseCramerRaoBound(const Ellipse& e, const std::vector<Eigen::Vector2d>& points,
                                                   double sigma) {
-  std::vector<double> distance(points.size()), gradient(5 * points.size());
-  SampsonDistancesAndGradients(e, points, distance.data(), gradient.data());
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>> jacobian(
-      gradient.data(), static_cast<Eigen::Index>(points.size()), 5);
+  const SampsonJacobian jacobian = SampsonGradients(e, points);
   Matrix5d fisher = Matrix5d::Zero();
   for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
     const Vector5d grad = jacobian.row(i).transpose();
