@@ -35,6 +35,30 @@ TEST(Conic, AlgebraicFitIsExactOnAnEarthSizedEllipse) {
   EXPECT_NEAR(fit->tilt_rad, e.tilt_rad, 1e-8);
 }
 
+// A stretch of the lines: every point of e with y scaled lies on the result,
+// to the conic's round-off (a few 1e-16 of F over |grad F|, ~1e-9 m on an
+// Earth-sized ellipse); untilted, only the y-axis and the centre's y change.
+TEST(Conic, ScaledAlongYMovesEveryPointsLine) {
+  for (double tilt_arcsec : {0.0, -201.8, 3600.0}) {
+    const Ellipse e{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(tilt_arcsec)};
+    for (double s : {1.0 + 1.7e-4, 1.0 - 3e-4}) {
+      const auto out = ScaledAlongY(e, s);
+      ASSERT_TRUE(out.has_value());
+      for (double t = 0; t < 6.28; t += 0.1) {
+        const Eigen::Vector2d p = e.PointAt(t);
+        EXPECT_NEAR(SampsonDistance(*out, {p.x(), s * p.y()}), 0.0, 1e-6) << tilt_arcsec << " " << t;
+      }
+      if (tilt_arcsec == 0.0) {
+        EXPECT_NEAR(out->semi_major, e.semi_major, 1e-6);
+        EXPECT_NEAR(out->semi_minor, s * e.semi_minor, 1e-6);
+        EXPECT_NEAR(out->centre.y(), s * e.centre.y(), 1e-6);
+        EXPECT_NEAR(out->tilt_rad, 0.0, 1e-12);
+      }
+    }
+  }
+  EXPECT_FALSE(ScaledAlongY(Ellipse{{0, 0}, 0.0, 0.0, 0.0}, 1.0).has_value());
+}
+
 // The analytic gradients of the Sampson distance against five-point central
 // differences of SampsonDistance itself, on an Earth-sized tilted ellipse with
 // points inside, on and outside the limb. A distance is rounded to about

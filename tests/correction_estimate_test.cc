@@ -48,8 +48,8 @@ TEST(CorrectionEstimate, ForwardModelIsInvertedByComputeCorrections) {
         1.0 + 1e-4 * u(rng);
     const Ellipse e = PredictedLimbEllipse(theta, WidePriors(), kBody, kP0);
     const Corrections c = ComputeCorrections(e, false, kP0, ref, kBody);
-    // The cone formula is inverted exactly; the altitude and epsilon to second order in
-    // epsilon - 1 (1e-4: the sqrt split of the ratio over the two axes), far below the point noise.
+    // The cone formula and the lines' stretch are inverted exactly; the altitude to 1 m
+    // (the bisection's 200 halvings are exact; 1 m is 1e-3 of the point noise).
     EXPECT_NEAR(c.pitch_arcsec, ArcsecFromRad(theta[0]), 1e-6);
     EXPECT_NEAR(c.roll_arcsec, ArcsecFromRad(theta[1]), 1e-6);
     EXPECT_NEAR(c.yaw_arcsec, ArcsecFromRad(theta[2]), 1e-9);

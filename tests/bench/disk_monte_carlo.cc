@@ -16,8 +16,8 @@
 // (d) and compensated (d+); cap, band, quarter) the IR disk cropped like real
 // HRIT segments; textured, textured-vis) the IR and the 80 % unlit visible disk
 // over a textured Earth (resources/scenarios/seviri_*_textured_scenario.json). True errors: roll and pitch uniform in
-// +-2 arcmin, yaw in +-0.1 deg, distance in +-10 km, epsilon exact; the pipeline's yaw and
-// epsilon priors are set to describe them.
+// +-2 arcmin, yaw in +-0.1 deg, distance in +-10 km, epsilon in 1 +- 1.7e-4; the pipeline's
+// yaw and epsilon priors are set to describe them.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -45,10 +45,10 @@ using namespace limbus;
 namespace {
 
 struct Errors {
-  std::vector<double> roll, pitch, centre_px, yaw, altitude_km;
+  std::vector<double> roll, pitch, centre_px, yaw, altitude_km, epsilon_ppm;  // epsilon - 1 in 1e-6
   // The estimate only: its reported 1-sigma per image, and how often each status came.
-  std::vector<double> sigma_roll, sigma_pitch, sigma_yaw, sigma_altitude_km;
-  std::map<std::string, int> yaw_status, altitude_status;
+  std::vector<double> sigma_roll, sigma_pitch, sigma_yaw, sigma_altitude_km, sigma_epsilon_ppm;
+  std::map<std::string, int> yaw_status, altitude_status, epsilon_status;
   int failures = 0;
   int fallbacks = 0;  // OpenCV: fitEllipseDirect/AMS returned fitEllipse's own answer
 };
@@ -218,13 +218,10 @@ std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int wh
 
 }  // namespace
 
-// The yaw's range (a uniform draw), and epsilon's prior sigma for its exact truth. Epsilon is not
-// drawn: the simulator's epsilon multiplies the scan function's r_y (SPEC 1.8, a stretch of the
-// lines alone), the estimator's is the paper's axis ratio split over both axes, and the
-// difference, an isotropic scale, goes into the altitude (about 2 km per 1e-4; seen on the
-// quarter disk: altitude error / sigma 3.35 with epsilon drawn in +-1.7e-4). The held epsilon's
-// prior in the others' sigmas is tested where the models agree (CorrectionEstimate tests).
-constexpr double kYawRangeArcsec = 360.0, kExactEpsilonSigma = 1e-7;
+// The ranges of the yaw's and epsilon's uniform draws. Epsilon's, sqrt(3) times the
+// pipeline's default prior sigma (1e-4), is drawn as the simulator applies it: a
+// stretch of the lines alone (SPEC 1.8).
+constexpr double kYawRangeArcsec = 360.0, kEpsilonRange = 1.7320508e-4;
 
 int main(int argc, char** argv) {
   std::string case_id = "a", json_path;
@@ -275,17 +272,18 @@ int main(int argc, char** argv) {
       sc.truth.attitude_error = {RadFromArcsec(120.0 * u(rng)), RadFromArcsec(120.0 * u(rng)),
                                  RadFromArcsec(kYawRangeArcsec * u(rng))};
       sc.truth.distance_error_m = 10000.0 * u(rng);
+      sc.truth.scale_epsilon = 1.0 + kEpsilonRange * u(rng);
       const SimulatedDisk sim = SimulateDisk(sc);
       const DiskTruth& t = sim.truth;
       for (double limb_height : c.limb_heights_m) {
         const std::string run = c.limb_heights_m.size() > 1 && limb_height > 0 ? c.name + "+" : c.name;
         DiskPipelineOptions o;
         // The priors of the yaw and epsilon describe the truths (3 sigma of the
-        // yaw's uniform draw; epsilon is exact): where the arc is too short to tell
+        // yaw's uniform draw, 1 sigma of epsilon's): where the arc is too short to tell
         // them, their priors' sigmas go into the others' (a held value off the
         // truth moves a short arc's centre), and that is honest only if the priors are.
         o.apriori_yaw_rad = RadFromArcsec(3.0 * kYawRangeArcsec / std::sqrt(3.0));
-        o.scale_epsilon_sigma = kExactEpsilonSigma;
+        o.scale_epsilon_sigma = kEpsilonRange / std::sqrt(3.0);
         o.limb_height_m = limb_height;
         o.min_coverage_for_tilt_rad = RadFromDeg(min_coverage_deg);
         o.limb_band = !full_frame;
@@ -376,14 +374,17 @@ int main(int argc, char** argv) {
             e.sigma_roll.push_back(est.sigma[1]);
             e.sigma_yaw.push_back(est.sigma[2]);
             e.sigma_altitude_km.push_back(est.sigma[3] / 1000.0);
+            e.sigma_epsilon_ppm.push_back(est.sigma[4] * 1e6);
             e.yaw_status[ToString(est.status[2])]++;
             e.altitude_status[ToString(est.status[3])]++;
+            e.epsilon_status[ToString(est.status[4])]++;
           }
           e.roll.push_back(r.roll_arcsec - t.roll_arcsec);
           e.pitch.push_back(r.pitch_arcsec - t.pitch_arcsec);
           e.centre_px.push_back(std::hypot(r.roll_arcsec - t.roll_arcsec, r.pitch_arcsec - t.pitch_arcsec) / px_arcsec);
           e.yaw.push_back(r.yaw_arcsec - t.yaw_arcsec);
           e.altitude_km.push_back((r.altitude_m - t.altitude_m) / 1000.0);
+          e.epsilon_ppm.push_back((r.scale_epsilon - t.scale_epsilon) * 1e6);
         }
       }
       const int d = ++done;
@@ -404,13 +405,14 @@ int main(int argc, char** argv) {
     for (const auto& b : bounds[run]) bp.push_back(b[0]), br.push_back(b[1]), by.push_back(b[2]), ba.push_back(b[3]);
     std::printf("\nrun %s  (kept points %.0f on average, point noise %.3f px RMS about the true limb)\n", run.c_str(),
                 Mean(kept_points[run]), Rms(point_sigma_px[run]));
-    std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s %6s\n", "method", "roll\"", "pitch\"", "centre px", "yaw\"",
-                "alt km", "bias r\"", "bias p\"", "fail");
+    std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s %9s %6s\n", "method", "roll\"", "pitch\"", "centre px", "yaw\"",
+                "alt km", "eps 1e-6", "bias r\"", "bias p\"", "fail");
     nlohmann::ordered_json rj;
     for (const auto& m : methods) {
       const Errors& e = by_method[m];
-      std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f %9.3f %9.3f %6d", m.c_str(), Rms(e.roll), Rms(e.pitch),
-                  Rms(e.centre_px), Rms(e.yaw), Rms(e.altitude_km), Mean(e.roll), Mean(e.pitch), e.failures);
+      std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f %9.1f %9.3f %9.3f %6d", m.c_str(), Rms(e.roll), Rms(e.pitch),
+                  Rms(e.centre_px), Rms(e.yaw), Rms(e.altitude_km), Rms(e.epsilon_ppm), Mean(e.roll), Mean(e.pitch),
+                  e.failures);
       if (e.fallbacks) std::printf("  (returned fitEllipse's answer %d times)", e.fallbacks);
       std::printf("\n");
       rj[m] = {{"roll_rms_arcsec", Rms(e.roll)},
@@ -418,6 +420,7 @@ int main(int argc, char** argv) {
                {"centre_rms_px", Rms(e.centre_px)},
                {"yaw_rms_arcsec", Rms(e.yaw)},
                {"altitude_rms_km", Rms(e.altitude_km)},
+               {"epsilon_rms", Rms(e.epsilon_ppm) * 1e-6},
                {"roll_bias_arcsec", Mean(e.roll)},
                {"pitch_bias_arcsec", Mean(e.pitch)},
                {"altitude_bias_km", Mean(e.altitude_km)},
@@ -428,11 +431,12 @@ int main(int argc, char** argv) {
       // The estimate's honesty: RMS error over RMS reported sigma, per parameter (1 is honest).
       const Errors& e = by_method["estimate"];
       auto ratio = [](const std::vector<double>& err, const std::vector<double>& sig) { return Rms(err) / Rms(sig); };
-      std::printf("%-26s %9.3f %9.3f %9s %9.1f %9.3f   (RMS of the reported 1-sigma)\n", "estimate sigma",
-                  Rms(e.sigma_roll), Rms(e.sigma_pitch), "", Rms(e.sigma_yaw), Rms(e.sigma_altitude_km));
-      std::printf("%-26s %9.2f %9.2f %9s %9.2f %9.2f   (RMS error / RMS sigma)\n", "estimate error/sigma",
+      std::printf("%-26s %9.3f %9.3f %9s %9.1f %9.3f %9.1f   (RMS of the reported 1-sigma)\n", "estimate sigma",
+                  Rms(e.sigma_roll), Rms(e.sigma_pitch), "", Rms(e.sigma_yaw), Rms(e.sigma_altitude_km),
+                  Rms(e.sigma_epsilon_ppm));
+      std::printf("%-26s %9.2f %9.2f %9s %9.2f %9.2f %9.2f   (RMS error / RMS sigma)\n", "estimate error/sigma",
                   ratio(e.roll, e.sigma_roll), ratio(e.pitch, e.sigma_pitch), "", ratio(e.yaw, e.sigma_yaw),
-                  ratio(e.altitude_km, e.sigma_altitude_km));
+                  ratio(e.altitude_km, e.sigma_altitude_km), ratio(e.epsilon_ppm, e.sigma_epsilon_ppm));
       std::printf("%-26s %9.4f px  (mean roll and pitch error over the pixel's %.2f\")\n", "estimate centre bias",
                   std::hypot(Mean(e.roll), Mean(e.pitch)) / px_arcsec, px_arcsec);
       rj["estimate_centre_bias_px"] = std::hypot(Mean(e.roll), Mean(e.pitch)) / px_arcsec;
@@ -440,16 +444,19 @@ int main(int argc, char** argv) {
       for (const auto& [name, count] : e.yaw_status) statuses += " yaw " + name + " " + std::to_string(count);
       for (const auto& [name, count] : e.altitude_status)
         statuses += ", altitude " + name + " " + std::to_string(count);
+      for (const auto& [name, count] : e.epsilon_status) statuses += ", epsilon " + name + " " + std::to_string(count);
       std::printf("%-26s%s\n", "estimate status:", statuses.c_str());
       rj["estimate_sigma"] = {{"roll_arcsec", Rms(e.sigma_roll)},
                               {"pitch_arcsec", Rms(e.sigma_pitch)},
                               {"yaw_arcsec", Rms(e.sigma_yaw)},
-                              {"altitude_km", Rms(e.sigma_altitude_km)}};
+                              {"altitude_km", Rms(e.sigma_altitude_km)},
+                              {"epsilon", Rms(e.sigma_epsilon_ppm) * 1e-6}};
       rj["estimate_error_over_sigma"] = {{"roll", ratio(e.roll, e.sigma_roll)},
                                          {"pitch", ratio(e.pitch, e.sigma_pitch)},
                                          {"yaw", ratio(e.yaw, e.sigma_yaw)},
-                                         {"altitude", ratio(e.altitude_km, e.sigma_altitude_km)}};
-      rj["estimate_status"] = {{"yaw", e.yaw_status}, {"altitude", e.altitude_status}};
+                                         {"altitude", ratio(e.altitude_km, e.sigma_altitude_km)},
+                                         {"epsilon", ratio(e.epsilon_ppm, e.sigma_epsilon_ppm)}};
+      rj["estimate_status"] = {{"yaw", e.yaw_status}, {"altitude", e.altitude_status}, {"epsilon", e.epsilon_status}};
     }
     std::printf("%-26s %9.3f %9.3f %9.4f %9.1f %9.3f\n", "Cramer-Rao bound (geom.)", Rms(br), Rms(bp),
                 std::hypot(Rms(br), Rms(bp)) / px_arcsec, Rms(by), Rms(ba));

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <tuple>
 
 #include <ceres/ceres.h>
@@ -69,7 +71,7 @@ class LimbCost final : public ceres::CostFunction {
                     ed = PredictedLimbEllipse(down, priors_, body_, p0_);
       if (!Usable(eu) || !Usable(ed)) return false;
       ellipse_from_theta.col(k) << eu.centre.x() - ed.centre.x(), eu.centre.y() - ed.centre.y(),
-          eu.semi_major - ed.semi_major, eu.semi_minor - ed.semi_minor, eu.tilt_rad - ed.tilt_rad;
+          eu.semi_major - ed.semi_major, eu.semi_minor - ed.semi_minor, std::remainder(eu.tilt_rad - ed.tilt_rad, kPi);
       ellipse_from_theta.col(k) /= 2 * kSteps[k];
     }
     const Ellipse e = PredictedLimbEllipse(theta, priors_, body_, p0_);
@@ -211,14 +213,19 @@ Ellipse PredictedLimbEllipse(const Vector5& theta, const CorrectionPriors& prior
   const Eigen::Vector3d moved_p0 = p0.normalized() * (p0.norm() + altitude);
   const ReferenceEllipse moved = altitude == 0.0 ? ref : ReferenceEllipse::Compute(raised, moved_p0);
   const double plane = moved.S().dot(moved_p0);
-  const double root_eps = std::sqrt(theta[4]);
   Ellipse e;
-  e.semi_major = moved.semi_major_m / plane * d * root_eps;
-  e.semi_minor = moved.semi_minor_m / plane * d / root_eps;
+  e.semi_major = moved.semi_major_m / plane * d;
+  e.semi_minor = moved.semi_minor_m / plane * d;
   e.centre = {ConeCentre(-theta[0], std::atan(ref.semi_major_m / d), d),
               ConeCentre(-theta[1], std::atan(ref.semi_minor_m / d), d)};
   e.tilt_rad = theta[2];
-  return e;
+  // Epsilon multiplies the scan function's r_y (SPEC 1.8): the lines are seen
+  // 1 / epsilon apart, the whole limb (centre and tilt too) squeezed in y, as
+  // the simulator does. (Not the axis ratio split over both axes, sqrt(eps)
+  // each: its isotropic part goes into the altitude, 2.1 km per 1e-4.)
+  const auto stretched = theta[4] > 0.0 ? ScaledAlongY(e, 1.0 / theta[4]) : std::nullopt;
+  if (!stretched) e.semi_minor = std::numeric_limits<double>::quiet_NaN();  // not Usable()
+  return stretched ? *stretched : e;
 }
 
 using JacobianMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>;

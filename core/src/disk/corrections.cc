@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/SVD>
 
@@ -43,29 +44,48 @@ double Monomial(const Eigen::Vector2d& q, const std::pair<int, int>& exponent) {
   return v;
 }
 
+// Epsilon, and the ellipse with its lines' stretch undone: epsilon multiplies
+// the scan function's r_y (SPEC 1.8), so the limb is seen squeezed in y by
+// 1 / epsilon, and the unsqueezed limb has the reference's axis ratio k.
+// Fixed-point iteration on (a'/b') / k of the unsqueezed ellipse: the tilt
+// makes the axes' change slightly differ from epsilon's (relatively by about
+// tilt^2 / (k - 1)), four rounds take it below 1e-15.
+std::pair<double, Ellipse> UnsqueezedLines(const Ellipse& fitted_aux_m, double axis_ratio) {
+  double epsilon = 1.0;
+  Ellipse unsqueezed = fitted_aux_m;
+  for (int round = 0; round < 6; ++round) {
+    epsilon *= (unsqueezed.semi_major / unsqueezed.semi_minor) / axis_ratio;
+    const auto e = ScaledAlongY(fitted_aux_m, epsilon);
+    if (!e) break;
+    unsqueezed = *e;
+  }
+  return {epsilon, unsqueezed};
+}
+
 }  // namespace
 
 Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, const Eigen::Vector3d& satellite_in_ecef_m,
                                const ReferenceEllipse& reference, const BodyEllipsoid& apparent_body) {
   Corrections c;
+  const auto [epsilon, limb] = UnsqueezedLines(fitted_aux_m, reference.AxisRatio());
   const double plane_distance_m = reference.S().dot(satellite_in_ecef_m);
   const double theta_x = std::atan(reference.semi_major_m / plane_distance_m),
                theta_y = std::atan(reference.semi_minor_m / plane_distance_m);
-  c.pitch_arcsec = ArcsecFromRad(-ConeTiltFromCentre(fitted_aux_m.centre.x(), plane_distance_m, theta_x));
-  c.roll_arcsec = ArcsecFromRad(-ConeTiltFromCentre(fitted_aux_m.centre.y(), plane_distance_m, theta_y));
-  c.yaw_arcsec = ArcsecFromRad(tilt_fixed ? 0.0 : fitted_aux_m.tilt_rad);
+  c.pitch_arcsec = ArcsecFromRad(-ConeTiltFromCentre(limb.centre.x(), plane_distance_m, theta_x));
+  c.roll_arcsec = ArcsecFromRad(-ConeTiltFromCentre(limb.centre.y(), plane_distance_m, theta_y));
+  c.yaw_arcsec = ArcsecFromRad(tilt_fixed ? 0.0 : limb.tilt_rad);
   c.pitch_paper_arcsec = ArcsecFromRad(-std::atan(fitted_aux_m.centre.x() / satellite_in_ecef_m.norm()));
   c.roll_paper_arcsec = ArcsecFromRad(-std::atan(fitted_aux_m.centre.y() / satellite_in_ecef_m.norm()));
   const double d_major =
-      DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, fitted_aux_m.semi_major / plane_distance_m, true);
-  const double d_minor = DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m,
-                                                     fitted_aux_m.semi_minor / plane_distance_m, false);
+      DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, limb.semi_major / plane_distance_m, true);
+  const double d_minor =
+      DistanceFromAngularSemiAxis(apparent_body, satellite_in_ecef_m, limb.semi_minor / plane_distance_m, false);
   c.altitude_m = 0.5 * (d_major + d_minor) - satellite_in_ecef_m.norm();
   c.altitude_paper_m =
       satellite_in_ecef_m.norm() *
       (0.5 * (reference.semi_major_m / fitted_aux_m.semi_major + reference.semi_minor_m / fitted_aux_m.semi_minor) -
        1.0);
-  c.scale_epsilon = (fitted_aux_m.semi_major / fitted_aux_m.semi_minor) / reference.AxisRatio();
+  c.scale_epsilon = epsilon;
   return c;
 }
 

@@ -70,6 +70,15 @@ std::optional<Ellipse> EllipseFromConic(const Conic& conic) {
   return e;
 }
 
+std::optional<Ellipse> ScaledAlongY(const Ellipse& e, double y_scale) {
+  // (x, y) lies on e iff (x, y_scale y) lies on the result: put y = y' / y_scale into e's conic.
+  Conic c = e.ToConic();
+  c.coefficients[1] /= y_scale;
+  c.coefficients[2] /= y_scale * y_scale;
+  c.coefficients[4] /= y_scale;
+  return EllipseFromConic(c);
+}
+
 std::optional<NormalisedPoints> NormalisePoints(const std::vector<Eigen::Vector2d>& in, double mean_distance) {
   if (in.empty()) return std::nullopt;
   NormalisedPoints n;

@@ -12,7 +12,8 @@
 // ComputeCorrections (disk/corrections.h): the centre from pitch and roll
 // through the oblique limb cone, the tilt from yaw, the semi-axes from the
 // limb seen from distance D + altitude (of the body raised by the limb
-// height), their ratio multiplied by epsilon.
+// height), and the lines squeezed by 1 / epsilon (SPEC 1.8: epsilon multiplies
+// the scan function's r_y).
 //
 // sigma_pt is the RMS residual of the kept points about the estimate,
 // inflated by N / N_eff, where N_eff counts the independent points left when

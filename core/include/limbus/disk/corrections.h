@@ -34,7 +34,10 @@ struct Corrections {
 
 // (24) and the altitude and scale corrections from the fitted auxiliary-plane
 // ellipse (metres), exact for the oblique limb cone. `tilt_fixed`: the fit held
-// the tilt, so the yaw is not measured (0). `apparent_body` is the body the
+// the tilt, so the yaw is not measured (0). Epsilon multiplies the scan
+// function's r_y (SPEC 1.8): it is taken as the y-stretch that gives the limb the
+// reference's axis ratio, and the rest from the limb with that stretch undone
+// (the paper's altitude and epsilon mix the two). `apparent_body` is the body the
 // limb belongs to (raised by the limb height), as `reference` was computed for.
 Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, const Eigen::Vector3d& satellite_in_ecef_m,
                                const ReferenceEllipse& reference, const BodyEllipsoid& apparent_body);

@@ -35,6 +35,11 @@ struct Ellipse {
 // nullopt when the conic is not a real ellipse (hyperbola, parabola, empty).
 std::optional<Ellipse> EllipseFromConic(const Conic& conic);
 
+// The ellipse with every point's y multiplied by y_scale > 0 (x unchanged):
+// a stretch of the lines alone, as a scan function's r_y scale does (SPEC
+// 1.8). Centre, axes and tilt all follow; nullopt only for a degenerate input.
+std::optional<Ellipse> ScaledAlongY(const Ellipse& e, double y_scale);
+
 // Total-least-squares algebraic fit; needs at least 5 points. nullopt when
 // degenerate (fewer points, collinear, non-finite input).
 std::optional<Conic> FitConicAlgebraic(const std::vector<Eigen::Vector2d>& points);
