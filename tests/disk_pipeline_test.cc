@@ -265,11 +265,45 @@ TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
   }
   // r_o = 150 km: the limb's sagitta over it (1.7 km) stands well above the 200 m noise.
   RejectByLocalCircle17(pts, 150e3);
-  int bump_rejected = 0;
+  int bump_rejected = 0, far_rejected = 0, far = 0;
   for (int k = 0; k < 20; ++k) bump_rejected += pts[static_cast<size_t>(950 + k)].flag == PointFlag::kLocalCircle17;
-  const auto kept = std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kKept; });
+  // Clean points farther than r_o (23 points) from the bump, whose local fits never
+  // see it: two features at 3 sigma reject 0.54 % of Gaussian points; neighbouring
+  // fits share most of their ~46 points, so the limb's 6000 give some 130
+  // independent values and 3 standard errors are 3 sqrt(0.0054 / 130) = 1.9 %.
+  for (size_t k = 0; k < pts.size(); ++k) {
+    if (k + 23 >= 950 && k < 970 + 23) continue;
+    ++far;
+    far_rejected += pts[k].flag == PointFlag::kLocalCircle17;
+  }
   EXPECT_GE(bump_rejected, 15);
-  EXPECT_GT(kept, 5900);  // clean limb points stay
+  EXPECT_LT(far_rejected, (0.0054 + 0.019) * far);  // clean limb points stay
+}
+
+// The share of a clean limb's points rule (17) rejects is what two 3-sigma
+// tests reject of Gaussian features, 0.54 %, on limbs whose centre is off the
+// reference's by up to 55 km (2.7 arcmin of pointing) and tilted by up to
+// 0.23 deg: the normal's lean off the radius that both give (a sinusoid in
+// position angle, 10x a local fit's angle noise) is not taken for outliers,
+// nor does it widen the test. 20 limbs of 6000 points, each some 130
+// independent neighbourhoods: 3 standard errors are 3 sqrt(0.0054 / 2600) =
+// 0.14 %.
+TEST(OutlierRules, LocalCircle17RejectsTheGaussianShareOfCleanOffCentreLimbs) {
+  for (bool per_point_sigma : {false, true}) {
+    long long rejected = 0, total = 0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+      const Ellipse limb{
+          {3000.0 + 20e3 * (seed % 3), -2000.0 - 15e3 * (seed % 2)}, 6452000.0, 6430000.0, 0.001 * (seed % 5)};
+      auto pts = CleanLimb(limb, 6000, 200.0, seed);
+      RejectByLocalCircle17(pts, 150e3, true, per_point_sigma);
+      for (const auto& p : pts) rejected += p.flag == PointFlag::kLocalCircle17, ++total;
+    }
+    const double rate = static_cast<double>(rejected) / static_cast<double>(total);
+    std::printf("[ rule 17 ] per-point sigma %d: %.2f %% of clean off-centre limbs rejected\n", per_point_sigma,
+                100 * rate);
+    EXPECT_GT(rate, 0.0054 - 0.0014) << per_point_sigma;
+    EXPECT_LT(rate, 0.0054 + 0.0014) << per_point_sigma;
+  }
 }
 
 // A clean limb whose points are twice as dense at some position angles as at

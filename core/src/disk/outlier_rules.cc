@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
@@ -24,38 +26,95 @@ namespace {
 // The circle x^2 + y^2 + a x + b y + c = 0 through the neighbours of a point
 // c (GatherNeighbours), in coordinates local to c scaled by r_o.
 struct LocalCircle {
-  double r2 = 0.0;                                           // squared radius, in r_o^2
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();          // in r_o from c
-  Eigen::Vector3d solution = Eigen::Vector3d::Zero();        // (a, b, c)
-  Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
+  double r2 = 0.0;                                     // squared radius, in r_o^2
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();    // in r_o from c
+  Eigen::Vector3d solution = Eigen::Vector3d::Zero();  // (a, b, c)
 };
 
-// Residual band about a first circle: a point takes part when its distance
-// from that circle (in r_o) lies in [low, high].
+// The robust rule's local model: n = p0 + p1 t + p2 t^2 in the frame of the
+// point c, t along the tangent of the circle about (0, 0) through c and n along
+// its outward radius, both in r_o. Linear in (p0, p1, p2), so its sigmas are
+// exact where a circle's are a linearisation: on a nearly straight
+// neighbourhood (a 40 px one sags by 0.4 px on a 1800 px limb, 4x the point
+// noise) the circle's radius is barely determined, fits came out at 1/40 of
+// the limb's and their angle sigmas, 1000x too large or too small, rejected
+// runs of clean points near the poles (1.4 % of the SEVIRI-like sample's).
+struct LocalArc {
+  Eigen::Vector3d solution = Eigen::Vector3d::Zero();        // (p0, p1, p2)
+  Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
+  double Residual(const Eigen::Vector2d& q) const {
+    return q.y() - (solution[0] + q.x() * (solution[1] + q.x() * solution[2]));
+  }
+};
+
+// Residual band about a first local arc: a point takes part when its residual
+// (in r_o) lies in [low, high].
 struct ResidualBand {
-  const LocalCircle* circle = nullptr;
+  const LocalArc* arc = nullptr;
   double low = 0.0, high = 0.0;
   bool Admits(const Eigen::Vector2d& q) const {
-    if (!circle) return true;
-    const double r = (q - circle->centre).norm() - std::sqrt(circle->r2);
+    if (!arc) return true;
+    const double r = arc->Residual(q);
     return r >= low && r <= high;
   }
 };
 
 // The points of sorted[lo, hi) within r_o of c, in coordinates local to c
-// scaled by r_o: gathered once for both fits and the residuals between them.
+// scaled by r_o (in the (t, n) frame of LocalArc when `tangent_frame`):
+// gathered once for both fits and the residuals between them.
 void GatherNeighbours(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi, const Eigen::Vector2d& c,
-                      double r_o, std::vector<Eigen::Vector2d>* local) {
+                      double r_o, bool tangent_frame, std::vector<Eigen::Vector2d>* local) {
   local->clear();
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
+  const Eigen::Vector2d normal = tangent_frame ? Eigen::Vector2d(c.normalized()) : Eigen::Vector2d(0, 1);
+  Eigen::Matrix2d frame;  // rows: the tangent and the normal, over r_o
+  frame << normal.y(), -normal.x(), normal.x(), normal.y();
+  frame *= inv_r_o;
   for (size_t k = lo; k < hi; ++k) {
     const Eigen::Vector2d d = sorted[k] - c;
-    if (d.squaredNorm() < r_o2) local->push_back(d * inv_r_o);
+    if (d.squaredNorm() < r_o2) local->push_back(frame * d);
   }
 }
 
+// The sums of the least-squares fit of n = p0 + p1 t + p2 t^2 over the points
+// `band` admits; one pass gives both of FitLocalArcRobust's fits.
+struct ArcSums {
+  int count = 0;
+  double st = 0, st2 = 0, st3 = 0, st4 = 0, sn = 0, snt = 0, snt2 = 0;
+  ArcSums(const std::vector<Eigen::Vector2d>& local, const ResidualBand& band = {}) {
+    for (const Eigen::Vector2d& q : local) {
+      if (band.arc && !band.Admits(q)) continue;
+      const double t = q.x(), t2 = t * t, n = q.y();
+      ++count;
+      st += t, st2 += t2, st3 += t2 * t, st4 += t2 * t2;
+      sn += n, snt += n * t, snt2 += n * t2;
+    }
+  }
+  // With p2 held (the line through n - p2 t^2); nullopt with fewer than 5 points.
+  std::optional<LocalArc> Held(double p2) const {
+    const double det = count * st2 - st * st, n0 = sn - p2 * st2, n1 = snt - p2 * st3;
+    if (count < 5 || !(det > 0)) return std::nullopt;
+    LocalArc out;
+    out.solution << (st2 * n0 - st * n1) / det, (count * n1 - st * n0) / det, p2;
+    return out;
+  }
+  // All three free, with their covariance; nullopt with fewer than 5 points or a singular system.
+  std::optional<LocalArc> Free() const {
+    if (count < 5) return std::nullopt;
+    Eigen::Matrix3d ata;
+    ata << count, st, st2, st, st2, st3, st2, st3, st4;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+    LocalArc out;
+    out.solution = ldlt.solve(Eigen::Vector3d(sn, snt, snt2));
+    out.inverse_normal = ldlt.solve(Eigen::Matrix3d::Identity());
+    if (!out.solution.allFinite() || !out.inverse_normal.allFinite() || !(out.inverse_normal(2, 2) > 0))
+      return std::nullopt;
+    return out;
+  }
+};
+
 // nullopt with fewer than 5 points or no real circle.
-std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& local, const ResidualBand& band = {}) {
+std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& local) {
   int count = 0;
   // The sums of (x^2, y^2), (x, y) and (x q^2, y q^2) two lanes at a time (the
   // same operations as one at a time, so the same sums), xy and q^2 alone.
@@ -68,12 +127,7 @@ std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& lo
     s_sq += squares, s_lin += q, s_q += q2 * q;
     sxy += q.x() * q.y(), sq += q2;
   };
-  if (band.circle) {
-    for (const Eigen::Vector2d& q : local)
-      if (band.Admits(q)) add(q);
-  } else {
-    for (const Eigen::Vector2d& q : local) add(q);
-  }
+  for (const Eigen::Vector2d& q : local) add(q);
   if (count < 5) return std::nullopt;
   const double sxx = s_sq.x(), syy = s_sq.y(), sx = s_lin.x(), sy = s_lin.y(), sxq = s_q.x(), syq = s_q.y();
   Eigen::Matrix3d ata;
@@ -85,15 +139,14 @@ std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& lo
   out.centre = -0.5 * out.solution.head<2>();
   out.r2 = out.centre.squaredNorm() - out.solution[2];
   if (!(out.r2 > 0)) return std::nullopt;
-  out.inverse_normal = ldlt.solve(Eigen::Matrix3d::Identity());
   return out;
 }
 
 // The same fit again without the neighbours more than 3 robust sigmas off the first
-// circle (1.4826 median absolute deviations about the median residual): one
+// arc (1.4826 median absolute deviations about the median residual): one
 // spike among the neighbours (an impulse pixel, a star on the limb) bends
-// every local circle it is part of, and the clean points around it would be
-// judged by a circle they do not lie on. (A 3-rms clip instead: 2.0 % of a
+// every local arc it is part of, and the clean points around it would be
+// judged by an arc they do not lie on. (A 3-rms clip instead: 2.0 % of a
 // synthetic clean limb's points rejected against 1.4 %, 3.5 % of the SEVIRI
 // sample's against 3.1 %.)
 // The residuals' median and 3-sigma limit change slowly along the limb: they
@@ -103,22 +156,27 @@ struct ResidualScale {
   double centre = 0.0, limit = 0.0;
 };
 
-std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2d>& local, ResidualScale* scale) {
-  const auto first = FitLocalCircle(local);
+// The first fit holds the curvature at the limb's, 1 / |c| (p2 = -r_o / (2 |c|)):
+// free, a spike at the end of a one-sided neighbourhood (by a gap in the edge
+// points) bent the arc to within 1.3 sigma of itself and stayed in; held, it
+// lay 6 sigma off and out.
+std::optional<LocalArc> FitLocalArcRobust(const std::vector<Eigen::Vector2d>& local, double limb_p2,
+                                          ResidualScale* scale) {
+  const ArcSums all_points(local);
+  const auto first = all_points.Held(limb_p2);
   if (!first) return first;
-  // The refit within [centre - limit, centre + limit] of the first circle; the
-  // first fit itself when that band holds every point (most neighbourhoods of a
-  // clean limb: the same points summed in the same order).
+  // The refit on the points within [centre - limit, centre + limit] of the
+  // first arc; from the sums already taken when that is all of them (most
+  // neighbourhoods of a clean limb).
   auto refit = [&](double centre, double limit) {
     const ResidualBand band{&*first, centre - limit, centre + limit};
     const bool all = std::all_of(local.begin(), local.end(), [&](const Eigen::Vector2d& q) { return band.Admits(q); });
-    return all ? first : FitLocalCircle(local, band);
+    return all ? all_points.Free() : ArcSums(local, band).Free();
   };
   if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
-  const double radius = std::sqrt(first->r2);
   thread_local std::vector<double> residual;  // reused: no allocation per point
   residual.clear();
-  for (const Eigen::Vector2d& q : local) residual.push_back((q - first->centre).norm() - radius);
+  for (const Eigen::Vector2d& q : local) residual.push_back(first->Residual(q));
   // Median and 1.4826 MAD in place.
   const auto mid = residual.begin() + static_cast<std::ptrdiff_t>(residual.size() / 2);
   std::nth_element(residual.begin(), mid, residual.end());
@@ -130,37 +188,25 @@ std::optional<LocalCircle> FitLocalCircleRobust(const std::vector<Eigen::Vector2
   return refit(centre, limit);
 }
 
-// The robust features of a local circle and their relative sigmas, from the
+// The robust features of a local arc and their relative sigmas, from the
 // fit's own covariance (all points share one noise level, so a common factor
-// is left out): the signed angle between the directions to (0, 0) and to the
-// local centre, and the curvature 1/R. A point whose neighbourhood holds fewer
-// points, or lies where the edge points are sparser along the limb (every
-// 45 deg of position angle on a pixel grid), has noisier features; one scale
-// for all rejected whole arcs of such clean points (issue 16).
+// is left out): the arc's slope p1, the angle between its tangent and the
+// tangent of the circle about (0, 0) through the point, and its curvature
+// -2 p2 / r_o, > 0 when it bends toward the disk (1/R on a clean limb). A
+// point whose neighbourhood holds fewer points, or lies where the edge points
+// are sparser along the limb (every 45 deg of position angle on a pixel
+// grid), has noisier features; one scale for all rejected whole arcs of such
+// clean points (issue 16).
 struct RobustFeatures {
   double angle = 0.0, angle_sigma = 0.0, curvature = 0.0, curvature_sigma = 0.0;
 };
 
-// The curvature is signed, > 0 when the local centre lies on the disk's side:
-// a nearly straight neighbourhood whose noise bends it the other way has a
-// small negative curvature (and an angle near 0), not a large positive one
-// with an angle near pi -- unsigned, the noisier neighbourhoods' median
-// curvature was biased up to 20x the limb's and clean, precise arcs fell out.
-RobustFeatures Features(const LocalCircle& lc, const Eigen::Vector2d& c, double r_o) {
+RobustFeatures Features(const LocalArc& arc, double r_o) {
   RobustFeatures f;
-  const Eigen::Vector2d u = -c;
-  Eigen::Vector2d v = r_o * lc.centre;
-  const double side = u.dot(v) >= 0.0 ? 1.0 : -1.0;
-  v *= side;
-  f.angle = std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
-  // d angle = (unit normal of v) . d centre / |centre|, d centre = -d(a, b) / 2.
-  const Eigen::Vector2d normal = Eigen::Vector2d(-lc.centre.y(), lc.centre.x()).normalized();
-  f.angle_sigma = 0.5 * std::sqrt(normal.dot(lc.inverse_normal.topLeftCorner<2, 2>() * normal)) / lc.centre.norm();
-  // curvature = 1 / (r_o sqrt(r2)), r2 = (a^2 + b^2) / 4 - c.
-  const double curvature = 1.0 / (r_o * std::sqrt(lc.r2));
-  const Eigen::Vector3d grad_r2(0.5 * lc.solution[0], 0.5 * lc.solution[1], -1.0);
-  f.curvature = side * curvature;
-  f.curvature_sigma = curvature / (2.0 * lc.r2) * std::sqrt(grad_r2.dot(lc.inverse_normal * grad_r2));
+  f.angle = std::atan(arc.solution[1]);
+  f.angle_sigma = std::sqrt(arc.inverse_normal(1, 1)) / (1.0 + arc.solution[1] * arc.solution[1]);
+  f.curvature = -2.0 * arc.solution[2] / r_o;
+  f.curvature_sigma = 2.0 * std::sqrt(arc.inverse_normal(2, 2)) / r_o;
   return f;
 }
 
@@ -183,6 +229,54 @@ double WeightedMedian(const std::vector<double>& value, const std::vector<double
   return vw.back().first;
 }
 
+// A clean limb's angle feature is not 0: the limb's normal leans off the
+// radius to (0, 0) by |c| sin(phi - phi_c) / R where the disk centre c is off
+// the reference's (the pointing error: 3e-3 rad for 2 arcmin) and by about
+// ((a - b) / R) sin 2(phi - tilt) on the ellipse (3.4e-3 rad for the Earth),
+// both 10x a local circle's angle noise at r_o = 150 km; standardised by each
+// point's sigma the precise neighbourhoods fell out (2.8 % of the SEVIRI-like
+// sample's clean points). Removed here by a least-squares fit of 1, cos phi,
+// sin phi, cos 2 phi and sin 2 phi weighted by 1 / sigma^2, refitted without the
+// features 3 robust sigmas off the first fit (the outliers it is there to find).
+void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector<double>& position_angle) {
+  std::vector<size_t> use;
+  for (size_t i = 0; i < f.size(); ++i)
+    if (f[i].angle_sigma > 0) use.push_back(i);
+  if (use.size() < 20) return;
+  auto row = [&](size_t i) {
+    const double phi = position_angle[i];
+    Eigen::Matrix<double, 1, 5> r;
+    r << 1.0, std::cos(phi), std::sin(phi), std::cos(2 * phi), std::sin(2 * phi);
+    return r;
+  };
+  Eigen::Matrix<double, 5, 1> coefficients = Eigen::Matrix<double, 5, 1>::Zero();
+  std::vector<double> z;
+  for (int pass = 0; pass < 2; ++pass) {
+    double limit = std::numeric_limits<double>::infinity(), centre = 0.0;
+    if (pass > 0) {
+      z.clear();
+      for (size_t i : use) z.push_back((f[i].angle - row(i).dot(coefficients)) / f[i].angle_sigma);
+      const CentreAndScale cs = RobustCentreAndScale(z, {});
+      centre = cs.centre, limit = 3 * cs.scale;
+    }
+    Eigen::Matrix<double, 5, 5> normal = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+    for (size_t k = 0; k < use.size(); ++k) {
+      if (pass > 0 && std::abs(z[k] - centre) > limit) continue;
+      const size_t i = use[k];
+      const double w = 1.0 / (f[i].angle_sigma * f[i].angle_sigma);
+      const Eigen::Matrix<double, 1, 5> r = row(i);
+      normal.noalias() += w * r.transpose() * r;
+      rhs.noalias() += w * f[i].angle * r.transpose();
+    }
+    // Column-pivoted: on a short arc the five terms are nearly dependent; the
+    // fitted values, all that is used, are still determined.
+    coefficients = normal.colPivHouseholderQr().solve(rhs);
+    if (!coefficients.allFinite()) return;
+  }
+  for (size_t i : use) f[i].angle -= row(i).dot(coefficients);
+}
+
 // Flags kept points whose standardised features lie more than 3 sigma (the
 // robust scale of the standardised values) from their centres.
 void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<size_t>& idx,
@@ -201,18 +295,37 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
   const double angle_centre = WeightedMedian(angle, angle_var),
                curvature_centre = WeightedMedian(curvature, curvature_var);
   std::vector<double> za, zc;
-  for (const auto& x : f) {
-    if (!(x.angle_sigma > 0)) continue;
-    za.push_back((x.angle - angle_centre) / x.angle_sigma);
-    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
-  }
-  const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
+  std::vector<size_t> point_of;  // za[k] and zc[k] are f[point_of[k]]'s
   for (size_t i = 0; i < f.size(); ++i) {
     const RobustFeatures& x = f[i];
     if (!(x.angle_sigma > 0)) continue;
-    const double a = (x.angle - angle_centre) / x.angle_sigma, k = (x.curvature - curvature_centre) / x.curvature_sigma;
-    if (std::abs(a - sa.centre) > 3 * sa.scale || std::abs(k - sc.centre) > 3 * sc.scale)
-      pts[idx[i]].flag = PointFlag::kLocalCircle17;
+    za.push_back((x.angle - angle_centre) / x.angle_sigma);
+    zc.push_back((x.curvature - curvature_centre) / x.curvature_sigma);
+    point_of.push_back(i);
+  }
+  const CentreAndScale sa = RobustCentreAndScale(za, {}), sc = RobustCentreAndScale(zc, {});
+  // Where a textured stretch of limb (cloud tops, land) bends the local arcs
+  // more than the point noise does, its own scale: the robust scale of the
+  // ~550 features about each block of 32 (along the limb), where that is over
+  // 1.5x the global one (on a clean limb, with some 12 independent
+  // neighbourhoods in the window, a 1.5-sigma excess). A texture is not sparse
+  // as outliers are: on the textured SEVIRI-like disk the global scale alone
+  // rejected 14 % of the points within 3 sigma of the true limb (5.4 % with
+  // this) and took the evidence of the texture from the sigmas' texture term.
+  constexpr size_t kBlock = 32, kHalfWindow = 256;
+  constexpr double kTextured = 1.5;
+  size_t k = 0;
+  for (size_t block = 0; block * kBlock < za.size(); ++block) {
+    const size_t lo = block * kBlock > kHalfWindow ? block * kBlock - kHalfWindow : 0;
+    const size_t hi = std::min(za.size(), (block + 1) * kBlock + kHalfWindow);
+    const double local_a = RobustCentreAndScale({za.begin() + lo, za.begin() + hi}, sa).scale,
+                 local_c = RobustCentreAndScale({zc.begin() + lo, zc.begin() + hi}, sc).scale;
+    const double scale_a = local_a > kTextured * sa.scale ? local_a : sa.scale,
+                 scale_c = local_c > kTextured * sc.scale ? local_c : sc.scale;
+    for (; k < std::min(za.size(), (block + 1) * kBlock); ++k) {
+      if (std::abs(za[k] - sa.centre) > 3 * scale_a || std::abs(zc[k] - sc.centre) > 3 * scale_c)
+        pts[idx[point_of[k]]].flag = PointFlag::kLocalCircle17;
+    }
   }
 }
 
@@ -258,13 +371,14 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     // every band (an impulse spike on a visible limb bent every circle within
     // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
     // fell out in runs around spikes, 13 % with the refit).
-    GatherNeighbours(sorted, lo, hi, c, r_o, &local);
-    const auto lc = robust ? FitLocalCircleRobust(local, &residual_scale) : FitLocalCircle(local);
-    if (!lc) continue;
+    GatherNeighbours(sorted, lo, hi, c, r_o, robust, &local);
     if (robust) {
-      robust_features[i] = Features(*lc, c, r_o);
+      if (const auto arc = FitLocalArcRobust(local, -0.5 * r_o / c_norm, &residual_scale))
+        robust_features[i] = Features(*arc, r_o);
       continue;
     }
+    const auto lc = FitLocalCircle(local);
+    if (!lc) continue;
     // The paper's G: cosine between the directions to (0, 0) and to the local centre, and R.
     const Eigen::Vector2d u = -c, v = r_o * lc->centre;
     radius[i] = r_o * std::sqrt(lc->r2);
@@ -274,6 +388,9 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
       for (auto& f : robust_features)
         if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;
+    std::vector<double> position_angle(n);
+    for (size_t i = 0; i < n; ++i) position_angle[i] = angle[idx[i]];
+    RemoveLimbShapeFromAngles(robust_features, position_angle);
     FlagStandardised(robust_features, idx, pts);
     return;
   }

@@ -16,16 +16,19 @@ namespace limbus {
 
 // (16): flags kept points whose radius |(X, Y)| is outside [r_lo_m, r_hi_m].
 void RejectByRadius16(std::vector<EdgePointRecord>& points, double r_lo_m, double r_hi_m);
-// (17): local circle through the neighbours within r_o_m along the limb; 3-sigma
-// on the direction cosine G and on the local radius R (the paper), or (robust)
-// on the signed angle between the directions to the centre and to the local
-// centre and on the curvature 1/R about their medians, each local circle
-// refitted without the neighbours 3 robust sigmas off the first one.
+// (17): the neighbours within r_o_m along the limb. The paper's: a local
+// circle, 3-sigma on the direction cosine G and the local radius R. Robust: a
+// local quadratic n(t) in the frame of the circle about (0, 0) through the
+// point, first with the limb's curvature held, then free on the neighbours 3
+// robust sigmas off the first; 3-sigma on its slope (less the lean that the
+// pointing and the ellipse give a clean limb's normal) and its curvature about
+// their medians, with the local scale where a texture widens it.
 // `per_point_sigma` (robust only): each point's features over their sigma
-// from its own local fit -- on the SEVIRI infrared sample 7.7 % of the clean
-// points fall out without it, 3.3 % with it; on a half-lit visible disk it
-// keeps the crescent's ends, whose edges pull pitch, so the pipeline asks for
-// it in infrared bands only.
+// from its own local fit; on a half-lit visible disk it keeps the crescent's
+// ends, whose edges pull pitch, so the pipeline asks for it in infrared bands
+// only. On the SEVIRI-like infrared sample 1.0 % of the points within 3 sigma
+// of the true limb fall out, and none beyond 5 sigma stays (circle, no lean
+// removed: 2.8 %).
 void RejectByLocalCircle17(std::vector<EdgePointRecord>& points, double r_o_m, bool robust = true,
                            bool per_point_sigma = false);
 // (18): residuals from an L-term Fourier series of r(phi); 3-sigma, repeated
