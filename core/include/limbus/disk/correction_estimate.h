@@ -126,14 +126,15 @@ Ellipse PredictedLimbEllipse(const Eigen::Matrix<double, 5, 1>& theta, const Cor
 
 // The MAP estimate from the kept points (auxiliary plane, metres) ordered by
 // nothing in particular; `start` is where the search begins (the ellipse
-// fit's corrections, or zeros). `hold_shape`: the points cover too little of
-// the limb to tell the ellipse's tilt and axis ratio (SPEC 1.7; the fit holds
-// them too): the yaw and epsilon stay at their prior means with the priors'
-// sigmas (status prior), and the others' sigmas include what a held value off
-// the truth by its prior's sigma does to them (a consider covariance). On the
-// simulator's 80 %-unlit visible crescent a free epsilon (sigma 1e-4) took
-// systematic edge errors for an aspect change and moved pitch by 5" and the
-// altitude by 5 km; held, 1.3" and 1.6 km.
+// fit's corrections, or zeros). `hold_shape`: the yaw and epsilon stay at
+// their prior means with the priors' sigmas (status prior), and the others'
+// sigmas include what a held value off the truth by its prior's sigma does to
+// them (a consider covariance). For edges with a systematic error the
+// residuals cannot show, on arcs too short to tell the ellipse's tilt and axis
+// ratio (the pipeline: visible crescents): on the simulator's 80 %-unlit
+// visible crescent (epsilon drawn with sigma 1e-4) a free epsilon took the
+// edge's error for an aspect change, pitch 2.2" RMS with error/sigma 1.46;
+// held, 4.9" and 1.02.
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& kept_aux_m, const CorrectionPriors& priors,
                                        const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m,
                                        const Eigen::Matrix<double, 5, 1>& start, bool hold_shape = false);
