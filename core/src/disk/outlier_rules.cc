@@ -243,12 +243,13 @@ void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector
   for (size_t i = 0; i < f.size(); ++i)
     if (f[i].angle_sigma > 0) use.push_back(i);
   if (use.size() < 20) return;
-  auto row = [&](size_t i) {
-    const double phi = position_angle[i];
-    Eigen::Matrix<double, 1, 5> r;
-    r << 1.0, std::cos(phi), std::sin(phi), std::cos(2 * phi), std::sin(2 * phi);
-    return r;
-  };
+  // The basis rows, once (cos 2 phi and sin 2 phi by the double angle).
+  Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor> basis(static_cast<Eigen::Index>(f.size()), 5);
+  for (size_t i : use) {
+    const double c = std::cos(position_angle[i]), s = std::sin(position_angle[i]);
+    basis.row(static_cast<Eigen::Index>(i)) << 1.0, c, s, c * c - s * s, 2 * s * c;
+  }
+  auto row = [&](size_t i) { return basis.row(static_cast<Eigen::Index>(i)); };
   Eigen::Matrix<double, 5, 1> coefficients = Eigen::Matrix<double, 5, 1>::Zero();
   std::vector<double> z;
   for (int pass = 0; pass < 2; ++pass) {
@@ -265,7 +266,7 @@ void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector
       if (pass > 0 && std::abs(z[k] - centre) > limit) continue;
       const size_t i = use[k];
       const double w = 1.0 / (f[i].angle_sigma * f[i].angle_sigma);
-      const Eigen::Matrix<double, 1, 5> r = row(i);
+      const auto r = row(i);
       normal.noalias() += w * r.transpose() * r;
       rhs.noalias() += w * f[i].angle * r.transpose();
     }
