@@ -116,6 +116,8 @@ TEST(RealFilesCli, HimawariB11SegmentGivesPointingWithinItsSigmaOfThe1PxNavigati
   EXPECT_GE(h, 0.0);
   EXPECT_LE(h, 30e3);
   EXPECT_NE(r.output.find("yaw: not estimable from this arc"), std::string::npos) << r.output;
+  // Beside the estimate, the prior it could not improve on (the default yaw prior: 3 sigma 0.5 deg).
+  EXPECT_NE(r.output.find("(prior 0.00\" +- 600.00\")"), std::string::npos) << r.output;
 }
 
 // The Meteosat segments' edge is the provider's mask, drawn on the image grid:

@@ -60,6 +60,10 @@ TEST(DiskReportIo, ReportAndPointsRoundTrip) {
   EXPECT_DOUBLE_EQ(parsed.corrections.pitch_arcsec, written.corrections.pitch_arcsec);
   EXPECT_DOUBLE_EQ(parsed.corrections.altitude_m, written.corrections.altitude_m);
   EXPECT_DOUBLE_EQ(parsed.fitted_image_px.semi_major, written.fitted_image_px.semi_major);
+  for (size_t k = 0; k < 6; ++k) {  // the priors the text prints beside a correction the arc cannot tell
+    EXPECT_DOUBLE_EQ(parsed.prior_mean[k], written.prior_mean[k]) << k;
+    EXPECT_DOUBLE_EQ(parsed.prior_sigma[k], written.prior_sigma[k]) << k;
+  }
   // Both views print the same text for the same result.
   EXPECT_EQ(CorrectionTextLines(parsed), CorrectionTextLines(written));
 }

@@ -254,6 +254,8 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
   for (size_t k = 0; k < 6; ++k) {
     s.sigma[k] = r.estimate.sigma[k];
     s.status[k] = ToString(r.estimate.status[k]);
+    s.prior_mean[k] = r.estimate.prior_mean[k];
+    s.prior_sigma[k] = r.estimate.prior_sigma[k];
   }
   s.limb_height_m = r.estimate.value[5];
   s.coverage_deg = DegFromRad(r.fit.coverage_rad);
@@ -279,6 +281,14 @@ void ReadEstimateSummary(const Reader& r, const nlohmann::json& doc, DiskReportS
     if (status && status->Has(kCorrectionNames[k]))
       s->status[k] = status->String(kCorrectionNames[k], {"estimated", "prior", "fixed"});
   }
+  if (const auto estimate = r.OptionalChild("estimate"))
+    if (const auto prior = estimate->OptionalChild("prior"))
+      for (size_t k = 0; k < 6; ++k) {
+        if (!prior->Has(kCorrectionNames[k])) continue;
+        const Reader one = prior->Child(kCorrectionNames[k]);
+        s->prior_mean[k] = one.Number("mean", internal::AnyFinite());
+        s->prior_sigma[k] = one.Number("sigma", internal::NonNegative());
+      }
   const Reader c = r.Child("corrections");
   if (c.Has("limb_height_m")) s->limb_height_m = c.Number("limb_height_m", internal::AnyFinite());
   if (const auto q = r.OptionalChild("quality")) {
@@ -369,9 +379,12 @@ std::vector<std::string> EstimateTextLines(const DiskReportSummary& s) {
     if (st == "prior") {
       char cover[60];
       std::snprintf(cover, sizeof cover, "%.0f deg of limb", s.coverage_deg);
+      // The value is the posterior's; the prior beside it shows how little the arc moved it.
       line += (s.edge == "masked" ? std::string("not measured by a masked edge")
                                   : "not estimable from this arc (" + std::string(cover) + ")") +
-              ": prior " + number(k, values[k]) + " +- " + number(k, s.sigma[k]);
+              ": " + number(k, values[k]) + " +- " + number(k, s.sigma[k]);
+      if (std::isfinite(s.prior_mean[k]) && std::isfinite(s.prior_sigma[k]))
+        line += " (prior " + number(k, s.prior_mean[k]) + " +- " + number(k, s.prior_sigma[k]) + ")";
     } else if (st == "fixed") {
       line += "fixed at " + number(k, values[k]) + (k == 3 ? " (the limb height is estimated)" : " (not estimated)");
     } else {

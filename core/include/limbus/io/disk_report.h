@@ -9,6 +9,7 @@
 #include <array>
 #include <filesystem>
 #include <istream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +51,10 @@ struct DiskReportSummary {
   // ("estimated", "prior", "fixed"; "unknown" in a report without them).
   std::array<double, 6> sigma{};
   std::array<std::string, 6> status{"unknown", "unknown", "unknown", "unknown", "unknown", "unknown"};
+  // The priors' means and sigmas, same order and units (NaN in a report without them).
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 6> prior_mean{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown, kUnknown};
+  std::array<double, 6> prior_sigma{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown, kUnknown};
   double limb_height_m = 0.0;
   bool quality_ok = true;
   std::vector<std::string> quality_errors, quality_warnings;
@@ -64,7 +69,8 @@ DiskReportSummary SummariseDiskReport(const DiskReport& report, const DiskPipeli
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source);
 
 // Each correction with its 1-sigma, or why it is not estimated ("yaw: not
-// estimable from this arc (70 deg of limb): prior 0.00" +- 600.00""), then the
+// estimable from this arc (70 deg of limb): 2.09" +- 600.11" (prior 0.00" +-
+// 600.00")"), then the
 // quality errors and warnings. What limbus disk prints and the view shows.
 std::vector<std::string> EstimateTextLines(const DiskReportSummary& summary);
 // The lines of text a view shows for a result (fit, corrections, counts).
