@@ -99,15 +99,21 @@ struct ArcSums {
     return out;
   }
   // All three free, with their covariance; nullopt with fewer than 5 points or a singular system.
+  // The symmetric 3 x 3 inverse by cofactors (t in [-1, 1]: the system is well
+  // conditioned): an LDLT's solve of the identity per point took 15 M of the
+  // rule's 102 M instructions on the SEVIRI-like sample; with this the rule takes 87 M.
   std::optional<LocalArc> Free() const {
     if (count < 5) return std::nullopt;
-    Eigen::Matrix3d ata;
-    ata << count, st, st2, st, st2, st3, st2, st3, st4;
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+    const double n = count;
+    const double c00 = st2 * st4 - st3 * st3, c01 = st2 * st3 - st * st4, c02 = st * st3 - st2 * st2;
+    const double det = n * c00 + st * c01 + st2 * c02;
+    if (!(det > 0)) return std::nullopt;
+    const double c11 = n * st4 - st2 * st2, c12 = st * st2 - n * st3, c22 = n * st2 - st * st;
     LocalArc out;
-    out.solution = ldlt.solve(Eigen::Vector3d(sn, snt, snt2));
-    out.inverse_normal = ldlt.solve(Eigen::Matrix3d::Identity());
-    if (!out.solution.allFinite() || !out.inverse_normal.allFinite() || !(out.inverse_normal(2, 2) > 0))
+    out.inverse_normal << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+    out.inverse_normal /= det;
+    out.solution = out.inverse_normal * Eigen::Vector3d(sn, snt, snt2);
+    if (!out.solution.allFinite() || !(out.inverse_normal(1, 1) > 0) || !(out.inverse_normal(2, 2) > 0))
       return std::nullopt;
     return out;
   }
