@@ -47,9 +47,10 @@ double Monomial(const Eigen::Vector2d& q, const std::pair<int, int>& exponent) {
 // Epsilon, and the ellipse with its lines' stretch undone: epsilon multiplies
 // the scan function's r_y (SPEC 1.8), so the limb is seen squeezed in y by
 // 1 / epsilon, and the unsqueezed limb has the reference's axis ratio k.
-// Fixed-point iteration on (a'/b') / k of the unsqueezed ellipse: the tilt
-// makes the axes' change slightly differ from epsilon's (relatively by about
-// tilt^2 / (k - 1)), four rounds take it below 1e-15.
+// Fixed-point iteration on (a'/b') / k of the unsqueezed ellipse (untilted,
+// the first round is exact; a tilt couples the axes weakly): six rounds, and
+// CorrectionEstimate.ForwardModelIsInvertedByComputeCorrections holds the
+// result to 1e-8 with tilts up to 600".
 std::pair<double, Ellipse> UnsqueezedLines(const Ellipse& fitted_aux_m, double axis_ratio) {
   double epsilon = 1.0;
   Ellipse unsqueezed = fitted_aux_m;

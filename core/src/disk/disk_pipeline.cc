@@ -289,12 +289,12 @@ void EstimateStage(const PipelineContext& ctx, DiskReport* report) {
   // Where the arc is too short for the fit's tilt (SPEC 1.7) the estimate still
   // frees the yaw and epsilon with their priors (MAP: they stay at the prior
   // where the arc cannot tell them, status prior), since what the arc does say
-  // of them sharpens the rest: on the 1/4 IR disk roll 0.80" and altitude
-  // 1.18 km RMS against 1.76" and 2.55 km with them held (100 images, the
-  // Monte Carlo's case quarter; error/sigma 1.07, 1.08). Not in the visible:
+  // of them sharpens the rest: on the 1/4 IR disk roll 0.81" and altitude
+  // 1.10 km RMS against 1.76" and 2.55 km with them held (100 images, the
+  // Monte Carlo's case quarter; error/sigma 1.11, 1.02). Not in the visible:
   // the lit crescent's edge has a systematic error the profile model leaves
   // (case b: pitch bias 1.1"), which a free epsilon takes for an aspect change
-  // (pitch error/sigma 1.46 free, 1.02 held).
+  // (pitch error/sigma 1.46 free, 1.03 held).
   const bool hold_shape = report->fit.tilt_fixed && ctx.meta.band == Band::kVisible;
   report->estimate = EstimateCorrections(report->KeptAux(), priors, ctx.meta.body, ctx.p0, start, hold_shape);
   if (!report->estimate.ok)

@@ -134,7 +134,7 @@ Ellipse PredictedLimbEllipse(const Eigen::Matrix<double, 5, 1>& theta, const Cor
 // ratio (the pipeline: visible crescents): on the simulator's 80 %-unlit
 // visible crescent (epsilon drawn with sigma 1e-4) a free epsilon took the
 // edge's error for an aspect change, pitch 2.2" RMS with error/sigma 1.46;
-// held, 4.9" and 1.02.
+// held, 4.8" and 1.03.
 CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& kept_aux_m, const CorrectionPriors& priors,
                                        const BodyEllipsoid& body, const Eigen::Vector3d& satellite_in_ecef_m,
                                        const Eigen::Matrix<double, 5, 1>& start, bool hold_shape = false);
