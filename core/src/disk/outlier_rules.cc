@@ -321,18 +321,24 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
   // this) and took the evidence of the texture from the sigmas' texture term.
   constexpr size_t kBlock = 32, kHalfWindow = 256;
   constexpr double kTextured = 1.5;
-  size_t k = 0;
+  auto beyond = [&](size_t k, double scale_a, double scale_c) {
+    return std::abs(za[k] - sa.centre) > 3 * scale_a || std::abs(zc[k] - sc.centre) > 3 * scale_c;
+  };
   for (size_t block = 0; block * kBlock < za.size(); ++block) {
-    const size_t lo = block * kBlock > kHalfWindow ? block * kBlock - kHalfWindow : 0;
-    const size_t hi = std::min(za.size(), (block + 1) * kBlock + kHalfWindow);
+    const size_t first = block * kBlock, last = std::min(za.size(), first + kBlock);
+    // The local scale only ever widens the test: a block with no feature beyond
+    // the global 3 sigma rejects nothing either way (most blocks of a clean limb).
+    bool candidates = false;
+    for (size_t k = first; k < last && !candidates; ++k) candidates = beyond(k, sa.scale, sc.scale);
+    if (!candidates) continue;
+    const size_t lo = first > kHalfWindow ? first - kHalfWindow : 0;
+    const size_t hi = std::min(za.size(), last + kHalfWindow);
     const double local_a = RobustCentreAndScale({za.begin() + lo, za.begin() + hi}, sa).scale,
                  local_c = RobustCentreAndScale({zc.begin() + lo, zc.begin() + hi}, sc).scale;
     const double scale_a = local_a > kTextured * sa.scale ? local_a : sa.scale,
                  scale_c = local_c > kTextured * sc.scale ? local_c : sc.scale;
-    for (; k < std::min(za.size(), (block + 1) * kBlock); ++k) {
-      if (std::abs(za[k] - sa.centre) > 3 * scale_a || std::abs(zc[k] - sc.centre) > 3 * scale_c)
-        pts[idx[point_of[k]]].flag = PointFlag::kLocalCircle17;
-    }
+    for (size_t k = first; k < last; ++k)
+      if (beyond(k, scale_a, scale_c)) pts[idx[point_of[k]]].flag = PointFlag::kLocalCircle17;
   }
 }
 
