@@ -282,12 +282,12 @@ TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
 
 // The share of a clean limb's points rule (17) rejects is what two 3-sigma
 // tests reject of Gaussian features, 0.54 %, on limbs whose centre is off the
-// reference's by up to 55 km (2.7 arcmin of pointing) and tilted by up to
+// reference's by up to 46 km (about 4' of pointing) and tilted by up to
 // 0.23 deg: the normal's lean off the radius that both give (a sinusoid in
-// position angle, 10x a local fit's angle noise) is not taken for outliers,
-// nor does it widen the test. 20 limbs of 6000 points, each some 130
-// independent neighbourhoods: 3 standard errors are 3 sqrt(0.0054 / 2600) =
-// 0.14 %.
+// position angle, 10x a local fit's angle noise) is not taken for outliers.
+// 20 limbs of 6000 points, each some 130 independent neighbourhoods: one
+// standard error is sqrt(0.0054 / 2600) = 0.14 %, three 0.43 % (the rule with
+// local circles: 1.05 %).
 TEST(OutlierRules, LocalCircle17RejectsTheGaussianShareOfCleanOffCentreLimbs) {
   for (bool per_point_sigma : {false, true}) {
     long long rejected = 0, total = 0;
@@ -301,8 +301,8 @@ TEST(OutlierRules, LocalCircle17RejectsTheGaussianShareOfCleanOffCentreLimbs) {
     const double rate = static_cast<double>(rejected) / static_cast<double>(total);
     std::printf("[ rule 17 ] per-point sigma %d: %.2f %% of clean off-centre limbs rejected\n", per_point_sigma,
                 100 * rate);
-    EXPECT_GT(rate, 0.0054 - 0.0014) << per_point_sigma;
-    EXPECT_LT(rate, 0.0054 + 0.0014) << per_point_sigma;
+    EXPECT_GT(rate, 0.0054 - 0.0043) << per_point_sigma;
+    EXPECT_LT(rate, 0.0054 + 0.0043) << per_point_sigma;
   }
 }
 
