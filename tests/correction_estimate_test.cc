@@ -49,7 +49,7 @@ TEST(CorrectionEstimate, ForwardModelIsInvertedByComputeCorrections) {
     const Ellipse e = PredictedLimbEllipse(theta, WidePriors(), kBody, kP0);
     const Corrections c = ComputeCorrections(e, false, kP0, ref, kBody);
     // The cone formula and the lines' stretch are inverted exactly; the altitude to 1 m
-    // (the bisection's 200 halvings are exact; 1 m is 1e-3 of the point noise).
+    // (the bisection's 200 halvings are exact; 1 m is a 300th of the point noise).
     EXPECT_NEAR(c.pitch_arcsec, ArcsecFromRad(theta[0]), 1e-6);
     EXPECT_NEAR(c.roll_arcsec, ArcsecFromRad(theta[1]), 1e-6);
     EXPECT_NEAR(c.yaw_arcsec, ArcsecFromRad(theta[2]), 1e-9);

@@ -38,7 +38,8 @@ struct LocalCircle {
 // neighbourhood (a 40 px one sags by 0.4 px on a 1800 px limb, 4x the point
 // noise) the circle's radius is barely determined, fits came out at 1/40 of
 // the limb's and their angle sigmas, 1000x too large or too small, rejected
-// runs of clean points near the poles (1.4 % of the SEVIRI-like sample's).
+// runs of clean points near the poles (of the SEVIRI-like sample's clean
+// points 1.45 % fell out with circles, 1.21 % with these arcs).
 struct LocalArc {
   Eigen::Vector3d solution = Eigen::Vector3d::Zero();        // (p0, p1, p2)
   Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
@@ -240,8 +241,8 @@ double WeightedMedian(const std::vector<double>& value, const std::vector<double
 // the reference's (the pointing error: 3e-3 rad for 2 arcmin) and by about
 // ((a - b) / R) sin 2(phi - tilt) on the ellipse (3.4e-3 rad for the Earth),
 // both 10x a local circle's angle noise at r_o = 150 km; standardised by each
-// point's sigma the precise neighbourhoods fell out (2.8 % of the SEVIRI-like
-// sample's clean points). Removed here by a least-squares fit of 1, cos phi,
+// point's sigma the precise neighbourhoods fell out (2.76 % of the SEVIRI-like
+// sample's clean points, 1.45 % with the lean removed). Removed here by a least-squares fit of 1, cos phi,
 // sin phi, cos 2 phi and sin 2 phi weighted by 1 / sigma^2, refitted without the
 // features 3 robust sigmas off the first fit (the outliers it is there to find).
 void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector<double>& position_angle) {
