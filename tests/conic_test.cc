@@ -37,7 +37,8 @@ TEST(Conic, AlgebraicFitIsExactOnAnEarthSizedEllipse) {
 
 // A stretch of the lines: every point of e with y scaled lies on the result,
 // to the conic's round-off (a few 1e-16 of F over |grad F|, ~1e-9 m on an
-// Earth-sized ellipse); untilted, only the y-axis and the centre's y change.
+// Earth-sized ellipse: measured 2.9e-9 m; tolerance 5x); untilted, only the
+// y-axis and the centre's y change (measured 9.3e-10 m, one ulp of 6.4e6 m).
 TEST(Conic, ScaledAlongYMovesEveryPointsLine) {
   for (double tilt_arcsec : {0.0, -201.8, 3600.0}) {
     const Ellipse e{{-14644.3, 7321.0}, 6452858.4, 6431222.9, RadFromArcsec(tilt_arcsec)};
@@ -46,12 +47,12 @@ TEST(Conic, ScaledAlongYMovesEveryPointsLine) {
       ASSERT_TRUE(out.has_value());
       for (double t = 0; t < 6.28; t += 0.1) {
         const Eigen::Vector2d p = e.PointAt(t);
-        EXPECT_NEAR(SampsonDistance(*out, {p.x(), s * p.y()}), 0.0, 1e-6) << tilt_arcsec << " " << t;
+        EXPECT_NEAR(SampsonDistance(*out, {p.x(), s * p.y()}), 0.0, 1.5e-8) << tilt_arcsec << " " << t;
       }
       if (tilt_arcsec == 0.0) {
-        EXPECT_NEAR(out->semi_major, e.semi_major, 1e-6);
-        EXPECT_NEAR(out->semi_minor, s * e.semi_minor, 1e-6);
-        EXPECT_NEAR(out->centre.y(), s * e.centre.y(), 1e-6);
+        EXPECT_NEAR(out->semi_major, e.semi_major, 5e-9);
+        EXPECT_NEAR(out->semi_minor, s * e.semi_minor, 5e-9);
+        EXPECT_NEAR(out->centre.y(), s * e.centre.y(), 5e-9);
         EXPECT_NEAR(out->tilt_rad, 0.0, 1e-12);
       }
     }

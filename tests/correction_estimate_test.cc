@@ -48,13 +48,15 @@ TEST(CorrectionEstimate, ForwardModelIsInvertedByComputeCorrections) {
         1.0 + 1e-4 * u(rng);
     const Ellipse e = PredictedLimbEllipse(theta, WidePriors(), kBody, kP0);
     const Corrections c = ComputeCorrections(e, false, kP0, ref, kBody);
-    // The cone formula and the lines' stretch are inverted exactly; the altitude to 1 m
-    // (the bisection's 200 halvings are exact; 1 m is a 300th of the point noise).
-    EXPECT_NEAR(c.pitch_arcsec, ArcsecFromRad(theta[0]), 1e-6);
-    EXPECT_NEAR(c.roll_arcsec, ArcsecFromRad(theta[1]), 1e-6);
-    EXPECT_NEAR(c.yaw_arcsec, ArcsecFromRad(theta[2]), 1e-9);
-    EXPECT_NEAR(c.altitude_m, theta[3], 1.0);
-    EXPECT_NEAR(c.scale_epsilon, theta[4], 1e-8);
+    // The cone formula, the lines' stretch and the distance's bisection (200
+    // halvings) are exact to round-off. Measured over the 50 trials: pitch and
+    // roll 1.3e-13", yaw 1.1e-10" (the near-circle's tilt from its conic),
+    // altitude 2.5e-8 m, epsilon 5.6e-16; tolerances about 5x those.
+    EXPECT_NEAR(c.pitch_arcsec, ArcsecFromRad(theta[0]), 1e-12);
+    EXPECT_NEAR(c.roll_arcsec, ArcsecFromRad(theta[1]), 1e-12);
+    EXPECT_NEAR(c.yaw_arcsec, ArcsecFromRad(theta[2]), 5e-10);
+    EXPECT_NEAR(c.altitude_m, theta[3], 1.5e-7);
+    EXPECT_NEAR(c.scale_epsilon, theta[4], 3e-15);
   }
 }
 

@@ -218,10 +218,10 @@ std::optional<Ellipse> OpenCvFit(const std::vector<Eigen::Vector2d>& pts, int wh
 
 }  // namespace
 
-// The ranges of the yaw's and epsilon's uniform draws. Epsilon's, sqrt(3) times the
-// pipeline's default prior sigma (1e-4), is drawn as the simulator applies it: a
+// The yaw's uniform draw's range, and epsilon's sigma (the pipeline's default
+// prior), drawn uniform in +-sqrt(3) sigma as the simulator applies it: a
 // stretch of the lines alone (SPEC 1.8).
-constexpr double kYawRangeArcsec = 360.0, kEpsilonRange = 1.7320508e-4;
+constexpr double kYawRangeArcsec = 360.0, kEpsilonSigma = 1e-4;
 
 int main(int argc, char** argv) {
   std::string case_id = "a", json_path;
@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
       sc.truth.attitude_error = {RadFromArcsec(120.0 * u(rng)), RadFromArcsec(120.0 * u(rng)),
                                  RadFromArcsec(kYawRangeArcsec * u(rng))};
       sc.truth.distance_error_m = 10000.0 * u(rng);
-      sc.truth.scale_epsilon = 1.0 + kEpsilonRange * u(rng);
+      sc.truth.scale_epsilon = 1.0 + std::sqrt(3.0) * kEpsilonSigma * u(rng);
       const SimulatedDisk sim = SimulateDisk(sc);
       const DiskTruth& t = sim.truth;
       for (double limb_height : c.limb_heights_m) {
@@ -283,7 +283,7 @@ int main(int argc, char** argv) {
         // them, their priors' sigmas go into the others' (a held value off the
         // truth moves a short arc's centre), and that is honest only if the priors are.
         o.apriori_yaw_rad = RadFromArcsec(3.0 * kYawRangeArcsec / std::sqrt(3.0));
-        o.scale_epsilon_sigma = kEpsilonRange / std::sqrt(3.0);
+        o.scale_epsilon_sigma = kEpsilonSigma;
         o.limb_height_m = limb_height;
         o.min_coverage_for_tilt_rad = RadFromDeg(min_coverage_deg);
         o.limb_band = !full_frame;

@@ -26,9 +26,8 @@ namespace {
 // The circle x^2 + y^2 + a x + b y + c = 0 through the neighbours of a point
 // c (GatherNeighbours), in coordinates local to c scaled by r_o.
 struct LocalCircle {
-  double r2 = 0.0;                                     // squared radius, in r_o^2
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();    // in r_o from c
-  Eigen::Vector3d solution = Eigen::Vector3d::Zero();  // (a, b, c)
+  double r2 = 0.0;                                   // squared radius, in r_o^2
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // in r_o from c
 };
 
 // The robust rule's local model: n = p0 + p1 t + p2 t^2 in the frame of the
@@ -141,10 +140,10 @@ std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& lo
   ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
   LocalCircle out;
-  out.solution = ldlt.solve(Eigen::Vector3d(-sxq, -syq, -sq));
-  if (!out.solution.allFinite()) return std::nullopt;
-  out.centre = -0.5 * out.solution.head<2>();
-  out.r2 = out.centre.squaredNorm() - out.solution[2];
+  const Eigen::Vector3d abc = ldlt.solve(Eigen::Vector3d(-sxq, -syq, -sq));
+  if (!abc.allFinite()) return std::nullopt;
+  out.centre = -0.5 * abc.head<2>();
+  out.r2 = out.centre.squaredNorm() - abc[2];
   if (!(out.r2 > 0)) return std::nullopt;
   return out;
 }
