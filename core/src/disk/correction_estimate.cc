@@ -298,9 +298,11 @@ void AddEdgeErrorCovariance(const std::vector<Eigen::Vector2d>& points, const Ja
   if (priors.edge_profile_errors.size() == points.size())
     std::tie(out->edge_profile_groups, out->edge_profile_sigma_m) =
         AddSharedErrorCovariance(priors.edge_profile_errors, j, sigma_pt, hold_shape, data_cov, cov);
-  if (priors.edge_radial_sigma_m > 0.0)
+  if (priors.edge_radial_sigma_m > 0.0) {
     AddSharedErrorCovariance(std::vector<SharedEdgeError>(points.size(), {0, priors.edge_radial_sigma_m}), j, sigma_pt,
                              hold_shape, data_cov, cov);
+    out->edge_radial_sigma_m = priors.edge_radial_sigma_m;
+  }
 }
 
 // Held at their prior means, the yaw and epsilon are still only known to their

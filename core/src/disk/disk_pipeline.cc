@@ -80,6 +80,8 @@ void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskRep
   // part that the tilt picks up); per 10 deg in visible bands, where it does.
   if (o.edge_mode == EdgeMode::kArea && o.limb_profile)
     RefineAreaEdges(edges, ctx.image, seg, eo.centre_px, ctx.meta.band == Band::kVisible ? 36 : 1);
+  report->limb_texture_share = edges.texture_share;
+  report->textured_limb = edges.textured;
   report->points = std::move(edges.points);
 }
 
@@ -215,7 +217,8 @@ void EstimateImageEllipse(const PipelineContext& ctx, DiskReport* report) {
 }
 
 // The priors of the estimate from the options, the band and the edge.
-CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
+CorrectionPriors PriorsFor(const PipelineContext& ctx, const DiskReport& report) {
+  const EdgeType edge = report.edge.edge;
   const DiskPipelineOptions& o = ctx.options;
   CorrectionPriors p;
   p.pointing_sigma_rad = o.apriori_pointing_rad / 3.0;
@@ -227,8 +230,8 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, EdgeType edge) {
   p.epsilon_sigma = o.scale_epsilon_sigma;
   p.fixed_limb_height_m = o.limb_height_m;
   p.size = edge == EdgeType::kMasked ? SizeParameter::kNuisance : o.estimate;
-  const double radial_px =
-      std::isnan(o.edge_radial_sigma_px) ? EdgeRadialSigmaPx(ctx.meta.band) : o.edge_radial_sigma_px;
+  const double radial_px = std::isnan(o.edge_radial_sigma_px) ? EdgeRadialSigmaPx(ctx.meta.band, report.textured_limb)
+                                                              : o.edge_radial_sigma_px;
   p.edge_radial_sigma_m = radial_px * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   return p;
 }
@@ -273,7 +276,7 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
 // The MAP estimate (disk/correction_estimate.h), started from the fit's corrections.
 void EstimateStage(const PipelineContext& ctx, DiskReport* report) {
   report->edge = ClassifyEdge(ctx.image, report->points, report->reference_image_px.centre);
-  CorrectionPriors priors = PriorsFor(ctx, report->edge.edge);
+  CorrectionPriors priors = PriorsFor(ctx, *report);
   TexturePriors(ctx, *report, &priors);
   const double pixel_m = PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   for (const auto& p : report->points)
@@ -440,7 +443,10 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   return report;
 }
 
-double EdgeRadialSigmaPx(Band band) { return band == Band::kInfrared ? 0.01 : 0.05; }
+double EdgeRadialSigmaPx(Band band, bool textured_limb) {
+  if (band != Band::kInfrared) return 0.05;
+  return textured_limb ? 0.06 : 0.01;
+}
 
 std::pair<double, double> LimbHeightPrior(Band band) {
   return band == Band::kInfrared ? std::pair{10e3, 10e3} : std::pair{10e3, 20e3};

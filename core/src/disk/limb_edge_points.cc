@@ -457,7 +457,8 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
     order.emplace_back(std::atan2(p.pixel.y() - centre_px.y(), p.pixel.x() - centre_px.x()), i);
   }
   std::sort(order.begin(), order.end());
-  const bool textured = LimbTextureShare(order, scale) > kMinLimbTexture;
+  edges.texture_share = LimbTextureShare(order, scale);
+  const bool textured = edges.textured = edges.texture_share > kMinLimbTexture;
   for (const auto& [angle, i] : order) {
     EdgePointRecord& p = edges.points[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(p.profile_sector)];

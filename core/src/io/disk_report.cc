@@ -104,6 +104,7 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
   if (est.edge_texture_sigma_m > 0.0)
     j["estimate"]["edge_texture"] = {{"sigma_m", est.edge_texture_sigma_m},
                                      {"run_points", est.edge_texture_run_points}};
+  j["estimate"]["edge_radial_sigma_m"] = est.edge_radial_sigma_m;
   if (est.edge_profile_groups > 0)
     j["estimate"]["edge_profile"] = {{"sectors", est.edge_profile_groups}, {"sigma_m", est.edge_profile_sigma_m}};
   if (est.mask_centre_measured)
@@ -170,6 +171,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                       {"altitude_m", c.altitude_m},
                       {"scale_epsilon", c.scale_epsilon}};
   AddEstimateJson(r.estimate, &j);
+  j["estimate"]["limb_texture_share"] = r.limb_texture_share;
   j["quality"] = {{"ok", r.quality.ok},
                   {"edge", ToString(r.edge.edge)},
                   {"masked_share", r.edge.masked_share},

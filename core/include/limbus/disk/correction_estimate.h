@@ -109,7 +109,8 @@ struct CorrectionEstimate {
   // and their RMS 1-sigma, m; 0 when none.
   int edge_profile_groups = 0;
   double edge_profile_sigma_m = 0.0;
-  double rms_residual_m = 0.0;  // about the estimate (sigma_pt before the N / N_eff inflation)
+  double edge_radial_sigma_m = 0.0;  // the radial bias budget used (CorrectionPriors), m
+  double rms_residual_m = 0.0;       // about the estimate (sigma_pt before the N / N_eff inflation)
   // A masked edge (SizeParameter::kNuisance) measures the mask, not the Earth:
   // a provider's mask is drawn on the image grid, so the corrections are the
   // priors (status prior) and where the mask's centre lies from the navigated

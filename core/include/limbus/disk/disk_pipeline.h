@@ -110,14 +110,20 @@ struct DiskPipelineOptions {
 std::pair<double, double> LimbHeightPrior(Band band);
 
 // The default radial bias budget of the edge locator, px: 0.01 in infrared,
-// 0.05 in visible bands. Measured by the Monte Carlo (tests/bench/
-// limbus_disk_monte_carlo, 30 images): the altitude error beyond the noise
-// corresponds to a radial bias of 0.006 px on the simulator's infrared limb
-// (case a) and about 0.05 px on its 80 %-unlit visible crescent (case b);
-// rounded up. Real limbs have their own (the atmosphere: --estimate
-// limb-height); the residuals' correlation inflates the sigmas for what the
-// points show.
-double EdgeRadialSigmaPx(Band band);
+// 0.05 in visible bands, 0.06 on a textured infrared limb. Measured by the
+// Monte Carlo (tests/bench/limbus_disk_monte_carlo): the altitude error beyond
+// the noise corresponds to a radial bias of 0.006 px on the simulator's
+// infrared limb (case a, 30 images) and about 0.05 px on its 80 %-unlit
+// visible crescent (case b); rounded up. On a textured infrared limb (land,
+// ocean and cloud along it: LimbEdgePoints::textured) the edges lie outside
+// the limb by a share of the texture the per-point levels do not follow: the
+// textured case's altitude came out -1.31 km on average (40 images, SD 1.17
+// km), a radial bias of 0.057 px at the limb, and the kept points of four
+// renders lay -0.05 to +0.07 px from it. A textured visible limb keeps 0.05
+// (the textured crescent's altitude error / sigma is 0.82 with it). Real
+// limbs have their own (the atmosphere: --estimate limb-height); the
+// residuals' correlation inflates the sigmas for what the points show.
+double EdgeRadialSigmaPx(Band band, bool textured_limb);
 
 struct DiskReport {
   SegmentationSummary segmentation;
@@ -131,7 +137,9 @@ struct DiskReport {
   EdgeClassification edge;      // the physical limb or a provider's mask
   ResultQuality quality;        // !ok: implausible, exit 3 (the report is still written)
   GeoreferencingPolynomial polynomial;
-  long long twilight_points = 0;  // visible bands: edge points set aside on a twilight limb
+  long long twilight_points = 0;    // visible bands: edge points set aside on a twilight limb
+  double limb_texture_share = 0.0;  // LimbEdgePoints::texture_share (area mode with the profile; else 0)
+  bool textured_limb = false;       // LimbEdgePoints::textured
   std::vector<std::pair<std::string, double>> stage_ms;
   std::vector<Eigen::Vector2d> KeptAux() const;
 };

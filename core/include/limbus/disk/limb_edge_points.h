@@ -86,6 +86,12 @@ struct AreaWindow {
 struct LimbEdgePoints {
   std::vector<EdgePointRecord> points;
   std::vector<AreaWindow> windows;  // area mode: one per point; otherwise empty
+  // After RefineAreaEdges: the relative brightness variation along the limb
+  // that is texture, not pixel noise (untextured simulated disks 0-0.005,
+  // textured 0.18-0.53, Himawari-8 B11's real limb 0.44), and whether it is
+  // large enough that each point's edge takes its own level (textured).
+  double texture_share = 0.0;
+  bool textured = false;
 };
 
 LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& segmentation, const ScanStructure& scans,
