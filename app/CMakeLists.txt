@@ -25,6 +25,7 @@ add_executable(limbus
   cli/disk_command.cc
   cli/geo_command.cc
   cli/meta_command.cc
+  cli/options.cc
   cli/batch_command.cc
   cli/plugins_command.cc
   cli/simulate_command.cc

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -144,11 +145,44 @@ TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
   const RunResult nan =
       RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --limb-height-m nan");
   EXPECT_EQ(nan.exit_status, 2) << nan.output;
-  EXPECT_TRUE(Contains(nan.output, "'limb_height_m': expected a number in [0, 200000] m, got nan")) << nan.output;
+  EXPECT_TRUE(Contains(nan.output, "--limb-height-m: expected a number in [0, 200000], got nan")) << nan.output;
   EXPECT_FALSE(fs::exists(Path("r.json")));
+  // CLI11's own Range lets NaN through (every comparison with it is false): each such option names itself.
+  for (const char* bad : {"--max-limb-sun-zenith-deg nan", "--max-limb-sun-zenith-deg inf"}) {
+    const RunResult r =
+        RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " " + std::string(bad));
+    EXPECT_EQ(r.exit_status, 2) << bad << "\n" << r.output;
+    EXPECT_TRUE(Contains(r.output, "--max-limb-sun-zenith-deg: expected a number in [0, 180], got")) << r.output;
+  }
+  const RunResult drift = RunLimbus("simulate-day --scenario " + Path("s_scenario.json") + " --out " + Path("day") +
+                                    " --images 2 --pitch-drift nan");
+  EXPECT_EQ(drift.exit_status, 2) << drift.output;
+  EXPECT_TRUE(Contains(drift.output, "--pitch-drift: expected a number in [-3600, 3600], got nan")) << drift.output;
+  EXPECT_FALSE(fs::exists(Path("day")));
   const RunResult seed = RunLimbus("targets simulate --table 1 --variants 1 --seed=-1");
   EXPECT_EQ(seed.exit_status, 2) << seed.output;
   EXPECT_TRUE(Contains(seed.output, "--seed")) << seed.output;
+}
+
+// An option that cannot act on this input is refused, not ignored: a channel
+// of a one-channel file would be silently another, and the QA view's options
+// without --screenshot would be silently unused.
+TEST_F(BadInput, OptionsThatWouldBeIgnoredAreRefused) {
+  const std::string disk = "disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json");
+  const RunResult channel = RunLimbus(disk + " --channel VIS006");
+  EXPECT_EQ(channel.exit_status, 2) << channel.output;
+  EXPECT_TRUE(Contains(channel.output, "--channel VIS006: " + image_ + " is PNG/TIFF, which holds one channel"))
+      << channel.output;
+  for (const std::string& option : std::vector<std::string>{"--size 800x800", "--overlay example.limb-ticks",
+                                                            "--no-default-overlays", "--layout " + Path("l.json")}) {
+    const RunResult r = RunLimbus(disk + " " + option);
+    EXPECT_EQ(r.exit_status, 2) << option << "\n" << r.output;
+    EXPECT_TRUE(Contains(r.output, option.substr(0, option.find(' ')) + " requires --screenshot")) << r.output;
+  }
+  const RunResult batch = RunLimbus("batch --out " + Path("b") + " --size 800x800 " + image_);
+  EXPECT_EQ(batch.exit_status, 2) << batch.output;
+  EXPECT_TRUE(Contains(batch.output, "--size requires --screenshots")) << batch.output;
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
 }
 
 // A PNG whose header is read back by hand: 8-bit grey, the given size, one tiny IDAT.

@@ -452,9 +452,10 @@ Command RegisterBatch(CLI::App& app) {
   sub->add_option("--merge", o->merge, "Join the summaries of these output folders into --out instead")
       ->expected(1, -1);
   sub->add_flag("--points", o->extra.points, "Also write ID.points.csv (every edge point with its flag)");
-  sub->add_flag("--screenshots", o->extra.screenshots,
-                "Also render each image's QA view to ID.qa.png (offscreen; Xvfb is started when there is no display)");
-  sub->add_option("--size", o->extra.size, "Screenshot size WxH (default 1024x1024)");
+  CLI::Option* shots = sub->add_flag(
+      "--screenshots", o->extra.screenshots,
+      "Also render each image's QA view to ID.qa.png (offscreen; Xvfb is started when there is no display)");
+  sub->add_option("--size", o->extra.size, "Screenshot size WxH (default 1024x1024)")->needs(shots);
   return {sub, [o] {
             if (o->inputs.empty() && o->merge.empty()) throw InputError("limbus batch: give inputs or --merge DIR...");
             return RunBatch(*o);

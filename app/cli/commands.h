@@ -60,6 +60,11 @@ SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::str
 // channel to read (ReadOptions::channel).
 void AddChannelOption(CLI::App* sub, ReadOptions* options);
 
+// A number from lo to hi. CLI::Range lets NaN through (every comparison with
+// it is false) and infinities too when a bound is one; this one does not:
+// "--flag: expected a number in [lo, hi], got nan".
+CLI::Validator FiniteRange(double lo, double hi);
+
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);
 

@@ -130,23 +130,28 @@ Command RegisterDisk(CLI::App& app) {
                   "Edge level per point from the pixels either side (default: visible bands only)")
       ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
   sub->add_option("--limb-height-m", o->pipeline.limb_height_m,
-                  "Apparent limb height of the atmosphere to compensate, 0 to 200000 m");
+                  "Apparent limb height of the atmosphere to compensate, 0 to 200000 m")
+      ->check(FiniteRange(0.0, 200e3));
   sub->add_option("--max-limb-sun-zenith-deg", o->max_limb_sun_zenith_deg,
                   "Visible bands: edge points where the Sun is further than this from the zenith at the limb are "
                   "twilight and not used, 0 to 180 (default 75)")
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(FiniteRange(0.0, 180.0));
   sub->add_option("--estimate", o->pipeline.estimate,
                   "What the disk's size measures: altitude (the distance is uncertain) or limb-height (the "
                   "distance is known). Default: limb-height for HRIT and netCDF products (fixed projection), "
                   "altitude for a PNG/TIFF with a sidecar")
       ->transform(CLI::CheckedTransformer(EstimateNames(), CLI::ignore_case))
       ->each([o](const std::string&) { o->estimate_given = true; });
-  sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
+  CLI::Option* shot = sub->add_option("--screenshot", o->screenshot, "Also render the QA view offscreen to this PNG");
   AddLayoutOption(sub, &o->layout);
   sub->add_option("--size", o->size, "Screenshot size WxH (default 1024x1024)");
   AddOverlayOptions(sub, &o->view);
+  // What shapes the QA view means nothing without one: say so rather than ignore it.
+  for (const char* name : {"--layout", "--size", "--overlay", "--no-default-overlays"})
+    sub->get_option(name)->needs(shot);
   sub->add_option("--degree", o->pipeline.polynomial_degree,
-                  "Degree of the geo-referencing polynomial, 1 to 5 (default 1)");
+                  "Degree of the geo-referencing polynomial, 1 to 5 (default 1)")
+      ->check(CLI::Range(1, 5));
   return {sub, [o] { return RunDisk(*o); }};
 }
 

@@ -159,18 +159,18 @@ Command RegisterSimulateDay(CLI::App& app) {
   sub->add_option("--scenario", o->scenario, "Scenario JSON (resources/scenarios/)")->required();
   sub->add_option("--out", o->out, "Folder for day-NNN.png, .meta.json, .truth.json and truth.csv")->required();
   sub->add_option("--images", o->images, "Number of images")->check(CLI::Range(1, 1000));
-  sub->add_option("--interval-min", o->interval_min, "Minutes between image times")->check(CLI::Range(0.01, 1440.0));
+  sub->add_option("--interval-min", o->interval_min, "Minutes between image times")->check(FiniteRange(0.01, 1440.0));
   sub->add_option("--start", o->start, "The first image's time (default: the scenario's), e.g. 2024-03-20T00:00:00Z");
   sub->add_option("--pitch-drift", o->drift.pitch_arcsec_per_h, "Pitch drift, arcsec per hour")
-      ->check(CLI::Range(-3600.0, 3600.0));
+      ->check(FiniteRange(-3600.0, 3600.0));
   sub->add_option("--roll-drift", o->drift.roll_arcsec_per_h, "Roll drift, arcsec per hour")
-      ->check(CLI::Range(-3600.0, 3600.0));
+      ->check(FiniteRange(-3600.0, 3600.0));
   sub->add_option("--yaw-drift", o->drift.yaw_arcsec_per_h, "Yaw drift, arcsec per hour")
-      ->check(CLI::Range(-3600.0, 3600.0));
+      ->check(FiniteRange(-3600.0, 3600.0));
   sub->add_option("--altitude-drift", o->drift.distance_m_per_h, "Distance error drift, m per hour")
-      ->check(CLI::Range(-1e5, 1e5));
+      ->check(FiniteRange(-1e5, 1e5));
   sub->add_option("--epsilon-drift", o->drift.scale_epsilon_per_h, "Scan scale epsilon drift, per hour")
-      ->check(CLI::Range(-1e-3, 1e-3));
+      ->check(FiniteRange(-1e-3, 1e-3));
   return {sub, [o] { return RunSimulateDay(*o); }};
 }
 

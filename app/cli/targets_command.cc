@@ -393,10 +393,10 @@ Command RegisterTargets(CLI::App& app) {
   sim->add_option("--schedule", s->schedule, "keep-pitch (+-25 deg, default) or keep-interval (7 s)")
       ->transform(CLI::CheckedTransformer(schedules, CLI::ignore_case));
   sim->add_option("--focal-length-m", s->focal_length_m, "Camera focal length, m (default 0.75)")
-      ->check(CLI::Range(1e-3, 100.0));
+      ->check(FiniteRange(1e-3, 100.0));
   sim->add_option("--focal-length-error", s->focal_length_error,
                   "Extra error term: relative focal-length error sigma per variant (default 0)")
-      ->check(CLI::Range(0.0, 0.1));
+      ->check(FiniteRange(0.0, 0.1));
   sim->add_option("--write-obs", s->write_obs,
                   "Also write one target's observations (for `targets solve` and the viewer)");
   sim->add_option("--obs-area", s->obs_area, "Area of --write-obs: A or B (default A)")
@@ -411,8 +411,9 @@ Command RegisterTargets(CLI::App& app) {
   solve->add_option("--method", v->method, "collinearity, sines, optimal or all (default)")
       ->check(CLI::IsMember({"collinearity", "sines", "optimal", "all"}));
   solve->add_option("--report", v->report, "Output JSON: estimates, covariance, rays (limbus view shows it)");
-  solve->add_option("--screenshot", v->screenshot, "Also render the target scene offscreen to this PNG");
-  solve->add_option("--size", v->size, "Screenshot size WxH (default 1024x512)");
+  CLI::Option* shot =
+      solve->add_option("--screenshot", v->screenshot, "Also render the target scene offscreen to this PNG");
+  solve->add_option("--size", v->size, "Screenshot size WxH (default 1024x512)")->needs(shot);
   AddLayoutOption(solve, &v->layout);
 
   return {targets, [s, v, sim, solve] {

@@ -72,6 +72,13 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
       throw InputError("mixed formats in one call: " + files.front().string() + " is " + ToString(formats.front()) +
                        ", " + f.string() + " is " + ToString(formats.back()));
   }
+  // Only a native file holds several channels: a channel asked of any other
+  // would be silently some other one.
+  if (!options.channel.empty() && formats.front() != ImageFormat::kSeviriNative)
+    throw InputError("--channel " + options.channel + ": " + files.front().string() + " is " +
+                     ToString(formats.front()) +
+                     ", which holds one channel (--channel selects one of a SEVIRI native "
+                     "file's); give that channel's file instead");
   if (formats.front() == ImageFormat::kHrit) return internal::ReadHritImage(files);
   if (files.size() != 1)
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +

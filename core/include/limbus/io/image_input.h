@@ -45,7 +45,8 @@ struct ImageInput {
 
 struct ReadOptions {
   // A SEVIRI native file holds several channels: the VIS/IR one to read
-  // ("IR_108" when empty). Other formats hold one and ignore it.
+  // ("IR_108" when empty). Other formats hold one: a channel given for them
+  // is an InputError.
   std::string channel;
 };
 
