@@ -296,6 +296,27 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   ExpectInputError({Write("text.txt", {'h', 'e', 'l', 'l', 'o'})}, "not a format limbus reads");
 }
 
+// The 10-bit unpacking takes four pixels from each five bytes and the rest
+// (count % 4) one by one: a segment cut to 3711 x 463 pixels (1718193, one past
+// a multiple of four, each line starting mid-byte) against the bit-by-bit decode.
+TEST(Hrit, TenBitPixelsOfAnOddCountEqualAnIndependentDecode) {
+  auto seg = Bytes(kMsg4);
+  const std::size_t structure = 16;  // record 1: type, length, bits per pixel, columns, lines, compression
+  ASSERT_EQ(seg[structure], 1);
+  seg[structure + 4] = 3711 >> 8, seg[structure + 5] = 3711 & 255;
+  seg[structure + 6] = 463 >> 8, seg[structure + 7] = 463 & 255;
+  const HritFile f = ReadHritFile(Write("odd_count", seg));
+  ASSERT_EQ(f.header.columns, 3711);
+  ASSERT_EQ(f.header.lines, 463);
+  const cv::Mat counts = UnpackHritPixels(f);
+  long long mismatches = 0;
+  for (int r = 0; r < counts.rows; ++r)
+    for (int c = 0; c < counts.cols; ++c)
+      mismatches += counts.at<std::uint16_t>(r, c) !=
+                    BitByBit(f.bytes, f.header.header_length, static_cast<std::uint64_t>(r) * 3711u + c, 10);
+  EXPECT_EQ(mismatches, 0);
+}
+
 TEST(Hrit, AFuzzerFoundLineNumberOutOfRangeIsAnInputError) {
   // tests/fuzz/corpus/hrit/regression-line-overflow.bin: record 131 with LINE:=2.75e30.
   std::ifstream in(test::SourceDir() / "tests/fuzz/corpus/hrit/regression-line-overflow.bin", std::ios::binary);

@@ -3,6 +3,7 @@
 // big-endian bit streams of 1- to 16-bit pixels.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -78,8 +79,21 @@ inline double CdsUnixSeconds(ByteCursor& c) {
 // `bytes` bytes, most significant bit first (SEVIRI's 10-bit packing); the
 // caller checks that count * bits fits in bytes * 8.
 inline void UnpackBits(const unsigned char* data, std::size_t bytes, int bits, std::uint16_t* out, std::size_t count) {
-  std::uint64_t bit = 0;
-  for (std::size_t i = 0; i < count; ++i, bit += static_cast<std::uint64_t>(bits)) {
+  std::size_t i = 0;
+  if (bits == 10) {  // SEVIRI: four pixels in each five bytes, without the per-pixel bounds checks
+    const std::size_t groups = std::min(count / 4, bytes / 5);
+    for (std::size_t g = 0; g < groups; ++g, i += 4) {
+      const unsigned char* b = data + 5 * g;
+      const std::uint64_t w = (static_cast<std::uint64_t>(b[0]) << 32) | (static_cast<std::uint64_t>(b[1]) << 24) |
+                              (static_cast<std::uint64_t>(b[2]) << 16) | (static_cast<std::uint64_t>(b[3]) << 8) | b[4];
+      out[i] = static_cast<std::uint16_t>((w >> 30) & 0x3ff);
+      out[i + 1] = static_cast<std::uint16_t>((w >> 20) & 0x3ff);
+      out[i + 2] = static_cast<std::uint16_t>((w >> 10) & 0x3ff);
+      out[i + 3] = static_cast<std::uint16_t>(w & 0x3ff);
+    }
+  }
+  std::uint64_t bit = static_cast<std::uint64_t>(i) * static_cast<std::uint64_t>(bits);
+  for (; i < count; ++i, bit += static_cast<std::uint64_t>(bits)) {
     const std::uint64_t byte = bit >> 3;
     std::uint32_t window = static_cast<std::uint32_t>(data[byte]) << 16;
     if (byte + 1 < bytes) window |= static_cast<std::uint32_t>(data[byte + 1]) << 8;
