@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,10 @@ struct Grid {
   bool with_projection = true;
   nc_type attribute_type = NC_DOUBLE;  // real files store float; the PUG example is exact in double
   int mode = NC_NETCDF4;               // real files are netCDF-4; NC_64BIT_DATA (CDF-5) for the fuzz seeds
+  // Rad at row 1, column 1 (the rest 500, the corner the fill value 1023), as a
+  // short's bits: above 32767 it is a negative short that _Unsigned turns back.
+  unsigned short value_1_1 = 500;
+  signed char dqf_1_1 = 0;  // DQF there (0 elsewhere)
 };
 
 inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g,
@@ -76,10 +81,14 @@ inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g
   Check(nc_enddef(nc));
   std::vector<unsigned short> values(static_cast<size_t>(g.columns * g.rows), 500);
   values[0] = 1023;  // one fill value in the corner
+  values[static_cast<size_t>(g.columns + 1)] = g.value_1_1;
+  std::vector<short> stored(values.size());
+  std::memcpy(stored.data(), values.data(), values.size() * sizeof(short));  // the bits, as ABI files store them
   std::vector<signed char> flags(values.size(), 0);
+  flags[static_cast<size_t>(g.columns + 1)] = g.dqf_1_1;
   std::vector<short> index(static_cast<size_t>(std::max(g.columns, g.rows)));
   for (size_t i = 0; i < index.size(); ++i) index[i] = static_cast<short>(i);
-  Check(nc_put_var_ushort(nc, rad, values.data()));
+  Check(nc_put_var_short(nc, rad, stored.data()));
   Check(nc_put_var_schar(nc, dqf, flags.data()));
   Check(nc_put_var_short(nc, vx, index.data()));
   Check(nc_put_var_short(nc, vy, index.data()));

@@ -46,6 +46,23 @@ TEST(GoesNetcdf, NavigationReproducesThePugWorkedExample) {
   EXPECT_EQ(in.image.at<std::uint16_t>(5, 5), 500);
 }
 
+// Rad is a short with _Unsigned "true": its bits land in the image as they are
+// (no conversion by libnetcdf), so a value above 32767 -- a negative short --
+// reads as itself; DQF (a byte) is counted into a note.
+TEST(GoesNetcdf, UnsignedShortsAbove32767AndTheQualityFlagsReadAsStored) {
+  Grid g;
+  g.value_1_1 = 40000;
+  g.dqf_1_1 = 2;
+  const ImageInput in = ReadImageInput({WriteAbiFile("unsigned", g)});
+  EXPECT_EQ(in.image.at<std::uint16_t>(1, 1), 40000);
+  EXPECT_EQ(in.image.at<std::uint16_t>(5, 5), 500);
+  EXPECT_EQ(in.image.at<std::uint16_t>(0, 0), 0);  // the fill value
+  bool dqf_noted = false;
+  for (const std::string& note : in.notes)
+    dqf_noted |= note.rfind("DQF: 262143 good, 0 conditionally usable, 1 out of range,", 0) == 0;
+  EXPECT_TRUE(dqf_noted) << ::testing::PrintToString(in.notes);
+}
+
 TEST(GoesNetcdf, FloatAttributesAsInRealFilesStayWithinTheirStoragePrecision) {
   Grid g;
   g.attribute_type = NC_FLOAT;

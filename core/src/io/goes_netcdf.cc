@@ -95,6 +95,35 @@ class NetcdfFile {
     for (std::size_t n : Shape(var)) count = n != 0 && count > SIZE_MAX / n ? SIZE_MAX : count * n;
     return count;
   }
+  nc_type Type(int var) const {
+    nc_type type = NC_NAT;
+    Check(nc_inq_vartype(id_, var, &type), "cannot read a variable's type");
+    return type;
+  }
+  // A whole 16-bit variable straight into `out` without libnetcdf's per-value
+  // conversion (a third of the read's time on a 5424^2 image): NC_USHORT as
+  // is, NC_SHORT with _Unsigned "true" as its bits (the same as the unsigned
+  // values). False for any other type: then RawInts.
+  bool Raw16(int var, std::size_t count, bool as_unsigned, std::uint16_t* out) const {
+    if (Count(var) != count) throw InputError(source_ + ": a variable does not hold the values its shape says");
+    const nc_type type = Type(var);
+    if (type == NC_USHORT) {
+      Check(nc_get_var_ushort(id_, var, out), "cannot read the data");
+      return true;
+    }
+    if (type != NC_SHORT || !as_unsigned) return false;
+    // short and unsigned short may alias each other (the same type but for the sign).
+    Check(nc_get_var_short(id_, var, reinterpret_cast<short*>(out)), "cannot read the data");
+    return true;
+  }
+  // A whole NC_BYTE variable (such as DQF) as it is stored; nullopt for other types.
+  std::optional<std::vector<signed char>> RawBytes(int var, std::size_t count) const {
+    if (Count(var) != count) throw InputError(source_ + ": a variable does not hold the values its shape says");
+    if (Type(var) != NC_BYTE) return std::nullopt;
+    std::vector<signed char> out(count);
+    Check(nc_get_var_schar(id_, var, out.data()), "cannot read the data");
+    return out;
+  }
   // Raw (unscaled) values of a whole variable, as int (shorts read as unsigned where _Unsigned says so).
   std::vector<int> RawInts(int var, std::size_t count, bool as_unsigned) const {
     if (Count(var) != count) throw InputError(source_ + ": a variable does not hold the values its shape says");
@@ -221,23 +250,27 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
   const auto fill = f.NumberAttribute(var, "_FillValue");
   const double scale = f.NumberAttribute(var, "scale_factor").value_or(1.0);
   const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  const std::vector<int> raw = f.RawInts(var, n, as_unsigned);
+  cv::Mat image(rows, cols, CV_16UC1);
+  auto* o = image.ptr<std::uint16_t>();
+  // 16-bit data land in the image itself; other types go through ints.
+  std::vector<int> raw;
+  if (!f.Raw16(var, n, as_unsigned, o)) raw = f.RawInts(var, n, as_unsigned);
+  const auto value = [&raw, o](std::size_t i) { return raw.empty() ? static_cast<int>(o[i]) : raw[i]; };
   int lo = 65535, hi = 0;
   // Compared as doubles: an int is exact in a double, and a fill value out of int range matches nothing.
   const auto is_fill = [&fill](int v) { return fill && static_cast<double>(v) == *fill; };
-  for (int v : raw)
-    if (!is_fill(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  for (std::size_t i = 0; i < n; ++i)
+    if (const int v = value(i); !is_fill(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   if (hi < lo) throw InputError(f.source() + ": variable '" + name + "' holds only fill values");
   if (lo < 0 || hi > 65535)
     throw InputError(f.source() + ": variable '" + name + "' holds values " + std::to_string(lo) + " to " +
                      std::to_string(hi) + "; limbus reads 0 to 65535 (unsigned 16-bit)");
-  cv::Mat image(rows, cols, CV_16UC1);
-  auto* o = image.ptr<std::uint16_t>();
   long long filled = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const bool fill_value = is_fill(raw[i]);
+    const int raw_value = value(i);
+    const bool fill_value = is_fill(raw_value);
     filled += fill_value ? 1 : 0;
-    const int v = fill_value ? 0 : scale < 0 ? hi - raw[i] : raw[i];
+    const int v = fill_value ? 0 : scale < 0 ? hi - raw_value : raw_value;
     o[i] = static_cast<std::uint16_t>(v);
   }
   out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") + "), " +
@@ -246,10 +279,14 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
   if (const auto dqf = f.FindVariable("DQF"); dqf && f.Count(*dqf) != n) {
     out->notes.push_back("DQF: not counted, its shape differs from " + std::string(name) + "'s");
   } else if (dqf) {
-    const std::vector<int> q = f.RawInts(*dqf, n, false);
     long long counts[5] = {};
-    for (int v : q)
-      if (v >= 0 && v <= 4) ++counts[v];
+    if (const auto bytes = f.RawBytes(*dqf, n)) {
+      for (const signed char v : *bytes)
+        if (v >= 0 && v <= 4) ++counts[static_cast<int>(v)];
+    } else {
+      for (const int v : f.RawInts(*dqf, n, false))
+        if (v >= 0 && v <= 4) ++counts[v];
+    }
     out->notes.push_back("DQF: " + std::to_string(counts[0]) + " good, " + std::to_string(counts[1]) +
                          " conditionally usable, " + std::to_string(counts[2]) + " out of range, " +
                          std::to_string(counts[3]) + " no value, " + std::to_string(counts[4]) +
