@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <netcdf.h>
+#include <opencv2/core.hpp>
 
 namespace limbus::test {
 
@@ -30,7 +31,11 @@ struct Grid {
   // Rad at row 1, column 1 (the rest 500, the corner the fill value 1023), as a
   // short's bits: above 32767 it is a negative short that _Unsigned turns back.
   unsigned short value_1_1 = 500;
-  signed char dqf_1_1 = 0;  // DQF there (0 elsewhere)
+  signed char dqf_1_1 = 0;    // DQF there (0 elsewhere)
+  bool gradient = false;      // Rad 100 + (row + 2 column) % 800 instead of 500 (where each pixel came from shows)
+  int chunk = 0;              // > 0: Rad stored in chunk x chunk blocks (real files: 226 x 226), deflated
+  double scale_rad = 5.6e-5;  // the scan angle step (x; y is its negative); 5.6e-5 rad is the 2 km grid's
+  const cv::Mat* pixels = nullptr;  // CV_16UC1 rows x columns: Rad instead of 500 (the corner still the fill value)
 };
 
 inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g,
@@ -45,13 +50,18 @@ inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g
   const short fill = 1023;
   nc_put_att_short(nc, rad, "_FillValue", NC_SHORT, 1, &fill);
   nc_put_att_text(nc, rad, "_Unsigned", 4, "true");
+  if (g.chunk > 0) {
+    const size_t chunks[2] = {static_cast<size_t>(g.chunk), static_cast<size_t>(g.chunk)};
+    Check(nc_def_var_chunking(nc, rad, NC_CHUNKED, chunks));
+    Check(nc_def_var_deflate(nc, rad, 0, 1, 1));
+  }
   const float rad_scale = 0.1f, rad_offset = -1.0f;
   nc_put_att_float(nc, rad, "scale_factor", NC_FLOAT, 1, &rad_scale);
   nc_put_att_float(nc, rad, "add_offset", NC_FLOAT, 1, &rad_offset);
   nc_def_var(nc, "DQF", NC_BYTE, 2, dims, &dqf);
   nc_def_var(nc, "x", NC_SHORT, 1, &dim_x, &vx);
   nc_def_var(nc, "y", NC_SHORT, 1, &dim_y, &vy);
-  const double xs = 5.6e-5, ys = -5.6e-5;
+  const double xs = g.scale_rad, ys = -g.scale_rad;
   if (g.attribute_type == NC_DOUBLE) {
     nc_put_att_double(nc, vx, "scale_factor", NC_DOUBLE, 1, &xs);
     nc_put_att_double(nc, vx, "add_offset", NC_DOUBLE, 1, &g.x_offset);
@@ -80,6 +90,14 @@ inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g
   nc_def_var(nc, "t", NC_DOUBLE, 0, nullptr, &t);
   Check(nc_enddef(nc));
   std::vector<unsigned short> values(static_cast<size_t>(g.columns * g.rows), 500);
+  if (g.pixels)
+    for (int row = 0; row < g.rows; ++row)
+      for (int c = 0; c < g.columns; ++c)
+        values[static_cast<size_t>(row * g.columns + c)] = g.pixels->at<std::uint16_t>(row, c);
+  if (g.gradient)
+    for (int row = 0; row < g.rows; ++row)
+      for (int c = 0; c < g.columns; ++c)
+        values[static_cast<size_t>(row * g.columns + c)] = static_cast<unsigned short>(100 + (row + 2 * c) % 800);
   values[0] = 1023;  // one fill value in the corner
   values[static_cast<size_t>(g.columns + 1)] = g.value_1_1;
   std::vector<short> stored(values.size());

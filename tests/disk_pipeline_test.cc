@@ -80,6 +80,39 @@ TEST(DiskPipeline, NoiseFreeCorrectionsMatchTheTruth) {
               r.corrections.altitude_m - sim.truth.altitude_m);
 }
 
+// Issue 11: a reader may read only PipelineWantedPixels (the limb band) and
+// leave every other pixel 0; nothing in the pipeline reads outside them, so
+// the result is the same to the last bit. Infrared and a visible crescent
+// (whose night check and per-sector profiles look furthest).
+TEST(DiskPipeline, PixelsOutsideTheWantedOnesAreNeverRead) {
+  for (const Band band : {Band::kInfrared, Band::kVisible}) {
+    DiskScenario sc = test::SmallScenario(band);
+    if (band == Band::kVisible) sc.nominal.utc = UtcTime::Parse("2024-03-20T17:30:00Z");  // the west limb lit
+    const SimulatedDisk sim = SimulateDisk(sc);
+    const auto wanted = PipelineWantedPixels(sim.metadata, {});
+    ASSERT_TRUE(wanted.has_value());
+    ASSERT_EQ(wanted->size(), static_cast<std::size_t>(sim.image.rows));
+    cv::Mat band_only = cv::Mat::zeros(sim.image.size(), sim.image.type());
+    long long pixels = 0;
+    for (int n = 0; n < sim.image.rows; ++n)
+      for (int k = 0; k < (*wanted)[static_cast<std::size_t>(n)].count; ++k) {
+        const auto [begin, end] = (*wanted)[static_cast<std::size_t>(n)].spans[static_cast<std::size_t>(k)];
+        sim.image.row(n).colRange(begin, end).copyTo(band_only.row(n).colRange(begin, end));
+        pixels += end - begin;
+      }
+    // The band is a small share of the frame (the test is about something).
+    EXPECT_LT(pixels, sim.image.total() / 2) << ToString(band);
+    const DiskReport full = RunDiskPipeline(sim.image, sim.metadata);
+    const DiskReport part = RunDiskPipeline(band_only, sim.metadata);
+    EXPECT_EQ(part.segmentation.region, "limb band");
+    EXPECT_EQ(part.counts, full.counts);
+    for (std::size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(part.estimate.value[k], full.estimate.value[k]) << kCorrectionNames[k];
+      EXPECT_EQ(part.estimate.sigma[k], full.estimate.sigma[k]) << kCorrectionNames[k];
+    }
+  }
+}
+
 // The kept points' offset from the true limb: least squares of their signed
 // distances (px) on (cos phi, sin phi, 1) -- the centre shift and the radius bias.
 Eigen::Vector3d EdgeOffsetFromTruthPx(const DiskReport& r, const SimulatedDisk& sim, double pixel_m) {

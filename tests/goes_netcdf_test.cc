@@ -14,7 +14,10 @@
 #include "abi_test_file.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
+#include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "small_scenarios.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -61,6 +64,83 @@ TEST(GoesNetcdf, UnsignedShortsAbove32767AndTheQualityFlagsReadAsStored) {
   for (const std::string& note : in.notes)
     dqf_noted |= note.rfind("DQF: 262143 good, 0 conditionally usable, 1 out of range,", 0) == 0;
   EXPECT_TRUE(dqf_noted) << ::testing::PrintToString(in.notes);
+}
+
+// ReadOptions::wanted (the disk pipeline's limb band): only the rectangles of
+// whole chunks that hold the wanted pixels are read, every other pixel is 0.
+// Wanted: lines 100-139, columns 10-19 and 300-329. Chunked 64 x 64, that is
+// lines 64-191 and columns 0-63 and 256-383; stored contiguously, exactly the
+// wanted columns over blocks of 64 lines.
+TEST(GoesNetcdf, OnlyTheWantedPixelsChunksAreRead) {
+  ReadOptions wanted;
+  wanted.wanted = [](const ImageMetadata& m) {
+    std::vector<LineSpans> w(static_cast<std::size_t>(m.height_px));
+    for (int n = 100; n < 140; ++n) w[static_cast<std::size_t>(n)] = {{{{10, 20}, {300, 330}}}, 2};
+    return std::optional(w);
+  };
+  for (const int chunk : {64, 0}) {
+    SCOPED_TRACE(chunk);
+    Grid g;
+    g.gradient = true;
+    g.chunk = chunk;
+    const auto path = WriteAbiFile("wanted" + std::to_string(chunk), g);
+    const ImageInput full = ReadImageInput({path});
+    const ImageInput part = ReadImageInput({path}, wanted);
+    EXPECT_FALSE(full.wanted_only);
+    EXPECT_TRUE(part.wanted_only);
+    long long wrong = 0, read = 0;
+    for (int n = 0; n < g.rows; ++n)
+      for (int c = 0; c < g.columns; ++c) {
+        const bool lines = n >= 64 && n < 192;
+        const bool columns = chunk > 0 ? c < 64 || (c >= 256 && c < 384) : (c >= 10 && c < 20) || (c >= 300 && c < 330);
+        const int expected = lines && columns ? full.image.at<std::uint16_t>(n, c) : 0;
+        wrong += part.image.at<std::uint16_t>(n, c) != expected;
+        read += lines && columns;
+      }
+    EXPECT_EQ(wrong, 0);
+    bool noted = false;
+    for (const std::string& note : part.notes)
+      noted |= note.find("read only the wanted pixels' chunks: " + std::to_string(read) + " of 262144") == 0;
+    EXPECT_TRUE(noted) << ::testing::PrintToString(part.notes);
+  }
+}
+
+// End to end (issue 11): an ABI-like full disk on a quarter of the 2 km grid
+// (1356 x 1356, in 113 x 113 chunks), rendered by the simulator in the file's
+// own navigation. Read for the disk pipeline's limb band alone
+// (PipelineWantedPixels), the file gives the pipeline the same result, to the
+// last bit, as read whole, from a minority of its pixels.
+TEST(GoesNetcdf, TheLimbBandsChunksAloneGiveTheSameCorrections) {
+  Grid g;
+  g.columns = g.rows = 1356;
+  g.scale_rad = 4 * 5.6e-5;
+  g.x_offset = -0.151844, g.y_offset = 0.151844;
+  g.chunk = 113;
+  const ImageInput nav = ReadImageInput({WriteAbiFile("band_nav", g)});
+  ASSERT_TRUE(nav.metadata.has_value());
+  DiskScenario sc = test::SmallScenario();
+  sc.nominal = *nav.metadata;
+  const SimulatedDisk sim = SimulateDisk(sc);
+  cv::Mat pixels;
+  sim.image.convertTo(pixels, CV_16U, sim.image.depth() == CV_8U ? 257.0 : 1.0);
+  g.pixels = &pixels;
+  const auto path = WriteAbiFile("band", g);
+  ReadOptions band;
+  band.wanted = [](const ImageMetadata& m) { return PipelineWantedPixels(m, {}); };
+  const ImageInput whole = ReadImageInput({path}), part = ReadImageInput({path}, band);
+  ASSERT_TRUE(part.wanted_only);
+  const long long read = cv::countNonZero(part.image);
+  EXPECT_LT(read, static_cast<long long>(part.image.total()) / 2);
+  const DiskReport a = RunDiskPipeline(whole.image, *whole.metadata), b = RunDiskPipeline(part.image, *part.metadata);
+  EXPECT_EQ(b.segmentation.region, "limb band");
+  EXPECT_EQ(b.counts, a.counts);
+  EXPECT_GT(b.counts.at(PointFlag::kKept), 1000);
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(b.estimate.value[k], a.estimate.value[k]) << kCorrectionNames[k];
+    EXPECT_EQ(b.estimate.sigma[k], a.estimate.sigma[k]) << kCorrectionNames[k];
+  }
+  std::printf("[ band read ] %lld of %zu pixels non-zero; %lld points kept\n", read, part.image.total(),
+              b.counts.at(PointFlag::kKept));
 }
 
 TEST(GoesNetcdf, FloatAttributesAsInRealFilesStayWithinTheirStoragePrecision) {

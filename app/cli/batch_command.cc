@@ -182,14 +182,15 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     if (extra.points) outs.push_back({"points", points});
     if (extra.screenshots) outs.push_back({"screenshot", qa});
     OutputFiles outputs(outs, inputs);
-    ImageInput input = ReadImageInput(im.files);
-    const std::string meta_path = input.metadata || im.meta.empty() ? "" : im.meta.string();
-    const ImageMetadata meta = MetadataFor(meta_path, &input);
+    // The sidecar: set for a PNG/TIFF only (it has no navigation of its own; such files are read whole).
+    const std::string meta_path = im.meta.string();
     DiskPipelineOptions po = base;
     std::string why;
-    po.estimate = DefaultEstimate(input, !meta_path.empty(), &why);
-    input.notes.push_back("the disk's size measures the " + ToString(po.estimate) + " (" + why + ")");
-    const DiskReport r = RunDiskPipeline(input.image, meta, po);
+    const DiskRun run = ReadAndRunDisk(im.files, meta_path, {}, &po, false, !extra.screenshots, &why);
+    if (!run.failure.empty()) throw DiskPipelineError(run.failure);
+    const ImageInput& input = run.input;
+    const ImageMetadata& meta = run.meta;
+    const DiskReport& r = run.report;
     const std::string points_name = extra.points ? points.filename().string() : "";
     outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), points_name, &input), "report");
     if (extra.points) outputs.WriteText(points, PointsCsv(r), "points file");

@@ -42,6 +42,39 @@ SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::str
   return known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
 }
 
+DiskRun ReadAndRunDisk(const std::vector<std::filesystem::path>& files, const std::string& meta_path,
+                       const ReadOptions& read, DiskPipelineOptions* po, bool estimate_given, bool band_only,
+                       std::string* estimate_why) {
+  DiskRun run;
+  const auto read_and_run = [&](const ReadOptions& r) {
+    run.input = ReadImageInput(files, r);
+    run.meta = MetadataFor(meta_path, &run.input);
+    if (!estimate_given) po->estimate = DefaultEstimate(run.input, !meta_path.empty(), estimate_why);
+    run.input.notes.push_back("the disk's size measures the " + ToString(po->estimate) +
+                              (estimate_given ? " (--estimate)" : " (" + *estimate_why + ")"));
+    run.failure.clear();
+    try {
+      run.report = RunDiskPipeline(run.input.image, run.meta, *po);
+    } catch (const DiskPipelineError& e) {
+      run.failure = e.what();
+    }
+  };
+  ReadOptions band = read;
+  if (band_only && meta_path.empty() && po->limb_band)
+    band.wanted = [po](const ImageMetadata& m) -> std::optional<std::vector<LineSpans>> {
+      try {
+        return PipelineWantedPixels(m, *po);
+      } catch (const std::exception&) {  // metadata the pipeline refuses: read it all, and let the pipeline say why
+        return std::nullopt;
+      }
+    };
+  read_and_run(band);
+  if (!run.input.wanted_only || (run.failure.empty() && run.report.segmentation.region == "limb band")) return run;
+  read_and_run(read);
+  run.input.notes.push_back("the limb band read first did not hold the limb: read the whole image");
+  return run;
+}
+
 namespace {
 
 int RunDisk(DiskOptions o) {
@@ -53,18 +86,16 @@ int RunDisk(DiskOptions o) {
   if (!o.layout.empty() && o.screenshot.empty()) throw InputError("--layout " + o.layout + ": needs --screenshot");
   OutputFiles outputs(
       {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
-  ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
-  const ImageMetadata meta = MetadataFor(o.meta, &input);
-  if (!o.estimate_given) o.pipeline.estimate = DefaultEstimate(input, !o.meta.empty(), &o.estimate_why);
-  input.notes.push_back("the disk's size measures the " + ToString(o.pipeline.estimate) +
-                        (o.estimate_given ? " (--estimate)" : " (" + o.estimate_why + ")"));
+  // Without a sidecar or a QA view (which shows the whole image), the limb band may be all that is read.
+  DiskRun run = ReadAndRunDisk({o.images.begin(), o.images.end()}, o.meta, o.read, &o.pipeline, o.estimate_given,
+                               o.meta.empty() && o.screenshot.empty(), &o.estimate_why);
+  const ImageInput& input = run.input;
+  const ImageMetadata& meta = run.meta;
+  DiskReport& report = run.report;
   const cv::Mat& image = input.image;
   PrintSource(input);
-  DiskReport report;
-  try {
-    report = RunDiskPipeline(image, meta, po);
-  } catch (const DiskPipelineError& e) {
-    std::cerr << "limbus disk: cannot geo-reference " << input.files.front() << ": " << e.what() << "\n";
+  if (!run.failure.empty()) {
+    std::cerr << "limbus disk: cannot geo-reference " << input.files.front() << ": " << run.failure << "\n";
     return 3;
   }
   const std::string& image_path = input.files.front();

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "abi_test_file.h"
+#include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
 
 namespace {
@@ -32,6 +33,7 @@ const fs::path& AbiFile() {
     g.x_offset = -0.151844;
     g.y_offset = 0.151844;
     g.attribute_type = NC_FLOAT;
+    g.chunk = 226;  // as real full-disk files store Rad: 226 x 226 chunks, deflated
     return limbus::test::WriteAbiFile("bench_5424", g);
   }();
   return path;
@@ -64,6 +66,15 @@ BENCHMARK_CAPTURE(BM_Read, HimawariBzip2Segment, kHimawari, "JMA HRIT bzip2, 275
 BENCHMARK_CAPTURE(BM_Imread, HimawariPng, kHimawari, "himawari")->Unit(benchmark::kMillisecond);
 void BM_ReadAbi(benchmark::State& state) { BM_Read(state, {AbiFile()}, "GOES-R ABI netCDF-4, 5424 x 5424"); }
 BENCHMARK(BM_ReadAbi)->Unit(benchmark::kMillisecond);
+// Only the chunks of the limb band the disk pipeline reads (ReadOptions::wanted, PipelineWantedPixels).
+void BM_ReadAbiLimbBand(benchmark::State& state) {
+  cv::setNumThreads(1);
+  limbus::ReadOptions band;
+  band.wanted = [](const limbus::ImageMetadata& m) { return limbus::PipelineWantedPixels(m, {}); };
+  for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput({AbiFile()}, band).image.data);
+  state.SetLabel("the same, only the chunks of the limb band");
+}
+BENCHMARK(BM_ReadAbiLimbBand)->Unit(benchmark::kMillisecond);
 void BM_ImreadAbi(benchmark::State& state) { BM_Imread(state, {AbiFile()}, "abi"); }
 BENCHMARK(BM_ImreadAbi)->Unit(benchmark::kMillisecond);
 

@@ -406,6 +406,24 @@ void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
   QualityStage(ctx, report);
 }
 
+PipelineContext MakeContext(const cv::Mat& image, const ImageMetadata& meta, const DiskPipelineOptions& o,
+                            const ImagingGeometry& geometry) {
+  const double h = o.limb_height_m;
+  return {image,
+          meta,
+          o,
+          geometry,
+          BodyEllipsoid(meta.body.equatorial_radius_m() + h, meta.body.polar_radius_m() + h,
+                        meta.body.name() + (h > 0 ? "+limb" : "")),
+          geometry.satellite().position_in_ecef_m};
+}
+
+SegmentationOptions SegmentationOptionsFor(const PipelineContext& ctx, const ReferenceEllipse& reference) {
+  const DiskPipelineOptions& o = ctx.options;
+  const auto [band_half_width_m, limb_range_m] = LimbBandWidths_m(ctx, reference);
+  return {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m, o.limb_band_margin_m};
+}
+
 }  // namespace
 
 DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, const DiskPipelineOptions& o) {
@@ -413,21 +431,11 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   CheckImage(image, meta);
   DiskReport report;
   StageTimer timer(&report.stage_ms);
-  const double h = o.limb_height_m;
   const ImagingGeometry geometry = meta.Geometry();
-  const PipelineContext ctx{image,
-                            meta,
-                            o,
-                            geometry,
-                            BodyEllipsoid(meta.body.equatorial_radius_m() + h, meta.body.polar_radius_m() + h,
-                                          meta.body.name() + (h > 0 ? "+limb" : "")),
-                            geometry.satellite().position_in_ecef_m};
+  const PipelineContext ctx = MakeContext(image, meta, o, geometry);
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
-
-  const auto [band_half_width_m, limb_range_m] = LimbBandWidths_m(ctx, report.reference);
-  const Segmentation seg = SegmentDiskAndSpace(
-      image, meta, ctx.geometry, ctx.apparent,
-      {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m, o.limb_band_margin_m});
+  const Segmentation seg =
+      SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent, SegmentationOptionsFor(ctx, report.reference));
   report.segmentation = seg.summary;
   timer.Mark("segmentation");
   EdgePointStage(ctx, seg, &report);
@@ -441,6 +449,24 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   CorrectionStage(ctx, &report);
   timer.Mark("corrections");
   return report;
+}
+
+std::optional<std::vector<LineSpans>> PipelineWantedPixels(const ImageMetadata& meta, const DiskPipelineOptions& o) {
+  o.Check();
+  const ImagingGeometry geometry = meta.Geometry();
+  const cv::Mat no_image;
+  const PipelineContext ctx = MakeContext(no_image, meta, o, geometry);
+  const ReferenceEllipse reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
+  const auto region = LimbBandRegion(meta, geometry, ctx.apparent, SegmentationOptionsFor(ctx, reference));
+  if (!region) return std::nullopt;
+  std::vector<LineSpans> out(static_cast<std::size_t>(region->height()));
+  for (int n = 0; n < region->height(); ++n) {
+    LineSpans& line = out[static_cast<std::size_t>(n)];
+    line.count = region->SpanCount(n);
+    for (int k = 0; k < line.count; ++k)
+      line.spans[static_cast<std::size_t>(k)] = {region->SpanAt(n, k).begin, region->SpanAt(n, k).end};
+  }
+  return out;
 }
 
 double EdgeRadialSigmaPx(Band band, bool textured_limb) {

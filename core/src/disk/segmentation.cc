@@ -701,6 +701,15 @@ std::optional<Segmentation> SegmentBand(const cv::Mat& image, const ImageMetadat
 
 }  // namespace
 
+std::optional<PixelRegion> LimbBandRegion(const ImageMetadata& meta, const ImagingGeometry& geometry,
+                                          const BodyEllipsoid& apparent, const SegmentationOptions& options) {
+  if (!(options.band_half_width_m > 0.0)) return std::nullopt;
+  std::string why;
+  auto band = LimbBand(meta, geometry, apparent, options, &why);
+  if (!band) return std::nullopt;
+  return std::move(band->region);
+}
+
 Segmentation SegmentDiskAndSpace(const cv::Mat& image, const ImageMetadata& meta, const ImagingGeometry& geometry,
                                  const BodyEllipsoid& apparent, const SegmentationOptions& options) {
   std::string why;

@@ -8,6 +8,7 @@
 // (180 y_scale), LOFF = -y_offset / y_scale.
 #include "io/goes_netcdf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -22,6 +23,11 @@
 
 namespace limbus::internal {
 namespace {
+
+// Lines [n0, n1) and columns [c0, c1) of the image.
+struct Rect {
+  int n0 = 0, n1 = 0, c0 = 0, c1 = 0;
+};
 
 class NetcdfFile {
  public:
@@ -115,6 +121,31 @@ class NetcdfFile {
     // short and unsigned short may alias each other (the same type but for the sign).
     Check(nc_get_var_short(id_, var, reinterpret_cast<short*>(out)), "cannot read the data");
     return true;
+  }
+  bool Is16Bit(int var, bool as_unsigned) const {
+    const nc_type type = Type(var);
+    return type == NC_USHORT || (type == NC_SHORT && as_unsigned);
+  }
+  // A rectangle of a 16-bit variable (Is16Bit) into the same place of `image` (CV_16UC1).
+  void Read16(int var, bool as_unsigned, const Rect& r, cv::Mat* image) const {
+    const std::size_t start[2] = {static_cast<std::size_t>(r.n0), static_cast<std::size_t>(r.c0)};
+    const std::size_t count[2] = {static_cast<std::size_t>(r.n1 - r.n0), static_cast<std::size_t>(r.c1 - r.c0)};
+    std::vector<std::uint16_t> block(count[0] * count[1]);
+    if (Type(var) == NC_USHORT)
+      Check(nc_get_vara_ushort(id_, var, start, count, block.data()), "cannot read the data");
+    else if (as_unsigned)  // short's bits, as in Raw16
+      Check(nc_get_vara_short(id_, var, start, count, reinterpret_cast<short*>(block.data())), "cannot read the data");
+    for (std::size_t k = 0; k < count[0]; ++k)
+      std::copy_n(block.data() + k * count[1], count[1], image->ptr<std::uint16_t>(r.n0 + static_cast<int>(k)) + r.c0);
+  }
+  // The variable's chunk lines and columns; {0, 0} when it is stored contiguously.
+  std::pair<int, int> ChunkShape(int var) const {
+    int storage = NC_CONTIGUOUS;
+    std::size_t chunks[2] = {0, 0};
+    if (Shape(var).size() != 2 || nc_inq_var_chunking(id_, var, &storage, chunks) != NC_NOERR || storage != NC_CHUNKED)
+      return {0, 0};
+    return {static_cast<int>(std::min<std::size_t>(chunks[0], 1 << 20)),
+            static_cast<int>(std::min<std::size_t>(chunks[1], 1 << 20))};
   }
   // A whole NC_BYTE variable (such as DQF) as it is stored; nullopt for other types.
   std::optional<std::vector<signed char>> RawBytes(int var, std::size_t count) const {
@@ -244,38 +275,96 @@ void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
   out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "global attribute time_coverage_start"});
 }
 
+// The rectangles of whole storage chunks (blocks of `block_rows` lines when
+// the variable is stored contiguously) that hold every wanted pixel: per block
+// of lines, the wanted spans widened to whole chunk columns, overlapping ones
+// merged. Reading these costs about what the wanted pixels do, plus a chunk's
+// width each side, and nothing of a chunk that holds none.
+std::vector<Rect> WantedRectangles(const std::vector<LineSpans>& wanted, int rows, int cols, int block_rows,
+                                   int block_cols) {
+  std::vector<Rect> out;
+  for (int n0 = 0; n0 < rows; n0 += block_rows) {
+    const int n1 = std::min(rows, n0 + block_rows);
+    std::vector<std::pair<int, int>> spans;
+    for (int n = n0; n < n1; ++n) {
+      const LineSpans& line = wanted[static_cast<std::size_t>(n)];
+      for (int k = 0; k < std::clamp(line.count, 0, 2); ++k) {
+        const int b = std::clamp(line.spans[static_cast<std::size_t>(k)].first, 0, cols),
+                  e = std::clamp(line.spans[static_cast<std::size_t>(k)].second, 0, cols);
+        if (e > b)
+          spans.emplace_back(b / block_cols * block_cols,
+                             std::min(cols, (e + block_cols - 1) / block_cols * block_cols));
+      }
+    }
+    std::sort(spans.begin(), spans.end());
+    for (const auto& [b, e] : spans) {
+      if (!out.empty() && out.back().n0 == n0 && b <= out.back().c1)
+        out.back().c1 = std::max(out.back().c1, e);
+      else
+        out.push_back({n0, n1, b, e});
+    }
+  }
+  return out;
+}
+
 // The stored values as a 16-bit image, fill values 0; DQF counted into a note.
-cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int cols, ImageInput* out) {
+// With `wanted`, and a 16-bit variable, only the rectangles of whole chunks
+// that hold the wanted pixels are read (every other pixel is 0) and DQF is not
+// counted; a variable of another type is read whole.
+cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int cols,
+                   const std::vector<LineSpans>* wanted, ImageInput* out) {
   const bool as_unsigned = f.TextAttribute(var, "_Unsigned") == "true";
   const auto fill = f.NumberAttribute(var, "_FillValue");
   const double scale = f.NumberAttribute(var, "scale_factor").value_or(1.0);
   const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  cv::Mat image(rows, cols, CV_16UC1);
+  std::vector<Rect> rects = {{0, rows, 0, cols}};
+  cv::Mat image;
+  std::vector<int> raw;  // a variable of another type than 16 bits, as ints
+  if (wanted && wanted->size() == static_cast<std::size_t>(rows) && f.Is16Bit(var, as_unsigned)) {
+    const auto [chunk_rows, chunk_cols] = f.ChunkShape(var);
+    rects = WantedRectangles(*wanted, rows, cols, chunk_rows > 0 ? chunk_rows : 64, chunk_cols > 0 ? chunk_cols : 1);
+    image = cv::Mat::zeros(rows, cols, CV_16UC1);
+    for (const Rect& r : rects) f.Read16(var, as_unsigned, r, &image);
+    out->wanted_only = true;
+  } else {
+    image.create(rows, cols, CV_16UC1);
+    // 16-bit data land in the image itself; other types go through ints.
+    if (!f.Raw16(var, n, as_unsigned, image.ptr<std::uint16_t>())) raw = f.RawInts(var, n, as_unsigned);
+  }
   auto* o = image.ptr<std::uint16_t>();
-  // 16-bit data land in the image itself; other types go through ints.
-  std::vector<int> raw;
-  if (!f.Raw16(var, n, as_unsigned, o)) raw = f.RawInts(var, n, as_unsigned);
   const auto value = [&raw, o](std::size_t i) { return raw.empty() ? static_cast<int>(o[i]) : raw[i]; };
+  const auto for_each_read = [&rects, cols](auto&& visit) {
+    for (const Rect& r : rects)
+      for (int row = r.n0; row < r.n1; ++row)
+        for (int c = r.c0; c < r.c1; ++c) visit(static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + c);
+  };
   int lo = 65535, hi = 0;
   // Compared as doubles: an int is exact in a double, and a fill value out of int range matches nothing.
   const auto is_fill = [&fill](int v) { return fill && static_cast<double>(v) == *fill; };
-  for (std::size_t i = 0; i < n; ++i)
+  for_each_read([&](std::size_t i) {
     if (const int v = value(i); !is_fill(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  });
   if (hi < lo) throw InputError(f.source() + ": variable '" + name + "' holds only fill values");
   if (lo < 0 || hi > 65535)
     throw InputError(f.source() + ": variable '" + name + "' holds values " + std::to_string(lo) + " to " +
                      std::to_string(hi) + "; limbus reads 0 to 65535 (unsigned 16-bit)");
-  long long filled = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  long long filled = 0, read_pixels = 0;
+  for_each_read([&](std::size_t i) {
     const int raw_value = value(i);
     const bool fill_value = is_fill(raw_value);
     filled += fill_value ? 1 : 0;
-    const int v = fill_value ? 0 : scale < 0 ? hi - raw_value : raw_value;
-    o[i] = static_cast<std::uint16_t>(v);
-  }
+    ++read_pixels;
+    o[i] = static_cast<std::uint16_t>(fill_value ? 0 : scale < 0 ? hi - raw_value : raw_value);
+  });
   out->notes.push_back(std::string("pixels: ") + name + " as stored (" + (as_unsigned ? "unsigned" : "signed") + "), " +
                        std::to_string(filled) + " fill values set to 0" +
                        (scale < 0 ? "; negative scale_factor: turned round so the disk is bright" : ""));
+  if (out->wanted_only) {
+    out->notes.push_back("read only the wanted pixels' chunks: " + std::to_string(read_pixels) + " of " +
+                         std::to_string(n) + " pixels in " + std::to_string(rects.size()) +
+                         " rectangles, the others 0; DQF not counted");
+    return image;
+  }
   if (const auto dqf = f.FindVariable("DQF"); dqf && f.Count(*dqf) != n) {
     out->notes.push_back("DQF: not counted, its shape differs from " + std::string(name) + "'s");
   } else if (dqf) {
@@ -299,7 +388,7 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
 
 namespace {
 
-ImageInput Read(const NetcdfFile& f) {
+ImageInput Read(const NetcdfFile& f, const ReadOptions& options) {
   ImageInput out;
   out.format = "GOES-R ABI netCDF";
   out.files = {f.source()};
@@ -319,17 +408,21 @@ ImageInput Read(const NetcdfFile& f) {
   m.height_px = static_cast<int>(shape[0]);
   ReadProjection(f, x, y, &m, &out);
   ReadBandAndTime(f, &m, &out);
-  out.image = ReadPixels(f, data, data_name, m.height_px, m.width_px, &out);
+  std::optional<std::vector<LineSpans>> wanted;
+  if (options.wanted) wanted = options.wanted(m);
+  out.image = ReadPixels(f, data, data_name, m.height_px, m.width_px, wanted ? &*wanted : nullptr, &out);
   out.metadata = m;
   return out;
 }
 
 }  // namespace
 
-ImageInput ReadGoesNetcdf(const std::filesystem::path& path) { return Read(NetcdfFile(path)); }
+ImageInput ReadGoesNetcdf(const std::filesystem::path& path, const ReadOptions& options) {
+  return Read(NetcdfFile(path), options);
+}
 
 ImageInput ReadGoesNetcdfMemory(std::vector<unsigned char> bytes, const std::string& source) {
-  return Read(NetcdfFile(bytes, source));
+  return Read(NetcdfFile(bytes, source), {});
 }
 
 }  // namespace limbus::internal

@@ -9,7 +9,8 @@
 
 namespace limbus::internal {
 
-ImageInput ReadGoesNetcdf(const std::filesystem::path& path);
+// options.wanted: only those pixels' chunks are read (ImageInput::wanted_only).
+ImageInput ReadGoesNetcdf(const std::filesystem::path& path, const ReadOptions& options = {});
 // The same from bytes in memory (the fuzz harness); `source` names them in errors.
 ImageInput ReadGoesNetcdfMemory(std::vector<unsigned char> bytes, const std::string& source);
 

@@ -83,7 +83,7 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
   if (files.size() != 1)
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
                      " file is one image; only HRIT segments are given several at a time");
-  if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front());
+  if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front(), options);
   if (formats.front() == ImageFormat::kSeviriNative) return internal::ReadSeviriNative(files.front(), options.channel);
   ImageInput in;
   in.image = ReadGreyImage(files.front());

@@ -11,6 +11,7 @@
 
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "limbus/disk/result_quality.h"
 #include "limbus/disk/segmentation.h"
 #include "limbus/geometry/reference_ellipse.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 
 namespace limbus {
@@ -124,6 +126,17 @@ std::pair<double, double> LimbHeightPrior(Band band);
 // limbs have their own (the atmosphere: --estimate limb-height); the
 // residuals' correlation inflates the sigmas for what the points show.
 double EdgeRadialSigmaPx(Band band, bool textured_limb);
+
+// The pixels RunDiskPipeline reads from an image of this metadata with these
+// options when it segments the limb band: the band that (16) admits with the
+// edge locator's reach (LimbBandRegion), per line at most two column spans;
+// nullopt when it would segment the full frame whatever the pixels. A reader
+// may leave every other pixel 0 (ReadOptions::wanted): the result is the same
+// (DiskPipeline.PixelsOutsideTheWantedOnesAreNeverRead) unless the band does
+// not hold the limb, when segmentation.region says "full frame" (or the
+// pipeline fails) and the image must be read whole.
+std::optional<std::vector<LineSpans>> PipelineWantedPixels(const ImageMetadata& metadata,
+                                                           const DiskPipelineOptions& options);
 
 struct DiskReport {
   SegmentationSummary segmentation;

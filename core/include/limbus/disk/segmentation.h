@@ -162,6 +162,13 @@ struct Segmentation {
 // `apparent` is the body the limb belongs to (raised by the limb height).
 // DiskPipelineError when the model puts no disk in the frame, the image is a
 // night image, or no bright region of about the expected size exists.
+// The limb band SegmentDiskAndSpace segments with these options, from the
+// metadata alone; nullopt when it would take the full frame whatever the
+// pixels (options.band_half_width_m <= 0, or no band in this geometry). It can
+// still take the full frame when the pixels show no disk in the band.
+std::optional<PixelRegion> LimbBandRegion(const ImageMetadata& metadata, const ImagingGeometry& geometry,
+                                          const BodyEllipsoid& apparent, const SegmentationOptions& options);
+
 Segmentation SegmentDiskAndSpace(const cv::Mat& image, const ImageMetadata& metadata, const ImagingGeometry& geometry,
                                  const BodyEllipsoid& apparent, const SegmentationOptions& options);
 

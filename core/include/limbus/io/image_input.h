@@ -8,7 +8,9 @@
 // turned round by the data function's direction (and the report says so).
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +34,12 @@ struct NavigationSource {
   std::string field, value, from;
 };
 
+// One image line's wanted pixels: up to two column spans [begin, end).
+struct LineSpans {
+  std::array<std::pair<int, int>, 2> spans{};
+  int count = 0;
+};
+
 struct ImageInput {
   cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
   std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
@@ -41,6 +49,8 @@ struct ImageInput {
   std::vector<NavigationSource> navigation;                // where each derived value came from
   std::vector<std::string> notes;                          // what was applied, assumed or left out
   std::optional<Eigen::Vector3d> actual_satellite_ecef_m;  // from an orbit record, when there is one
+  // Only ReadOptions::wanted's pixels were read; every other pixel is 0.
+  bool wanted_only = false;
 };
 
 struct ReadOptions {
@@ -48,6 +58,12 @@ struct ReadOptions {
   // ("IR_108" when empty). Other formats hold one: a channel given for them
   // is an InputError.
   std::string channel;
+  // Optional: the pixels wanted, per image line, from the file's own
+  // metadata (for the disk pipeline, its limb band: PipelineWantedPixels), or
+  // nullopt for all. A reader that can skip the rest reads these and leaves
+  // every other pixel 0 (ImageInput::wanted_only); so far the GOES-R netCDF
+  // reader, by rectangles of whole chunks. The others read everything.
+  std::function<std::optional<std::vector<LineSpans>>(const ImageMetadata&)> wanted;
 };
 
 // Reads the image files of one image: one PNG/TIFF, one netCDF, one SEVIRI
