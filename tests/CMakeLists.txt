@@ -30,7 +30,8 @@ if(LIMBUS_BUILD_APP)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<OR:$<BOOL:${LIMBUS_SANITIZE}>,$<BOOL:${LIMBUS_FUZZ}>>:LIMBUS_SANITIZE_BUILD>)
-  target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} limbus_warnings)
+  target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+                        PkgConfig::NETCDF limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
   gtest_discover_tests(limbus_cli_tests DISCOVERY_MODE PRE_TEST)
 

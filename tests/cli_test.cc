@@ -17,9 +17,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sys/wait.h>
 
+#include "abi_test_file.h"
 #include "bad_metadata.h"
 #include "cli_util.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "small_scenarios.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -201,6 +205,52 @@ TEST(Cli, DiskWritesAReportAndPointsAndExitsThreeWhenItCannot) {
             2);
   EXPECT_EQ(RunLimbus("disk " + image + " --meta " + meta + " --report " + report + " --fit best").exit_status, 2);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
+// Issue 11: on a GOES-R netCDF (an ABI-like full disk on a quarter of the 2 km
+// grid, rendered by the simulator in the file's navigation) limbus disk reads
+// only the limb band's chunks, and gives the report it gives when made to read
+// the whole file (a QA view needs it whole). When the file's navigation is 0.5
+// deg off the rendered disk the band misses the limb: the image is read whole
+// again and the note says why.
+TEST(Cli, DiskReadsANetcdfsLimbBandAloneAndTheWholeFileWhenTheBandMissesTheLimb) {
+  namespace fs = std::filesystem;
+  const auto dir = fs::temp_directory_path() / "limbus_cli_band";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  test::Grid g;
+  g.columns = g.rows = 1356;
+  g.scale_rad = 4 * 5.6e-5;
+  g.x_offset = -0.151844, g.y_offset = 0.151844;
+  g.chunk = 113;
+  const ImageInput nav = ReadImageInput(std::vector<fs::path>{test::WriteAbiFile("cli_nav", g, dir)});
+  DiskScenario sc = test::SmallScenario();
+  sc.nominal = *nav.metadata;
+  const SimulatedDisk sim = SimulateDisk(sc);
+  cv::Mat pixels;
+  sim.image.convertTo(pixels, CV_16U, sim.image.depth() == CV_8U ? 257.0 : 1.0);
+  g.pixels = &pixels;
+  const std::string file = test::WriteAbiFile("cli_disk", g, dir).string();
+  const auto corrections = [](const std::string& report) {
+    std::ifstream in(report);
+    return nlohmann::json::parse(in)["corrections"];
+  };
+  const std::string band_report = (dir / "band.json").string(), whole_report = (dir / "whole.json").string();
+  const RunResult band = RunLimbus("disk " + file + " --report " + band_report);
+  ASSERT_EQ(band.exit_status, 0) << band.output;
+  EXPECT_NE(band.output.find("read only the wanted pixels' chunks"), std::string::npos) << band.output;
+  const RunResult whole =
+      RunLimbus("disk " + file + " --report " + whole_report + " --screenshot " + (dir / "whole.png").string(), true);
+  ASSERT_EQ(whole.exit_status, 0) << whole.output;
+  EXPECT_EQ(whole.output.find("read only the wanted pixels' chunks"), std::string::npos) << whole.output;
+  EXPECT_EQ(corrections(band_report), corrections(whole_report));
+
+  g.x_offset += RadFromDeg(0.5);  // the navigation now puts the disk 39 px off where it was drawn
+  const std::string off = test::WriteAbiFile("cli_off", g, dir).string();
+  const RunResult missed = RunLimbus("disk " + off + " --report " + (dir / "off.json").string());
+  EXPECT_TRUE(missed.exit_status == 0 || missed.exit_status == 3) << missed.output;
+  EXPECT_NE(missed.output.find("read the whole image: the limb band read first did not do"), std::string::npos)
+      << missed.output;
 }
 
 TEST(Cli, PluginsListsWhatIsLoadedAndEachRejection) {

@@ -70,8 +70,9 @@ DiskRun ReadAndRunDisk(const std::vector<std::filesystem::path>& files, const st
     };
   read_and_run(band);
   if (!run.input.wanted_only || (run.failure.empty() && run.report.segmentation.region == "limb band")) return run;
+  const std::string why = run.failure.empty() ? "the limb was not in the band" : run.failure;
   read_and_run(read);
-  run.input.notes.push_back("the limb band read first did not hold the limb: read the whole image");
+  run.input.notes.push_back("read the whole image: the limb band read first did not do (" + why + ")");
   return run;
 }
 

@@ -29,6 +29,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -159,9 +160,6 @@ struct Segmentation {
   }
 };
 
-// `apparent` is the body the limb belongs to (raised by the limb height).
-// DiskPipelineError when the model puts no disk in the frame, the image is a
-// night image, or no bright region of about the expected size exists.
 // The limb band SegmentDiskAndSpace segments with these options, from the
 // metadata alone; nullopt when it would take the full frame whatever the
 // pixels (options.band_half_width_m <= 0, or no band in this geometry). It can
@@ -169,6 +167,9 @@ struct Segmentation {
 std::optional<PixelRegion> LimbBandRegion(const ImageMetadata& metadata, const ImagingGeometry& geometry,
                                           const BodyEllipsoid& apparent, const SegmentationOptions& options);
 
+// `apparent` is the body the limb belongs to (raised by the limb height).
+// DiskPipelineError when the model puts no disk in the frame, the image is a
+// night image, or no bright region of about the expected size exists.
 Segmentation SegmentDiskAndSpace(const cv::Mat& image, const ImageMetadata& metadata, const ImagingGeometry& geometry,
                                  const BodyEllipsoid& apparent, const SegmentationOptions& options);
 
