@@ -17,13 +17,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sys/wait.h>
 
-#include "abi_test_file.h"
+#include "abi_disk_file.h"
 #include "bad_metadata.h"
 #include "cli_util.h"
-#include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
-#include "limbus/simulation/disk_simulator.h"
-#include "small_scenarios.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -218,19 +215,9 @@ TEST(Cli, DiskReadsANetcdfsLimbBandAloneAndTheWholeFileWhenTheBandMissesTheLimb)
   const auto dir = fs::temp_directory_path() / "limbus_cli_band";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  test::Grid g;
-  g.columns = g.rows = 1356;
-  g.scale_rad = 4 * 5.6e-5;
-  g.x_offset = -0.151844, g.y_offset = 0.151844;
-  g.chunk = 113;
-  const ImageInput nav = ReadImageInput(std::vector<fs::path>{test::WriteAbiFile("cli_nav", g, dir)});
-  DiskScenario sc = test::SmallScenario();
-  sc.nominal = *nav.metadata;
-  const SimulatedDisk sim = SimulateDisk(sc);
+  test::Grid g = test::QuarterFullDiskGrid();
   cv::Mat pixels;
-  sim.image.convertTo(pixels, CV_16U, sim.image.depth() == CV_8U ? 257.0 : 1.0);
-  g.pixels = &pixels;
-  const std::string file = test::WriteAbiFile("cli_disk", g, dir).string();
+  const std::string file = test::WriteSimulatedAbiDisk("cli_disk", &g, &pixels, dir).string();
   const auto corrections = [](const std::string& report) {
     std::ifstream in(report);
     return nlohmann::json::parse(in)["corrections"];

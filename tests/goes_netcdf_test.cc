@@ -11,13 +11,12 @@
 #include <gtest/gtest.h>
 #include <netcdf.h>
 
+#include "abi_disk_file.h"
 #include "abi_test_file.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
-#include "limbus/simulation/disk_simulator.h"
-#include "small_scenarios.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -111,20 +110,9 @@ TEST(GoesNetcdf, OnlyTheWantedPixelsChunksAreRead) {
 // (PipelineWantedPixels), the file gives the pipeline the same result, to the
 // last bit, as read whole, from a minority of its pixels.
 TEST(GoesNetcdf, TheLimbBandsChunksAloneGiveTheSameCorrections) {
-  Grid g;
-  g.columns = g.rows = 1356;
-  g.scale_rad = 4 * 5.6e-5;
-  g.x_offset = -0.151844, g.y_offset = 0.151844;
-  g.chunk = 113;
-  const ImageInput nav = ReadImageInput({WriteAbiFile("band_nav", g)});
-  ASSERT_TRUE(nav.metadata.has_value());
-  DiskScenario sc = test::SmallScenario();
-  sc.nominal = *nav.metadata;
-  const SimulatedDisk sim = SimulateDisk(sc);
+  Grid g = test::QuarterFullDiskGrid();
   cv::Mat pixels;
-  sim.image.convertTo(pixels, CV_16U, sim.image.depth() == CV_8U ? 257.0 : 1.0);
-  g.pixels = &pixels;
-  const auto path = WriteAbiFile("band", g);
+  const auto path = test::WriteSimulatedAbiDisk("band", &g, &pixels);
   ReadOptions band;
   band.wanted = [](const ImageMetadata& m) { return PipelineWantedPixels(m, {}); };
   const ImageInput whole = ReadImageInput({path}), part = ReadImageInput({path}, band);
