@@ -102,6 +102,17 @@ TEST(GoesNetcdf, OnlyTheWantedPixelsChunksAreRead) {
       noted |= note.find("read only the wanted pixels' chunks: " + std::to_string(read) + " of 262144") == 0;
     EXPECT_TRUE(noted) << ::testing::PrintToString(part.notes);
   }
+  // Only fill values: read whole, an error naming the variable; read for the wanted pixels, an image of 0 (the
+  // pipeline finds no limb in it, and the caller reads the file whole, which then says what is wrong).
+  Grid fill;
+  const cv::Mat fill_values(fill.rows, fill.columns, CV_16UC1, cv::Scalar(1023));
+  fill.pixels = &fill_values;
+  fill.value_1_1 = 1023;
+  const auto all_fill = WriteAbiFile("all_fill", fill);
+  EXPECT_THROW(ReadImageInput({all_fill}), InputError);
+  const ImageInput zeros = ReadImageInput({all_fill}, wanted);
+  EXPECT_TRUE(zeros.wanted_only);
+  EXPECT_EQ(cv::countNonZero(zeros.image), 0);
 }
 
 // End to end (issue 11): an ABI-like full disk on a quarter of the 2 km grid

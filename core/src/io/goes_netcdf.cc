@@ -344,6 +344,9 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
   for_each_read([&](std::size_t i) {
     if (const int v = value(i); !is_fill(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   });
+  // Only fill values where the band was read: an image of 0 (the pipeline then finds no limb there, and the caller
+  // reads the file whole); for the whole file, an error.
+  if (hi < lo && out->wanted_only) lo = hi = 0;
   if (hi < lo) throw InputError(f.source() + ": variable '" + name + "' holds only fill values");
   if (lo < 0 || hi > 65535)
     throw InputError(f.source() + ": variable '" + name + "' holds values " + std::to_string(lo) + " to " +
