@@ -71,10 +71,11 @@ TEST(DiskPipeline, NoiseFreeCorrectionsMatchTheTruth) {
   // The paper's (24) is off by the oblique-cone factor 1 / cos^2 theta = 1.023.
   EXPECT_NEAR(r.corrections.pitch_paper_arcsec / sim.truth.pitch_arcsec, 1.023, 0.003);
   EXPECT_EQ(r.counts.at(PointFlag::kRadius16), 0);
-  // A uniformly bright disk is no textured limb: the infrared budget, 0.01 px.
-  EXPECT_LT(r.limb_texture_share, 0.02);
-  EXPECT_FALSE(r.textured_limb);
-  EXPECT_DOUBLE_EQ(EdgeRadialSigmaPx(Band::kInfrared, r.textured_limb), 0.01);
+  // A uniformly bright disk is no textured limb: the estimate took the infrared budget, 0.01 px at the limb
+  // (to the pixel's size change across the limb, ~1 %).
+  EXPECT_FALSE(TexturedLimb(r.limb_texture_share)) << r.limb_texture_share;
+  const double pixel_m = PixelMetres(sim.metadata.Geometry(), sim.truth.apparent_limb_px.ellipse.PointAt(0.0));
+  EXPECT_NEAR(r.estimate.edge_radial_sigma_m / pixel_m, 0.01, 0.01 * 0.02);
   std::printf("[ noisefree] pitch %+.4f roll %+.4f arcsec, altitude %+.1f m off the truth\n",
               r.corrections.pitch_arcsec - sim.truth.pitch_arcsec, r.corrections.roll_arcsec - sim.truth.roll_arcsec,
               r.corrections.altitude_m - sim.truth.altitude_m);
@@ -82,8 +83,8 @@ TEST(DiskPipeline, NoiseFreeCorrectionsMatchTheTruth) {
 
 // Issue 11: a reader may read only PipelineWantedPixels (the limb band) and
 // leave every other pixel 0; nothing in the pipeline reads outside them, so
-// the result is the same to the last bit. Infrared and a visible crescent
-// (whose night check and per-sector profiles look furthest).
+// the result is the same to the last bit. Infrared and a lit visible limb
+// (per-sector profiles, the twilight cut).
 TEST(DiskPipeline, PixelsOutsideTheWantedOnesAreNeverRead) {
   for (const Band band : {Band::kInfrared, Band::kVisible}) {
     DiskScenario sc = test::SmallScenario(band);
@@ -181,7 +182,7 @@ TEST(DiskPipeline, TexturedLimbsKeepTheEdgeCentreWithinThePapersHalfPixel) {
 // moves the SEVIRI limb by R / (D sqrt(D^2 - R^2)) x 1.5 km = 5.4 urad, 0.065
 // of its 83.8 urad pixel (measured +0.006 and +0.001 px). Such a limb is
 // textured (its brightness along the limb varies by 0.18-0.53 on these
-// renders, far above kMinLimbTexture's 0.02), and the estimate's radial bias
+// renders, far above TexturedLimb's 0.02), and the estimate's radial bias
 // budget is the textured infrared limb's, 0.06 px at the limb
 // (EdgeRadialSigmaPx): the report gives it in metres.
 TEST(DiskPipeline, TexturedLimbsProfileKeepsTheEdgeOnTheLimbsRadius) {
@@ -196,7 +197,7 @@ TEST(DiskPipeline, TexturedLimbsProfileKeepsTheEdgeOnTheLimbsRadius) {
     std::printf("[ textured ] seed %llu: edge centre (%+.3f, %+.3f) px, radius %+.3f px\n",
                 static_cast<unsigned long long>(seed), off.x(), off.y(), off.z());
     EXPECT_LT(std::abs(off.z()), 0.065) << "seed " << seed;
-    EXPECT_TRUE(r.textured_limb) << "seed " << seed << ": share " << r.limb_texture_share;
+    EXPECT_TRUE(TexturedLimb(r.limb_texture_share)) << "seed " << seed << ": share " << r.limb_texture_share;
     EXPECT_GT(r.limb_texture_share, 0.1) << "seed " << seed;
     // The budget in metres over the pixel at the limb: 0.06 to the pixel's size change across the limb (~1 %).
     EXPECT_NEAR(r.estimate.edge_radial_sigma_m / pixel_m, 0.06, 0.06 * 0.02) << "seed " << seed;

@@ -84,7 +84,6 @@ int RunDisk(DiskOptions o) {
   po.Check();
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  if (!o.layout.empty() && o.screenshot.empty()) throw InputError("--layout " + o.layout + ": needs --screenshot");
   OutputFiles outputs(
       {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
   // Without a sidecar or a QA view (which shows the whole image), the limb band may be all that is read.

@@ -81,7 +81,6 @@ void EdgePointStage(const PipelineContext& ctx, const Segmentation& seg, DiskRep
   if (o.edge_mode == EdgeMode::kArea && o.limb_profile)
     RefineAreaEdges(edges, ctx.image, seg, eo.centre_px, ctx.meta.band == Band::kVisible ? 36 : 1);
   report->limb_texture_share = edges.texture_share;
-  report->textured_limb = edges.textured;
   report->points = std::move(edges.points);
 }
 
@@ -230,8 +229,9 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, const DiskReport& report)
   p.epsilon_sigma = o.scale_epsilon_sigma;
   p.fixed_limb_height_m = o.limb_height_m;
   p.size = edge == EdgeType::kMasked ? SizeParameter::kNuisance : o.estimate;
-  const double radial_px = std::isnan(o.edge_radial_sigma_px) ? EdgeRadialSigmaPx(ctx.meta.band, report.textured_limb)
-                                                              : o.edge_radial_sigma_px;
+  const double radial_px = std::isnan(o.edge_radial_sigma_px)
+                               ? EdgeRadialSigmaPx(ctx.meta.band, TexturedLimb(report.limb_texture_share))
+                               : o.edge_radial_sigma_px;
   p.edge_radial_sigma_m = radial_px * PixelSizeAtLimb_m(ctx, ctx.geometry.reference());
   return p;
 }

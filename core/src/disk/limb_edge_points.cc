@@ -388,13 +388,6 @@ double LimbTextureShare(const std::vector<std::pair<double, size_t>>& order, con
   return std::sqrt(RobustVarianceAboveNoise(k, 4));
 }
 
-// Below this texture share the per-point scale is left out (1): its own
-// noise then costs more than the texture (on untextured quarter disks it
-// moved pitch, roll and the size together by up to 0.5"); above, a 2 %
-// brightness change moves an edge by ~0.03 px, three times the infrared
-// radial budget.
-constexpr double kMinLimbTexture = 0.02;
-
 // Two passes of the window sum with each pixel's profile level at its depth.
 Eigen::Vector2d RefineOneEdge(const Eigen::Vector2d& start, const AreaWindow& win, const cv::Mat& image,
                               const Eigen::Vector2d& centre_px, const LimbProfile& profile) {
@@ -458,7 +451,7 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   }
   std::sort(order.begin(), order.end());
   edges.texture_share = LimbTextureShare(order, scale);
-  const bool textured = edges.textured = edges.texture_share > kMinLimbTexture;
+  const bool textured = TexturedLimb(edges.texture_share);
   for (const auto& [angle, i] : order) {
     EdgePointRecord& p = edges.points[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(p.profile_sector)];
@@ -467,6 +460,8 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
     p.profile_sigma_px = textured ? profile.edge_sigma_scaled_px : profile.edge_sigma_px;
   }
 }
+
+bool TexturedLimb(double texture_share) { return texture_share > 0.02; }
 
 std::string ToString(EdgeMode mode) { return NameOf(kEdgeModeNames, mode); }
 std::string ToString(PointFlag flag) { return NameOf(kPointFlagNames, flag); }

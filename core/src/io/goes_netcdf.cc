@@ -106,34 +106,32 @@ class NetcdfFile {
     Check(nc_inq_vartype(id_, var, &type), "cannot read a variable's type");
     return type;
   }
+  // Stored as 16-bit unsigned values: NC_USHORT, or NC_SHORT with _Unsigned "true".
+  bool Is16Bit(int var, bool as_unsigned) const {
+    const nc_type type = Type(var);
+    return type == NC_USHORT || (type == NC_SHORT && as_unsigned);
+  }
   // A whole 16-bit variable straight into `out` without libnetcdf's per-value
   // conversion (a third of the read's time on a 5424^2 image): NC_USHORT as
   // is, NC_SHORT with _Unsigned "true" as its bits (the same as the unsigned
   // values). False for any other type: then RawInts.
   bool Raw16(int var, std::size_t count, bool as_unsigned, std::uint16_t* out) const {
     if (Count(var) != count) throw InputError(source_ + ": a variable does not hold the values its shape says");
-    const nc_type type = Type(var);
-    if (type == NC_USHORT) {
+    if (!Is16Bit(var, as_unsigned)) return false;
+    if (Type(var) == NC_USHORT)
       Check(nc_get_var_ushort(id_, var, out), "cannot read the data");
-      return true;
-    }
-    if (type != NC_SHORT || !as_unsigned) return false;
-    // short and unsigned short may alias each other (the same type but for the sign).
-    Check(nc_get_var_short(id_, var, reinterpret_cast<short*>(out)), "cannot read the data");
+    else  // short and unsigned short may alias each other (the same type but for the sign)
+      Check(nc_get_var_short(id_, var, reinterpret_cast<short*>(out)), "cannot read the data");
     return true;
   }
-  bool Is16Bit(int var, bool as_unsigned) const {
-    const nc_type type = Type(var);
-    return type == NC_USHORT || (type == NC_SHORT && as_unsigned);
-  }
   // A rectangle of a 16-bit variable (Is16Bit) into the same place of `image` (CV_16UC1).
-  void Read16(int var, bool as_unsigned, const Rect& r, cv::Mat* image) const {
+  void Read16(int var, const Rect& r, cv::Mat* image) const {
     const std::size_t start[2] = {static_cast<std::size_t>(r.n0), static_cast<std::size_t>(r.c0)};
     const std::size_t count[2] = {static_cast<std::size_t>(r.n1 - r.n0), static_cast<std::size_t>(r.c1 - r.c0)};
     std::vector<std::uint16_t> block(count[0] * count[1]);
     if (Type(var) == NC_USHORT)
       Check(nc_get_vara_ushort(id_, var, start, count, block.data()), "cannot read the data");
-    else if (as_unsigned)  // short's bits, as in Raw16
+    else  // short's bits, as in Raw16
       Check(nc_get_vara_short(id_, var, start, count, reinterpret_cast<short*>(block.data())), "cannot read the data");
     for (std::size_t k = 0; k < count[0]; ++k)
       std::copy_n(block.data() + k * count[1], count[1], image->ptr<std::uint16_t>(r.n0 + static_cast<int>(k)) + r.c0);
@@ -324,7 +322,7 @@ cv::Mat ReadPixels(const NetcdfFile& f, int var, const char* name, int rows, int
     const auto [chunk_rows, chunk_cols] = f.ChunkShape(var);
     rects = WantedRectangles(*wanted, rows, cols, chunk_rows > 0 ? chunk_rows : 64, chunk_cols > 0 ? chunk_cols : 1);
     image = cv::Mat::zeros(rows, cols, CV_16UC1);
-    for (const Rect& r : rects) f.Read16(var, as_unsigned, r, &image);
+    for (const Rect& r : rects) f.Read16(var, r, &image);
     out->wanted_only = true;
   } else {
     image.create(rows, cols, CV_16UC1);

@@ -117,7 +117,7 @@ std::pair<double, double> LimbHeightPrior(Band band);
 // the noise corresponds to a radial bias of 0.006 px on the simulator's
 // infrared limb (case a, 30 images) and about 0.05 px on its 80 %-unlit
 // visible crescent (case b); rounded up. On a textured infrared limb (land,
-// ocean and cloud along it: LimbEdgePoints::textured) the edges lie outside
+// ocean and cloud along it: TexturedLimb) the edges lie outside
 // the limb by a share of the texture the per-point levels do not follow: the
 // textured case's altitude came out -1.31 km on average (40 images, SD 1.17
 // km), a radial bias of 0.057 px at the limb, and the kept points of four
@@ -152,7 +152,6 @@ struct DiskReport {
   GeoreferencingPolynomial polynomial;
   long long twilight_points = 0;    // visible bands: edge points set aside on a twilight limb
   double limb_texture_share = 0.0;  // LimbEdgePoints::texture_share (area mode with the profile; else 0)
-  bool textured_limb = false;       // LimbEdgePoints::textured
   std::vector<std::pair<std::string, double>> stage_ms;
   std::vector<Eigen::Vector2d> KeptAux() const;
 };

@@ -88,11 +88,17 @@ struct LimbEdgePoints {
   std::vector<AreaWindow> windows;  // area mode: one per point; otherwise empty
   // After RefineAreaEdges: the relative brightness variation along the limb
   // that is texture, not pixel noise (untextured simulated disks 0-0.005,
-  // textured 0.18-0.53, Himawari-8 B11's real limb 0.44), and whether it is
-  // large enough that each point's edge takes its own level (textured).
+  // textured 0.18-0.53, Himawari-8 B11's real limb 0.44); TexturedLimb says
+  // whether each point's edge took its own level.
   double texture_share = 0.0;
-  bool textured = false;
 };
+
+// A limb whose texture share is large enough that each point's edge takes its
+// own level: above 0.02 (below, the per-point level's own noise costs more
+// than the texture; on untextured quarter disks it moved pitch, roll and the
+// size together by up to 0.5"; above, a 2 % brightness change moves an edge by
+// ~0.03 px, three times the infrared radial budget).
+bool TexturedLimb(double texture_share);
 
 LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& segmentation, const ScanStructure& scans,
                                   const EdgePointOptions& options);
