@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <tuple>
 
 #include <ceres/ceres.h>
 
+#include "common/compressed_cost.h"
 #include "limbus/common/enum_names.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
@@ -349,7 +351,8 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
   double sigma_pt = std::max(1.0, Rms(ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0))));
   for (int pass = 0; pass < 2; ++pass) {
     ceres::Problem problem;
-    problem.AddResidualBlock(new LimbCost(points, priors, body, p0, sigma_pt), nullptr, theta.data());
+    problem.AddResidualBlock(new CompressedCost<5>(std::make_unique<LimbCost>(points, priors, body, p0, sigma_pt)),
+                             nullptr, theta.data());
     if (hold_shape) problem.SetManifold(theta.data(), new ceres::SubsetManifold(5, {2, 4}));
     if (!Solve(problem, theta.data())) {
       out.message = "the estimate did not converge";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -10,6 +11,7 @@
 #include <Eigen/QR>
 #include <ceres/ceres.h>
 
+#include "common/compressed_cost.h"
 #include "limbus/common/enum_names.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
@@ -234,55 +236,47 @@ EllipseFit FitHalirFlusser(const std::vector<Eigen::Vector2d>& pts, const Normal
   return Finish(fit, DenormaliseConic(c, n), pts);
 }
 
-struct SampsonResidual {
-  explicit SampsonResidual(const Eigen::Vector2d& p) : p_(p) {}
-  template <typename T>
-  bool operator()(const T* x, T* residual) const {
-    using std::cos;
-    using std::sin;
-    using std::sqrt;
-    const T c = cos(x[4]), s = sin(x[4]);
-    const T dx = T(p_.x()) - x[0], dy = T(p_.y()) - x[1];
-    const T u = c * dx + s * dy, v = -s * dx + c * dy;
-    const T a2 = x[2] * x[2], b2 = x[3] * x[3];
-    const T f = u * u / a2 + v * v / b2 - T(1.0);
-    const T gu = T(2.0) * u / a2, gv = T(2.0) * v / b2;
-    residual[0] = f / sqrt(gu * gu + gv * gv);
-    return true;
-  }
-  Eigen::Vector2d p_;
-};
+// Every point's Sampson distance in one Ceres block, its Jacobian exact
+// (SampsonDistancesAndGradients): x = (centre x, centre y, a, b, tilt) with
+// N = 5; with N = 3, x = (centre x, centre y, a), b = a / ratio and tilt 0.
+// (Jets point by point took 12 M instructions of the fit's 32 M on the
+// SEVIRI-like sample.)
+template <int N>
+class SampsonCost final : public ceres::SizedCostFunction<ceres::DYNAMIC, N> {
+  static_assert(N == 3 || N == 5, "the full ellipse or its known-ratio circle");
 
-// Every point's residual in one Ceres block (one block per point costs Ceres
-// more bookkeeping than the residuals): `Residual` is a functor of N
-// parameters for one point, differentiated with Jets point by point.
-template <typename Residual, int N>
-class AllPointsCost final : public ceres::SizedCostFunction<ceres::DYNAMIC, N> {
  public:
-  explicit AllPointsCost(std::vector<Residual> residuals) : residuals_(std::move(residuals)) {
-    this->set_num_residuals(static_cast<int>(residuals_.size()));
+  SampsonCost(const std::vector<Eigen::Vector2d>& points, double ratio) : points_(points), ratio_(ratio) {
+    this->set_num_residuals(static_cast<int>(points_.size()));
   }
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* x = parameters[0];
+    const Ellipse e =
+        N == 5 ? Ellipse{{x[0], x[1]}, x[2], x[3], x[4]} : Ellipse{{x[0], x[1]}, x[2], x[2] / ratio_, 0.0};
+    if (!(e.semi_major != 0.0 && e.semi_minor != 0.0 && std::isfinite(e.semi_major) && std::isfinite(e.semi_minor)))
+      return false;
     if (jacobians == nullptr || jacobians[0] == nullptr) {
-      for (std::size_t i = 0; i < residuals_.size(); ++i)
-        if (!residuals_[i](x, residuals + i)) return false;
+      SampsonDistances(e, points_, residuals);
       return true;
     }
-    using Jet = ceres::Jet<double, N>;
-    Jet xj[N];
-    for (int k = 0; k < N; ++k) xj[k] = Jet(x[k], k);
-    for (std::size_t i = 0; i < residuals_.size(); ++i) {
-      Jet r;
-      if (!residuals_[i](xj, &r)) return false;
-      residuals[i] = r.a;
-      for (int k = 0; k < N; ++k) jacobians[0][i * N + static_cast<std::size_t>(k)] = r.v[k];
+    if constexpr (N == 5) {
+      SampsonDistancesAndGradients(e, points_, residuals, jacobians[0]);
+    } else {
+      gradient_.resize(5 * points_.size());
+      SampsonDistancesAndGradients(e, points_, residuals, gradient_.data());
+      for (std::size_t i = 0; i < points_.size(); ++i) {
+        const double* g = gradient_.data() + 5 * i;
+        double* row = jacobians[0] + 3 * i;
+        row[0] = g[0], row[1] = g[1], row[2] = g[2] + g[3] / ratio_;
+      }
     }
     return true;
   }
 
  private:
-  std::vector<Residual> residuals_;
+  const std::vector<Eigen::Vector2d>& points_;
+  double ratio_;
+  mutable std::vector<double> gradient_;  // scratch: Ceres evaluates the one block on one thread
 };
 
 // Small dense problems (3 or 5 parameters): QR, tight tolerances, one thread.
@@ -300,17 +294,6 @@ bool SolveGeometric(ceres::Problem& problem, std::string* message) {
   *message = "geometric fit did not converge: " + summary.BriefReport();
   return false;
 }
-
-struct SampsonResidualKnownRatio {
-  SampsonResidualKnownRatio(const Eigen::Vector2d& p, double ratio) : p_(p), ratio_(ratio) {}
-  template <typename T>
-  bool operator()(const T* x, T* residual) const {  // x = (xc, yc, a); b = a / k, tilt 0
-    const T full[5] = {x[0], x[1], x[2], x[2] / T(ratio_), T(0.0)};
-    return SampsonResidual(p_)(full, residual);
-  }
-  Eigen::Vector2d p_;
-  double ratio_;
-};
 
 // With too little of the limb, only the centre and the scale are asked of the
 // points: b = a / k and tilt 0 (the paper's advice for a mostly unlit disk).
@@ -330,9 +313,8 @@ EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const
   double x[3] = {(start.ellipse.centre.x() - n.mean.x()) * n.scale, (start.ellipse.centre.y() - n.mean.y()) * n.scale,
                  start.ellipse.semi_major * n.scale};
   ceres::Problem problem;
-  std::vector<SampsonResidualKnownRatio> residuals;
-  for (const auto& q : n.points) residuals.emplace_back(q, o.known_axis_ratio);
-  problem.AddResidualBlock(new AllPointsCost<SampsonResidualKnownRatio, 3>(std::move(residuals)), nullptr, x);
+  problem.AddResidualBlock(new CompressedCost<3>(std::make_unique<SampsonCost<3>>(n.points, o.known_axis_ratio)),
+                           nullptr, x);
   if (!SolveGeometric(problem, &fit.message)) return fit;
   const double a = std::abs(x[2]) / n.scale;
   fit.ok = true;
@@ -361,8 +343,7 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   double x[5] = {(e0.centre.x() - n.mean.x()) * n.scale, (e0.centre.y() - n.mean.y()) * n.scale,
                  e0.semi_major * n.scale, e0.semi_minor * n.scale, e0.tilt_rad};
   ceres::Problem problem;
-  std::vector<SampsonResidual> residuals(n.points.begin(), n.points.end());
-  problem.AddResidualBlock(new AllPointsCost<SampsonResidual, 5>(std::move(residuals)), nullptr, x);
+  problem.AddResidualBlock(new CompressedCost<5>(std::make_unique<SampsonCost<5>>(n.points, 0.0)), nullptr, x);
   if (!SolveGeometric(problem, &fit.message)) return fit;
   Ellipse e{{x[0] / n.scale + n.mean.x(), x[1] / n.scale + n.mean.y()},
             std::abs(x[2]) / n.scale,
