@@ -17,6 +17,7 @@ add_executable(limbus_core_tests
   segmentation_test.cc
   sensor_model_test.cc
   seviri_native_test.cc
+  statistics_test.cc
   sun_test.cc
   target_geolocation_test.cc
   target_simulation_test.cc)

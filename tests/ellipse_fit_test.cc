@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "limbus/conventions.h"
+#include "limbus/geometry/conic.h"
 
 namespace limbus {
 namespace {
@@ -65,6 +66,38 @@ TEST(EllipseFit, NoisyFitsAreUnbiasedAndNearTheCramerRaoBound) {
   // 40 trials: the RMS itself scatters by about 1/sqrt(80) = 11 %.
   EXPECT_LT(rms / crb_centre, 1.4);
   EXPECT_GT(rms / crb_centre, 0.6);
+}
+
+// The geometric fit hands Ceres its problem compressed (compressed_cost.h:
+// 4 or 6 residuals for 3000): its ellipse must still be the minimum of the
+// full sum of squared Sampson distances, where their gradient J^T r vanishes
+// in every free direction: all five on a whole limb; on a short arc (the
+// known-ratio fit, tilt 0) the centre and a with b = a / ratio.
+TEST(EllipseFit, GeometricFitIsTheFullProblemsMinimum) {
+  EllipseFitOptions o;
+  o.known_axis_ratio = kTruth.semi_major / kTruth.semi_minor;
+  for (const double to : {2 * kPi, 1.2}) {
+    const auto pts = Arc(kTruth, -0.3, to, 3000, 3500.0, 11);
+    const EllipseFit f = FitEllipse(pts, FitMethod::kGeometric, o);
+    ASSERT_TRUE(f.ok) << f.message;
+    ASSERT_EQ(f.tilt_fixed, to < 2.0);
+    std::vector<double> r(pts.size()), j(5 * pts.size());
+    SampsonDistancesAndGradients(f.ellipse, pts, r.data(), j.data());
+    Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor> jac =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>>(j.data(),
+                                                                                    static_cast<long>(pts.size()), 5);
+    const Eigen::Map<const Eigen::VectorXd> res(r.data(), static_cast<long>(pts.size()));
+    int free = 5;
+    if (f.tilt_fixed) {  // the free directions: centre x, centre y, a (b following)
+      jac.col(2) += jac.col(3) / o.known_axis_ratio;
+      free = 3;
+    }
+    // Each free direction's gradient against its scale |J_k| |r|: 0 at the
+    // minimum to the solver's tolerances (1e-14 in cost), far below 1e-6.
+    const Eigen::Matrix<double, 5, 1> gradient = jac.transpose() * res;
+    for (int k = 0; k < free; ++k)
+      EXPECT_LT(std::abs(gradient[k]) / (jac.col(k).norm() * res.norm()), 1e-6) << "parameter " << k << ", to " << to;
+  }
 }
 
 TEST(EllipseFit, KnownRatioFixesTheTiltWhenCoverageIsShort) {

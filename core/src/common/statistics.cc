@@ -6,21 +6,56 @@
 
 namespace limbus {
 
+namespace {
+
+// Moves the values < pivot (pred = kLess) or <= pivot to the front of v[0, n)
+// and returns how many there are: a Lomuto partition whose every step swaps and
+// adds the comparison's result, so that it has no branch on the data.
+template <bool kOrEqual>
+std::size_t PartitionBelow(double* v, std::size_t n, double pivot) {
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = v[i];
+    v[i] = v[m];
+    v[m] = x;
+    m += kOrEqual ? (x <= pivot) : (x < pivot);
+  }
+  return m;
+}
+
+}  // namespace
+
+double RankValue(double* v, std::size_t n, std::size_t k) {
+  constexpr std::size_t kSmall = 16;
+  while (n > kSmall) {
+    // The median of three as the pivot: the first, middle and last values.
+    const double a = v[0], b = v[n / 2], c = v[n - 1];
+    const double pivot = std::max(std::min(a, b), std::min(std::max(a, b), c));
+    const std::size_t below = PartitionBelow<false>(v, n, pivot);
+    if (k < below) {
+      n = below;
+      continue;
+    }
+    const std::size_t up_to = below + PartitionBelow<true>(v + below, n - below, pivot);
+    if (up_to == below) break;  // a NaN pivot, which nothing equals: std::nth_element's order instead
+    if (k < up_to) return pivot;
+    v += up_to, n -= up_to, k -= up_to;
+  }
+  std::nth_element(v, v + k, v + n);
+  return v[k];
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
+  return RankValue(v.data(), v.size(), v.size() / 2);
 }
 
 CentreAndScale RobustCentreAndScale(std::vector<double> v, const CentreAndScale& fallback) {
   if (v.empty()) return fallback;
   CentreAndScale out;
-  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  out.centre = *mid;
+  out.centre = RankValue(v.data(), v.size(), v.size() / 2);
   for (double& x : v) x = std::abs(x - out.centre);
-  std::nth_element(v.begin(), mid, v.end());
-  out.scale = 1.4826 * *mid;
+  out.scale = 1.4826 * RankValue(v.data(), v.size(), v.size() / 2);
   return out;
 }
 

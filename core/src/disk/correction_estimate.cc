@@ -119,19 +119,59 @@ class LimbCost final : public ceres::CostFunction {
   Vector5 mean_, sigma_;
 };
 
-std::vector<double> ResidualsAlongLimb(const std::vector<Eigen::Vector2d>& points, const Ellipse& e) {
-  std::vector<double> distance(points.size());
-  SampsonDistances(e, points, distance.data());
-  std::vector<std::pair<double, double>> by_angle;
-  by_angle.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    by_angle.emplace_back(std::atan2(points[i].y() - e.centre.y(), points[i].x() - e.centre.x()), distance[i]);
-  std::sort(by_angle.begin(), by_angle.end());
-  std::vector<double> out;
-  out.reserve(by_angle.size());
-  for (const auto& [angle, r] : by_angle) out.push_back(r);
-  return out;
-}
+// The residuals in order of position angle about the ellipse's centre (for
+// EffectivePointCount). The order is kept from call to call and only mended
+// where it changed: between the estimate's passes the centre moves by pixels
+// and the order hardly at all, and sorting 8000 (angle, residual) pairs anew
+// each time took a third of the estimate's instructions outside Ceres. The
+// result is std::sort's: the same pairs in the same order.
+class ResidualsAlongLimb {
+ public:
+  std::vector<double> operator()(const std::vector<Eigen::Vector2d>& points, const Ellipse& e) {
+    const std::size_t n = points.size();
+    distance_.resize(n);
+    angle_.resize(n);
+    SampsonDistances(e, points, distance_.data());
+    for (std::size_t i = 0; i < n; ++i)
+      angle_[i] = std::atan2(points[i].y() - e.centre.y(), points[i].x() - e.centre.x());
+    auto before = [&](std::size_t i, std::size_t j) {
+      return angle_[i] < angle_[j] || (angle_[i] == angle_[j] && distance_[i] < distance_[j]);
+    };
+    if (order_.size() != n) {
+      order_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) order_[i] = i;
+      std::sort(order_.begin(), order_.end(), before);
+    } else {
+      MendOrder(before);
+    }
+    std::vector<double> out(n);
+    for (std::size_t k = 0; k < n; ++k) out[k] = distance_[order_[k]];
+    return out;
+  }
+
+ private:
+  // Insertion sort of a nearly sorted order: one pass when nothing moved;
+  // past 4 n moves (the centre moved far) a full sort instead.
+  template <typename Before>
+  void MendOrder(const Before& before) {
+    const std::size_t n = order_.size();
+    std::size_t moves = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      const std::size_t key = order_[i];
+      std::size_t j = i;
+      for (; j > 0 && before(key, order_[j - 1]); --j) order_[j] = order_[j - 1];
+      order_[j] = key;
+      moves += i - j;
+      if (moves > 4 * n) {
+        std::sort(order_.begin(), order_.end(), before);
+        return;
+      }
+    }
+  }
+
+  std::vector<double> distance_, angle_;
+  std::vector<std::size_t> order_;
+};
 
 double Rms(const std::vector<double>& v) {
   double sum = 0.0;
@@ -348,7 +388,8 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     theta[2] = 0.0;
     theta[4] = 1.0;
   }
-  double sigma_pt = std::max(1.0, Rms(ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0))));
+  ResidualsAlongLimb residuals_along_limb;
+  double sigma_pt = std::max(1.0, Rms(residuals_along_limb(points, PredictedLimbEllipse(theta, priors, body, p0))));
   for (int pass = 0; pass < 2; ++pass) {
     ceres::Problem problem;
     problem.AddResidualBlock(new CompressedCost<5>(std::make_unique<LimbCost>(points, priors, body, p0, sigma_pt)),
@@ -358,7 +399,7 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
       out.message = "the estimate did not converge";
       return out;
     }
-    const std::vector<double> r = ResidualsAlongLimb(points, PredictedLimbEllipse(theta, priors, body, p0));
+    const std::vector<double> r = residuals_along_limb(points, PredictedLimbEllipse(theta, priors, body, p0));
     out.rms_residual_m = Rms(r);
     out.effective_points = EffectivePointCount(r);
     sigma_pt =

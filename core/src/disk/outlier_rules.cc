@@ -42,9 +42,7 @@ struct LocalCircle {
 struct LocalArc {
   Eigen::Vector3d solution = Eigen::Vector3d::Zero();        // (p0, p1, p2)
   Eigen::Matrix3d inverse_normal = Eigen::Matrix3d::Zero();  // (A^T A)^-1: the solution's covariance over sigma^2
-  double Residual(const Eigen::Vector2d& q) const {
-    return q.y() - (solution[0] + q.x() * (solution[1] + q.x() * solution[2]));
-  }
+  double Residual(double t, double n) const { return n - (solution[0] + t * (solution[1] + t * solution[2])); }
 };
 
 // Residual band about a first local arc: a point takes part when its residual
@@ -52,28 +50,42 @@ struct LocalArc {
 struct ResidualBand {
   const LocalArc* arc = nullptr;
   double low = 0.0, high = 0.0;
-  bool Admits(const Eigen::Vector2d& q) const {
+  bool Admits(double t, double n) const {
     if (!arc) return true;
-    const double r = arc->Residual(q);
+    const double r = arc->Residual(t, n);
     return r >= low && r <= high;
   }
 };
 
-// The points of sorted[lo, hi) within r_o of c, in coordinates local to c
+// A point's neighbours in coordinates local to it, in r_o: two arrays, not
+// points (the loops over them are most of the rule's time).
+struct LocalPoints {
+  std::vector<double> t, n;  // (t, n) of LocalArc, or (x, y) for the paper's circles
+  std::size_t size = 0;
+};
+
+// The points of (x, y)[lo, hi) within r_o of c, in coordinates local to c
 // scaled by r_o (in the (t, n) frame of LocalArc when `tangent_frame`):
 // gathered once for both fits and the residuals between them.
-void GatherNeighbours(const std::vector<Eigen::Vector2d>& sorted, size_t lo, size_t hi, const Eigen::Vector2d& c,
-                      double r_o, bool tangent_frame, std::vector<Eigen::Vector2d>* local) {
-  local->clear();
+void GatherNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
+                      const Eigen::Vector2d& c, double r_o, bool tangent_frame, LocalPoints* local) {
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
   const Eigen::Vector2d normal = tangent_frame ? Eigen::Vector2d(c.normalized()) : Eigen::Vector2d(0, 1);
-  Eigen::Matrix2d frame;  // rows: the tangent and the normal, over r_o
-  frame << normal.y(), -normal.x(), normal.x(), normal.y();
-  frame *= inv_r_o;
-  for (size_t k = lo; k < hi; ++k) {
-    const Eigen::Vector2d d = sorted[k] - c;
-    if (d.squaredNorm() < r_o2) local->push_back(frame * d);
+  // Rows: the tangent and the normal, over r_o.
+  const double t_x = normal.y() * inv_r_o, t_y = -normal.x() * inv_r_o;
+  const double n_x = normal.x() * inv_r_o, n_y = normal.y() * inv_r_o;
+  if (local->t.size() < hi - lo) local->t.resize(hi - lo), local->n.resize(hi - lo);
+  double* t = local->t.data();
+  double* n = local->n.data();
+  std::size_t m = 0;
+  for (std::size_t k = lo; k < hi; ++k) {
+    const double dx = x[k] - c.x(), dy = y[k] - c.y();
+    if (dx * dx + dy * dy >= r_o2) continue;
+    t[m] = t_x * dx + t_y * dy;
+    n[m] = n_x * dx + n_y * dy;
+    ++m;
   }
+  local->size = m;
 }
 
 // The sums of the least-squares fit of n = p0 + p1 t + p2 t^2 over the points
@@ -81,10 +93,10 @@ void GatherNeighbours(const std::vector<Eigen::Vector2d>& sorted, size_t lo, siz
 struct ArcSums {
   int count = 0;
   double st = 0, st2 = 0, st3 = 0, st4 = 0, sn = 0, snt = 0, snt2 = 0;
-  ArcSums(const std::vector<Eigen::Vector2d>& local, const ResidualBand& band = {}) {
-    for (const Eigen::Vector2d& q : local) {
-      if (band.arc && !band.Admits(q)) continue;
-      const double t = q.x(), t2 = t * t, n = q.y();
+  ArcSums(const LocalPoints& local, const ResidualBand& band = {}) {
+    for (std::size_t i = 0; i < local.size; ++i) {
+      const double t = local.t[i], t2 = t * t, n = local.n[i];
+      if (band.arc && !band.Admits(t, n)) continue;
       ++count;
       st += t, st2 += t2, st3 += t2 * t, st4 += t2 * t2;
       sn += n, snt += n * t, snt2 += n * t2;
@@ -120,22 +132,15 @@ struct ArcSums {
 };
 
 // nullopt with fewer than 5 points or no real circle.
-std::optional<LocalCircle> FitLocalCircle(const std::vector<Eigen::Vector2d>& local) {
-  int count = 0;
-  // The sums of (x^2, y^2), (x, y) and (x q^2, y q^2) two lanes at a time (the
-  // same operations as one at a time, so the same sums), xy and q^2 alone.
-  Eigen::Vector2d s_sq = Eigen::Vector2d::Zero(), s_lin = Eigen::Vector2d::Zero(), s_q = Eigen::Vector2d::Zero();
-  double sxy = 0, sq = 0;
-  auto add = [&](const Eigen::Vector2d& q) {
-    const Eigen::Vector2d squares = q.cwiseProduct(q);
-    const double q2 = squares.x() + squares.y();
-    ++count;
-    s_sq += squares, s_lin += q, s_q += q2 * q;
-    sxy += q.x() * q.y(), sq += q2;
-  };
-  for (const Eigen::Vector2d& q : local) add(q);
+std::optional<LocalCircle> FitLocalCircle(const LocalPoints& local) {
+  const int count = static_cast<int>(local.size);
+  double sxx = 0, syy = 0, sx = 0, sy = 0, sxq = 0, syq = 0, sxy = 0, sq = 0;
+  for (std::size_t i = 0; i < local.size; ++i) {
+    const double x = local.t[i], y = local.n[i], xx = x * x, yy = y * y, q2 = xx + yy;
+    sxx += xx, syy += yy, sx += x, sy += y, sxq += q2 * x, syq += q2 * y;
+    sxy += x * y, sq += q2;
+  }
   if (count < 5) return std::nullopt;
-  const double sxx = s_sq.x(), syy = s_sq.y(), sx = s_lin.x(), sy = s_lin.y(), sxq = s_q.x(), syq = s_q.y();
   Eigen::Matrix3d ata;
   ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, count;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
@@ -166,8 +171,7 @@ struct ResidualScale {
 // free, a spike at the end of a one-sided neighbourhood (by a gap in the edge
 // points) bent the arc to within 1.3 sigma of itself and stayed in; held, it
 // lay 6 sigma off and out.
-std::optional<LocalArc> FitLocalArcRobust(const std::vector<Eigen::Vector2d>& local, double limb_p2,
-                                          ResidualScale* scale) {
+std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_p2, ResidualScale* scale) {
   const ArcSums all_points(local);
   const auto first = all_points.Held(limb_p2);
   if (!first) return first;
@@ -176,20 +180,18 @@ std::optional<LocalArc> FitLocalArcRobust(const std::vector<Eigen::Vector2d>& lo
   // neighbourhoods of a clean limb).
   auto refit = [&](double centre, double limit) {
     const ResidualBand band{&*first, centre - limit, centre + limit};
-    const bool all = std::all_of(local.begin(), local.end(), [&](const Eigen::Vector2d& q) { return band.Admits(q); });
+    bool all = true;  // every point admitted (no early exit: the loop vectorises)
+    for (std::size_t i = 0; i < local.size; ++i) all &= band.Admits(local.t[i], local.n[i]);
     return all ? all_points.Free() : ArcSums(local, band).Free();
   };
   if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
   thread_local std::vector<double> residual;  // reused: no allocation per point
-  residual.clear();
-  for (const Eigen::Vector2d& q : local) residual.push_back(first->Residual(q));
+  residual.resize(local.size);
+  for (std::size_t i = 0; i < local.size; ++i) residual[i] = first->Residual(local.t[i], local.n[i]);
   // Median and 1.4826 MAD in place.
-  const auto mid = residual.begin() + static_cast<std::ptrdiff_t>(residual.size() / 2);
-  std::nth_element(residual.begin(), mid, residual.end());
-  const double centre = *mid;
+  const double centre = RankValue(residual.data(), residual.size(), residual.size() / 2);
   for (double& r : residual) r = std::abs(r - centre);
-  std::nth_element(residual.begin(), mid, residual.end());
-  const double limit = 3.0 * 1.4826 * *mid;
+  const double limit = 3.0 * 1.4826 * RankValue(residual.data(), residual.size(), residual.size() / 2);
   scale->centre = centre, scale->limit = limit;
   return refit(centre, limit);
 }
@@ -365,13 +367,14 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     ang3[k + n] = angle[idx[k]];
     ang3[k + 2 * n] = angle[idx[k]] + 2 * kPi;
   }
-  std::vector<Eigen::Vector2d> sorted(3 * n);  // the points in angle order, three times (no modulo in the loop)
-  for (size_t k = 0; k < 3 * n; ++k) sorted[k] = pts[idx[k % n]].aux_m;
+  std::vector<double> sorted_x(3 * n),
+      sorted_y(3 * n);  // the points in angle order, three times (no modulo in the loop)
+  for (size_t k = 0; k < 3 * n; ++k) sorted_x[k] = pts[idx[k % n]].aux_m.x(), sorted_y[k] = pts[idx[k % n]].aux_m.y();
   size_t lo = 0, hi = 0;
   ResidualScale residual_scale;
-  std::vector<Eigen::Vector2d> local;
+  LocalPoints local;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d& c = sorted[i];
+    const Eigen::Vector2d c(sorted_x[i], sorted_y[i]);
     const double a0 = ang3[i + n], c_norm = c.norm();
     const double window = c_norm > r_o ? std::asin(r_o / c_norm) : kPi;
     while (ang3[lo] < a0 - window) ++lo;
@@ -384,7 +387,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     // every band (an impulse spike on a visible limb bent every circle within
     // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
     // fell out in runs around spikes, 13 % with the refit).
-    GatherNeighbours(sorted, lo, hi, c, r_o, robust, &local);
+    GatherNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, robust, &local);
     if (robust) {
       if (const auto arc = FitLocalArcRobust(local, -0.5 * r_o / c_norm, &residual_scale))
         robust_features[i] = Features(*arc, r_o);

@@ -16,6 +16,12 @@ namespace limbus {
 // Rank-n/2 element; NaN for an empty sample.
 double Median(std::vector<double> sample);
 
+// The value of rank k (0-based) among values[0, n), which it reorders: the
+// value std::nth_element puts at k, found by partitions without data-dependent
+// branches (std::nth_element's mispredicted ones were a third of rule (17)'s
+// time, which takes two medians of 80 residuals every fourth point). k < n.
+double RankValue(double* values, std::size_t n, std::size_t k);
+
 struct CentreAndScale {
   double centre = 0.0;
   double scale = 0.0;  // 1.4826 MAD (robust) or the standard deviation
