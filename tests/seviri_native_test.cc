@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,8 +22,10 @@
 
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
+#include "limbus/disk/disk_pipeline.h"
 #include "limbus/geometry/sensor_model.h"
 #include "limbus/io/image_input.h"
+#include "seviri_native_file.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -31,95 +34,14 @@ namespace {
 std::filesystem::path Real(const std::string& name) { return test::SourceDir() / "tests/data/realdata" / name; }
 const std::string kMsg4 = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__";
 const std::string kMsg5 = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
-const std::string kMsgPro = "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__";
+using test::kMsgPro;
 
-std::vector<unsigned char> Bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using test::NativeFile;
+using test::OtherCount;
 
-void Put(std::vector<unsigned char>* b, std::uint64_t v, int bytes) {
-  for (int i = bytes - 1; i >= 0; --i) b->push_back(static_cast<unsigned char>((v >> (8 * i)) & 0xff));
-}
-
-// One 80-byte ASCII record: name and ": " in 30 bytes, the value in 50.
-void Record(std::vector<unsigned char>* b, const std::string& name, const std::string& value) {
-  std::string r = name;
-  r.resize(28, ' ');
-  r += ": " + value;
-  r.resize(79, ' ');
-  r += '\n';
-  b->insert(b->end(), r.begin(), r.end());
-}
-
-struct NativeFile {
-  std::string bands = "--------X---";  // IR_108 only
-  int south = 1393, east = 1;
-  int corrupt_line_channel = -1;  // a line whose record names channel 1 instead
-  std::size_t truncate_to = 0;
-};
-
-// Counts pattern for a channel other than IR_108: its own value per line.
-std::uint16_t OtherCount(int row, int col) { return static_cast<std::uint16_t>((row * 7 + col) % 1024); }
-
-std::filesystem::path WriteNative(const std::string& name, const NativeFile& f, const cv::Mat& ir108) {
-  std::vector<unsigned char> b;
-  Record(&b, "FormatName", "NATIVE");
-  b.resize(3674, ' ');  // the rest of the main product header is not read
-  const int lines = ir108.rows, columns = ir108.cols;
-  const std::pair<const char*, std::string> secondary[] = {
-      {"ABID", ""},
-      {"SMOD", ""},
-      {"APXS", ""},
-      {"AVPA", ""},
-      {"LSCD", ""},
-      {"LMAP", ""},
-      {"QDLC", ""},
-      {"QDLP", ""},
-      {"QQAI", ""},
-      {"SelectedBandIDs", f.bands},
-      {"SouthLineSelectedRectangle", std::to_string(f.south)},
-      {"NorthLineSelectedRectangle", std::to_string(f.south + lines - 1)},
-      {"EastColumnSelectedRectangle", std::to_string(f.east)},
-      {"WestColumnSelectedRectangle", std::to_string(f.east + columns - 1)},
-      {"NumberLinesVISIR", std::to_string(lines)},
-      {"NumberColumnsVISIR", std::to_string(columns)},
-      {"NumberLinesHRV", "0"},
-      {"NumberColumnsHRV", "0"}};
-  for (const auto& [n, v] : secondary) Record(&b, n, v);
-  b.resize(b.size() + 38, 0);  // GP_PK_HEADER, GP_PK_SH1
-  b.push_back(1);              // 15HeaderVersion
-  const auto pro = Bytes(Real(kMsgPro));
-  const std::size_t header_length =
-      (std::size_t{pro[4]} << 24) | (std::size_t{pro[5]} << 16) | (std::size_t{pro[6]} << 8) | std::size_t{pro[7]};
-  b.insert(b.end(), pro.begin() + static_cast<std::ptrdiff_t>(header_length), pro.end());
-  b.resize(b.size() + 19786, 0);  // IMPFConfiguration
-  for (int r = 0; r < lines; ++r) {
-    for (int ch = 1; ch <= 11; ++ch) {
-      if (f.bands[static_cast<std::size_t>(ch - 1)] != 'X') continue;
-      b.resize(b.size() + 38, 0);
-      b.push_back(1);
-      Put(&b, 322, 2);
-      b.resize(b.size() + 10, 0);
-      Put(&b, static_cast<std::uint64_t>(f.south + r), 4);
-      b.push_back(static_cast<unsigned char>(r == f.corrupt_line_channel ? 1 : ch));
-      Put(&b, 19276, 2);                                           // 2010-10-11
-      Put(&b, static_cast<std::uint64_t>(50400000 + r * 300), 4);  // 14:00:00 + 0.3 s per line
-      b.insert(b.end(), {1, 1, 1});
-      std::uint64_t acc = 0;
-      int bits = 0;
-      for (int c = 0; c < columns; ++c) {
-        const std::uint16_t v = ch == 9 ? ir108.at<std::uint16_t>(r, c) : OtherCount(r, c);
-        acc = (acc << 10) | v;
-        bits += 10;
-        while (bits >= 8) b.push_back(static_cast<unsigned char>((acc >> (bits -= 8)) & 0xff));
-      }
-    }
-  }
-  if (f.truncate_to > 0) b.resize(f.truncate_to);
+std::filesystem::path WriteTempNative(const std::string& name, const NativeFile& f, const cv::Mat& ir108) {
   const auto path = std::filesystem::temp_directory_path() / ("limbus_native_test_" + name);
-  std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  test::WriteNative(path, f, ir108);
   return path;
 }
 
@@ -130,7 +52,7 @@ const ImageInput& Hrit() {
 
 TEST(SeviriNative, ReadsAndNavigatesTheImageAsTheHritSegmentsOfIt) {
   const ImageInput hrit = Hrit();
-  const auto path = WriteNative("ir108.nat", {}, hrit.image);
+  const auto path = WriteTempNative("ir108.nat", {}, hrit.image);
   EXPECT_EQ(DetectImageFormat(path), ImageFormat::kSeviriNative);
   const ImageInput nat = ReadImageInput({path});
   EXPECT_EQ(nat.format, "SEVIRI native");
@@ -162,7 +84,7 @@ TEST(SeviriNative, ACropOfTheGridKeepsItsPlaceAndTheChannelIsChosen) {
   f.bands = "----X---X---";  // WV_062 and IR_108
   f.south = 1393 + 100;
   f.east = 1001;
-  const auto path = WriteNative("two_channels.nat", f, ir);
+  const auto path = WriteTempNative("two_channels.nat", f, ir);
   const ImageInput nat = ReadImageInput({path});
   EXPECT_EQ(cv::norm(nat.image, ir, cv::NORM_INF), 0.0);
   const auto ssp = nat.metadata->Geometry().PixelFromGeodetic({0.0, 0.0, 0.0}).pixel;
@@ -173,6 +95,58 @@ TEST(SeviriNative, ACropOfTheGridKeepsItsPlaceAndTheChannelIsChosen) {
   const ImageInput w = ReadImageInput({path}, wv);
   EXPECT_EQ(w.image.at<std::uint16_t>(7, 11), OtherCount(7, 11));
   EXPECT_EQ(w.metadata->band, Band::kInfrared);
+}
+
+TEST(SeviriNative, OnlyTheWantedSpansAreUnpacked) {
+  // Spans that start and end anywhere in a group of four 10-bit pixels (five
+  // bytes), one or two a line, some lines none: exactly those pixels, the rest 0.
+  const ImageInput hrit = Hrit();
+  const auto path = WriteTempNative("spans.nat", {}, hrit.image);
+  ReadOptions o;
+  o.wanted = [](const ImageMetadata& m) {
+    std::vector<LineSpans> lines(static_cast<std::size_t>(m.height_px));
+    for (int n = 0; n < m.height_px; ++n) {
+      LineSpans& l = lines[static_cast<std::size_t>(n)];
+      if (n % 5 == 4) continue;
+      l.spans[0] = {n % 7, n % 7 + 13 + n % 3};
+      l.spans[1] = {1001 + n % 4, 3700 + n % 12};
+      l.count = n % 2 ? 2 : 1;
+    }
+    return std::optional(lines);
+  };
+  const ImageInput part = ReadImageInput({path}, o);
+  ASSERT_TRUE(part.wanted_only);
+  const auto lines = *o.wanted(*part.metadata);
+  cv::Mat expected = cv::Mat::zeros(hrit.image.size(), hrit.image.type());
+  for (int n = 0; n < expected.rows; ++n)
+    for (int k = 0; k < lines[static_cast<std::size_t>(n)].count; ++k) {
+      const auto [begin, end] = lines[static_cast<std::size_t>(n)].spans[static_cast<std::size_t>(k)];
+      hrit.image.row(n).colRange(begin, end).copyTo(expected.row(n).colRange(begin, end));
+    }
+  EXPECT_EQ(cv::norm(part.image, expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(expected), 500000);  // the spans hold pixels of the disk, not only 0
+  bool noted = false;
+  for (const auto& n : part.notes) noted |= n.find("unpacked only the wanted pixels") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
+TEST(SeviriNative, TheLimbBandAloneGivesTheSameCorrections) {
+  // The real Meteosat-9 lines as a native file: the pipeline on the limb
+  // band's pixels alone (PipelineWantedPixels) and on the whole image.
+  const auto path = WriteTempNative("band.nat", {}, Hrit().image);
+  ReadOptions band;
+  band.wanted = [](const ImageMetadata& m) { return PipelineWantedPixels(m, {}); };
+  const ImageInput whole = ReadImageInput({path}), part = ReadImageInput({path}, band);
+  ASSERT_TRUE(part.wanted_only);
+  EXPECT_LT(cv::countNonZero(part.image), static_cast<int>(part.image.total() / 2));
+  const DiskReport a = RunDiskPipeline(whole.image, *whole.metadata), b = RunDiskPipeline(part.image, *part.metadata);
+  EXPECT_EQ(b.segmentation.region, "limb band");
+  EXPECT_EQ(b.counts, a.counts);
+  EXPECT_GT(b.counts.at(PointFlag::kKept), 1000);
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(b.estimate.value[k], a.estimate.value[k]) << kCorrectionNames[k];
+    EXPECT_EQ(b.estimate.sigma[k], a.estimate.sigma[k]) << kCorrectionNames[k];
+  }
 }
 
 void ExpectError(const std::filesystem::path& path, const ReadOptions& o, const std::string& needle) {
@@ -187,7 +161,7 @@ void ExpectError(const std::filesystem::path& path, const ReadOptions& o, const 
 
 TEST(SeviriNative, AMissingChannelHrvARecordOutOfPlaceAndATruncatedFileAreErrors) {
   const cv::Mat ir = Hrit().image(cv::Rect(0, 0, 3712, 20)).clone();
-  const auto good = WriteNative("small.nat", {}, ir);
+  const auto good = WriteTempNative("small.nat", {}, ir);
   ReadOptions vis;
   vis.channel = "VIS006";
   ExpectError(good, vis, "SelectedBandIDs --------X---");
@@ -196,10 +170,10 @@ TEST(SeviriNative, AMissingChannelHrvARecordOutOfPlaceAndATruncatedFileAreErrors
   ExpectError(good, hrv, "not HRV");
   NativeFile bad;
   bad.corrupt_line_channel = 5;
-  ExpectError(WriteNative("corrupt.nat", bad, ir), {}, "holds channel 1, line 1398");
+  ExpectError(WriteTempNative("corrupt.nat", bad, ir), {}, "holds channel 1, line 1398");
   NativeFile cut;
   cut.truncate_to = 450400 + 10 * (65 + 4640);
-  ExpectError(WriteNative("cut.nat", cut, ir), {}, "truncated");
+  ExpectError(WriteTempNative("cut.nat", cut, ir), {}, "truncated");
 }
 
 }  // namespace

@@ -1,8 +1,13 @@
 // Speed of reading the real formats, beside a plain cv::imread of the same
 // pixels as a 16-bit PNG (issue 10). Files: the real HRIT segments of
 // tests/data/realdata (provenance in its README) and a 5424 x 5424 GOES-R ABI
-// netCDF-4 written once by tests/abi_test_file.h (the full-disk 2 km grid).
+// netCDF-4 written once by tests/abi_test_file.h (the full-disk 2 km grid),
+// and a full-disk 3712 x 3712 SEVIRI native file (tests/seviri_native_file.h:
+// the simulated SEVIRI-like infrared disk as 10-bit counts with the real
+// Meteosat-9 prologue), written once and left in the temporary folder as
+// limbus_bench_native_full_disk.nat for limbus_bench_batch --input (README).
 //   build/tests/bench/limbus_bench_readers --benchmark_repetitions=3
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -14,6 +19,8 @@
 #include "abi_test_file.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "seviri_native_file.h"
 
 namespace {
 
@@ -35,6 +42,25 @@ const fs::path& AbiFile() {
     g.attribute_type = NC_FLOAT;
     g.chunk = 226;  // as real full-disk files store Rad: 226 x 226 chunks, deflated
     return limbus::test::WriteAbiFile("bench_5424", g);
+  }();
+  return path;
+}
+
+// A full-disk SEVIRI native file of the simulated SEVIRI-like infrared disk, its
+// counts scaled to 10 bits; written once.
+const fs::path& NativeFullDisk() {
+  static const fs::path path = [] {
+    const fs::path p = fs::temp_directory_path() / "limbus_bench_native_full_disk.nat";
+    const limbus::SimulatedDisk sim = limbus::SimulateDisk(
+        limbus::LoadDiskScenario(LIMBUS_SOURCE_DIR "/resources/scenarios/seviri_ir_scenario.json"));
+    double high = 0.0;
+    cv::minMaxLoc(sim.image, nullptr, &high);
+    cv::Mat counts;
+    sim.image.convertTo(counts, CV_16U, 1023.0 / std::max(1.0, high));
+    limbus::test::NativeFile f;
+    f.south = f.east = 1;
+    limbus::test::WriteNative(p, f, counts);
+    return p;
   }();
   return path;
 }
@@ -77,6 +103,20 @@ void BM_ReadAbiLimbBand(benchmark::State& state) {
 BENCHMARK(BM_ReadAbiLimbBand)->Unit(benchmark::kMillisecond);
 void BM_ImreadAbi(benchmark::State& state) { BM_Imread(state, {AbiFile()}, "abi"); }
 BENCHMARK(BM_ImreadAbi)->Unit(benchmark::kMillisecond);
+void BM_ReadNativeFullDisk(benchmark::State& state) {
+  BM_Read(state, {NativeFullDisk()}, "SEVIRI native, 3712 x 3712, 10-bit");
+}
+BENCHMARK(BM_ReadNativeFullDisk)->Unit(benchmark::kMillisecond);
+void BM_ReadNativeLimbBand(benchmark::State& state) {
+  cv::setNumThreads(1);
+  limbus::ReadOptions band;
+  band.wanted = [](const limbus::ImageMetadata& m) { return limbus::PipelineWantedPixels(m, {}); };
+  for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput({NativeFullDisk()}, band).image.data);
+  state.SetLabel("the same, only the limb band's pixels unpacked");
+}
+BENCHMARK(BM_ReadNativeLimbBand)->Unit(benchmark::kMillisecond);
+void BM_ImreadNative(benchmark::State& state) { BM_Imread(state, {NativeFullDisk()}, "native"); }
+BENCHMARK(BM_ImreadNative)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -8,7 +8,7 @@ namespace limbus {
 
 namespace {
 
-// Moves the values < pivot (pred = kLess) or <= pivot to the front of v[0, n)
+// Moves the values < pivot (or <= pivot, kOrEqual) to the front of v[0, n)
 // and returns how many there are: a Lomuto partition whose every step swaps and
 // adds the comparison's result, so that it has no branch on the data.
 template <bool kOrEqual>
@@ -36,7 +36,12 @@ double RankValue(double* v, std::size_t n, std::size_t k) {
       n = below;
       continue;
     }
-    const std::size_t up_to = below + PartitionBelow<true>(v + below, n - below, pivot);
+    if (below > 0) {  // the rank lies in [below, n), a shorter range
+      v += below, n -= below, k -= below;
+      continue;
+    }
+    // Nothing below the pivot (one of the values: the smallest): the values equal to it first.
+    const std::size_t up_to = PartitionBelow<true>(v, n, pivot);
     if (up_to == below) break;  // a NaN pivot, which nothing equals: std::nth_element's order instead
     if (k < up_to) return pivot;
     v += up_to, n -= up_to, k -= up_to;

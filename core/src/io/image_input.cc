@@ -84,7 +84,7 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
                      " file is one image; only HRIT segments are given several at a time");
   if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front(), options);
-  if (formats.front() == ImageFormat::kSeviriNative) return internal::ReadSeviriNative(files.front(), options.channel);
+  if (formats.front() == ImageFormat::kSeviriNative) return internal::ReadSeviriNative(files.front(), options);
   ImageInput in;
   in.image = ReadGreyImage(files.front());
   in.format = "PNG/TIFF";

@@ -174,14 +174,25 @@ int ChannelIndex(const std::string& channel, const Layout& l, const std::string&
   return index;
 }
 
-// The counts of one channel, line by line, each line record checked.
-cv::Mat ReadChannel(NativeBytes& in, const Layout& l, int index, double* mid_unix_s) {
+// One channel's line records, each checked, their packed counts kept for
+// UnpackChannel (the wanted pixels are known only once the header's
+// navigation and the line times are).
+struct ChannelLines {
+  std::size_t data_bytes = 0;  // packed counts per line
+  std::vector<unsigned char> packed;
+  std::vector<char> present;  // a blank record: a missing line, its counts 0
+  double mid_unix_s = 0.0;    // mid-scan of the line times; 0 with none
+};
+
+ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
   const std::string& source = in.source();
   std::size_t slot = 0;  // the channel's record among the selected VIS/IR ones
   for (int k = 0; k < index; ++k) slot += l.bands[static_cast<std::size_t>(k)] == 'X' ? 1 : 0;
   const std::size_t line_bytes = l.LineBytes(l.stored_columns);
-  cv::Mat counts(l.Lines(), l.Columns(), CV_16UC1, cv::Scalar(0));
-  std::vector<std::uint16_t> row(static_cast<std::size_t>(l.stored_columns));
+  ChannelLines out;
+  out.data_bytes = line_bytes - kLineHeaderBytes;
+  out.packed.resize(out.data_bytes * static_cast<std::size_t>(l.Lines()));
+  out.present.assign(static_cast<std::size_t>(l.Lines()), 0);
   double first = 0.0, last = 0.0;
   for (int r = 0; r < l.Lines(); ++r) {
     const std::size_t at = l.header_bytes + static_cast<std::size_t>(r) * l.RecordBytes() + slot * line_bytes;
@@ -193,7 +204,7 @@ cv::Mat ReadChannel(NativeBytes& in, const Layout& l, int index, double* mid_uni
     const double acquired = CdsUnixSeconds(c);
     const bool blank =
         std::all_of(b.begin() + kPacketBytes, b.begin() + kLineHeaderBytes, [](auto v) { return v == 0; });
-    if (blank) continue;  // a missing line: its counts stay 0
+    if (blank) continue;
     if (channel != index + 1 || line != l.south + r)
       throw InputError(source + ": the record at byte " + std::to_string(at) + " holds channel " +
                        std::to_string(channel) + ", line " + std::to_string(line) + " where the header's layout puts " +
@@ -203,11 +214,70 @@ cv::Mat ReadChannel(NativeBytes& in, const Layout& l, int index, double* mid_uni
       first = first == 0.0 ? acquired : std::min(first, acquired);
       last = std::max(last, acquired);
     }
-    UnpackBits(b.data() + kLineHeaderBytes, b.size() - kLineHeaderBytes, 10, row.data(), row.size());
-    std::copy(row.begin(), row.begin() + l.Columns(), counts.ptr<std::uint16_t>(r));
+    out.present[static_cast<std::size_t>(r)] = 1;
+    std::copy(b.begin() + kLineHeaderBytes, b.end(),
+              out.packed.begin() + static_cast<std::ptrdiff_t>(out.data_bytes) * r);
   }
-  *mid_unix_s = 0.5 * (first + last);
+  out.mid_unix_s = 0.5 * (first + last);
+  return out;
+}
+
+// The counts, every pixel or only the wanted spans of each line (the rest 0):
+// four 10-bit pixels in each five bytes, so a span is unpacked from the group
+// of four its first pixel is in (and only its own pixels kept). On a full disk the limb band's spans are a
+// tenth of the pixels, and unpacking them all was most of the read.
+cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vector<LineSpans>* wanted) {
+  cv::Mat counts(l.Lines(), l.Columns(), CV_16UC1, cv::Scalar(0));
+  std::vector<std::uint16_t> scratch;
+  for (int r = 0; r < l.Lines(); ++r) {
+    if (!lines.present[static_cast<std::size_t>(r)]) continue;
+    const unsigned char* data = lines.packed.data() + lines.data_bytes * static_cast<std::size_t>(r);
+    auto* row = counts.ptr<std::uint16_t>(r);
+    auto unpack = [&](int begin, int end) {  // columns [begin, end), clipped to the image
+      begin = std::clamp(begin, 0, l.Columns());
+      end = std::clamp(end, begin, l.Columns());
+      const int group = begin / 4 * 4;  // the first pixel of begin's five bytes
+      if (end <= begin) return;
+      if (group == begin) {
+        UnpackBits(data + group / 4 * 5, lines.data_bytes - group / 4 * 5, 10, row + begin,
+                   static_cast<std::size_t>(end - begin));
+        return;
+      }
+      // Into scratch from the group's start; only [begin, end) to the image.
+      scratch.resize(static_cast<std::size_t>(end - group));
+      UnpackBits(data + group / 4 * 5, lines.data_bytes - group / 4 * 5, 10, scratch.data(), scratch.size());
+      std::copy(scratch.begin() + (begin - group), scratch.end(), row + begin);
+    };
+    if (!wanted) {
+      unpack(0, l.Columns());
+      continue;
+    }
+    const LineSpans& line = (*wanted)[static_cast<std::size_t>(r)];
+    for (int s = 0; s < line.count; ++s) {
+      const auto& [begin, end] = line.spans[static_cast<std::size_t>(s)];
+      unpack(begin, end);
+    }
+  }
   return counts;
+}
+
+// The image from the line records: every pixel, or with options.wanted only
+// the wanted ones (noted in `out`).
+cv::Mat UnpackImage(const ChannelLines& lines, const Layout& l, const ReadOptions& options, const ImageMetadata& m,
+                    ImageInput* out) {
+  std::optional<std::vector<LineSpans>> wanted;
+  if (options.wanted) wanted = options.wanted(m);
+  if (!wanted || wanted->size() != static_cast<std::size_t>(l.Lines())) return UnpackChannel(lines, l, nullptr);
+  long long pixels = 0;
+  for (const LineSpans& line : *wanted)
+    for (int s = 0; s < line.count; ++s) {
+      const auto& [begin, end] = line.spans[static_cast<std::size_t>(s)];
+      pixels += std::max(0, end - begin);
+    }
+  out->wanted_only = true;
+  out->notes.push_back("unpacked only the wanted pixels: " + std::to_string(pixels) + " of " +
+                       std::to_string(static_cast<long long>(l.Lines()) * l.Columns()) + ", every other one 0");
+  return UnpackChannel(lines, l, &*wanted);
 }
 
 }  // namespace
@@ -218,7 +288,8 @@ bool LooksLikeSeviriNative(const unsigned char* head, std::size_t n) {
 
 namespace {
 
-ImageInput Read(NativeBytes& in, const std::string& channel) {
+ImageInput Read(NativeBytes& in, const ReadOptions& options) {
+  const std::string& channel = options.channel;
   const std::string source = in.source();
   const auto first = in.Read(0, sizeof kArchiveStart - 1, "the first bytes");
   const bool archive = LooksLikeSeviriNative(first.data(), first.size());
@@ -241,8 +312,8 @@ ImageInput Read(NativeBytes& in, const std::string& channel) {
   out.format = "SEVIRI native";
   out.files = {source};
   out.channel = kChannels[static_cast<std::size_t>(index)];
-  double mid_unix_s = 0.0;
-  out.image = ReadChannel(in, l, index, &mid_unix_s);
+  const ChannelLines lines = ReadChannelLines(in, l, index);
+  const double mid_unix_s = lines.mid_unix_s;
   ImageMetadata m;
   m.source = source;
   m.width_px = l.Columns();
@@ -282,20 +353,23 @@ ImageInput Read(NativeBytes& in, const std::string& channel) {
                       kChannels[static_cast<std::size_t>(index)] + " of " + l.bands);
   ApplySeviriLevel15Header(p, &m, &out);
   out.metadata = m;
+  out.image = UnpackImage(lines, l, options, m, &out);
   return out;
 }
 
 }  // namespace
 
-ImageInput ReadSeviriNative(const std::filesystem::path& path, const std::string& channel) {
+ImageInput ReadSeviriNative(const std::filesystem::path& path, const ReadOptions& options) {
   NativeBytes in(path);
-  return Read(in, channel);
+  return Read(in, options);
 }
 
 ImageInput ReadSeviriNativeMemory(const std::vector<unsigned char>& bytes, const std::string& source,
                                   const std::string& channel) {
   NativeBytes in(bytes, source);
-  return Read(in, channel);
+  ReadOptions options;
+  options.channel = channel;
+  return Read(in, options);
 }
 
 }  // namespace limbus::internal

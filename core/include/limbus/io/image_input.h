@@ -61,8 +61,9 @@ struct ReadOptions {
   // Optional: the pixels wanted, per image line, from the file's own
   // metadata (for the disk pipeline, its limb band: PipelineWantedPixels), or
   // nullopt for all. A reader that can skip the rest reads these and leaves
-  // every other pixel 0 (ImageInput::wanted_only); so far the GOES-R netCDF
-  // reader, by rectangles of whole chunks. The others read everything.
+  // every other pixel 0 (ImageInput::wanted_only): the GOES-R netCDF reader
+  // by rectangles of whole chunks, the SEVIRI native reader by unpacking
+  // only those spans of each line. The others read everything.
   std::function<std::optional<std::vector<LineSpans>>(const ImageMetadata&)> wanted;
 };
 
