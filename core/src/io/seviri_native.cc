@@ -139,20 +139,24 @@ class NativeBytes {
   const std::string& source() const { return source_; }
   std::vector<unsigned char> Read(std::size_t offset, std::size_t n, const std::string& what) {
     std::vector<unsigned char> b(n);
+    ReadInto(offset, n, b.data(), what);
+    return b;
+  }
+  // The same into `out` (n bytes).
+  void ReadInto(std::size_t offset, std::size_t n, unsigned char* out, const std::string& what) {
     std::size_t got = 0;
     if (memory_) {
       got = offset < memory_->size() ? std::min(n, memory_->size() - offset) : 0;
-      std::copy_n(memory_->begin() + static_cast<std::ptrdiff_t>(std::min(offset, memory_->size())), got, b.begin());
+      std::copy_n(memory_->begin() + static_cast<std::ptrdiff_t>(std::min(offset, memory_->size())), got, out);
     } else {
       file_.clear();
       file_.seekg(static_cast<std::streamoff>(offset));
-      file_.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
+      file_.read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(n));
       got = static_cast<std::size_t>(std::max<std::streamsize>(0, file_.gcount()));
     }
     if (got != n)
       throw InputError(source_ + ": truncated: " + what + " needs bytes " + std::to_string(offset) + " to " +
                        std::to_string(offset + n) + " (the file ends before)");
-    return b;
   }
 
  private:
@@ -174,39 +178,52 @@ int ChannelIndex(const std::string& channel, const Layout& l, const std::string&
   return index;
 }
 
-// One channel's line records, each checked, their packed counts kept for
-// UnpackChannel (the wanted pixels are known only once the header's
-// navigation and the line times are).
+// One channel's line records, each checked, kept for UnpackChannel (the
+// wanted pixels are known only once the header's navigation and the line
+// times are).
 struct ChannelLines {
-  std::size_t data_bytes = 0;  // packed counts per line
-  std::vector<unsigned char> packed;
-  std::vector<char> present;  // a blank record: a missing line, its counts 0
-  double mid_unix_s = 0.0;    // mid-scan of the line times; 0 with none
+  std::size_t line_bytes = 0;          // one record: its header, then the packed counts
+  std::vector<unsigned char> records;  // the channel's records, line after line
+  std::vector<char> present;           // a blank record: a missing line, its counts 0
+  double mid_unix_s = 0.0;             // mid-scan of the line times; 0 with none
+  const unsigned char* Counts(int r) const {
+    return records.data() + line_bytes * static_cast<std::size_t>(r) + kLineHeaderBytes;
+  }
+  std::size_t CountBytes() const { return line_bytes - kLineHeaderBytes; }
 };
 
 ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
   const std::string& source = in.source();
   std::size_t slot = 0;  // the channel's record among the selected VIS/IR ones
   for (int k = 0; k < index; ++k) slot += l.bands[static_cast<std::size_t>(k)] == 'X' ? 1 : 0;
-  const std::size_t line_bytes = l.LineBytes(l.stored_columns);
   ChannelLines out;
-  out.data_bytes = line_bytes - kLineHeaderBytes;
-  out.packed.resize(out.data_bytes * static_cast<std::size_t>(l.Lines()));
-  out.present.assign(static_cast<std::size_t>(l.Lines()), 0);
+  out.line_bytes = l.LineBytes(l.stored_columns);
+  const auto lines = static_cast<std::size_t>(l.Lines());
+  auto at = [&](int r) {
+    return l.header_bytes + static_cast<std::size_t>(r) * l.RecordBytes() + slot * out.line_bytes;
+  };
+  out.records.resize(out.line_bytes * lines);
+  if (l.RecordBytes() == out.line_bytes) {  // this channel alone: its records follow each other, one read
+    in.ReadInto(at(0), out.records.size(), out.records.data(),
+                "lines " + std::to_string(l.south) + "-" + std::to_string(l.north));
+  } else {
+    for (int r = 0; r < l.Lines(); ++r)
+      in.ReadInto(at(r), out.line_bytes, out.records.data() + out.line_bytes * static_cast<std::size_t>(r),
+                  "line " + std::to_string(l.south + r));
+  }
+  out.present.assign(lines, 0);
   double first = 0.0, last = 0.0;
   for (int r = 0; r < l.Lines(); ++r) {
-    const std::size_t at = l.header_bytes + static_cast<std::size_t>(r) * l.RecordBytes() + slot * line_bytes;
-    const auto b = in.Read(at, line_bytes, "line " + std::to_string(l.south + r));
-    ByteCursor c(b, kPacketBytes, b.size(), source, "line record");
+    const std::size_t begin = out.line_bytes * static_cast<std::size_t>(r);
+    ByteCursor c(out.records, begin + kPacketBytes, begin + out.line_bytes, source, "line record");
     c.Skip(1 + 2 + 10);
     const auto line = static_cast<long long>(c.Unsigned(4));
     const auto channel = static_cast<int>(c.Unsigned(1));
     const double acquired = CdsUnixSeconds(c);
-    const bool blank =
-        std::all_of(b.begin() + kPacketBytes, b.begin() + kLineHeaderBytes, [](auto v) { return v == 0; });
-    if (blank) continue;
+    const auto header = out.records.begin() + static_cast<std::ptrdiff_t>(begin);
+    if (std::all_of(header + kPacketBytes, header + kLineHeaderBytes, [](auto v) { return v == 0; })) continue;
     if (channel != index + 1 || line != l.south + r)
-      throw InputError(source + ": the record at byte " + std::to_string(at) + " holds channel " +
+      throw InputError(source + ": the record at byte " + std::to_string(at(r)) + " holds channel " +
                        std::to_string(channel) + ", line " + std::to_string(line) + " where the header's layout puts " +
                        kChannels[static_cast<std::size_t>(index)] + " (" + std::to_string(index + 1) + "), line " +
                        std::to_string(l.south + r) + ": not the native format limbus reads, or a damaged file");
@@ -215,8 +232,6 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
       last = std::max(last, acquired);
     }
     out.present[static_cast<std::size_t>(r)] = 1;
-    std::copy(b.begin() + kLineHeaderBytes, b.end(),
-              out.packed.begin() + static_cast<std::ptrdiff_t>(out.data_bytes) * r);
   }
   out.mid_unix_s = 0.5 * (first + last);
   return out;
@@ -224,14 +239,14 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
 
 // The counts, every pixel or only the wanted spans of each line (the rest 0):
 // four 10-bit pixels in each five bytes, so a span is unpacked from the group
-// of four its first pixel is in (and only its own pixels kept). On a full disk the limb band's spans are a
-// tenth of the pixels, and unpacking them all was most of the read.
+// of four its first pixel is in (and only its own pixels kept). On a full
+// disk the limb band's spans are about a tenth of the pixels.
 cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vector<LineSpans>* wanted) {
   cv::Mat counts(l.Lines(), l.Columns(), CV_16UC1, cv::Scalar(0));
   std::vector<std::uint16_t> scratch;
   for (int r = 0; r < l.Lines(); ++r) {
     if (!lines.present[static_cast<std::size_t>(r)]) continue;
-    const unsigned char* data = lines.packed.data() + lines.data_bytes * static_cast<std::size_t>(r);
+    const unsigned char* data = lines.Counts(r);
     auto* row = counts.ptr<std::uint16_t>(r);
     auto unpack = [&](int begin, int end) {  // columns [begin, end), clipped to the image
       begin = std::clamp(begin, 0, l.Columns());
@@ -239,13 +254,13 @@ cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vec
       const int group = begin / 4 * 4;  // the first pixel of begin's five bytes
       if (end <= begin) return;
       if (group == begin) {
-        UnpackBits(data + group / 4 * 5, lines.data_bytes - group / 4 * 5, 10, row + begin,
+        UnpackBits(data + group / 4 * 5, lines.CountBytes() - group / 4 * 5, 10, row + begin,
                    static_cast<std::size_t>(end - begin));
         return;
       }
       // Into scratch from the group's start; only [begin, end) to the image.
       scratch.resize(static_cast<std::size_t>(end - group));
-      UnpackBits(data + group / 4 * 5, lines.data_bytes - group / 4 * 5, 10, scratch.data(), scratch.size());
+      UnpackBits(data + group / 4 * 5, lines.CountBytes() - group / 4 * 5, 10, scratch.data(), scratch.size());
       std::copy(scratch.begin() + (begin - group), scratch.end(), row + begin);
     };
     if (!wanted) {
