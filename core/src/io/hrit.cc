@@ -271,6 +271,12 @@ HritFile ReadHritFile(const std::filesystem::path& path) {
 }
 
 cv::Mat UnpackHritPixels(const HritFile& file) {
+  cv::Mat counts(std::max(0, file.header.lines), std::max(0, file.header.columns), CV_16UC1);
+  UnpackHritPixelsInto(file, &counts);
+  return counts;
+}
+
+void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts) {
   const HritHeader& h = file.header;
   if (!h.has_structure || h.columns <= 0 || h.lines <= 0)
     throw InputError(h.source + ": no image structure (header record 1): not an image segment");
@@ -291,9 +297,11 @@ cv::Mat UnpackHritPixels(const HritFile& file) {
                      " pixels of " + std::to_string(h.bits_per_pixel) + " bits need " + std::to_string(bits / 8) +
                      " bytes of data, the file holds " + std::to_string(available / 8) + " and its header announces " +
                      std::to_string(h.data_length_bits / 8));
-  cv::Mat counts(h.lines, h.columns, CV_16UC1);
+  if (counts->rows != h.lines || counts->cols != h.columns || counts->type() != CV_16UC1 || !counts->isContinuous())
+    throw std::logic_error(h.source + ": UnpackHritPixelsInto needs a continuous " + std::to_string(h.columns) + " x " +
+                           std::to_string(h.lines) + " CV_16UC1 image");
   const unsigned char* data = file.bytes.data() + h.header_length;
-  auto* out = counts.ptr<std::uint16_t>();
+  auto* out = counts->ptr<std::uint16_t>();
   if (h.bits_per_pixel == 16) {
     for (std::uint64_t i = 0; i < pixels; ++i)
       out[i] = static_cast<std::uint16_t>((data[2 * i] << 8) | data[2 * i + 1]);
@@ -302,7 +310,6 @@ cv::Mat UnpackHritPixels(const HritFile& file) {
   } else {  // a big-endian bit stream, most significant bit first (10-bit SEVIRI)
     internal::UnpackBits(data, available / 8, h.bits_per_pixel, out, pixels);
   }
-  return counts;
 }
 
 bool JmaDataFunction::ValueFallsWithCount() const {

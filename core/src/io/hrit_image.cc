@@ -107,27 +107,25 @@ std::optional<std::filesystem::path> ProloguePath(const std::filesystem::path& s
 }
 
 // Counts to a disk-brighter-than-space image: JMA infrared counts are turned round.
-cv::Mat Brightness(const cv::Mat& counts, const HritHeader& h, ImageInput* out) {
-  if (h.agency != HritAgency::kJma || h.data_function.empty()) return counts;
+void ApplyBrightness(const HritHeader& h, cv::Mat* counts, ImageInput* out) {
+  if (h.agency != HritAgency::kJma || h.data_function.empty()) return;
   const JmaDataFunction f = ParseJmaDataFunction(h);
   const bool falls = f.ValueFallsWithCount();
-  cv::Mat image(counts.size(), CV_16UC1);
   const auto max_valid = static_cast<std::uint16_t>(f.max_valid_count);
   long long invalid = 0;
-  for (int r = 0; r < counts.rows; ++r) {
-    const auto* in = counts.ptr<std::uint16_t>(r);
-    auto* o = image.ptr<std::uint16_t>(r);
-    for (int c = 0; c < counts.cols; ++c) {
-      const bool valid = in[c] <= max_valid;
+  for (int r = 0; r < counts->rows; ++r) {
+    auto* o = counts->ptr<std::uint16_t>(r);
+    for (int c = 0; c < counts->cols; ++c) {
+      const std::uint16_t in = o[c];
+      const bool valid = in <= max_valid;
       invalid += valid ? 0 : 1;
-      o[c] = !valid ? 0 : falls ? static_cast<std::uint16_t>(max_valid - in[c]) : in[c];
+      o[c] = !valid ? 0 : falls ? static_cast<std::uint16_t>(max_valid - in) : in;
     }
   }
   if (invalid > 0)
     out->notes.push_back(h.source + ": " + std::to_string(invalid) +
                          " pixels above the data function's last valid count " + std::to_string(f.max_valid_count) +
                          " (error or outside the scan) set to 0");
-  return image;
 }
 
 void AddJmaNotes(const std::vector<Segment>& segments, ImageInput* out) {
@@ -323,8 +321,9 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   out.image = cv::Mat(height, top.columns, CV_16UC1);
   int row = 0;
   for (const Segment& s : segments) {
-    Brightness(UnpackHritPixels(s.file), s.file.header, &out)
-        .copyTo(out.image.rowRange(row, row + s.file.header.lines));
+    cv::Mat rows = out.image.rowRange(row, row + s.file.header.lines);
+    UnpackHritPixelsInto(s.file, &rows);
+    ApplyBrightness(s.file.header, &rows, &out);
     row += s.file.header.lines;
     out.files.push_back(s.file.header.source);
   }

@@ -97,6 +97,9 @@ HritFile ReadHritFile(const std::filesystem::path& path);
 // The counts as stored (CV_16UC1, lines x columns), 8-, 10-, 12- or 16-bit;
 // InputError for a compressed data field (EUMETSAT's wavelet segments) or a short one.
 cv::Mat UnpackHritPixels(const HritFile& file);
+// The same into `counts`: lines x columns, CV_16UC1, continuous (a row range
+// of a wider image is), so that segments go straight into the image.
+void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts);
 
 // JMA's type 3 table (count -> value), its name and unit.
 struct JmaDataFunction {
