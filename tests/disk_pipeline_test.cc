@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "band_read_checks.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 #include "limbus/simulation/disk_simulator.h"
@@ -105,12 +106,7 @@ TEST(DiskPipeline, PixelsOutsideTheWantedOnesAreNeverRead) {
     EXPECT_LT(pixels, sim.image.total() / 2) << ToString(band);
     const DiskReport full = RunDiskPipeline(sim.image, sim.metadata);
     const DiskReport part = RunDiskPipeline(band_only, sim.metadata);
-    EXPECT_EQ(part.segmentation.region, "limb band");
-    EXPECT_EQ(part.counts, full.counts);
-    for (std::size_t k = 0; k < 6; ++k) {
-      EXPECT_EQ(part.estimate.value[k], full.estimate.value[k]) << kCorrectionNames[k];
-      EXPECT_EQ(part.estimate.sigma[k], full.estimate.sigma[k]) << kCorrectionNames[k];
-    }
+    test::ExpectSameAsWholeImage(full, part);
   }
 }
 

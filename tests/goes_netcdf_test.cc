@@ -13,6 +13,7 @@
 
 #include "abi_disk_file.h"
 #include "abi_test_file.h"
+#include "band_read_checks.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
@@ -131,13 +132,8 @@ TEST(GoesNetcdf, TheLimbBandsChunksAloneGiveTheSameCorrections) {
   const long long read = cv::countNonZero(part.image);
   EXPECT_LT(read, static_cast<long long>(part.image.total()) / 2);
   const DiskReport a = RunDiskPipeline(whole.image, *whole.metadata), b = RunDiskPipeline(part.image, *part.metadata);
-  EXPECT_EQ(b.segmentation.region, "limb band");
-  EXPECT_EQ(b.counts, a.counts);
+  test::ExpectSameAsWholeImage(a, b);
   EXPECT_GT(b.counts.at(PointFlag::kKept), 1000);
-  for (std::size_t k = 0; k < 6; ++k) {
-    EXPECT_EQ(b.estimate.value[k], a.estimate.value[k]) << kCorrectionNames[k];
-    EXPECT_EQ(b.estimate.sigma[k], a.estimate.sigma[k]) << kCorrectionNames[k];
-  }
   std::printf("[ band read ] %lld of %zu pixels non-zero; %lld points kept\n", read, part.image.total(),
               b.counts.at(PointFlag::kKept));
 }

@@ -20,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include "band_read_checks.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
@@ -140,13 +141,8 @@ TEST(SeviriNative, TheLimbBandAloneGivesTheSameCorrections) {
   ASSERT_TRUE(part.wanted_only);
   EXPECT_LT(cv::countNonZero(part.image), static_cast<int>(part.image.total() / 2));
   const DiskReport a = RunDiskPipeline(whole.image, *whole.metadata), b = RunDiskPipeline(part.image, *part.metadata);
-  EXPECT_EQ(b.segmentation.region, "limb band");
-  EXPECT_EQ(b.counts, a.counts);
+  test::ExpectSameAsWholeImage(a, b);
   EXPECT_GT(b.counts.at(PointFlag::kKept), 1000);
-  for (std::size_t k = 0; k < 6; ++k) {
-    EXPECT_EQ(b.estimate.value[k], a.estimate.value[k]) << kCorrectionNames[k];
-    EXPECT_EQ(b.estimate.sigma[k], a.estimate.sigma[k]) << kCorrectionNames[k];
-  }
 }
 
 void ExpectError(const std::filesystem::path& path, const ReadOptions& o, const std::string& needle) {

@@ -77,6 +77,14 @@ void BM_Read(benchmark::State& state, const std::vector<fs::path>& files, const 
   for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput(files).image.data);
   state.SetLabel(label);
 }
+// Only the pixels of the limb band the disk pipeline reads (ReadOptions::wanted, PipelineWantedPixels).
+void BM_ReadLimbBand(benchmark::State& state, const fs::path& file, const char* label) {
+  cv::setNumThreads(1);
+  limbus::ReadOptions band;
+  band.wanted = [](const limbus::ImageMetadata& m) { return limbus::PipelineWantedPixels(m, {}); };
+  for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput({file}, band).image.data);
+  state.SetLabel(label);
+}
 void BM_Imread(benchmark::State& state, const std::vector<fs::path>& files, const std::string& name) {
   cv::setNumThreads(1);
   const fs::path png = AsPng(files, name);
@@ -92,13 +100,8 @@ BENCHMARK_CAPTURE(BM_Read, HimawariBzip2Segment, kHimawari, "JMA HRIT bzip2, 275
 BENCHMARK_CAPTURE(BM_Imread, HimawariPng, kHimawari, "himawari")->Unit(benchmark::kMillisecond);
 void BM_ReadAbi(benchmark::State& state) { BM_Read(state, {AbiFile()}, "GOES-R ABI netCDF-4, 5424 x 5424"); }
 BENCHMARK(BM_ReadAbi)->Unit(benchmark::kMillisecond);
-// Only the chunks of the limb band the disk pipeline reads (ReadOptions::wanted, PipelineWantedPixels).
 void BM_ReadAbiLimbBand(benchmark::State& state) {
-  cv::setNumThreads(1);
-  limbus::ReadOptions band;
-  band.wanted = [](const limbus::ImageMetadata& m) { return limbus::PipelineWantedPixels(m, {}); };
-  for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput({AbiFile()}, band).image.data);
-  state.SetLabel("the same, only the chunks of the limb band");
+  BM_ReadLimbBand(state, AbiFile(), "the same, only the chunks of the limb band");
 }
 BENCHMARK(BM_ReadAbiLimbBand)->Unit(benchmark::kMillisecond);
 void BM_ImreadAbi(benchmark::State& state) { BM_Imread(state, {AbiFile()}, "abi"); }
@@ -108,11 +111,7 @@ void BM_ReadNativeFullDisk(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadNativeFullDisk)->Unit(benchmark::kMillisecond);
 void BM_ReadNativeLimbBand(benchmark::State& state) {
-  cv::setNumThreads(1);
-  limbus::ReadOptions band;
-  band.wanted = [](const limbus::ImageMetadata& m) { return limbus::PipelineWantedPixels(m, {}); };
-  for (auto _ : state) benchmark::DoNotOptimize(limbus::ReadImageInput({NativeFullDisk()}, band).image.data);
-  state.SetLabel("the same, only the limb band's pixels unpacked");
+  BM_ReadLimbBand(state, NativeFullDisk(), "the same, only the limb band's pixels unpacked");
 }
 BENCHMARK(BM_ReadNativeLimbBand)->Unit(benchmark::kMillisecond);
 void BM_ImreadNative(benchmark::State& state) { BM_Imread(state, {NativeFullDisk()}, "native"); }
