@@ -622,7 +622,15 @@ TEST(Cli, ABatchKilledPartWayResumesToTheSameSummary) {
   const std::string whole = FileText(dir / "whole" / "summary.csv");
   ASSERT_FALSE(whole.empty());
   const std::string out = (dir / "killed").string();
-  RunLimbus("batch " + manifest + " --out " + out + " --threads 1", false, "", "timeout -s KILL 0.6");
+  // SIGKILL once the first report is there (polled every 50 ms, for 30 s at
+  // most): part way whatever the machine's speed. A fixed 0.6 s killed the
+  // ASan build under load before it had made the output folder.
+  const std::string kill_after_first =
+      std::string("sh -c '") + LIMBUS_EXE + " batch " + manifest + " --out " + out +
+      " --threads 1 >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do ls " + out +
+      "/*.report.json >/dev/null 2>&1 && break; sleep 0.05; done; kill -KILL $pid; wait $pid'";
+  ASSERT_NE(std::system(kill_after_first.c_str()), -1);
+  ASSERT_TRUE(std::filesystem::exists(out)) << "the killed batch made no output folder in 30 s";
   int reports = 0;
   for (const auto& e : std::filesystem::directory_iterator(out)) {
     const std::string name = e.path().filename().string();

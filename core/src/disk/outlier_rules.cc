@@ -80,7 +80,7 @@ void GatherNeighbours(const std::vector<double>& x, const std::vector<double>& y
   std::size_t m = 0;
   for (std::size_t k = lo; k < hi; ++k) {
     const double dx = x[k] - c.x(), dy = y[k] - c.y();
-    if (dx * dx + dy * dy >= r_o2) continue;
+    if (!(dx * dx + dy * dy < r_o2)) continue;  // not within r_o, or NaN
     t[m] = t_x * dx + t_y * dy;
     n[m] = n_x * dx + n_y * dy;
     ++m;

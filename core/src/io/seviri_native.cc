@@ -268,7 +268,7 @@ cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vec
       continue;
     }
     const LineSpans& line = (*wanted)[static_cast<std::size_t>(r)];
-    for (int s = 0; s < line.count; ++s) {
+    for (int s = 0; s < std::min(line.count, 2); ++s) {  // a LineSpans holds two at most
       const auto& [begin, end] = line.spans[static_cast<std::size_t>(s)];
       unpack(begin, end);
     }
@@ -285,7 +285,7 @@ cv::Mat UnpackImage(const ChannelLines& lines, const Layout& l, const ReadOption
   if (!wanted || wanted->size() != static_cast<std::size_t>(l.Lines())) return UnpackChannel(lines, l, nullptr);
   long long pixels = 0;
   for (const LineSpans& line : *wanted)
-    for (int s = 0; s < line.count; ++s) {
+    for (int s = 0; s < std::min(line.count, 2); ++s) {  // a LineSpans holds two at most
       const auto& [begin, end] = line.spans[static_cast<std::size_t>(s)];
       pixels += std::max(0, end - begin);
     }
