@@ -123,7 +123,7 @@ class LimbCost final : public ceres::CostFunction {
 // EffectivePointCount). The order is kept from call to call and only mended
 // where it changed: between the estimate's passes the centre moves by pixels
 // and the order hardly at all, and sorting 8000 (angle, residual) pairs anew
-// each time took a third of the estimate's instructions outside Ceres. The
+// each time took a third of the estimate's instructions (10 of 31 M). The
 // result is std::sort's: the same pairs in the same order.
 class ResidualsAlongLimb {
  public:
