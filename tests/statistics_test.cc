@@ -47,8 +47,13 @@ TEST(Statistics, RankValueReturnsOnNans) {
   // partitions (the result is then std::nth_element's, unspecified as it is).
   std::vector<double> sample(100, std::nan(""));
   for (std::size_t i = 0; i < sample.size(); i += 3) sample[i] = static_cast<double>(i);
-  (void)RankValue(sample.data(), sample.size(), 50);
-  SUCCEED();
+  const std::vector<double> given = sample;
+  const double v = RankValue(sample.data(), sample.size(), 50);
+  // Whatever it returns is one of the values (a NaN, or one of the numbers).
+  const bool member = std::isnan(v) || std::find(given.begin(), given.end(), v) != given.end();
+  EXPECT_TRUE(member) << v;
+  EXPECT_EQ(std::count_if(sample.begin(), sample.end(), [](double x) { return std::isnan(x); }),
+            std::count_if(given.begin(), given.end(), [](double x) { return std::isnan(x); }));
 }
 
 TEST(Statistics, RobustCentreAndScaleOfAKnownSample) {
