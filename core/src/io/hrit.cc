@@ -270,13 +270,11 @@ HritFile ReadHritFile(const std::filesystem::path& path) {
   return ParseHrit(std::move(bytes), source);
 }
 
-cv::Mat UnpackHritPixels(const HritFile& file) {
-  cv::Mat counts(std::max(0, file.header.lines), std::max(0, file.header.columns), CV_16UC1);
-  UnpackHritPixelsInto(file, &counts);
-  return counts;
-}
+namespace {
 
-void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts) {
+// InputError for a segment whose pixels cannot be unpacked: no image
+// structure, compressed, an unread bit depth, or data shorter than announced.
+void CheckUnpackable(const HritFile& file) {
   const HritHeader& h = file.header;
   if (!h.has_structure || h.columns <= 0 || h.lines <= 0)
     throw InputError(h.source + ": no image structure (header record 1): not an image segment");
@@ -297,6 +295,22 @@ void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts) {
                      " pixels of " + std::to_string(h.bits_per_pixel) + " bits need " + std::to_string(bits / 8) +
                      " bytes of data, the file holds " + std::to_string(available / 8) + " and its header announces " +
                      std::to_string(h.data_length_bits / 8));
+}
+
+}  // namespace
+
+cv::Mat UnpackHritPixels(const HritFile& file) {
+  CheckUnpackable(file);  // before the allocation a header's size asks for
+  cv::Mat counts(file.header.lines, file.header.columns, CV_16UC1);
+  UnpackHritPixelsInto(file, &counts);
+  return counts;
+}
+
+void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts) {
+  CheckUnpackable(file);
+  const HritHeader& h = file.header;
+  const std::uint64_t pixels = static_cast<std::uint64_t>(h.columns) * static_cast<std::uint64_t>(h.lines);
+  const std::uint64_t available = (file.bytes.size() - h.header_length) * 8ull;
   if (counts->rows != h.lines || counts->cols != h.columns || counts->type() != CV_16UC1 || !counts->isContinuous())
     throw std::logic_error(h.source + ": UnpackHritPixelsInto needs a continuous " + std::to_string(h.columns) + " x " +
                            std::to_string(h.lines) + " CV_16UC1 image");
