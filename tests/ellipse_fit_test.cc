@@ -45,6 +45,30 @@ TEST(EllipseFit, EveryMethodRecoversAKnownEllipseWithoutNoise) {
   }
 }
 
+// Halir-Flusser's eigenvector comes from the reduced matrix's characteristic
+// cubic: on an exact ellipse its smallest eigenvalue is 0 beside two of the
+// scatter's size, and on a short arc the three come close. Exact points on
+// arcs down to 20 deg, any tilt and an almost circular ellipse still give the
+// ellipse back (an error of the cubic's roots would show as a conic off the
+// points).
+TEST(EllipseFit, HalirFlusserIsExactOnShortArcsAndAnyTilt) {
+  for (double tilt_deg : {-60.0, 0.0, 0.01, 35.0, 89.0}) {
+    for (double arc_deg : {360.0, 90.0, 20.0}) {
+      for (double ratio : {1.0034, 1.5}) {
+        const Ellipse truth{kTruth.centre, kTruth.semi_major, kTruth.semi_major / ratio, RadFromDeg(tilt_deg)};
+        const auto pts = Arc(truth, 0.3, 0.3 + RadFromDeg(arc_deg), 400);
+        const EllipseFit f = FitEllipse(pts, FitMethod::kHalirFlusser);
+        const std::string where = "tilt " + std::to_string(tilt_deg) + " deg, arc " + std::to_string(arc_deg) +
+                                  " deg, ratio " + std::to_string(ratio);
+        ASSERT_TRUE(f.ok) << where << ": " << f.message;
+        // The points lie on the fitted ellipse: 1 mm on 6400 km (1.6e-10), far
+        // below any limb point's noise and far above double rounding (1e-16).
+        EXPECT_LT(f.rms_residual, 1e-3) << where;
+      }
+    }
+  }
+}
+
 TEST(EllipseFit, NoisyFitsAreUnbiasedAndNearTheCramerRaoBound) {
   // 3.5 km of noise along the normal (a SEVIRI pixel at the limb), 3000 points.
   const double sigma = 3500.0;

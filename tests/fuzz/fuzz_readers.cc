@@ -1,6 +1,7 @@
 // libFuzzer harnesses for every reader of untrusted bytes (issue 14). One
-// source, one binary per reader, chosen by LIMBUS_FUZZ_TARGET at compile
-// time. A reader may refuse its input only with the errors limbus documents
+// source, compiled once, one binary per reader: each binary's own one-line
+// source names its reader (limbus_fuzz::kTarget, tests/fuzz/CMakeLists.txt).
+// A reader may refuse its input only with the errors limbus documents
 // (InputError and its kinds for bad input, DiskPipelineError for an image
 // the method cannot handle); anything else -- a crash, a sanitizer report,
 // another exception, a leak, a slow input -- is a finding.
@@ -27,6 +28,10 @@
 #include "limbus/io/metadata.h"
 #include "limbus/io/target_observations.h"
 #include "limbus/simulation/disk_simulator.h"
+
+namespace limbus_fuzz {
+extern const char* const kTarget;  // the reader this binary fuzzes, from its own source
+}  // namespace limbus_fuzz
 
 namespace {
 
@@ -221,7 +226,7 @@ void FuzzSeviriNative(const std::uint8_t* data, size_t size) {
 
 void Fuzz(const std::uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const std::string target = LIMBUS_FUZZ_TARGET;
+  const std::string target = limbus_fuzz::kTarget;
   if (target == "metadata") {
     limbus::ParseImageMetadata(text, "fuzz.meta.json");
   } else if (target == "scenario") {

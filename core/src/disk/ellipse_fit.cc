@@ -1,12 +1,12 @@
 #include "limbus/disk/ellipse_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <sstream>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <ceres/ceres.h>
@@ -83,7 +83,9 @@ std::optional<Matrix5d> GeometricCovariance(const Ellipse& e, const std::vector<
   return out;
 }
 
-EllipseFit Finish(EllipseFit fit, const Conic& conic, const std::vector<Eigen::Vector2d>& pts) {
+// `with_covariance` false: a start for the geometric fit, which needs only the ellipse.
+EllipseFit Finish(EllipseFit fit, const Conic& conic, const std::vector<Eigen::Vector2d>& pts,
+                  bool with_covariance = true) {
   const auto e = EllipseFromConic(conic);
   if (!e) {
     fit.ok = false;
@@ -92,6 +94,7 @@ EllipseFit Finish(EllipseFit fit, const Conic& conic, const std::vector<Eigen::V
   }
   fit.ok = true;
   fit.ellipse = *e;
+  if (!with_covariance) return fit;
   fit.rms_residual = RmsResidual(*e, pts);
   fit.covariance = GeometricCovariance(*e, pts, {0, 1, 2, 3, 4}, 0.0, fit.rms_residual);
   return fit;
@@ -203,7 +206,43 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
   return fit;
 }
 
-EllipseFit FitHalirFlusser(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n) {
+// The eigenvalues of C1^-1 M, Halir and Flusser's reduced scatter matrix
+// (M positive semi-definite, C1 symmetric: all three are real), from the
+// characteristic cubic by the trigonometric method. A pair that rounding
+// would make complex is taken as the double root it is near. (Eigen's
+// general EigenSolver did this and more, and took a third of this file's
+// compile time, 30 s of GCC's.)
+std::array<double, 3> ReducedEigenvalues(const Eigen::Matrix3d& m) {
+  const double trace = m.trace();
+  const double minors = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0) +
+                        m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
+  // lambda = t + s turns lambda^3 - trace lambda^2 + minors lambda - det into t^3 + p t + q.
+  const double s = trace / 3.0, p = minors - 3.0 * s * s, q = -2.0 * s * s * s + minors * s - m.determinant();
+  if (!(p < 0.0)) {  // one real root (p > 0 only by rounding) or a triple one
+    const double root = std::cbrt(-0.5 * q + std::sqrt(std::max(0.0, 0.25 * q * q + p * p * p / 27.0))) +
+                        std::cbrt(-0.5 * q - std::sqrt(std::max(0.0, 0.25 * q * q + p * p * p / 27.0)));
+    return {root + s, root + s, root + s};
+  }
+  const double r = 2.0 * std::sqrt(-p / 3.0);
+  const double angle = std::acos(std::clamp(3.0 * q / (p * r), -1.0, 1.0)) / 3.0;
+  std::array<double, 3> out{};
+  for (int k = 0; k < 3; ++k) out[static_cast<size_t>(k)] = s + r * std::cos(angle - 2.0 * kPi * k / 3.0);
+  return out;
+}
+
+// The eigenvector of `m` for eigenvalue `lambda`: orthogonal to every row of
+// m - lambda I, the largest of their three cross products.
+Eigen::Vector3d EigenvectorFor(const Eigen::Matrix3d& m, double lambda) {
+  const Eigen::Matrix3d a = m - lambda * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d r0 = a.row(0), r1 = a.row(1), r2 = a.row(2);
+  const Eigen::Vector3d c[3] = {r0.cross(r1), r0.cross(r2), r1.cross(r2)};
+  int best = 0;
+  for (int k = 1; k < 3; ++k)
+    if (c[k].squaredNorm() > c[best].squaredNorm()) best = k;
+  return c[best];
+}
+
+EllipseFit FitHalirFlusser(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, bool with_covariance) {
   EllipseFit fit;
   fit.method = FitMethod::kHalirFlusser;
   Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero(), s2 = Eigen::Matrix3d::Zero(), s3 = Eigen::Matrix3d::Zero();
@@ -219,21 +258,25 @@ EllipseFit FitHalirFlusser(const std::vector<Eigen::Vector2d>& pts, const Normal
   reduced.row(0) = m.row(2) / 2.0;
   reduced.row(1) = -m.row(1);
   reduced.row(2) = m.row(0) / 2.0;
-  const Eigen::EigenSolver<Eigen::Matrix3d> eig(reduced);
-  int chosen = -1;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d v = eig.eigenvectors().col(i).real();
-    if (4 * v[0] * v[2] - v[1] * v[1] > 0) chosen = i;
+  // The ellipse's eigenvector is the one with 4 a c - b^2 > 0; should rounding
+  // give more than one, the one of the smallest algebraic residual (|lambda|).
+  std::optional<Eigen::Vector3d> chosen;
+  double chosen_lambda = 0.0;
+  for (double lambda : ReducedEigenvalues(reduced)) {
+    if (!std::isfinite(lambda)) continue;
+    const Eigen::Vector3d v = EigenvectorFor(reduced, lambda);
+    if (4 * v[0] * v[2] - v[1] * v[1] > 0 && (!chosen || std::abs(lambda) < std::abs(chosen_lambda)))
+      chosen = v, chosen_lambda = lambda;
   }
-  if (chosen < 0) {
+  if (!chosen) {
     fit.message = "Halir-Flusser: no elliptic eigenvector (degenerate points)";
     return fit;
   }
-  const Eigen::Vector3d a1 = eig.eigenvectors().col(chosen).real();
+  const Eigen::Vector3d a1 = *chosen;
   const Eigen::Vector3d a2 = t * a1;
   Eigen::Matrix<double, 6, 1> c;
   c << a1, a2;
-  return Finish(fit, DenormaliseConic(c, n), pts);
+  return Finish(fit, DenormaliseConic(c, n), pts, with_covariance);
 }
 
 // Every point's Sampson distance in one Ceres block, its Jacobian exact
@@ -331,7 +374,7 @@ EllipseFit FitGeometricKnownRatio(const std::vector<Eigen::Vector2d>& pts, const
 EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o) {
   const double coverage = PositionAngleCoverage(pts, o.coverage_centre);
   if (o.fix_tilt_to_zero || coverage < o.min_coverage_for_tilt_rad) return FitGeometricKnownRatio(pts, n, o, coverage);
-  EllipseFit start = FitHalirFlusser(pts, n);
+  const EllipseFit start = FitHalirFlusser(pts, n, false);
   EllipseFit fit;
   fit.method = FitMethod::kGeometric;
   if (!start.ok) {
@@ -429,7 +472,7 @@ EllipseFit FitEllipse(const std::vector<Eigen::Vector2d>& points, FitMethod meth
       out = FitKnownRatio(points, *n, options);
       break;
     case FitMethod::kHalirFlusser:
-      out = FitHalirFlusser(points, *n);
+      out = FitHalirFlusser(points, *n, true);
       break;
     case FitMethod::kGeometric:
       out = FitGeometric(points, *n, options);
