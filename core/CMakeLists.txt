@@ -25,6 +25,7 @@ add_library(limbus_core SHARED
   src/io/seviri_native.cc
   src/io/hrit.cc
   src/io/hrit_image.cc
+  src/io/image_codecs.cc
   src/io/image_file.cc
   src/io/image_input.cc
   src/io/limits.cc
@@ -55,10 +56,21 @@ target_include_directories(limbus_core
 # Ceres 2.1 on Debian is a static archive: it is linked into this one shared
 # library only, privately, so nothing downstream links it a second time.
 target_link_libraries(limbus_core
-  PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
   PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF
-          $<BUILD_INTERFACE:limbus_warnings>)
+          ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:limbus_warnings>)
 
+# OpenCV's image codecs in a module of their own, loaded by the core on the
+# first PNG, TIFF or JPEG (src/io/image_codecs.h: Debian's imgcodecs brings 140
+# shared libraries with it). Beside liblimbus_core, where the core looks.
+add_library(limbus_codecs MODULE src/io/image_codecs_module.cc)
+target_include_directories(limbus_codecs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(limbus_codecs PRIVATE opencv_core opencv_imgcodecs limbus_warnings)
+set_target_properties(limbus_codecs PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden)
+add_dependencies(limbus_core limbus_codecs)
+
+install(TARGETS limbus_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS limbus_core EXPORT limbusTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -22,7 +22,7 @@ add_executable(limbus_core_tests
   target_geolocation_test.cc
   target_simulation_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main PkgConfig::PROJ PkgConfig::NETCDF
+target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF
                       nlohmann_json::nlohmann_json limbus_warnings)
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 

@@ -17,16 +17,17 @@ struct RunResult {
 // Renders run with DISPLAY unset. Under the sanitizers, leak checking is off
 // for them: Mesa's software GL driver, which VTK's X window dlopens, leaks
 // 112 bytes at exit and is unloaded, so LeakSanitizer cannot even name it.
-// `prefix` goes before the program (for example "timeout 60").
+// `prefix` goes before the program (for example "timeout 60"); `exe` is
+// the program (a copy of it, say), the build's limbus by default.
 inline RunResult RunLimbus(const std::string& args, bool without_display = false, const std::string& env = "",
-                           const std::string& prefix = "") {
+                           const std::string& prefix = "", const std::string& exe = LIMBUS_EXE) {
 #ifdef LIMBUS_SANITIZE_BUILD
   const char* render_env = "env -u DISPLAY ASAN_OPTIONS=detect_leaks=0 ";
 #else
   const char* render_env = "env -u DISPLAY ";
 #endif
   const std::string cmd = std::string(without_display ? render_env : "") + (env.empty() ? "" : "env " + env + " ") +
-                          (prefix.empty() ? "" : prefix + " ") + LIMBUS_EXE + " " + args + " 2>&1";
+                          (prefix.empty() ? "" : prefix + " ") + exe + " " + args + " 2>&1";
   RunResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;

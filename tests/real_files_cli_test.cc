@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.h"
 #include "limbus/disk/correction_estimate.h"
@@ -29,6 +31,52 @@ std::filesystem::path TempDir(const std::string& name) {
 }
 
 nlohmann::json Json(const std::string& text) { return nlohmann::json::parse(text.substr(text.find('{'))); }
+
+// OpenCV's image codecs (and the 140 libraries Debian's imgcodecs brings) are
+// loaded only by a run that decodes a PNG, TIFF or JPEG (core/src/io/image_codecs.h):
+// glibc's loader names every file it opens under LD_DEBUG=files. Without the
+// codecs module beside liblimbus_core a PNG is a clear error, not a crash, and
+// the HRIT file is still read.
+TEST(RealFilesCli, ImageCodecsAreLoadedOnlyForImageFiles) {
+  const auto dir = TempDir("codecs");
+  const std::string png = (dir / "blank.png").string(), report = (dir / "r.json").string();
+  ASSERT_TRUE(cv::imwrite(png, cv::Mat(64, 64, CV_8U, cv::Scalar(3))));
+  const std::string meta = (dir / "m.json").string();
+  ASSERT_EQ(RunLimbus("meta " + kB11 + " --out " + meta).exit_status, 0);
+
+  const RunResult hrit = RunLimbus("disk " + kB11 + " --report " + report, false, "LD_DEBUG=files");
+  EXPECT_EQ(hrit.exit_status, 0) << hrit.output.substr(hrit.output.size() - std::min<size_t>(2000, hrit.output.size()));
+  EXPECT_EQ(hrit.output.find("libopencv_imgcodecs"), std::string::npos);
+  EXPECT_EQ(hrit.output.find("liblimbus_codecs"), std::string::npos);
+  // The same check can fail: a PNG loads them (decoded, the blank 64 x 64 image
+  // is not the metadata's 2750 x 275: bad input, exit 2).
+  const RunResult image = RunLimbus("disk " + png + " --meta " + meta + " --report " + report, false, "LD_DEBUG=files");
+  EXPECT_EQ(image.exit_status, 2);
+  EXPECT_NE(image.output.find("64 x 64"), std::string::npos);
+  EXPECT_NE(image.output.find("liblimbus_codecs.so"), std::string::npos);
+  EXPECT_NE(image.output.find("libopencv_imgcodecs"), std::string::npos);
+
+  // A copy of the program and the core without the module (the program finds the
+  // core at $ORIGIN/../core, its build-tree RUNPATH).
+  const std::filesystem::path exe(LIMBUS_EXE);
+  const std::filesystem::path core_dir = exe.parent_path().parent_path() / "core";
+  std::filesystem::create_directories(dir / "app");
+  std::filesystem::create_directories(dir / "core");
+  std::filesystem::copy_file(exe, dir / "app" / "limbus");
+  for (const auto& entry : std::filesystem::directory_iterator(core_dir))
+    if (entry.path().filename().string().rfind("liblimbus_core.so", 0) == 0)
+      std::filesystem::copy(entry.path(), dir / "core" / entry.path().filename(),
+                            std::filesystem::copy_options::copy_symlinks);
+  const std::string copy = (dir / "app" / "limbus").string();
+  const RunResult missing = RunLimbus("disk " + png + " --meta " + meta + " --report " + report, false, "", "", copy);
+  EXPECT_EQ(missing.exit_status, 1) << missing.output;
+  EXPECT_NE(missing.output.find("cannot load the image codecs " + (dir / "core" / "liblimbus_codecs.so").string()),
+            std::string::npos)
+      << missing.output;
+  const RunResult still = RunLimbus("disk " + kB11 + " --report " + report, false, "", "", copy);
+  EXPECT_EQ(still.exit_status, 0) << still.output;
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
 
 TEST(RealFilesCli, MetaThenGeoPutTheSubsatellitePointAtCoffAndLoff) {
   // CGMS 03: the sub-satellite point has scan angles 0, i.e. column COFF and line LOFF

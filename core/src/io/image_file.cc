@@ -2,10 +2,12 @@
 
 #include <cstring>
 #include <fstream>
+#include <utility>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // cv::IMREAD_UNCHANGED only: the codecs are loaded when needed (io/image_codecs.h)
 #include <opencv2/imgproc.hpp>
 
+#include "io/image_codecs.h"
 #include "limbus/common/errors.h"
 #include "limbus/io/limits.h"
 
@@ -65,21 +67,21 @@ cv::Mat ReadGreyImage(const std::filesystem::path& path) {
     CheckPngOrTiff(head, static_cast<size_t>(in.gcount()), source);
     CheckPngSize(head, static_cast<size_t>(in.gcount()), source);
   }
-  try {
-    return ToGrey(cv::imread(source, cv::IMREAD_UNCHANGED), source);
-  } catch (const cv::Exception& e) {
-    throw InputError(source + ": cannot decode the image: " + e.err + " (OpenCV)");
-  }
+  cv::Mat image;
+  std::string error;
+  if (!internal::ImageCodecs().read(source.c_str(), cv::IMREAD_UNCHANGED, &image, &error))
+    throw InputError(source + ": cannot decode the image: " + error);
+  return ToGrey(std::move(image), source);
 }
 
 cv::Mat DecodeGreyImage(const std::vector<unsigned char>& bytes, const std::string& source) {
   CheckPngOrTiff(bytes.data(), bytes.size(), source);
   CheckPngSize(bytes.data(), bytes.size(), source);
-  try {
-    return ToGrey(cv::imdecode(bytes, cv::IMREAD_UNCHANGED), source);
-  } catch (const cv::Exception& e) {
-    throw InputError(source + ": cannot decode the image: " + e.err + " (OpenCV)");
-  }
+  cv::Mat image;
+  std::string error;
+  if (!internal::ImageCodecs().decode(bytes.data(), bytes.size(), cv::IMREAD_UNCHANGED, &image, &error))
+    throw InputError(source + ": cannot decode the image: " + error);
+  return ToGrey(std::move(image), source);
 }
 
 }  // namespace limbus

@@ -10,9 +10,10 @@
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the flags; the codecs are loaded when needed (io/image_codecs.h)
 #include <opencv2/imgproc.hpp>
 
+#include "io/image_codecs.h"
 #include "io/json_reader.h"
 #include "io/json_writer.h"
 #include "io/metadata_json.h"
@@ -122,7 +123,9 @@ class TrueView {
         std::min(std::acos(std::clamp(d0.dot(dx), -1.0, 1.0)), std::acos(std::clamp(d0.dot(dy), -1.0, 1.0)));
     halo_extent_px_ = scene_.halo_level > 0.0 ? 7.0 * scene_.halo_scale_height_m / a_ / k_ / pixel_angle_rad_ : 0.0;
     if (!scene_.texture_path.empty()) {
-      const cv::Mat t = cv::imread(scene_.texture_path, cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH);
+      cv::Mat t;
+      std::string error;
+      internal::ImageCodecs().read(scene_.texture_path.c_str(), cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH, &t, &error);
       if (t.empty())
         throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path +
                             (scene_.texture_map == TextureMap::kEarth
@@ -870,13 +873,9 @@ void CheckImageFileExtension(const std::filesystem::path& path) {
 
 void WriteImage(const cv::Mat& image, const std::filesystem::path& path) {
   CheckImageFileExtension(path);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), image);
-  } catch (const cv::Exception& e) {
-    throw InputError(path.string() + ": cannot write the image: " + e.what());
-  }
-  if (!ok) throw InputError(path.string() + ": cannot write the image");
+  std::string error;
+  if (!internal::ImageCodecs().write(path.string().c_str(), &image, &error))
+    throw InputError(path.string() + ": cannot write the image: " + error);
 }
 
 }  // namespace limbus
