@@ -237,9 +237,14 @@ struct LimbProfile {
   LimbProfile Scaled(double k) const { return {space + k * (a - space), k * b, space, 0.0, 0.0}; }
 };
 
-int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px, int sectors) {
-  const double a = std::atan2(p.y() - centre_px.y(), p.x() - centre_px.x());
-  return std::clamp(static_cast<int>((a + kPi) / (2 * kPi) * sectors), 0, sectors - 1);
+// The position angle of p about the centre, and its sector (of `sectors`
+// equal ones from -pi): taken once a point, for the profiles, the refinement
+// and the order along the limb.
+double PositionAngle(const Eigen::Vector2d& p, const Eigen::Vector2d& centre_px) {
+  return std::atan2(p.y() - centre_px.y(), p.x() - centre_px.x());
+}
+int SectorOfAngle(double angle, int sectors) {
+  return std::clamp(static_cast<int>((angle + kPi) / (2 * kPi) * sectors), 0, sectors - 1);
 }
 
 constexpr int kProfileDepths = 5;  // samples 2..6 px inside
@@ -315,7 +320,9 @@ LimbProfile FitSectorProfile(const std::vector<DepthSamples>& inside, std::vecto
 
 // The profile of each sector from the pixels 2..6 px inside its points and
 // its space level from those 2..6 px outside (FitSectorProfile).
-std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
+// `sector_of[i]`: point i's sector, for the kept points.
+std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std::vector<int>& sector_of,
+                                         const cv::Mat& image, const Segmentation& seg,
                                          const Eigen::Vector2d& centre_px, int sectors) {
   const int w = image.cols, h = image.rows;
   auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
@@ -326,10 +333,11 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const cv::
   };
   std::vector<std::vector<DepthSamples>> inside(static_cast<size_t>(sectors));
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
-  for (const EdgePointRecord& p : edges.points) {
+  for (size_t i = 0; i < edges.points.size(); ++i) {
+    const EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
-    const auto b = static_cast<size_t>(SectorOf(p.pixel, centre_px, sectors));
+    const auto b = static_cast<size_t>(sector_of[i]);
     DepthSamples in{};
     bool all_inside = true;
     for (int d = 2; d < 2 + kProfileDepths; ++d) {
@@ -436,23 +444,30 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg,
 
 void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors) {
-  const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, image, seg, centre_px, sectors);
+  std::vector<double> angle(edges.points.size(), 0.0);
+  std::vector<int> sector_of(edges.points.size(), -1);
+  for (size_t i = 0; i < edges.points.size(); ++i)
+    if (edges.points[i].flag == PointFlag::kKept) {
+      angle[i] = PositionAngle(edges.points[i].pixel, centre_px);
+      sector_of[i] = SectorOfAngle(angle[i], sectors);
+    }
+  const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, sector_of, image, seg, centre_px, sectors);
   std::vector<std::pair<double, size_t>> order;  // (position angle, point) of the points refined
   std::vector<double> scale(edges.points.size(), 1.0);
   for (size_t i = 0; i < edges.points.size(); ++i) {
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
-    const int sector = SectorOf(p.pixel, centre_px, sectors);
+    const int sector = sector_of[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(sector)];
     if (!profile.Usable()) continue;
     p.profile_sector = sector;
     scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, profile, &p.radial_contrast);
-    order.emplace_back(std::atan2(p.pixel.y() - centre_px.y(), p.pixel.x() - centre_px.x()), i);
+    order.emplace_back(angle[i], i);
   }
   std::sort(order.begin(), order.end());
   edges.texture_share = LimbTextureShare(order, scale);
   const bool textured = TexturedLimb(edges.texture_share);
-  for (const auto& [angle, i] : order) {
+  for (const auto& [position_angle, i] : order) {
     EdgePointRecord& p = edges.points[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(p.profile_sector)];
     // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).
