@@ -1,5 +1,8 @@
 // liblimbus_codecs.so: OpenCV's imgcodecs behind the table of image_codecs.h,
 // loaded by liblimbus_core on first use (image_codecs.cc).
+#include <limits>
+#include <string>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/image_codecs.h"
@@ -9,7 +12,8 @@ namespace {
 
 using limbus::internal::ImageCodecsV1;
 
-// Runs `f`, turning OpenCV's exceptions and an empty result into false and a message.
+// Runs `f`, turning an exception into false and its message. (An image OpenCV
+// cannot decode is an empty Mat and true: the caller says what it expected.)
 template <typename F>
 bool Guarded(std::string* error, F&& f) {
   try {
@@ -30,6 +34,10 @@ bool Read(const char* path, int flags, cv::Mat* out, std::string* error) {
 }
 
 bool Decode(const unsigned char* data, std::size_t size, int flags, cv::Mat* out, std::string* error) {
+  if (size > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    *error = std::to_string(size) + " bytes, more than OpenCV decodes from memory";
+    return false;
+  }
   return Guarded(error, [&] {
     const cv::Mat bytes(1, static_cast<int>(size), CV_8U, const_cast<unsigned char*>(data));
     *out = cv::imdecode(bytes, flags);
