@@ -128,6 +128,7 @@ class TrueView {
       internal::ImageCodecs().read(scene_.texture_path.c_str(), cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH, &t, &error);
       if (t.empty())
         throw ScenarioError(sc.source + ": field 'scene.texture': cannot read image " + scene_.texture_path +
+                            (error.empty() ? "" : ": " + error) +
                             (scene_.texture_map == TextureMap::kEarth
                                  ? " (the sample scenarios use Debian's xplanet-images: scripts/setup-deps)"
                                  : ""));
