@@ -61,9 +61,10 @@ TEST(EllipseFit, HalirFlusserIsExactOnShortArcsAndAnyTilt) {
         const std::string where = "tilt " + std::to_string(tilt_deg) + " deg, arc " + std::to_string(arc_deg) +
                                   " deg, ratio " + std::to_string(ratio);
         ASSERT_TRUE(f.ok) << where << ": " << f.message;
-        // The points lie on the fitted ellipse: 1 mm on 6400 km (1.6e-10), far
-        // below any limb point's noise and far above double rounding (1e-16).
-        EXPECT_LT(f.rms_residual, 1e-3) << where;
+        // The points lie on the fitted ellipse: within 10 um on 6400 km (1.6e-12).
+        // Measured: at most 1.2 um (the 20 deg arcs), at most 37 nm on the longer ones;
+        // the rounding of a double at 6400 km is 0.6 nm.
+        EXPECT_LT(f.rms_residual, 1e-5) << where;
       }
     }
   }
