@@ -3,10 +3,21 @@
 // findContours + fitEllipse on the same image (the ratio is the figure:
 // BM_DiskPipeline_Default / BM_OpenCvPeer in --benchmark_format=json).
 //   build/tests/bench/limbus_bench_pipeline --benchmark_repetitions=5
+//
+// Both sides get the same allocator: glibc serves a block above its mmap
+// threshold with fresh pages, faulted in on first touch, and raises that
+// threshold only past a freed block strictly larger than the next request.
+// The peer's three 13.7 MB temporaries an iteration were therefore mapped and
+// faulted anew each time (137 ms a round on this VM against 13 ms) unless a
+// benchmark before it had freed a larger block: the figure depended on the
+// filter. main() fixes the thresholds so that every benchmark reuses its
+// memory whatever ran before; the limbus pipeline allocates no frame-size
+// temporary and was not affected (26.4 ms either way).
 #include <map>
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -81,4 +92,13 @@ BENCHMARK(BM_OpenCvPeer)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // 256 MB: above any block either side allocates (the image is 27.6 MB).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
