@@ -89,18 +89,28 @@ void GatherNeighbours(const std::vector<double>& x, const std::vector<double>& y
 }
 
 // The sums of the least-squares fit of n = p0 + p1 t + p2 t^2 over the points
-// `band` admits; one pass gives both of FitLocalArcRobust's fits.
+// of a neighbourhood; one pass gives both of FitLocalArcRobust's fits (the
+// second without the points its band leaves out, by Remove).
 struct ArcSums {
   int count = 0;
   double st = 0, st2 = 0, st3 = 0, st4 = 0, sn = 0, snt = 0, snt2 = 0;
-  ArcSums(const LocalPoints& local, const ResidualBand& band = {}) {
+  explicit ArcSums(const LocalPoints& local) {
     for (std::size_t i = 0; i < local.size; ++i) {
       const double t = local.t[i], t2 = t * t, n = local.n[i];
-      if (band.arc && !band.Admits(t, n)) continue;
       ++count;
       st += t, st2 += t2, st3 += t2 * t, st4 += t2 * t2;
       sn += n, snt += n * t, snt2 += n * t2;
     }
+  }
+  // The sums without the point (t, n): the points a band leaves out are few
+  // (outliers), and t and n are at most 1 in size, so taking them out of the
+  // sums of all the points loses nothing a second pass over the admitted ones
+  // would keep (it was a third of the rule's instructions).
+  void Remove(double t, double n) {
+    const double t2 = t * t;
+    --count;
+    st -= t, st2 -= t2, st3 -= t2 * t, st4 -= t2 * t2;
+    sn -= n, snt -= n * t, snt2 -= n * t2;
   }
   // With p2 held (the line through n - p2 t^2); nullopt with fewer than 5 points.
   std::optional<LocalArc> Held(double p2) const {
@@ -176,13 +186,13 @@ std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_
   const auto first = all_points.Held(limb_p2);
   if (!first) return first;
   // The refit on the points within [centre - limit, centre + limit] of the
-  // first arc; from the sums already taken when that is all of them (most
-  // neighbourhoods of a clean limb).
+  // first arc: the sums of all of them less those of the points outside.
   auto refit = [&](double centre, double limit) {
     const ResidualBand band{&*first, centre - limit, centre + limit};
-    bool all = true;  // every point admitted (no early exit: the loop vectorises)
-    for (std::size_t i = 0; i < local.size; ++i) all &= band.Admits(local.t[i], local.n[i]);
-    return all ? all_points.Free() : ArcSums(local, band).Free();
+    ArcSums admitted = all_points;
+    for (std::size_t i = 0; i < local.size; ++i)
+      if (!band.Admits(local.t[i], local.n[i])) admitted.Remove(local.t[i], local.n[i]);
+    return admitted.Free();
   };
   if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
   thread_local std::vector<double> residual;  // reused: no allocation per point
