@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -54,6 +56,58 @@ TEST(Statistics, RankValueReturnsOnNans) {
   EXPECT_TRUE(member) << v;
   EXPECT_EQ(std::count_if(sample.begin(), sample.end(), [](double x) { return std::isnan(x); }),
             std::count_if(given.begin(), given.end(), [](double x) { return std::isnan(x); }));
+}
+
+TEST(Statistics, SortPairsGivesStdSortsOrder) {
+  // Negative and positive values, both zeros, infinities, denormals, many
+  // ties in the first value and some in both; sizes on either side of the
+  // radix sort's 256.
+  std::mt19937 rng(11);
+  const double specials[] = {0.0,
+                             -0.0,
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             4.9e-324,
+                             -4.9e-324,
+                             1e300,
+                             -1e-300};
+  for (const int distinct : {3, 50, 1000000})
+    for (const std::size_t n :
+         {std::size_t{10}, std::size_t{255}, std::size_t{256}, std::size_t{1000}, std::size_t{8000}}) {
+      std::uniform_int_distribution<int> value(0, distinct - 1), weight(1, 4), special(0, 7), pick(0, 19);
+      std::vector<std::pair<double, double>> pairs(n);
+      for (auto& [x, w] : pairs) {
+        x = pick(rng) == 0 ? specials[special(rng)] : 0.37 * (value(rng) - distinct / 2);
+        w = 0.5 * weight(rng);
+      }
+      std::vector<std::pair<double, std::size_t>> indexed(n);
+      std::vector<double> values(n);
+      for (std::size_t i = 0; i < n; ++i) indexed[i] = {pairs[i].first, i}, values[i] = pairs[i].first;
+      auto expected = pairs;
+      auto expected_indexed = indexed;
+      auto expected_values = values;
+      std::sort(expected.begin(), expected.end());
+      std::sort(expected_indexed.begin(), expected_indexed.end());
+      std::sort(expected_values.begin(), expected_values.end());
+      SortPairs(pairs);
+      SortPairs(indexed);
+      SortValues(values);
+      // Equal as values (+0 and -0 compare equal; std::sort leaves their order open).
+      ASSERT_EQ(pairs, expected) << "n " << n << ", distinct " << distinct;
+      ASSERT_EQ(indexed, expected_indexed) << "n " << n << ", distinct " << distinct;
+      ASSERT_EQ(values, expected_values) << "n " << n << ", distinct " << distinct;
+    }
+}
+
+TEST(Statistics, SortPairsWithANanIsStdSort) {
+  std::vector<std::pair<double, double>> pairs(1000);
+  for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = {std::sin(static_cast<double>(i)), 1.0};
+  pairs[500].first = std::nan("");
+  std::vector<std::pair<double, double>> expected = pairs;
+  std::sort(expected.begin(), expected.end());
+  SortPairs(pairs);
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    ASSERT_EQ(std::memcmp(&pairs[i], &expected[i], sizeof pairs[i]), 0) << "at " << i;
 }
 
 TEST(Statistics, RobustCentreAndScaleOfAKnownSample) {

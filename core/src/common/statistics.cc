@@ -1,8 +1,13 @@
 #include "limbus/common/statistics.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <type_traits>
+#include <utility>
 
 namespace limbus {
 
@@ -23,7 +28,78 @@ std::size_t PartitionBelow(double* v, std::size_t n, double pivot) {
   return m;
 }
 
+// A double's bits as an unsigned integer in the double's order (-0 just
+// before +0): the sign bit set for the positives, every bit flipped for the
+// negatives.
+std::uint64_t OrderedBits(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return (u >> 63) != 0 ? ~u : u | (std::uint64_t{1} << 63);
+}
+
+// LSD radix sort of items by key(item) (the double's OrderedBits), 11 bits a
+// pass; a pass every key agrees on is skipped. Stable.
+template <typename Item, typename Key>
+void RadixSortByDouble(std::vector<Item>& items, const Key& key) {
+  const std::size_t n = items.size();
+  std::vector<std::uint64_t> bits(n), bits_out(n);
+  std::vector<Item> out(n);
+  for (std::size_t i = 0; i < n; ++i) bits[i] = OrderedBits(key(items[i]));
+  constexpr int kBits = 11;
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
+  for (int shift = 0; shift < 64; shift += kBits) {
+    std::array<std::size_t, kMask + 1> count{};
+    for (const std::uint64_t k : bits) ++count[(k >> shift) & kMask];
+    if (count[(bits[0] >> shift) & kMask] == n) continue;
+    std::size_t sum = 0;
+    for (std::size_t& c : count) sum += std::exchange(c, sum);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t to = count[(bits[i] >> shift) & kMask]++;
+      out[to] = items[i];
+      bits_out[to] = bits[i];
+    }
+    items.swap(out);
+    bits.swap(bits_out);
+  }
+}
+
+constexpr std::size_t kRadixFrom = 256;
+
 }  // namespace
+
+template <typename Second>
+void SortPairs(std::vector<std::pair<double, Second>>& pairs) {
+  const bool nan = std::any_of(pairs.begin(), pairs.end(), [](const auto& p) {
+    if constexpr (std::is_floating_point_v<Second>) return std::isnan(p.first) || std::isnan(p.second);
+    return std::isnan(p.first);
+  });
+  if (pairs.size() < kRadixFrom || nan) {
+    std::sort(pairs.begin(), pairs.end());
+    return;
+  }
+  RadixSortByDouble(pairs, [](const auto& p) { return p.first; });
+  // Equal first values (+0 and -0 among them) are adjacent: by second within each run.
+  const std::size_t n = pairs.size();
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i + 1;
+    while (j < n && pairs[j].first == pairs[i].first) ++j;
+    if (j - i > 1)
+      std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(i), pairs.begin() + static_cast<std::ptrdiff_t>(j));
+    i = j;
+  }
+}
+
+template void SortPairs(std::vector<std::pair<double, double>>&);
+template void SortPairs(std::vector<std::pair<double, std::size_t>>&);
+
+void SortValues(std::vector<double>& values) {
+  if (values.size() < kRadixFrom || std::any_of(values.begin(), values.end(), [](double x) { return std::isnan(x); })) {
+    std::sort(values.begin(), values.end());
+    return;
+  }
+  // Equal values are equal: only -0 before +0 may differ from std::sort's order, which leaves them as they come.
+  RadixSortByDouble(values, [](double x) { return x; });
+}
 
 double RankValue(double* v, std::size_t n, std::size_t k) {
   constexpr std::size_t kSmall = 16;

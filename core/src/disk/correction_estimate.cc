@@ -316,7 +316,7 @@ void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points, const Jaco
   order.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
     order.emplace_back(std::atan2(points[i].y() - mean.y(), points[i].x() - mean.x()), i);
-  std::sort(order.begin(), order.end());
+  SortPairs(order);
   const auto run =
       static_cast<std::size_t>(std::clamp(std::lround(priors.edge_texture_run_points), 1L, static_cast<long>(n)));
   std::vector<SharedEdgeError> runs(n);

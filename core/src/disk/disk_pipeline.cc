@@ -251,7 +251,7 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
     if (e.flag == PointFlag::kKept && std::isfinite(e.radial_contrast))
       by_angle.emplace_back(std::atan2(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
   if (by_angle.size() < 50) return;
-  std::sort(by_angle.begin(), by_angle.end());
+  SortPairs(by_angle);
   std::vector<double> q;
   q.reserve(by_angle.size());
   for (const auto& [angle, contrast] : by_angle) q.push_back(contrast);

@@ -14,6 +14,7 @@
 #include "common/compressed_cost.h"
 #include "limbus/common/enum_names.h"
 #include "limbus/common/errors.h"
+#include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
@@ -444,7 +445,7 @@ double PositionAngleCoverage(const std::vector<Eigen::Vector2d>& points, const E
   std::vector<double> angles;
   angles.reserve(points.size());
   for (const auto& p : points) angles.push_back(std::atan2(p.y() - centre.y(), p.x() - centre.x()));
-  std::sort(angles.begin(), angles.end());
+  SortValues(angles);
   double gap = angles.front() + 2 * kPi - angles.back();
   for (size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
   return 2 * kPi - gap;

@@ -464,7 +464,7 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
     scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, profile, &p.radial_contrast);
     order.emplace_back(angle[i], i);
   }
-  std::sort(order.begin(), order.end());
+  SortPairs(order);
   edges.texture_share = LimbTextureShare(order, scale);
   const bool textured = TexturedLimb(edges.texture_share);
   for (const auto& [position_angle, i] : order) {

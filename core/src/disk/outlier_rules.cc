@@ -238,7 +238,7 @@ double WeightedMedian(const std::vector<double>& value, const std::vector<double
     vw.emplace_back(value[i], w);
     total += w;
   }
-  std::sort(vw.begin(), vw.end());
+  SortPairs(vw);
   double cum = 0.0;
   for (const auto& [v, w] : vw) {
     cum += w;

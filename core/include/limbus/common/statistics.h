@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace limbus {
@@ -21,6 +22,16 @@ double Median(std::vector<double> sample);
 // branches (std::nth_element's mispredicted ones were a third of rule (17)'s
 // time, which takes two medians of 80 residuals every fourth point). k < n.
 double RankValue(double* values, std::size_t n, std::size_t k);
+
+// Sorts into the order std::sort gives (pairs by first, ties by second).
+// Without a NaN among the doubles and from 256 values up, by a radix sort of
+// the doubles' bits, then the runs of equal first values by second: the
+// pipeline sorts its ~8000 edge points by position angle in six places, and
+// std::sort's mispredicted comparisons made each cost 2-4 M instructions.
+// With a NaN, std::sort itself. Second is double or std::size_t (an index).
+template <typename Second>
+void SortPairs(std::vector<std::pair<double, Second>>& pairs);
+void SortValues(std::vector<double>& values);
 
 struct CentreAndScale {
   double centre = 0.0;
