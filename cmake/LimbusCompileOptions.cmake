@@ -5,6 +5,12 @@ target_compile_options(limbus_warnings INTERFACE
   -Woverloaded-virtual -Wdouble-promotion -Wformat=2
   $<$<BOOL:${LIMBUS_WERROR}>:-Werror>)
 
+# Math functions need not set errno (nothing here reads it): clang then
+# computes sin and cos of one angle in one sincos call, as GCC does anyway
+# (clang's aux-plane stage took 0.52 ms against GCC's 0.29), and either
+# compiler inlines sqrt without its errno call. The values are the same.
+add_compile_options(-fno-math-errno)
+
 if(LIMBUS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
