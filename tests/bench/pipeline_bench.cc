@@ -12,7 +12,7 @@
 // benchmark before it had freed a larger block: the figure depended on the
 // filter. main() fixes the thresholds so that every benchmark reuses its
 // memory whatever ran before; the limbus pipeline allocates no frame-size
-// temporary and was not affected (26.4 ms either way).
+// temporary and was not affected (26.4-27.1 ms before, 25.6 after, one sitting).
 #include <map>
 #include <string>
 

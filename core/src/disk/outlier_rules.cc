@@ -48,11 +48,10 @@ struct LocalArc {
 // Residual band about a first local arc: a point takes part when its residual
 // (in r_o) lies in [low, high].
 struct ResidualBand {
-  const LocalArc* arc = nullptr;
+  const LocalArc& arc;
   double low = 0.0, high = 0.0;
   bool Admits(double t, double n) const {
-    if (!arc) return true;
-    const double r = arc->Residual(t, n);
+    const double r = arc.Residual(t, n);
     return r >= low && r <= high;
   }
 };
@@ -189,7 +188,7 @@ std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_
   // The refit on the points within [centre - limit, centre + limit] of the
   // first arc: the sums of all of them less those of the points outside.
   auto refit = [&](double centre, double limit) {
-    const ResidualBand band{&*first, centre - limit, centre + limit};
+    const ResidualBand band{*first, centre - limit, centre + limit};
     ArcSums admitted = all_points;
     for (std::size_t i = 0; i < local.size; ++i)
       if (!band.Admits(local.t[i], local.n[i])) admitted.Remove(local.t[i], local.n[i]);

@@ -27,7 +27,8 @@ double RankValue(double* values, std::size_t n, std::size_t k);
 // Without a NaN among the doubles and from 256 values up, by a radix sort of
 // the doubles' bits, then the runs of equal first values by second: the
 // pipeline sorts its ~8000 edge points by position angle in six places, and
-// std::sort's mispredicted comparisons made each cost 2-4 M instructions.
+// std::sort's mispredicted comparisons made them 14 M of its 261 M instructions
+// (callgrind), 1-3 M a sort.
 // With a NaN, std::sort itself. Second is double or std::size_t (an index).
 template <typename Second>
 void SortPairs(std::vector<std::pair<double, Second>>& pairs);
