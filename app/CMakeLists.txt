@@ -13,6 +13,9 @@ add_library(limbus_viewer STATIC
   viewer/target_scene.cc
   viewer/headless.cc
   viewer/viewer.cc)
+# Xlib's macros (Success, None, Bool...) would break the headers that follow it
+# in a unity build (scripts/test builds that way).
+set_source_files_properties(viewer/headless.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(limbus_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(limbus_viewer
   PUBLIC limbus::core limbus::plugin_api ${VTK_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json X11::X11 ${CMAKE_DL_LIBS}

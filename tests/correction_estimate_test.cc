@@ -162,15 +162,13 @@ TEST(CorrectionEstimate, EffectivePointCountOfWhiteAndCorrelatedResiduals) {
 }
 
 TEST(CorrectionEstimate, MaskedEdgeOnMeteosatNotOnHimawariNorOnRenders) {
-  const auto real = [](const std::string& f) { return test::SourceDir() / "tests/data/realdata" / f; };
+  using test::RealFile;
   struct Case {
     std::vector<std::filesystem::path> files;
     EdgeType expected;
   };
-  const Case cases[] = {{{real("H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__"),
-                          real("H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__")},
-                         EdgeType::kMasked},
-                        {{real("IMG_DK01B11_202009201110_010.hrit.bz2")}, EdgeType::kLimb}};
+  const Case cases[] = {{{RealFile(test::kMsg4), RealFile(test::kMsg5)}, EdgeType::kMasked},
+                        {{RealFile(test::kB11)}, EdgeType::kLimb}};
   for (const Case& c : cases) {
     const ImageInput in = ReadImageInput(c.files);
     DiskPipelineOptions o;

@@ -18,11 +18,11 @@
 namespace limbus {
 namespace {
 
-std::filesystem::path Real(const std::string& name) { return test::SourceDir() / "tests/data/realdata" / name; }
-const std::string kB11 = "IMG_DK01B11_202009201110_010.hrit.bz2";
-const std::string kMsg4 = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__";
-const std::string kMsg5 = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
-const std::string kMsgPro = "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__";
+using test::kB11;
+using test::kMsg4;
+using test::kMsg5;
+using test::kMsgPro;
+using test::RealFile;
 const std::string kMsg3 = "H-000-MSG3__-MSG3________-WV_073___-000008___-201311271015-C_";
 
 double UnixOf(int year, int month, int day, int h, int m, double s) {
@@ -53,7 +53,7 @@ const Expected kTable[] = {
 TEST(Hrit, DecodedHeadersEqualTheRealdataReadmeTable) {
   for (const Expected& e : kTable) {
     SCOPED_TRACE(e.file);
-    const HritHeader h = ReadHritFile(Real(e.file)).header;
+    const HritHeader h = ReadHritFile(RealFile(e.file)).header;
     ASSERT_TRUE(h.agency.has_value());
     EXPECT_EQ(ToString(*h.agency), e.agency);
     EXPECT_EQ(h.file_type, 0);
@@ -78,13 +78,13 @@ TEST(Hrit, DecodedHeadersEqualTheRealdataReadmeTable) {
 TEST(Hrit, ImageTimesComeFromTheLineTimesOfTheHeaders) {
   // Himawari full-disk scans start at the nominal slot (11:10 here) and take 10 min;
   // segment 10 of 10 is the last part of the scan.
-  const ImageInput him = ReadImageInput({Real(kB11)});
+  const ImageInput him = ReadImageInput({RealFile(kB11)});
   const double t = him.metadata->utc.UnixSeconds();
   EXPECT_GT(t, UnixOf(2020, 9, 20, 11, 15, 0));
   EXPECT_LT(t, UnixOf(2020, 9, 20, 11, 20, 0));
   // SEVIRI's repeat cycle is 15 min from 14:00; record 129 of segment 4 says line 1393 was
   // taken at 14:04:57.761 (CDS day 19276, 50697761 ms, decoded with Python's struct).
-  const ImageInput msg = ReadImageInput({Real(kMsg4), Real(kMsg5)});
+  const ImageInput msg = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5)});
   const double m = msg.metadata->utc.UnixSeconds();
   EXPECT_GT(m, UnixOf(2010, 10, 11, 14, 4, 57.761));
   EXPECT_LT(m, UnixOf(2010, 10, 11, 14, 15, 0));
@@ -92,7 +92,7 @@ TEST(Hrit, ImageTimesComeFromTheLineTimesOfTheHeaders) {
 
 TEST(Hrit, MsgSegmentsStackTo3712x928WithTheZeroBasedLineOffsetInAnyOrder) {
   for (const auto& order : {std::vector<std::string>{kMsg4, kMsg5}, std::vector<std::string>{kMsg5, kMsg4}}) {
-    const ImageInput in = ReadImageInput({Real(order[0]), Real(order[1])});
+    const ImageInput in = ReadImageInput({RealFile(order[0]), RealFile(order[1])});
     EXPECT_EQ(in.image.cols, 3712);
     EXPECT_EQ(in.image.rows, 928);
     ASSERT_TRUE(in.metadata);
@@ -103,13 +103,13 @@ TEST(Hrit, MsgSegmentsStackTo3712x928WithTheZeroBasedLineOffsetInAnyOrder) {
     EXPECT_EQ(s->parameters().loff, 463.5);
     EXPECT_EQ(s->parameters().coff, 1855.5);
     EXPECT_EQ(s->parameters().sweep, Sweep::kY);
-    EXPECT_EQ(in.files.front(), Real(kMsg4).string());  // line order: segment 4 first
+    EXPECT_EQ(in.files.front(), RealFile(kMsg4).string());  // line order: segment 4 first
     EXPECT_EQ(in.format, "EUMETSAT HRIT");
   }
 }
 
 TEST(Hrit, HimawariSegmentRowsLandAtFullDiskLines2476To2750) {
-  const ImageInput in = ReadImageInput({Real(kB11)});
+  const ImageInput in = ReadImageInput({RealFile(kB11)});
   ASSERT_EQ(in.image.rows, 275);
   const auto* s = dynamic_cast<const CgmsGeosSensor*>(in.metadata->sensor.get());
   ASSERT_NE(s, nullptr);
@@ -134,7 +134,7 @@ int BitByBit(const std::vector<unsigned char>& bytes, std::size_t offset, std::u
 TEST(Hrit, PixelsEqualAnIndependentDecode) {
   for (const std::string& name : {kB11, kMsg4}) {
     SCOPED_TRACE(name);
-    const HritFile f = ReadHritFile(Real(name));
+    const HritFile f = ReadHritFile(RealFile(name));
     const cv::Mat counts = UnpackHritPixels(f);
     long long mismatches = 0;
     for (int r = 0; r < counts.rows; ++r)
@@ -147,11 +147,11 @@ TEST(Hrit, PixelsEqualAnIndependentDecode) {
     EXPECT_EQ(mismatches, 0);
   }
   // Values decoded with Python (tests/data/realdata/README.md).
-  const cv::Mat him = UnpackHritPixels(ReadHritFile(Real(kB11)));
+  const cv::Mat him = UnpackHritPixels(ReadHritFile(RealFile(kB11)));
   const int row0[10] = {657, 656, 654, 652, 651, 651, 652, 653, 653, 654};
   for (int i = 0; i < 10; ++i) EXPECT_EQ(him.at<std::uint16_t>(0, 1370 + i), row0[i]);
   EXPECT_EQ(him.at<std::uint16_t>(274, 1375), 1023);  // space below the south limb
-  const cv::Mat msg = UnpackHritPixels(ReadHritFile(Real(kMsg4)));
+  const cv::Mat msg = UnpackHritPixels(ReadHritFile(RealFile(kMsg4)));
   EXPECT_EQ(cv::sum(msg.row(463))[0], 1719406.0);
   EXPECT_EQ(cv::sum(msg.row(0))[0], 1831176.0);
   EXPECT_EQ(msg.at<std::uint16_t>(463, 53), 0);
@@ -161,18 +161,18 @@ TEST(Hrit, PixelsEqualAnIndependentDecode) {
 
 TEST(Hrit, JmaInfraredIsTurnedRoundByItsDataFunctionAndVisibleIsNot) {
   // B11's table maps count 0 to 330 K and 1023 to 130 K: the disk (warm) has low counts.
-  const ImageInput ir = ReadImageInput({Real(kB11)});
+  const ImageInput ir = ReadImageInput({RealFile(kB11)});
   EXPECT_EQ(ir.metadata->band, Band::kInfrared);
   EXPECT_EQ(ir.image.at<std::uint16_t>(0, 1370), 1023 - 657);
   EXPECT_EQ(ir.image.at<std::uint16_t>(274, 1375), 0);  // space is dark
-  const ImageInput vis = ReadImageInput({Real("IMG_DK01B05_202009201110_010.hrit.bz2")});
+  const ImageInput vis = ReadImageInput({RealFile("IMG_DK01B05_202009201110_010.hrit.bz2")});
   EXPECT_EQ(vis.metadata->band, Band::kVisible);  // B05 1.6 um: its data function says VISIBLE, ALBEDO(%)
-  const cv::Mat counts = UnpackHritPixels(ReadHritFile(Real("IMG_DK01B05_202009201110_010.hrit.bz2")));
+  const cv::Mat counts = UnpackHritPixels(ReadHritFile(RealFile("IMG_DK01B05_202009201110_010.hrit.bz2")));
   EXPECT_EQ(cv::norm(counts, vis.image, cv::NORM_INF), 0.0);  // no count above 1023 in this file
 }
 
 TEST(Hrit, SeviriPrologueGivesProjectionLongitudeEarthModelAndOrbit) {
-  const SeviriPrologue p = ParseSeviriPrologue(ReadHritFile(Real(kMsgPro)));
+  const SeviriPrologue p = ParseSeviriPrologue(ReadHritFile(RealFile(kMsgPro)));
   EXPECT_EQ(p.satellite_id, 322);  // Meteosat-9
   EXPECT_EQ(p.projection_lon_deg, 0.0);
   EXPECT_NEAR(p.earth_equatorial_m, 6378169.0, 1e-6);  // the CGMS model, EUM/MSG/ICD/105
@@ -193,7 +193,7 @@ TEST(Hrit, SeviriPrologueGivesProjectionLongitudeEarthModelAndOrbit) {
   EXPECT_NEAR(DegFromRad(std::atan2(r->y(), r->x())), 0.5591691, 1e-6);
   EXPECT_NEAR(DegFromRad(std::asin(r->z() / r->norm())), -0.3460419, 1e-6);
   // The rectified image is navigated from the nominal view; the orbit is reported, not used.
-  const ImageInput in = ReadImageInput({Real(kMsg4), Real(kMsg5), Real(kMsgPro)});
+  const ImageInput in = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5), RealFile(kMsgPro)});
   ASSERT_TRUE(in.actual_satellite_ecef_m.has_value());
   EXPECT_NEAR(in.metadata->satellite.distance_m(), 42164000.0, 1e-6);
 }
@@ -229,7 +229,7 @@ TEST(Hrit, NavigationFromTheHeadersIsTheCgmsFormula) {
   const double points[][2] = {{0.0, 0.0}, {60.0, -50.0}, {-70.0, 10.0}, {20.0, -75.0}, {75.0, 5.0}};
   for (const Case& c : cases) {
     std::vector<std::filesystem::path> paths;
-    for (const auto& f : c.files) paths.push_back(Real(f));
+    for (const auto& f : c.files) paths.push_back(RealFile(f));
     const ImageMetadata m = *ReadImageInput(paths).metadata;
     const ImagingGeometry g = m.Geometry();
     for (const auto& p : points) {
@@ -247,7 +247,7 @@ TEST(Hrit, NavigationFromTheHeadersIsTheCgmsFormula) {
 // --- bad files ------------------------------------------------------------
 
 std::vector<unsigned char> Bytes(const std::string& name) {
-  std::ifstream in(Real(name), std::ios::binary);
+  std::ifstream in(RealFile(name), std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
@@ -280,9 +280,9 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   const std::size_t annotation = 16 + 9 + 51 + 3;  // records 0, 1, 2, then record 4's body
   agency[annotation] = 'X';
   ExpectInputError({Write("unknown_agency", agency)}, "unknown agency");
-  ExpectInputError({Real(kMsg4), Real(kB11)}, "mixed images");
-  ExpectInputError({Real(kMsg3)}, "xRITDecompress");
-  ExpectInputError({Real(kMsg4), Real(kMsg4)}, "given twice");
+  ExpectInputError({RealFile(kMsg4), RealFile(kB11)}, "mixed images");
+  ExpectInputError({RealFile(kMsg3)}, "xRITDecompress");
+  ExpectInputError({RealFile(kMsg4), RealFile(kMsg4)}, "given twice");
   // Segment 6 made from segment 5 (record 128's segment number, record 2's LOFF): segment 5 is then missing.
   auto seg6 = Bytes(kMsg5);
   const std::size_t nav = 16 + 9;  // record 2: type, length, 32-byte name, CFAC, LFAC, COFF, LOFF
@@ -292,7 +292,7 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   ASSERT_EQ(seg6[seg_record], 128);
   seg6[seg_record + 3 + 2 + 1 + 1] = 6;
   const auto name6 = std::string(kMsg5).replace(kMsg5.find("000005"), 6, "000006");
-  ExpectInputError({Real(kMsg4), Write(name6, seg6)}, "segment 5 missing");
+  ExpectInputError({RealFile(kMsg4), Write(name6, seg6)}, "segment 5 missing");
   ExpectInputError({Write("text.txt", {'h', 'e', 'l', 'l', 'o'})}, "not a format limbus reads");
 }
 

@@ -19,8 +19,6 @@
 
 namespace limbus::test {
 
-inline const std::string kMsgPro = "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__";
-
 inline std::vector<unsigned char> Bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
@@ -78,7 +76,7 @@ inline void WriteNative(const std::filesystem::path& path, const NativeFile& f, 
   for (const auto& [n, v] : secondary) Record(&b, n, v);
   b.resize(b.size() + 38, 0);  // GP_PK_HEADER, GP_PK_SH1
   b.push_back(1);              // 15HeaderVersion
-  const auto pro = Bytes(SourceDir() / "tests/data/realdata" / kMsgPro);
+  const auto pro = Bytes(RealFile(kMsgPro));
   const std::size_t header_length =
       (std::size_t{pro[4]} << 24) | (std::size_t{pro[5]} << 16) | (std::size_t{pro[6]} << 8) | std::size_t{pro[7]};
   b.insert(b.end(), pro.begin() + static_cast<std::ptrdiff_t>(header_length), pro.end());

@@ -32,10 +32,9 @@
 namespace limbus {
 namespace {
 
-std::filesystem::path Real(const std::string& name) { return test::SourceDir() / "tests/data/realdata" / name; }
-const std::string kMsg4 = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__";
-const std::string kMsg5 = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
-using test::kMsgPro;
+using test::kMsg4;
+using test::kMsg5;
+using test::RealFile;
 
 using test::NativeFile;
 using test::OtherCount;
@@ -47,7 +46,7 @@ std::filesystem::path WriteTempNative(const std::string& name, const NativeFile&
 }
 
 const ImageInput& Hrit() {
-  static const ImageInput in = ReadImageInput({Real(kMsg4), Real(kMsg5)});
+  static const ImageInput in = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5)});
   return in;
 }
 

@@ -17,9 +17,9 @@
 namespace limbus {
 namespace {
 
-using Reader = internal::JsonReader<InputError>;
+using DiskReportReader = internal::JsonReader<InputError>;
 
-Ellipse ImageEllipseFromJson(const Reader& r) {
+Ellipse ImageEllipseFromJson(const DiskReportReader& r) {
   return {r.Vector2("centre_px", internal::AnyFinite()), r.Number("semi_major_px", internal::NonNegative()),
           r.Number("semi_minor_px", internal::NonNegative()), RadFromDeg(r.Number("tilt_deg", internal::AnyFinite()))};
 }
@@ -274,7 +274,7 @@ namespace {
 
 // The estimate's sigmas and statuses and the quality block; a report written
 // before they existed has none (statuses "unknown").
-void ReadEstimateSummary(const Reader& r, const nlohmann::json& doc, DiskReportSummary* s) {
+void ReadEstimateSummary(const DiskReportReader& r, const nlohmann::json& doc, DiskReportSummary* s) {
   const auto uncertainty = r.OptionalChild("uncertainty");
   const auto status = r.OptionalChild("status");
   for (size_t k = 0; k < 6; ++k) {
@@ -287,11 +287,11 @@ void ReadEstimateSummary(const Reader& r, const nlohmann::json& doc, DiskReportS
     if (const auto prior = estimate->OptionalChild("prior"))
       for (size_t k = 0; k < 6; ++k) {
         if (!prior->Has(kCorrectionNames[k])) continue;
-        const Reader one = prior->Child(kCorrectionNames[k]);
+        const DiskReportReader one = prior->Child(kCorrectionNames[k]);
         s->prior_mean[k] = one.Number("mean", internal::AnyFinite());
         s->prior_sigma[k] = one.Number("sigma", internal::NonNegative());
       }
-  const Reader c = r.Child("corrections");
+  const DiskReportReader c = r.Child("corrections");
   if (c.Has("limb_height_m")) s->limb_height_m = c.Number("limb_height_m", internal::AnyFinite());
   if (const auto q = r.OptionalChild("quality")) {
     s->quality_ok = q->BoolOr("ok", true);
@@ -314,8 +314,8 @@ void ReadEstimateSummary(const Reader& r, const nlohmann::json& doc, DiskReportS
 }  // namespace
 
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source) {
-  const nlohmann::json doc = Reader::ParseText(json_text, source);
-  const Reader r(doc, source);
+  const nlohmann::json doc = DiskReportReader::ParseText(json_text, source);
+  const DiskReportReader r(doc, source);
   if (r.String("format") != "limbus-disk-report")
     r.FailMessage("format", "expected \"limbus-disk-report\" (a report written by limbus disk)");
   DiskReportSummary s;
@@ -346,7 +346,7 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   s.rms_residual_m = r.Child("fit").Number("rms_residual_m", internal::NonNegative());
   s.points_found = static_cast<long long>(r.Child("points").Number("found", internal::NonNegative()));
   s.points_kept = static_cast<long long>(r.Child("points").Number("kept", internal::NonNegative()));
-  const Reader c = r.Child("corrections");
+  const DiskReportReader c = r.Child("corrections");
   s.corrections.pitch_arcsec = c.Number("pitch_arcsec", internal::AnyFinite());
   s.corrections.roll_arcsec = c.Number("roll_arcsec", internal::AnyFinite());
   s.corrections.yaw_arcsec = c.Number("yaw_arcsec", internal::AnyFinite());

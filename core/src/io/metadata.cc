@@ -13,13 +13,13 @@
 namespace limbus {
 namespace {
 
-using Reader = internal::JsonReader<MetadataError>;
+using MetadataReader = internal::JsonReader<MetadataError>;
 using namespace internal;
 
 constexpr const char* kFormat = "limbus-image-metadata";
 constexpr int kVersion = 1;
 
-RollPitchYaw ReadAngles(const std::optional<Reader>& r) {
+RollPitchYaw ReadAngles(const std::optional<MetadataReader>& r) {
   RollPitchYaw a;
   if (!r) return a;
   r->RejectUnknown({"roll_arcsec", "pitch_arcsec", "yaw_arcsec"});
@@ -36,7 +36,7 @@ nlohmann::json AnglesToJson(const RollPitchYaw& a) {
           {"yaw_arcsec", ArcsecFromRad(a.yaw_rad)}};
 }
 
-std::shared_ptr<const SensorModel> ReadSensor(const Reader& sensor) {
+std::shared_ptr<const SensorModel> ReadSensor(const MetadataReader& sensor) {
   const std::string model = sensor.String("model", {"cgms_geos", "frame"});
   if (model == "cgms_geos") {
     sensor.RejectUnknown({"model", "sweep", "coff", "loff", "cfac", "lfac"});
@@ -57,7 +57,7 @@ std::shared_ptr<const SensorModel> ReadSensor(const Reader& sensor) {
 }
 
 // The satellite's position and attitude, checked against the body in `m`.
-void ReadSatellite(const Reader& sat, ImageMetadata* out) {
+void ReadSatellite(const MetadataReader& sat, ImageMetadata* out) {
   ImageMetadata& m = *out;
   sat.RejectUnknown({"subsatellite_lon_deg", "distance_m", "position_ecef_m", "attitude", "mounting"});
   const bool by_position = sat.Has("position_ecef_m");
@@ -93,12 +93,12 @@ void ReadSatellite(const Reader& sat, ImageMetadata* out) {
 std::string ToString(Band band) { return band == Band::kVisible ? "visible" : "infrared"; }
 
 ImageMetadata ParseImageMetadata(std::string_view json_text, const std::string& source) {
-  return internal::ParseImageMetadataJson(Reader::ParseText(std::string(json_text), source), source);
+  return internal::ParseImageMetadataJson(MetadataReader::ParseText(std::string(json_text), source), source);
 }
 
 ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const std::string& source) {
   if (!doc.is_object()) throw MetadataError(source + ": expected a JSON object at the top level");
-  Reader root(doc, source);
+  MetadataReader root(doc, source);
   root.RejectUnknown({"format", "version", "image", "body", "sensor", "satellite", "scans", "comment"});
   if (root.String("format") != kFormat) root.Fail("format", std::string("\"") + kFormat + "\"", doc["format"]);
   root.Integer("version", kVersion, kVersion);
@@ -106,7 +106,7 @@ ImageMetadata internal::ParseImageMetadataJson(const nlohmann::json& doc, const 
   ImageMetadata m;
   m.source = source;
 
-  const Reader image = root.Child("image");
+  const MetadataReader image = root.Child("image");
   image.RejectUnknown({"width_px", "height_px", "band", "utc"});
   m.width_px = image.Integer("width_px", 1, 1 << 20);
   m.height_px = image.Integer("height_px", 1, 1 << 20);

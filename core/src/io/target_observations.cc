@@ -13,7 +13,7 @@
 namespace limbus {
 namespace {
 
-using Reader = internal::JsonReader<TargetGeolocationError>;
+using ObservationsReader = internal::JsonReader<TargetGeolocationError>;
 using ReportReader = internal::JsonReader<InputError>;
 
 nlohmann::json EstimatesJson(const TargetReport& r) {
@@ -77,8 +77,8 @@ void ReadEstimates(const ReportReader& estimates, TargetReport* out) {
 }  // namespace
 
 TargetObservations ParseTargetObservations(const std::string& json_text, const std::string& source) {
-  const nlohmann::json doc = Reader::ParseText(json_text, source);
-  const Reader root(doc, source);
+  const nlohmann::json doc = ObservationsReader::ParseText(json_text, source);
+  const ObservationsReader root(doc, source);
   root.RejectUnknown({"format", "version", "frame", "name", "truth_m", "shared_rotation_sigma_arcsec",
                       "shared_rotation_cov_rad2", "exposures"});
   root.StringOr("format", "limbus-target-observations", {"limbus-target-observations"});
@@ -99,7 +99,7 @@ TargetObservations ParseTargetObservations(const std::string& json_text, const s
   }
   bool any_time = false;
   for (const auto& element : root.Array("exposures", 100000)) {
-    const Reader e = root.Element(element);
+    const ObservationsReader e = root.Element(element);
     e.RejectUnknown({"camera_position_m", "direction", "position_sigma_m", "position_cov_m2", "direction_sigma_arcsec",
                      "direction_cov_rad2", "j_from_camera", "time_s"});
     TargetRay ray;

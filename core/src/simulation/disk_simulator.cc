@@ -25,7 +25,7 @@
 namespace limbus {
 namespace {
 
-using Reader = internal::JsonReader<ScenarioError>;
+using ScenarioReader = internal::JsonReader<ScenarioError>;
 using namespace internal;
 
 constexpr const char* kScenarioFormat = "limbus-disk-scenario";
@@ -444,7 +444,7 @@ void DiskScenario::Check() const {
 
 namespace {
 
-TrueState ReadTruth(const Reader& t) {
+TrueState ReadTruth(const ScenarioReader& t) {
   TrueState truth;
   t.RejectUnknown({"roll_arcsec", "pitch_arcsec", "yaw_arcsec", "distance_error_m", "scale_epsilon", "scan_offsets_px",
                    "scan_offset_sigma_px"});
@@ -462,7 +462,7 @@ TrueState ReadTruth(const Reader& t) {
   return truth;
 }
 
-void ReadScene(const Reader& s, const std::filesystem::path& base_dir, SceneOptions* out) {
+void ReadScene(const ScenarioReader& s, const std::filesystem::path& base_dir, SceneOptions* out) {
   auto& o = *out;
   s.RejectUnknown({"space_level", "disk_level", "limb_darkening", "night_level", "atmosphere_height_m", "halo_level",
                    "halo_scale_height_m", "texture", "texture_map", "texture_strength", "clouds", "stars",
@@ -494,9 +494,9 @@ void ReadScene(const Reader& s, const std::filesystem::path& base_dir, SceneOpti
 
 DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& source,
                                const std::filesystem::path& base_dir) {
-  const nlohmann::json doc = Reader::ParseText(std::string(json_text), source);
+  const nlohmann::json doc = ScenarioReader::ParseText(std::string(json_text), source);
   if (!doc.is_object()) throw ScenarioError(source + ": expected a JSON object at the top level");
-  const Reader root(doc, source);
+  const ScenarioReader root(doc, source);
   root.RejectUnknown(
       {"format", "version", "comment", "metadata", "band", "utc", "seed", "truth", "scene", "noise", "render", "crop"});
   if (root.String("format") != kScenarioFormat)
@@ -538,7 +538,7 @@ DiskScenario ParseDiskScenario(std::string_view json_text, const std::string& so
     sc.noise.multiplicative_sigma = n->NumberOr("multiplicative_sigma", 0, InRange(0, 1));
     if (n->Has("clutter")) {
       for (const auto& e : n->Array("clutter", 1000)) {
-        const Reader c = n->Element(e);
+        const ScenarioReader c = n->Element(e);
         c.RejectUnknown({"position_angle_deg", "size_px", "level"});
         sc.noise.clutter.push_back({c.Number("position_angle_deg", InRange(-360, 360)),
                                     c.NumberOr("size_px", 3.0, InRange(0.5, 500)),
