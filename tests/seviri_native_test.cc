@@ -130,6 +130,54 @@ TEST(SeviriNative, OnlyTheWantedSpansAreUnpacked) {
   EXPECT_TRUE(noted);
 }
 
+TEST(SeviriNative, ReusedBuffersGiveTheImagesOfFreshReads) {
+  // One ReadBuffers for a sequence of reads, as a batch worker uses it: each
+  // image equals a read without buffers to the last pixel (the spans read,
+  // and 0 everywhere else), whatever the read before it wrote; the memory is
+  // reused only once nothing else holds the last image.
+  const auto path = WriteTempNative("buffers.nat", {}, Hrit().image);
+  auto spans_from = [](int first_column) {
+    return [first_column](const ImageMetadata& m) {
+      std::vector<LineSpans> lines(static_cast<std::size_t>(m.height_px));
+      for (int n = 0; n < m.height_px; ++n) {
+        LineSpans& l = lines[static_cast<std::size_t>(n)];
+        l.spans[0] = {first_column + n % 9, first_column + 200 + n % 5};
+        l.spans[1] = {3000 - first_column, 3400 - first_column + n % 3};
+        l.count = n % 3 ? 2 : 1;
+      }
+      return std::optional(lines);
+    };
+  };
+  ReadOptions band_a, band_b, whole;
+  band_a.wanted = spans_from(100), band_b.wanted = spans_from(700);
+  ReadBuffers buffers;
+  for (ReadOptions* o : {&band_a, &band_b, &whole}) o->buffers = &buffers;
+  auto fresh = [&](ReadOptions o) {
+    o.buffers = nullptr;
+    return ReadImageInput({path}, o).image;
+  };
+  auto same = [](const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_INF) == 0.0; };
+
+  cv::Mat a = ReadImageInput({path}, band_a).image;
+  const cv::Mat a_copy = a.clone();
+  EXPECT_TRUE(same(a, fresh(band_a)));
+  // `a` is still held: the next read must not write into it.
+  cv::Mat b = ReadImageInput({path}, band_b).image;
+  EXPECT_NE(b.data, a.data);
+  EXPECT_TRUE(same(a, a_copy));
+  EXPECT_TRUE(same(b, fresh(band_b)));
+  // Let go: the next reads reuse the memory. A band after another band (the
+  // first one's pixels outside the second are 0 again), the whole image after
+  // a band, a band after the whole image.
+  const unsigned char* memory = b.data;
+  a.release(), b.release();
+  for (ReadOptions* o : {&band_a, &whole, &band_b}) {
+    cv::Mat next = ReadImageInput({path}, *o).image;
+    EXPECT_EQ(next.data, memory);
+    EXPECT_TRUE(same(next, fresh(*o)));
+  }
+}
+
 TEST(SeviriNative, TheLimbBandAloneGivesTheSameCorrections) {
   // The real Meteosat-9 lines as a native file: the pipeline on the limb
   // band's pixels alone (PipelineWantedPixels) and on the whole image.

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <thread>
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include "cli/commands.h"
@@ -168,8 +169,9 @@ std::mutex& RenderLock() {
   return lock;
 }
 
+// `buffers`: the worker thread's, reused from image to image.
 Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPipelineOptions& base,
-                     const ExtraOutputs& extra) {
+                     const ExtraOutputs& extra, ReadBuffers* buffers) {
   const auto start = std::chrono::steady_clock::now();
   Outcome o{im.id, "ok", "", 0.0};
   const fs::path report = out_dir / (im.id + ".report.json");
@@ -186,7 +188,9 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     const std::string meta_path = im.meta.string();
     DiskPipelineOptions po = base;
     std::string why;
-    const DiskRun run = ReadAndRunDisk(im.files, meta_path, {}, &po, false, !extra.screenshots, &why);
+    ReadOptions read;
+    read.buffers = buffers;
+    const DiskRun run = ReadAndRunDisk(im.files, meta_path, read, &po, false, !extra.screenshots, &why);
     if (!run.failure.empty()) throw DiskPipelineError(run.failure);
     const ImageInput& input = run.input;
     const ImageMetadata& meta = run.meta;
@@ -397,12 +401,21 @@ int RunBatch(const BatchOptions& o) {
   std::optional<DisplayGuard> display;
   if (o.extra.screenshots) display.emplace(DisplayUse::kOffscreen);
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  // Freed blocks stay in the process for the next image: by glibc's defaults a
+  // frame-size block (a 27.6 MB image, a native file's 17.9 MB of line records)
+  // went back to the kernel now and then and was mapped and page-faulted anew
+  // (12 us a fault on this machine). 55 full-disk native images on 2 threads,
+  // medians of 5 in one sitting: 1.95 s before, 1.58 s with these settings,
+  // 1.52 s with the workers' ReadBuffers as well.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   std::atomic<std::size_t> next{0};
   std::mutex lock;
   std::vector<Outcome> outcomes;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
+    ReadBuffers buffers;
     for (std::size_t i; (i = next++) < images.size();) {
       const fs::path report = fs::path(o.out) / (images[i].id + ".report.json");
       // Done: a parsable report, and the extra outputs asked for this time.
@@ -410,7 +423,7 @@ int RunBatch(const BatchOptions& o) {
                         (!o.extra.points || fs::exists(fs::path(o.out) / (images[i].id + ".points.csv"))) &&
                         (!o.extra.screenshots || fs::exists(fs::path(o.out) / (images[i].id + ".qa.png")));
       const Outcome r = done ? Outcome{images[i].id, "skipped", "report present", 0.0}
-                             : ProcessImage(images[i], o.out, o.pipeline, o.extra);
+                             : ProcessImage(images[i], o.out, o.pipeline, o.extra, &buffers);
       std::lock_guard<std::mutex> g(lock);
       outcomes.push_back(r);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 
@@ -24,6 +25,31 @@ bool StartsWith(const unsigned char* head, std::size_t n, const char* magic, std
 }
 
 }  // namespace
+
+cv::Mat ReadBuffers::ZeroImage16(int rows, int cols) {
+  // Held by nobody else: only this object's header counts the memory.
+  const bool reusable = !image_.empty() && image_.u != nullptr && image_.u->refcount == 1 && image_.rows == rows &&
+                        image_.cols == cols && image_.type() == CV_16UC1 && image_.isContinuous();
+  if (!reusable) {
+    image_ = cv::Mat(rows, cols, CV_16UC1, cv::Scalar(0));
+  } else if (!written_ || written_->size() != static_cast<std::size_t>(rows)) {
+    image_.setTo(0);
+  } else {
+    for (int r = 0; r < rows; ++r) {
+      const LineSpans& line = (*written_)[static_cast<std::size_t>(r)];
+      auto* row = image_.ptr<std::uint16_t>(r);
+      for (int k = 0; k < std::min(line.count, 2); ++k) {
+        const int begin = std::clamp(line.spans[static_cast<std::size_t>(k)].first, 0, cols);
+        const int end = std::clamp(line.spans[static_cast<std::size_t>(k)].second, begin, cols);
+        std::fill(row + begin, row + end, std::uint16_t{0});
+      }
+    }
+  }
+  written_.reset();  // until the reader says what it wrote
+  return image_;
+}
+
+void ReadBuffers::MarkWritten(std::vector<LineSpans> spans) { written_ = std::move(spans); }
 
 std::string ToString(ImageFormat format) {
   switch (format) {

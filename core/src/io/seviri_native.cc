@@ -192,7 +192,7 @@ struct ChannelLines {
   std::size_t CountBytes() const { return line_bytes - kLineHeaderBytes; }
 };
 
-ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
+ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index, ReadBuffers* buffers) {
   const std::string& source = in.source();
   std::size_t slot = 0;  // the channel's record among the selected VIS/IR ones
   for (int k = 0; k < index; ++k) slot += l.bands[static_cast<std::size_t>(k)] == 'X' ? 1 : 0;
@@ -202,8 +202,9 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
   auto at = [&](int r) {
     return l.header_bytes + static_cast<std::size_t>(r) * l.RecordBytes() + slot * out.line_bytes;
   };
-  out.records.resize(out.line_bytes * lines);
-  if (l.RecordBytes() == out.line_bytes) {  // this channel alone: its records follow each other, one read
+  if (buffers) out.records = buffers->TakeBytes();
+  out.records.resize(out.line_bytes * lines);  // of a reused buffer, the bytes are not zeroed again
+  if (l.RecordBytes() == out.line_bytes) {     // this channel alone: its records follow each other, one read
     in.ReadInto(at(0), out.records.size(), out.records.data(),
                 "lines " + std::to_string(l.south) + "-" + std::to_string(l.north));
   } else {
@@ -241,8 +242,10 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index) {
 // four 10-bit pixels in each five bytes, so a span is unpacked from the group
 // of four its first pixel is in (and only its own pixels kept). On a full
 // disk the limb band's spans are about a tenth of the pixels.
-cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vector<LineSpans>* wanted) {
-  cv::Mat counts(l.Lines(), l.Columns(), CV_16UC1, cv::Scalar(0));
+cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vector<LineSpans>* wanted,
+                      ReadBuffers* buffers) {
+  cv::Mat counts =
+      buffers ? buffers->ZeroImage16(l.Lines(), l.Columns()) : cv::Mat(l.Lines(), l.Columns(), CV_16UC1, cv::Scalar(0));
   std::vector<std::uint16_t> scratch;
   for (int r = 0; r < l.Lines(); ++r) {
     if (!lines.present[static_cast<std::size_t>(r)]) continue;
@@ -273,6 +276,7 @@ cv::Mat UnpackChannel(const ChannelLines& lines, const Layout& l, const std::vec
       unpack(begin, end);
     }
   }
+  if (buffers && wanted) buffers->MarkWritten(*wanted);
   return counts;
 }
 
@@ -282,7 +286,8 @@ cv::Mat UnpackImage(const ChannelLines& lines, const Layout& l, const ReadOption
                     ImageInput* out) {
   std::optional<std::vector<LineSpans>> wanted;
   if (options.wanted) wanted = options.wanted(m);
-  if (!wanted || wanted->size() != static_cast<std::size_t>(l.Lines())) return UnpackChannel(lines, l, nullptr);
+  if (!wanted || wanted->size() != static_cast<std::size_t>(l.Lines()))
+    return UnpackChannel(lines, l, nullptr, options.buffers);
   long long pixels = 0;
   for (const LineSpans& line : *wanted)
     for (int s = 0; s < std::min(line.count, 2); ++s) {  // a LineSpans holds two at most
@@ -292,7 +297,7 @@ cv::Mat UnpackImage(const ChannelLines& lines, const Layout& l, const ReadOption
   out->wanted_only = true;
   out->notes.push_back("unpacked only the wanted pixels: " + std::to_string(pixels) + " of " +
                        std::to_string(static_cast<long long>(l.Lines()) * l.Columns()) + ", every other one 0");
-  return UnpackChannel(lines, l, &*wanted);
+  return UnpackChannel(lines, l, &*wanted, options.buffers);
 }
 
 }  // namespace
@@ -327,7 +332,7 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   out.format = "SEVIRI native";
   out.files = {source};
   out.channel = kChannels[static_cast<std::size_t>(index)];
-  const ChannelLines lines = ReadChannelLines(in, l, index);
+  ChannelLines lines = ReadChannelLines(in, l, index, options.buffers);
   const double mid_unix_s = lines.mid_unix_s;
   ImageMetadata m;
   m.source = source;
@@ -369,6 +374,7 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   ApplySeviriLevel15Header(p, &m, &out);
   out.metadata = m;
   out.image = UnpackImage(lines, l, options, m, &out);
+  if (options.buffers) options.buffers->GiveBackBytes(std::move(lines.records));
   return out;
 }
 

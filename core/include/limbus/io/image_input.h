@@ -40,6 +40,30 @@ struct LineSpans {
   int count = 0;
 };
 
+// Memory a reader may reuse from one image to the next, so that a batch does
+// not allocate, page-fault and zero a full frame for every image (`limbus
+// batch` keeps one for each worker thread; one thread at a time may use it).
+// The SEVIRI native reader takes it.
+class ReadBuffers {
+ public:
+  // A rows x cols CV_16UC1 image, every pixel 0. The memory of the last one
+  // when nothing else holds that image any longer, with only the pixels
+  // written into it zeroed again (MarkWritten); new memory otherwise.
+  cv::Mat ZeroImage16(int rows, int cols);
+  // Into the image ZeroImage16 last gave only these spans of each line were
+  // written (without this call: any pixel may have been).
+  void MarkWritten(std::vector<LineSpans> spans);
+  // A byte buffer to read into, its contents unspecified, and back when done
+  // with it (its capacity is kept for the next image).
+  std::vector<unsigned char> TakeBytes() { return std::move(bytes_); }
+  void GiveBackBytes(std::vector<unsigned char> bytes) { bytes_ = std::move(bytes); }
+
+ private:
+  cv::Mat image_;
+  std::optional<std::vector<LineSpans>> written_;  // nullopt: any pixel of image_ may be non-zero
+  std::vector<unsigned char> bytes_;
+};
+
 struct ImageInput {
   cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
   std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
@@ -65,6 +89,8 @@ struct ReadOptions {
   // by rectangles of whole chunks, the SEVIRI native reader by unpacking
   // only those spans of each line. The others read everything.
   std::function<std::optional<std::vector<LineSpans>>(const ImageMetadata&)> wanted;
+  // Optional: memory to reuse from the last image read with it (ReadBuffers).
+  ReadBuffers* buffers = nullptr;
 };
 
 // Reads the image files of one image: one PNG/TIFF, one netCDF, one SEVIRI
