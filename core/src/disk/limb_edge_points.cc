@@ -56,6 +56,8 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
   const PixelRegion& region = seg.region;
   const double min_contrast = o.min_local_contrast * (seg.summary.limb_level - seg.summary.space_level);
   for (int n = 0; n < h; ++n) {
+    // LocalLevels and AreaEdge look up to 5 px along the radius: 8 lines on.
+    PrefetchSpans(image, region, n + 8);
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& span = region.SpanAt(n, k);
       const std::uint8_t* span_labels = seg.labels.data() + span.offset;  // column span.begin first
@@ -333,7 +335,19 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
   };
   std::vector<std::vector<DepthSamples>> inside(static_cast<size_t>(sectors));
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
+  // The samples of the point 16 on, asked for ahead (PrefetchSpans says why).
+  constexpr size_t kAhead = 16;
+  const auto elem = static_cast<int>(image.elemSize());
+  auto prefetch = [&](const Eigen::Vector2d& q) {
+    const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
+    if (m >= 0 && n >= 0 && m < w && n < h) __builtin_prefetch(image.ptr(n) + m * elem);
+  };
   for (size_t i = 0; i < edges.points.size(); ++i) {
+    if (i + kAhead < edges.points.size()) {
+      const Eigen::Vector2d& q = edges.points[i + kAhead].pixel;
+      const Eigen::Vector2d v = (q - centre_px).normalized();
+      for (int d = 2; d < 2 + kProfileDepths; ++d) prefetch(q - d * v), prefetch(q + d * v);
+    }
     const EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
@@ -454,7 +468,18 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, sector_of, image, seg, centre_px, sectors);
   std::vector<std::pair<double, size_t>> order;  // (position angle, point) of the points refined
   std::vector<double> scale(edges.points.size(), 1.0);
+  // Each loop asks for the pixels of the point 16 on ahead (PrefetchSpans says why).
+  constexpr size_t kAhead = 16;
+  const auto elem = static_cast<int>(image.elemSize());
+  auto prefetch = [&](int m, int n) {
+    if (m >= 0 && n >= 0 && m < image.cols && n < image.rows) __builtin_prefetch(image.ptr(n) + m * elem);
+  };
   for (size_t i = 0; i < edges.points.size(); ++i) {
+    if (i + kAhead < edges.points.size()) {  // LocalProfileScale's
+      const Eigen::Vector2d& q = edges.points[i + kAhead].pixel;
+      const Eigen::Vector2d v = (q - centre_px).normalized();
+      for (int d = 2; d <= 4; ++d) prefetch(NearestPixelIndex(q.x() - d * v.x()), NearestPixelIndex(q.y() - d * v.y()));
+    }
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const int sector = sector_of[i];
@@ -467,7 +492,12 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   SortPairs(order);
   edges.texture_share = LimbTextureShare(order, scale);
   const bool textured = TexturedLimb(edges.texture_share);
-  for (const auto& [position_angle, i] : order) {
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (k + kAhead < order.size()) {  // RefineOneEdge's window
+      const AreaWindow& win = edges.windows[order[k + kAhead].second];
+      for (int j = win.first; j <= win.last; ++j) prefetch(win.m + j * win.dm, win.n + j * win.dn);
+    }
+    const size_t i = order[k].second;
     EdgePointRecord& p = edges.points[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(p.profile_sector)];
     // The sector's profile scaled to this point's own brightness (land, ocean, cloud along the limb).

@@ -1,6 +1,7 @@
 #include "limbus/disk/segmentation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -290,6 +291,9 @@ struct RegionHistograms {
   }
 };
 
+// How many lines ahead the passes over the band ask for its pixels (PrefetchSpans).
+constexpr int kPrefetchLines = 4;
+
 template <typename T>
 void CountRegion(const cv::Mat& image, const PixelRegion& r, const SurePixels* sure, RegionHistograms* h) {
   // Columns [a, b) of a row into a histogram.
@@ -298,6 +302,7 @@ void CountRegion(const cv::Mat& image, const PixelRegion& r, const SurePixels* s
     return static_cast<long long>(std::max(0, b - a));
   };
   for (int n = 0; n < r.height(); ++n) {
+    PrefetchSpans(image, r, n + kPrefetchLines);
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < r.SpanCount(n); ++k) {
       const auto& sp = r.SpanAt(n, k);
@@ -427,6 +432,7 @@ void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshol
   std::vector<std::uint8_t> mask;
   for (int n = 0; n < region.height(); ++n) {
     rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
+    PrefetchSpans(image, region, n + kPrefetchLines);
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& sp = region.SpanAt(n, k);
@@ -606,11 +612,25 @@ std::vector<BoundaryPair> LabelRegion(const cv::Mat& image, const ImageMetadata&
 // (chessboard) of a boundary pixel.
 void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>& pairs, Segmentation* seg) {
   std::vector<double> space_values, limb_values;
-  for (const auto& [m, n, m2, n2] : pairs) {
+  // The pixels 2 px inside and 3 px outside a pair, (mi, ni) and (mo, no).
+  auto samples = [&](const BoundaryPair& p) {
+    const auto [m, n, m2, n2] = p;
     const bool first_disk = seg->Label(m, n) == kDiskPixel;
     const int md = first_disk ? m : m2, nd = first_disk ? n : n2;                    // the disk pixel
     const int dm = first_disk ? m2 - m : m - m2, dn = first_disk ? n2 - n : n - n2;  // toward space
-    const int mi = md - 2 * dm, ni = nd - 2 * dn, mo = md + 3 * dm, no = nd + 3 * dn;
+    return std::array<int, 4>{md - 2 * dm, nd - 2 * dn, md + 3 * dm, nd + 3 * dn};
+  };
+  // Those of the pair kAhead on asked for ahead (in line order; the
+  // pixels are no longer in the nearer caches, see PrefetchSpans).
+  constexpr std::size_t kAhead = 16;
+  const std::size_t elem = image.elemSize();
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (i + kAhead < pairs.size()) {
+      const auto [mi, ni, mo, no] = samples(pairs[i + kAhead]);
+      if (seg->region.Index(mi, ni) >= 0) __builtin_prefetch(image.ptr(ni) + static_cast<std::size_t>(mi) * elem);
+      if (seg->region.Index(mo, no) >= 0) __builtin_prefetch(image.ptr(no) + static_cast<std::size_t>(mo) * elem);
+    }
+    const auto [mi, ni, mo, no] = samples(pairs[i]);
     if (seg->region.Index(mi, ni) < 0 || seg->region.Index(mo, no) < 0) continue;
     if (seg->Label(mi, ni) == kDiskPixel) limb_values.push_back(PixelValue(image, mi, ni));
     if (seg->Label(mo, no) == kSpacePixel) space_values.push_back(PixelValue(image, mo, no));
