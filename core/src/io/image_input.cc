@@ -1,6 +1,7 @@
 #include "limbus/io/image_input.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cstdint>
 #include <cstring>
@@ -27,8 +28,10 @@ bool StartsWith(const unsigned char* head, std::size_t n, const char* magic, std
 }  // namespace
 
 cv::Mat ReadBuffers::ZeroImage16(int rows, int cols) {
-  // Held by nobody else: only this object's header counts the memory.
-  const bool reusable = !image_.empty() && image_.u != nullptr && image_.u->refcount == 1 && image_.rows == rows &&
+  // Held by nobody else: only this object's header counts the memory (read
+  // as OpenCV changes it, atomically).
+  const bool reusable = !image_.empty() && image_.u != nullptr &&
+                        std::atomic_ref<int>(image_.u->refcount).load() == 1 && image_.rows == rows &&
                         image_.cols == cols && image_.type() == CV_16UC1 && image_.isContinuous();
   if (!reusable) {
     image_ = cv::Mat(rows, cols, CV_16UC1, cv::Scalar(0));
