@@ -337,10 +337,8 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
   // The samples of the point 16 on, asked for ahead (PrefetchSpans says why).
   constexpr size_t kAhead = 16;
-  const auto elem = static_cast<int>(image.elemSize());
   auto prefetch = [&](const Eigen::Vector2d& q) {
-    const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
-    if (m >= 0 && n >= 0 && m < w && n < h) __builtin_prefetch(image.ptr(n) + m * elem);
+    PrefetchPixel(image, NearestPixelIndex(q.x()), NearestPixelIndex(q.y()));
   };
   for (size_t i = 0; i < edges.points.size(); ++i) {
     if (i + kAhead < edges.points.size()) {
@@ -470,15 +468,12 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   std::vector<double> scale(edges.points.size(), 1.0);
   // Each loop asks for the pixels of the point 16 on ahead (PrefetchSpans says why).
   constexpr size_t kAhead = 16;
-  const auto elem = static_cast<int>(image.elemSize());
-  auto prefetch = [&](int m, int n) {
-    if (m >= 0 && n >= 0 && m < image.cols && n < image.rows) __builtin_prefetch(image.ptr(n) + m * elem);
-  };
   for (size_t i = 0; i < edges.points.size(); ++i) {
     if (i + kAhead < edges.points.size()) {  // LocalProfileScale's
       const Eigen::Vector2d& q = edges.points[i + kAhead].pixel;
       const Eigen::Vector2d v = (q - centre_px).normalized();
-      for (int d = 2; d <= 4; ++d) prefetch(NearestPixelIndex(q.x() - d * v.x()), NearestPixelIndex(q.y() - d * v.y()));
+      for (int d = 2; d <= 4; ++d)
+        PrefetchPixel(image, NearestPixelIndex(q.x() - d * v.x()), NearestPixelIndex(q.y() - d * v.y()));
     }
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
@@ -495,7 +490,7 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   for (size_t k = 0; k < order.size(); ++k) {
     if (k + kAhead < order.size()) {  // RefineOneEdge's window
       const AreaWindow& win = edges.windows[order[k + kAhead].second];
-      for (int j = win.first; j <= win.last; ++j) prefetch(win.m + j * win.dm, win.n + j * win.dn);
+      for (int j = win.first; j <= win.last; ++j) PrefetchPixel(image, win.m + j * win.dm, win.n + j * win.dn);
     }
     const size_t i = order[k].second;
     EdgePointRecord& p = edges.points[i];

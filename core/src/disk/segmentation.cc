@@ -623,12 +623,10 @@ void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>
   // Those of the pair kAhead on asked for ahead (in line order; the
   // pixels are no longer in the nearer caches, see PrefetchSpans).
   constexpr std::size_t kAhead = 16;
-  const std::size_t elem = image.elemSize();
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     if (i + kAhead < pairs.size()) {
       const auto [mi, ni, mo, no] = samples(pairs[i + kAhead]);
-      if (seg->region.Index(mi, ni) >= 0) __builtin_prefetch(image.ptr(ni) + static_cast<std::size_t>(mi) * elem);
-      if (seg->region.Index(mo, no) >= 0) __builtin_prefetch(image.ptr(no) + static_cast<std::size_t>(mo) * elem);
+      PrefetchPixel(image, mi, ni), PrefetchPixel(image, mo, no);
     }
     const auto [mi, ni, mo, no] = samples(pairs[i]);
     if (seg->region.Index(mi, ni) < 0 || seg->region.Index(mo, no) < 0) continue;

@@ -197,6 +197,12 @@ inline void PrefetchSpans(const cv::Mat& image, const PixelRegion& region, int n
   }
 }
 
+// The same for one pixel, (m, n); nothing outside the frame.
+inline void PrefetchPixel(const cv::Mat& image, int m, int n) {
+  if (m >= 0 && n >= 0 && m < image.cols && n < image.rows)
+    __builtin_prefetch(image.ptr(n) + static_cast<std::size_t>(m) * image.elemSize());
+}
+
 // An 8- or 16-bit image's value at column m, line n.
 inline double PixelValue(const cv::Mat& image, int m, int n) {
   return image.depth() == CV_16U ? static_cast<double>(image.at<std::uint16_t>(n, m))
