@@ -378,6 +378,7 @@ EllipseFit FitGeometric(const std::vector<Eigen::Vector2d>& pts, const Normalisa
   const EllipseFit start = FitHalirFlusser(pts, n, false);
   EllipseFit fit;
   fit.method = FitMethod::kGeometric;
+  fit.coverage_rad = coverage;  // FitEllipse would take it again when left 0 (atan2 and a sort of every point)
   if (!start.ok) {
     fit.message = "geometric fit: no starting ellipse (" + start.message + ")";
     return fit;

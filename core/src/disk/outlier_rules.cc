@@ -363,7 +363,13 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   if (idx.size() < 10) return;
   std::vector<double> angle(pts.size());
   for (size_t i : idx) angle[i] = std::atan2(pts[i].aux_m.y(), pts[i].aux_m.x());
-  std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return angle[a] < angle[b]; });
+  {  // idx in angle order (equal angles by index), by SortPairs' radix sort
+    std::vector<std::pair<double, size_t>> by_angle;
+    by_angle.reserve(idx.size());
+    for (size_t i : idx) by_angle.emplace_back(angle[i], i);
+    SortPairs(by_angle);
+    for (size_t k = 0; k < idx.size(); ++k) idx[k] = by_angle[k].second;
+  }
   const size_t n = idx.size();
   std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
   std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
