@@ -4,8 +4,10 @@
 
 #include <filesystem>
 #include <functional>
+#include <numeric>
 #include <random>
 
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "band_read_checks.h"
@@ -394,6 +396,81 @@ TEST(OutlierRules, Fourier18RejectsRadialSpikesAndKeepsTheLimb) {
   const auto rejected =
       std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kFourier18; });
   EXPECT_LT(rejected, 30 + 50);  // about 0.3 % of clean Gaussian points per pass at 3 sigma
+}
+
+// The flags of RejectByFourier18's passes on `pts` solved by an SVD (Eigen's
+// BDCSVD, a solver of its own); `near_limit` counts the points whose residual
+// lies within 1 % of the 3-sigma limit, and `rcond` is the first pass's
+// normal matrix's reciprocal condition.
+std::vector<PointFlag> Fourier18BySvd(const std::vector<EdgePointRecord>& pts, int terms, int* near_limit,
+                                      double* rcond) {
+  std::vector<PointFlag> want(pts.size(), PointFlag::kKept);
+  std::vector<size_t> idx(pts.size());
+  std::iota(idx.begin(), idx.end(), size_t{0});
+  for (int pass = 0; pass < 3; ++pass) {
+    Eigen::MatrixXd basis(static_cast<Eigen::Index>(idx.size()), 2 * terms + 1);
+    Eigen::VectorXd radius(basis.rows());
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const Eigen::Vector2d& p = pts[idx[k]].aux_m;
+      const double phi = std::atan2(p.y(), p.x());
+      const auto row = static_cast<Eigen::Index>(k);
+      radius[row] = p.norm();
+      basis(row, 0) = 1.0;
+      for (int j = 1; j <= terms; ++j) basis(row, 2 * j - 1) = std::cos(j * phi), basis(row, 2 * j) = std::sin(j * phi);
+    }
+    if (pass == 0) *rcond = Eigen::LDLT<Eigen::MatrixXd>(Eigen::MatrixXd(basis.transpose() * basis)).rcond();
+    const Eigen::VectorXd coef = basis.bdcSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(radius);
+    const Eigen::VectorXd residual = radius - basis * coef;
+    const std::vector<double> d(residual.data(), residual.data() + residual.size());
+    const CentreAndScale stats = RobustCentreAndScale(d, MeanAndDeviationOfFinite(d));
+    std::vector<size_t> kept;
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const double z = std::abs(d[k] - stats.centre) / (3 * stats.scale);
+      *near_limit += std::abs(z - 1.0) < 0.01;
+      if (z > 1.0) {
+        want[idx[k]] = PointFlag::kFourier18;
+      } else {
+        kept.push_back(idx[k]);
+      }
+    }
+    if (kept.size() == idx.size()) break;
+    idx.swap(kept);
+  }
+  return want;
+}
+
+// On a short arc the series' terms are nearly dependent (Himawari-8 B11's
+// southern segment, 72 deg of limb: a reciprocal condition of 1.4e-13 of the
+// normal matrix, whose LDLT moved the residuals by 0.3 % of the 3-sigma limit
+// with the summation order alone, and flagged other points). The rule's flags
+// are those of the same passes solved by an SVD, not rounding's. Here 45 deg
+// arcs of 3000 points (reciprocal condition below 1e-15): the normal
+// equations' LDLT flagged 34 of the 60000 points otherwise.
+TEST(OutlierRules, Fourier18OnAShortArcFlagsWhatAnSvdSolutionFlags) {
+  constexpr int kPoints = 3000, kTerms = 4, kArcs = 20;
+  int differ = 0, near_limit = 0;
+  for (unsigned seed = 1; seed <= kArcs; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0, 1000.0);
+    std::vector<EdgePointRecord> pts;
+    for (int i = 0; i < kPoints; ++i) {
+      const double t = -kPi / 2 + (i / (kPoints - 1.0) - 0.5) * RadFromDeg(45.0);
+      const Eigen::Vector2d p = kLimb.PointAt(t);
+      EdgePointRecord r;
+      r.aux_m = p + (noise(rng) + (i % 50 == 0 ? 8000.0 : 0.0)) * (p - kLimb.centre).normalized();  // 8 km spikes
+      pts.push_back(r);
+    }
+    double rcond = 0.0;
+    const std::vector<PointFlag> want = Fourier18BySvd(pts, kTerms, &near_limit, &rcond);
+    EXPECT_LT(rcond, 1e-8) << "seed " << seed << ": not the ill-conditioned case";
+    EXPECT_GE(std::count(want.begin(), want.end(), PointFlag::kFourier18), kPoints / 50) << "the spikes";
+    RejectByFourier18(pts, kTerms, 3);
+    for (size_t i = 0; i < pts.size(); ++i) differ += pts[i].flag != want[i];
+  }
+  std::printf("[ rule 18 ] %d of %d points flagged otherwise than by the SVD (%d within 1 %% of the limit)\n", differ,
+              kPoints * kArcs, near_limit);
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(near_limit, 0) << "no point near the limit: the comparison would pass whatever the solve";
 }
 
 void ExpectPipelineError(const std::function<void()>& run, const std::string& message, const std::string& what) {

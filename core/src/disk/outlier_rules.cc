@@ -435,45 +435,98 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   }
 }
 
+namespace {
+
+// The least-squares coefficients of the series from the normal equations
+// (normal: lower triangle), or where those are ill-conditioned from a QR of
+// the kept points' rows. On a short arc cos k phi and sin k phi are nearly
+// dependent: Himawari-8 B11's southern segment (72 deg of limb) gave the
+// normal matrix a reciprocal condition of 1.4e-13, and its LDLT moved the
+// residuals by 0.3 % of the 3-sigma limit with the summation order alone
+// (two orders flagged different points). Below 1e-8 the fitted radii from the
+// normal equations could be off by a centimetre or more (1e-8 of 6.4e6 m);
+// a column-pivoted QR's error grows with the square root of that condition.
+Eigen::VectorXd FourierCoefficients(const Eigen::MatrixXd& normal, const Eigen::VectorXd& rhs,
+                                    const std::vector<double>& basis, const std::vector<double>& radius,
+                                    const std::vector<size_t>& idx) {
+  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Lower> ldlt(normal);
+  if (ldlt.info() == Eigen::Success && ldlt.rcond() >= 1e-8) return ldlt.solve(rhs);
+  const Eigen::Index cols = normal.cols();
+  Eigen::MatrixXd rows(static_cast<Eigen::Index>(idx.size()), cols);
+  Eigen::VectorXd r(static_cast<Eigen::Index>(idx.size()));
+  for (size_t k = 0; k < idx.size(); ++k) {
+    rows.row(static_cast<Eigen::Index>(k)) =
+        Eigen::Map<const Eigen::RowVectorXd>(basis.data() + idx[k] * static_cast<size_t>(cols), cols);
+    r[static_cast<Eigen::Index>(k)] = radius[idx[k]];
+  }
+  return rows.colPivHouseholderQr().solve(r);
+}
+
+}  // namespace
+
 void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes, bool robust) {
-  const int cols = 2 * terms + 1;
-  // Position angle and radius of every point, and its row of the basis
-  // (1, cos phi, sin phi, ..., cos L phi, sin L phi) by the angle-addition recurrence.
-  Eigen::MatrixXd basis(static_cast<Eigen::Index>(pts.size()), cols);
-  Eigen::VectorXd radius(static_cast<Eigen::Index>(pts.size()));
+  const auto cols = static_cast<Eigen::Index>(2 * terms + 1);
+  const std::size_t stride = static_cast<std::size_t>(cols);
+  // Radius of every point and its row of the basis (1, cos phi, sin phi, ...,
+  // cos L phi, sin L phi) by the angle-addition recurrence from cos phi = x / r
+  // and sin phi = y / r (no atan2, cos and sin a point), rows one after another.
+  std::vector<double> basis(pts.size() * stride), radius(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
-    const auto row = static_cast<Eigen::Index>(i);
     const Eigen::Vector2d& p = pts[i].aux_m;
-    radius[row] = p.norm();
-    const double phi = std::atan2(p.y(), p.x()), c1 = std::cos(phi), s1 = std::sin(phi);
-    basis(row, 0) = 1.0;
+    const double r = p.norm(), c1 = r > 0 ? p.x() / r : 1.0, s1 = r > 0 ? p.y() / r : 0.0;
+    radius[i] = r;
+    double* row = basis.data() + i * stride;
+    row[0] = 1.0;
     double c = 1.0, s = 0.0;
     for (int k = 1; k <= terms; ++k) {
       const double ck = c * c1 - s * s1, sk = s * c1 + c * s1;
       c = ck, s = sk;
-      basis(row, 2 * k - 1) = c, basis(row, 2 * k) = s;
+      row[2 * k - 1] = c, row[2 * k] = s;
     }
   }
+  // The normal equations of the kept points (lower triangle), taken once; a
+  // pass after the first takes out the rows of the points the last one rejected
+  // (few, and every basis value is at most 1 in size).
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(cols, cols);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(cols);
+  auto add = [&](size_t i, double sign) {
+    const double* row = basis.data() + i * stride;
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      const double bj = sign * row[j];
+      for (Eigen::Index k = 0; k <= j; ++k) normal(j, k) += bj * row[k];
+      rhs[j] += bj * radius[i];
+    }
+  };
+  std::vector<size_t> idx, rejected;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].flag == PointFlag::kKept) idx.push_back(i), add(i, 1.0);
+  std::vector<double> d;
   for (int pass = 0; pass < passes; ++pass) {
-    std::vector<Eigen::Index> idx;
-    for (size_t i = 0; i < pts.size(); ++i)
-      if (pts[i].flag == PointFlag::kKept) idx.push_back(static_cast<Eigen::Index>(i));
-    if (static_cast<int>(idx.size()) <= 2 * cols) return;
-    const Eigen::MatrixXd b = basis(idx, Eigen::all);
-    const Eigen::VectorXd r = radius(idx);
-    const Eigen::VectorXd coef = (b.transpose() * b).ldlt().solve(b.transpose() * r);
-    const Eigen::VectorXd residual = r - b * coef;
-    const std::vector<double> d(residual.data(), residual.data() + residual.size());
+    for (size_t i : rejected) add(i, -1.0);
+    if (static_cast<Eigen::Index>(idx.size()) <= 2 * cols) return;
+    const Eigen::VectorXd coef = FourierCoefficients(normal, rhs, basis, radius, idx);
+    d.resize(idx.size());
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const double* row = basis.data() + idx[k] * stride;
+      double fitted = 0.0;
+      for (Eigen::Index j = 0; j < cols; ++j) fitted += row[j] * coef[j];
+      d[k] = radius[idx[k]] - fitted;
+    }
     CentreAndScale stats = MeanAndDeviationOfFinite(d);
     if (robust) stats = RobustCentreAndScale(d, stats);
-    int rejected = 0;
+    rejected.clear();
+    std::vector<size_t> kept;
+    kept.reserve(idx.size());
     for (size_t k = 0; k < idx.size(); ++k) {
       if (std::abs(d[k] - stats.centre) > 3 * stats.scale) {
-        pts[static_cast<size_t>(idx[k])].flag = PointFlag::kFourier18;
-        ++rejected;
+        pts[idx[k]].flag = PointFlag::kFourier18;
+        rejected.push_back(idx[k]);
+      } else {
+        kept.push_back(idx[k]);
       }
     }
-    if (rejected == 0) return;
+    if (rejected.empty()) return;
+    idx.swap(kept);
   }
 }
 
