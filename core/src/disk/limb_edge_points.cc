@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -68,7 +69,10 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
         static_assert(Segmentation::kNearBoundaryBit == 0x80);
         for (std::uint64_t word; m + 8 <= span.end; m += 8) {
           std::memcpy(&word, span_labels + (m - span.begin), 8);
-          if (word & kBits) break;
+          if (const std::uint64_t near = word & kBits; near != 0) {  // to the first such label
+            if constexpr (std::endian::native == std::endian::little) m += __builtin_ctzll(near) / 8;
+            break;
+          }
         }
         if (m >= span.end) break;
         const std::uint8_t here = label_at(m);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -420,6 +421,23 @@ struct RunComponents {
   }
 };
 
+// The first column from m on of mask[0, w) that is not `side` (w if none):
+// eight at a time, the first byte that differs from the XOR's lowest set bit
+// (the limb's noise makes runs of a few pixels, where a byte loop stepped and
+// branched on each).
+int RunEnd(const std::uint8_t* mask, int m, int w, std::uint8_t side) {
+  const std::uint64_t same = side ? 0x0101010101010101ULL : 0;
+  for (std::uint64_t word; m + 8 <= w; m += 8) {
+    std::memcpy(&word, mask + m, 8);
+    if (const std::uint64_t differ = word ^ same; differ != 0) {
+      if constexpr (std::endian::native == std::endian::little) return m + __builtin_ctzll(differ) / 8;
+      break;
+    }
+  }
+  while (m < w && mask[m] == side) ++m;
+  return m;
+}
+
 template <typename T>
 void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshold, RunComponents* rc) {
   // Integer values: v > threshold exactly when v > floor(threshold) (clamped to
@@ -446,12 +464,7 @@ void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshol
       int a = 0;
       std::uint8_t side = mask[0];
       for (int m = 1;;) {
-        const std::uint64_t same = side ? 0x0101010101010101ULL : 0;
-        for (std::uint64_t word; m + 8 <= w; m += 8) {
-          std::memcpy(&word, mask.data() + m, 8);
-          if (word != same) break;
-        }
-        while (m < w && mask[static_cast<std::size_t>(m)] == side) ++m;
+        m = RunEnd(mask.data(), m, w, side);
         if (m >= w) break;
         add(a, m, side != 0);
         a = m, side = mask[static_cast<std::size_t>(m)];
@@ -629,23 +642,40 @@ void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>
       PrefetchPixel(image, mi, ni), PrefetchPixel(image, mo, no);
     }
     const auto [mi, ni, mo, no] = samples(pairs[i]);
-    if (seg->region.Index(mi, ni) < 0 || seg->region.Index(mo, no) < 0) continue;
-    if (seg->Label(mi, ni) == kDiskPixel) limb_values.push_back(PixelValue(image, mi, ni));
-    if (seg->Label(mo, no) == kSpacePixel) space_values.push_back(PixelValue(image, mo, no));
+    const long long in = seg->region.Index(mi, ni), out = seg->region.Index(mo, no);
+    if (in < 0 || out < 0) continue;
+    auto label = [&](long long at) {
+      return seg->labels[static_cast<std::size_t>(at)] & ~Segmentation::kNearBoundaryBit;
+    };
+    if (label(in) == kDiskPixel) limb_values.push_back(PixelValue(image, mi, ni));
+    if (label(out) == kSpacePixel) space_values.push_back(PixelValue(image, mo, no));
   }
   seg->summary.space_level = space_values.empty() ? 0.0 : Median(std::move(space_values));
   seg->summary.limb_level = limb_values.empty() ? 0.0 : Median(std::move(limb_values));
   // The square of 5 x 5 px about either pixel of a pair: 6 x 5 or 5 x 6 about
   // the pair, a line at a time (the columns a span holds are consecutive labels).
+  // Pairs of the same lines whose squares touch are one rectangle (BoundaryPairs
+  // gives a line's pairs along it: the runs where the limb lies along the lines).
   const PixelRegion& r = seg->region;
-  for (const auto& [m, n, m2, n2] : pairs)
+  auto mark = [&](int x0, int x1, int n, int n2) {  // columns [x0 - 2, x1 + 2], lines [n - 2, n2 + 2]
     for (int y = std::max(0, n - 2); y <= std::min(r.height() - 1, n2 + 2); ++y)
       for (int k = 0; k < r.SpanCount(y); ++k) {
         const auto& sp = r.SpanAt(y, k);
-        const int a = std::max(sp.begin, m - 2), b = std::min(sp.end, m2 + 3);
+        const int a = std::max(sp.begin, x0 - 2), b = std::min(sp.end, x1 + 3);
         for (int x = a; x < b; ++x)
           seg->labels[sp.offset + static_cast<std::size_t>(x - sp.begin)] |= Segmentation::kNearBoundaryBit;
       }
+  };
+  for (std::size_t i = 0; i < pairs.size();) {
+    const BoundaryPair& p = pairs[i];
+    int x1 = p.m2;
+    std::size_t j = i + 1;
+    for (; j < pairs.size() && pairs[j].n == p.n && pairs[j].n2 == p.n2 && pairs[j].m >= p.m && pairs[j].m <= x1 + 1;
+         ++j)
+      x1 = std::max(x1, pairs[j].m2);
+    mark(p.m, x1, p.n, p.n2);
+    i = j;
+  }
 }
 
 // Boundary pixels within `reach` px of the band's edge (not the frame's): the
