@@ -25,6 +25,7 @@ add_library(limbus_core SHARED
   src/io/seviri_native.cc
   src/io/hrit.cc
   src/io/hrit_image.cc
+  src/common/modules.cc
   src/io/image_codecs.cc
   src/io/image_file.cc
   src/io/image_input.cc

@@ -37,6 +37,48 @@ nlohmann::json Json(const std::string& text) { return nlohmann::json::parse(text
 // glibc's loader names every file it opens under LD_DEBUG=files. Without the
 // codecs module beside liblimbus_core a PNG is a clear error, not a crash, and
 // the HRIT file is still read.
+// The views are a module (app/viewer/render_module.h): a run that draws
+// nothing loads none of VTK, one that draws loads it, and without the module
+// only drawing fails, saying which file is missing.
+TEST(RealFilesCli, VtkIsLoadedOnlyForViews) {
+  const auto dir = TempDir("views");
+  const std::string report = (dir / "r.json").string(), shot = (dir / "qa.png").string();
+  const RunResult plain = RunLimbus("disk " + kB11 + " --report " + report, false, "LD_DEBUG=files");
+  EXPECT_EQ(plain.exit_status, 0) << plain.output.substr(plain.output.size() -
+                                                         std::min<size_t>(2000, plain.output.size()));
+  EXPECT_EQ(plain.output.find("libvtk"), std::string::npos);
+  EXPECT_EQ(plain.output.find("liblimbus_render"), std::string::npos);
+  // The same check can fail: a QA screenshot loads them.
+  const RunResult drawn =
+      RunLimbus("disk " + kB11 + " --report " + report + " --screenshot " + shot, true, "LD_DEBUG=files");
+  EXPECT_EQ(drawn.exit_status, 0) << drawn.output.substr(drawn.output.size() -
+                                                         std::min<size_t>(2000, drawn.output.size()));
+  EXPECT_NE(drawn.output.find("liblimbus_render.so"), std::string::npos);
+  EXPECT_NE(drawn.output.find("libvtkRenderingOpenGL2"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(shot));
+
+  // A copy of the program beside the core (its build-tree RUNPATH is
+  // $ORIGIN/../core) but without lib/limbus/liblimbus_render.so.
+  const std::filesystem::path exe(LIMBUS_EXE);
+  const std::filesystem::path core_dir = exe.parent_path().parent_path() / "core";
+  std::filesystem::create_directories(dir / "app");
+  std::filesystem::create_directories(dir / "core");
+  std::filesystem::copy_file(exe, dir / "app" / "limbus");
+  for (const auto& entry : std::filesystem::directory_iterator(core_dir))
+    if (entry.path().filename().string().rfind("liblimbus_", 0) == 0)
+      std::filesystem::copy(entry.path(), dir / "core" / entry.path().filename(),
+                            std::filesystem::copy_options::copy_symlinks);
+  const std::string copy = (dir / "app" / "limbus").string();
+  const RunResult missing =
+      RunLimbus("disk " + kB11 + " --report " + report + " --screenshot " + shot, true, "", "", copy);
+  EXPECT_EQ(missing.exit_status, 1) << missing.output;
+  EXPECT_NE(missing.output.find("cannot load the views "), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("liblimbus_render.so"), std::string::npos) << missing.output;
+  const RunResult still = RunLimbus("disk " + kB11 + " --report " + report, false, "", "", copy);
+  EXPECT_EQ(still.exit_status, 0) << still.output;
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
 TEST(RealFilesCli, ImageCodecsAreLoadedOnlyForImageFiles) {
   const auto dir = TempDir("codecs");
   const std::string png = (dir / "blank.png").string(), report = (dir / "r.json").string();

@@ -1,7 +1,5 @@
 // The QA viewer: the scene's geometry checked as numbers (no display needed),
 // with no display needed; the screenshot itself is tested through the CLI.
-#include "viewer/viewer.h"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +30,7 @@
 #include "viewer/layout.h"
 #include "viewer/overlays.h"
 #include "viewer/plugins.h"
+#include "viewer/render.h"
 #include "viewer/series.h"
 #include "viewer/target_scene.h"
 

@@ -1,6 +1,6 @@
 #include <sstream>
 
-#include <vtkVersion.h>
+#include <vtkVersionMacros.h>  // the version the views were built with; no VTK library is loaded for it
 
 #include "cli/commands.h"
 #include "limbus/version.h"
@@ -10,7 +10,7 @@ namespace limbus::app {
 std::string VersionReport() {
   std::ostringstream out;
   out << "limbus " << limbus::Version() << "\n";
-  out << "  VTK " << vtkVersion::GetVTKVersion() << "\n";
+  out << "  VTK " << VTK_VERSION << "\n";
   for (const auto& [name, version] : limbus::CoreDependencyVersions()) out << "  " << name << " " << version << "\n";
   return out.str();
 }

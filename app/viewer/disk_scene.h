@@ -25,6 +25,7 @@
 #include <vtkTextActor.h>
 
 #include "limbus/geometry/conic.h"
+#include "viewer/scene_input.h"
 #include "viewer/scene_parts.h"
 
 namespace limbus::app {
@@ -36,19 +37,6 @@ struct PointLayerStyle {
   SceneColour colour;
 };
 const std::vector<PointLayerStyle>& PointLayerStyles();
-
-struct ScenePoint {
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
-  std::string flag;
-  double residual_m = 0.0;
-};
-
-struct DiskSceneInput {
-  cv::Mat image;  // 8- or 16-bit grey
-  Ellipse fitted_px, reference_px;
-  std::vector<ScenePoint> points;
-  std::vector<std::string> text_lines;
-};
 
 struct DiskScene {
   vtkSmartPointer<vtkRenderer> renderer;

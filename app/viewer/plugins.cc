@@ -26,8 +26,12 @@ std::string DlError() {
 
 }  // namespace
 
+std::filesystem::path LimbusLibraryFolder() {
+  return (ExecutableDir() / ".." / LIMBUS_INSTALL_LIBDIR / "limbus").lexically_normal();
+}
+
 std::vector<std::filesystem::path> DefaultPluginSearchPath() {
-  std::vector<std::filesystem::path> dirs = {ExecutableDir() / ".." / LIMBUS_INSTALL_LIBDIR / "limbus" / "plugins"};
+  std::vector<std::filesystem::path> dirs = {LimbusLibraryFolder() / "plugins"};
   if (const char* env = std::getenv("LIMBUS_PLUGIN_PATH")) {
     std::stringstream ss(env);
     std::string dir;

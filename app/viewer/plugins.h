@@ -59,6 +59,10 @@ class PluginRegistry {
   std::vector<RejectedPlugin> rejected_;
 };
 
+// <bindir>/../<libdir>/limbus of the running program: where the render
+// module and the plugins folder are, in the build tree as in an install.
+std::filesystem::path LimbusLibraryFolder();
+// That folder's plugins/, then each folder of $LIMBUS_PLUGIN_PATH (':'-separated).
 std::vector<std::filesystem::path> DefaultPluginSearchPath();
 
 // The built-in plugin's descriptor ("limbus.builtin").

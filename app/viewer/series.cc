@@ -25,45 +25,17 @@
 #include "limbus/disk/correction_estimate.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/limits.h"
-#include "viewer/headless.h"
 #include "viewer/layout.h"
+#include "viewer/render.h"
 
 namespace limbus::app {
 namespace {
-
-constexpr const char* kLabels[5] = {"pitch (arcsec)", "roll (arcsec)", "yaw (arcsec)", "altitude (m)",
-                                    "scale epsilon - 1 (1e-6)"};
-// Epsilon is drawn as (epsilon - 1) x 1e6 so that its axis reads in ppm.
-double Shown(std::size_t k, double v) { return k == 4 ? (v - 1.0) * 1e6 : v; }
-double ShownSigma(std::size_t k, double s) { return k == 4 ? s * 1e6 : s; }
-
-void AddReport(const std::filesystem::path& path, SeriesInput* out) {
-  const std::string p = path.string();
-  DiskReportSummary s;
-  try {
-    s = ParseDiskReport(ReadTextFile(p, "disk report"), p);
-  } catch (const InputError& e) {
-    out->notes.push_back("left out " + p + ": " + e.what());
-    return;
-  }
-  if (!s.image_utc) {
-    out->notes.push_back("left out " + p + ": no image_utc (a report from before limbus wrote the image time)");
-    return;
-  }
-  SeriesPoint pt;
-  pt.report = p;
-  pt.unix_s = s.image_utc->UnixSeconds();
-  const double v[6] = {s.corrections.pitch_arcsec, s.corrections.roll_arcsec,   s.corrections.yaw_arcsec,
-                       s.corrections.altitude_m,   s.corrections.scale_epsilon, s.limb_height_m};
-  for (std::size_t k = 0; k < 6; ++k) pt.value[k] = v[k], pt.sigma[k] = s.sigma[k], pt.status[k] = s.status[k];
-  out->points.push_back(pt);
-}
 
 // One chart: the estimated values with their 1-sigma bars, the others grey,
 // the weighted mean as a line.
 vtkSmartPointer<vtkChartXY> SeriesChart(const SeriesInput& series, std::size_t k, double t0, int font_px) {
   auto chart = vtkSmartPointer<vtkChartXY>::New();
-  chart->SetTitle(kLabels[k]);
+  chart->SetTitle(SeriesLabel(k));
   chart->GetTitleProperties()->SetFontSize(font_px);
   chart->GetTitleProperties()->SetColor(1, 1, 1);
   chart->GetBackgroundBrush()->SetColor(0, 0, 0, 255);
@@ -83,7 +55,7 @@ vtkSmartPointer<vtkChartXY> SeriesChart(const SeriesInput& series, std::size_t k
     for (const SeriesPoint& p : series.points) {
       if ((p.status[k] == "estimated") != estimated) continue;
       const auto h = static_cast<float>((p.unix_s - t0) / 3600.0);
-      const double v = Shown(k, p.value[k]), s = ShownSigma(k, p.sigma[k]);
+      const double v = SeriesShown(k, p.value[k]), s = SeriesShownSigma(k, p.sigma[k]);
       x->InsertNextValue(h);
       y->InsertNextValue(static_cast<float>(v));
       bx->InsertNextValue(h), by->InsertNextValue(static_cast<float>(v - s));
@@ -119,7 +91,7 @@ vtkSmartPointer<vtkChartXY> SeriesChart(const SeriesInput& series, std::size_t k
     y->SetName("mean");
     for (const SeriesPoint* p : {&series.points.front(), &series.points.back()}) {
       x->InsertNextValue(static_cast<float>((p->unix_s - t0) / 3600.0));
-      y->InsertNextValue(static_cast<float>(Shown(k, m.mean)));
+      y->InsertNextValue(static_cast<float>(SeriesShown(k, m.mean)));
     }
     table->AddColumn(x);
     table->AddColumn(y);
@@ -131,69 +103,6 @@ vtkSmartPointer<vtkChartXY> SeriesChart(const SeriesInput& series, std::size_t k
 }
 
 }  // namespace
-
-SeriesInput SeriesFromReports(const std::vector<std::string>& paths) {
-  SeriesInput out;
-  for (const std::string& given : paths) {
-    const std::filesystem::path path(given);
-    if (!std::filesystem::exists(path)) throw InputError(given + ": no such report or folder");
-    if (!std::filesystem::is_directory(path)) {
-      AddReport(path, &out);
-      continue;
-    }
-    std::vector<std::filesystem::path> files;
-    for (const auto& e : std::filesystem::directory_iterator(path))
-      if (e.is_regular_file() && e.path().extension() == ".json" && e.path().filename() != "summary.json")
-        files.push_back(e.path());  // a limbus batch folder's summary is not a report
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) AddReport(f, &out);
-  }
-  if (out.points.empty())
-    throw InputError(paths.front() + (paths.size() > 1 ? " ..." : "") + ": no disk report with an image time" +
-                     (out.notes.empty() ? std::string() : " (" + out.notes.front() + ")"));
-  std::stable_sort(out.points.begin(), out.points.end(),
-                   [](const SeriesPoint& a, const SeriesPoint& b) { return a.unix_s < b.unix_s; });
-  return out;
-}
-
-SeriesMean WeightedMean(const SeriesInput& series, std::size_t k) {
-  SeriesMean m;
-  double sw = 0.0, swv = 0.0;
-  for (const SeriesPoint& p : series.points) {
-    if (p.status[k] != "estimated" || !(p.sigma[k] > 0.0)) continue;
-    const double w = 1.0 / (p.sigma[k] * p.sigma[k]);
-    sw += w, swv += w * p.value[k], ++m.n;
-  }
-  if (m.n == 0) return m;
-  m.mean = swv / sw;
-  m.sigma = 1.0 / std::sqrt(sw);
-  double ss = 0.0;
-  for (const SeriesPoint& p : series.points)
-    if (p.status[k] == "estimated" && p.sigma[k] > 0.0) ss += (p.value[k] - m.mean) * (p.value[k] - m.mean);
-  m.spread = std::sqrt(ss / m.n);
-  return m;
-}
-
-std::vector<std::string> SeriesTextLines(const SeriesInput& series) {
-  std::vector<std::string> lines;
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "%zu reports, %s to %s", series.points.size(),
-                UtcTime::FromUnixSeconds(series.points.front().unix_s).ToIso8601().c_str(),
-                UtcTime::FromUnixSeconds(series.points.back().unix_s).ToIso8601().c_str());
-  lines.emplace_back(buf);
-  for (std::size_t k = 0; k < 5; ++k) {
-    const SeriesMean m = WeightedMean(series, k);
-    if (m.n == 0) {
-      std::snprintf(buf, sizeof buf, "%s: estimated in no report", kLabels[k]);
-    } else {
-      std::snprintf(buf, sizeof buf, "%s: weighted mean %.6g +- %.2g over %d estimated (spread %.2g)", kLabels[k],
-                    Shown(k, m.mean), ShownSigma(k, m.sigma), m.n, ShownSigma(k, m.spread));
-    }
-    lines.emplace_back(buf);
-  }
-  for (const auto& n : series.notes) lines.push_back("warning: " + n);
-  return lines;
-}
 
 int ShowSeries(const SeriesInput& series, const ViewOptions& o) {
   DisplayGuard display(o.screenshot.empty() ? DisplayUse::kWindow : DisplayUse::kOffscreen);

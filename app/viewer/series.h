@@ -43,6 +43,12 @@ SeriesMean WeightedMean(const SeriesInput& series, std::size_t k);
 // The text lines under the charts: each parameter's mean, sigma, spread and count.
 std::vector<std::string> SeriesTextLines(const SeriesInput& series);
 
+// Parameter k's (0-4) axis label, and a value and a sigma as drawn: epsilon as
+// (epsilon - 1) x 1e6, so that its axis reads in ppm.
+const char* SeriesLabel(std::size_t k);
+double SeriesShown(std::size_t k, double value);
+double SeriesShownSigma(std::size_t k, double sigma);
+
 int ShowSeries(const SeriesInput& series, const ViewOptions& options);
 
 }  // namespace limbus::app

@@ -59,39 +59,6 @@ void AimCamera(vtkRenderer* r, const Eigen::Vector3d& focus, const Eigen::Vector
 
 }  // namespace
 
-TargetSceneInput TargetSceneInputFromReport(const TargetReport& r) {
-  TargetSceneInput in;
-  for (const auto& ray : r.rays) {
-    in.camera_positions_m.push_back(ray.camera_position_m);
-    in.directions.push_back(ray.direction);
-  }
-  if (r.optimal && r.optimal->whitened_residuals.size() == r.rays.size())
-    in.whitened_residuals = r.optimal->whitened_residuals;
-  if (r.collinearity) in.estimates_m["collinearity"] = r.collinearity->position_m;
-  if (r.sines) in.estimates_m["sines"] = r.sines->position_m;
-  if (r.optimal) {
-    in.estimates_m["optimal"] = r.optimal->position_m;
-    in.covariance_m2 = r.optimal->covariance_m2;
-  }
-  in.truth_m = r.truth_m;
-  in.text_lines.push_back(r.observations);
-  for (const auto& [method, p] : in.estimates_m) {
-    char buf[160];
-    if (in.truth_m)
-      std::snprintf(buf, sizeof buf, "%-13s error %7.2f m", method.c_str(), (p - *in.truth_m).norm());
-    else
-      std::snprintf(buf, sizeof buf, "%-13s", method.c_str());
-    in.text_lines.emplace_back(buf);
-  }
-  if (in.covariance_m2) {
-    const Eigen::Vector3d s = in.covariance_m2->diagonal().cwiseSqrt();
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "optimal sigma x %.1f  y %.1f  z %.1f m", s.x(), s.y(), s.z());
-    in.text_lines.emplace_back(buf);
-  }
-  return in;
-}
-
 namespace {
 
 // The reference point, the local east-north-up frame there, the markers in it

@@ -22,21 +22,9 @@
 #include <vtkTextActor.h>
 
 #include "limbus/io/target_observations.h"
+#include "viewer/scene_input.h"
 
 namespace limbus::app {
-
-struct TargetSceneInput {
-  std::vector<Eigen::Vector3d> camera_positions_m;     // J (ECEF)
-  std::vector<Eigen::Vector3d> directions;             // unit, target -> camera
-  std::vector<double> whitened_residuals;              // per ray; empty when unknown
-  std::map<std::string, Eigen::Vector3d> estimates_m;  // by method
-  std::optional<Eigen::Vector3d> truth_m;
-  std::optional<Eigen::Matrix3d> covariance_m2;  // of the optimal estimate
-  std::vector<std::string> text_lines;
-};
-
-// From what `limbus targets solve` found (in memory, or read back from its report).
-TargetSceneInput TargetSceneInputFromReport(const TargetReport& report);
 
 struct TargetScene {
   vtkSmartPointer<vtkRenderer> overview, zoom;

@@ -1,5 +1,3 @@
-#include "viewer/viewer.h"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +33,7 @@
 #include "viewer/headless.h"
 #include "viewer/layout.h"
 #include "viewer/overlays.h"
+#include "viewer/render.h"
 
 namespace limbus::app {
 namespace {}  // namespace
@@ -92,131 +91,6 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
   renderer->AddActor(actor);
   scene2d->SetRenderer(renderer);
   return renderer;
-}
-
-void AddOverlayOptions(CLI::App* command, ViewOptions* o) {
-  command->add_option("--overlay", o->overlays,
-                      "Add an overlay or analysis from a plugin, by name (repeatable; see limbus plugins)");
-  command->add_flag(
-      "--no-default-overlays", [o](std::int64_t) { o->default_overlays = false; },
-      "Leave out the built-in overlays (residual whiskers, limb coverage)");
-}
-
-void AddLayoutOption(CLI::App* command, std::string* path) {
-  command->add_option("--layout", *path,
-                      "Also write each viewport's name and pixel rectangle (x right, y down from the top left) as "
-                      "JSON: {\"viewports\": [{\"name\": \"image\", \"rect\": [x0, y0, x1, y1]}, ...]}");
-}
-
-void ParseSize(const std::string& text, ViewOptions* o) {
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192 || !in.eof())
-    throw InputError("--size: expected WxH with each side from 64 to 8192, got \"" + text + "\"");
-  o->width_px = w;
-  o->height_px = h;
-}
-
-namespace {
-
-DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<EdgePointRecord>& points,
-                          const cv::Mat& image, const std::string& title) {
-  DiskSceneInput in;
-  in.image = image;
-  in.fitted_px = summary.fitted_image_px;
-  in.reference_px = summary.reference_image_px;
-  for (const auto& p : points) in.points.push_back({p.pixel, ToString(p.flag), p.residual_m});
-  in.text_lines.push_back(title);
-  std::string source =
-      "source: " + summary.source_format + (summary.source_channel.empty() ? "" : " " + summary.source_channel) + ",";
-  for (const auto& f : summary.image_files) source += " " + std::filesystem::path(f).filename().string();
-  in.text_lines.push_back(source);
-  for (const auto& line : CorrectionTextLines(summary)) in.text_lines.push_back(line);
-  return in;
-}
-
-}  // namespace
-
-DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title) {
-  return SceneInput(SummariseDiskReport(report, options, title), report.points, image, title);
-}
-
-nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
-  const std::string text = ReadTextFile(path, what);  // bounded: limbus/io/limits.h
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
-}
-
-std::string ReportFormat(const nlohmann::json& r, const std::string& path) {
-  const std::string format = r.is_object() ? r.value("format", "") : "";
-  if (format != "limbus-disk-report" && format != "limbus-target-report" && format != "limbus-target-observations")
-    throw InputError(path +
-                     ": field 'format': expected \"limbus-disk-report\" (limbus disk), \"limbus-target-report\" "
-                     "(limbus targets solve) or \"limbus-target-observations\" (docs/targets.md)");
-  return format;
-}
-
-namespace {
-
-// A relative path is taken from the working directory, as limbus disk wrote
-// it, or else from the report's own directory (a report moved with its files).
-std::string LocateBesideReport(const std::string& file, const std::string& report_path) {
-  const std::filesystem::path given(file);
-  if (given.is_absolute() || std::filesystem::exists(given)) return given.string();
-  return (std::filesystem::path(report_path).parent_path() / given).string();
-}
-
-}  // namespace
-
-std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::string& path) {
-  const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
-  std::vector<NamedPath> inputs = {{"report", path}};
-  for (const std::string& file : summary.image_files)
-    inputs.push_back({"the report's image", LocateBesideReport(file, path)});
-  if (!summary.points_path.empty())
-    inputs.push_back({"the report's points file", LocateBesideReport(summary.points_path, path)});
-  return inputs;
-}
-
-DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::string& path) {
-  const DiskReportSummary summary = ParseDiskReport(r.dump(), path);
-  // What cannot be drawn is said, in the view and on stderr; the rest is drawn.
-  std::vector<std::string> missing;
-  std::vector<EdgePointRecord> points;
-  if (!summary.points_path.empty()) {
-    points = ReadPointsCsv(LocateBesideReport(summary.points_path, path));
-    long long found = static_cast<long long>(points.size()), kept = 0;
-    for (const auto& p : points) kept += p.flag == PointFlag::kKept ? 1 : 0;
-    if (found != summary.points_found || kept != summary.points_kept)
-      missing.push_back("the points file " + summary.points_path + " holds " + std::to_string(found) + " points, " +
-                        std::to_string(kept) + " kept; the report says " + std::to_string(summary.points_found) + ", " +
-                        std::to_string(summary.points_kept) + ": not this report's points?");
-  } else {
-    missing.push_back(
-        "no points file: the report was written without --points (limbus disk ... --points P.csv); "
-        "drawing the ellipses only");
-  }
-  std::vector<std::filesystem::path> files;
-  for (const std::string& file : summary.image_files) files.push_back(LocateBesideReport(file, path));
-  ReadOptions read;
-  read.channel = summary.source_channel;
-  cv::Mat image;
-  try {
-    image = ReadImagePixels(files, read);
-  } catch (const InputError& e) {
-    missing.push_back(std::string("the image cannot be read: ") + e.what() + "; drawing without it");
-  }
-  DiskSceneInput in = SceneInput(summary, points, image, summary.image_path);
-  for (const auto& m : missing) {
-    std::cerr << "limbus view: " << m << "\n";
-    in.text_lines.push_back("warning: " + m);
-  }
-  return in;
 }
 
 namespace {
@@ -284,12 +158,6 @@ class ClickImageStyle : public vtkInteractorStyleImage {
 vtkStandardNewMacro(ClickImageStyle)
 
 }  // namespace
-
-void WriteLayout(const std::string& path, const std::string& json) {
-  std::ofstream out(path, std::ios::binary);
-  out << json;
-  if (!out) throw InputError(path + ": cannot write the layout file");
-}
 
 int RenderOrInteract(vtkRenderWindow* window, const ViewOptions& o, const DisplayGuard& display) {
   if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);

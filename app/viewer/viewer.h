@@ -1,5 +1,7 @@
 // Showing a disk result: offscreen to PNG (deterministic: fixed size and
-// camera, no multisampling) or in an interactive window.
+// camera, no multisampling) or in an interactive window. No VTK here: the
+// views that draw are in the render module (viewer/render_module.h), the
+// scenes' VTK parts in viewer/render.h.
 #pragma once
 
 #include <string>
@@ -11,10 +13,7 @@
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/output_files.h"
-#include "viewer/disk_scene.h"
-#include "viewer/target_scene.h"
-
-class vtkRenderWindow;
+#include "viewer/scene_input.h"
 
 namespace limbus::app {
 
@@ -46,16 +45,12 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& report, const std:
 // The files a disk report's view reads: the report, its image and its points file (where it names one).
 std::vector<NamedPath> DiskReportInputs(const nlohmann::json& report, const std::string& report_path);
 
-// The residual-against-position-angle chart (VTK charts), in its own renderer.
-vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& options);
-
 // The layout JSON (--layout) to its staging file; InputError when it cannot be written.
 void WriteLayout(const std::string& path, const std::string& json);
-class DisplayGuard;
-// A screenshot when options.screenshot is set, else an interactive window until it is closed.
-int RenderOrInteract(vtkRenderWindow* window, const ViewOptions& options, const DisplayGuard& display);
 
 // Renders (starting Xvfb when there is no display); returns the exit status.
+// In the program these load the render module on first use (render_loader.cc);
+// the viewer library (and its tests) has them itself.
 int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& options);
 int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& options);
 

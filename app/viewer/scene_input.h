@@ -1,0 +1,47 @@
+// What the views draw, as plain data (no VTK): a disk result (the image, the
+// two ellipses, the edge points with their flags, the text panel) and a
+// target solution (the rays, the estimates, the error ellipsoid). The program
+// builds these and hands them to the views (viewer/render_module.h); the
+// scenes (viewer/disk_scene.h, viewer/target_scene.h) are built from them.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "limbus/geometry/conic.h"
+#include "limbus/io/target_observations.h"
+
+namespace limbus::app {
+
+struct ScenePoint {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  std::string flag;
+  double residual_m = 0.0;
+};
+
+struct DiskSceneInput {
+  cv::Mat image;  // 8- or 16-bit grey
+  Ellipse fitted_px, reference_px;
+  std::vector<ScenePoint> points;
+  std::vector<std::string> text_lines;
+};
+
+struct TargetSceneInput {
+  std::vector<Eigen::Vector3d> camera_positions_m;     // J (ECEF)
+  std::vector<Eigen::Vector3d> directions;             // unit, target -> camera
+  std::vector<double> whitened_residuals;              // per ray; empty when unknown
+  std::map<std::string, Eigen::Vector3d> estimates_m;  // by method
+  std::optional<Eigen::Vector3d> truth_m;
+  std::optional<Eigen::Matrix3d> covariance_m2;  // of the optimal estimate
+  std::vector<std::string> text_lines;
+};
+
+// From what `limbus targets solve` found (in memory, or read back from its report).
+TargetSceneInput TargetSceneInputFromReport(const TargetReport& report);
+
+}  // namespace limbus::app
