@@ -37,6 +37,22 @@ nlohmann::json Json(const std::string& text) { return nlohmann::json::parse(text
 // glibc's loader names every file it opens under LD_DEBUG=files. Without the
 // codecs module beside liblimbus_core a PNG is a clear error, not a crash, and
 // the HRIT file is still read.
+// A copy of the program and the core in `dir` (app/limbus, core/: the program
+// finds the core at $ORIGIN/../core, its build-tree RUNPATH) without the
+// modules: neither core/liblimbus_codecs.so nor lib/limbus/liblimbus_render.so.
+std::string ProgramWithoutModules(const std::filesystem::path& dir) {
+  const std::filesystem::path exe(LIMBUS_EXE);
+  const std::filesystem::path core_dir = exe.parent_path().parent_path() / "core";
+  std::filesystem::create_directories(dir / "app");
+  std::filesystem::create_directories(dir / "core");
+  std::filesystem::copy_file(exe, dir / "app" / "limbus");
+  for (const auto& entry : std::filesystem::directory_iterator(core_dir))
+    if (entry.path().filename().string().rfind("liblimbus_core.so", 0) == 0)
+      std::filesystem::copy(entry.path(), dir / "core" / entry.path().filename(),
+                            std::filesystem::copy_options::copy_symlinks);
+  return (dir / "app" / "limbus").string();
+}
+
 // The views are a module (app/viewer/render_module.h): a run that draws
 // nothing loads none of VTK, one that draws loads it, and without the module
 // only drawing fails, saying which file is missing.
@@ -57,18 +73,7 @@ TEST(RealFilesCli, VtkIsLoadedOnlyForViews) {
   EXPECT_NE(drawn.output.find("libvtkRenderingOpenGL2"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(shot));
 
-  // A copy of the program beside the core (its build-tree RUNPATH is
-  // $ORIGIN/../core) but without lib/limbus/liblimbus_render.so.
-  const std::filesystem::path exe(LIMBUS_EXE);
-  const std::filesystem::path core_dir = exe.parent_path().parent_path() / "core";
-  std::filesystem::create_directories(dir / "app");
-  std::filesystem::create_directories(dir / "core");
-  std::filesystem::copy_file(exe, dir / "app" / "limbus");
-  for (const auto& entry : std::filesystem::directory_iterator(core_dir))
-    if (entry.path().filename().string().rfind("liblimbus_", 0) == 0)
-      std::filesystem::copy(entry.path(), dir / "core" / entry.path().filename(),
-                            std::filesystem::copy_options::copy_symlinks);
-  const std::string copy = (dir / "app" / "limbus").string();
+  const std::string copy = ProgramWithoutModules(dir);
   const RunResult missing =
       RunLimbus("disk " + kB11 + " --report " + report + " --screenshot " + shot, true, "", "", copy);
   EXPECT_EQ(missing.exit_status, 1) << missing.output;
@@ -98,18 +103,7 @@ TEST(RealFilesCli, ImageCodecsAreLoadedOnlyForImageFiles) {
   EXPECT_NE(image.output.find("liblimbus_codecs.so"), std::string::npos);
   EXPECT_NE(image.output.find("libopencv_imgcodecs"), std::string::npos);
 
-  // A copy of the program and the core without the module (the program finds the
-  // core at $ORIGIN/../core, its build-tree RUNPATH).
-  const std::filesystem::path exe(LIMBUS_EXE);
-  const std::filesystem::path core_dir = exe.parent_path().parent_path() / "core";
-  std::filesystem::create_directories(dir / "app");
-  std::filesystem::create_directories(dir / "core");
-  std::filesystem::copy_file(exe, dir / "app" / "limbus");
-  for (const auto& entry : std::filesystem::directory_iterator(core_dir))
-    if (entry.path().filename().string().rfind("liblimbus_core.so", 0) == 0)
-      std::filesystem::copy(entry.path(), dir / "core" / entry.path().filename(),
-                            std::filesystem::copy_options::copy_symlinks);
-  const std::string copy = (dir / "app" / "limbus").string();
+  const std::string copy = ProgramWithoutModules(dir);
   const RunResult missing = RunLimbus("disk " + png + " --meta " + meta + " --report " + report, false, "", "", copy);
   EXPECT_EQ(missing.exit_status, 1) << missing.output;
   EXPECT_NE(missing.output.find("cannot load the image codecs " + (dir / "core" / "liblimbus_codecs.so").string()),

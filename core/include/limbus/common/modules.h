@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <mutex>
 #include <string>
 
 namespace limbus {
@@ -18,6 +19,18 @@ namespace limbus {
 // cannot be loaded, lacks `entry`, or is another version's.
 const void* LoadModuleTable(const std::filesystem::path& file, const char* entry, const std::string& what,
                             const std::string& hint);
+
+// The table of Table's module (LoadModuleTable of file(), entry, what, hint),
+// loaded on the first call, thread-safe; a failed load is retried on the next
+// call (and fails the same way).
+template <typename Table, typename File>
+const Table& ModuleTable(const File& file, const char* entry, const std::string& what, const std::string& hint) {
+  static std::mutex mutex;
+  static const Table* table = nullptr;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (table == nullptr) table = static_cast<const Table*>(LoadModuleTable(file(), entry, what, hint));
+  return *table;
+}
 
 // The folder liblimbus_core was loaded from (the build tree's core/ or the
 // installed libdir); std::runtime_error when it cannot be told.
