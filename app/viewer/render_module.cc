@@ -12,6 +12,5 @@ constexpr RenderModuleV1 kViews{LIMBUS_VERSION_STRING, &ShowDiskScene, &ShowTarg
 }  // namespace
 }  // namespace limbus::app
 
-extern "C" __attribute__((visibility("default"))) const limbus::app::RenderModuleV1* limbus_render_module_v1() {
-  return &limbus::app::kViews;
-}
+// const void*, the type every module entry has (limbus/common/modules.h).
+extern "C" __attribute__((visibility("default"))) const void* limbus_render_module_v1() { return &limbus::app::kViews; }

@@ -57,4 +57,5 @@ const ImageCodecsV1 kCodecs{LIMBUS_VERSION_STRING, Read, Decode, Write};
 
 }  // namespace
 
-extern "C" __attribute__((visibility("default"))) const ImageCodecsV1* limbus_image_codecs_v1() { return &kCodecs; }
+// const void*, the type every module entry has (limbus/common/modules.h).
+extern "C" __attribute__((visibility("default"))) const void* limbus_image_codecs_v1() { return &kCodecs; }

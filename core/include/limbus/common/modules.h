@@ -12,8 +12,9 @@
 namespace limbus {
 
 // dlopen()s `file` (RTLD_NOW | RTLD_LOCAL, never closed: its functions are
-// used until the process ends) and returns what its one symbol `entry`, a
-// function without arguments, returns: a table whose first member is a
+// used until the process ends) and returns what its one symbol `entry`, an
+// extern "C" function `const void* entry()` (that type exactly: a call through
+// another is undefined), returns: a table whose first member is a
 // `const char*`, the LIMBUS_VERSION_STRING of the build that made the module.
 // std::runtime_error "cannot load the WHAT FILE: WHY (HINT)" when the file
 // cannot be loaded, lacks `entry`, or is another version's.
