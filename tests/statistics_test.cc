@@ -33,6 +33,32 @@ TEST(Statistics, RankValueIsStdNthElementsValueAtEveryRank) {
   }
 }
 
+TEST(Statistics, RankValueWithAFirstPivotIsTheSameValue) {
+  // Rule (17) passes the last neighbourhood's median as the first pivot: below
+  // every value, above every value, equal to some, between two, or NaN (none),
+  // the value is std::nth_element's.
+  std::mt19937 rng(11);
+  for (const int distinct : {3, 1000000}) {
+    std::uniform_int_distribution<int> value(0, distinct - 1);
+    for (const std::size_t n : {17, 40, 81, 300}) {
+      std::vector<double> sample(n);
+      for (double& x : sample) x = 0.25 * value(rng) - 3.0;
+      const double lo = *std::min_element(sample.begin(), sample.end()),
+                   hi = *std::max_element(sample.begin(), sample.end());
+      for (const double pivot : {lo - 1.0, lo, sample[n / 3], sample[n / 3] + 0.125, hi, hi + 1.0, std::nan("")})
+        for (std::size_t k = 0; k < n; ++k) {
+          std::vector<double> expected = sample, ours = sample;
+          std::nth_element(expected.begin(), expected.begin() + static_cast<long>(k), expected.end());
+          ASSERT_EQ(RankValue(ours.data(), n, k, pivot), expected[k])
+              << "n " << n << ", k " << k << ", pivot " << pivot << ", distinct " << distinct;
+          std::sort(ours.begin(), ours.end());
+          std::sort(expected.begin(), expected.end());
+          ASSERT_EQ(ours, expected);
+        }
+    }
+  }
+}
+
 TEST(Statistics, RankValueOfSortedAndReversedSamples) {
   // The partitions' worst inputs for a first-element pivot; the median of three
   // keeps them fast, and the values are still right.

@@ -101,12 +101,13 @@ void SortValues(std::vector<double>& values) {
   RadixSortByDouble(values, [](double x) { return x; });
 }
 
-double RankValue(double* v, std::size_t n, std::size_t k) {
+double RankValue(double* v, std::size_t n, std::size_t k, double first_pivot) {
   constexpr std::size_t kSmall = 16;
-  while (n > kSmall) {
-    // The median of three as the pivot: the first, middle and last values.
+  for (bool first = true; n > kSmall; first = false) {
+    // The median of three as the pivot (the first, middle and last values), or the caller's guess first.
     const double a = v[0], b = v[n / 2], c = v[n - 1];
-    const double pivot = std::max(std::min(a, b), std::min(std::max(a, b), c));
+    const double pivot =
+        first && std::isfinite(first_pivot) ? first_pivot : std::max(std::min(a, b), std::min(std::max(a, b), c));
     const std::size_t below = PartitionBelow<false>(v, n, pivot);
     if (k < below) {
       n = below;

@@ -199,9 +199,15 @@ std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_
   residual.resize(local.size);
   for (std::size_t i = 0; i < local.size; ++i) residual[i] = first->Residual(local.t[i], local.n[i]);
   // Median and 1.4826 MAD in place.
-  const double centre = RankValue(residual.data(), residual.size(), residual.size() / 2);
+  // Median and MAD, the last neighbourhood's (none before the first) as the
+  // first pivots: they change slowly along the limb.
+  constexpr double kLimitPerMad = 3.0 * 1.4826;
+  const bool last = scale->limit > 0.0;
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  const double centre = RankValue(residual.data(), residual.size(), residual.size() / 2, last ? scale->centre : none);
   for (double& r : residual) r = std::abs(r - centre);
-  const double limit = 3.0 * 1.4826 * RankValue(residual.data(), residual.size(), residual.size() / 2);
+  const double limit = kLimitPerMad * RankValue(residual.data(), residual.size(), residual.size() / 2,
+                                                last ? scale->limit / kLimitPerMad : none);
   scale->centre = centre, scale->limit = limit;
   return refit(centre, limit);
 }

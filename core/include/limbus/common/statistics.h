@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -21,7 +22,12 @@ double Median(std::vector<double> sample);
 // value std::nth_element puts at k, found by partitions without data-dependent
 // branches (std::nth_element's mispredicted ones were a third of rule (17)'s
 // time, which takes two medians of 80 residuals every fourth point). k < n.
-double RankValue(double* values, std::size_t n, std::size_t k);
+// `first_pivot`, when finite, is the first partition's pivot in place of the
+// median of three: a guess at the value (the last neighbourhood's median)
+// leaves few values between it and the rank for the passes after. The value
+// found is the same whatever the pivots.
+double RankValue(double* values, std::size_t n, std::size_t k,
+                 double first_pivot = std::numeric_limits<double>::quiet_NaN());
 
 // Sorts into the order std::sort gives (pairs by first, ties by second).
 // Without a NaN among the doubles and from 256 values up, by a radix sort of
