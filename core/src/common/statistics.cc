@@ -123,6 +123,17 @@ double RankValue(double* v, std::size_t n, std::size_t k, double first_pivot) {
     if (k < up_to) return pivot;
     v += up_to, n -= up_to, k -= up_to;
   }
+  // At most kSmall values left: each one's rank by counting (the smaller ones,
+  // and the equal ones before it), comparisons without branches; with a NaN
+  // among them no rank may be k, and std::nth_element decides.
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t rank = 0;
+    for (std::size_t j = 0; j < n; ++j) rank += (v[j] < v[i]) + (j < i && v[j] == v[i]);
+    if (rank == k) {
+      std::swap(v[i], v[k]);
+      return v[k];
+    }
+  }
   std::nth_element(v, v + k, v + n);
   return v[k];
 }
