@@ -125,6 +125,36 @@ TEST(Statistics, SortPairsGivesStdSortsOrder) {
     }
 }
 
+TEST(Statistics, SortPairsOrdersValuesThatDifferOnlyInTheirLowBits) {
+  // The radix passes look at a double's top 33 bits; values that agree in
+  // those (a relative 5e-7 apart, or closer) are ordered within their run:
+  // short runs (8 values), long ones (300), and ties in both members.
+  std::mt19937 rng(5);
+  for (const int per_run : {8, 300}) {
+    std::uniform_int_distribution<int> low(0, 1 << 20), run(0, 8000 / per_run), weight(1, 3);
+    std::vector<std::pair<double, double>> pairs(8000);
+    for (auto& [x, w] : pairs) {
+      x = std::ldexp(1.0 + run(rng) / 64.0, run(rng) % 3 - 1) * (1.0 + std::ldexp(low(rng), -44));
+      w = weight(rng);
+    }
+    std::vector<std::pair<double, std::size_t>> indexed(pairs.size());
+    std::vector<double> values(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i) indexed[i] = {pairs[i].first, i}, values[i] = pairs[i].first;
+    auto expected = pairs;
+    auto expected_indexed = indexed;
+    auto expected_values = values;
+    std::sort(expected.begin(), expected.end());
+    std::sort(expected_indexed.begin(), expected_indexed.end());
+    std::sort(expected_values.begin(), expected_values.end());
+    SortPairs(pairs);
+    SortPairs(indexed);
+    SortValues(values);
+    ASSERT_EQ(pairs, expected) << per_run;
+    ASSERT_EQ(indexed, expected_indexed) << per_run;
+    ASSERT_EQ(values, expected_values) << per_run;
+  }
+}
+
 TEST(Statistics, SortPairsWithANanIsStdSort) {
   std::vector<std::pair<double, double>> pairs(1000);
   for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = {std::sin(static_cast<double>(i)), 1.0};

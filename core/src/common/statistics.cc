@@ -37,17 +37,49 @@ std::uint64_t OrderedBits(double x) {
   return (u >> 63) != 0 ? ~u : u | (std::uint64_t{1} << 63);
 }
 
-// LSD radix sort of items by key(item) (the double's OrderedBits), 11 bits a
-// pass; a pass every key agrees on is skipped. Stable.
+// Items [i, j) and their keys, which agree in their top bits, into the order
+// of their keys, stably: by insertion (such runs are a few items in the
+// position angles the sorts are for), or by std::stable_sort of their indices
+// when a run is longer.
+template <typename Item>
+void SortRunByBits(std::vector<Item>& items, std::vector<std::uint64_t>& bits, std::size_t i, std::size_t j) {
+  constexpr std::size_t kInsertionUpTo = 32;
+  if (j - i <= kInsertionUpTo) {
+    for (std::size_t a = i + 1; a < j; ++a) {
+      const std::uint64_t k = bits[a];
+      Item item = items[a];
+      std::size_t b = a;
+      for (; b > i && bits[b - 1] > k; --b) bits[b] = bits[b - 1], items[b] = items[b - 1];
+      bits[b] = k, items[b] = item;
+    }
+    return;
+  }
+  std::vector<std::size_t> order(j - i);
+  std::iota(order.begin(), order.end(), i);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return bits[x] < bits[y]; });
+  std::vector<Item> run_items;
+  std::vector<std::uint64_t> run_bits;
+  run_items.reserve(order.size()), run_bits.reserve(order.size());
+  for (const std::size_t o : order) run_items.push_back(items[o]), run_bits.push_back(bits[o]);
+  std::copy(run_items.begin(), run_items.end(), items.begin() + static_cast<std::ptrdiff_t>(i));
+  std::copy(run_bits.begin(), run_bits.end(), bits.begin() + static_cast<std::ptrdiff_t>(i));
+}
+
+// LSD radix sort of items by key(item) (the double's OrderedBits), stable:
+// three passes of 11 bits over the keys' top 33 bits (a pass every key agrees
+// on is skipped; sign, exponent and 21 bits of mantissa, a 5e-7 relative step),
+// then each run of items that agree in those bits in the order of the rest
+// (SortRunByBits). Six passes over all 64 bits took twice as long on 8000
+// position angles.
 template <typename Item, typename Key>
 void RadixSortByDouble(std::vector<Item>& items, const Key& key) {
   const std::size_t n = items.size();
   std::vector<std::uint64_t> bits(n), bits_out(n);
   std::vector<Item> out(n);
   for (std::size_t i = 0; i < n; ++i) bits[i] = OrderedBits(key(items[i]));
-  constexpr int kBits = 11;
+  constexpr int kBits = 11, kLow = 64 - 3 * kBits;
   constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
-  for (int shift = 0; shift < 64; shift += kBits) {
+  for (int shift = kLow; shift < 64; shift += kBits) {
     std::array<std::size_t, kMask + 1> count{};
     for (const std::uint64_t k : bits) ++count[(k >> shift) & kMask];
     if (count[(bits[0] >> shift) & kMask] == n) continue;
@@ -60,6 +92,12 @@ void RadixSortByDouble(std::vector<Item>& items, const Key& key) {
     }
     items.swap(out);
     bits.swap(bits_out);
+  }
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i + 1;
+    while (j < n && (bits[j] >> kLow) == (bits[i] >> kLow)) ++j;
+    if (j - i > 1) SortRunByBits(items, bits, i, j);
+    i = j;
   }
 }
 
