@@ -198,8 +198,7 @@ std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_
   thread_local std::vector<double> residual;  // reused: no allocation per point
   residual.resize(local.size);
   for (std::size_t i = 0; i < local.size; ++i) residual[i] = first->Residual(local.t[i], local.n[i]);
-  // Median and 1.4826 MAD in place.
-  // Median and MAD, the last neighbourhood's (none before the first) as the
+  // Median and 1.4826 MAD in place, the last neighbourhood's (none before the first) as the
   // first pivots: they change slowly along the limb.
   constexpr double kLimitPerMad = 3.0 * 1.4826;
   const bool last = scale->limit > 0.0;
