@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -84,6 +85,28 @@ TEST(Statistics, RankValueReturnsOnNans) {
             std::count_if(given.begin(), given.end(), [](double x) { return std::isnan(x); }));
 }
 
+// SortPairs of `pairs`, of their first values with their indices, and
+// SortValues of the first values alone, each against std::sort.
+void ExpectStdSortsOrder(std::vector<std::pair<double, double>> pairs, const std::string& what) {
+  const std::size_t n = pairs.size();
+  std::vector<std::pair<double, std::size_t>> indexed(n);
+  std::vector<double> values(n);
+  for (std::size_t i = 0; i < n; ++i) indexed[i] = {pairs[i].first, i}, values[i] = pairs[i].first;
+  auto expected = pairs;
+  auto expected_indexed = indexed;
+  auto expected_values = values;
+  std::sort(expected.begin(), expected.end());
+  std::sort(expected_indexed.begin(), expected_indexed.end());
+  std::sort(expected_values.begin(), expected_values.end());
+  SortPairs(pairs);
+  SortPairs(indexed);
+  SortValues(values);
+  // Equal as values (+0 and -0 compare equal; std::sort leaves their order open).
+  ASSERT_EQ(pairs, expected) << what;
+  ASSERT_EQ(indexed, expected_indexed) << what;
+  ASSERT_EQ(values, expected_values) << what;
+}
+
 TEST(Statistics, SortPairsGivesStdSortsOrder) {
   // Negative and positive values, both zeros, infinities, denormals, many
   // ties in the first value and some in both; sizes on either side of the
@@ -106,22 +129,8 @@ TEST(Statistics, SortPairsGivesStdSortsOrder) {
         x = pick(rng) == 0 ? specials[special(rng)] : 0.37 * (value(rng) - distinct / 2);
         w = 0.5 * weight(rng);
       }
-      std::vector<std::pair<double, std::size_t>> indexed(n);
-      std::vector<double> values(n);
-      for (std::size_t i = 0; i < n; ++i) indexed[i] = {pairs[i].first, i}, values[i] = pairs[i].first;
-      auto expected = pairs;
-      auto expected_indexed = indexed;
-      auto expected_values = values;
-      std::sort(expected.begin(), expected.end());
-      std::sort(expected_indexed.begin(), expected_indexed.end());
-      std::sort(expected_values.begin(), expected_values.end());
-      SortPairs(pairs);
-      SortPairs(indexed);
-      SortValues(values);
-      // Equal as values (+0 and -0 compare equal; std::sort leaves their order open).
-      ASSERT_EQ(pairs, expected) << "n " << n << ", distinct " << distinct;
-      ASSERT_EQ(indexed, expected_indexed) << "n " << n << ", distinct " << distinct;
-      ASSERT_EQ(values, expected_values) << "n " << n << ", distinct " << distinct;
+      ExpectStdSortsOrder(pairs, "n " + std::to_string(n) + ", distinct " + std::to_string(distinct));
+      if (::testing::Test::HasFatalFailure()) return;
     }
 }
 
@@ -137,21 +146,8 @@ TEST(Statistics, SortPairsOrdersValuesThatDifferOnlyInTheirLowBits) {
       x = std::ldexp(1.0 + run(rng) / 64.0, run(rng) % 3 - 1) * (1.0 + std::ldexp(low(rng), -44));
       w = weight(rng);
     }
-    std::vector<std::pair<double, std::size_t>> indexed(pairs.size());
-    std::vector<double> values(pairs.size());
-    for (std::size_t i = 0; i < pairs.size(); ++i) indexed[i] = {pairs[i].first, i}, values[i] = pairs[i].first;
-    auto expected = pairs;
-    auto expected_indexed = indexed;
-    auto expected_values = values;
-    std::sort(expected.begin(), expected.end());
-    std::sort(expected_indexed.begin(), expected_indexed.end());
-    std::sort(expected_values.begin(), expected_values.end());
-    SortPairs(pairs);
-    SortPairs(indexed);
-    SortValues(values);
-    ASSERT_EQ(pairs, expected) << per_run;
-    ASSERT_EQ(indexed, expected_indexed) << per_run;
-    ASSERT_EQ(values, expected_values) << per_run;
+    ExpectStdSortsOrder(pairs, std::to_string(per_run) + " a run");
+    if (::testing::Test::HasFatalFailure()) return;
   }
 }
 
