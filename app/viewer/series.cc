@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include <vtkAxis.h>
@@ -22,9 +21,6 @@
 #include <vtkTextProperty.h>
 
 #include "limbus/common/errors.h"
-#include "limbus/disk/correction_estimate.h"
-#include "limbus/io/disk_report.h"
-#include "limbus/io/limits.h"
 #include "viewer/layout.h"
 #include "viewer/render.h"
 

@@ -1,11 +1,9 @@
+#include "viewer/viewer.h"
+
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
-#include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <vtkAxis.h>
 #include <vtkBrush.h>
 #include <vtkCallbackCommand.h>
@@ -27,16 +25,12 @@
 #include <vtkWindowToImageFilter.h>
 
 #include "limbus/conventions.h"
-#include "limbus/io/disk_report.h"
-#include "limbus/io/image_input.h"
-#include "limbus/io/limits.h"
 #include "viewer/headless.h"
 #include "viewer/layout.h"
 #include "viewer/overlays.h"
 #include "viewer/render.h"
 
 namespace limbus::app {
-namespace {}  // namespace
 
 vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, const ViewOptions& o) {
   // Residual (m) against position angle about the fitted centre (deg), one
