@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "limbus/conventions.h"
+
 namespace limbus {
 namespace {
 
@@ -160,6 +162,39 @@ TEST(Statistics, SortPairsWithANanIsStdSort) {
   SortPairs(pairs);
   for (std::size_t i = 0; i < pairs.size(); ++i)
     ASSERT_EQ(std::memcmp(&pairs[i], &expected[i], sizeof pairs[i]), 0) << "at " << i;
+}
+
+TEST(Statistics, AngleOrderKeyOrdersAsAtan2) {
+  // Points at random angles and radii (an edge point about a disk centre: 1e-3
+  // to 4000 px), then the axes, the signed zeros and both sides of the cut at
+  // +-pi: every two whose angles differ are in atan2's order.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), log_radius(-3.0, 3.6);
+  std::vector<std::pair<double, double>> yx;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = angle(rng), r = std::pow(10.0, log_radius(rng));
+    yx.emplace_back(r * std::sin(a), r * std::cos(a));
+  }
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  for (const auto& p : std::vector<std::pair<double, double>>{{0.0, 1.0},   {-0.0, 1.0},   {1.0, 0.0},   {1.0, -0.0},
+                                                              {0.0, -1.0},  {-0.0, -1.0},  {-1.0, 0.0},  {-1.0, -0.0},
+                                                              {tiny, -1.0}, {-tiny, -1.0}, {1.0, 1.0},   {-1.0, -1.0},
+                                                              {1.0, -1.0},  {-1.0, 1.0},   {0.0, 0.0},   {-0.0, -0.0}})
+    yx.push_back(p);
+  for (const auto& [y, x] : yx) {
+    const double key = AngleOrderKey(y, x);
+    ASSERT_TRUE(key >= -2.0 && key <= 2.0) << y << " " << x;
+    // The ends: -pi and pi.
+    if (std::atan2(y, x) == kPi) EXPECT_EQ(key, 2.0) << y << " " << x;
+    if (std::atan2(y, x) == -kPi) EXPECT_EQ(key, -2.0) << y << " " << x;
+  }
+  for (std::size_t i = 0; i < yx.size(); ++i)
+    for (std::size_t j = 0; j < yx.size(); ++j) {
+      const double ai = std::atan2(yx[i].first, yx[i].second), aj = std::atan2(yx[j].first, yx[j].second);
+      if (!(std::abs(ai - aj) > 1e-12)) continue;
+      ASSERT_EQ(ai < aj, AngleOrderKey(yx[i].first, yx[i].second) < AngleOrderKey(yx[j].first, yx[j].second))
+          << "(" << yx[i].first << ", " << yx[i].second << ") and (" << yx[j].first << ", " << yx[j].second << ")";
+    }
 }
 
 TEST(Statistics, RobustCentreAndScaleOfAKnownSample) {

@@ -133,7 +133,7 @@ class ResidualsAlongLimb {
     angle_.resize(n);
     SampsonDistances(e, points, distance_.data());
     for (std::size_t i = 0; i < n; ++i)
-      angle_[i] = std::atan2(points[i].y() - e.centre.y(), points[i].x() - e.centre.x());
+      angle_[i] = AngleOrderKey(points[i].y() - e.centre.y(), points[i].x() - e.centre.x());
     auto before = [&](std::size_t i, std::size_t j) {
       return angle_[i] < angle_[j] || (angle_[i] == angle_[j] && distance_[i] < distance_[j]);
     };
@@ -181,7 +181,7 @@ class ResidualsAlongLimb {
     }
   }
 
-  std::vector<double> distance_, angle_;
+  std::vector<double> distance_, angle_;  // angle_: AngleOrderKey, in the order of the position angle
   std::vector<std::size_t> order_;
   std::vector<std::pair<double, std::size_t>> keyed_;  // (angle, point), for the first sort
 };
@@ -328,7 +328,7 @@ void AddTextureCovariance(const std::vector<Eigen::Vector2d>& points, const Jaco
   std::vector<std::pair<double, std::size_t>> order;
   order.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
-    order.emplace_back(std::atan2(points[i].y() - mean.y(), points[i].x() - mean.x()), i);
+    order.emplace_back(AngleOrderKey(points[i].y() - mean.y(), points[i].x() - mean.x()), i);
   SortPairs(order);
   const auto run =
       static_cast<std::size_t>(std::clamp(std::lround(priors.edge_texture_run_points), 1L, static_cast<long>(n)));

@@ -90,12 +90,18 @@ Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, con
   return c;
 }
 
-Eigen::Vector2d TwinOnReference(const Eigen::Vector2d& point_aux_m, const Ellipse& fitted_aux_m,
-                                const ReferenceEllipse& reference) {
-  const double c = std::cos(fitted_aux_m.tilt_rad), s = std::sin(fitted_aux_m.tilt_rad);
-  const Eigen::Vector2d d = point_aux_m - fitted_aux_m.centre;
-  return {(d.x() * c + d.y() * s) * reference.semi_major_m / fitted_aux_m.semi_major,
-          (d.y() * c - d.x() * s) * reference.semi_minor_m / fitted_aux_m.semi_minor};
+TwinOnReference::TwinOnReference(const Ellipse& fitted_aux_m, const ReferenceEllipse& reference)
+    : fitted_(fitted_aux_m),
+      reference_a_m_(reference.semi_major_m),
+      reference_b_m_(reference.semi_minor_m),
+      cos_tilt_(std::cos(fitted_aux_m.tilt_rad)),
+      sin_tilt_(std::sin(fitted_aux_m.tilt_rad)) {}
+
+Eigen::Vector2d TwinOnReference::operator()(const Eigen::Vector2d& point_aux_m) const {
+  const double c = cos_tilt_, s = sin_tilt_;
+  const Eigen::Vector2d d = point_aux_m - fitted_.centre;
+  return {(d.x() * c + d.y() * s) * reference_a_m_ / fitted_.semi_major,
+          (d.y() * c - d.x() * s) * reference_b_m_ / fitted_.semi_minor};
 }
 
 GeoreferencingPolynomial FitGeoreferencingPolynomial(const std::vector<Eigen::Vector2d>& from_px,

@@ -184,7 +184,12 @@ void EllipseStage(const PipelineContext& ctx, DiskReport* report) {
   fo.min_coverage_for_tilt_rad = ctx.options.min_coverage_for_tilt_rad;
   report->fit = FitEllipse(report->KeptAux(), ctx.options.fit_method, fo);
   if (!report->fit.ok) throw DiskPipelineError(ctx.meta.source + ": the ellipse fit failed: " + report->fit.message);
-  for (auto& p : report->points) p.residual_m = SampsonDistance(report->fit.ellipse, p.aux_m);
+  std::vector<Eigen::Vector2d> aux;  // SampsonDistances: the ellipse's frame once, not once a point
+  aux.reserve(report->points.size());
+  for (const auto& p : report->points) aux.push_back(p.aux_m);
+  std::vector<double> residual(aux.size());
+  SampsonDistances(report->fit.ellipse, aux, residual.data());
+  for (std::size_t i = 0; i < aux.size(); ++i) report->points[i].residual_m = residual[i];
 }
 
 std::optional<Ellipse> FitImageEllipse(const std::vector<Eigen::Vector2d>& px) {
@@ -394,10 +399,11 @@ void CorrectionStage(const PipelineContext& ctx, DiskReport* report) {
                : ReferenceEllipse::Compute(BodyEllipsoid(ctx.meta.body.equatorial_radius_m() + h,
                                                          ctx.meta.body.polar_radius_m() + h, ctx.meta.body.name()),
                                            ctx.p0);
+  const TwinOnReference twins(e, twin_ref);
   std::vector<Eigen::Vector2d> from, to;
   for (const auto& p : report->points) {
     if (p.flag != PointFlag::kKept || report->estimate.mask_centre_measured) continue;  // a mask is no limb
-    const auto twin_px = g.PixelFromAux(TwinOnReference(p.aux_m, e, twin_ref));
+    const auto twin_px = g.PixelFromAux(twins(p.aux_m));
     if (!twin_px) continue;
     from.push_back(p.pixel);
     to.push_back(*twin_px);

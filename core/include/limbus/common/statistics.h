@@ -8,6 +8,7 @@
 // outliers cannot inflate (the 3-sigma tests of rules (17) and (18)).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -39,6 +40,19 @@ double RankValue(double* values, std::size_t n, std::size_t k,
 template <typename Second>
 void SortPairs(std::vector<std::pair<double, Second>>& pairs);
 void SortValues(std::vector<double>& values);
+
+// A number that orders points (x, y) as atan2(y, x) orders them, in [-2, 2]
+// (-2 and 2 for -pi and pi, signed zeros as atan2 takes them), without atan2
+// (50 cycles, the "diamond angle" y / (|x| + |y|) folded out of the right half-plane):
+// where an order about a centre is all that is needed (the residuals along the
+// limb, three times in the correction estimate). Finite x and y.
+inline double AngleOrderKey(double y, double x) {
+  const double sum = std::abs(x) + std::abs(y);
+  if (sum == 0.0) return std::signbit(x) ? (std::signbit(y) ? -2.0 : 2.0) : 0.0;
+  const double p = y / sum;  // [-1, 1]: atan2 / (pi / 2) on the right half-plane, in order
+  if (!std::signbit(x)) return p;
+  return std::signbit(y) ? -2.0 - p : 2.0 - p;
+}
 
 struct CentreAndScale {
   double centre = 0.0;

@@ -43,9 +43,17 @@ Corrections ComputeCorrections(const Ellipse& fitted_aux_m, bool tilt_fixed, con
                                const ReferenceEllipse& reference, const BodyEllipsoid& apparent_body);
 
 // (22): a point of the fitted ellipse moved to its twin on the reference
-// ellipse: the fitted centre and tilt undone, each axis rescaled.
-Eigen::Vector2d TwinOnReference(const Eigen::Vector2d& point_aux_m, const Ellipse& fitted_aux_m,
-                                const ReferenceEllipse& reference);
+// ellipse: the fitted centre and tilt undone, each axis rescaled. The tilt's
+// cosine and sine once for all the points.
+class TwinOnReference {
+ public:
+  TwinOnReference(const Ellipse& fitted_aux_m, const ReferenceEllipse& reference);
+  Eigen::Vector2d operator()(const Eigen::Vector2d& point_aux_m) const;
+
+ private:
+  Ellipse fitted_;
+  double reference_a_m_, reference_b_m_, cos_tilt_, sin_tilt_;
+};
 
 // Observed pixel -> reference pixel as a polynomial of total degree `degree`
 // in the normalised pixel ((m, n) - origin) / scale.
