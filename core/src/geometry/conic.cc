@@ -166,13 +166,16 @@ void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vec
     const double gu = u * f.ia2, gv = v * f.ib2, g = std::sqrt(gu * gu + gv * gv);
     const double r = big_f / (2.0 * g);
     out[i] = scale * r;
-    // Per parameter: d u, d v, d(1/a^2), d(1/b^2).
+    // Per parameter: d u, d v, d(1/a^2), d(1/b^2). dr = (d_f / 2 - r d_g) / g
+    // with d_g = (...) / g: by 1 / g, one division, not fifteen (the residual
+    // itself is divided, as SampsonDistances divides it).
     const double du[5] = {-f.c, -f.s, 0.0, 0.0, v}, dv[5] = {f.s, -f.c, 0.0, 0.0, -u};
     const double da[5] = {0.0, 0.0, dia2, 0.0, 0.0}, db[5] = {0.0, 0.0, 0.0, dib2, 0.0};
+    const double inv_g = 1.0 / g;
     for (int k = 0; k < 5; ++k) {
       const double d_f = 2.0 * (gu * du[k] + gv * dv[k]) + u * u * da[k] + v * v * db[k];
-      const double d_g = (gu * (f.ia2 * du[k] + u * da[k]) + gv * (f.ib2 * dv[k] + v * db[k])) / g;
-      gradient[5 * i + static_cast<std::size_t>(k)] = scale * (d_f / (2.0 * g) - r * d_g / g);
+      const double d_g = (gu * (f.ia2 * du[k] + u * da[k]) + gv * (f.ib2 * dv[k] + v * db[k])) * inv_g;
+      gradient[5 * i + static_cast<std::size_t>(k)] = scale * ((0.5 * d_f - r * d_g) * inv_g);
     }
   }
 }
