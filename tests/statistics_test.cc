@@ -176,11 +176,10 @@ TEST(Statistics, AngleOrderKeyOrdersAsAtan2) {
     yx.emplace_back(r * std::sin(a), r * std::cos(a));
   }
   const double tiny = std::numeric_limits<double>::denorm_min();
-  for (const auto& p : std::vector<std::pair<double, double>>{{0.0, 1.0},   {-0.0, 1.0},   {1.0, 0.0},   {1.0, -0.0},
-                                                              {0.0, -1.0},  {-0.0, -1.0},  {-1.0, 0.0},  {-1.0, -0.0},
-                                                              {tiny, -1.0}, {-tiny, -1.0}, {1.0, 1.0},   {-1.0, -1.0},
-                                                              {1.0, -1.0},  {-1.0, 1.0},   {0.0, 0.0},   {-0.0, -0.0}})
-    yx.push_back(p);
+  const std::vector<std::pair<double, double>> special = {
+      {0.0, 1.0},   {-0.0, 1.0},   {1.0, 0.0}, {1.0, -0.0},  {0.0, -1.0}, {-0.0, -1.0}, {-1.0, 0.0}, {-1.0, -0.0},
+      {tiny, -1.0}, {-tiny, -1.0}, {1.0, 1.0}, {-1.0, -1.0}, {1.0, -1.0}, {-1.0, 1.0},  {0.0, 0.0},  {-0.0, -0.0}};
+  yx.insert(yx.end(), special.begin(), special.end());
   for (const auto& [y, x] : yx) {
     const double key = AngleOrderKey(y, x);
     ASSERT_TRUE(key >= -2.0 && key <= 2.0) << y << " " << x;
