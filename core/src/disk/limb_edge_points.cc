@@ -324,19 +324,33 @@ LimbProfile FitSectorProfile(const std::vector<DepthSamples>& inside, std::vecto
   return out;
 }
 
+// A point's disk pixels on its radius 2, 3 and 4 px inside (LocalProfileScale
+// takes them from FitLimbProfiles, which samples them first).
+struct RadialSamples {
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();  // the unit radius at the point
+  std::array<int, 3> m{}, n{};                  // the pixels
+  std::array<double, 3> value{};
+  std::array<bool, 3> disk{};  // a disk pixel in the frame (value set)
+};
+
 // The profile of each sector from the pixels 2..6 px inside its points and
 // its space level from those 2..6 px outside (FitSectorProfile).
-// `sector_of[i]`: point i's sector, for the kept points.
+// `sector_of[i]`: point i's sector, for the kept points; `radial[i]`: their
+// samples 2..4 px inside.
 std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std::vector<int>& sector_of,
                                          const cv::Mat& image, const Segmentation& seg,
-                                         const Eigen::Vector2d& centre_px, int sectors) {
+                                         const Eigen::Vector2d& centre_px, int sectors,
+                                         std::vector<RadialSamples>* radial) {
   const int w = image.cols, h = image.rows;
-  auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v) {
+  auto sample = [&](const Eigen::Vector2d& q, std::uint8_t want, double* v, int* m_out = nullptr,
+                    int* n_out = nullptr) {
     const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
+    if (m_out) *m_out = m, *n_out = n;
     if (m < 0 || n < 0 || m >= w || n >= h || seg.Label(m, n) != want) return false;
     *v = PixelValue(image, m, n);
     return true;
   };
+  radial->assign(edges.points.size(), {});
   std::vector<std::vector<DepthSamples>> inside(static_cast<size_t>(sectors));
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
   // The samples of the point 16 on, asked for ahead (PrefetchSpans says why).
@@ -355,10 +369,19 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
     const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
     const auto b = static_cast<size_t>(sector_of[i]);
     DepthSamples in{};
+    RadialSamples& r = (*radial)[i];
+    r.u = u;
     bool all_inside = true;
     for (int d = 2; d < 2 + kProfileDepths; ++d) {
       double v = 0;
-      all_inside = all_inside && sample(p.pixel - d * u, kDiskPixel, &in[static_cast<size_t>(d - 2)]);
+      const auto k = static_cast<size_t>(d - 2);
+      if (k < r.value.size()) {  // each of these, for LocalProfileScale
+        r.disk[k] = sample(p.pixel - d * u, kDiskPixel, &r.value[k], &r.m[k], &r.n[k]);
+        in[k] = r.value[k];
+        all_inside = all_inside && r.disk[k];
+      } else {
+        all_inside = all_inside && sample(p.pixel - d * u, kDiskPixel, &in[k]);
+      }
       if (sample(p.pixel + d * u, kSpacePixel, &v)) outside[b].push_back(v);
     }
     if (all_inside) inside[b].push_back(in);
@@ -374,22 +397,22 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
 // median over depths 2-4 px of (value - space) / (profile - space), from the
 // pixels on its own radius (the nearest a limb's texture lets be sampled
 // without the edge pixel: at SEVIRI scale 250-400 km of ground from the
-// tangent point). 1 where fewer than two of them are disk pixels.
+// tangent point), as FitLimbProfiles sampled them. 1 where fewer than two of
+// them are disk pixels.
 // `radial_contrast`: the ratio at 2 px minus that at 4 px (EdgePointRecord).
-double LocalProfileScale(const Eigen::Vector2d& edge, const cv::Mat& image, const Segmentation& seg,
-                         const Eigen::Vector2d& centre_px, const LimbProfile& profile, double* radial_contrast) {
-  const Eigen::Vector2d u = (edge - centre_px).normalized();
+double LocalProfileScale(const Eigen::Vector2d& edge, const RadialSamples& samples, const LimbProfile& profile,
+                         double* radial_contrast) {
+  const Eigen::Vector2d& u = samples.u;
   std::array<double, 3> ratios{};
   std::array<bool, 3> have{};
   int count = 0;
-  for (int d = 2; d <= 4; ++d) {
-    const Eigen::Vector2d q = edge - d * u;
-    const int m = NearestPixelIndex(q.x()), n = NearestPixelIndex(q.y());
-    if (m < 0 || n < 0 || m >= image.cols || n >= image.rows || seg.Label(m, n) != kDiskPixel) continue;
-    const double level = profile.Level((edge - Eigen::Vector2d(m, n)).dot(u)), space = profile.space;
+  for (size_t k = 0; k < samples.value.size(); ++k) {
+    if (!samples.disk[k]) continue;
+    const double level = profile.Level((edge - Eigen::Vector2d(samples.m[k], samples.n[k])).dot(u)),
+                 space = profile.space;
     if (!(level - space > 0)) continue;
-    have[static_cast<size_t>(d - 2)] = true;
-    ratios[static_cast<size_t>(count++)] = (PixelValue(image, m, n) - space) / (level - space);
+    have[k] = true;
+    ratios[static_cast<size_t>(count++)] = (samples.value[k] - space) / (level - space);
   }
   *radial_contrast = count == 3 || (have[0] && have[2]) ? ratios[0] - ratios[static_cast<size_t>(count - 1)]
                                                         : std::numeric_limits<double>::quiet_NaN();
@@ -467,25 +490,20 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
       angle[i] = PositionAngle(edges.points[i].pixel, centre_px);
       sector_of[i] = SectorOfAngle(angle[i], sectors);
     }
-  const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, sector_of, image, seg, centre_px, sectors);
+  std::vector<RadialSamples> radial;
+  const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, sector_of, image, seg, centre_px, sectors, &radial);
   std::vector<std::pair<double, size_t>> order;  // (position angle, point) of the points refined
   std::vector<double> scale(edges.points.size(), 1.0);
-  // Each loop asks for the pixels of the point 16 on ahead (PrefetchSpans says why).
+  // The refinement asks for the pixels of the point 16 on ahead (PrefetchSpans says why).
   constexpr size_t kAhead = 16;
   for (size_t i = 0; i < edges.points.size(); ++i) {
-    if (i + kAhead < edges.points.size()) {  // LocalProfileScale's
-      const Eigen::Vector2d& q = edges.points[i + kAhead].pixel;
-      const Eigen::Vector2d v = (q - centre_px).normalized();
-      for (int d = 2; d <= 4; ++d)
-        PrefetchPixel(image, NearestPixelIndex(q.x() - d * v.x()), NearestPixelIndex(q.y() - d * v.y()));
-    }
     EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const int sector = sector_of[i];
     const LimbProfile& profile = profiles[static_cast<size_t>(sector)];
     if (!profile.Usable()) continue;
     p.profile_sector = sector;
-    scale[i] = LocalProfileScale(p.pixel, image, seg, centre_px, profile, &p.radial_contrast);
+    scale[i] = LocalProfileScale(p.pixel, radial[i], profile, &p.radial_contrast);
     order.emplace_back(angle[i], i);
   }
   SortPairs(order);
