@@ -483,12 +483,15 @@ LimbEdgePoints FindLimbEdgePoints(const cv::Mat& image, const Segmentation& seg,
 
 void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmentation& seg,
                      const Eigen::Vector2d& centre_px, int sectors) {
+  // The position angle orders the points along the limb and gives their
+  // sectors; with one sector the order is all it is for, and AngleOrderKey gives it.
   std::vector<double> angle(edges.points.size(), 0.0);
   std::vector<int> sector_of(edges.points.size(), -1);
   for (size_t i = 0; i < edges.points.size(); ++i)
     if (edges.points[i].flag == PointFlag::kKept) {
-      angle[i] = PositionAngle(edges.points[i].pixel, centre_px);
-      sector_of[i] = SectorOfAngle(angle[i], sectors);
+      const Eigen::Vector2d d = edges.points[i].pixel - centre_px;
+      angle[i] = sectors == 1 ? AngleOrderKey(d.y(), d.x()) : PositionAngle(edges.points[i].pixel, centre_px);
+      sector_of[i] = sectors == 1 ? 0 : SectorOfAngle(angle[i], sectors);
     }
   std::vector<RadialSamples> radial;
   const std::vector<LimbProfile> profiles = FitLimbProfiles(edges, sector_of, image, seg, centre_px, sectors, &radial);
