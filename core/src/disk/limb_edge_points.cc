@@ -59,6 +59,18 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
   for (int n = 0; n < h; ++n) {
     // LocalLevels and AreaEdge look up to 5 px along the radius: 8 lines on.
     PrefetchSpans(image, region, n + 8);
+    // The lower neighbours' line, once a line (a scan's lines by a division;
+    // their labels through the region's spans).
+    const bool below_in_scan = n + 1 < h && scans.ScanOfLine(n) == scans.ScanOfLine(n + 1);
+    const int below_spans = below_in_scan ? region.SpanCount(n + 1) : 0;
+    auto near_below = [&](int m) {
+      for (int j = 0; j < below_spans; ++j) {
+        const auto& sp = region.SpanAt(n + 1, j);
+        if (m >= sp.begin && m < sp.end)
+          return (seg.labels[sp.offset + static_cast<std::size_t>(m - sp.begin)] & Segmentation::kNearBoundaryBit) != 0;
+      }
+      return false;
+    };
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& span = region.SpanAt(n, k);
       const std::uint8_t* span_labels = seg.labels.data() + span.offset;  // column span.begin first
@@ -80,11 +92,17 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
         const double v = PixelValue(image, m, n);
         for (int dir = 0; dir < 2; ++dir) {
           const int m2 = m + (dir == 0), n2 = n + (dir == 1);
-          // The right neighbour in the same span is the next label.
-          const bool near = dir == 0 && m2 < span.end ? (label_at(m2) & Segmentation::kNearBoundaryBit) != 0
-                                                      : m2 < w && n2 < h && seg.NearBoundary(m2, n2);
+          // The right neighbour in the same span is the next label; the lower
+          // one counts only within the scan.
+          bool near = false;
+          if (dir == 1) {
+            near = near_below(m2);
+          } else if (m2 < span.end) {
+            near = (label_at(m2) & Segmentation::kNearBoundaryBit) != 0;
+          } else {
+            near = m2 < w && seg.NearBoundary(m2, n2);
+          }
           if (!near) continue;
-          if (dir == 1 && scans.ScanOfLine(n) != scans.ScanOfLine(n2)) continue;
           LevelCrossing c;
           c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = PixelValue(image, m2, n2), c.level = o.level;
           if (o.local_level)
