@@ -125,16 +125,27 @@ void ModelSpaceShare(const ImageMetadata& meta, const ImagingGeometry& geometry,
 
 // ---- the limb band -----------------------------------------------------------
 
-// The nominal limb ellipse of the auxiliary plane grown by `offset_m` on both
-// axes, through the nominal geometry into pixels; nullopt if a vertex has no pixel.
-std::optional<std::vector<Eigen::Vector2d>> LimbPolygon(const ImagingGeometry& g, const ReferenceEllipse& ref,
-                                                        double offset_m, int vertices) {
-  std::vector<Eigen::Vector2d> poly;
-  poly.reserve(static_cast<std::size_t>(vertices));
+// The cosine and sine of the polygons' vertex angles 2 pi k / vertices (the
+// same for each of LimbBand's five polygons).
+std::vector<Eigen::Vector2d> VertexDirections(int vertices) {
+  std::vector<Eigen::Vector2d> out(static_cast<std::size_t>(vertices));
   for (int k = 0; k < vertices; ++k) {
     const double t = 2 * kPi * k / vertices;
-    const auto px =
-        g.PixelFromAux({(ref.semi_major_m + offset_m) * std::cos(t), (ref.semi_minor_m + offset_m) * std::sin(t)});
+    out[static_cast<std::size_t>(k)] = {std::cos(t), std::sin(t)};
+  }
+  return out;
+}
+
+// The nominal limb ellipse of the auxiliary plane grown by `offset_m` on both
+// axes, through the nominal geometry into pixels, at the vertex directions;
+// nullopt if a vertex has no pixel.
+std::optional<std::vector<Eigen::Vector2d>> LimbPolygon(const ImagingGeometry& g, const ReferenceEllipse& ref,
+                                                        double offset_m,
+                                                        const std::vector<Eigen::Vector2d>& directions) {
+  std::vector<Eigen::Vector2d> poly;
+  poly.reserve(directions.size());
+  for (const Eigen::Vector2d& cs : directions) {
+    const auto px = g.PixelFromAux({(ref.semi_major_m + offset_m) * cs.x(), (ref.semi_minor_m + offset_m) * cs.y()});
     if (!px || !px->allFinite()) return std::nullopt;
     poly.push_back(*px);
   }
@@ -186,10 +197,11 @@ std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeo
   const double half_width_m = opt.band_half_width_m;
   constexpr int kVertices = 1024;  // about 11 px apart on a SEVIRI disk: 0.01 px of chord error
   const ReferenceEllipse ref = ReferenceEllipse::Compute(apparent, g.satellite().position_in_ecef_m);
-  const auto model = LimbPolygon(g, ref, 0.0, kVertices);
-  const auto outer = LimbPolygon(g, ref, half_width_m, kVertices);
+  const std::vector<Eigen::Vector2d> directions = VertexDirections(kVertices);
+  const auto model = LimbPolygon(g, ref, 0.0, directions);
+  const auto outer = LimbPolygon(g, ref, half_width_m, directions);
   const bool has_inner = ref.semi_minor_m - half_width_m > 0.1 * ref.semi_minor_m;
-  const auto inner = has_inner ? LimbPolygon(g, ref, -half_width_m, kVertices) : std::nullopt;
+  const auto inner = has_inner ? LimbPolygon(g, ref, -half_width_m, directions) : std::nullopt;
   if (!model || !outer || (has_inner && !inner)) {
     *why = "the band about the model limb has no pixels in this geometry";
     return std::nullopt;
@@ -213,8 +225,8 @@ std::optional<BandGeometry> LimbBand(const ImageMetadata& meta, const ImagingGeo
     return std::nullopt;
   }
   const double range_m = opt.limb_position_range_m;
-  const auto disk = ref.semi_minor_m - range_m > 0 ? LimbPolygon(g, ref, -range_m, kVertices) : std::nullopt;
-  const auto space = LimbPolygon(g, ref, range_m + opt.atmosphere_margin_m, kVertices);
+  const auto disk = ref.semi_minor_m - range_m > 0 ? LimbPolygon(g, ref, -range_m, directions) : std::nullopt;
+  const auto space = LimbPolygon(g, ref, range_m + opt.atmosphere_margin_m, directions);
   if (disk && space && range_m + opt.atmosphere_margin_m < half_width_m) {
     b.sure_disk = ScanPolygon(*disk, h);
     b.not_sure_space = ScanPolygon(*space, h);
@@ -448,6 +460,7 @@ void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshol
   // it does not change: runs are hundreds of pixels long, and one test and branch
   // a pixel took 2.5 ns.
   std::vector<std::uint8_t> mask;
+  rc->runs.reserve(8 * static_cast<std::size_t>(region.height()));  // a band line holds about 8 (28 600 on SEVIRI's)
   for (int n = 0; n < region.height(); ++n) {
     rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
     PrefetchSpans(image, region, n + kPrefetchLines);
