@@ -544,6 +544,7 @@ bool RunReachesSpace(const PixelRegion& region, const Run& r) {
 // (m, n) in one of O_d and O_k, (m2, n2) its right or lower neighbour in the other.
 struct BoundaryPair {
   int m = 0, n = 0, m2 = 0, n2 = 0;
+  bool first_disk = false;  // (m, n) in O_d, (m2, n2) in O_k; or the other way
 };
 
 // The boundary from the labelled runs: where two runs of a span meet, and where
@@ -559,7 +560,8 @@ std::vector<BoundaryPair> BoundaryPairs(const RunComponents& rc, const std::vect
     const std::size_t begin = rc.line_begin[static_cast<std::size_t>(n)],
                       end = rc.line_begin[static_cast<std::size_t>(n) + 1];
     for (std::size_t i = begin; i + 1 < end; ++i)
-      if (rc.runs[i].b == rc.runs[i + 1].a && differ(i, i + 1)) out.push_back({rc.runs[i].b - 1, n, rc.runs[i].b, n});
+      if (rc.runs[i].b == rc.runs[i + 1].a && differ(i, i + 1))
+        out.push_back({rc.runs[i].b - 1, n, rc.runs[i].b, n, run_label[i] == kDiskPixel});
     if (n + 1 >= height) continue;
     std::size_t j0 = end;
     const std::size_t j_end = rc.line_begin[static_cast<std::size_t>(n) + 2];
@@ -568,7 +570,8 @@ std::vector<BoundaryPair> BoundaryPairs(const RunComponents& rc, const std::vect
       while (j0 < j_end && rc.runs[j0].b <= r.a) ++j0;
       for (std::size_t j = j0; j < j_end && rc.runs[j].a < r.b; ++j) {
         if (!differ(i, j)) continue;
-        for (int c = std::max(r.a, rc.runs[j].a); c < std::min(r.b, rc.runs[j].b); ++c) out.push_back({c, n, c, n + 1});
+        for (int c = std::max(r.a, rc.runs[j].a); c < std::min(r.b, rc.runs[j].b); ++c)
+          out.push_back({c, n, c, n + 1, run_label[i] == kDiskPixel});
       }
     }
   }
@@ -640,8 +643,7 @@ void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>
   std::vector<double> space_values, limb_values;
   // The pixels 2 px inside and 3 px outside a pair, (mi, ni) and (mo, no).
   auto samples = [&](const BoundaryPair& p) {
-    const auto [m, n, m2, n2] = p;
-    const bool first_disk = seg->Label(m, n) == kDiskPixel;
+    const auto [m, n, m2, n2, first_disk] = p;
     const int md = first_disk ? m : m2, nd = first_disk ? n : n2;                    // the disk pixel
     const int dm = first_disk ? m2 - m : m - m2, dn = first_disk ? n2 - n : n - n2;  // toward space
     return std::array<int, 4>{md - 2 * dm, nd - 2 * dn, md + 3 * dm, nd + 3 * dn};
