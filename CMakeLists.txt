@@ -17,6 +17,8 @@ option(LIMBUS_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" O
 option(LIMBUS_WERROR "Treat warnings as errors" OFF)
 option(LIMBUS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LIMBUS_FUZZ "Build the libFuzzer harnesses (clang; ASan + UBSan)" OFF)
+set(LIMBUS_ARCH "" CACHE STRING
+    "An instruction set to build for (-march), e.g. x86-64-v3; empty: the compiler's default, which runs on any x86-64")
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

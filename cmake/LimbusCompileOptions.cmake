@@ -11,6 +11,15 @@ target_compile_options(limbus_warnings INTERFACE
 # compiler inlines sqrt without its errno call. The values are the same.
 add_compile_options(-fno-math-errno)
 
+# LIMBUS_ARCH (README, "Speed"): e.g. x86-64-v3 (AVX2, 2013 on) takes 7 % off
+# the disk pipeline, and a binary that will not start on an older processor.
+# Without contraction into fused multiply-adds, so that the arithmetic is the
+# portable build's; only Eigen's vectorised sums add in another order (reports
+# within 2.3e-7 relative of the portable build's, flags and points the same).
+if(LIMBUS_ARCH)
+  add_compile_options(-march=${LIMBUS_ARCH} -ffp-contract=off)
+endif()
+
 if(LIMBUS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

@@ -21,6 +21,7 @@
 #include "bad_metadata.h"
 #include "cli_util.h"
 #include "limbus/io/metadata.h"
+#include "limbus/version.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -33,6 +34,8 @@ TEST(Cli, VersionNamesEveryLibrary) {
   EXPECT_EQ(r.exit_status, 0);
   for (const char* lib : {"limbus 0.", "VTK 9.1", "OpenCV 4.6", "Eigen 3.4", "Ceres 2.1", "GeographicLib 2.1"})
     EXPECT_NE(r.output.find(lib), std::string::npos) << lib << " missing from:\n" << r.output;
+  // The instruction set: the tests' build is the portable one (LIMBUS_ARCH empty) unless configured otherwise.
+  EXPECT_NE(r.output.find("built for " + InstructionSet()), std::string::npos) << r.output;
 }
 
 TEST(Cli, GeoLonLatToPixelAndBack) {

@@ -10,6 +10,7 @@ namespace limbus::app {
 std::string VersionReport() {
   std::ostringstream out;
   out << "limbus " << limbus::Version() << "\n";
+  out << "  built for " << limbus::InstructionSet() << "\n";
   out << "  VTK " << VTK_VERSION << "\n";
   for (const auto& [name, version] : limbus::CoreDependencyVersions()) out << "  " << name << " " << version << "\n";
   return out.str();

@@ -14,6 +14,11 @@ namespace limbus {
 
 std::string Version() { return LIMBUS_VERSION_STRING; }
 
+std::string InstructionSet() {
+  const std::string arch = LIMBUS_ARCH_STRING;
+  return arch.empty() ? "the compiler's default" : arch + " (LIMBUS_ARCH)";
+}
+
 std::vector<std::pair<std::string, std::string>> CoreDependencyVersions() {
   return {
       {"Eigen",
