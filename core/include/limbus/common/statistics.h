@@ -45,7 +45,8 @@ void SortValues(std::vector<double>& values);
 // (-2 and 2 for -pi and pi, signed zeros as atan2 takes them), without atan2
 // (50 cycles, the "diamond angle" y / (|x| + |y|) folded out of the right half-plane):
 // where an order about a centre is all that is needed (the residuals along the
-// limb, three times in the correction estimate). Finite x and y.
+// limb, three times in the correction estimate and once for its texture runs;
+// the infrared edge points' order for the texture share). Finite x and y.
 inline double AngleOrderKey(double y, double x) {
   const double sum = std::abs(x) + std::abs(y);
   if (sum == 0.0) return std::signbit(x) ? (std::signbit(y) ? -2.0 : 2.0) : 0.0;
