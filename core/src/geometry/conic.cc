@@ -166,17 +166,21 @@ void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vec
     const double gu = u * f.ia2, gv = v * f.ib2, g = std::sqrt(gu * gu + gv * gv);
     const double r = big_f / (2.0 * g);
     out[i] = scale * r;
-    // Per parameter: d u, d v, d(1/a^2), d(1/b^2). dr = (d_f / 2 - r d_g) / g
-    // with d_g = (...) / g: by 1 / g, one division, not fifteen (the residual
-    // itself is divided, as SampsonDistances divides it).
-    const double du[5] = {-f.c, -f.s, 0.0, 0.0, v}, dv[5] = {f.s, -f.c, 0.0, 0.0, -u};
-    const double da[5] = {0.0, 0.0, dia2, 0.0, 0.0}, db[5] = {0.0, 0.0, 0.0, dib2, 0.0};
+    // Per parameter (centre x, centre y, a, b, tilt), from d u, d v, d(1/a^2)
+    // and d(1/b^2): d_f = 2 (gu du + gv dv) + u^2 da + v^2 db and d_g = (gu
+    // (ia2 du + u da) + gv (ib2 dv + v db)) / g, written without the terms a
+    // parameter's zero derivatives leave (the same values: the compiler may not
+    // drop 0 * x itself). dr = (d_f / 2 - r d_g) / g: by 1 / g, one division,
+    // not fifteen (the residual itself is divided, as SampsonDistances divides it).
     const double inv_g = 1.0 / g;
-    for (int k = 0; k < 5; ++k) {
-      const double d_f = 2.0 * (gu * du[k] + gv * dv[k]) + u * u * da[k] + v * v * db[k];
-      const double d_g = (gu * (f.ia2 * du[k] + u * da[k]) + gv * (f.ib2 * dv[k] + v * db[k])) * inv_g;
-      gradient[5 * i + static_cast<std::size_t>(k)] = scale * ((0.5 * d_f - r * d_g) * inv_g);
-    }
+    auto put = [&](int k, double d_f, double d_g) {
+      gradient[5 * i + static_cast<std::size_t>(k)] = scale * ((0.5 * d_f - r * (d_g * inv_g)) * inv_g);
+    };
+    put(0, 2.0 * (gu * -f.c + gv * f.s), gu * (f.ia2 * -f.c) + gv * (f.ib2 * f.s));    // du = -c, dv = s
+    put(1, 2.0 * (gu * -f.s + gv * -f.c), gu * (f.ia2 * -f.s) + gv * (f.ib2 * -f.c));  // du = -s, dv = -c
+    put(2, u * u * dia2, gu * (u * dia2));                                             // d(1/a^2)
+    put(3, v * v * dib2, gv * (v * dib2));                                             // d(1/b^2)
+    put(4, 2.0 * (gu * v + gv * -u), gu * (f.ia2 * v) + gv * (f.ib2 * -u));            // du = v, dv = -u
   }
 }
 
