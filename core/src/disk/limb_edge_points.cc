@@ -103,8 +103,11 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
             near = m2 < w && seg.NearBoundary(m2, n2);
           }
           if (!near) continue;
+          // With the global level, most pairs (5 in 6) do not straddle it: tested before the crossing is made.
+          const double v2 = PixelValue(image, m2, n2);
+          if (!o.local_level && (v - o.level) * (v2 - o.level) >= 0.0) continue;
           LevelCrossing c;
-          c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = PixelValue(image, m2, n2), c.level = o.level;
+          c.m = m, c.n = n, c.m2 = m2, c.n2 = n2, c.v = v, c.v2 = v2, c.level = o.level;
           if (o.local_level)
             LocalLevels(image, seg, Eigen::Vector2d(0.5 * (m + m2), 0.5 * (n + n2)), o.centre_px, min_contrast, &c);
           if ((c.v - c.level) * (c.v2 - c.level) >= 0.0) continue;
