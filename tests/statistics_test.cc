@@ -1,5 +1,6 @@
 // The shared sample statistics (common/statistics.h): RankValue gives what
-// std::nth_element gives, on samples with and without ties, at every rank.
+// std::nth_element gives, on samples with and without ties, at every rank;
+// SortPairs what std::sort gives; AngleOrderKey orders as atan2 does.
 #include "limbus/common/statistics.h"
 
 #include <algorithm>
