@@ -59,8 +59,10 @@ void ForEachLevelCrossing(const cv::Mat& image, const Segmentation& seg, const S
   for (int n = 0; n < h; ++n) {
     // LocalLevels and AreaEdge look up to 5 px along the radius: 8 lines on.
     PrefetchSpans(image, region, n + 8);
-    // The lower neighbours' line, once a line (a scan's lines by a division;
-    // their labels through the region's spans).
+    // The lower neighbours' line, once a line: whether it is in the same scan
+    // (a division), and its spans, searched as PixelRegion::Index searches them
+    // but without the frame checks the line already passed (seg.NearBoundary
+    // here instead: edge points 3.43-3.49 -> 3.48-3.52 ms).
     const bool below_in_scan = n + 1 < h && scans.ScanOfLine(n) == scans.ScanOfLine(n + 1);
     const int below_spans = below_in_scan ? region.SpanCount(n + 1) : 0;
     auto near_below = [&](int m) {
