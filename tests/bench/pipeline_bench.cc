@@ -3,6 +3,7 @@
 // findContours + fitEllipse on the same image (the ratio is the figure:
 // BM_DiskPipeline_Default / BM_OpenCvPeer in --benchmark_format=json).
 //   build/tests/bench/limbus_bench_pipeline --benchmark_repetitions=5
+// BM_RankValueMedian: the selection most of the robust statistics take.
 //
 // Both sides get the same allocator: glibc serves a block above its mmap
 // threshold with fresh pages, faulted in on first touch, and raises that
@@ -14,13 +15,16 @@
 // memory whatever ran before; the limbus pipeline allocates no frame-size
 // temporary and was not affected (26.4-27.1 ms before, 25.6 after, one sitting).
 #include <map>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/simulation/disk_simulator.h"
 
@@ -89,6 +93,25 @@ void BM_OpenCvPeer(benchmark::State& state) {
   state.SetLabel("8-bit Otsu threshold, findContours, fitEllipse (pixel level)");
 }
 BENCHMARK(BM_OpenCvPeer)->Unit(benchmark::kMillisecond);
+
+// The median of n Gaussian residuals by RankValue (rule (17) takes two of 64
+// every fourth point; its last <= 16 values are selected by counting), each
+// iteration on a fresh copy of one of 256 samples.
+void BM_RankValueMedian(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::mt19937 rng(1);
+  std::normal_distribution<double> gauss;
+  std::vector<std::vector<double>> samples(256, std::vector<double>(n));
+  for (auto& sample : samples)
+    for (double& x : sample) x = gauss(rng);
+  std::vector<double> work(n);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    work = samples[i++ % samples.size()];
+    benchmark::DoNotOptimize(limbus::RankValue(work.data(), n, n / 2));
+  }
+}
+BENCHMARK(BM_RankValueMedian)->Arg(16)->Arg(64)->Unit(benchmark::kNanosecond);
 
 }  // namespace
 

@@ -164,7 +164,8 @@ double RankValue(double* v, std::size_t n, std::size_t k, double first_pivot) {
   // At most kSmall values left: the one whose ranks, from how many are
   // smaller to how many are not larger, take in k, by counting (comparisons
   // without branches, two counts the compiler vectorises: the median of 16
-  // values in 35 ns, where one rank with the ties ordered by index took 129); with a NaN among
+  // values in 51 ns, where one rank with the ties ordered by index took 134,
+  // BM_RankValueMedian/16 of limbus_bench_pipeline); with a NaN among
   // them there may be none, and std::nth_element decides.
   for (std::size_t i = 0; i < n; ++i) {
     const double x = v[i];
