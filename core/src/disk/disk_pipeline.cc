@@ -254,7 +254,7 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
   std::vector<std::pair<double, double>> by_angle;
   for (const auto& e : report.points)
     if (e.flag == PointFlag::kKept && std::isfinite(e.radial_contrast))
-      by_angle.emplace_back(std::atan2(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
+      by_angle.emplace_back(AngleOrderKey(e.aux_m.y(), e.aux_m.x()), e.radial_contrast);
   if (by_angle.size() < 50) return;
   SortPairs(by_angle);
   std::vector<double> q;

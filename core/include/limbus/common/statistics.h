@@ -46,7 +46,8 @@ void SortValues(std::vector<double>& values);
 // (50 cycles, the "diamond angle" y / (|x| + |y|) folded out of the right half-plane):
 // where an order about a centre is all that is needed (the residuals along the
 // limb, three times in the correction estimate and once for its texture runs;
-// the infrared edge points' order for the texture share). Finite x and y.
+// the kept points' radial contrast for the texture priors; the infrared edge
+// points' order for the texture share). Finite x and y.
 inline double AngleOrderKey(double y, double x) {
   const double sum = std::abs(x) + std::abs(y);
   if (sum == 0.0) return std::signbit(x) ? (std::signbit(y) ? -2.0 : 2.0) : 0.0;
