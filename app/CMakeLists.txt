@@ -58,7 +58,7 @@ add_executable(limbus
   cli/targets_command.cc
   cli/version_command.cc
   cli/view_command.cc)
-# VTK's headers only (vtkVersionMacros.h for `limbus version`): the program
+# VTK's headers only (vtkVersionMacros.h for `limbus --version`): the program
 # links none of its libraries.
 target_include_directories(limbus PRIVATE $<TARGET_PROPERTY:VTK::CommonCore,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(limbus PRIVATE limbus_viewer_base limbus_warnings)

@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "limbus/disk/disk_pipeline.h"
@@ -13,6 +14,7 @@
 #include "limbus/io/image_file.h"
 #include "limbus/io/target_observations.h"
 #include "limbus/simulation/disk_simulator.h"
+#include "limbus/version.h"
 #include "small_scenarios.h"
 
 namespace limbus {
@@ -49,8 +51,10 @@ TEST(DiskReportIo, ReportAndPointsRoundTrip) {
     EXPECT_NEAR(read[i].residual_m, report.points[i].residual_m, 1e-9 * 6.4e6);
   }
   const DiskReportSummary written = SummariseDiskReport(report, options, "disk.png", points_path.string());
-  const DiskReportSummary parsed =
-      ParseDiskReport(DiskReportToJson(report, sim.metadata, options, "disk.png", points_path.string()), "r.json");
+  const std::string json = DiskReportToJson(report, sim.metadata, options, "disk.png", points_path.string());
+  const DiskReportSummary parsed = ParseDiskReport(json, "r.json");
+  // Which build made the numbers: those of two instruction sets differ in their last digits.
+  EXPECT_EQ(nlohmann::json::parse(json)["limbus_instruction_set"], InstructionSet());
   EXPECT_EQ(parsed.image_path, "disk.png");
   EXPECT_EQ(parsed.points_path, points_path.string());
   EXPECT_EQ(parsed.fit_method, written.fit_method);

@@ -14,9 +14,30 @@ namespace limbus {
 
 std::string Version() { return LIMBUS_VERSION_STRING; }
 
+namespace {
+
+// The level the compiler targets by default, from its predefined macros.
+const char* DefaultLevel() {
+#if defined(__x86_64__) && defined(__AVX512F__)
+  return "x86-64-v4";
+#elif defined(__x86_64__) && defined(__AVX2__) && defined(__FMA__)
+  return "x86-64-v3";
+#elif defined(__x86_64__) && defined(__SSE4_2__)
+  return "x86-64-v2";
+#elif defined(__x86_64__)
+  return "x86-64";
+#elif defined(__aarch64__)
+  return "aarch64";
+#else
+  return "an unnamed target";
+#endif
+}
+
+}  // namespace
+
 std::string InstructionSet() {
   const std::string arch = LIMBUS_ARCH_STRING;
-  return arch.empty() ? "the compiler's default" : arch + " (LIMBUS_ARCH)";
+  return arch.empty() ? std::string("the compiler's default, ") + DefaultLevel() : arch + " (LIMBUS_ARCH)";
 }
 
 std::vector<std::pair<std::string, std::string>> CoreDependencyVersions() {
