@@ -296,11 +296,8 @@ struct SurePixels {
 struct RegionHistograms {
   std::vector<std::uint32_t> space, disk, rest;  // all = space + disk + rest
   long long n_space = 0, n_disk = 0;
-  std::vector<long long> All() const {
-    std::vector<long long> all(rest.size());
-    for (std::size_t b = 0; b < all.size(); ++b)
-      all[b] = static_cast<long long>(rest[b]) + (space.empty() ? 0 : static_cast<long long>(space[b]) + disk[b]);
-    return all;
+  long long All(std::size_t b) const {  // the pixels of value b
+    return static_cast<long long>(rest[b]) + (space.empty() ? 0 : static_cast<long long>(space[b]) + disk[b]);
   }
 };
 
@@ -353,22 +350,48 @@ RegionHistograms CountRegion(const cv::Mat& image, const PixelRegion& r, const S
   return h;
 }
 
+// The smallest count k in [0, n + 1] at which holds(k / total) does, for a
+// test that, once it holds, holds for every larger k (k / total, rounded,
+// only grows with k); n + 1 when none up to n does. From k near
+// `guess` * total, so a step or two.
+template <typename Holds>
+long long FirstCount(long long n, double total, double guess, const Holds& holds) {
+  const double start = guess * total;
+  long long k = std::isfinite(start) ? static_cast<long long>(std::clamp(std::floor(start), 0.0, n + 1.0)) : 0;
+  while (k > 0 && holds(static_cast<double>(k - 1) / total)) --k;
+  while (k <= n && !holds(static_cast<double>(k) / total)) ++k;
+  return k;
+}
+
 // b_min is the largest value below which fewer than eta - epsilon of the
 // region's pixels lie, b_max the first above which more than eta + epsilon do.
-void HistogramThreshold(const std::vector<long long>& hist, double total, SegmentationSummary* s) {
-  const int bins = static_cast<int>(hist.size());
+// The shares' tests are made on the counts (the first count whose share
+// passes each), not by a division a bin: the same bins, without 0.06 ms of
+// divisions on a 16-bit band.
+void HistogramThreshold(const RegionHistograms& hist, double total, SegmentationSummary* s) {
+  const int bins = static_cast<int>(hist.rest.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;
+  const auto n = static_cast<long long>(total);
+  // cum / total > eta_max exactly when cum >= above_max; cum / total < eta_min when cum < not_below_min.
+  const long long above_max =
+      std::isnan(eta_max) ? n + 1 : FirstCount(n, total, eta_max, [&](double share) { return share > eta_max; });
+  const long long not_below_min =
+      std::isnan(eta_min) ? 0 : FirstCount(n, total, eta_min, [&](double share) { return !(share < eta_min); });
   long long cum = 0;
   int b_min = 0, b_max = bins - 1;
   bool found_max = false;
   for (int b = 0; b < bins; ++b) {
     // cum = sum over b' < b here.
-    if (!found_max && static_cast<double>(cum) / total > eta_max) {
+    if (!found_max && cum >= above_max) {
       b_max = b;
       found_max = true;
     }
-    cum += hist[static_cast<std::size_t>(b)];
-    if (static_cast<double>(cum) / total < eta_min) b_min = b;  // largest b with sum_{b' <= b} < eta_min
+    cum += hist.All(static_cast<std::size_t>(b));
+    if (cum < not_below_min) {
+      b_min = b;  // largest b with sum_{b' <= b} < eta_min
+    } else if (found_max) {
+      break;  // cum only grows: neither bound changes in the bins after (of 65536, most)
+    }
   }
   s->b_min = b_min;
   s->b_max = b_max;
@@ -723,7 +746,7 @@ Segmentation SegmentRegion(const cv::Mat& image, const ImageMetadata& meta, Pixe
   seg.summary.region_pixels = static_cast<long long>(seg.region.size());
   const bool use_sure = sure && !sure->disk.empty();
   const RegionHistograms hist = CountRegion(image, seg.region, use_sure ? sure : nullptr);
-  HistogramThreshold(hist.All(), static_cast<double>(seg.region.size()), &seg.summary);
+  HistogramThreshold(hist, static_cast<double>(seg.region.size()), &seg.summary);
   if (use_sure) SurePixelThreshold(hist, &seg.summary);
   const std::vector<BoundaryPair> pairs = LabelRegion(image, meta, &seg);
   BoundaryLevelsAndBand(image, pairs, &seg);
