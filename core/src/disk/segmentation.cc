@@ -664,6 +664,7 @@ std::vector<BoundaryPair> LabelRegion(const cv::Mat& image, const ImageMetadata&
 // (chessboard) of a boundary pixel.
 void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>& pairs, Segmentation* seg) {
   std::vector<double> space_values, limb_values;
+  space_values.reserve(pairs.size()), limb_values.reserve(pairs.size());
   // The pixels 2 px inside and 3 px outside a pair, (mi, ni) and (mo, no).
   auto samples = [&](const BoundaryPair& p) {
     const auto [m, n, m2, n2, first_disk] = p;
