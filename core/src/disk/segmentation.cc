@@ -350,10 +350,10 @@ RegionHistograms CountRegion(const cv::Mat& image, const PixelRegion& r, const S
   return h;
 }
 
-// The smallest count k in [0, n + 1] at which holds(k / total) does, for a
-// test that, once it holds, holds for every larger k (k / total, rounded,
-// only grows with k); n + 1 when none up to n does. From k near
-// `guess` * total, so a step or two.
+// The smallest count k in [0, n] for which holds(k / total) is true, n + 1
+// if there is none, for a test that stays true once true as k grows (k /
+// total, rounded, never decreases with k). Searched from guess * total: a
+// step or two.
 template <typename Holds>
 long long FirstCount(long long n, double total, double guess, const Holds& holds) {
   const double start = guess * total;
@@ -366,8 +366,9 @@ long long FirstCount(long long n, double total, double guess, const Holds& holds
 // b_min is the largest value below which fewer than eta - epsilon of the
 // region's pixels lie, b_max the first above which more than eta + epsilon do.
 // The shares' tests are made on the counts (the first count whose share
-// passes each), not by a division a bin: the same bins, without 0.06 ms of
-// divisions on a 16-bit band.
+// passes each), not by a division a bin, and the scan stops where neither
+// bound can change: the same bins, 0.113 -> 0.036 ms on the SEVIRI-like
+// sample's 16-bit band.
 void HistogramThreshold(const RegionHistograms& hist, double total, SegmentationSummary* s) {
   const int bins = static_cast<int>(hist.rest.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;

@@ -123,7 +123,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["format"] = "limbus-disk-report";
   j["version"] = 1;
   j["limbus_version"] = Version();
-  j["limbus_instruction_set"] = InstructionSet();  // builds for two differ in the last digits
+  j["limbus_instruction_set"] = InstructionSet();  // two such builds' numbers differ in their last digits
   j["image"] = image_path;
   j["image_utc"] = meta.utc.ToIso8601();
   j["metadata"] = meta.source;
