@@ -1,10 +1,12 @@
 // The shared sample statistics (common/statistics.h): RankValue gives what
 // std::nth_element gives, on samples with and without ties, at every rank;
-// SortPairs what std::sort gives; AngleOrderKey orders as atan2 does.
+// SortPairs what std::sort gives; AngleOrderKey orders as atan2 does;
+// FirstCountWhere says what the division says.
 #include "limbus/common/statistics.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -195,6 +197,38 @@ TEST(Statistics, AngleOrderKeyOrdersAsAtan2) {
       ASSERT_EQ(ai < aj, AngleOrderKey(yx[i].first, yx[i].second) < AngleOrderKey(yx[j].first, yx[j].second))
           << "(" << yx[i].first << ", " << yx[i].second << ") and (" << yx[j].first << ", " << yx[j].second << ")";
     }
+}
+
+TEST(Statistics, FirstCountWhereAgreesWithTheDivisionAtEveryCount) {
+  // Region sizes up to 3000 and shares at random, exactly a count's share and
+  // one ulp either side of it (where a rounding slip would show), and the ends,
+  // searched from the share itself and from a guess elsewhere:
+  // for every count the comparison with the first passing count says what the
+  // division says.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> share(-0.2, 1.2);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < 3000; ++t) {
+    const auto n = static_cast<long long>(1 + rng() % 3000);
+    const double total = static_cast<double>(n);
+    const double exact = static_cast<double>(rng() % static_cast<std::uint64_t>(n + 1)) / total;
+    const double etas[] = {share(rng), exact, std::nextafter(exact, 2.0), std::nextafter(exact, -2.0), 0.0, 1.0,
+                           inf,        -inf};
+    for (const double eta : etas) {
+      // The search starts near eta, or (any guess must do) somewhere else.
+      const double guess = t % 2 == 0 ? eta : share(rng);
+      const long long above = FirstCountWhere(n, total, guess, [&](double s) { return s > eta; });
+      const long long not_below = FirstCountWhere(n, total, guess, [&](double s) { return !(s < eta); });
+      for (long long c = 0; c <= n; ++c) {
+        const double s = static_cast<double>(c) / total;
+        ASSERT_EQ(s > eta, c >= above) << "n " << n << " eta " << eta << " count " << c;
+        ASSERT_EQ(s < eta, c < not_below) << "n " << n << " eta " << eta << " count " << c;
+      }
+    }
+  }
+  // A NaN share passes no "greater than" and every "not less than".
+  const double nan = std::nan("");
+  EXPECT_EQ(FirstCountWhere(10, 10.0, nan, [&](double s) { return !(s < nan); }), 0);
 }
 
 TEST(Statistics, RobustCentreAndScaleOfAKnownSample) {

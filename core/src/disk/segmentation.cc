@@ -350,34 +350,21 @@ RegionHistograms CountRegion(const cv::Mat& image, const PixelRegion& r, const S
   return h;
 }
 
-// The smallest count k in [0, n] for which holds(k / total) is true, n + 1
-// if there is none, for a test that stays true once true as k grows (k /
-// total, rounded, never decreases with k). Searched from guess * total: a
-// step or two.
-template <typename Holds>
-long long FirstCount(long long n, double total, double guess, const Holds& holds) {
-  const double start = guess * total;
-  long long k = std::isfinite(start) ? static_cast<long long>(std::clamp(std::floor(start), 0.0, n + 1.0)) : 0;
-  while (k > 0 && holds(static_cast<double>(k - 1) / total)) --k;
-  while (k <= n && !holds(static_cast<double>(k) / total)) ++k;
-  return k;
-}
-
 // b_min is the largest value below which fewer than eta - epsilon of the
 // region's pixels lie, b_max the first above which more than eta + epsilon do.
-// The shares' tests are made on the counts (the first count whose share
-// passes each), not by a division a bin, and the scan stops where neither
-// bound can change: the same bins, 0.113 -> 0.036 ms on the SEVIRI-like
-// sample's 16-bit band.
+// The shares' tests are made on the counts (FirstCountWhere: the first count
+// whose share passes each), not by a division a bin, and the scan stops where
+// neither bound can change: the same bins (segmentation 3.71-3.75 -> 3.62-3.65
+// ms in BM_DiskPipeline_Default on the SEVIRI-like sample's 16-bit band).
 void HistogramThreshold(const RegionHistograms& hist, double total, SegmentationSummary* s) {
   const int bins = static_cast<int>(hist.rest.size());
   const double eta_min = s->eta_used - s->epsilon, eta_max = s->eta_used + s->epsilon;
   const auto n = static_cast<long long>(total);
   // cum / total > eta_max exactly when cum >= above_max; cum / total < eta_min when cum < not_below_min.
+  // (A NaN eta_max passes no count: n + 1 without a search; a NaN eta_min every one.)
   const long long above_max =
-      std::isnan(eta_max) ? n + 1 : FirstCount(n, total, eta_max, [&](double share) { return share > eta_max; });
-  const long long not_below_min =
-      std::isnan(eta_min) ? 0 : FirstCount(n, total, eta_min, [&](double share) { return !(share < eta_min); });
+      std::isnan(eta_max) ? n + 1 : FirstCountWhere(n, total, eta_max, [&](double share) { return share > eta_max; });
+  const long long not_below_min = FirstCountWhere(n, total, eta_min, [&](double share) { return !(share < eta_min); });
   long long cum = 0;
   int b_min = 0, b_max = bins - 1;
   bool found_max = false;

@@ -8,6 +8,7 @@
 // outliers cannot inflate (the 3-sigma tests of rules (17) and (18)).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -54,6 +55,21 @@ inline double AngleOrderKey(double y, double x) {
   const double p = y / sum;  // [-1, 1]: atan2 / (pi / 2) on the right half-plane, in order
   if (!std::signbit(x)) return p;
   return std::signbit(y) ? -2.0 - p : 2.0 - p;
+}
+
+// The smallest count k in [0, n] for which holds(k / total) is true, n + 1 if
+// there is none, for a test that stays true once true as k grows (k / total,
+// rounded, never decreases with k: IEEE division is monotone). Searched from
+// guess * total, so a step or two; a NaN guess searches from 0. A share test
+// on a running count becomes a comparison of counts (the segmentation's
+// threshold over 65536 bins).
+template <typename Holds>
+long long FirstCountWhere(long long n, double total, double guess, const Holds& holds) {
+  const double start = guess * total;
+  long long k = std::isnan(start) ? 0 : static_cast<long long>(std::clamp(std::floor(start), 0.0, n + 1.0));
+  while (k > 0 && holds(static_cast<double>(k - 1) / total)) --k;
+  while (k <= n && !holds(static_cast<double>(k) / total)) ++k;
+  return k;
 }
 
 struct CentreAndScale {
