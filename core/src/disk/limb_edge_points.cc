@@ -376,17 +376,10 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
   radial->assign(edges.points.size(), {});
   std::vector<std::vector<DepthSamples>> inside(static_cast<size_t>(sectors));
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
-  // The samples of the point 16 on, asked for ahead (PrefetchSpans says why).
-  constexpr size_t kAhead = 16;
-  auto prefetch = [&](const Eigen::Vector2d& q) {
-    PrefetchPixel(image, NearestPixelIndex(q.x()), NearestPixelIndex(q.y()));
-  };
+  // No prefetch: the points come in scan order and their samples lie on lines
+  // the points before them touched (asking for the next points' ten samples
+  // ahead cost more than it saved: edge points 3.41-3.43 -> 3.19-3.22 ms).
   for (size_t i = 0; i < edges.points.size(); ++i) {
-    if (i + kAhead < edges.points.size()) {
-      const Eigen::Vector2d& q = edges.points[i + kAhead].pixel;
-      const Eigen::Vector2d v = (q - centre_px).normalized();
-      for (int d = 2; d < 2 + kProfileDepths; ++d) prefetch(q - d * v), prefetch(q + d * v);
-    }
     const EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;
     const Eigen::Vector2d u = (p.pixel - centre_px).normalized();
