@@ -65,6 +65,47 @@ TEST(Statistics, RankValueWithAFirstPivotIsTheSameValue) {
   }
 }
 
+TEST(Statistics, RankValueNearItsGuessIsTheSameValue) {
+  // A guess a few ranks from k is found by stepping from it (RankNearGuess):
+  // guesses at and between the values 0 to 7 ranks either side of k (beyond
+  // the 4 steps it takes before it partitions), on samples with many ties,
+  // with infinities, and with a NaN (which the steps leave to the partitions).
+  std::mt19937 rng(13);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const int distinct : {3, 12, 1000000})
+    for (const std::size_t n : {17, 33, 64, 81})
+      for (const int extra : {0, 1, 2}) {  // none; -inf and +inf; a NaN
+        std::uniform_int_distribution<int> value(0, distinct - 1);
+        std::vector<double> sample(n);
+        for (double& x : sample) x = 0.25 * value(rng) - 3.0;
+        if (extra == 1) sample[1] = inf, sample[n / 2] = -inf, sample[n - 2] = inf;
+        if (extra == 2) sample[n / 3] = std::nan("");
+        std::vector<double> sorted = sample;
+        std::sort(sorted.begin(), sorted.end(), [](double a, double b) { return a < b || (a == a && b != b); });
+        for (std::size_t k = 0; k < n; ++k) {
+          std::vector<double> expected = sample;
+          std::nth_element(expected.begin(), expected.begin() + static_cast<long>(k), expected.end());
+          for (int offset = -7; offset <= 7; ++offset) {
+            const long at = std::clamp(static_cast<long>(k) + offset, 0L, static_cast<long>(n) - 1);
+            const double near = sorted[static_cast<std::size_t>(at)];
+            if (!std::isfinite(near)) continue;
+            for (const double guess : {near, near + 0.125, near - 0.125}) {
+              std::vector<double> ours = sample;
+              const double got = RankValue(ours.data(), n, k, guess);
+              if (extra == 2) {  // a NaN: std::nth_element's order, unspecified; a member of the sample
+                EXPECT_TRUE(std::isnan(got) || std::find(sample.begin(), sample.end(), got) != sample.end());
+                continue;
+              }
+              ASSERT_EQ(got, expected[k]) << "n " << n << ", k " << k << ", guess " << guess << ", distinct "
+                                          << distinct << ", infinities " << (extra == 1);
+              std::sort(ours.begin(), ours.end());
+              ASSERT_EQ(ours, sorted);  // the same values
+            }
+          }
+        }
+      }
+}
+
 TEST(Statistics, RankValueOfSortedAndReversedSamples) {
   // The partitions' worst inputs for a first-element pivot; the median of three
   // keeps them fast, and the values are still right.

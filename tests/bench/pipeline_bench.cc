@@ -113,6 +113,32 @@ void BM_RankValueMedian(benchmark::State& state) {
 }
 BENCHMARK(BM_RankValueMedian)->Arg(16)->Arg(64)->Unit(benchmark::kNanosecond);
 
+// The same with rule (17)'s guess: the median of the neighbourhood four
+// points back (n values of a stream of Gaussian residuals, the guess from the
+// n values four before them), the first pivot RankValue is given.
+void BM_RankValueMedianWithGuess(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::mt19937 rng(1);
+  std::normal_distribution<double> gauss;
+  std::vector<double> stream(256 * 4 + n);
+  for (double& x : stream) x = gauss(rng);
+  std::vector<double> guesses(256);
+  for (std::size_t s = 0; s < guesses.size(); ++s) {
+    std::vector<double> before(stream.begin() + static_cast<long>(4 * s),
+                               stream.begin() + static_cast<long>(4 * s + n));
+    guesses[s] = limbus::Median(before);
+  }
+  std::vector<double> work(n);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t s = i++ % guesses.size();
+    const auto from = stream.begin() + static_cast<long>(4 * s + 4);
+    std::copy(from, from + static_cast<long>(n), work.begin());
+    benchmark::DoNotOptimize(limbus::RankValue(work.data(), n, n / 2, guesses[s]));
+  }
+}
+BENCHMARK(BM_RankValueMedianWithGuess)->Arg(64)->Unit(benchmark::kNanosecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {

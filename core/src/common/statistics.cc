@@ -5,9 +5,15 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <type_traits>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace limbus {
 
@@ -139,8 +145,101 @@ void SortValues(std::vector<double>& values) {
   RadixSortByDouble(values, [](double x) { return x; });
 }
 
+namespace {
+
+#if defined(__SSE2__)
+// SSE2's two lanes of doubles, for RankNearGuess's passes: its compares and
+// selects written as masks (clang turned the scalar ones, conditional moves and
+// bit masks alike, into branches on the data, a third mispredicted; 350 ns a
+// median of rule (17)'s 64 residuals where the partitions take 153).
+double Min2(__m128d x) { return _mm_cvtsd_f64(_mm_min_sd(x, _mm_unpackhi_pd(x, x))); }
+double Max2(__m128d x) { return _mm_cvtsd_f64(_mm_max_sd(x, _mm_unpackhi_pd(x, x))); }
+std::size_t Count2(__m128i c) {  // the lanes' counts: each lane subtracted its masks (-1 where true)
+  return static_cast<std::size_t>(_mm_cvtsi128_si64(c) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(c, c)));
+}
+__m128d Select2(__m128d mask, __m128d x, __m128d y) { return _mm_or_pd(_mm_and_pd(mask, x), _mm_andnot_pd(mask, y)); }
+
+// The statistics of one pass over v[0, n) about a value t.
+struct PassAbout {
+  std::size_t below = 0, equal = 0;     // values < t, == t
+  double below_max = 0, above_min = 0;  // the largest < t (-inf if none), the smallest > t (+inf if none)
+  bool nan = false;
+};
+
+// `kSplit`: all of PassAbout; otherwise `equal` and, `kUp`, above_min or, not, below_max.
+template <bool kSplit, bool kUp>
+PassAbout PassOver(const double* v, std::size_t n, double t) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const __m128d inf = _mm_set1_pd(kInf), minus_inf = _mm_set1_pd(-kInf), at = _mm_set1_pd(t);
+  __m128d lo = minus_inf, hi = inf, nan = _mm_setzero_pd();
+  __m128i below = _mm_setzero_si128(), equal = _mm_setzero_si128();
+  const std::size_t pairs = n & ~std::size_t{1};
+  for (std::size_t i = 0; i < pairs; i += 2) {
+    const __m128d x = _mm_loadu_pd(v + i);
+    equal = _mm_sub_epi64(equal, _mm_castpd_si128(_mm_cmpeq_pd(x, at)));
+    if (kSplit || !kUp) {
+      const __m128d b = _mm_cmplt_pd(x, at);
+      lo = _mm_max_pd(lo, Select2(b, x, minus_inf));
+      if (kSplit) below = _mm_sub_epi64(below, _mm_castpd_si128(b)), nan = _mm_or_pd(nan, _mm_cmpunord_pd(x, x));
+    }
+    if (kSplit || kUp) hi = _mm_min_pd(hi, Select2(_mm_cmpgt_pd(x, at), x, inf));
+  }
+  PassAbout out{Count2(below), Count2(equal), Max2(lo), Min2(hi), _mm_movemask_pd(nan) != 0};
+  if (pairs < n) {  // the last of an odd count
+    const double x = v[n - 1];
+    out.nan = out.nan || std::isnan(x);
+    out.below += x < t, out.equal += x == t;
+    if (x < t) out.below_max = std::max(out.below_max, x);
+    if (x > t) out.above_min = std::min(out.above_min, x);
+  }
+  return out;
+}
+
+// The value of rank k among v[0, n) from a guess g near it, without moving a
+// value: one pass about g counts the values below it (c of them, ranks 0 to
+// c - 1) and finds the largest of them and the smallest of the rest, of ranks
+// c - 1 and c; each further pass steps one distinct value on (the next smaller
+// or larger, with how many equal the one before: ties span ranks). Rule (17)'s
+// guesses, the last neighbourhood's median and MAD, lie within 8 such steps of
+// the rank in 99 % of its calls: 66-78 ns a median of its 64 residuals (the
+// partitions: 153). nullopt with a NaN among them, or more than kSteps steps
+// away (RankValue then partitions).
+std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t k, double g) {
+  constexpr int kSteps = 8;
+  const PassAbout split = PassOver<true, true>(v, n, g);
+  if (split.nan) return std::nullopt;
+  const std::size_t c = split.below;
+  if (k >= c) {  // upward from the smallest value >= g, of rank c
+    double at = split.equal > 0 ? g : split.above_min;
+    std::size_t first_rank = c;
+    for (int step = 0;; ++step) {
+      if (k == first_rank) return at;
+      if (step == kSteps) return std::nullopt;
+      const PassAbout pass = PassOver<false, true>(v, n, at);
+      if (k < first_rank + pass.equal) return at;
+      first_rank += pass.equal, at = pass.above_min;
+    }
+  }
+  double at = split.below_max;  // downward from the largest value < g, of rank c - 1
+  std::size_t last_rank = c - 1;
+  for (int step = 0;; ++step) {
+    if (k == last_rank) return at;
+    if (step == kSteps) return std::nullopt;
+    const PassAbout pass = PassOver<false, false>(v, n, at);
+    if (k + pass.equal > last_rank) return at;
+    last_rank -= pass.equal, at = pass.below_max;
+  }
+}
+#else
+std::optional<double> RankNearGuess(const double*, std::size_t, std::size_t, double) { return std::nullopt; }
+#endif
+
+}  // namespace
+
 double RankValue(double* v, std::size_t n, std::size_t k, double first_pivot) {
   constexpr std::size_t kSmall = 16;
+  if (n > kSmall && std::isfinite(first_pivot))
+    if (const auto near = RankNearGuess(v, n, k, first_pivot)) return *near;
   for (bool first = true; n > kSmall; first = false) {
     // The median of three as the pivot (the first, middle and last values), or the caller's guess first.
     const double a = v[0], b = v[n / 2], c = v[n - 1];

@@ -24,10 +24,12 @@ double Median(std::vector<double> sample);
 // value std::nth_element puts at k, found by partitions without data-dependent
 // branches (std::nth_element's mispredicted ones were a third of rule (17)'s
 // time, which takes two medians of 80 residuals every fourth point). k < n.
-// `first_pivot`, when finite, is the first partition's pivot in place of the
-// median of three: a guess at the value (the last neighbourhood's median)
-// leaves few values between it and the rank for the passes after. The value
-// found is the same whatever the pivots.
+// `first_pivot`, when finite, is a guess at the value (the last
+// neighbourhood's median): from up to 8 distinct values either side of it the
+// value is found by passes that step from the guess (on x86-64, by SSE2) and
+// leave the values where they are; farther, it is the first partition's pivot
+// in place of the median of three. The value found is the same whatever the
+// guess.
 double RankValue(double* values, std::size_t n, std::size_t k,
                  double first_pivot = std::numeric_limits<double>::quiet_NaN());
 
