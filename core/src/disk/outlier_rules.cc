@@ -2,8 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
@@ -59,20 +64,16 @@ struct ResidualBand {
 // A point's neighbours in coordinates local to it, in r_o: two arrays, not
 // points (the loops over them are most of the rule's time).
 struct LocalPoints {
-  std::vector<double> t, n;  // (t, n) of LocalArc, or (x, y) for the paper's circles
+  std::vector<double> t, n;          // (t, n) of LocalArc, or (x, y) for the paper's circles
+  std::vector<std::uint8_t> inside;  // GatherArcNeighbours: within r_o
   std::size_t size = 0;
 };
 
 // The points of (x, y)[lo, hi) within r_o of c, in coordinates local to c
-// scaled by r_o (in the (t, n) frame of LocalArc when `tangent_frame`):
-// gathered once for both fits and the residuals between them.
+// scaled by r_o, for the paper's circles (GatherArcNeighbours for the arcs).
 void GatherNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
-                      const Eigen::Vector2d& c, double r_o, bool tangent_frame, LocalPoints* local) {
+                      const Eigen::Vector2d& c, double r_o, LocalPoints* local) {
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
-  const Eigen::Vector2d normal = tangent_frame ? Eigen::Vector2d(c.normalized()) : Eigen::Vector2d(0, 1);
-  // Rows: the tangent and the normal, over r_o.
-  const double t_x = normal.y() * inv_r_o, t_y = -normal.x() * inv_r_o;
-  const double n_x = normal.x() * inv_r_o, n_y = normal.y() * inv_r_o;
   if (local->t.size() < hi - lo) local->t.resize(hi - lo), local->n.resize(hi - lo);
   double* t = local->t.data();
   double* n = local->n.data();
@@ -80,26 +81,25 @@ void GatherNeighbours(const std::vector<double>& x, const std::vector<double>& y
   for (std::size_t k = lo; k < hi; ++k) {
     const double dx = x[k] - c.x(), dy = y[k] - c.y();
     if (!(dx * dx + dy * dy < r_o2)) continue;  // not within r_o, or NaN
-    t[m] = t_x * dx + t_y * dy;
-    n[m] = n_x * dx + n_y * dy;
+    t[m] = dx * inv_r_o;
+    n[m] = dy * inv_r_o;
     ++m;
   }
   local->size = m;
 }
 
 // The sums of the least-squares fit of n = p0 + p1 t + p2 t^2 over the points
-// of a neighbourhood; one pass gives both of FitLocalArcRobust's fits (the
-// second without the points its band leaves out, by Remove).
+// of a neighbourhood; one pass (GatherArcNeighbours) gives both of
+// FitLocalArcRobust's fits (the second without the points its band leaves
+// out, by Remove).
 struct ArcSums {
   int count = 0;
   double st = 0, st2 = 0, st3 = 0, st4 = 0, sn = 0, snt = 0, snt2 = 0;
-  explicit ArcSums(const LocalPoints& local) {
-    for (std::size_t i = 0; i < local.size; ++i) {
-      const double t = local.t[i], t2 = t * t, n = local.n[i];
-      ++count;
-      st += t, st2 += t2, st3 += t2 * t, st4 += t2 * t2;
-      sn += n, snt += n * t, snt2 += n * t2;
-    }
+  void Add(double t, double n) {
+    const double t2 = t * t;
+    ++count;
+    st += t, st2 += t2, st3 += t2 * t, st4 += t2 * t2;
+    sn += n, snt += n * t, snt2 += n * t2;
   }
   // The sums without the point (t, n): the points a band leaves out are few
   // (outliers), and t and n are at most 1 in size, so taking them out of the
@@ -141,6 +141,80 @@ struct ArcSums {
   }
 };
 
+// The points of (x, y)[lo, hi) within r_o of c in the (t, n) frame of
+// LocalArc (t along the tangent, n along the outward radius, over r_o), with
+// their ArcSums: gathered once for both fits and the residuals between them,
+// in one pass two neighbours at a time (SSE2 on x86-64: each lane sums every
+// other neighbour, and the lanes are added at the end). The gather and the
+// sums one neighbour at a time were 45 % of the rule's samples (perf); the
+// outlier stage took 4.36-4.38 ms with them and 3.87-3.92 with this. A
+// neighbour beyond r_o (few: the window is the r_o disk's angular extent)
+// adds zeros, and the points are compacted afterwards only when there is one.
+void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
+                         const Eigen::Vector2d& c, double r_o, LocalPoints* local, ArcSums* sums) {
+  const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
+  const Eigen::Vector2d normal = c.normalized();
+  const double t_x = normal.y() * inv_r_o, t_y = -normal.x() * inv_r_o;
+  const double n_x = normal.x() * inv_r_o, n_y = normal.y() * inv_r_o;
+  const std::size_t m = hi - lo;
+  if (local->t.size() < m) local->t.resize(m), local->n.resize(m), local->inside.resize(m);
+  double* t = local->t.data();
+  double* n = local->n.data();
+  std::uint8_t* inside = local->inside.data();
+  std::size_t i = 0;
+  // The two lanes' sums, added into [0] (zeros without SSE2).
+  double st[2] = {0, 0}, st2[2] = {0, 0}, st3[2] = {0, 0}, st4[2] = {0, 0}, sn[2] = {0, 0}, snt[2] = {0, 0},
+         snt2[2] = {0, 0}, count[2] = {0, 0};
+  bool all_inside = true;
+#if defined(__SSE2__)
+  {
+    const __m128d cx = _mm_set1_pd(c.x()), cy = _mm_set1_pd(c.y()), limit = _mm_set1_pd(r_o2);
+    const __m128d tx = _mm_set1_pd(t_x), ty = _mm_set1_pd(t_y), nx = _mm_set1_pd(n_x), ny = _mm_set1_pd(n_y);
+    const __m128d one = _mm_set1_pd(1.0);
+    __m128d a_t = _mm_setzero_pd(), a_t2 = a_t, a_t3 = a_t, a_t4 = a_t, a_n = a_t, a_nt = a_t, a_nt2 = a_t, a_c = a_t;
+    for (; i + 2 <= m; i += 2) {
+      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x.data() + lo + i), cx);
+      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y.data() + lo + i), cy);
+      const __m128d in = _mm_cmplt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), limit);  // NaN: out
+      const __m128d tt = _mm_add_pd(_mm_mul_pd(tx, dx), _mm_mul_pd(ty, dy));
+      const __m128d nn = _mm_add_pd(_mm_mul_pd(nx, dx), _mm_mul_pd(ny, dy));
+      _mm_storeu_pd(t + i, tt), _mm_storeu_pd(n + i, nn);
+      const int bits = _mm_movemask_pd(in);
+      inside[i] = bits & 1, inside[i + 1] = bits >> 1;
+      all_inside = all_inside && bits == 3;
+      const __m128d tm = _mm_and_pd(in, tt), nm = _mm_and_pd(in, nn), t2 = _mm_mul_pd(tm, tm);
+      a_t = _mm_add_pd(a_t, tm), a_t2 = _mm_add_pd(a_t2, t2), a_t3 = _mm_add_pd(a_t3, _mm_mul_pd(t2, tm));
+      a_t4 = _mm_add_pd(a_t4, _mm_mul_pd(t2, t2)), a_n = _mm_add_pd(a_n, nm);
+      a_nt = _mm_add_pd(a_nt, _mm_mul_pd(nm, tm)), a_nt2 = _mm_add_pd(a_nt2, _mm_mul_pd(nm, t2));
+      a_c = _mm_add_pd(a_c, _mm_and_pd(in, one));
+    }
+    auto lanes = [](__m128d v, double(&out)[2]) { _mm_storeu_pd(out, v); };
+    lanes(a_t, st), lanes(a_t2, st2), lanes(a_t3, st3), lanes(a_t4, st4);
+    lanes(a_n, sn), lanes(a_nt, snt), lanes(a_nt2, snt2), lanes(a_c, count);
+    st[0] += st[1], st2[0] += st2[1], st3[0] += st3[1], st4[0] += st4[1];
+    sn[0] += sn[1], snt[0] += snt[1], snt2[0] += snt2[1], count[0] += count[1];
+  }
+#endif
+  ArcSums& out = *sums;
+  out.count = static_cast<int>(count[0]);
+  out.st = st[0], out.st2 = st2[0], out.st3 = st3[0], out.st4 = st4[0];
+  out.sn = sn[0], out.snt = snt[0], out.snt2 = snt2[0];
+  for (; i < m; ++i) {  // the last of an odd count (all of them without SSE2)
+    const double dx = x[lo + i] - c.x(), dy = y[lo + i] - c.y();
+    t[i] = t_x * dx + t_y * dy, n[i] = n_x * dx + n_y * dy;
+    inside[i] = dx * dx + dy * dy < r_o2;
+    all_inside = all_inside && inside[i];
+    if (inside[i]) out.Add(t[i], n[i]);
+  }
+  std::size_t kept = m;
+  if (!all_inside) {
+    kept = 0;
+    for (std::size_t k = 0; k < m; ++k)
+      if (inside[k]) t[kept] = t[k], n[kept] = n[k], ++kept;
+  }
+  local->size = kept;
+}
+
 // nullopt with fewer than 5 points or no real circle.
 std::optional<LocalCircle> FitLocalCircle(const LocalPoints& local) {
   const int count = static_cast<int>(local.size);
@@ -181,8 +255,8 @@ struct ResidualScale {
 // free, a spike at the end of a one-sided neighbourhood (by a gap in the edge
 // points) bent the arc to within 1.3 sigma of itself and stayed in; held, it
 // lay 6 sigma off and out.
-std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, double limb_p2, ResidualScale* scale) {
-  const ArcSums all_points(local);
+std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, const ArcSums& all_points, double limb_p2,
+                                          ResidualScale* scale) {
   const auto first = all_points.Held(limb_p2);
   if (!first) return first;
   // The refit on the points within [centre - limit, centre + limit] of the
@@ -408,12 +482,14 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     // every band (an impulse spike on a visible limb bent every circle within
     // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
     // fell out in runs around spikes, 13 % with the refit).
-    GatherNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, robust, &local);
     if (robust) {
-      if (const auto arc = FitLocalArcRobust(local, -0.5 * r_o / c_norm, &residual_scale))
+      ArcSums sums;
+      GatherArcNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, &local, &sums);
+      if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, &residual_scale))
         robust_features[i] = Features(*arc, r_o);
       continue;
     }
+    GatherNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, &local);
     const auto lc = FitLocalCircle(local);
     if (!lc) continue;
     // The paper's G: cosine between the directions to (0, 0) and to the local centre, and R.
