@@ -433,6 +433,20 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
   }
 }
 
+// The window [lo, hi) of sorted angles (three copies of them: the wrap)
+// within `window` of a0, moved along the points in angle order.
+struct AngleWindow {
+  const std::vector<double>& ang3;
+  size_t lo = 0, hi = 0;
+  void Move(double a0, double window) {
+    while (ang3[lo] < a0 - window) ++lo;
+    while (lo > 0 && ang3[lo - 1] >= a0 - window) --lo;  // a wider window than the last point's
+    if (hi < lo) hi = lo;
+    while (hi < ang3.size() && ang3[hi] <= a0 + window) ++hi;
+    while (hi > lo && ang3[hi - 1] > a0 + window) --hi;
+  }
+};
+
 }  // namespace
 
 void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust, bool per_point_sigma) {
@@ -465,18 +479,14 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   std::vector<double> sorted_x(3 * n),
       sorted_y(3 * n);  // the points in angle order, three times (no modulo in the loop)
   for (size_t k = 0; k < 3 * n; ++k) sorted_x[k] = pts[idx[k % n]].aux_m.x(), sorted_y[k] = pts[idx[k % n]].aux_m.y();
-  size_t lo = 0, hi = 0;
+  AngleWindow win{ang3};
   ResidualScale residual_scale;
   LocalPoints local;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d c(sorted_x[i], sorted_y[i]);
-    const double a0 = ang3[i + n], c_norm = c.norm();
-    const double window = c_norm > r_o ? std::asin(r_o / c_norm) : kPi;
-    while (ang3[lo] < a0 - window) ++lo;
-    while (lo > 0 && ang3[lo - 1] >= a0 - window) --lo;  // a wider window than the last point's
-    if (hi < lo) hi = lo;
-    while (hi < 3 * n && ang3[hi] <= a0 + window) ++hi;
-    while (hi > lo && ang3[hi - 1] > a0 + window) --hi;
+    const double c_norm = c.norm();
+    win.Move(ang3[i + n], c_norm > r_o ? std::asin(r_o / c_norm) : kPi);
+    const size_t lo = win.lo, hi = win.hi;
     residual_scale.recompute = i % 4 == 0;
     // Robust: refitted without the neighbours far off the first circle, in
     // every band (an impulse spike on a visible limb bent every circle within
