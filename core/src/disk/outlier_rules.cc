@@ -335,7 +335,7 @@ double WeightedMedian(const std::vector<double>& value, const std::vector<double
 // sample's clean points, 1.45 % with the lean removed). Removed here by a least-squares fit of 1, cos phi,
 // sin phi, cos 2 phi and sin 2 phi weighted by 1 / sigma^2, refitted without the
 // features 3 robust sigmas off the first fit (the outliers it is there to find).
-void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector<double>& position_angle) {
+void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector<Eigen::Vector2d>& direction) {
   std::vector<size_t> use;
   for (size_t i = 0; i < f.size(); ++i)
     if (f[i].angle_sigma > 0) use.push_back(i);
@@ -343,7 +343,7 @@ void RemoveLimbShapeFromAngles(std::vector<RobustFeatures>& f, const std::vector
   // The basis rows, once (cos 2 phi and sin 2 phi by the double angle).
   Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor> basis(static_cast<Eigen::Index>(f.size()), 5);
   for (size_t i : use) {
-    const double c = std::cos(position_angle[i]), s = std::sin(position_angle[i]);
+    const double c = direction[i].x(), s = direction[i].y();  // cos and sin of the position angle
     basis.row(static_cast<Eigen::Index>(i)) << 1.0, c, s, c * c - s * s, 2 * s * c;
   }
   auto row = [&](size_t i) { return basis.row(static_cast<Eigen::Index>(i)); };
@@ -433,17 +433,28 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
   }
 }
 
-// The window [lo, hi) of sorted angles (three copies of them: the wrap)
-// within `window` of a0, moved along the points in angle order.
+// The window [lo, hi) of sorted AngleOrderKeys (three copies of them: the
+// wrap) within the angle w of the point of key a0 and direction u, where
+// sin w = sin_w (all of them for sin_w > 1: the disk of radius r_o about the
+// point holds (0, 0)), moved along the points in angle order. The keys of u
+// turned by -w and +w bound it: no asin for w, no atan2 for the order, and the
+// position angle's cosine and sine are the point's direction (the outlier
+// stage: 3.95-3.96 -> 3.82 ms on the SEVIRI-like sample).
 struct AngleWindow {
   const std::vector<double>& ang3;
   size_t lo = 0, hi = 0;
-  void Move(double a0, double window) {
-    while (ang3[lo] < a0 - window) ++lo;
-    while (lo > 0 && ang3[lo - 1] >= a0 - window) --lo;  // a wider window than the last point's
+  void Move(double a0, const Eigen::Vector2d& u, double sin_w) {
+    const double cos_w = std::sqrt(std::max(0.0, 1.0 - sin_w * sin_w));
+    double from = AngleOrderKey(u.y() * cos_w - u.x() * sin_w, u.x() * cos_w + u.y() * sin_w);
+    double to = AngleOrderKey(u.y() * cos_w + u.x() * sin_w, u.x() * cos_w - u.y() * sin_w);
+    if (from > a0) from -= 4.0;                       // turned past -pi
+    if (to < a0) to += 4.0;                           // past pi
+    if (sin_w > 1.0) from = a0 - 2.0, to = a0 + 2.0;  // -pi to pi about a0
+    while (ang3[lo] < from) ++lo;
+    while (lo > 0 && ang3[lo - 1] >= from) --lo;  // a wider window than the last point's
     if (hi < lo) hi = lo;
-    while (hi < ang3.size() && ang3[hi] <= a0 + window) ++hi;
-    while (hi > lo && ang3[hi - 1] > a0 + window) --hi;
+    while (hi < ang3.size() && ang3[hi] <= to) ++hi;
+    while (hi > lo && ang3[hi - 1] > to) --hi;
   }
 };
 
@@ -454,8 +465,8 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   for (size_t i = 0; i < pts.size(); ++i)
     if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
   if (idx.size() < 10) return;
-  std::vector<double> angle(pts.size());
-  for (size_t i : idx) angle[i] = std::atan2(pts[i].aux_m.y(), pts[i].aux_m.x());
+  std::vector<double> angle(pts.size());  // AngleOrderKey: the order of atan2 without it
+  for (size_t i : idx) angle[i] = AngleOrderKey(pts[i].aux_m.y(), pts[i].aux_m.x());
   {  // idx in angle order (equal angles by index), by SortPairs' radix sort
     std::vector<std::pair<double, size_t>> by_angle;
     by_angle.reserve(idx.size());
@@ -468,13 +479,14 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
   // Neighbours lie within r_o of the point: every point of the disk of radius
   // r_o about c lies within asin(r_o / |c|) of c's position angle, so that
-  // window (three copies of the sorted angles handle the wrap) holds all of
-  // them and few more; the fits keep those within r_o.
+  // window (three copies of the sorted angles handle the wrap, AngleOrderKey's
+  // period being 4) holds all of them and few more; the fits keep those
+  // within r_o.
   std::vector<double> ang3(3 * n);
   for (size_t k = 0; k < n; ++k) {
-    ang3[k] = angle[idx[k]] - 2 * kPi;
+    ang3[k] = angle[idx[k]] - 4.0;
     ang3[k + n] = angle[idx[k]];
-    ang3[k + 2 * n] = angle[idx[k]] + 2 * kPi;
+    ang3[k + 2 * n] = angle[idx[k]] + 4.0;
   }
   std::vector<double> sorted_x(3 * n),
       sorted_y(3 * n);  // the points in angle order, three times (no modulo in the loop)
@@ -485,7 +497,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d c(sorted_x[i], sorted_y[i]);
     const double c_norm = c.norm();
-    win.Move(ang3[i + n], c_norm > r_o ? std::asin(r_o / c_norm) : kPi);
+    win.Move(ang3[i + n], c / c_norm, c_norm > r_o ? r_o / c_norm : 2.0);
     const size_t lo = win.lo, hi = win.hi;
     residual_scale.recompute = i % 4 == 0;
     // Robust: refitted without the neighbours far off the first circle, in
@@ -511,9 +523,9 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
       for (auto& f : robust_features)
         if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;
-    std::vector<double> position_angle(n);
-    for (size_t i = 0; i < n; ++i) position_angle[i] = angle[idx[i]];
-    RemoveLimbShapeFromAngles(robust_features, position_angle);
+    std::vector<Eigen::Vector2d> direction(n);
+    for (size_t i = 0; i < n; ++i) direction[i] = pts[idx[i]].aux_m.normalized();
+    RemoveLimbShapeFromAngles(robust_features, direction);
     FlagStandardised(robust_features, idx, pts);
     return;
   }
