@@ -106,6 +106,44 @@ TEST(Statistics, RankValueNearItsGuessIsTheSameValue) {
       }
 }
 
+TEST(Statistics, RankValueOfLargeSamplesIsStdNthElementsValue) {
+  // From 4096 values the rank is taken among those between two ranks of an
+  // evenly spaced sample (RankBySample): at the ends and the middle, with
+  // ties, infinities, sorted and periodic orders (a sample that is not
+  // representative), and with a NaN (left to the partitions).
+  std::mt19937 rng(17);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const std::size_t n : {4096, 5001, 9000, 45000})
+    for (const int distinct : {3, 1000, 1000000})
+      for (const int kind : {0, 1, 2, 3, 4, 5}) {  // random; infinities; sorted; periodic; a NaN; the sampled lowest
+        std::uniform_int_distribution<int> value(0, distinct - 1);
+        std::vector<double> sample(n);
+        for (double& x : sample) x = 0.25 * value(rng) - 3.0;
+        if (kind == 1) sample[3] = inf, sample[n / 2] = -inf, sample[n - 5] = inf;
+        if (kind == 2) std::sort(sample.begin(), sample.end());
+        if (kind == 3)  // the sample's stride (n / 512) apart, the same value
+          for (std::size_t i = 0; i < n; ++i) sample[i] = i % (n / 512) == (n / 512) / 2 ? 7.0 : sample[i];
+        if (kind == 4) sample[n / 3] = std::nan("");
+        if (kind == 5)  // the 512 sampled values the lowest: rank 512 lies just past their bounds
+          for (std::size_t j = 0; j < 512; ++j) sample[j * (n / 512) + (n / 512) / 2] = -10.0;
+        std::uniform_int_distribution<std::size_t> any(0, n - 1);
+        for (const std::size_t k :
+             {std::size_t{0}, std::size_t{1}, n / 10, n / 2, n - 2, n - 1, any(rng), any(rng), std::size_t{512}}) {
+          std::vector<double> expected = sample, ours = sample;
+          std::nth_element(expected.begin(), expected.begin() + static_cast<long>(k), expected.end());
+          const double got = RankValue(ours.data(), n, k);
+          if (kind == 4) {
+            EXPECT_TRUE(std::isnan(got) || std::find(sample.begin(), sample.end(), got) != sample.end());
+            continue;
+          }
+          ASSERT_EQ(got, expected[k]) << "n " << n << ", k " << k << ", distinct " << distinct << ", kind " << kind;
+          std::sort(ours.begin(), ours.end());
+          std::sort(expected.begin(), expected.end());
+          ASSERT_EQ(ours, expected);
+        }
+      }
+}
+
 TEST(Statistics, RankValueOfSortedAndReversedSamples) {
   // The partitions' worst inputs for a first-element pivot; the median of three
   // keeps them fast, and the values are still right.

@@ -111,7 +111,7 @@ void BM_RankValueMedian(benchmark::State& state) {
     benchmark::DoNotOptimize(limbus::RankValue(work.data(), n, n / 2));
   }
 }
-BENCHMARK(BM_RankValueMedian)->Arg(16)->Arg(64)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_RankValueMedian)->Arg(16)->Arg(64)->Arg(544)->Arg(9000)->Unit(benchmark::kNanosecond);
 
 // The same with rule (17)'s guess: the median of the neighbourhood four
 // points back (n values of a stream of Gaussian residuals, the guess from the
