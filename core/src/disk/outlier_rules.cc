@@ -540,6 +540,29 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
 
 namespace {
 
+// normal(j, k) += (sign b_j) b_k for k <= j (column-major, `cols` x `cols`)
+// and rhs_j += (sign b_j) value, over the row b of `cols` values. kCols > 0:
+// that many, known when compiled, and the row copied, so that the loops
+// unroll and the row stays in registers (the same sums, point by point, in
+// the same order: rule (18)'s 8000 rows of 9 took 0.22 ms with the counts
+// known only at run time and the row loaded again after every store, 0.10
+// with this by a temporary timer; the outlier stage 3.74-3.77 -> 3.60-3.64
+// ms in limbus_bench_pipeline).
+template <int kCols>
+void AddNormalRow(const double* row, double value, double sign, Eigen::Index cols, double* normal, double* rhs) {
+  if constexpr (kCols > 0) {
+    double b[kCols], sb[kCols];  // copied: normal may alias the row as far as the compiler knows
+    for (int j = 0; j < kCols; ++j) b[j] = row[j], sb[j] = sign * row[j];
+    for (int k = 0; k < kCols; ++k)
+      for (int j = k; j < kCols; ++j) normal[k * kCols + j] += sb[j] * b[k];
+    for (int j = 0; j < kCols; ++j) rhs[j] += sb[j] * value;
+  } else {
+    for (Eigen::Index k = 0; k < cols; ++k)
+      for (Eigen::Index j = k; j < cols; ++j) normal[k * cols + j] += (sign * row[j]) * row[k];
+    for (Eigen::Index j = 0; j < cols; ++j) rhs[j] += (sign * row[j]) * value;
+  }
+}
+
 // The least-squares coefficients of the series from the normal equations
 // (normal: lower triangle), or where those are ill-conditioned from a QR of
 // the kept points' rows. On a short arc cos k phi and sin k phi are nearly
@@ -594,11 +617,10 @@ void RejectByFourier18(std::vector<EdgePointRecord>& pts, int terms, int passes,
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(cols);
   auto add = [&](size_t i, double sign) {
     const double* row = basis.data() + i * stride;
-    for (Eigen::Index j = 0; j < cols; ++j) {
-      const double bj = sign * row[j];
-      for (Eigen::Index k = 0; k <= j; ++k) normal(j, k) += bj * row[k];
-      rhs[j] += bj * radius[i];
-    }
+    if (cols == 9)  // the default 4 terms
+      AddNormalRow<9>(row, radius[i], sign, cols, normal.data(), rhs.data());
+    else
+      AddNormalRow<0>(row, radius[i], sign, cols, normal.data(), rhs.data());
   };
   std::vector<size_t> idx, rejected;
   for (size_t i = 0; i < pts.size(); ++i)
