@@ -20,7 +20,7 @@ namespace limbus {
 // Rank-n/2 element; NaN for an empty sample.
 double Median(std::vector<double> sample);
 
-// The value of rank k (0-based) among values[0, n), which it reorders: the
+// The value of rank k (0-based) among values[0, n), which it may reorder: the
 // value std::nth_element puts at k, found by partitions without data-dependent
 // branches (std::nth_element's mispredicted ones were a third of rule (17)'s
 // time, which takes two medians of 80 residuals every fourth point). k < n.
@@ -28,8 +28,10 @@ double Median(std::vector<double> sample);
 // neighbourhood's median): from up to 8 distinct values either side of it the
 // value is found by passes that step from the guess (on x86-64, by SSE2) and
 // leave the values where they are; farther, it is the first partition's pivot
-// in place of the median of three. The value found is the same whatever the
-// guess.
+// in place of the median of three. Without a guess, from 4096 values the rank
+// is taken among those between two ranks of an evenly spaced sample (Floyd and
+// Rivest), v left as it is unless those miss it. The value found is the same
+// whatever the guess or the sample.
 double RankValue(double* values, std::size_t n, std::size_t k,
                  double first_pivot = std::numeric_limits<double>::quiet_NaN());
 
