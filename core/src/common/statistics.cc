@@ -149,9 +149,9 @@ namespace {
 
 #if defined(__SSE2__)
 // SSE2's two lanes of doubles, for RankNearGuess's passes: its compares and
-// selects written as masks (clang turned the scalar ones, conditional moves and
-// bit masks alike, into branches on the data, a third mispredicted; 350 ns a
-// median of rule (17)'s 64 residuals where the partitions take 153).
+// selects written as masks (clang-14 turned the scalar ones, conditional moves
+// and bit masks alike, into branches on the data: with them the outlier stage
+// of limbus_bench_pipeline took 5.43-5.47 ms, 4.68-4.69 with the partitions).
 double Min2(__m128d x) { return _mm_cvtsd_f64(_mm_min_sd(x, _mm_unpackhi_pd(x, x))); }
 double Max2(__m128d x) { return _mm_cvtsd_f64(_mm_max_sd(x, _mm_unpackhi_pd(x, x))); }
 std::size_t Count2(__m128i c) {  // the lanes' counts: each lane subtracted its masks (-1 where true)
@@ -201,9 +201,9 @@ PassAbout PassOver(const double* v, std::size_t n, double t) {
 // c - 1 and c; each further pass steps one distinct value on (the next smaller
 // or larger, with how many equal the one before: ties span ranks). Rule (17)'s
 // guesses, the last neighbourhood's median and MAD, lie within 8 such steps of
-// the rank in 99 % of its calls: 66-78 ns a median of its 64 residuals (the
-// partitions: 153). nullopt with a NaN among them, or more than kSteps steps
-// away (RankValue then partitions).
+// the rank in 99 % of its calls (BM_RankValueMedianWithGuess/64 of
+// limbus_bench_pipeline: 120 ns by the partitions, 63 with this). nullopt with
+// a NaN among them, or more than kSteps steps away (RankValue then partitions).
 std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t k, double g) {
   constexpr int kSteps = 8;
   const PassAbout split = PassOver<true, true>(v, n, g);
@@ -245,9 +245,9 @@ double RankByPartition(double* v, std::size_t n, std::size_t k, double first_piv
 // counts the values below the lower bound and copies those between the two
 // (SSE2, two at a time, without a branch on them), and the rank is taken
 // among those, a seventh of them. nullopt with a NaN among them, or when k's
-// value is not between the bounds (RankValue then partitions v). The median
-// of 9000 fresh Gaussian values: 13.0 us by the partitions alone, 7.4 with
-// the sample (2.2 for its two ranks, 3.0 the pass, 2.1 the rank among 1235).
+// value is not between the bounds (RankValue then partitions v).
+// BM_RankValueMedian/9000 of limbus_bench_pipeline: 14.9 us by the partitions
+// alone, 9.9 with the sample.
 std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k) {
 #if defined(__SSE2__)
   constexpr std::size_t kSample = 512;
@@ -276,7 +276,7 @@ std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k
     nan_lanes = _mm_or_pd(nan_lanes, _mm_cmpunord_pd(x, x));
     const int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(x, low), _mm_cmple_pd(x, high)));
     // Both stored, kept by the count: a branch on them was mispredicted on
-    // fresh values, 20 us a pass of 9000 where this takes 3.
+    // fresh values (BM_RankValueMedian/9000: 26.1 us with it).
     _mm_store_sd(out + count, x);
     count += static_cast<std::size_t>(in & 1);
     _mm_storeh_pd(out + count, x);

@@ -544,10 +544,9 @@ namespace {
 // and rhs_j += (sign b_j) value, over the row b of `cols` values. kCols > 0:
 // that many, known when compiled, and the row copied, so that the loops
 // unroll and the row stays in registers (the same sums, point by point, in
-// the same order: rule (18)'s 8000 rows of 9 took 0.22 ms with the counts
-// known only at run time and the row loaded again after every store, 0.10
-// with this by a temporary timer; the outlier stage 3.74-3.77 -> 3.60-3.64
-// ms in limbus_bench_pipeline).
+// the same order; with the counts known only at run time and the row loaded
+// again after every store, the outlier stage of limbus_bench_pipeline took
+// 3.74-3.77 ms, with this 3.60-3.64).
 template <int kCols>
 void AddNormalRow(const double* row, double value, double sign, Eigen::Index cols, double* normal, double* rhs) {
   if constexpr (kCols > 0) {
