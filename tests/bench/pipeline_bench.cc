@@ -115,14 +115,18 @@ BENCHMARK(BM_RankValueMedian)->Arg(16)->Arg(64)->Arg(544)->Arg(9000)->Unit(bench
 
 // The same with rule (17)'s guess: the median of the neighbourhood four
 // points back (n values of a stream of Gaussian residuals, the guess from the
-// n values four before them), the first pivot RankValue is given.
+// n values four before them), the first pivot RankValue is given. 8192
+// neighbourhoods: with 256 the branch predictor learnt the sequence, and a
+// version that branched on the values looked as fast here as it was slow in
+// the pipeline.
 void BM_RankValueMedianWithGuess(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   std::mt19937 rng(1);
   std::normal_distribution<double> gauss;
-  std::vector<double> stream(256 * 4 + n);
+  constexpr std::size_t kNeighbourhoods = 8192;
+  std::vector<double> stream(kNeighbourhoods * 4 + n);
   for (double& x : stream) x = gauss(rng);
-  std::vector<double> guesses(256);
+  std::vector<double> guesses(kNeighbourhoods);
   for (std::size_t s = 0; s < guesses.size(); ++s) {
     std::vector<double> before(stream.begin() + static_cast<long>(4 * s),
                                stream.begin() + static_cast<long>(4 * s + n));

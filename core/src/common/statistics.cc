@@ -202,7 +202,7 @@ PassAbout PassOver(const double* v, std::size_t n, double t) {
 // or larger, with how many equal the one before: ties span ranks). Rule (17)'s
 // guesses, the last neighbourhood's median and MAD, lie within 8 such steps of
 // the rank in 99 % of its calls (BM_RankValueMedianWithGuess/64 of
-// limbus_bench_pipeline: 120 ns by the partitions, 63 with this). nullopt with
+// limbus_bench_pipeline: 141 ns by the partitions, 67 with this). nullopt with
 // a NaN among them, or more than kSteps steps away (RankValue then partitions).
 std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t k, double g) {
   constexpr int kSteps = 8;
