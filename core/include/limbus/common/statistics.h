@@ -70,7 +70,8 @@ inline double AngleOrderKey(double y, double x) {
 template <typename Holds>
 long long FirstCountWhere(long long n, double total, double guess, const Holds& holds) {
   const double start = guess * total;
-  long long k = std::isnan(start) ? 0 : static_cast<long long>(std::clamp(std::floor(start), 0.0, n + 1.0));
+  long long k =
+      std::isnan(start) ? 0 : static_cast<long long>(std::clamp(std::floor(start), 0.0, static_cast<double>(n) + 1.0));
   while (k > 0 && holds(static_cast<double>(k - 1) / total)) --k;
   while (k <= n && !holds(static_cast<double>(k) / total)) ++k;
   return k;
