@@ -10,6 +10,7 @@ add_library(limbus_core SHARED
   src/geometry/sensor_model.cc
   src/geometry/sun.cc
   src/geometry/utc_time.cc
+  src/common/normal_equations.cc
   src/common/statistics.cc
   src/disk/segmentation.cc
   src/disk/limb_edge_points.cc

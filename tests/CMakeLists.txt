@@ -13,6 +13,7 @@ add_executable(limbus_core_tests
   report_io_test.cc
   imaging_geometry_test.cc
   metadata_test.cc
+  normal_equations_test.cc
   reference_ellipse_test.cc
   segmentation_test.cc
   sensor_model_test.cc

@@ -4,6 +4,7 @@
 // BM_DiskPipeline_Default / BM_OpenCvPeer in --benchmark_format=json).
 //   build/tests/bench/limbus_bench_pipeline --benchmark_repetitions=5
 // BM_RankValueMedian: the selection most of the robust statistics take.
+// BM_NormalEquations / BM_NormalEquationsEigenPeer: the fits' J^T J and J^T r.
 //
 // Both sides get the same allocator: glibc serves a block above its mmap
 // threshold with fresh pages, faulted in on first touch, and raises that
@@ -24,6 +25,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "limbus/common/normal_equations.h"
 #include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/simulation/disk_simulator.h"
@@ -142,6 +144,45 @@ void BM_RankValueMedianWithGuess(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RankValueMedianWithGuess)->Arg(64)->Unit(benchmark::kNanosecond);
+
+// J^T J and J^T r of an 8000 x 5 Jacobian (the correction estimate's, the
+// geometric fit's: seven of them a pipeline run), by NormalEquations and, in
+// the same run, by Eigen's products as the fits took them before.
+using Jacobian5 = Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>;
+std::pair<Jacobian5, Eigen::VectorXd> RandomJacobian(long rows) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> gauss;
+  Jacobian5 j(rows, 5);
+  Eigen::VectorXd r(rows);
+  for (long i = 0; i < rows; ++i) {
+    for (int k = 0; k < 5; ++k) j(i, k) = gauss(rng);
+    r[i] = gauss(rng);
+  }
+  return {j, r};
+}
+
+void BM_NormalEquations(benchmark::State& state) {
+  const auto [j, r] = RandomJacobian(state.range(0));
+  Eigen::Matrix<double, 5, 5> h;
+  Eigen::Matrix<double, 5, 1> g;
+  for (auto _ : state) {
+    limbus::NormalEquations<5>(j, r, &h, &g);
+    benchmark::DoNotOptimize(h.data());
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK(BM_NormalEquations)->Arg(8000)->Unit(benchmark::kMicrosecond);
+
+void BM_NormalEquationsEigenPeer(benchmark::State& state) {
+  const auto [j, r] = RandomJacobian(state.range(0));
+  for (auto _ : state) {
+    const Eigen::Matrix<double, 5, 5> h = j.transpose() * j;
+    const Eigen::Matrix<double, 5, 1> g = j.transpose() * r;
+    benchmark::DoNotOptimize(h.data());
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK(BM_NormalEquationsEigenPeer)->Arg(8000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

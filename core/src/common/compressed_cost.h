@@ -29,6 +29,8 @@
 #include <ceres/cost_function.h>
 #include <ceres/sized_cost_function.h>
 
+#include "limbus/common/normal_equations.h"
+
 namespace limbus {
 
 template <int P>
@@ -62,8 +64,9 @@ class CompressedCost final : public ceres::SizedCostFunction<P + 1, P> {
     // (angles in radians beside heights in metres), Q^T r = R^-T J^T r, and
     // |r|^2 - |Q^T r|^2 for the rest. A rank-deficient J (no positive-definite
     // J^T J) goes through Householder QR instead.
-    const Eigen::Matrix<double, P, P> h = jacobian_.transpose() * jacobian_;
-    const Eigen::Matrix<double, P, 1> g = jacobian_.transpose() * residual_;
+    Eigen::Matrix<double, P, P> h;
+    Eigen::Matrix<double, P, 1> g;
+    NormalEquations<P>(jacobian_, residual_, &h, &g);
     const Eigen::Matrix<double, P, 1> scale = h.diagonal().cwiseSqrt().cwiseInverse();
     const Eigen::LLT<Eigen::Matrix<double, P, P>> llt(scale.asDiagonal() * h * scale.asDiagonal());
     if (scale.allFinite() && llt.info() == Eigen::Success) {

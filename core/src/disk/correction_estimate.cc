@@ -11,6 +11,7 @@
 
 #include "common/compressed_cost.h"
 #include "limbus/common/enum_names.h"
+#include "limbus/common/normal_equations.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 
@@ -432,7 +433,8 @@ CorrectionEstimate EstimateCorrections(const std::vector<Eigen::Vector2d>& point
     return out;
   }
   const JacobianMap j(jacobian.data(), static_cast<long>(n), 5);
-  const Eigen::Matrix<double, 5, 5> h_all = j.transpose() * j;
+  Eigen::Matrix<double, 5, 5> h_all;
+  NormalEquations(jacobian.data(), nullptr, n, 5, h_all.data(), nullptr);
   Eigen::Matrix<double, 5, 5> h = h_all;
   const double prior_sigma[5] = {0.0, 0.0, priors.yaw_sigma_rad, 0.0, priors.epsilon_sigma};
   if (hold_shape) {  // not estimated: their uncertainty is their prior's (the others' below)
