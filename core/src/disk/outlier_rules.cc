@@ -251,6 +251,35 @@ struct ResidualScale {
   double centre = 0.0, limit = 0.0;
 };
 
+// The sums of the points of `local` the band admits: those of all of them
+// less the others', taken out in the order of the points (SSE2 on x86-64
+// tests two points a step, with the same operations Admits makes, and leaves
+// the branch to the pairs holding one outside: few, outliers). One point at a
+// time, the test and its branch took a fifth of the rule's samples.
+ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points) {
+  ArcSums admitted = all_points;
+  const double* t = local.t.data();
+  const double* n = local.n.data();
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  const __m128d s0 = _mm_set1_pd(band.arc.solution[0]), s1 = _mm_set1_pd(band.arc.solution[1]),
+                s2 = _mm_set1_pd(band.arc.solution[2]);
+  const __m128d low = _mm_set1_pd(band.low), high = _mm_set1_pd(band.high);
+  for (; i + 2 <= local.size; i += 2) {
+    const __m128d tt = _mm_loadu_pd(t + i);
+    const __m128d r =
+        _mm_sub_pd(_mm_loadu_pd(n + i), _mm_add_pd(s0, _mm_mul_pd(tt, _mm_add_pd(s1, _mm_mul_pd(tt, s2)))));
+    const int out = _mm_movemask_pd(_mm_or_pd(_mm_cmpnge_pd(r, low), _mm_cmpnle_pd(r, high)));  // NaN: out
+    if (out == 0) continue;
+    if (out & 1) admitted.Remove(t[i], n[i]);
+    if (out & 2) admitted.Remove(t[i + 1], n[i + 1]);
+  }
+#endif
+  for (; i < local.size; ++i)
+    if (!band.Admits(t[i], n[i])) admitted.Remove(t[i], n[i]);
+  return admitted;
+}
+
 // The first fit holds the curvature at the limb's, 1 / |c| (p2 = -r_o / (2 |c|)):
 // free, a spike at the end of a one-sided neighbourhood (by a gap in the edge
 // points) bent the arc to within 1.3 sigma of itself and stayed in; held, it
@@ -262,11 +291,7 @@ std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, const ArcSum
   // The refit on the points within [centre - limit, centre + limit] of the
   // first arc: the sums of all of them less those of the points outside.
   auto refit = [&](double centre, double limit) {
-    const ResidualBand band{*first, centre - limit, centre + limit};
-    ArcSums admitted = all_points;
-    for (std::size_t i = 0; i < local.size; ++i)
-      if (!band.Admits(local.t[i], local.n[i])) admitted.Remove(local.t[i], local.n[i]);
-    return admitted.Free();
+    return AdmittedSums(local, ResidualBand{*first, centre - limit, centre + limit}, all_points).Free();
   };
   if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
   thread_local std::vector<double> residual;  // reused: no allocation per point
