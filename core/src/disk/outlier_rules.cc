@@ -515,7 +515,9 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   }
   std::vector<double> sorted_x(3 * n),
       sorted_y(3 * n);  // the points in angle order, three times (no modulo in the loop)
-  for (size_t k = 0; k < 3 * n; ++k) sorted_x[k] = pts[idx[k % n]].aux_m.x(), sorted_y[k] = pts[idx[k % n]].aux_m.y();
+  for (size_t k = 0; k < n; ++k)
+    for (size_t copy = 0; copy < 3; ++copy)
+      sorted_x[k + copy * n] = pts[idx[k]].aux_m.x(), sorted_y[k + copy * n] = pts[idx[k]].aux_m.y();
   AngleWindow win{ang3};
   ResidualScale residual_scale;
   LocalPoints local;
