@@ -239,6 +239,12 @@ TEST(Statistics, RobustVarianceAboveNoiseCountsStructureNotNoise) {
   EXPECT_NEAR(v, truth.scale * truth.scale, 0.05 * truth.scale * truth.scale);
   EXPECT_LT(w, 0.1 * 0.0025);
   EXPECT_EQ(RobustVarianceAboveNoise({1.0, 2.0, 3.0}, 4), 0.0);
+  // The scale it hands back is the values' own robust scale, NaN when it took none.
+  double scale = 0.0;
+  EXPECT_EQ(RobustVarianceAboveNoise(structured, 4, &scale), v);
+  EXPECT_EQ(scale, RobustCentreAndScale(structured, {}).scale);
+  RobustVarianceAboveNoise({1.0, 2.0, 3.0}, 4, &scale);
+  EXPECT_TRUE(std::isnan(scale));
 }
 
 // The run length of the texture term against sequences whose run is known: a

@@ -377,12 +377,14 @@ CentreAndScale MeanAndDeviationOfFinite(const std::vector<double>& v) {
   return out;
 }
 
-double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag) {
+double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag, double* scale) {
+  if (scale) *scale = std::numeric_limits<double>::quiet_NaN();
   if (lag == 0 || in_order.size() < lag + 10) return 0.0;
   std::vector<double> d;
   d.reserve(in_order.size() - lag);
   for (std::size_t i = lag; i < in_order.size(); ++i) d.push_back(in_order[i] - in_order[i - lag]);
   const double s = RobustCentreAndScale(in_order, {}).scale, sd = RobustCentreAndScale(d, {}).scale;
+  if (scale) *scale = s;
   return std::max(0.0, s * s - 0.5 * sd * sd);
 }
 

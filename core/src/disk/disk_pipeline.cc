@@ -261,8 +261,8 @@ void TexturePriors(const PipelineContext& ctx, const DiskReport& report, Correct
   q.reserve(by_angle.size());
   for (const auto& [angle, contrast] : by_angle) q.push_back(contrast);
   // Lag 4: past the pixels neighbouring points share, within the texture's scale.
-  const double texture_var = RobustVarianceAboveNoise(q, 4);
-  const double s_q = RobustCentreAndScale(q, {}).scale;
+  double s_q = 0.0;  // the robust scale of q itself
+  const double texture_var = RobustVarianceAboveNoise(q, 4, &s_q);
   // A texture, not the estimate's own sampling noise: on white noise of
   // variance s^2 the statistic scatters about 0 with a standard error of
   // sqrt(5.44 / N) s^2 (a MAD-based variance has 5.44 s^4 / N of variance,

@@ -93,8 +93,9 @@ CentreAndScale MeanAndDeviationOfFinite(const std::vector<double>& sample);
 // variance of the values less half that of differences `lag` apart (structure
 // longer than the lag cancels in them, independent noise doubles), >= 0; 0
 // with fewer than lag + 10 values. The limb's texture along the edge points
-// (limb_edge_points.cc, disk_pipeline.cc).
-double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag);
+// (limb_edge_points.cc, disk_pipeline.cc). `scale`, when given: the values'
+// own robust scale it took (RobustCentreAndScale's), NaN when it took none.
+double RobustVarianceAboveNoise(const std::vector<double>& in_order, std::size_t lag, double* scale = nullptr);
 
 // N / (1 + 2 sum rho_k) for values in order (residuals along the limb), the
 // sum over lags up to rho's first value <= 0; >= 1 (n for fewer than 4 values).
