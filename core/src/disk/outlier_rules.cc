@@ -507,17 +507,13 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   // window (three copies of the sorted angles handle the wrap, AngleOrderKey's
   // period being 4) holds all of them and few more; the fits keep those
   // within r_o.
-  std::vector<double> ang3(3 * n);
-  for (size_t k = 0; k < n; ++k) {
-    ang3[k] = angle[idx[k]] - 4.0;
-    ang3[k + n] = angle[idx[k]];
-    ang3[k + 2 * n] = angle[idx[k]] + 4.0;
-  }
-  std::vector<double> sorted_x(3 * n),
-      sorted_y(3 * n);  // the points in angle order, three times (no modulo in the loop)
+  // The keys and the points in angle order, three times (no modulo in the loop).
+  std::vector<double> ang3(3 * n), sorted_x(3 * n), sorted_y(3 * n);
   for (size_t k = 0; k < n; ++k)
-    for (size_t copy = 0; copy < 3; ++copy)
+    for (size_t copy = 0; copy < 3; ++copy) {
+      ang3[k + copy * n] = angle[idx[k]] + 4.0 * (static_cast<double>(copy) - 1.0);
       sorted_x[k + copy * n] = pts[idx[k]].aux_m.x(), sorted_y[k + copy * n] = pts[idx[k]].aux_m.y();
+    }
   AngleWindow win{ang3};
   ResidualScale residual_scale;
   LocalPoints local;
