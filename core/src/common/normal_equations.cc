@@ -1,6 +1,8 @@
 #include "limbus/common/normal_equations.h"
 
+#include <array>
 #include <stdexcept>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -63,30 +65,21 @@ void NormalEquationsOf(const double* j, const double* r, std::size_t rows, doubl
   s.Write(jtj, jtr);
 }
 
+// NormalEquationsOf<1> .. <8>, by column count - 1.
+using Kernel = void (*)(const double*, const double*, std::size_t, double*, double*);
+template <int... K>
+constexpr std::array<Kernel, sizeof...(K)> Kernels(std::integer_sequence<int, K...>) {
+  return {&NormalEquationsOf<K + 1>...};
+}
+constexpr auto kKernels = Kernels(std::make_integer_sequence<int, 8>{});
+
 }  // namespace
 
 void NormalEquations(const double* jacobian, const double* residuals, std::size_t rows, int cols, double* jtj,
                      double* jtr) {
-  switch (cols) {
-    case 1:
-      return NormalEquationsOf<1>(jacobian, residuals, rows, jtj, jtr);
-    case 2:
-      return NormalEquationsOf<2>(jacobian, residuals, rows, jtj, jtr);
-    case 3:
-      return NormalEquationsOf<3>(jacobian, residuals, rows, jtj, jtr);
-    case 4:
-      return NormalEquationsOf<4>(jacobian, residuals, rows, jtj, jtr);
-    case 5:
-      return NormalEquationsOf<5>(jacobian, residuals, rows, jtj, jtr);
-    case 6:
-      return NormalEquationsOf<6>(jacobian, residuals, rows, jtj, jtr);
-    case 7:
-      return NormalEquationsOf<7>(jacobian, residuals, rows, jtj, jtr);
-    case 8:
-      return NormalEquationsOf<8>(jacobian, residuals, rows, jtj, jtr);
-    default:
-      throw std::invalid_argument("NormalEquations: cols must be 1 to 8");
-  }
+  if (cols < 1 || cols > static_cast<int>(kKernels.size()))
+    throw std::invalid_argument("NormalEquations: cols must be 1 to 8");
+  kKernels[static_cast<std::size_t>(cols - 1)](jacobian, residuals, rows, jtj, jtr);
 }
 
 }  // namespace limbus
