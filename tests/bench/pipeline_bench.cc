@@ -146,8 +146,10 @@ void BM_RankValueMedianWithGuess(benchmark::State& state) {
 BENCHMARK(BM_RankValueMedianWithGuess)->Arg(64)->Unit(benchmark::kNanosecond);
 
 // J^T J and J^T r of an 8000 x 5 Jacobian (the correction estimate's, the
-// geometric fit's: seven of them a pipeline run), by NormalEquations and, in
-// the same run, by Eigen's products as the fits took them before.
+// geometric fit's: eight a pipeline run on the SEVIRI-like sample, seven
+// Jacobians of the two fits' compressed costs and the estimate's covariance),
+// by NormalEquations and, in the same run, by Eigen's products as the fits
+// took them before.
 using Jacobian5 = Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>;
 std::pair<Jacobian5, Eigen::VectorXd> RandomJacobian(long rows) {
   std::mt19937 rng(1);
