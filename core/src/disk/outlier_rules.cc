@@ -255,7 +255,8 @@ struct ResidualScale {
 // less the others', taken out in the order of the points (SSE2 on x86-64
 // tests two points a step, with the same operations Admits makes, and leaves
 // the branch to the pairs holding one outside: few, outliers). One point at a
-// time, the test and its branch took a fifth of the rule's samples.
+// time, the test and its branch held a fifth of the rule's perf samples, but
+// the outlier stage went only from 3.59-3.61 to 3.53-3.55 ms with this.
 ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points) {
   ArcSums admitted = all_points;
   const double* t = local.t.data();
@@ -506,8 +507,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
   // r_o about c lies within asin(r_o / |c|) of c's position angle, so that
   // window (three copies of the sorted angles handle the wrap, AngleOrderKey's
   // period being 4) holds all of them and few more; the fits keep those
-  // within r_o.
-  // The keys and the points in angle order, three times (no modulo in the loop).
+  // within r_o. The keys and the points are copied in one loop (no modulo).
   std::vector<double> ang3(3 * n), sorted_x(3 * n), sorted_y(3 * n);
   for (size_t k = 0; k < n; ++k)
     for (size_t copy = 0; copy < 3; ++copy) {
