@@ -11,10 +11,12 @@ add_library(limbus_core SHARED
   src/geometry/sun.cc
   src/geometry/utc_time.cc
   src/common/normal_equations.cc
+  src/common/simd.cc
   src/common/statistics.cc
   src/disk/segmentation.cc
   src/disk/limb_edge_points.cc
   src/disk/outlier_rules.cc
+  src/disk/local_arc_gather.cc
   src/disk/result_quality.cc
   src/disk/ellipse_fit.cc
   src/disk/correction_estimate.cc

@@ -5,6 +5,7 @@
 #include <ceres/version.h>
 #include <opencv2/core/version.hpp>
 
+#include "limbus/common/simd.h"
 #include "limbus_config.h"
 
 #define LIMBUS_STR2(x) #x
@@ -37,7 +38,10 @@ const char* DefaultLevel() {
 
 std::string InstructionSet() {
   const std::string arch = LIMBUS_ARCH_STRING;
-  return arch.empty() ? std::string("the compiler's default, ") + DefaultLevel() : arch + " (LIMBUS_ARCH)";
+  const std::string built =
+      arch.empty() ? std::string("the compiler's default, ") + DefaultLevel() : arch + " (LIMBUS_ARCH)";
+  // The kernels' level changes their speed, not their bits (simd.h).
+  return ActiveSimdLevel() == SimdLevel::kAvx2 ? built + ", AVX2 kernels" : built;
 }
 
 std::vector<std::pair<std::string, std::string>> CoreDependencyVersions() {

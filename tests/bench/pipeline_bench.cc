@@ -5,6 +5,7 @@
 //   build/tests/bench/limbus_bench_pipeline --benchmark_repetitions=5
 // BM_RankValueMedian: the selection most of the robust statistics take.
 // BM_NormalEquations / BM_NormalEquationsEigenPeer: the fits' J^T J and J^T r.
+// BM_DiskPipeline_BaselineSimd: the default with the kernels held at SSE2.
 //
 // Both sides get the same allocator: glibc serves a block above its mmap
 // threshold with fresh pages, faulted in on first touch, and raises that
@@ -26,6 +27,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "limbus/common/normal_equations.h"
+#include "limbus/common/simd.h"
 #include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/simulation/disk_simulator.h"
@@ -59,6 +61,17 @@ void BM_DiskPipeline_Default(benchmark::State& state) {
   RunPipeline(state, limbus::DiskPipelineOptions{}, "default: limb band, area edges, geometric fit");
 }
 BENCHMARK(BM_DiskPipeline_Default)->Unit(benchmark::kMillisecond);
+
+// The default pipeline with the kernels at SSE2 where the processor has AVX2
+// (limbus/common/simd.h; the same report): what AVX2 saves, and the speed on a
+// processor without it. The label says which level ran.
+void BM_DiskPipeline_BaselineSimd(benchmark::State& state) {
+  const limbus::SimdLevel before = limbus::ActiveSimdLevel();
+  limbus::SetSimdLevel(limbus::SimdLevel::kBaseline);
+  RunPipeline(state, limbus::DiskPipelineOptions{}, "default, kernels at the baseline (SSE2 on x86-64)");
+  limbus::SetSimdLevel(before);
+}
+BENCHMARK(BM_DiskPipeline_BaselineSimd)->Unit(benchmark::kMillisecond);
 
 // The same on the full frame (the paper's segmentation): what the band saves.
 void BM_DiskPipeline_FullFrame(benchmark::State& state) {

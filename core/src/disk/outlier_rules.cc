@@ -13,6 +13,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 
+#include "disk/local_arc_gather.h"
+#include "limbus/common/simd.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 
@@ -144,14 +146,17 @@ struct ArcSums {
 // The points of (x, y)[lo, hi) within r_o of c in the (t, n) frame of
 // LocalArc (t along the tangent, n along the outward radius, over r_o), with
 // their ArcSums: gathered once for both fits and the residuals between them,
-// in one pass two neighbours at a time (SSE2 on x86-64: each lane sums every
-// other neighbour, and the lanes are added at the end). The gather and the
+// in one pass four neighbours a step (local_arc_gather.h: AVX2 where the
+// processor has it, else SSE2, the same bits either way). The gather and the
 // sums one neighbour at a time were 45 % of the rule's samples (perf); the
-// outlier stage took 4.36-4.38 ms with them and 3.87-3.92 with this. A
+// outlier stage took 4.36-4.38 ms with them and 3.87-3.92 two neighbours a
+// step (SSE2). Four a step: 3.59-3.61 -> 3.26-3.27 ms with AVX2, and SSE2 held
+// to four lanes 0.1-0.15 ms slower than two (its own register file holds half
+// the sums). A
 // neighbour beyond r_o (few: the window is the r_o disk's angular extent)
 // adds zeros, and the points are compacted afterwards only when there is one.
 void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
-                         const Eigen::Vector2d& c, double r_o, LocalPoints* local, ArcSums* sums) {
+                         const Eigen::Vector2d& c, double r_o, SimdLevel level, LocalPoints* local, ArcSums* sums) {
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
   const Eigen::Vector2d normal = c.normalized();
   const double t_x = normal.y() * inv_r_o, t_y = -normal.x() * inv_r_o;
@@ -161,45 +166,15 @@ void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>
   double* t = local->t.data();
   double* n = local->n.data();
   std::uint8_t* inside = local->inside.data();
-  std::size_t i = 0;
-  // The two lanes' sums, added into [0] (zeros without SSE2).
-  double st[2] = {0, 0}, st2[2] = {0, 0}, st3[2] = {0, 0}, st4[2] = {0, 0}, sn[2] = {0, 0}, snt[2] = {0, 0},
-         snt2[2] = {0, 0}, count[2] = {0, 0};
+  double four[8];  // st, st2, st3, st4, sn, snt, snt2, count
   bool all_inside = true;
-#if defined(__SSE2__)
-  {
-    const __m128d cx = _mm_set1_pd(c.x()), cy = _mm_set1_pd(c.y()), limit = _mm_set1_pd(r_o2);
-    const __m128d tx = _mm_set1_pd(t_x), ty = _mm_set1_pd(t_y), nx = _mm_set1_pd(n_x), ny = _mm_set1_pd(n_y);
-    const __m128d one = _mm_set1_pd(1.0);
-    __m128d a_t = _mm_setzero_pd(), a_t2 = a_t, a_t3 = a_t, a_t4 = a_t, a_n = a_t, a_nt = a_t, a_nt2 = a_t, a_c = a_t;
-    for (; i + 2 <= m; i += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x.data() + lo + i), cx);
-      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y.data() + lo + i), cy);
-      const __m128d in = _mm_cmplt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), limit);  // NaN: out
-      const __m128d tt = _mm_add_pd(_mm_mul_pd(tx, dx), _mm_mul_pd(ty, dy));
-      const __m128d nn = _mm_add_pd(_mm_mul_pd(nx, dx), _mm_mul_pd(ny, dy));
-      _mm_storeu_pd(t + i, tt), _mm_storeu_pd(n + i, nn);
-      const int bits = _mm_movemask_pd(in);
-      inside[i] = bits & 1, inside[i + 1] = bits >> 1;
-      all_inside = all_inside && bits == 3;
-      const __m128d tm = _mm_and_pd(in, tt), nm = _mm_and_pd(in, nn), t2 = _mm_mul_pd(tm, tm);
-      a_t = _mm_add_pd(a_t, tm), a_t2 = _mm_add_pd(a_t2, t2), a_t3 = _mm_add_pd(a_t3, _mm_mul_pd(t2, tm));
-      a_t4 = _mm_add_pd(a_t4, _mm_mul_pd(t2, t2)), a_n = _mm_add_pd(a_n, nm);
-      a_nt = _mm_add_pd(a_nt, _mm_mul_pd(nm, tm)), a_nt2 = _mm_add_pd(a_nt2, _mm_mul_pd(nm, t2));
-      a_c = _mm_add_pd(a_c, _mm_and_pd(in, one));
-    }
-    auto lanes = [](__m128d v, double(&out)[2]) { _mm_storeu_pd(out, v); };
-    lanes(a_t, st), lanes(a_t2, st2), lanes(a_t3, st3), lanes(a_t4, st4);
-    lanes(a_n, sn), lanes(a_nt, snt), lanes(a_nt2, snt2), lanes(a_c, count);
-    st[0] += st[1], st2[0] += st2[1], st3[0] += st3[1], st4[0] += st4[1];
-    sn[0] += sn[1], snt[0] += snt[1], snt2[0] += snt2[1], count[0] += count[1];
-  }
-#endif
+  const internal::NeighbourFrame frame{c.x(), c.y(), r_o2, t_x, t_y, n_x, n_y};
+  std::size_t i = internal::GatherFour(level, x.data() + lo, y.data() + lo, m, frame, t, n, inside, four, &all_inside);
   ArcSums& out = *sums;
-  out.count = static_cast<int>(count[0]);
-  out.st = st[0], out.st2 = st2[0], out.st3 = st3[0], out.st4 = st4[0];
-  out.sn = sn[0], out.snt = snt[0], out.snt2 = snt2[0];
-  for (; i < m; ++i) {  // the last of an odd count (all of them without SSE2)
+  out.count = static_cast<int>(four[7]);
+  out.st = four[0], out.st2 = four[1], out.st3 = four[2], out.st4 = four[3];
+  out.sn = four[4], out.snt = four[5], out.snt2 = four[6];
+  for (; i < m; ++i) {  // the last m % 4, in order (all of them without SSE2)
     const double dx = x[lo + i] - c.x(), dy = y[lo + i] - c.y();
     t[i] = t_x * dx + t_y * dy, n[i] = n_x * dx + n_y * dy;
     inside[i] = dx * dx + dy * dy < r_o2;
@@ -515,6 +490,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
       sorted_x[k + copy * n] = pts[idx[k]].aux_m.x(), sorted_y[k + copy * n] = pts[idx[k]].aux_m.y();
     }
   AngleWindow win{ang3};
+  const SimdLevel simd = ActiveSimdLevel();
   ResidualScale residual_scale;
   LocalPoints local;
   for (size_t i = 0; i < n; ++i) {
@@ -529,7 +505,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     // fell out in runs around spikes, 13 % with the refit).
     if (robust) {
       ArcSums sums;
-      GatherArcNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, &local, &sums);
+      GatherArcNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, simd, &local, &sums);
       if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, &residual_scale))
         robust_features[i] = Features(*arc, r_o);
       continue;
