@@ -4,6 +4,7 @@
 // out one value at a time, and the disk pipeline gives the same report either way.
 #include "limbus/common/simd.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "disk/local_arc_gather.h"
+#include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
@@ -105,6 +107,31 @@ TEST(LocalArcGather, SumsInTheOrderTheHeaderFixes) {
 #else
       EXPECT_EQ(done, 0u);  // the caller sums them all
 #endif
+    }
+  }
+}
+
+// RankValue from a guess (rule (17)'s medians) takes passes over the values
+// at the active level: the same value at each, and std::nth_element's, with
+// ties (values on a grid of 0.25) and guesses near and far.
+TEST(SimdLevel, RankFromAGuessIsTheSameAtEitherLevel) {
+  SimdLevelGuard guard;
+  std::mt19937 rng(4);
+  std::normal_distribution<double> gauss;
+  for (std::size_t n = 17; n <= 90; ++n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = std::round(4.0 * gauss(rng)) / 4.0;
+    for (const std::size_t k : {n / 2, n / 4, n - 1}) {
+      std::vector<double> sorted = v;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+      for (const double guess : {sorted[k], sorted[k] + 0.3, sorted[k] - 0.6, 40.0}) {
+        for (SimdLevel level : SupportedLevels()) {
+          SetSimdLevel(level);
+          std::vector<double> work = v;
+          EXPECT_EQ(RankValue(work.data(), n, k, guess), sorted[k])
+              << "n " << n << " k " << k << " guess " << guess << " level " << static_cast<int>(level);
+        }
+      }
     }
   }
 }

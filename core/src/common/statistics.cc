@@ -11,8 +11,10 @@
 #include <type_traits>
 #include <utility>
 
+#include "limbus/common/simd.h"
+
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace limbus {
@@ -164,6 +166,12 @@ struct PassAbout {
   std::size_t below = 0, equal = 0;     // values < t, == t
   double below_max = 0, above_min = 0;  // the largest < t (-inf if none), the smallest > t (+inf if none)
   bool nan = false;
+  void Add(double x, double t) {  // one value more, one at a time
+    nan = nan || std::isnan(x);
+    below += x < t, equal += x == t;
+    if (x < t) below_max = std::max(below_max, x);
+    if (x > t) above_min = std::min(above_min, x);
+  }
 };
 
 // `kSplit`: all of PassAbout; otherwise `equal` and, `kUp`, above_min or, not, below_max.
@@ -185,14 +193,50 @@ PassAbout PassOver(const double* v, std::size_t n, double t) {
     if (kSplit || kUp) hi = _mm_min_pd(hi, Select2(_mm_cmpgt_pd(x, at), x, inf));
   }
   PassAbout out{Count2(below), Count2(equal), Max2(lo), Min2(hi), _mm_movemask_pd(nan) != 0};
-  if (pairs < n) {  // the last of an odd count
-    const double x = v[n - 1];
-    out.nan = out.nan || std::isnan(x);
-    out.below += x < t, out.equal += x == t;
-    if (x < t) out.below_max = std::max(out.below_max, x);
-    if (x > t) out.above_min = std::min(out.above_min, x);
-  }
+  if (pairs < n) out.Add(v[n - 1], t);  // the last of an odd count
   return out;
+}
+
+#if LIMBUS_HAVE_AVX2_KERNELS
+// PassOver four values a step (simd.h): counts, the largest below and the
+// smallest above are the same whatever the order (ties between -0 and +0
+// aside, which compare equal wherever the rank is used).
+template <bool kSplit, bool kUp>
+LIMBUS_AVX2_KERNEL PassAbout PassOverAvx2(const double* v, std::size_t n, double t) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const __m256d inf = _mm256_set1_pd(kInf), minus_inf = _mm256_set1_pd(-kInf), at = _mm256_set1_pd(t);
+  __m256d lo = minus_inf, hi = inf, nan = _mm256_setzero_pd();
+  __m256i below = _mm256_setzero_si256(), equal = _mm256_setzero_si256();
+  const std::size_t quads = n & ~std::size_t{3};
+  for (std::size_t i = 0; i < quads; i += 4) {
+    const __m256d x = _mm256_loadu_pd(v + i);
+    equal = _mm256_sub_epi64(equal, _mm256_castpd_si256(_mm256_cmp_pd(x, at, _CMP_EQ_OQ)));
+    if (kSplit || !kUp) {
+      const __m256d b = _mm256_cmp_pd(x, at, _CMP_LT_OQ);
+      lo = _mm256_max_pd(lo, _mm256_blendv_pd(minus_inf, x, b));
+      if (kSplit)
+        below = _mm256_sub_epi64(below, _mm256_castpd_si256(b)),
+        nan = _mm256_or_pd(nan, _mm256_cmp_pd(x, x, _CMP_UNORD_Q));
+    }
+    if (kSplit || kUp) hi = _mm256_min_pd(hi, _mm256_blendv_pd(inf, x, _mm256_cmp_pd(x, at, _CMP_GT_OQ)));
+  }
+  const __m128i below2 = _mm_add_epi64(_mm256_castsi256_si128(below), _mm256_extracti128_si256(below, 1));
+  const __m128i equal2 = _mm_add_epi64(_mm256_castsi256_si128(equal), _mm256_extracti128_si256(equal, 1));
+  const __m128d lo2 = _mm_max_pd(_mm256_castpd256_pd128(lo), _mm256_extractf128_pd(lo, 1));
+  const __m128d hi2 = _mm_min_pd(_mm256_castpd256_pd128(hi), _mm256_extractf128_pd(hi, 1));
+  PassAbout out{Count2(below2), Count2(equal2), Max2(lo2), Min2(hi2), _mm256_movemask_pd(nan) != 0};
+  for (std::size_t i = quads; i < n; ++i) out.Add(v[i], t);  // the last n % 4
+  return out;
+}
+#endif
+
+template <bool kSplit, bool kUp>
+PassAbout PassAt(SimdLevel level, const double* v, std::size_t n, double t) {
+#if LIMBUS_HAVE_AVX2_KERNELS
+  if (level == SimdLevel::kAvx2) return PassOverAvx2<kSplit, kUp>(v, n, t);
+#endif
+  (void)level;
+  return PassOver<kSplit, kUp>(v, n, t);
 }
 
 // The value of rank k among v[0, n) from a guess g near it, without moving a
@@ -206,7 +250,8 @@ PassAbout PassOver(const double* v, std::size_t n, double t) {
 // a NaN among them, or more than kSteps steps away (RankValue then partitions).
 std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t k, double g) {
   constexpr int kSteps = 8;
-  const PassAbout split = PassOver<true, true>(v, n, g);
+  const SimdLevel level = ActiveSimdLevel();
+  const PassAbout split = PassAt<true, true>(level, v, n, g);
   if (split.nan) return std::nullopt;
   const std::size_t c = split.below;
   if (k >= c) {  // upward from the smallest value >= g, of rank c
@@ -215,7 +260,7 @@ std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t 
     for (int step = 0;; ++step) {
       if (k == first_rank) return at;
       if (step == kSteps) return std::nullopt;
-      const PassAbout pass = PassOver<false, true>(v, n, at);
+      const PassAbout pass = PassAt<false, true>(level, v, n, at);
       if (k < first_rank + pass.equal) return at;
       first_rank += pass.equal, at = pass.above_min;
     }
@@ -225,7 +270,7 @@ std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t 
   for (int step = 0;; ++step) {
     if (k == last_rank) return at;
     if (step == kSteps) return std::nullopt;
-    const PassAbout pass = PassOver<false, false>(v, n, at);
+    const PassAbout pass = PassAt<false, false>(level, v, n, at);
     if (k + pass.equal > last_rank) return at;
     last_rank -= pass.equal, at = pass.below_max;
   }
