@@ -17,6 +17,7 @@
 #include "disk/local_arc_gather.h"
 #include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/geometry/conic.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
 
@@ -132,6 +133,36 @@ TEST(SimdLevel, RankFromAGuessIsTheSameAtEitherLevel) {
               << "n " << n << " k " << k << " guess " << guess << " level " << static_cast<int>(level);
         }
       }
+    }
+  }
+}
+
+// The Sampson distances and their gradients (the fit's and the estimate's
+// Jacobians), vectorised two or four points a step: the same bits.
+TEST(SimdLevel, SampsonDistancesAndGradientsAreTheSameAtEitherLevel) {
+  if (SupportedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "this processor has no AVX2: one level only";
+  SimdLevelGuard guard;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-3.2, 3.2), off(-2e4, 2e4);
+  const Ellipse e{Eigen::Vector2d(1.2e4, -3.4e4), 6.378e6, 6.357e6, 0.013};
+  for (std::size_t n : {0, 1, 3, 4, 5, 7, 64, 1001}) {
+    std::vector<Eigen::Vector2d> points(n);
+    for (auto& p : points) {
+      const double a = angle(rng);
+      p = e.centre + Eigen::Vector2d((e.semi_major + off(rng)) * std::cos(a), (e.semi_minor + off(rng)) * std::sin(a));
+    }
+    std::vector<double> d[2], g[2], plain[2];
+    const SimdLevel levels[2] = {SimdLevel::kBaseline, SimdLevel::kAvx2};
+    for (int l = 0; l < 2; ++l) {
+      SetSimdLevel(levels[l]);
+      d[l].resize(n), g[l].resize(5 * n), plain[l].resize(n);
+      SampsonDistancesAndGradients(e, points, d[l].data(), g[l].data(), 0.5);
+      SampsonDistances(e, points, plain[l].data(), 0.5);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_TRUE(SameBits(d[0][i], d[1][i]) && SameBits(plain[0][i], plain[1][i])) << i << " of " << n;
+      EXPECT_TRUE(SameBits(d[0][i], plain[0][i])) << i << " of " << n;  // the header's promise
+      for (std::size_t k = 0; k < 5; ++k) EXPECT_TRUE(SameBits(g[0][5 * i + k], g[1][5 * i + k])) << i << ", " << k;
     }
   }
 }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "limbus/common/simd.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
@@ -149,17 +150,21 @@ struct SampsonFrame {
 
 double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p) { return SampsonFrame(e)(p); }
 
-void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale) {
-  const SampsonFrame frame(e);
-  for (std::size_t i = 0; i < points.size(); ++i) out[i] = scale * frame(points[i]);
+namespace {
+
+// The loops of SampsonDistances and SampsonDistancesAndGradients, each value
+// on its own (no sum across points): inlined into a baseline and an AVX2
+// copy (simd.h), which the compiler vectorises two and four points a step
+// with the same operations on each value, so the same bits.
+[[gnu::always_inline]] inline void DistancesLoop(const SampsonFrame& frame, const Eigen::Vector2d* points,
+                                                 std::size_t count, double* out, double scale) {
+  for (std::size_t i = 0; i < count; ++i) out[i] = scale * frame(points[i]);
 }
 
-void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out,
-                                  double* gradient, double scale) {
-  const SampsonFrame f(e);
-  // d(1/a^2)/da and d(1/b^2)/db.
-  const double dia2 = -2.0 * f.ia2 / e.semi_major, dib2 = -2.0 * f.ib2 / e.semi_minor;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+[[gnu::always_inline]] inline void GradientsLoop(const SampsonFrame& f, double dia2, double dib2,
+                                                 const Eigen::Vector2d* points, std::size_t count, double* out,
+                                                 double* gradient, double scale) {
+  for (std::size_t i = 0; i < count; ++i) {
     const double dx = points[i].x() - f.centre.x(), dy = points[i].y() - f.centre.y();
     const double u = f.c * dx + f.s * dy, v = -f.s * dx + f.c * dy;
     const double big_f = u * u * f.ia2 + v * v * f.ib2 - 1.0;
@@ -182,6 +187,53 @@ void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vec
     put(3, v * v * dib2, gv * (v * dib2));                                             // d(1/b^2)
     put(4, 2.0 * (gu * v + gv * -u), gu * (f.ia2 * v) + gv * (f.ib2 * -u));            // du = v, dv = -u
   }
+}
+
+void DistancesBaseline(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out, double scale) {
+  DistancesLoop(f, p, n, out, scale);
+}
+void GradientsBaseline(const SampsonFrame& f, double dia2, double dib2, const Eigen::Vector2d* p, std::size_t n,
+                       double* out, double* gradient, double scale) {
+  GradientsLoop(f, dia2, dib2, p, n, out, gradient, scale);
+}
+#if LIMBUS_HAVE_AVX2_KERNELS
+LIMBUS_AVX2_KERNEL void DistancesAvx2(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out,
+                                      double scale) {
+  DistancesLoop(f, p, n, out, scale);
+}
+LIMBUS_AVX2_KERNEL void GradientsAvx2(const SampsonFrame& f, double dia2, double dib2, const Eigen::Vector2d* p,
+                                      std::size_t n, double* out, double* gradient, double scale) {
+  GradientsLoop(f, dia2, dib2, p, n, out, gradient, scale);
+}
+#endif
+
+bool UseAvx2() {
+#if LIMBUS_HAVE_AVX2_KERNELS
+  return ActiveSimdLevel() == SimdLevel::kAvx2;
+#else
+  return false;
+#endif
+}
+
+}  // namespace
+
+void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale) {
+  const SampsonFrame frame(e);
+#if LIMBUS_HAVE_AVX2_KERNELS
+  if (UseAvx2()) return DistancesAvx2(frame, points.data(), points.size(), out, scale);
+#endif
+  DistancesBaseline(frame, points.data(), points.size(), out, scale);
+}
+
+void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out,
+                                  double* gradient, double scale) {
+  const SampsonFrame f(e);
+  // d(1/a^2)/da and d(1/b^2)/db.
+  const double dia2 = -2.0 * f.ia2 / e.semi_major, dib2 = -2.0 * f.ib2 / e.semi_minor;
+#if LIMBUS_HAVE_AVX2_KERNELS
+  if (UseAvx2()) return GradientsAvx2(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
+#endif
+  GradientsBaseline(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
 }
 
 }  // namespace limbus
