@@ -226,17 +226,49 @@ struct ResidualScale {
   double centre = 0.0, limit = 0.0;
 };
 
+#if LIMBUS_HAVE_AVX2_KERNELS
+// AdmittedSums' band test four neighbours a step (simd.h), the points outside
+// taken out in order; returns how many it tested.
+LIMBUS_AVX2_KERNEL std::size_t RemoveOutsideAvx2(const LocalPoints& local, const ResidualBand& band,
+                                                 ArcSums* admitted) {
+  const double* t = local.t.data();
+  const double* n = local.n.data();
+  const __m256d s0 = _mm256_set1_pd(band.arc.solution[0]), s1 = _mm256_set1_pd(band.arc.solution[1]),
+                s2 = _mm256_set1_pd(band.arc.solution[2]);
+  const __m256d low = _mm256_set1_pd(band.low), high = _mm256_set1_pd(band.high);
+  std::size_t i = 0;
+  for (; i + 4 <= local.size; i += 4) {
+    const __m256d tt = _mm256_loadu_pd(t + i);
+    const __m256d fitted = _mm256_add_pd(s0, _mm256_mul_pd(tt, _mm256_add_pd(s1, _mm256_mul_pd(tt, s2))));
+    const __m256d r = _mm256_sub_pd(_mm256_loadu_pd(n + i), fitted);
+    const int out = _mm256_movemask_pd(
+        _mm256_or_pd(_mm256_cmp_pd(r, low, _CMP_NGE_UQ), _mm256_cmp_pd(r, high, _CMP_NLE_UQ)));  // NaN: out
+    if (out == 0) continue;
+    for (std::size_t k = 0; k < 4; ++k)
+      if (out & (1 << k)) admitted->Remove(t[i + k], n[i + k]);
+  }
+  return i;
+}
+#endif
+
 // The sums of the points of `local` the band admits: those of all of them
 // less the others', taken out in the order of the points (SSE2 on x86-64
 // tests two points a step, with the same operations Admits makes, and leaves
 // the branch to the pairs holding one outside: few, outliers). One point at a
 // time, the test and its branch held a fifth of the rule's perf samples, but
-// the outlier stage went only from 3.59-3.61 to 3.53-3.55 ms with this.
-ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points) {
+// the outlier stage went only from 3.59-3.61 to 3.53-3.55 ms with this; four
+// a step with AVX2 where the processor has it (RemoveOutsideAvx2, the same
+// operations): 3.22-3.28 -> 3.13-3.18 ms.
+ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points, SimdLevel level) {
   ArcSums admitted = all_points;
   const double* t = local.t.data();
   const double* n = local.n.data();
   std::size_t i = 0;
+#if LIMBUS_HAVE_AVX2_KERNELS
+  if (level == SimdLevel::kAvx2) i = RemoveOutsideAvx2(local, band, &admitted);
+#else
+  (void)level;
+#endif
 #if defined(__SSE2__)
   const __m128d s0 = _mm_set1_pd(band.arc.solution[0]), s1 = _mm_set1_pd(band.arc.solution[1]),
                 s2 = _mm_set1_pd(band.arc.solution[2]);
@@ -261,13 +293,13 @@ ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const A
 // points) bent the arc to within 1.3 sigma of itself and stayed in; held, it
 // lay 6 sigma off and out.
 std::optional<LocalArc> FitLocalArcRobust(const LocalPoints& local, const ArcSums& all_points, double limb_p2,
-                                          ResidualScale* scale) {
+                                          SimdLevel level, ResidualScale* scale) {
   const auto first = all_points.Held(limb_p2);
   if (!first) return first;
   // The refit on the points within [centre - limit, centre + limit] of the
   // first arc: the sums of all of them less those of the points outside.
   auto refit = [&](double centre, double limit) {
-    return AdmittedSums(local, ResidualBand{*first, centre - limit, centre + limit}, all_points).Free();
+    return AdmittedSums(local, ResidualBand{*first, centre - limit, centre + limit}, all_points, level).Free();
   };
   if (!scale->recompute && scale->limit > 0.0) return refit(scale->centre, scale->limit);
   thread_local std::vector<double> residual;  // reused: no allocation per point
@@ -506,7 +538,7 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     if (robust) {
       ArcSums sums;
       GatherArcNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, simd, &local, &sums);
-      if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, &residual_scale))
+      if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, simd, &residual_scale))
         robust_features[i] = Features(*arc, r_o);
       continue;
     }
