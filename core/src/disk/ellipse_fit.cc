@@ -126,6 +126,9 @@ std::pair<double, double> KnownRatioCoefficients(double k, double phi) {
   return {(sn * sn + k2 * cs * cs) / den, (1.0 - k2) * std::sin(2 * phi) / den};
 }
 
+// The residual's a d is evaluated apart: Eigen makes that temporary anyway,
+// and inside the sum GCC 12 took the temporary's free for a use after free
+// (-Wuse-after-free, an error in scripts/build) in one unity batch.
 EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalisation& n, const EllipseFitOptions& o) {
   EllipseFit fit;
   fit.method = FitMethod::kKnownRatio;
@@ -148,7 +151,8 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
     const auto [c, g] = KnownRatioCoefficients(k, phi);
     const Eigen::Vector3d d = ldlt.solve(-(at_xx + g * at_xy + c * at_yy));
     if (def) *def = d;
-    return (xx + g * xy + c * yy + a * d).squaredNorm();  // f(phi), the paper's residual sum
+    const Eigen::VectorXd ad = a * d;                  // apart (above)
+    return (xx + g * xy + c * yy + ad).squaredNorm();  // f(phi), the paper's residual sum
   };
   // Coverage decides whether the tilt can be estimated at all.
   fit.coverage_rad = PositionAngleCoverage(pts, o.coverage_centre);
@@ -182,7 +186,7 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
   const auto [c, g] = KnownRatioCoefficients(k, phi);
   Eigen::Matrix<double, 6, 1> coeffs;
   coeffs << 1.0, g, c, d[0], d[1], d[2];
-  fit = [&] {
+  return [&] {
     EllipseFit f = fit;
     const auto e = EllipseFromConic(DenormaliseConic(coeffs, n));
     if (!e) {
@@ -204,7 +208,6 @@ EllipseFit FitKnownRatio(const std::vector<Eigen::Vector2d>& pts, const Normalis
     }
     return f;
   }();
-  return fit;
 }
 
 // The eigenvalues of C1^-1 M, Halir and Flusser's reduced scatter matrix
