@@ -266,8 +266,12 @@ TEST(Statistics, AngleOrderKeyOrdersAsAtan2) {
     const double key = AngleOrderKey(y, x);
     ASSERT_TRUE(key >= -2.0 && key <= 2.0) << y << " " << x;
     // The ends: -pi and pi.
-    if (std::atan2(y, x) == kPi) EXPECT_EQ(key, 2.0) << y << " " << x;
-    if (std::atan2(y, x) == -kPi) EXPECT_EQ(key, -2.0) << y << " " << x;
+    if (std::atan2(y, x) == kPi) {
+      EXPECT_EQ(key, 2.0) << y << " " << x;
+    }
+    if (std::atan2(y, x) == -kPi) {
+      EXPECT_EQ(key, -2.0) << y << " " << x;
+    }
   }
   for (std::size_t i = 0; i < yx.size(); ++i)
     for (std::size_t j = 0; j < yx.size(); ++j) {
