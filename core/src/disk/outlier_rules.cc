@@ -150,11 +150,11 @@ struct ArcSums {
 // processor has it, else SSE2, the same bits either way). The gather and the
 // sums one neighbour at a time were 45 % of the rule's samples (perf); the
 // outlier stage took 4.36-4.38 ms with them and 3.87-3.92 two neighbours a
-// step (SSE2). Four a step: 3.59-3.61 -> 3.26-3.27 ms with AVX2, and SSE2 held
-// to four lanes 0.1-0.15 ms slower than two (its own register file holds half
-// the sums). A
-// neighbour beyond r_o (few: the window is the r_o disk's angular extent)
-// adds zeros, and the points are compacted afterwards only when there is one.
+// step (SSE2). Four a step: 3.59-3.61 -> 3.26-3.27 ms with AVX2; SSE2, whose
+// sixteen registers the four lanes' sums fill, is 0.1-0.15 ms slower with four
+// lanes than it was with two. A neighbour beyond r_o (few: the window is the
+// r_o disk's angular extent) adds zeros, and the points are compacted
+// afterwards only when there is one.
 void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
                          const Eigen::Vector2d& c, double r_o, SimdLevel level, LocalPoints* local, ArcSums* sums) {
   const double r_o2 = r_o * r_o, inv_r_o = 1.0 / r_o;
