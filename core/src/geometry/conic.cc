@@ -153,8 +153,8 @@ double SampsonDistance(const Ellipse& e, const Eigen::Vector2d& p) { return Samp
 namespace {
 
 // The loops of SampsonDistances and SampsonDistancesAndGradients, each value
-// on its own (no sum across points): inlined into a baseline and an AVX2
-// copy (simd.h), which the compiler vectorises two and four points a step
+// on its own (no sum across points): inlined where they are called and into
+// an AVX2 copy (simd.h), which the compiler vectorises two and four points a step
 // with the same operations on each value, so the same bits.
 [[gnu::always_inline]] inline void DistancesLoop(const SampsonFrame& frame, const Eigen::Vector2d* points,
                                                  std::size_t count, double* out, double scale) {
@@ -189,13 +189,6 @@ namespace {
   }
 }
 
-void DistancesBaseline(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out, double scale) {
-  DistancesLoop(f, p, n, out, scale);
-}
-void GradientsBaseline(const SampsonFrame& f, double dia2, double dib2, const Eigen::Vector2d* p, std::size_t n,
-                       double* out, double* gradient, double scale) {
-  GradientsLoop(f, dia2, dib2, p, n, out, gradient, scale);
-}
 #if LIMBUS_HAVE_AVX2_KERNELS
 LIMBUS_AVX2_KERNEL void DistancesAvx2(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out,
                                       double scale) {
@@ -207,22 +200,14 @@ LIMBUS_AVX2_KERNEL void GradientsAvx2(const SampsonFrame& f, double dia2, double
 }
 #endif
 
-bool UseAvx2() {
-#if LIMBUS_HAVE_AVX2_KERNELS
-  return ActiveSimdLevel() == SimdLevel::kAvx2;
-#else
-  return false;
-#endif
-}
-
 }  // namespace
 
 void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale) {
   const SampsonFrame frame(e);
 #if LIMBUS_HAVE_AVX2_KERNELS
-  if (UseAvx2()) return DistancesAvx2(frame, points.data(), points.size(), out, scale);
+  if (ActiveSimdLevel() == SimdLevel::kAvx2) return DistancesAvx2(frame, points.data(), points.size(), out, scale);
 #endif
-  DistancesBaseline(frame, points.data(), points.size(), out, scale);
+  DistancesLoop(frame, points.data(), points.size(), out, scale);
 }
 
 void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out,
@@ -231,9 +216,10 @@ void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vec
   // d(1/a^2)/da and d(1/b^2)/db.
   const double dia2 = -2.0 * f.ia2 / e.semi_major, dib2 = -2.0 * f.ib2 / e.semi_minor;
 #if LIMBUS_HAVE_AVX2_KERNELS
-  if (UseAvx2()) return GradientsAvx2(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
+  if (ActiveSimdLevel() == SimdLevel::kAvx2)
+    return GradientsAvx2(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
 #endif
-  GradientsBaseline(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
+  GradientsLoop(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
 }
 
 }  // namespace limbus
