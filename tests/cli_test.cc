@@ -508,7 +508,7 @@ double RmsOf(const std::vector<double>& v) {
 // image's truth and the day's epsilon mean against the truth's mean.
 // Bounds: no estimate more than 5 of its sigmas off (a confident wrong number),
 // the RMS normalised error under 2 (a sigma understated by half would show),
-// the daily mean within 3 of its sigmas. Figures in the README (Batch).
+// the daily mean within 3 of its sigmas. Figures in docs/guide.md (A simulated day).
 TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
   const auto dir = std::filesystem::temp_directory_path() / ("limbus_day_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);

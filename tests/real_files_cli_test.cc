@@ -3,7 +3,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -259,6 +261,54 @@ TEST(RealFilesCli, BadRealInputsExitTwoNamingTheFile) {
     EXPECT_NE(r.output.find(c.needle), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(report)) << c.args;
   }
+}
+
+// docs/report.md is the reference of the report's keys: every key a report
+// carries (arrays' elements as `name[].key`) must be named there in backticks,
+// and every points-file column too. Real files, since their reports carry the
+// most keys: a limb (source, navigation, edge texture) and a masked edge (the
+// mask's centre).
+void CollectKeys(const nlohmann::json& j, const std::string& path, std::set<std::string>* keys) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      const std::string p = path.empty() ? k : path + "." + k;
+      keys->insert(p);
+      CollectKeys(v, p, keys);
+    }
+  } else if (j.is_array()) {
+    for (const auto& v : j) CollectKeys(v, path + "[]", keys);
+  }
+}
+
+TEST(Docs, ReportReferenceNamesEveryKeyOfTheReports) {
+  std::ifstream doc_file(std::filesystem::path(LIMBUS_SOURCE_DIR) / "docs/report.md");
+  ASSERT_TRUE(doc_file) << "docs/report.md";
+  const std::string doc((std::istreambuf_iterator<char>(doc_file)), std::istreambuf_iterator<char>());
+  std::set<std::string> named;
+  for (std::size_t a = doc.find('`'); a != std::string::npos; a = doc.find('`', a + 1)) {
+    const std::size_t b = doc.find('`', a + 1);
+    if (b == std::string::npos) break;
+    named.insert(doc.substr(a + 1, b - a - 1));
+    a = b;
+  }
+  const auto dir = TempDir("docs");
+  const std::string points = (dir / "p.csv").string();
+  std::set<std::string> keys;
+  for (const auto& [files, report] :
+       {std::pair{kB11 + " --points " + points, "b11.json"}, std::pair{kMsg, "msg.json"}}) {
+    const RunResult r = RunLimbus("disk " + files + " --report " + (dir / report).string());
+    ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
+    std::ifstream in(dir / report);
+    CollectKeys(nlohmann::json::parse(in), "", &keys);
+  }
+  ASSERT_TRUE(keys.count("estimate.mask_centre.pitch_arcsec") && keys.count("source.navigation[].field"));
+  for (const auto& k : keys) EXPECT_TRUE(named.count(k)) << "docs/report.md does not name the report key " << k;
+  std::ifstream csv(points);
+  std::string header;
+  std::getline(csv, header);
+  std::stringstream columns(header);
+  for (std::string c; std::getline(columns, c, ',');)
+    EXPECT_TRUE(named.count(c)) << "docs/report.md does not name the points column " << c;
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The Monte Carlo of paper 001: geometry, error sources and the reproduction
-// of its Tables 1 and 2 (the figures are in README.md and issue 6's note).
+// of its Tables 1 and 2 (the figures are in docs/accuracy.md and issue 6's note).
 #include "limbus/simulation/target_simulation.h"
 
 #include <algorithm>
@@ -162,7 +162,7 @@ TEST(TargetSimulation, ReproducesThePapersTablesWhereTheBudgetAllows) {
     // (0.66 with the default seed): the paper's far entries of B, 30-45 m,
     // come from an error the stated budget does not hold (see the growth
     // test below), and with Table 2's better tracker they weigh more. Not
-    // asserted for Table 2; said in README.md.
+    // asserted for Table 2; said in docs/accuracy.md.
     if (t == 0) {
       EXPECT_GT(median, 0.67);
       EXPECT_LT(median, 1.5);

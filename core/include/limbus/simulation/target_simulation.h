@@ -30,7 +30,7 @@
 //     calibration (`kSimulated`: a pass of `calibration_frames` exposures of
 //     stars with the same star tracker, so that the residual follows from the
 //     tracker's accuracy; its defaults give the paper's residual with Table
-//     1's tracker). README: why the given residual is the default;
+//     1's tracker). docs/accuracy.md: why the given residual is the default;
 //   - GPS: 3 m per axis, per exposure;
 //   - aiming: exact on average, with a per-exposure control error
 //     (pointing_sigma_arcsec) that only moves the targets on the detector;
