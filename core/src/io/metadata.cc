@@ -90,8 +90,6 @@ void ReadSatellite(const MetadataReader& sat, ImageMetadata* out) {
 
 }  // namespace
 
-std::string ToString(Band band) { return band == Band::kVisible ? "visible" : "infrared"; }
-
 ImageMetadata ParseImageMetadata(std::string_view json_text, const std::string& source) {
   return internal::ParseImageMetadataJson(MetadataReader::ParseText(std::string(json_text), source), source);
 }

@@ -27,9 +27,8 @@
 #include "limbus/disk/outlier_rules.h"
 #include "limbus/disk/result_quality.h"
 #include "limbus/disk/segmentation.h"
+#include "limbus/geometry/image_metadata.h"
 #include "limbus/geometry/reference_ellipse.h"
-#include "limbus/io/image_input.h"
-#include "limbus/io/metadata.h"
 
 namespace limbus {
 

@@ -38,8 +38,8 @@
 
 #include "limbus/common/errors.h"
 #include "limbus/geometry/ellipsoid.h"
+#include "limbus/geometry/image_metadata.h"
 #include "limbus/geometry/imaging_geometry.h"
-#include "limbus/io/metadata.h"
 
 namespace limbus {
 

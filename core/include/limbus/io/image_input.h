@@ -8,7 +8,6 @@
 // turned round by the data function's direction (and the report says so).
 #pragma once
 
-#include <array>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -32,12 +31,6 @@ ImageFormat DetectImageFormat(const std::filesystem::path& path);
 // {"satellite.subsatellite_lon_deg", "0", "SEVIRI prologue ProjectionDescription.LongitudeOfSSP"}.
 struct NavigationSource {
   std::string field, value, from;
-};
-
-// One image line's wanted pixels: up to two column spans [begin, end).
-struct LineSpans {
-  std::array<std::pair<int, int>, 2> spans{};
-  int count = 0;
 };
 
 // Memory a reader may reuse from one image to the next, so that a batch does

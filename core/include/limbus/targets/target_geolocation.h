@@ -26,7 +26,7 @@
 
 #include <Eigen/Core>
 
-#include "limbus/io/metadata.h"  // InputError
+#include "limbus/common/errors.h"
 
 namespace limbus {
 
