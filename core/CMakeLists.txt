@@ -22,6 +22,8 @@ add_library(limbus_core SHARED
   src/disk/correction_estimate.cc
   src/disk/corrections.cc
   src/disk/disk_pipeline.cc
+  src/disk/disk_pipeline_options.cc
+  src/disk/correction_stage.cc
   src/targets/target_geolocation.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc

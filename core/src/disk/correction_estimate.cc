@@ -263,7 +263,7 @@ Ellipse PredictedLimbEllipse(const Vector5& theta, const CorrectionPriors& prior
   const bool limb_height = priors.size == SizeParameter::kLimbHeight;
   const double h = limb_height ? theta[3] : priors.fixed_limb_height_m;
   const double altitude = limb_height ? 0.0 : theta[3];
-  const BodyEllipsoid raised(body.equatorial_radius_m() + h, body.polar_radius_m() + h, body.name());
+  const BodyEllipsoid raised = body.Raised(h);
   const ReferenceEllipse ref = ReferenceEllipse::Compute(raised, p0);
   const double d = ref.S().dot(p0);
   const Eigen::Vector3d moved_p0 = p0.normalized() * (p0.norm() + altitude);

@@ -29,6 +29,10 @@ BodyEllipsoid BodyEllipsoid::Wgs84() {
 
 BodyEllipsoid BodyEllipsoid::Sphere(double radius_m) { return BodyEllipsoid(radius_m, radius_m, "sphere"); }
 
+BodyEllipsoid BodyEllipsoid::Raised(double height_m) const {
+  return BodyEllipsoid(a_m_ + height_m, b_m_ + height_m, height_m == 0.0 ? name_ : name_ + "+limb");
+}
+
 double BodyEllipsoid::Implicit(const Eigen::Vector3d& p) const {
   return (p.x() * p.x() + p.y() * p.y()) / (a_m_ * a_m_) + p.z() * p.z() / (b_m_ * b_m_) - 1.0;
 }

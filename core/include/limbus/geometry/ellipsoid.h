@@ -33,6 +33,9 @@ class BodyEllipsoid {
   double polar_radius_m() const { return b_m_; }
   double flattening() const { return (a_m_ - b_m_) / a_m_; }
   const std::string& name() const { return name_; }
+  // Both radii raised by height_m (which may be negative): the body whose limb
+  // an atmosphere of that height shows. Named "NAME+limb" unless height_m is 0.
+  BodyEllipsoid Raised(double height_m) const;
 
   // Implicit function (X^2+Y^2)/a^2 + Z^2/b^2 - 1: < 0 inside, 0 on, > 0 outside.
   double Implicit(const Eigen::Vector3d& point_in_ecef) const;
