@@ -311,5 +311,19 @@ TEST(Docs, ReportReferenceNamesEveryKeyOfTheReports) {
     EXPECT_TRUE(named.count(c)) << "docs/report.md does not name the points column " << c;
 }
 
+// Where the size measures the limb height (the default for HRIT), a
+// --limb-height-m given is the limb height's prior mean, and a note says so.
+TEST(RealFilesCli, LimbHeightGivenWhereTheLimbHeightIsEstimatedIsItsPriorMean) {
+  RunResult r;
+  const auto j = RunDiskReport(kB11 + " --limb-height-m 20000", "limb_prior", &r);
+  ASSERT_FALSE(j.is_null()) << r.output;
+  EXPECT_EQ(j["estimate"]["size"], "limb-height");
+  EXPECT_EQ(j["estimate"]["prior"]["limb_height_m"]["mean"].get<double>(), 20000.0);
+  EXPECT_EQ(j["options"]["limb_height_m"].get<double>(), 20000.0);
+  EXPECT_NE(r.output.find("--limb-height-m 20000 m is the limb height's prior mean"), std::string::npos) << r.output;
+  const auto plain = RunDiskReport(kB11, "limb_prior_default", &r);
+  EXPECT_EQ(plain["estimate"]["prior"]["limb_height_m"]["mean"].get<double>(), 10000.0);  // LimbHeightPrior (IR)
+}
+
 }  // namespace
 }  // namespace limbus

@@ -1,4 +1,5 @@
 // `limbus disk`: the disk pipeline on one image, with a JSON report.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -36,7 +37,7 @@ void PrintSource(const ImageInput& input) {
 
 SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::string* why) {
   // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
-  const bool known = !meta_given && input.format != "PNG/TIFF";
+  const bool known = !meta_given && input.container != ImageFormat::kPngOrTiff;
   *why = known ? "default: the " + input.format + " navigation fixes the distance"
                : "default: the distance comes from the sidecar with its uncertainty";
   return known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
@@ -52,6 +53,10 @@ DiskRun ReadAndRunDisk(const std::vector<std::filesystem::path>& files, const st
     if (!estimate_given) po->estimate = DefaultEstimate(run.input, !meta_path.empty(), estimate_why);
     run.input.notes.push_back("the disk's size measures the " + ToString(po->estimate) +
                               (estimate_given ? " (--estimate)" : " (" + *estimate_why + ")"));
+    if (po->estimate == SizeParameter::kLimbHeight && po->limb_height_m > 0.0 &&
+        std::isnan(po->limb_height_prior_mean_m))
+      run.input.notes.push_back("--limb-height-m " + std::to_string(static_cast<long long>(po->limb_height_m)) +
+                                " m is the limb height's prior mean (the size measures the limb height)");
     run.failure.clear();
     try {
       run.report = RunDiskPipeline(run.input.image, run.meta, *po);
@@ -161,7 +166,8 @@ Command RegisterDisk(CLI::App& app) {
                   "Edge level per point from the pixels either side (default: visible bands only)")
       ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
   sub->add_option("--limb-height-m", o->pipeline.limb_height_m,
-                  "Apparent limb height of the atmosphere to compensate, 0 to 200000 m")
+                  "Apparent limb height of the atmosphere, 0 to 200000 m: compensated when the size measures the "
+                  "altitude; the limb height's prior mean when it measures the limb height")
       ->check(FiniteRange(0.0, 200e3));
   sub->add_option("--max-limb-sun-zenith-deg", o->max_limb_sun_zenith_deg,
                   "Visible bands: edge points where the Sun is further than this from the zenith at the limb are "

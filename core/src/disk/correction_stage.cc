@@ -48,7 +48,12 @@ CorrectionPriors PriorsFor(const PipelineContext& ctx, const DiskReport& report)
   p.yaw_sigma_rad = o.apriori_yaw_rad / 3.0;
   p.altitude_sigma_m = std::max(1.0, o.distance_uncertainty_m / 3.0);
   const auto [mean, sigma] = LimbHeightPrior(ctx.meta.band);
-  p.limb_height_mean_m = std::isnan(o.limb_height_prior_mean_m) ? mean : o.limb_height_prior_mean_m;
+  // Where the size measures the limb height, a compensation given for it
+  // (limb_height_m) is what the analyst expects it to be: the prior's mean.
+  const double given_mean = !std::isnan(o.limb_height_prior_mean_m) ? o.limb_height_prior_mean_m
+                            : o.estimate == SizeParameter::kLimbHeight && o.limb_height_m > 0.0 ? o.limb_height_m
+                                                                                                : mean;
+  p.limb_height_mean_m = given_mean;
   p.limb_height_sigma_m = std::isnan(o.limb_height_prior_sigma_m) ? sigma : o.limb_height_prior_sigma_m;
   p.epsilon_sigma = o.scale_epsilon_sigma;
   p.fixed_limb_height_m = o.limb_height_m;

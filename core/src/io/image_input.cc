@@ -108,16 +108,26 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
                      ToString(formats.front()) +
                      ", which holds one channel (--channel selects one of a SEVIRI native "
                      "file's); give that channel's file instead");
-  if (formats.front() == ImageFormat::kHrit) return internal::ReadHritImage(files);
-  if (files.size() != 1)
+  if (formats.front() != ImageFormat::kHrit && files.size() != 1)
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
                      " file is one image; only HRIT segments are given several at a time");
-  if (formats.front() == ImageFormat::kNetcdf) return internal::ReadGoesNetcdf(files.front(), options);
-  if (formats.front() == ImageFormat::kSeviriNative) return internal::ReadSeviriNative(files.front(), options);
   ImageInput in;
-  in.image = ReadGreyImage(files.front());
-  in.format = "PNG/TIFF";
-  in.files = {files.front().string()};
+  switch (formats.front()) {
+    case ImageFormat::kHrit:
+      in = internal::ReadHritImage(files);
+      break;
+    case ImageFormat::kNetcdf:
+      in = internal::ReadGoesNetcdf(files.front(), options);
+      break;
+    case ImageFormat::kSeviriNative:
+      in = internal::ReadSeviriNative(files.front(), options);
+      break;
+    default:
+      in.image = ReadGreyImage(files.front());
+      in.format = "PNG/TIFF";
+      in.files = {files.front().string()};
+  }
+  in.container = formats.front();
   return in;
 }
 

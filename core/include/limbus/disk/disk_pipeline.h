@@ -59,7 +59,10 @@ struct DiskPipelineOptions {
   // (true), or, as in the paper, about the mean with the standard deviation (false).
   bool robust_statistics = true;
   // Apparent limb height of the atmosphere, [0, 200e3] m: the reference
-  // ellipse is computed for the body raised by it (compensates the altitude bias).
+  // ellipse and the limb band are computed for the body raised by it. With
+  // estimate kAltitude it compensates the altitude's bias (the limb height is
+  // held there); with kLimbHeight, above 0, it is the limb height's prior mean
+  // unless limb_height_prior_mean_m says otherwise.
   double limb_height_m = 0.0;
   // Segmentation epsilon (share of pixels), [0, 0.5); 0: a 2-pixel band along the model limb.
   double segmentation_epsilon = 0.0;

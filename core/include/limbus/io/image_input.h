@@ -60,7 +60,8 @@ class ReadBuffers {
 struct ImageInput {
   cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
   std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
-  std::string format;                                      // e.g. "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
+  ImageFormat container = ImageFormat::kUnknown;           // the kind of file read
+  std::string format;                                      // in detail: "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
   std::string channel;                                     // the channel read from a multi-channel file, else empty
   std::vector<std::string> files;                          // the files read, in line order
   std::vector<NavigationSource> navigation;                // where each derived value came from
