@@ -304,6 +304,22 @@ TEST(OutlierRules, Radius16RejectsPointsOutsideTheAnnulus) {
   EXPECT_EQ(std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kKept; }), 3998);
 }
 
+// The paper's form of (17): a local circle and the mean and standard
+// deviation of G and R. A point 30 km off the limb bends every circle of its
+// neighbourhood, but its own circle's centre leaves the direction to (0, 0)
+// furthest: it is flagged, and a clean limb's points stay (3 standard
+// deviations keep 99.7 % of Gaussian values; neighbouring circles share most
+// of their points, so allow 3 % for the sampling of that share).
+TEST(OutlierRules, PapersLocalCircle17FlagsASpikeAndKeepsTheLimb) {
+  auto pts = CleanLimb(kLimb, 6000, 200.0, 3);
+  pts[3000].aux_m += 30e3 * pts[3000].aux_m.normalized();
+  RejectByLocalCircle17(pts, 150e3);
+  EXPECT_EQ(pts[3000].flag, PointFlag::kLocalCircle17);
+  const auto rejected =
+      std::count_if(pts.begin(), pts.end(), [](const auto& p) { return p.flag == PointFlag::kLocalCircle17; });
+  EXPECT_LT(rejected, 0.03 * 6000);
+}
+
 TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
   auto pts = CleanLimb(kLimb, 6000, 200.0, 2);
   // A short arc of a small circle (a cloud top on the limb, 40 km across) replaces 20 points.
@@ -314,7 +330,7 @@ TEST(OutlierRules, LocalCircle17RejectsAWrongCurvatureAndKeepsTheLimb) {
     pts[static_cast<size_t>(950 + k)].aux_m = at + 20e3 * (std::sin(t) * along + (std::cos(t) - 0.5) * out);
   }
   // r_o = 150 km: the limb's sagitta over it (1.7 km) stands well above the 200 m noise.
-  RejectByLocalCircle17(pts, 150e3);
+  RejectByLocalShape17(pts, 150e3);
   int bump_rejected = 0, far_rejected = 0, far = 0;
   for (int k = 0; k < 20; ++k) bump_rejected += pts[static_cast<size_t>(950 + k)].flag == PointFlag::kLocalCircle17;
   // Clean points farther than r_o (23 points) from the bump, whose local fits never
@@ -345,7 +361,7 @@ TEST(OutlierRules, LocalCircle17RejectsTheGaussianShareOfCleanOffCentreLimbs) {
       const Ellipse limb{
           {3000.0 + 20e3 * (seed % 3), -2000.0 - 15e3 * (seed % 2)}, 6452000.0, 6430000.0, 0.001 * (seed % 5)};
       auto pts = CleanLimb(limb, 6000, 200.0, seed);
-      RejectByLocalCircle17(pts, 150e3, true, per_point_sigma);
+      RejectByLocalShape17(pts, 150e3, per_point_sigma);
       for (const auto& p : pts) rejected += p.flag == PointFlag::kLocalCircle17, ++total;
     }
     const double rate = static_cast<double>(rejected) / static_cast<double>(total);
@@ -380,7 +396,7 @@ TEST(OutlierRules, LocalCircle17KeepsCleanPointsWhereThePointsAreSparse) {
       t += 2 * kPi / 6000.0 * (1.0 + 0.5 * (1.0 - std::cos(4 * t)));  // density 1x to 2x every 90 deg
     }
     for (size_t k = 50; k < pts.size(); k += 400) pts[k].aux_m *= 1.0 + 3000.0 / 6.45e6;  // 3 km spikes
-    RejectByLocalCircle17(pts, 150e3, true, true);
+    RejectByLocalShape17(pts, 150e3, true);
     for (size_t k = 0; k < pts.size(); ++k) {
       if (k >= 50 && (k - 50) % 400 == 0) continue;
       ++clean;

@@ -149,9 +149,12 @@ void OutlierStage(const PipelineContext& ctx, DiskReport* report) {
     return p.flag == PointFlag::kSegmentation && (r < r_lo || r > r_hi);
   });
   RejectByRadius16(report->points, r_lo, r_hi);
-  RejectByLocalCircle17(report->points, o.neighbourhood_px * PixelSizeAtLimb_m(ctx, ref), o.robust_statistics,
-                        ctx.meta.band == Band::kInfrared);
-  RejectByFourier18(report->points, o.fourier_terms, o.fourier_passes, o.robust_statistics);
+  const double r_o = o.neighbourhood_px * PixelSizeAtLimb_m(ctx, ref);
+  if (o.paper_outlier_tests)
+    RejectByLocalCircle17(report->points, r_o);
+  else
+    RejectByLocalShape17(report->points, r_o, ctx.meta.band == Band::kInfrared);
+  RejectByFourier18(report->points, o.fourier_terms, o.fourier_passes, !o.paper_outlier_tests);
   for (PointFlag f : kAllPointFlags) report->counts[f] = 0;
   for (const auto& p : report->points) ++report->counts[p.flag];
   const long long kept = report->counts[PointFlag::kKept];

@@ -491,58 +491,87 @@ struct AngleWindow {
   }
 };
 
-}  // namespace
+// The kept points in position-angle order with what both forms of (17)
+// need: three copies of their AngleOrderKeys (the wrap, the key's period
+// being 4) and of their coordinates, copied in one loop (no modulo).
+// Neighbours lie within r_o of a point: every point of the disk of radius r_o
+// about c lies within asin(r_o / |c|) of c's position angle, so that window
+// holds all of them and few more; the fits keep those within r_o.
+struct PointsAlongLimb {
+  std::vector<size_t> idx;  // point i of the order is pts[idx[i]]
+  std::vector<double> ang3, sorted_x, sorted_y;
+  size_t size() const { return idx.size(); }
+  Eigen::Vector2d At(size_t i) const { return {sorted_x[i], sorted_y[i]}; }
+};
 
-void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool robust, bool per_point_sigma) {
-  std::vector<size_t> idx;
+PointsAlongLimb OrderAlongLimb(const std::vector<EdgePointRecord>& pts) {
+  PointsAlongLimb o;
   for (size_t i = 0; i < pts.size(); ++i)
-    if (pts[i].flag == PointFlag::kKept) idx.push_back(i);
-  if (idx.size() < 10) return;
+    if (pts[i].flag == PointFlag::kKept) o.idx.push_back(i);
+  if (o.idx.size() < 10) return o;
   std::vector<double> angle(pts.size());  // AngleOrderKey: the order of atan2 without it
-  for (size_t i : idx) angle[i] = AngleOrderKey(pts[i].aux_m.y(), pts[i].aux_m.x());
+  for (size_t i : o.idx) angle[i] = AngleOrderKey(pts[i].aux_m.y(), pts[i].aux_m.x());
   {  // idx in angle order (equal angles by index), by SortPairs' radix sort
     std::vector<std::pair<double, size_t>> by_angle;
-    by_angle.reserve(idx.size());
-    for (size_t i : idx) by_angle.emplace_back(angle[i], i);
+    by_angle.reserve(o.idx.size());
+    for (size_t i : o.idx) by_angle.emplace_back(angle[i], i);
     SortPairs(by_angle);
-    for (size_t k = 0; k < idx.size(); ++k) idx[k] = by_angle[k].second;
+    for (size_t k = 0; k < o.idx.size(); ++k) o.idx[k] = by_angle[k].second;
   }
-  const size_t n = idx.size();
-  std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
-  std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no circle
-  // Neighbours lie within r_o of the point: every point of the disk of radius
-  // r_o about c lies within asin(r_o / |c|) of c's position angle, so that
-  // window (three copies of the sorted angles handle the wrap, AngleOrderKey's
-  // period being 4) holds all of them and few more; the fits keep those
-  // within r_o. The keys and the points are copied in one loop (no modulo).
-  std::vector<double> ang3(3 * n), sorted_x(3 * n), sorted_y(3 * n);
+  const size_t n = o.idx.size();
+  o.ang3.resize(3 * n), o.sorted_x.resize(3 * n), o.sorted_y.resize(3 * n);
   for (size_t k = 0; k < n; ++k)
     for (size_t copy = 0; copy < 3; ++copy) {
-      ang3[k + copy * n] = angle[idx[k]] + 4.0 * (static_cast<double>(copy) - 1.0);
-      sorted_x[k + copy * n] = pts[idx[k]].aux_m.x(), sorted_y[k + copy * n] = pts[idx[k]].aux_m.y();
+      o.ang3[k + copy * n] = angle[o.idx[k]] + 4.0 * (static_cast<double>(copy) - 1.0);
+      o.sorted_x[k + copy * n] = pts[o.idx[k]].aux_m.x(), o.sorted_y[k + copy * n] = pts[o.idx[k]].aux_m.y();
     }
-  AngleWindow win{ang3};
+  return o;
+}
+
+}  // namespace
+
+void RejectByLocalShape17(std::vector<EdgePointRecord>& pts, double r_o, bool per_point_sigma) {
+  const PointsAlongLimb along = OrderAlongLimb(pts);
+  const size_t n = along.size();
+  if (n < 10) return;
+  std::vector<RobustFeatures> robust_features(n);  // angle_sigma 0: no arc
+  AngleWindow win{along.ang3};
   const SimdLevel simd = ActiveSimdLevel();
   ResidualScale residual_scale;
   LocalPoints local;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d c(sorted_x[i], sorted_y[i]);
+    const Eigen::Vector2d c = along.At(i);
     const double c_norm = c.norm();
-    win.Move(ang3[i + n], c / c_norm, c_norm > r_o ? r_o / c_norm : 2.0);
-    const size_t lo = win.lo, hi = win.hi;
+    win.Move(along.ang3[i + n], c / c_norm, c_norm > r_o ? r_o / c_norm : 2.0);
     residual_scale.recompute = i % 4 == 0;
-    // Robust: refitted without the neighbours far off the first circle, in
-    // every band (an impulse spike on a visible limb bent every circle within
-    // r_o of it: on the 80 % unlit SEVIRI-like sample 23 % of the clean points
-    // fell out in runs around spikes, 13 % with the refit).
-    if (robust) {
-      ArcSums sums;
-      GatherArcNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, simd, &local, &sums);
-      if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, simd, &residual_scale))
-        robust_features[i] = Features(*arc, r_o);
-      continue;
-    }
-    GatherNeighbours(sorted_x, sorted_y, lo, hi, c, r_o, &local);
+    // Refitted without the neighbours far off the first arc, in every band:
+    // an impulse spike on a visible limb bends every arc within r_o of it.
+    ArcSums sums;
+    GatherArcNeighbours(along.sorted_x, along.sorted_y, win.lo, win.hi, c, r_o, simd, &local, &sums);
+    if (const auto arc = FitLocalArcRobust(local, sums, -0.5 * r_o / c_norm, simd, &residual_scale))
+      robust_features[i] = Features(*arc, r_o);
+  }
+  if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
+    for (auto& f : robust_features)
+      if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;
+  std::vector<Eigen::Vector2d> direction(n);
+  for (size_t i = 0; i < n; ++i) direction[i] = pts[along.idx[i]].aux_m.normalized();
+  RemoveLimbShapeFromAngles(robust_features, direction);
+  FlagStandardised(robust_features, along.idx, pts);
+}
+
+void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o) {
+  const PointsAlongLimb along = OrderAlongLimb(pts);
+  const size_t n = along.size();
+  if (n < 10) return;
+  std::vector<double> g(n, std::nan("")), radius(n, std::nan(""));
+  AngleWindow win{along.ang3};
+  LocalPoints local;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d c = along.At(i);
+    const double c_norm = c.norm();
+    win.Move(along.ang3[i + n], c / c_norm, c_norm > r_o ? r_o / c_norm : 2.0);
+    GatherNeighbours(along.sorted_x, along.sorted_y, win.lo, win.hi, c, r_o, &local);
     const auto lc = FitLocalCircle(local);
     if (!lc) continue;
     // The paper's G: cosine between the directions to (0, 0) and to the local centre, and R.
@@ -550,22 +579,12 @@ void RejectByLocalCircle17(std::vector<EdgePointRecord>& pts, double r_o, bool r
     radius[i] = r_o * std::sqrt(lc->r2);
     g[i] = u.dot(v) / (u.norm() * v.norm());
   }
-  if (robust) {
-    if (!per_point_sigma)  // one sigma for every point: the robust scale of the features themselves
-      for (auto& f : robust_features)
-        if (f.angle_sigma > 0) f.angle_sigma = f.curvature_sigma = 1.0;
-    std::vector<Eigen::Vector2d> direction(n);
-    for (size_t i = 0; i < n; ++i) direction[i] = pts[idx[i]].aux_m.normalized();
-    RemoveLimbShapeFromAngles(robust_features, direction);
-    FlagStandardised(robust_features, idx, pts);
-    return;
-  }
   // The paper's test: mean and standard deviation of G and R.
   const CentreAndScale g_stats = MeanAndDeviationOfFinite(g), r_stats = MeanAndDeviationOfFinite(radius);
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(g[i])) continue;
     if (std::abs(g[i] - g_stats.centre) > 3 * g_stats.scale || std::abs(radius[i] - r_stats.centre) > 3 * r_stats.scale)
-      pts[idx[i]].flag = PointFlag::kLocalCircle17;
+      pts[along.idx[i]].flag = PointFlag::kLocalCircle17;
   }
 }
 

@@ -55,9 +55,10 @@ struct DiskPipelineOptions {
   // (18): Fourier terms L of r(phi), [1, 20], and how many passes, [0, 20].
   int fourier_terms = 4;
   int fourier_passes = 3;
-  // The 3-sigma tests of (17) and (18) about the median with sigma = 1.4826 MAD
-  // (true), or, as in the paper, about the mean with the standard deviation (false).
-  bool robust_statistics = true;
+  // (17) and (18) as the paper gives them (a local circle; 3 standard
+  // deviations about the mean) instead of limbus's (a local quadratic; 3
+  // robust sigmas about the median): outlier_rules.h.
+  bool paper_outlier_tests = false;
   // Apparent limb height of the atmosphere, [0, 200e3] m: the reference
   // ellipse and the limb band are computed for the body raised by it. With
   // estimate kAltitude it compensates the altitude's bias (the limb height is
