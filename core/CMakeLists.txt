@@ -25,6 +25,7 @@ add_library(limbus_core SHARED
   src/disk/disk_pipeline_options.cc
   src/disk/correction_stage.cc
   src/targets/target_geolocation.cc
+  src/jobs/disk_job.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc
   src/io/seviri_native.cc

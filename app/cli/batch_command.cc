@@ -32,6 +32,7 @@
 #include "limbus/io/image_input.h"
 #include "limbus/io/limits.h"
 #include "limbus/io/output_files.h"
+#include "limbus/jobs/disk_job.h"
 #include "viewer/headless.h"
 #include "viewer/series.h"
 #include "viewer/viewer.h"
@@ -185,13 +186,15 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     if (extra.screenshots) outs.push_back({"screenshot", qa});
     OutputFiles outputs(outs, inputs);
     // The sidecar: set for a PNG/TIFF only (it has no navigation of its own; such files are read whole).
-    const std::string meta_path = im.meta.string();
-    DiskPipelineOptions po = base;
-    std::string why;
-    ReadOptions read;
-    read.buffers = buffers;
-    const DiskRun run = ReadAndRunDisk(im.files, meta_path, read, &po, false, !extra.screenshots, &why);
+    DiskJob job;
+    job.files = im.files;
+    job.metadata = im.meta;
+    job.pipeline = base;
+    job.read.buffers = buffers;
+    job.band_only = !extra.screenshots;
+    const DiskRun run = RunDiskJob(job);
     if (!run.failure.empty()) throw DiskPipelineError(run.failure);
+    const DiskPipelineOptions& po = run.options;
     const ImageInput& input = run.input;
     const ImageMetadata& meta = run.meta;
     const DiskReport& r = run.report;

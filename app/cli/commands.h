@@ -47,36 +47,6 @@ std::string VersionReport();
 // report `targets solve --report` writes (format "limbus-target-report").
 TargetReport SolveTargetObservations(const std::string& obs_path, const std::string& method, std::ostream& os);
 
-// The metadata of an image: from `meta_path` when given (recorded in the
-// input's navigation sources), else what the reader derived from the file;
-// InputError naming the file when neither exists (a PNG without --meta).
-ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input);
-
-// What the disk's size measures when --estimate is not given: the limb height
-// for a product whose fixed projection gives the distance (HRIT, netCDF,
-// native, without --meta), else the altitude; `why` says which and why.
-SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::string* why);
-
-// An image read for the disk pipeline, its metadata, and the pipeline's report
-// (or, in `failure`, why the pipeline could not geo-reference it).
-struct DiskRun {
-  ImageInput input;
-  ImageMetadata meta;
-  DiskReport report;
-  std::string failure;  // DiskPipelineError's message; empty when the report is there
-};
-
-// Reads `files` (with the sidecar `meta_path` when not empty), sets
-// `po->estimate` to DefaultEstimate unless `estimate_given` (its reason in
-// `estimate_why`), and runs the disk pipeline. With `band_only` a reader that
-// can reads only the limb band's pixels (ReadOptions::wanted,
-// PipelineWantedPixels: the GOES-R netCDF one); when the band then does not
-// hold the limb, the image is read whole and the pipeline runs again, and a
-// note says so. For callers that neither pass a sidecar nor show the image.
-DiskRun ReadAndRunDisk(const std::vector<std::filesystem::path>& files, const std::string& meta_path,
-                       const ReadOptions& read, DiskPipelineOptions* po, bool estimate_given, bool band_only,
-                       std::string* estimate_why);
-
 // --channel NAME on a subcommand that reads image files: the SEVIRI native
 // channel to read (ReadOptions::channel).
 void AddChannelOption(CLI::App* sub, ReadOptions* options);

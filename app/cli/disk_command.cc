@@ -1,5 +1,4 @@
 // `limbus disk`: the disk pipeline on one image, with a JSON report.
-#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,6 +9,7 @@
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/output_files.h"
+#include "limbus/jobs/disk_job.h"
 #include "viewer/viewer.h"
 
 namespace limbus::app {
@@ -19,7 +19,6 @@ struct DiskOptions {
   std::vector<std::string> images;
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
-  std::string estimate_why;
   std::string meta, report, points, screenshot, layout, size = "1024x1024";
   DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
   ViewOptions view;              // --overlay, --no-default-overlays
@@ -33,67 +32,23 @@ void PrintSource(const ImageInput& input) {
   for (const std::string& note : input.notes) std::cout << "  note: " << note << "\n";
 }
 
-}  // namespace
-
-SizeParameter DefaultEstimate(const ImageInput& input, bool meta_given, std::string* why) {
-  // The distance of a rectified product's fixed projection is known: the size measures the atmosphere.
-  const bool known = !meta_given && input.container != ImageFormat::kPngOrTiff;
-  *why = known ? "default: the " + input.format + " navigation fixes the distance"
-               : "default: the distance comes from the sidecar with its uncertainty";
-  return known ? SizeParameter::kLimbHeight : SizeParameter::kAltitude;
-}
-
-DiskRun ReadAndRunDisk(const std::vector<std::filesystem::path>& files, const std::string& meta_path,
-                       const ReadOptions& read, DiskPipelineOptions* po, bool estimate_given, bool band_only,
-                       std::string* estimate_why) {
-  DiskRun run;
-  const auto read_and_run = [&](const ReadOptions& r) {
-    run.input = ReadImageInput(files, r);
-    run.meta = MetadataFor(meta_path, &run.input);
-    if (!estimate_given) po->estimate = DefaultEstimate(run.input, !meta_path.empty(), estimate_why);
-    run.input.notes.push_back("the disk's size measures the " + ToString(po->estimate) +
-                              (estimate_given ? " (--estimate)" : " (" + *estimate_why + ")"));
-    if (po->estimate == SizeParameter::kLimbHeight && po->limb_height_m > 0.0 &&
-        std::isnan(po->limb_height_prior_mean_m))
-      run.input.notes.push_back("--limb-height-m " + std::to_string(static_cast<long long>(po->limb_height_m)) +
-                                " m is the limb height's prior mean (the size measures the limb height)");
-    run.failure.clear();
-    try {
-      run.report = RunDiskPipeline(run.input.image, run.meta, *po);
-    } catch (const DiskPipelineError& e) {
-      run.failure = e.what();
-    }
-  };
-  ReadOptions band = read;
-  if (band_only && meta_path.empty() && po->limb_band)
-    band.wanted = [po](const ImageMetadata& m) -> std::optional<std::vector<LineSpans>> {
-      try {
-        return PipelineWantedPixels(m, *po);
-      } catch (const std::exception&) {  // metadata the pipeline refuses: read it all, and let the pipeline say why
-        return std::nullopt;
-      }
-    };
-  read_and_run(band);
-  if (!run.input.wanted_only || (run.failure.empty() && run.report.segmentation.region == "limb band")) return run;
-  const std::string why = run.failure.empty() ? "the limb was not in the band" : run.failure;
-  read_and_run(read);
-  run.input.notes.push_back("read the whole image: the limb band read first did not do (" + why + ")");
-  return run;
-}
-
-namespace {
-
 int RunDisk(DiskOptions o) {
   o.pipeline.max_limb_solar_zenith_rad = RadFromDeg(o.max_limb_sun_zenith_deg);
-  const DiskPipelineOptions& po = o.pipeline;
-  po.Check();
+  o.pipeline.Check();
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
   OutputFiles outputs(
       {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
+  DiskJob job;
+  job.files = {o.images.begin(), o.images.end()};
+  job.metadata = o.meta;
+  job.read = o.read;
+  job.pipeline = o.pipeline;
+  job.estimate_given = o.estimate_given;
   // Without a sidecar or a QA view (which shows the whole image), the limb band may be all that is read.
-  DiskRun run = ReadAndRunDisk({o.images.begin(), o.images.end()}, o.meta, o.read, &o.pipeline, o.estimate_given,
-                               o.meta.empty() && o.screenshot.empty(), &o.estimate_why);
+  job.band_only = o.meta.empty() && o.screenshot.empty();
+  DiskRun run = RunDiskJob(job);
+  const DiskPipelineOptions& po = run.options;
   const ImageInput& input = run.input;
   const ImageMetadata& meta = run.meta;
   DiskReport& report = run.report;
@@ -110,7 +65,7 @@ int RunDisk(DiskOptions o) {
   std::cout << std::fixed << std::setprecision(2) << "points: " << report.points.size() << " found, "
             << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
             << report.fit.rms_residual << " m; edge " << ToString(report.edge.edge) << "; size measures "
-            << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + o.estimate_why + ")") << "\n";
+            << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + run.estimate_why + ")") << "\n";
   if (!report.segmentation.region_note.empty())
     std::cout << "  note: segmented the full frame; " << report.segmentation.region_note << "\n";
   const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points);

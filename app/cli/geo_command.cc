@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/io/metadata.h"
+#include "limbus/jobs/disk_job.h"
 
 namespace limbus::app {
 

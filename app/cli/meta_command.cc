@@ -5,21 +5,9 @@
 
 #include "cli/commands.h"
 #include "limbus/io/output_files.h"
+#include "limbus/jobs/disk_job.h"
 
 namespace limbus::app {
-
-ImageMetadata MetadataFor(const std::string& meta_path, ImageInput* input) {
-  if (!meta_path.empty()) {
-    ImageMetadata meta = LoadImageMetadata(meta_path);
-    input->navigation = {{"all", "", "--meta " + meta_path}};
-    if (input->metadata) input->notes.push_back("the navigation read from the file is replaced by --meta " + meta_path);
-    return meta;
-  }
-  if (!input->metadata)
-    throw InputError(input->files.front() + ": a " + input->format +
-                     " file carries no navigation: give --meta META.json (docs/metadata.md)");
-  return *input->metadata;
-}
 
 void AddChannelOption(CLI::App* sub, ReadOptions* options) {
   sub->add_option("--channel", options->channel,
