@@ -84,3 +84,14 @@ if(LIMBUS_BUILD_APP)
   vtk_module_autoinit(TARGETS limbus_viewer_tests MODULES ${VTK_LIBRARIES})
   gtest_discover_tests(limbus_viewer_tests DISCOVERY_MODE PRE_TEST)
 endif()
+
+# limbus's readers against satpy's on the real files (tests/satpy/): pixel
+# values equal, lon/lat within 1e-6 deg or the difference docs/formats.md
+# decides. Debian's python3 (satpy is a Debian package); skipped (77) without satpy.
+add_executable(limbus_dump_navigation satpy/dump_navigation.cc)
+target_link_libraries(limbus_dump_navigation PRIVATE limbus::core nlohmann_json::nlohmann_json limbus_warnings)
+add_test(NAME satpy.readers_agree_with_satpy
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/satpy/compare_with_satpy.py
+                 $<TARGET_FILE:limbus_dump_navigation> ${CMAKE_CURRENT_SOURCE_DIR}/data/realdata
+                 ${CMAKE_CURRENT_BINARY_DIR}/satpy_compare)
+set_tests_properties(satpy.readers_agree_with_satpy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

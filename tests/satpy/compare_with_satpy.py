@@ -1,0 +1,159 @@
+#!/usr/bin/python3
+"""limbus's readers against satpy's on the real files of tests/data/realdata.
+
+satpy (pytroll, Debian's python3-satpy 0.39) is the reader most users of
+these products run, and independent of limbus. For each file set, on a grid
+of pixels: the pixel values must be equal (limbus turns JMA's infrared counts
+round, 1023 - count, so that the disk is bright), and the geodetic longitude
+and latitude must agree within 1e-6 deg, on the same pixel, except where
+docs/formats.md documents a decided difference (JMA HRIT lines, below).
+
+Usage: compare_with_satpy.py DUMP_EXE DATA_DIR WORK_DIR
+Exit 0: all agree; 1: a difference (printed); 77: satpy is not installed.
+"""
+import json
+import os
+import subprocess
+import sys
+import warnings
+
+try:
+    import numpy as np
+    from satpy import Scene
+except ImportError as e:  # the test is skipped, not passed
+    print("satpy is not installed (%s): skipped" % e)
+    sys.exit(77)
+
+warnings.filterwarnings("ignore")
+TOLERANCE_DEG = 1e-6
+STEP = 37  # every 37th column and line: about 10^4 pixels of a 3712-column segment pair
+
+# limbus_line_shift: satpy's row that has the geolocation of limbus's row r is
+# r + shift. JMA HRIT: the CGMS Global Specification (4.4.4) defines the line
+# as LOFF + nint(y 2^-16 LFAC) exactly as the column is COFF + nint(x 2^-16
+# CFAC), both counted from 1 at the first line and column, and JMA's record
+# 128 gives the segment's first line in those numbers; limbus applies that to
+# both axes. satpy 0.39's hrit_jma applies it to columns but counts the
+# segment's lines from the south (loff - (segments - segment - 1) lines),
+# which puts the equator on line 1376 where the columns' centre is 1375: one
+# line south of the specification's. docs/formats.md, "Himawari HRIT lines".
+CASES = [
+    {"name": "Himawari-8 B11 segment 10 (JMA HRIT, bzip2)", "reader": "ahi_hrit", "dataset": "B11",
+     "files": ["IMG_DK01B11_202009201110_010.hrit.bz2"],
+     # satpy finds JMA HRIT files by their JMA names (no .hrit before .bz2).
+     "satpy_names": {"IMG_DK01B11_202009201110_010.hrit.bz2": "IMG_DK01B11_202009201110_010.bz2"},
+     "value": lambda counts: 1023 - counts, "limbus_line_shift": 1},
+    {"name": "Meteosat-9 IR_108 segments 4+5 (EUMETSAT HRIT)", "reader": "seviri_l1b_hrit", "dataset": "IR_108",
+     "files": ["H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__",
+               "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__",
+               "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__",
+               "H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__"],
+     "value": lambda counts: counts, "limbus_line_shift": 0,
+     # Processed before December 2017 (TypeOfEarthModel 1): the image lies
+     # half a pixel north and west of the nominal grid. EUMETSAT's notice of
+     # the correction gives that as "1.5 km North and 1.5 km West" observed
+     # against coastlines; satpy moves the grid by exactly 1500 m, limbus by
+     # half a pixel (1500.2 m): the two differ by 0.2 m at the sub-satellite
+     # point, which the notice's 0.1 km does not decide. satpy's grid is moved
+     # by that 0.2 m before comparing. docs/formats.md, "SEVIRI before 2017".
+     "satpy_grid_shift_m": lambda pixel_m: pixel_m / 2.0 - 1500.0},
+] + [
+    {"name": "Meteosat-11 VIS006 segment 4 at %s (EUMETSAT HRIT)" % t, "reader": "seviri_l1b_hrit",
+     "dataset": "VIS006",
+     "files": ["H-000-MSG4__-MSG4________-VIS006___-000004___-20210526%s-__" % t,
+               "H-000-MSG4__-MSG4________-_________-PRO______-20210526%s-__" % t,
+               "H-000-MSG4__-MSG4________-_________-EPI______-20210526%s-__" % t],
+     "value": lambda counts: counts, "limbus_line_shift": 0}
+    for t in ("0000", "0600")
+]
+
+
+def satpy_dataset(case, data_dir, work):
+    """satpy's counts and lon/lat of the case's segments (not padded to the full disk)."""
+    paths = []
+    for f in case["files"]:
+        name = case.get("satpy_names", {}).get(f, f)
+        link = os.path.join(work, name)
+        if not os.path.lexists(link):
+            os.symlink(os.path.abspath(os.path.join(data_dir, f)), link)
+        paths.append(link)
+    scn = Scene(filenames=paths, reader=case["reader"])
+    scn.load([case["dataset"]], calibration="counts", pad_data=False)
+    d = scn[case["dataset"]]
+    area = d.attrs["area"]
+    lons, lats = area.get_lonlats()
+    if "satpy_grid_shift_m" not in case:
+        return np.asarray(d.values, dtype=float), lons, lats, None
+    # The grid's coordinates east and south by the shift (the image moves north and west on it).
+    shift = case["satpy_grid_shift_m"](abs(area.pixel_size_x))
+    llx, lly, urx, ury = area.area_extent
+    moved = area.copy(area_extent=(llx + shift, lly - shift, urx + shift, ury - shift))
+    moved_lons, moved_lats = moved.get_lonlats()
+    return np.asarray(d.values, dtype=float), moved_lons, moved_lats, (lons, lats)
+
+
+def compare(case, dump_exe, data_dir, work):
+    os.makedirs(work, exist_ok=True)
+    out = os.path.join(work, "limbus.json")
+    segments = [os.path.join(data_dir, f) for f in case["files"]]
+    subprocess.run([dump_exe, str(STEP), out] + segments, check=True)
+    with open(out) as f:
+        limbus = json.load(f)
+    counts, lons, lats, unmoved = satpy_dataset(case, data_dir, work)
+    if counts.shape != (limbus["height"], limbus["width"]):
+        return report(case, ["satpy's image is %s, limbus's %d x %d" % (counts.shape, limbus["height"], limbus["width"])])
+    problems, values, positions = [], 0, 0
+    shift = case["limbus_line_shift"]
+    same_row_miss = []
+    for p in limbus["pixels"]:
+        r, c = p["line"], p["column"]
+        if np.isfinite(counts[r, c]):
+            values += 1
+            expected = case["value"](counts[r, c])
+            if p["value"] != expected:
+                problems.append("pixel (%d, %d): limbus %g, satpy %g" % (c, p["line"], p["value"], expected))
+        if p["lat"] is None or r + shift >= lats.shape[0] or not np.isfinite(lats[r + shift, c]):
+            continue
+        positions += 1
+        dlat = abs(p["lat"] - lats[r + shift, c])
+        dlon = abs((p["lon"] - lons[r + shift, c] + 180.0) % 360.0 - 180.0)
+        if max(dlat, dlon) > TOLERANCE_DEG:
+            problems.append("pixel (%d, %d): limbus %.7f, %.7f; satpy (row +%d) %.7f, %.7f deg"
+                            % (c, p["line"], p["lon"], p["lat"], shift, lons[r + shift, c], lats[r + shift, c]))
+        if shift and np.isfinite(lats[r, c]):
+            same_row_miss.append(abs(p["lat"] - lats[r, c]))
+        if unmoved is not None:
+            same_row_miss.append(abs(p["lat"] - unmoved[1][r, c]))
+    if values < 100 or positions < 100:
+        problems.append("too few pixels compared: %d values, %d positions" % (values, positions))
+    # The documented difference must be there: one line (0.03 deg and more) or the 0.2 m grid shift (over 1e-6 deg
+    # at the limb, where a scan angle moves the ground most).
+    if shift and (not same_row_miss or min(same_row_miss) < 1e-3):
+        problems.append("the documented one-line difference is not there (same-row latitude difference %g deg)"
+                        % (min(same_row_miss) if same_row_miss else float("nan")))
+    if unmoved is not None and (not same_row_miss or max(same_row_miss) <= TOLERANCE_DEG):
+        problems.append("the documented 0.2 m grid difference is not there (largest latitude difference %g deg)"
+                        % (max(same_row_miss) if same_row_miss else float("nan")))
+    note = " (satpy one line south, as documented)" if shift else ""
+    if unmoved is not None:
+        note = " (satpy's grid moved by the documented 0.2 m; unmoved, latitudes up to %.1e deg apart)" % max(same_row_miss)
+    return report(case, problems, "%d pixel values and %d positions compared%s" % (values, positions, note))
+
+
+def report(case, problems, what="compared"):
+    print("%s: %s: %s" % (case["name"], what, "agree" if not problems else "%d differ" % len(problems)))
+    for p in problems[:10]:
+        print("  " + p)
+    return not problems
+
+
+def main():
+    dump_exe, data_dir, work = sys.argv[1:4]
+    ok = True
+    for k, case in enumerate(CASES):
+        ok &= compare(case, dump_exe, data_dir, os.path.join(work, "case%d" % k))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
