@@ -4,6 +4,7 @@
 // navigation against the CGMS 03 formulas, and every bad file an InputError.
 #include "limbus/io/hrit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,7 +13,9 @@
 
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
+#include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
+#include "limbus/io/metadata.h"
 #include "test_util.h"
 
 namespace limbus {
@@ -334,6 +337,84 @@ TEST(Hrit, ParseHritNeverReadsPastTheBytes) {
     } catch (const InputError&) {
     }
   }
+}
+
+// Record 3 is the CGMS global specification's, not JMA's alone: an image whose
+// counts fall with temperature, distributed under an EUMETSAT-style name (as
+// relayed missions are), is turned round by it like a JMA one. Built from the
+// Meteosat-9 segments: every 10-bit count c becomes 1023 - c (each data bit
+// inverted; 3712 x 464 x 10 bits fill the data field exactly) and a record 3
+// saying 0 is 330 K and 1023 is 180 K goes into the header.
+std::vector<unsigned char> WithFallingCounts(std::vector<unsigned char> seg) {
+  const auto be32 = [&](std::size_t at) {
+    return (std::uint32_t{seg[at]} << 24) | (std::uint32_t{seg[at + 1]} << 16) | (std::uint32_t{seg[at + 2]} << 8) |
+           seg[at + 3];
+  };
+  const std::uint32_t header_length = be32(4);
+  for (std::size_t i = header_length; i < seg.size(); ++i) seg[i] = static_cast<unsigned char>(~seg[i]);
+  const std::string table = "$HALFTONE:=10\r\n_NAME:=INFRARED\r\n_UNIT:=KELVIN\r\n0:=330.0\r\n1023:=180.0\r\n";
+  std::vector<unsigned char> record = {3, static_cast<unsigned char>((table.size() + 3) >> 8),
+                                       static_cast<unsigned char>((table.size() + 3) & 0xff)};
+  record.insert(record.end(), table.begin(), table.end());
+  seg.insert(seg.begin() + 16, record.begin(), record.end());  // after the 16-byte primary header
+  const std::uint32_t longer = header_length + static_cast<std::uint32_t>(record.size());
+  for (int k = 0; k < 4; ++k) seg[4 + static_cast<std::size_t>(k)] = static_cast<unsigned char>(longer >> (24 - 8 * k));
+  return seg;
+}
+
+TEST(Hrit, FallingCountsUnderAnEumetsatNameAreTurnedRoundByRecord3) {
+  const std::string seg4_name = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__",
+                    seg5_name = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
+  const auto dir = std::filesystem::temp_directory_path() / "limbus_hrit_record3";
+  std::filesystem::create_directories(dir);
+  for (const auto& name : {seg4_name, seg5_name}) {
+    const auto bytes = WithFallingCounts(Bytes(name));
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+  std::filesystem::copy_file(RealFile(kMsgPro), dir / kMsgPro, std::filesystem::copy_options::overwrite_existing);
+  const ImageInput original = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5)});
+  const ImageInput falling = ReadImageInput({dir / seg4_name, dir / seg5_name});
+  EXPECT_EQ(cv::norm(original.image, falling.image, cv::NORM_INF), 0.0);  // 1023 - (1023 - c) = c: disk bright
+  EXPECT_EQ(falling.metadata->band, Band::kInfrared);
+  bool noted = false;
+  for (const auto& n : falling.notes) noted |= n.find("data function (record 3): INFRARED in KELVIN") == 0;
+  EXPECT_TRUE(noted);
+  // A usable edge: the pipeline keeps points (with the counts dark, none: "0 kept of N found").
+  const DiskReport r = RunDiskPipeline(falling.image, *falling.metadata);
+  EXPECT_GT(r.counts.at(PointFlag::kKept), 1000);
+}
+
+// A file set as users give it (dir/*): a prologue of another mission is set
+// aside with a note, an epilogue is not in the way; two SEVIRI prologues, or
+// one of another image, are errors naming the files.
+TEST(Hrit, ProloguesAreOfTheSegmentsImageOrSetAsideOrRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / "limbus_hrit_prologues";
+  std::filesystem::create_directories(dir);
+  // The Meteosat-9 prologue as a Meteosat-7 one (its annotation, record 4, says so; same length).
+  std::vector<unsigned char> foreign = Bytes(kMsgPro);
+  const std::string from = "H-000-MSG2__", to = "L-000-MTP___";
+  const auto at = std::search(foreign.begin(), foreign.end(), from.begin(), from.end());
+  ASSERT_NE(at, foreign.end());
+  std::copy(to.begin(), to.end(), at);
+  const auto foreign_path = dir / "L-000-MTP___-MET7________-_________-PRO______-201010111400-__";
+  std::ofstream(foreign_path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(foreign.data()), static_cast<std::streamsize>(foreign.size()));
+  const auto epilogue = RealFile("H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__");
+  const ImageInput in = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5), foreign_path, epilogue});
+  bool set_aside = false;
+  for (const auto& n : in.notes) set_aside |= n.find("a prologue of MTP") != std::string::npos;
+  EXPECT_TRUE(set_aside);
+  // The SEVIRI prologue beside the segments is still found and used (Earth model type 1: half a pixel).
+  const ImageInput plain = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5), RealFile(kMsgPro)});
+  EXPECT_EQ(ImageMetadataToJson(*in.metadata), ImageMetadataToJson(*plain.metadata));
+
+  const auto copy = dir / kMsgPro;
+  std::filesystem::copy_file(RealFile(kMsgPro), copy, std::filesystem::copy_options::overwrite_existing);
+  ExpectInputError({RealFile(kMsg4), RealFile(kMsg5), RealFile(kMsgPro), copy}, "a second SEVIRI prologue");
+  ExpectInputError(
+      {RealFile(kMsg4), RealFile(kMsg5), RealFile("H-000-MSG4__-MSG4________-_________-PRO______-202105260000-__")},
+      "the prologue is of the image of 202105260000");
 }
 
 }  // namespace

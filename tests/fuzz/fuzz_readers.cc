@@ -62,7 +62,7 @@ void FuzzHrit(const std::uint8_t* data, size_t size) {
   const limbus::HritFile f = limbus::ParseHrit({data, data + size}, "fuzz.hrit");
   const limbus::HritHeader& h = f.header;
   (void)h.ImageKey();
-  if (!h.data_function.empty()) limbus::ParseJmaDataFunction(h).ValueFallsWithCount();
+  if (!h.data_function.empty()) limbus::ParseImageDataFunction(h).ValueFallsWithCount();
   if (h.file_type == 128) limbus::ParseSeviriPrologue(f).PositionEcefM(0.0);
   if (h.has_structure && static_cast<long long>(h.columns) * h.lines <= (1 << 20)) limbus::UnpackHritPixels(f);
 }

@@ -21,12 +21,13 @@ using internal::CdsUnixSeconds;
 
 constexpr double kMjdUnixDays = 40587.0;  // MJD of 1970-01-01
 
-// "KEY:=VALUE" items separated by '\r' (JMA's text records).
+// "KEY:=VALUE" items separated by '\r' (JMA's text records), or by "\r\n".
 std::vector<std::pair<std::string, std::string>> KeyValues(const std::string& text) {
   std::vector<std::pair<std::string, std::string>> out;
   std::istringstream in(text);
   std::string item;
   while (std::getline(in, item, '\r')) {
+    item.erase(0, item.find_first_not_of('\n'));
     const auto eq = item.find(":=");
     if (eq != std::string::npos) out.emplace_back(item.substr(0, eq), item.substr(eq + 2));
   }
@@ -326,15 +327,15 @@ void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts) {
   }
 }
 
-bool JmaDataFunction::ValueFallsWithCount() const {
+bool ImageDataFunction::ValueFallsWithCount() const {
   if (table.size() < 2) return false;
   const auto last =
       std::find_if(table.rbegin(), table.rend(), [&](const auto& p) { return p.first <= max_valid_count; });
   return last != table.rend() && last->second < table.front().second;
 }
 
-JmaDataFunction ParseJmaDataFunction(const HritHeader& h) {
-  JmaDataFunction f;
+ImageDataFunction ParseImageDataFunction(const HritHeader& h) {
+  ImageDataFunction f;
   const std::string where = "header record 3 (image data function)";
   for (const auto& [key, value] : KeyValues(h.data_function)) {
     if (key == "_NAME") {
@@ -374,6 +375,17 @@ std::optional<Eigen::Vector3d> SeviriPrologue::PositionEcefM(double unix_s) cons
     return Eigen::Vector3d(series(p.x), series(p.y), series(p.z));
   }
   return std::nullopt;
+}
+
+std::optional<ImageDataFunction> ImageDataFunctionOf(const HritHeader& h) {
+  if (h.data_function.empty()) return std::nullopt;
+  const auto pairs = KeyValues(h.data_function);
+  const auto is_count = [](const std::string& key) {
+    return !key.empty() && std::all_of(key.begin(), key.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  };
+  if (std::count_if(pairs.begin(), pairs.end(), [&](const auto& kv) { return is_count(kv.first); }) < 2)
+    return std::nullopt;
+  return ParseImageDataFunction(h);
 }
 
 SeviriPrologue ParseSeviriPrologue(const HritFile& file) {

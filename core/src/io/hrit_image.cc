@@ -106,10 +106,20 @@ std::optional<std::filesystem::path> ProloguePath(const std::filesystem::path& s
   return std::filesystem::exists(path) ? std::optional(path) : std::nullopt;
 }
 
-// Counts to a disk-brighter-than-space image: JMA infrared counts are turned round.
+// JMA's files must carry record 3 (a table the band comes from); other
+// agencies' may, and where it holds a table it is used the same way.
+std::optional<ImageDataFunction> DataFunctionOf(const HritHeader& h) {
+  if (h.agency == HritAgency::kJma) return ParseImageDataFunction(h);
+  return ImageDataFunctionOf(h);
+}
+
+// Counts to a disk-brighter-than-space image: where record 3 says the value
+// falls as the count rises (infrared, as JMA's and some relayed missions'
+// counts do), whatever the agency, the counts are turned round.
 void ApplyBrightness(const HritHeader& h, cv::Mat* counts, ImageInput* out) {
-  if (h.agency != HritAgency::kJma || h.data_function.empty()) return;
-  const JmaDataFunction f = ParseJmaDataFunction(h);
+  const std::optional<ImageDataFunction> function = DataFunctionOf(h);
+  if (!function) return;
+  const ImageDataFunction& f = *function;
   const bool falls = f.ValueFallsWithCount();
   const auto max_valid = static_cast<std::uint16_t>(f.max_valid_count);
   long long invalid = 0;
@@ -128,15 +138,19 @@ void ApplyBrightness(const HritHeader& h, cv::Mat* counts, ImageInput* out) {
                          " (error or outside the scan) set to 0");
 }
 
-void AddJmaNotes(const std::vector<Segment>& segments, ImageInput* out) {
-  const HritHeader& h = segments.front().file.header;
-  const JmaDataFunction f = ParseJmaDataFunction(h);
+void AddDataFunctionNote(const HritHeader& h, ImageInput* out) {
+  const std::optional<ImageDataFunction> function = DataFunctionOf(h);
+  if (!function) return;
+  const ImageDataFunction& f = *function;
   out->notes.push_back(
       "data function (record 3): " + f.name + " in " + f.unit + ", counts 0-" + std::to_string(f.max_valid_count) +
       (f.ValueFallsWithCount() ? "; the value falls as the count rises (infrared: warm is low), so "
                                  "the image is " +
                                      std::to_string(f.max_valid_count) + " - count (disk brighter than space)"
                                : "; counts used as they are"));
+}
+
+void AddJmaCompensationNotes(const std::vector<Segment>& segments, ImageInput* out) {
   double worst = 0.0;
   bool any = false;
   for (const Segment& s : segments)
@@ -257,8 +271,8 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   m.source = h.source;
   m.width_px = h.columns;
   m.height_px = height;
-  if (h.agency == HritAgency::kJma) {
-    m.band = ParseJmaDataFunction(h).name == "VISIBLE" ? Band::kVisible : Band::kInfrared;
+  if (const std::optional<ImageDataFunction> f = DataFunctionOf(h); f && !f->name.empty()) {
+    m.band = f->name == "VISIBLE" ? Band::kVisible : Band::kInfrared;
     out->navigation.push_back({"image.band", ToString(m.band), "data function (record 3) _NAME"});
   } else {
     m.band = h.channel_id >= 1 && h.channel_id <= 3 ? Band::kVisible : Band::kInfrared;
@@ -286,16 +300,61 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   return m;
 }
 
+// EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
+// the second field names the disseminating mission, the seventh the image time.
+std::vector<std::string> NameFields(const std::string& annotation) {
+  std::vector<std::string> fields;
+  std::stringstream in(annotation);
+  for (std::string field; std::getline(in, field, '-');) fields.push_back(field);
+  return fields;
+}
+
+std::string DisseminatingMission(const std::string& annotation) {
+  const auto fields = NameFields(annotation);
+  if (fields.size() < 8) return "";
+  std::string m = fields[2];
+  m.erase(m.find_last_not_of('_') + 1);
+  return m;
+}
+
+// A prologue of another satellite or another image would navigate these
+// segments with its orbit and Earth model: refused, naming both.
+void CheckPrologueBelongs(const HritHeader& segment, const std::string& prologue_annotation,
+                          const SeviriPrologue& prologue) {
+  const auto a = NameFields(segment.annotation), b = NameFields(prologue_annotation);
+  if (a.size() >= 8 && b.size() >= 8 && a[6] != b[6])
+    throw InputError(prologue.source + ": the prologue is of the image of " + b[6] + ", " + segment.source + " of " +
+                     a[6] + ": give the prologue of the segments' image");
+  if (segment.spacecraft_id != 0 && prologue.satellite_id != 0 && segment.spacecraft_id != prologue.satellite_id)
+    throw InputError(prologue.source + ": the prologue is of spacecraft " + std::to_string(prologue.satellite_id) +
+                     ", " + segment.source + " of " + std::to_string(segment.spacecraft_id) +
+                     " (record 128): give the prologue of the segments' satellite");
+}
+
 }  // namespace
 
 ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   ImageInput out;
   std::vector<Segment> segments;
   std::optional<SeviriPrologue> prologue;
+  std::string prologue_annotation;
   for (const auto& path : paths) {
     HritFile f = ReadHritFile(path);
     if (f.header.file_type == 128) {
+      // Relayed missions carry prologues of other layouts (GOES, MTSAT,
+      // Meteosat first generation, Elektro-L): set aside, not misread.
+      const std::string mission = DisseminatingMission(f.header.annotation);
+      if (mission.rfind("MSG", 0) != 0) {
+        out.notes.push_back(path.string() + ": a prologue of " + (mission.empty() ? "an unnamed mission" : mission) +
+                            " (annotation \"" + f.header.annotation +
+                            "\"), not a SEVIRI one: set aside, its navigation not read");
+        continue;
+      }
+      if (prologue)
+        throw InputError(path.string() + ": a second SEVIRI prologue (" + prologue->source +
+                         " was given too): give the one of the segments' image");
       prologue = ParseSeviriPrologue(f);
+      prologue_annotation = f.header.annotation;
     } else if (f.header.file_type == 0) {
       CheckSegmentHeaders(f.header);
       segments.push_back({std::move(f), 0});
@@ -309,10 +368,13 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   const HritHeader& first = segments.front().file.header;
   if (!prologue && first.agency == HritAgency::kEumetsat) {
     if (const auto path = ProloguePath(first.source)) {
-      prologue = ParseSeviriPrologue(ReadHritFile(*path));
+      const HritFile f = ReadHritFile(*path);
+      prologue = ParseSeviriPrologue(f);
+      prologue_annotation = f.header.annotation;
       out.notes.push_back("SEVIRI prologue found beside the segments: " + path->string());
     }
   }
+  if (prologue) CheckPrologueBelongs(first, prologue_annotation, *prologue);
   OrderSegments(&segments);
   const HritHeader& top = segments.front().file.header;
   out.format = ToString(*top.agency) + " HRIT";
@@ -328,7 +390,8 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
     out.files.push_back(s.file.header.source);
   }
   if (prologue) out.files.push_back(prologue->source);
-  if (top.agency == HritAgency::kJma) AddJmaNotes(segments, &out);
+  AddDataFunctionNote(top, &out);
+  if (top.agency == HritAgency::kJma) AddJmaCompensationNotes(segments, &out);
   std::string given;
   for (const Segment& s : segments) given += (given.empty() ? "" : ", ") + std::to_string(s.file.header.segment);
   out.notes.push_back("segments " + given + " of " + std::to_string(top.segment_first) + "-" +

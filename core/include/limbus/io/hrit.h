@@ -7,7 +7,7 @@
 // including the 3-byte record head, body) and the data field. Records used:
 //   1 image structure (bits per pixel, columns, lines, compression flag)
 //   2 image navigation (projection name "GEOS(lon)", CFAC, LFAC, COFF, LOFF; 1-based)
-//   3 image data function (JMA: the count -> physical value table, text)
+//   3 image data function (the count -> physical value table, text; any agency)
 //   4 annotation (the file name), 5 time stamp (CCSDS CDS, days since 1958)
 //   128 segment identification, whose layout depends on the agency:
 //       JMA: segment number, segment count (u8 each), first line (u16);
@@ -101,14 +101,18 @@ cv::Mat UnpackHritPixels(const HritFile& file);
 // of a wider image is), so that segments go straight into the image.
 void UnpackHritPixelsInto(const HritFile& file, cv::Mat* counts);
 
-// JMA's type 3 table (count -> value), its name and unit.
-struct JmaDataFunction {
+// Header record 3, the image data function (CGMS LRIT/HRIT Global
+// Specification; JMA fills it for every image, relayed missions may): a
+// count -> value table, its name and unit.
+struct ImageDataFunction {
   std::string name, unit;                     // e.g. "INFRARED", "KELVIN"
   std::vector<std::pair<int, double>> table;  // ascending counts
   int max_valid_count = 0;                    // largest count below the error count 65535
   bool ValueFallsWithCount() const;           // infrared: counts fall as temperature rises
 };
-JmaDataFunction ParseJmaDataFunction(const HritHeader& header);
+ImageDataFunction ParseImageDataFunction(const HritHeader& header);
+// The same, or nullopt where record 3 is absent or holds no count:=value table.
+std::optional<ImageDataFunction> ImageDataFunctionOf(const HritHeader& header);
 
 // What limbus uses from a SEVIRI prologue (file type 128; EUM/MSG/ICD/105
 // sections 1.2-1.6, no version byte in the HRIT prologue).
