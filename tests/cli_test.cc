@@ -408,9 +408,10 @@ std::string FileText(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-// Issue 13: `limbus batch` over the real files (seven images: three
-// geo-referenced, four failing with their reasons: the wavelet-compressed one,
-// the Meteosat-11 and Himawari night images).
+// Issue 13: `limbus batch` over the real files (nine images: four
+// geo-referenced, the Meteosat-11 HRV window with its east limb among them;
+// five failing with their reasons: the wavelet-compressed one, the
+// Meteosat-11 and Himawari night images, the Meteosat-9 HRV window inside the disk).
 // Resumable: a second run redoes nothing and writes the same summary. Sharded:
 // 1/3, 2/3, 3/3 cover every image once and their merge is the single run's.
 TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
@@ -421,13 +422,13 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
   const std::string all = (dir / "all").string();
   const RunResult first = RunLimbus("batch " + real.string() + " --out " + all + " --threads 2");
   EXPECT_EQ(first.exit_status, 3) << first.output;  // some images failed
-  EXPECT_NE(first.output.find("7 images: 3 done, 0 already done, 0 implausible, 4 failed"), std::string::npos)
+  EXPECT_NE(first.output.find("9 images: 4 done, 0 already done, 0 implausible, 5 failed"), std::string::npos)
       << first.output;
   const std::string summary = FileText(dir / "all" / "summary.csv");
   for (const char* text : {"IMG_DK01B11_202009201110,2020-09-20T11:19:", ",failed,", "xRITDecompress", "night"})
     EXPECT_NE(summary.find(text), std::string::npos) << text << " not in\n" << summary;
   const RunResult again = RunLimbus("batch " + real.string() + " --out " + all + " --threads 1");
-  EXPECT_NE(again.output.find("3 already done"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("4 already done"), std::string::npos) << again.output;
   EXPECT_EQ(FileText(dir / "all" / "summary.csv"), summary);
   std::string merge_dirs;
   std::set<std::string> seen;
@@ -441,7 +442,7 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
     }
     merge_dirs += " " + shard.string();
   }
-  EXPECT_EQ(seen.size(), 7u);  // 3 reports and 4 failure notes: every image once
+  EXPECT_EQ(seen.size(), 9u);  // 4 reports and 5 failure notes: every image once
   const RunResult merged = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "merged").string());
   ASSERT_EQ(merged.exit_status, 3) << merged.output;  // as the single run: some images failed
   EXPECT_EQ(FileText(dir / "merged" / "summary.csv"), summary);

@@ -417,5 +417,25 @@ TEST(Hrit, ProloguesAreOfTheSegmentsImageOrSetAsideOrRefused) {
       "the prologue is of the image of 202105260000");
 }
 
+// SEVIRI HRV: two segments of the lower window stack to 5568 x 928 at the
+// HRV grid's step (CFAC three times VIS/IR's) with the epilogue's window in a
+// note; satpy gives the same pixels and positions (tests/satpy/). Without the
+// epilogue, which holds the windows, it is an error that names the file.
+TEST(Hrit, HrvSegmentsOfTheLowerWindowReadWithTheirWindow) {
+  const std::string seg12 = "H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__",
+                    seg13 = "H-000-MSG2__-MSG2________-HRV______-000013___-201010111400-__";
+  const ImageInput in = ReadImageInput({RealFile(seg13), RealFile(seg12)});
+  EXPECT_EQ(in.image.cols, 5568);
+  EXPECT_EQ(in.image.rows, 928);
+  EXPECT_EQ(in.metadata->band, Band::kVisible);
+  bool window = false;
+  for (const auto& n : in.notes) window |= n.find("HRV lower window, columns 1413-6980") == 0;
+  EXPECT_TRUE(window);
+  const auto dir = std::filesystem::temp_directory_path() / "limbus_hrit_hrv_alone";
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(RealFile(seg12), dir / seg12, std::filesystem::copy_options::overwrite_existing);
+  ExpectInputError({dir / seg12}, "need their image's epilogue");
+}
+
 }  // namespace
 }  // namespace limbus

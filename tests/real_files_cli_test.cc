@@ -325,5 +325,13 @@ TEST(RealFilesCli, LimbHeightGivenWhereTheLimbHeightIsEstimatedIsItsPriorMean) {
   EXPECT_EQ(plain["estimate"]["prior"]["limb_height_m"]["mean"].get<double>(), 10000.0);  // LimbHeightPrior (IR)
 }
 
+// An HRV window inside the disk has no limb: said so (exit 3), not "too few edge points".
+TEST(RealFilesCli, AnHrvWindowInsideTheDiskSaysItHasNoLimb) {
+  RunResult r;
+  RunDiskReport(Real("H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__"), "hrv", &r);
+  EXPECT_EQ(r.exit_status, 3) << r.output;
+  EXPECT_NE(r.output.find("no limb in this image"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace limbus

@@ -65,6 +65,23 @@ CASES = [
                "H-000-MSG4__-MSG4________-_________-EPI______-20210526%s-__" % t],
      "value": lambda counts: counts, "limbus_line_shift": 0}
     for t in ("0000", "0600")
+] + [
+    # HRV: the lower window, whose columns record 2's COFF places (the 2010
+    # slot's window starts at column 1413 from the east, the 2021 one's at 1);
+    # the 2010 grid moved by 1.5 km as the other channels, 1.5 HRV pixels.
+    {"name": "Meteosat-9 HRV segments 12+13 (EUMETSAT HRIT, 2010)", "reader": "seviri_l1b_hrit", "dataset": "HRV",
+     "files": ["H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__",
+               "H-000-MSG2__-MSG2________-HRV______-000013___-201010111400-__",
+               "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__",
+               "H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__"],
+     "value": lambda counts: counts, "limbus_line_shift": 0,
+     "satpy_grid_shift_m": lambda pixel_m: 1.5 * pixel_m - 1500.0},
+    {"name": "Meteosat-11 HRV segment 12 at 0600 (EUMETSAT HRIT, 2021)", "reader": "seviri_l1b_hrit",
+     "dataset": "HRV",
+     "files": ["H-000-MSG4__-MSG4________-HRV______-000012___-202105260600-__",
+               "H-000-MSG4__-MSG4________-_________-PRO______-202105260600-__",
+               "H-000-MSG4__-MSG4________-_________-EPI______-202105260600-__"],
+     "value": lambda counts: counts, "limbus_line_shift": 0},
 ]
 
 
@@ -77,7 +94,8 @@ def satpy_dataset(case, data_dir, work):
         if not os.path.lexists(link):
             os.symlink(os.path.abspath(os.path.join(data_dir, f)), link)
         paths.append(link)
-    scn = Scene(filenames=paths, reader=case["reader"])
+    kwargs = {"fill_hrv": False} if case["dataset"] == "HRV" else {}  # the window, not padded to 11136 columns
+    scn = Scene(filenames=paths, reader=case["reader"], reader_kwargs=kwargs)
     scn.load([case["dataset"]], calibration="counts", pad_data=False)
     d = scn[case["dataset"]]
     area = d.attrs["area"]

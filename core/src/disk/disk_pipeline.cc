@@ -128,9 +128,10 @@ void AuxPlaneStage(const PipelineContext& ctx, DiskReport* report) {
 // 12 px for the edge locator's reach (its profiles look 6 px either side);
 // 0 when the band is off.
 // Returns (half-width, the range itself: R_c plus the radius range, for the threshold's epsilon).
-std::pair<double, double> LimbBandWidths_m(const PipelineContext& ctx, const ReferenceEllipse& ref) {
+std::pair<double, double> LimbBandWidths_m(const PipelineContext& ctx, const ReferenceEllipse& ref,
+                                           bool even_when_off = false) {
   const DiskPipelineOptions& o = ctx.options;
-  if (!o.limb_band) return {0.0, 0.0};
+  if (!o.limb_band && !even_when_off) return {0.0, 0.0};
   const double r_c = ref.S().dot(ctx.p0) * std::tan(o.apriori_pointing_rad);
   const double size = ref.semi_major_m * o.distance_uncertainty_m / ctx.p0.norm();
   return {r_c + size + o.limb_band_margin_m + 12.0 * PixelSizeAtLimb_m(ctx, ref), r_c + size};
@@ -201,6 +202,27 @@ SegmentationOptions SegmentationOptionsFor(const PipelineContext& ctx, const Ref
   return {o.segmentation_epsilon, o.min_lit_share, band_half_width_m, limb_range_m, o.limb_band_margin_m};
 }
 
+// A segment or window wholly inside the disk or in space has no limb to
+// measure: said so, rather than "too few edge points". The nominal limb, with
+// the band (16) admits about it, must come into the frame.
+void CheckLimbInFrame(const PipelineContext& ctx, const ReferenceEllipse& reference) {
+  const ImagingGeometry& g = ctx.geometry;
+  const double margin_px = LimbBandWidths_m(ctx, reference, true).first / PixelSizeAtLimb_m(ctx, reference);
+  for (const auto& x : LimbTangencyPoints(ctx.apparent, ctx.p0, 720)) {
+    const auto px = g.sensor().PixelFromViewDirection(g.ecef_from_sensor().transpose() * (x - ctx.p0));
+    if (px && px->x() > -margin_px && px->y() > -margin_px && px->x() < ctx.meta.width_px + margin_px &&
+        px->y() < ctx.meta.height_px + margin_px)
+      return;
+  }
+  const bool sees_disk = g.GeodeticFromPixel({ctx.meta.width_px / 2.0, ctx.meta.height_px / 2.0}).has_value();
+  std::ostringstream msg;
+  msg << ctx.meta.source << ": no limb in this image: the nominal limb, with the " << std::lround(margin_px)
+      << " px about it that (16) admits, passes nowhere through its " << ctx.meta.width_px << " x "
+      << ctx.meta.height_px << " pixels, which "
+      << (sees_disk ? "lie inside the disk (a segment or window with no limb)" : "look at space (disk out of frame)");
+  throw DiskPipelineError(msg.str());
+}
+
 }  // namespace
 
 DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, const DiskPipelineOptions& o) {
@@ -211,6 +233,7 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   const ImagingGeometry geometry = meta.Geometry();
   const PipelineContext ctx = MakeContext(image, meta, o, geometry);
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
+  CheckLimbInFrame(ctx, report.reference);
   const Segmentation seg =
       SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent, SegmentationOptionsFor(ctx, report.reference));
   report.segmentation = seg.summary;

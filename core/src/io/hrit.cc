@@ -388,6 +388,30 @@ std::optional<ImageDataFunction> ImageDataFunctionOf(const HritHeader& h) {
   return ParseImageDataFunction(h);
 }
 
+SeviriHrvCoverage ParseSeviriHrvCoverage(const HritFile& file) {
+  const HritHeader& h = file.header;
+  if (h.file_type != 129)
+    throw InputError(h.source + ": not a SEVIRI epilogue (file type " + std::to_string(h.file_type) +
+                     ", expected 129)");
+  // 15TrailerVersion (1 byte), then ImageProductionStats: SatelliteId (2),
+  // ActualScanningSummary (14), RadiometricBehaviour (12),
+  // ReceptionSummaryStats (192), L15ImageValidity (72), ActualL15CoverageVIS_IR
+  // (16), ActualL15CoverageHRV (8 x int32).
+  constexpr std::size_t kHrvCoverageAt = 1 + 2 + 14 + 12 + 192 + 72 + 16;
+  ByteCursor c(file.bytes, h.header_length + kHrvCoverageAt, file.bytes.size(), h.source,
+               "SEVIRI epilogue ActualL15CoverageHRV");
+  SeviriHrvCoverage v;
+  v.source = h.source;
+  for (int* field : {&v.lower_south_line, &v.lower_north_line, &v.lower_east_column, &v.lower_west_column,
+                     &v.upper_south_line, &v.upper_north_line, &v.upper_east_column, &v.upper_west_column}) {
+    *field = static_cast<int>(c.Int32());
+    if (*field < 0 || *field > 11136)
+      throw InputError(h.source + ": SEVIRI epilogue ActualL15CoverageHRV: " + std::to_string(*field) +
+                       " is no line or column of the 11136 x 11136 HRV grid");
+  }
+  return v;
+}
+
 SeviriPrologue ParseSeviriPrologue(const HritFile& file) {
   const HritHeader& h = file.header;
   if (h.file_type != 128)

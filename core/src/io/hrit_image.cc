@@ -22,6 +22,8 @@ constexpr double kCgmsEquatorialRadiusM = 6378169.0;
 constexpr double kCgmsPolarRadiusM = 6356583.8;
 constexpr double kCgmsSatelliteDistanceM = 42164000.0;
 
+constexpr int kHrvChannel = 12;  // SEVIRI's high-resolution visible channel (record 128)
+
 struct Segment {
   HritFile file;
   long long start_row = 0;  // first row relative to the row of scan angle y = 0
@@ -42,10 +44,6 @@ void CheckSegmentHeaders(const HritHeader& h) {
   if (h.agency == HritAgency::kJma && h.first_line < 1)
     throw InputError(h.source + ": header record 128: first line " + std::to_string(h.first_line) +
                      ", expected 1 or more");
-  if (h.agency == HritAgency::kEumetsat && h.channel_id == 12)
-    throw InputError(h.source +
-                     ": SEVIRI HRV (channel 12) has a moving window and its own grid; limbus reads the "
-                     "VIS/IR channels 1-11");
 }
 
 void CheckSameImage(const HritHeader& a, const HritHeader& b) {
@@ -91,15 +89,16 @@ void OrderSegments(std::vector<Segment>* segments) {
   }
 }
 
-// EUMETSAT's prologue beside a segment: the same name with channel "_________" and segment "PRO______".
-std::optional<std::filesystem::path> ProloguePath(const std::filesystem::path& segment) {
+// EUMETSAT's prologue (`kind` "PRO______") or epilogue ("EPI______") beside a
+// segment: the same name with channel "_________" and that in the segment's place.
+std::optional<std::filesystem::path> CompanionPath(const std::filesystem::path& segment, const char* kind) {
   std::string name = segment.filename().string();
   std::vector<std::string> fields;
   std::stringstream in(name);
   for (std::string f; std::getline(in, f, '-');) fields.push_back(f);
   if (fields.size() != 8) return std::nullopt;
   fields[4] = "_________";
-  fields[5] = "PRO______";
+  fields[5] = kind;
   std::string joined;
   for (std::size_t i = 0; i < fields.size(); ++i) joined += (i ? "-" : "") + fields[i];
   const auto path = segment.parent_path() / joined;
@@ -248,18 +247,21 @@ void ApplySeviriLevel15Header(const SeviriPrologue& prologue, ImageMetadata* m, 
                        Fixed(lon_deg, 1) + " deg and 42164 km (EUM/MSG/ICD/105)");
 }
 
-std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, CgmsParameters* p, ImageInput* out) {
+std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, bool hrv, CgmsParameters* p, ImageInput* out) {
   if (!prologue.HasHalfPixelOffset()) return "";
   // The pixels lie 1.5 km north and west of the GEOS grid the navigation
   // describes, so the ground each pixel sees is half a pixel south and east:
   // COFF and LOFF move by half a pixel against the directions of CFAC and LFAC.
-  p->coff -= std::copysign(0.5, p->cfac);
-  p->loff -= std::copysign(0.5, p->lfac);
+  // 1.5 km is half a VIS/IR pixel: one and a half of HRV's (channel 12, a third of the step).
+  const double shift_px = hrv ? 1.5 : 0.5;
+  p->coff -= std::copysign(shift_px, p->cfac);
+  p->loff -= std::copysign(shift_px, p->lfac);
   out->notes.push_back(
       "SEVIRI prologue EarthModel.TypeOfEarthModel 1 (processed before December 2017): the image lies 1.5 km "
       "north and west of the nominal GEOS grid (EUM/MSG/ICD/105 section 3.1.4.2); COFF and LOFF moved by half a "
-      "pixel to match");
-  return "; half a pixel added for the prologue's TypeOfEarthModel 1";
+      "VIS/IR pixel to match");
+  return hrv ? "; 1.5 HRV pixels added for the prologue's TypeOfEarthModel 1"
+             : "; half a pixel added for the prologue's TypeOfEarthModel 1";
 }
 
 namespace {
@@ -275,10 +277,11 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
     m.band = f->name == "VISIBLE" ? Band::kVisible : Band::kInfrared;
     out->navigation.push_back({"image.band", ToString(m.band), "data function (record 3) _NAME"});
   } else {
-    m.band = h.channel_id >= 1 && h.channel_id <= 3 ? Band::kVisible : Band::kInfrared;
+    const bool reflected = (h.channel_id >= 1 && h.channel_id <= 3) || h.channel_id == kHrvChannel;
+    m.band = reflected ? Band::kVisible : Band::kInfrared;
     out->navigation.push_back({"image.band", ToString(m.band),
                                "segment record 128 channel " + std::to_string(h.channel_id) +
-                                   " (1-3 VIS0.6, VIS0.8, NIR1.6: reflected sunlight)"});
+                                   " (1-3 VIS0.6, VIS0.8, NIR1.6 and 12 HRV: reflected sunlight)"});
   }
   SetTime(segments, &m, out);
   CgmsParameters p;
@@ -287,7 +290,7 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
   p.cfac = h.cfac;
   p.lfac = h.lfac;
   p.sweep = Sweep::kY;
-  const std::string offset_from = prologue ? ApplyHalfPixelOffset(*prologue, &p, out) : "";
+  const std::string offset_from = prologue ? ApplyHalfPixelOffset(*prologue, h.channel_id == kHrvChannel, &p, out) : "";
   m.sensor = std::make_shared<CgmsGeosSensor>(p);
   out->navigation.push_back(
       {"sensor",
@@ -298,6 +301,42 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
            offset_from + "; sweep y (CGMS 03)"});
   SetSatellite(h, prologue, &m, out);
   return m;
+}
+
+// HRV lines lie in two windows of their own east columns (EUM/MSG/ICD/105):
+// record 2's COFF of a segment places it in its window, so a set of segments
+// that lies in one window is navigated as any other channel. A segment across
+// the windows' boundary would need two COFFs: refused, saying where.
+void CheckHrvWindows(const std::vector<Segment>& segments, const SeviriHrvCoverage& w, ImageInput* out) {
+  const auto window_of = [&](int south, int north) -> const char* {
+    if (south >= w.lower_south_line && north <= w.lower_north_line) return "lower";
+    if (south >= w.upper_south_line && north <= w.upper_north_line) return "upper";
+    return nullptr;
+  };
+  std::string window;
+  for (const Segment& s : segments) {
+    const HritHeader& h = s.file.header;
+    const int south = (h.segment - 1) * h.lines + 1, north = h.segment * h.lines;
+    const char* in = window_of(south, north);
+    if (!in)
+      throw InputError(h.source + ": HRV segment " + std::to_string(h.segment) + " (lines " + std::to_string(south) +
+                       "-" + std::to_string(north) + " from the south) lies across the lower window (lines " +
+                       std::to_string(w.lower_south_line) + "-" + std::to_string(w.lower_north_line) +
+                       ") and the upper (" + std::to_string(w.upper_south_line) + "-" +
+                       std::to_string(w.upper_north_line) + ", " + w.source +
+                       "): its two parts have different columns, which limbus does not read yet");
+    if (!window.empty() && window != in)
+      throw InputError(h.source +
+                       ": HRV segments from both windows in one call: give the lower window's or the "
+                       "upper's");
+    window = in;
+  }
+  const bool lower = window == "lower";
+  out->notes.push_back("HRV " + window + " window, columns " +
+                       std::to_string(lower ? w.lower_east_column : w.upper_east_column) + "-" +
+                       std::to_string(lower ? w.lower_west_column : w.upper_west_column) +
+                       " of the 11136-column grid from the east (epilogue ActualL15CoverageHRV, " + w.source +
+                       "); record 2's COFF places the segments in it");
 }
 
 // EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
@@ -338,6 +377,7 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   std::vector<Segment> segments;
   std::optional<SeviriPrologue> prologue;
   std::string prologue_annotation;
+  std::optional<std::filesystem::path> epilogue_path;
   for (const auto& path : paths) {
     HritFile f = ReadHritFile(path);
     if (f.header.file_type == 128) {
@@ -358,7 +398,9 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
     } else if (f.header.file_type == 0) {
       CheckSegmentHeaders(f.header);
       segments.push_back({std::move(f), 0});
-    } else if (f.header.file_type != 129) {
+    } else if (f.header.file_type == 129) {
+      if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0) epilogue_path = path;
+    } else {
       throw InputError(path.string() + ": HRIT file type " + std::to_string(f.header.file_type) +
                        " is neither an image (0) nor a SEVIRI prologue (128) or epilogue (129)");
     }
@@ -367,7 +409,7 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
   for (const Segment& s : segments) CheckSameImage(segments.front().file.header, s.file.header);
   const HritHeader& first = segments.front().file.header;
   if (!prologue && first.agency == HritAgency::kEumetsat) {
-    if (const auto path = ProloguePath(first.source)) {
+    if (const auto path = CompanionPath(first.source, "PRO______")) {
       const HritFile f = ReadHritFile(*path);
       prologue = ParseSeviriPrologue(f);
       prologue_annotation = f.header.annotation;
@@ -375,6 +417,14 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
     }
   }
   if (prologue) CheckPrologueBelongs(first, prologue_annotation, *prologue);
+  if (first.agency == HritAgency::kEumetsat && first.channel_id == kHrvChannel) {
+    if (!epilogue_path) epilogue_path = CompanionPath(first.source, "EPI______");
+    if (!epilogue_path)
+      throw InputError(first.source +
+                       ": SEVIRI HRV segments need their image's epilogue (EPI file: its "
+                       "ActualL15CoverageHRV gives the HRV windows): give it, or put it beside the segments");
+    CheckHrvWindows(segments, ParseSeviriHrvCoverage(ReadHritFile(*epilogue_path)), &out);
+  }
   OrderSegments(&segments);
   const HritHeader& top = segments.front().file.header;
   out.format = ToString(*top.agency) + " HRIT";

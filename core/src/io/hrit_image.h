@@ -17,8 +17,9 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths);
 // model, the sub-satellite longitude at 42164 km, and the actual orbit as a
 // note (m->utc must be set), each with its navigation source.
 void ApplySeviriLevel15Header(const SeviriPrologue& prologue, ImageMetadata* m, ImageInput* out);
-// TypeOfEarthModel 1: COFF and LOFF moved by half a pixel (and a note); returns
+// TypeOfEarthModel 1: COFF and LOFF moved by 1.5 km, half a VIS/IR pixel (1.5 HRV
+// pixels with `hrv`), and a note; returns
 // the words for the sensor's navigation source, empty when nothing was moved.
-std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, CgmsParameters* p, ImageInput* out);
+std::string ApplyHalfPixelOffset(const SeviriPrologue& prologue, bool hrv, CgmsParameters* p, ImageInput* out);
 
 }  // namespace limbus::internal

@@ -360,7 +360,7 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   g.coff = p.grid_columns / 2 - l.east;  // 0-based: full-disk COFF 1856 (1-based) at image column 1856 - east
   g.loff = p.grid_lines / 2 - l.south;
   g.sweep = Sweep::kY;
-  const std::string offset_from = ApplyHalfPixelOffset(p, &g, &out);
+  const std::string offset_from = ApplyHalfPixelOffset(p, false, &g, &out);
   m.sensor = std::make_shared<CgmsGeosSensor>(g);
   out.navigation.push_back({"sensor",
                             "cfac " + Fixed(g.cfac, 1) + ", lfac " + Fixed(g.lfac, 1) + ", coff " + Fixed(g.coff, 1) +

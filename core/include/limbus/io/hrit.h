@@ -143,6 +143,16 @@ struct SeviriPrologue {
   std::optional<Eigen::Vector3d> PositionEcefM(double unix_s) const;
 };
 SeviriPrologue ParseSeviriPrologue(const HritFile& file);
+
+// SEVIRI HRV's two windows, from the epilogue (file type 129; EUM/MSG/ICD/105,
+// 15TRAILER ImageProductionStats.ActualL15CoverageHRV): lines counted from 1
+// at the south, columns from 1 at the east of the 11136 x 11136 HRV grid.
+struct SeviriHrvCoverage {
+  std::string source;
+  int lower_south_line = 0, lower_north_line = 0, lower_east_column = 0, lower_west_column = 0;
+  int upper_south_line = 0, upper_north_line = 0, upper_east_column = 0, upper_west_column = 0;
+};
+SeviriHrvCoverage ParseSeviriHrvCoverage(const HritFile& epilogue);
 // The same records from bytes [begin, end): begin just after the 15HeaderVersion
 // byte (the HRIT prologue has none), end where GeometricProcessing ends (the
 // HRIT prologue's end; before IMPFConfiguration in a native file).
