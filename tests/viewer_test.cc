@@ -1,5 +1,7 @@
 // The QA viewer: the scene's geometry checked as numbers (no display needed),
 // with no display needed; the screenshot itself is tested through the CLI.
+#include "viewer/viewer.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +28,7 @@
 #include "limbus/io/disk_report.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
+#include "test_util.h"
 #include "viewer/disk_scene.h"
 #include "viewer/layout.h"
 #include "viewer/overlays.h"
@@ -372,6 +375,21 @@ TEST(TargetScene, RaysMarkersAndEllipsoidSitWhereTheReportPutsThem) {
             (std::vector<std::string>{"collinearity", "optimal", "truth", "optimal 1-sigma ellipsoid"}));
   TargetSceneInput empty;
   EXPECT_THROW(BuildTargetScene(empty), InputError);
+}
+
+// The view of a result in memory names the format and files read (issue 40:
+// it said "PNG/TIFF" for every input).
+TEST(DiskScene, AResultInMemoryNamesTheFormatItWasReadFrom) {
+  const ImageInput in = ReadImageInput({test::RealFile(test::kB11)});
+  DiskPipelineOptions o;
+  o.estimate = SizeParameter::kLimbHeight;
+  const DiskReport r = RunDiskPipeline(in.image, *in.metadata, o);
+  const DiskSceneInput scene = SceneInputFromReport(r, o, in.image, in.files.front(), &in);
+  bool named = false;
+  for (const auto& line : scene.text_lines) named |= line == "source: JMA HRIT, " + test::kB11;
+  EXPECT_TRUE(named) << scene.text_lines.front();
+  const DiskSceneInput plain = SceneInputFromReport(r, o, in.image, in.files.front());
+  for (const auto& line : plain.text_lines) EXPECT_EQ(line.find("source: JMA"), std::string::npos);
 }
 
 }  // namespace

@@ -68,7 +68,7 @@ int RunDisk(DiskOptions o) {
             << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + run.estimate_why + ")") << "\n";
   if (!report.segmentation.region_note.empty())
     std::cout << "  note: segmented the full frame; " << report.segmentation.region_note << "\n";
-  const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points);
+  const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points, &input);
   for (const std::string& line : EstimateTextLines(summary)) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
     (alarm ? std::cerr : std::cout) << (alarm ? "limbus disk: " : "  ") << line << "\n";
@@ -83,7 +83,7 @@ int RunDisk(DiskOptions o) {
     v.write_to = outputs.Staging(o.screenshot);
     if (!o.layout.empty()) v.layout_to = outputs.Staging(o.layout);
     ParseSize(o.size, &v);
-    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path), v);
+    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path, &input), v);
     if (status != 0) return status;
   }
   outputs.Commit();

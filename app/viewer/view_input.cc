@@ -62,8 +62,8 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
 }  // namespace
 
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title) {
-  return SceneInput(SummariseDiskReport(report, options, title), report.points, image, title);
+                                    const std::string& title, const ImageInput* source) {
+  return SceneInput(SummariseDiskReport(report, options, title, "", source), report.points, image, title);
 }
 
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/output_files.h"
 #include "viewer/scene_input.h"
@@ -34,9 +35,10 @@ void AddLayoutOption(CLI::App* command, std::string* path);
 // "WxH" -> width, height; InputError otherwise.
 void ParseSize(const std::string& text, ViewOptions* options);
 
-// The scene of a result in memory (`limbus disk --screenshot`), with the same text a report's view shows.
+// The scene of a result in memory (`limbus disk --screenshot`), with the same
+// text a report's view shows; `source` is what was read (its format and files).
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title);
+                                    const std::string& title, const ImageInput* source = nullptr);
 // A JSON file; InputError naming the file (and `what` it should be) otherwise.
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
 // A report written by `limbus disk` (read from `report_path`), and the image

@@ -241,11 +241,16 @@ std::vector<EdgePointRecord> ParsePointsCsv(std::istream& csv, const std::string
 }
 
 DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOptions& o, const std::string& image_path,
-                                      const std::string& points_path) {
+                                      const std::string& points_path, const ImageInput* source) {
   DiskReportSummary s;
   s.image_path = image_path;
   s.image_files = {image_path};
   s.source_format = "PNG/TIFF";
+  if (source) {
+    s.source_format = source->format;
+    s.source_channel = source->channel;
+    if (!source->files.empty()) s.image_files = source->files;
+  }
   s.points_path = points_path;
   s.fit_method = ToString(r.fit.method);
   s.edge_mode = ToString(o.edge_mode);

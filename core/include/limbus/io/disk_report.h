@@ -63,8 +63,10 @@ struct DiskReportSummary {
   Ellipse fitted_image_px, reference_image_px;
 };
 
+// `source`: what was read (its format, files and channel); without it, a PNG/TIFF.
 DiskReportSummary SummariseDiskReport(const DiskReport& report, const DiskPipelineOptions& options,
-                                      const std::string& image_path, const std::string& points_path = "");
+                                      const std::string& image_path, const std::string& points_path = "",
+                                      const ImageInput* source = nullptr);
 // The report JSON's text; InputError naming `source` and the field otherwise.
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source);
 
