@@ -407,9 +407,7 @@ int RunBatch(const BatchOptions& o) {
   // Freed blocks stay in the process for the next image: by glibc's defaults a
   // frame-size block (a 27.6 MB image, a native file's 17.9 MB of line records)
   // went back to the kernel now and then and was mapped and page-faulted anew
-  // (12 us a fault on this machine). 55 full-disk native images on 2 threads,
-  // medians of 5 in one sitting: 1.95 s before, 1.58 s with these settings,
-  // 1.52 s with the workers' ReadBuffers as well.
+  // (docs/performance.md, "Batch").
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   std::atomic<std::size_t> next{0};

@@ -2,10 +2,10 @@
 // in <bindir>/../<libdir>/limbus, the same place in the build tree) that the
 // program loads on its first view.
 //
-// Debian's VTK brings 71 of the program's 151 shared libraries; loaded with
-// every `limbus` run they were 50 ms of its 80 ms start-up on this machine
-// (the dynamic loader's symbol lookups and the kernel's page faults), paid by
-// every `limbus disk` or `limbus batch` that draws nothing. The program
+// Debian's VTK brings about half of the program's shared libraries; loaded
+// with every `limbus` run they were most of its start-up (the dynamic
+// loader's symbol lookups and the kernel's page faults), paid by every
+// `limbus disk` or `limbus batch` that draws nothing. The program
 // itself has the views' inputs and options (viewer/viewer.h, no VTK); only a
 // run that draws (a QA screenshot, a window) loads this.
 #pragma once

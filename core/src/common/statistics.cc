@@ -151,9 +151,8 @@ namespace {
 
 #if defined(__SSE2__)
 // SSE2's two lanes of doubles, for RankNearGuess's passes: its compares and
-// selects written as masks (clang-14 turned the scalar ones, conditional moves
-// and bit masks alike, into branches on the data: with them the outlier stage
-// of limbus_bench_pipeline took 5.43-5.47 ms, 4.68-4.69 with the partitions).
+// selects written as masks, because clang-14 turns the scalar ones into
+// branches on the data (docs/performance.md, "Kernels").
 double Min2(__m128d x) { return _mm_cvtsd_f64(_mm_min_sd(x, _mm_unpackhi_pd(x, x))); }
 double Max2(__m128d x) { return _mm_cvtsd_f64(_mm_max_sd(x, _mm_unpackhi_pd(x, x))); }
 std::size_t Count2(__m128i c) {  // the lanes' counts: each lane subtracted its masks (-1 where true)
@@ -290,9 +289,8 @@ double RankByPartition(double* v, std::size_t n, std::size_t k, double first_piv
 // counts the values below the lower bound and copies those between the two
 // (SSE2, two at a time, without a branch on them), and the rank is taken
 // among those, a seventh of them. nullopt with a NaN among them, or when k's
-// value is not between the bounds (RankValue then partitions v).
-// BM_RankValueMedian/9000 of limbus_bench_pipeline: 14.9 us by the partitions
-// alone, 9.9 with the sample.
+// value is not between the bounds (RankValue then partitions v). Faster than
+// the partitions alone (BM_RankValueMedian).
 std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k) {
 #if defined(__SSE2__)
   constexpr std::size_t kSample = 512;
@@ -320,8 +318,7 @@ std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k
     below_lanes = _mm_sub_epi64(below_lanes, _mm_castpd_si128(_mm_cmplt_pd(x, low)));
     nan_lanes = _mm_or_pd(nan_lanes, _mm_cmpunord_pd(x, x));
     const int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(x, low), _mm_cmple_pd(x, high)));
-    // Both stored, kept by the count: a branch on them was mispredicted on
-    // fresh values (BM_RankValueMedian/9000: 26.1 us with it).
+    // Both stored, kept by the count: a branch on them is mispredicted on fresh values.
     _mm_store_sd(out + count, x);
     count += static_cast<std::size_t>(in & 1);
     _mm_storeh_pd(out + count, x);

@@ -59,9 +59,8 @@ class LimbCost final : public ceres::CostFunction {
 
   // The Jacobian by the chain rule: the predicted ellipse's derivatives by
   // central differences of the prediction (ten ellipses, no points), times each
-  // point's exact Sampson gradient. (Central differences of the whole model
-  // took ten passes over the points per evaluation: 9 of the 12 ms the
-  // estimate took on the SEVIRI-like sample.)
+  // point's exact Sampson gradient: central differences of the whole model
+  // would take ten passes over the points per evaluation.
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Vector5 theta = Eigen::Map<const Vector5>(parameters[0]);
     if (jacobians == nullptr || jacobians[0] == nullptr) return Residuals(theta, residuals);

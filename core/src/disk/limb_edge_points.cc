@@ -68,9 +68,8 @@ int FirstWith(const std::uint8_t* labels, int j, int width, bool near) {
 // inside the near-boundary band whose values straddle the level, in line
 // order and along each line, the right pair first. Each run of labels near the
 // boundary is found eight labels at a time (FirstWith), and within it the
-// right neighbour is near but for the last pixel's: edge points 3.14-3.17 ->
-// 2.93-2.95 ms on the SEVIRI-like sample, where a test of the label and a
-// branch on it a pixel found the same pairs.
+// right neighbour is near but for the last pixel's: faster than a test of the
+// label and a branch on it a pixel, which finds the same pairs.
 template <typename T, typename OnCrossing>
 void ForEachLevelCrossingOf(const cv::Mat& image, const Segmentation& seg, const ScanStructure& scans,
                             const EdgePointOptions& o, OnCrossing&& on_crossing) {
@@ -83,7 +82,7 @@ void ForEachLevelCrossingOf(const cv::Mat& image, const Segmentation& seg, const
     // The lower neighbours' line, once a line: whether it is in the same scan
     // (a division), and its spans, searched as PixelRegion::Index searches them
     // but without the frame checks the line already passed (seg.NearBoundary
-    // here instead: edge points 3.43-3.49 -> 3.48-3.52 ms).
+    // here instead was slower).
     const bool below_in_scan = n + 1 < h && scans.ScanOfLine(n) == scans.ScanOfLine(n + 1);
     const int below_spans = below_in_scan ? region.SpanCount(n + 1) : 0;
     auto near_below = [&](int m) {
@@ -396,7 +395,7 @@ std::vector<LimbProfile> FitLimbProfiles(const LimbEdgePoints& edges, const std:
   std::vector<std::vector<double>> outside(static_cast<size_t>(sectors));
   // No prefetch: the points come in scan order and their samples lie on lines
   // the points before them touched (asking for the next points' ten samples
-  // ahead cost more than it saved: edge points 3.41-3.43 -> 3.19-3.22 ms).
+  // ahead cost more than it saved).
   for (size_t i = 0; i < edges.points.size(); ++i) {
     const EdgePointRecord& p = edges.points[i];
     if (p.flag != PointFlag::kKept) continue;

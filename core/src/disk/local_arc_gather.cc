@@ -11,10 +11,8 @@ namespace {
 
 #if defined(__SSE2__)
 // Lanes 0-1 and 2-3 in two registers a sum, in three loops (the frame; the
-// powers of t; n's). All eight sums in one loop take sixteen registers, all
-// SSE2 has, and spilled: BM_DiskPipeline_BaselineSimd's outlier stage took
-// 3.83-3.88 ms so, 4.00 with the frame and t's sums in one loop, 3.72-3.76
-// with three (two lanes in one loop, before the AVX2 kernel: 3.53-3.64).
+// powers of t; n's): all eight sums in one loop take sixteen registers, all
+// SSE2 has, and spill.
 std::size_t GatherFourSse2(const double* x, const double* y, std::size_t m, const NeighbourFrame& f, double* t,
                            double* n, std::uint8_t* inside, double* sums, bool* all_inside) {
   const std::size_t m4 = m - m % 4;

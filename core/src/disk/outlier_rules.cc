@@ -106,8 +106,7 @@ struct ArcSums {
   // The sums without the point (t, n): the points a band leaves out are few
   // (outliers), and t and n are at most 1 in size, so taking them out of the
   // sums of all the points loses nothing a second pass over the admitted ones
-  // would keep (that pass ran in nearly every neighbourhood: the outlier stage
-  // took 8.3 ms with it and 7.5 without on the SEVIRI-like sample).
+  // would keep, and that pass would run in nearly every neighbourhood.
   void Remove(double t, double n) {
     const double t2 = t * t;
     --count;
@@ -147,12 +146,9 @@ struct ArcSums {
 // LocalArc (t along the tangent, n along the outward radius, over r_o), with
 // their ArcSums: gathered once for both fits and the residuals between them,
 // in one pass four neighbours a step (local_arc_gather.h: AVX2 where the
-// processor has it, else SSE2, the same bits either way). The gather and the
-// sums one neighbour at a time were 45 % of the rule's samples (perf); the
-// outlier stage took 4.36-4.38 ms with them and 3.87-3.92 two neighbours a
-// step (SSE2). Four a step: 3.59-3.61 -> 3.26-3.27 ms with AVX2; SSE2, whose
-// sixteen registers the four lanes' sums fill, is 0.1-0.15 ms slower with four
-// lanes than it was with two. A neighbour beyond r_o (few: the window is the
+// processor has it, else SSE2, the same bits either way): one neighbour at a
+// time, the gather and the sums were most of the rule's time
+// (docs/performance.md, "Kernels"). A neighbour beyond r_o (few: the window is the
 // r_o disk's angular extent) adds zeros, and the points are compacted
 // afterwards only when there is one.
 void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
@@ -254,11 +250,9 @@ LIMBUS_AVX2_KERNEL std::size_t RemoveOutsideAvx2(const LocalPoints& local, const
 // The sums of the points of `local` the band admits: those of all of them
 // less the others', taken out in the order of the points (SSE2 on x86-64
 // tests two points a step, with the same operations Admits makes, and leaves
-// the branch to the pairs holding one outside: few, outliers). One point at a
-// time, the test and its branch held a fifth of the rule's perf samples, but
-// the outlier stage went only from 3.59-3.61 to 3.53-3.55 ms with this; four
-// a step with AVX2 where the processor has it (RemoveOutsideAvx2, the same
-// operations): 3.22-3.28 -> 3.13-3.18 ms.
+// the branch to the pairs holding one outside: few, outliers); four a step
+// with AVX2 where the processor has it (RemoveOutsideAvx2, the same
+// operations).
 ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points, SimdLevel level) {
   ArcSums admitted = all_points;
   const double* t = local.t.data();
@@ -471,8 +465,7 @@ void FlagStandardised(const std::vector<RobustFeatures>& f, const std::vector<si
 // sin w = sin_w (all of them for sin_w > 1: the disk of radius r_o about the
 // point holds (0, 0)), moved along the points in angle order. The keys of u
 // turned by -w and +w bound it: no asin for w, no atan2 for the order, and the
-// position angle's cosine and sine are the point's direction (the outlier
-// stage: 3.95-3.96 -> 3.82 ms on the SEVIRI-like sample).
+// position angle's cosine and sine are the point's direction.
 struct AngleWindow {
   const std::vector<double>& ang3;
   size_t lo = 0, hi = 0;
@@ -594,9 +587,7 @@ namespace {
 // and rhs_j += (sign b_j) value, over the row b of `cols` values. kCols > 0:
 // that many, known when compiled, and the row copied, so that the loops
 // unroll and the row stays in registers (the same sums, point by point, in
-// the same order; with the counts known only at run time and the row loaded
-// again after every store, the outlier stage of limbus_bench_pipeline took
-// 3.74-3.77 ms, with this 3.60-3.64).
+// the same order).
 template <int kCols>
 void AddNormalRow(const double* row, double value, double sign, Eigen::Index cols, double* normal, double* rhs) {
   if constexpr (kCols > 0) {

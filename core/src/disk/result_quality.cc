@@ -29,9 +29,7 @@ EdgeClassification ClassifyEdge(const cv::Mat& image, const std::vector<EdgePoin
   double fill = std::numeric_limits<double>::infinity();
   // Every stride-th kept point, 2000 to 4000 of them (all of fewer than 4000): a
   // share of 2000 points has a standard error of at most 1.1 % against the 60 %
-  // test, and each point costs
-  // seven scattered reads of the image (3 of the 12 ms of the stage with all
-  // 8000 points of a SEVIRI disk).
+  // test, and each point costs seven scattered reads of the image.
   const auto kept = static_cast<std::size_t>(
       std::count_if(points.begin(), points.end(), [](const EdgePointRecord& p) { return p.flag == PointFlag::kKept; }));
   const std::size_t stride = std::max<std::size_t>(1, kept / 2000);

@@ -5,10 +5,9 @@
 // The sums are taken in a fixed order: the even rows and the odd rows apart,
 // each in row order, then the two added. That order is the same on every
 // machine (Eigen's general product blocks its sums by the cache sizes it
-// detects at run time) and lets SSE2 take two rows at a time. For 8000 x 5:
-// 17.4 us a call (BM_NormalEquations/8000 in limbus_bench_pipeline) against
-// 51.3 us for Eigen's products, which pack both operands
-// (BM_NormalEquationsEigenPeer, same run).
+// detects at run time) and lets SSE2 take two rows at a time; it is faster
+// than Eigen's products, which pack both operands (BM_NormalEquations against
+// BM_NormalEquationsEigenPeer, docs/performance.md).
 #pragma once
 
 #include <cstddef>

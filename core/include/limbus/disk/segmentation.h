@@ -183,8 +183,7 @@ inline int NearestPixelIndex(double x) { return x > -0.5 && x < 2.0e9 ? static_c
 // (nothing for a line outside it). A span is a few cache lines and the next
 // line's lies a frame row further (7.4 KB on a 3712-column 16-bit image): too
 // short a stream for the hardware prefetcher, and the passes over the band
-// waited on memory (the segmentation of the SEVIRI-like sample: 9.2-9.6 ->
-// 6.9-7.1 ms in a busy sitting, about 1.5 ms less in a quiet one).
+// waited on memory.
 inline void PrefetchSpans(const cv::Mat& image, const PixelRegion& region, int n) {
   if (n < 0 || n >= region.height() || n >= image.rows) return;
   const unsigned char* row = image.ptr(n);
