@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sys/stat.h>
 
 #include "cli_util.h"
 
@@ -231,6 +232,60 @@ TEST_F(BadInput, AnImplausibleResultIsExitThreeWithItsReasons) {
   EXPECT_EQ(RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("good.json")).exit_status, 0);
 }
 
+// Issue 39, H1: a FIFO (or a device) as the image, the sidecar, a batch input
+// or a report's points file blocked forever (opening a FIFO waits for a
+// writer); each is now refused at once, naming the file. `timeout 20` turns a
+// hang into a failure of this test rather than of the suite.
+TEST_F(BadInput, AFifoIsRefusedNotWaitedFor) {
+  const std::string fifo = Path("pipe");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string refused = fifo + ": the ";
+  const std::string regular = "is not a regular file";
+  for (const std::string& args : {"disk " + fifo + " --report " + Path("r1.json"),
+                                  "disk " + image_ + " --meta " + fifo + " --report " + Path("r2.json"),
+                                  "batch " + fifo + " --out " + Path("b"), "meta " + fifo}) {
+    const RunResult r = RunLimbus(args, false, "", "timeout 20");
+    EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.output;
+    EXPECT_TRUE(Contains(r.output, refused) && Contains(r.output, regular)) << args << "\n" << r.output;
+  }
+  // A report whose points file is the FIFO: the view says so and draws the rest.
+  ASSERT_EQ(
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --points " + Path("p.csv"))
+          .exit_status,
+      0);
+  std::string report = ReadAll(Path("r.json"));
+  const std::string points_key = "\"points_file\": \"" + Path("p.csv") + "\"";
+  ASSERT_TRUE(Contains(report, points_key)) << report.substr(0, 400);
+  report.replace(report.find(points_key), points_key.size(), "\"points_file\": \"" + fifo + "\"");
+  std::ofstream(Path("r_fifo.json")) << report;
+  const RunResult v =
+      RunLimbus("view " + Path("r_fifo.json") + " --screenshot " + Path("v.png"), true, "", "timeout 20");
+  EXPECT_NE(v.exit_status, 124) << v.output;  // 124: timeout's, a hang
+  EXPECT_TRUE(Contains(v.output, regular)) << v.output;
+}
+
+// Issue 39, D1: the SEVIRI prologue limbus finds beside the segments is an
+// input too: an output naming it is refused and the prologue is left as it was.
+TEST_F(BadInput, ThePrologueFoundBesideTheSegmentsIsNeverOverwritten) {
+  const fs::path real = fs::path(LIMBUS_SOURCE_DIR) / "tests/data/realdata";
+  for (const char* name : {"H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__",
+                           "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__",
+                           "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__"})
+    fs::copy_file(real / name, dir_ / name);
+  const std::string pro = Path("H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__");
+  const std::string segments = Path("H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__") + " " +
+                               Path("H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__");
+  const std::string before = ReadAll(pro);
+  for (const std::string& args : {"disk " + segments + " --report " + pro,
+                                  "disk " + segments + " --report " + Path("r.json") + " --points " + pro,
+                                  "meta " + segments + " --out " + pro}) {
+    const RunResult r = RunLimbus(args);
+    EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.output;
+    EXPECT_TRUE(Contains(r.output, "is the same file as the input file read")) << r.output;
+    EXPECT_EQ(ReadAll(pro), before) << args;
+  }
+}
+
 TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
   WritePngHeader(Path("huge.png"), 100000, 100000);
   const RunResult huge = RunLimbus("disk " + Path("huge.png") + " --meta " + meta_ + " --report " + Path("r.json"));
@@ -247,10 +302,20 @@ TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
       RunLimbus("disk " + Path("one.png") + " --meta " + Path("one.meta.json") + " --report " + Path("r.json"));
   EXPECT_EQ(one.exit_status, 3) << one.output;
   EXPECT_TRUE(Contains(one.output, "needs at least 8 x 8")) << one.output;
-  // A device that never ends, given as metadata: read to the limit, then refused.
+  // A device that never ends, given as metadata: refused before any read (issue 39, H1).
   const RunResult zero = RunLimbus("disk " + image_ + " --meta /dev/zero --report " + Path("r.json"));
   EXPECT_EQ(zero.exit_status, 2) << zero.output;
-  EXPECT_TRUE(Contains(zero.output, "/dev/zero: the metadata file is larger than 256 MiB")) << zero.output;
+  EXPECT_TRUE(Contains(zero.output, "/dev/zero: the metadata file is not a regular file")) << zero.output;
+  // A regular file past the limit (sparse: no disk used): read to the limit, then refused.
+  {
+    std::ofstream(Path("huge.meta.json")) << "";
+    fs::resize_file(Path("huge.meta.json"), (256ull << 20) + 1);
+  }
+  const RunResult long_meta =
+      RunLimbus("disk " + image_ + " --meta " + Path("huge.meta.json") + " --report " + Path("r.json"));
+  EXPECT_EQ(long_meta.exit_status, 2) << long_meta.output;
+  EXPECT_TRUE(Contains(long_meta.output, "huge.meta.json: the metadata file is larger than 256 MiB"))
+      << long_meta.output;
   // A scenario the schema allows but no memory holds: 2^20 x 2^20 pixels.
   nlohmann::json scenario = nlohmann::json::parse(std::ifstream(Path("s_scenario.json")));
   scenario["metadata"]["image"]["width_px"] = 1 << 20;

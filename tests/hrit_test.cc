@@ -297,6 +297,16 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   const auto name6 = std::string(kMsg5).replace(kMsg5.find("000005"), 6, "000006");
   ExpectInputError({RealFile(kMsg4), Write(name6, seg6)}, "segment 5 missing");
   ExpectInputError({Write("text.txt", {'h', 'e', 'l', 'l', 'o'})}, "not a format limbus reads");
+  // Issue 39, W2: a projection longitude no satellite has (the sidecar's range, -180 to 360 deg).
+  auto far = Bytes(kMsg4);
+  const std::string geos = "GEOS(+000.0)", far_geos = "GEOS(+500.7)";
+  std::copy(far_geos.begin(), far_geos.end(), std::search(far.begin(), far.end(), geos.begin(), geos.end()));
+  ExpectInputError({Write("far_projection", far)}, "longitude +500.7 is outside -180 to 360 deg");
+  // W11: a segment of another channel (record 128) among the image's.
+  auto other_channel = Bytes(kMsg5);
+  ASSERT_EQ(other_channel[seg_record + 3 + 2], 9);  // IR_108
+  other_channel[seg_record + 3 + 2] = 10;
+  ExpectInputError({RealFile(kMsg4), Write(kMsg5, other_channel)}, "record 128's spacecraft and channel");
 }
 
 // The 10-bit unpacking takes four pixels from each five bytes and the rest

@@ -48,6 +48,9 @@ int RunDisk(DiskOptions o) {
   // Without a sidecar or a QA view (which shows the whole image), the limb band may be all that is read.
   job.band_only = o.meta.empty() && o.screenshot.empty();
   DiskRun run = RunDiskJob(job);
+  std::vector<NamedPath> read;  // with what the reader found beside the images (a SEVIRI prologue)
+  for (const std::string& f : run.input.files) read.push_back({"file read", f});
+  outputs.CheckAgainst(read);
   const DiskPipelineOptions& po = run.options;
   const ImageInput& input = run.input;
   const ImageMetadata& meta = run.meta;

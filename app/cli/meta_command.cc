@@ -43,6 +43,9 @@ Command RegisterMeta(CLI::App& app) {
             for (const std::string& image : o->images) inputs.push_back({"image", image});
             OutputFiles outputs({{"--out", o->out}}, inputs);
             ImageInput input = ReadImageInput({o->images.begin(), o->images.end()}, o->read);
+            std::vector<NamedPath> read;  // with a SEVIRI prologue found beside the segments
+            for (const std::string& f : input.files) read.push_back({"file read", f});
+            outputs.CheckAgainst(read);
             const ImageMetadata meta = MetadataFor("", &input);
             const std::string json = ImageMetadataToJson(meta, Comment(input));
             for (const NavigationSource& n : input.navigation)

@@ -12,6 +12,7 @@
 #include "io/json_reader.h"
 #include "io/json_writer.h"
 #include "limbus/conventions.h"
+#include "limbus/io/limits.h"
 #include "limbus/version.h"
 
 namespace limbus {
@@ -207,6 +208,7 @@ void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
 }
 
 std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path) {
+  RequireRegularFile(path, "points file");
   std::ifstream csv(path, std::ios::binary);
   if (!csv) throw InputError(path.string() + ": cannot open the points file");
   return ParsePointsCsv(csv, path.string());

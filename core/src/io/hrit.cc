@@ -109,6 +109,10 @@ void ParseNavigationRecord(ByteCursor& c, HritHeader* h) {
     throw InputError(h->source + ": header record 2: projection \"" + name +
                      "\" is not the geostationary GEOS(lon) limbus navigates");
   h->projection_lon_deg = ParseNumber(name.substr(5, name.size() - 6), h->source, "header record 2 projection");
+  // The sidecar's range for the sub-satellite longitude (docs/metadata.md).
+  if (!(h->projection_lon_deg >= -180.0 && h->projection_lon_deg <= 360.0))
+    throw InputError(h->source + ": header record 2: projection \"" + name + "\": longitude " +
+                     name.substr(5, name.size() - 6) + " is outside -180 to 360 deg");
   if (h->cfac == 0 || h->lfac == 0)
     throw InputError(h->source + ": header record 2: CFAC and LFAC must be non-zero, got " + std::to_string(h->cfac) +
                      " and " + std::to_string(h->lfac));
@@ -258,6 +262,7 @@ HritFile ParseHrit(std::vector<unsigned char> bytes, const std::string& source) 
 
 HritFile ReadHritFile(const std::filesystem::path& path) {
   const std::string source = path.string();
+  RequireRegularFile(path, "HRIT file");
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw InputError(source + ": cannot open the file (" + ec.message() + ")");

@@ -61,6 +61,10 @@ void CheckSameImage(const HritHeader& a, const HritHeader& b) {
     fail("CFAC/LFAC/COFF", std::to_string(a.cfac) + "/" + std::to_string(a.lfac) + "/" + std::to_string(a.coff),
          std::to_string(b.cfac) + "/" + std::to_string(b.lfac) + "/" + std::to_string(b.coff));
   if (a.data_function != b.data_function) fail("data function (record 3)", "one table", "another");
+  if (a.spacecraft_id != b.spacecraft_id || a.channel_id != b.channel_id)
+    fail("record 128's spacecraft and channel",
+         std::to_string(a.spacecraft_id) + " channel " + std::to_string(a.channel_id),
+         std::to_string(b.spacecraft_id) + " channel " + std::to_string(b.channel_id));
 }
 
 // Sorted by line, contiguous, no segment twice; InputError naming the gap otherwise.

@@ -59,7 +59,7 @@ bool LooksLikePngOrTiff(const unsigned char* head, std::size_t size) {
 cv::Mat ReadGreyImage(const std::filesystem::path& path) {
   const std::string source = path.string();
   if (!std::filesystem::exists(path)) throw InputError(source + ": no such image file");
-  if (std::filesystem::is_directory(path)) throw InputError(source + ": is a folder, not an image file");
+  RequireRegularFile(path, "image file");
   {
     std::ifstream in(path, std::ios::binary);
     unsigned char head[24] = {};

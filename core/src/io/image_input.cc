@@ -13,6 +13,7 @@
 #include "limbus/common/errors.h"
 #include "limbus/io/hrit.h"
 #include "limbus/io/image_file.h"
+#include "limbus/io/limits.h"
 
 namespace limbus {
 namespace {
@@ -71,6 +72,7 @@ std::string ToString(ImageFormat format) {
 }
 
 ImageFormat DetectImageFormat(const std::filesystem::path& path) {
+  RequireRegularFile(path, "image file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the file");
   unsigned char head[128] = {};

@@ -7,12 +7,22 @@
 
 namespace limbus {
 
-std::string ReadTextFile(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a folder, not a " + what);
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found) return;  // the open says what is wrong
+  if (status.type() == std::filesystem::file_type::directory)
+    throw InputError(path.string() + ": is a folder, not a " + what);
+  if (status.type() != std::filesystem::file_type::regular)
+    throw InputError(path.string() + ": the " + what +
+                     " is not a regular file (a FIFO, device or socket): limbus reads regular files only");
+}
+
+std::string ReadTextFile(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  RequireRegularFile(path, what);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the " + what);
-  // Read in blocks up to the limit: a device or a pipe has no size to ask for.
+  // Read in blocks up to the limit, whatever size the file says it has.
   std::string text;
   std::vector<char> block(1 << 16);
   while (in) {

@@ -20,13 +20,25 @@ bool SameFile(const std::filesystem::path& a, const std::filesystem::path& b) {
   return ca == cb;
 }
 
+namespace {
+
+void RefuseSameAsInput(const NamedPath& out, const std::vector<NamedPath>& inputs) {
+  for (const auto& in : inputs)
+    if (!in.path.empty() && SameFile(out.path, in.path))
+      throw InputError(out.what + " " + out.path.string() + " is the same file as the input " + in.what + " " +
+                       in.path.string() + ": choose another output name (limbus never overwrites its inputs)");
+}
+
+}  // namespace
+
+void OutputFiles::CheckAgainst(const std::vector<NamedPath>& inputs) const {
+  for (const auto& e : entries_) RefuseSameAsInput(e.output, inputs);
+}
+
 OutputFiles::OutputFiles(std::vector<NamedPath> outputs, const std::vector<NamedPath>& inputs) {
   for (auto& out : outputs) {
     if (out.path.empty()) continue;
-    for (const auto& in : inputs)
-      if (!in.path.empty() && SameFile(out.path, in.path))
-        throw InputError(out.what + " " + out.path.string() + " is the same file as the input " + in.what + " " +
-                         in.path.string() + ": choose another output name (limbus never overwrites its inputs)");
+    RefuseSameAsInput(out, inputs);
     for (const auto& e : entries_)
       if (SameFile(out.path, e.output.path))
         throw InputError(out.what + " and " + e.output.what + " name the same file " + out.path.string() +

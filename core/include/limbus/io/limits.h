@@ -19,7 +19,12 @@ namespace limbus {
 inline constexpr std::uintmax_t kMaxTextFileBytes = 256ull << 20;  // 256 MiB
 inline constexpr std::uint64_t kMaxImagePixels = 1ull << 28;       // 2.7e8, e.g. 16384 x 16384
 
-// The whole file as text; InputError "<path>: cannot open the <what>" or
+// InputError "<path>: the <what> is not a regular file (...)" for a FIFO, a
+// device or a socket: opening a FIFO waits for a writer that may never come,
+// and a device has no end. Symbolic links to regular files are followed.
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what);
+
+// The whole file as text (a regular file: RequireRegularFile); InputError "<path>: cannot open the <what>" or
 // "<path>: the <what> is larger than ... (limit ...)".
 std::string ReadTextFile(const std::filesystem::path& path, const std::string& what,
                          std::uintmax_t max_bytes = kMaxTextFileBytes);

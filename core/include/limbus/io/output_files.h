@@ -32,6 +32,9 @@ class OutputFiles {
   OutputFiles(const OutputFiles&) = delete;
   OutputFiles& operator=(const OutputFiles&) = delete;
 
+  // The same check against inputs found only while reading (a SEVIRI prologue
+  // found beside the segments): call it before writing.
+  void CheckAgainst(const std::vector<NamedPath>& inputs) const;
   // Where to write the output whose final path is `path` (one of the outputs).
   std::filesystem::path Staging(const std::filesystem::path& path) const;
   // Writes text to an output's staging file; InputError naming the output otherwise.
