@@ -286,6 +286,34 @@ TEST_F(BadInput, ThePrologueFoundBesideTheSegmentsIsNeverOverwritten) {
   }
 }
 
+// Issue 39, C2 and C1: a 244-character input name aborted the whole batch
+// (its outputs' names pass NAME_MAX), and so did a failure note that could
+// not be written. Now the long name gets a shortened id and runs with the
+// rest; a lost note ends the run with exit 2 naming the image and the cause,
+// after the summary of what was done.
+TEST_F(BadInput, ALongNameOrALostFailureNoteNeverAbortsABatch) {
+  const fs::path in = dir_ / "in";
+  fs::create_directories(in);
+  const std::string long_stem(244, 'a');
+  fs::copy_file(image_, in / (long_stem + ".png"));
+  fs::copy_file(meta_, in / (long_stem + ".meta.json"));
+  fs::copy_file(image_, in / "short.png");
+  fs::copy_file(meta_, in / "short.meta.json");
+  const RunResult r = RunLimbus("batch " + in.string() + " --out " + Path("out"));
+  EXPECT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "2 images: 2 done")) << r.output;
+  // bad.png has no sidecar (it fails), and its note's name is taken by a folder.
+  fs::copy_file(image_, in / "bad.png");
+  fs::create_directories(dir_ / "out2" / "bad.png.failed.txt");
+  const RunResult lost = RunLimbus("batch " + in.string() + " --out " + Path("out2"));
+  EXPECT_EQ(lost.exit_status, 2) << lost.output;
+  EXPECT_TRUE(Contains(lost.output, "bad.png failed (") &&
+              Contains(lost.output, "its failure note could not be written"))
+      << lost.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out2" / "summary.csv"));
+  EXPECT_TRUE(Contains(ReadAll(dir_ / "out2" / "summary.csv"), "short.png,"));
+}
+
 TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {
   WritePngHeader(Path("huge.png"), 100000, 100000);
   const RunResult huge = RunLimbus("disk " + Path("huge.png") + " --meta " + meta_ + " --report " + Path("r.json"));

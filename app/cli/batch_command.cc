@@ -8,6 +8,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -82,10 +83,19 @@ bool IsProEpi(const fs::path& p) {
   return name.find("-PRO______-") != std::string::npos || name.find("-EPI______-") != std::string::npos;
 }
 
+// A file-name-safe id. A long one keeps its first 180 characters and a hash of
+// the whole key: its outputs' names (with ".report.json", or a staging
+// name's ".limbus-PID-N") must stay under NAME_MAX, 255 bytes.
 std::string SafeId(std::string key) {
+  constexpr std::size_t kMaxId = 200, kKept = 180;
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a of the key as given
+  for (unsigned char c : key) hash = (hash ^ c) * 1099511628211ull;
   for (char& c : key)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
-  return key;
+  if (key.size() <= kMaxId) return key;
+  char suffix[20];
+  std::snprintf(suffix, sizeof suffix, "-%016llx", static_cast<unsigned long long>(hash));
+  return key.substr(0, kKept) + suffix;
 }
 
 // Files, folders (every image file in them) and manifests (a text file,
@@ -143,11 +153,13 @@ std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs) {
 struct Outcome {
   std::string id, status, reason;  // status: ok, implausible, failed, skipped
   double seconds = 0.0;
+  std::string note_lost;  // why a failed image's note could not be written (no space, no permission)
 };
 
 // A report already in DIR that parses is done.
 bool Done(const fs::path& report) {
-  if (!fs::exists(report)) return false;
+  std::error_code ec;
+  if (!fs::exists(report, ec)) return false;
   try {
     ParseDiskReport(ReadTextFile(report.string(), "report"), report.string());
     return true;
@@ -174,7 +186,7 @@ std::mutex& RenderLock() {
 Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPipelineOptions& base,
                      const ExtraOutputs& extra, ReadBuffers* buffers) {
   const auto start = std::chrono::steady_clock::now();
-  Outcome o{im.id, "ok", "", 0.0};
+  Outcome o{im.id, "ok", "", 0.0, ""};
   const fs::path report = out_dir / (im.id + ".report.json");
   const fs::path failed = out_dir / (im.id + ".failed.txt");
   const fs::path points = out_dir / (im.id + ".points.csv"), qa = out_dir / (im.id + ".qa.png");
@@ -212,13 +224,18 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     }
     outputs.Commit();
     if (!r.quality.ok) o.status = "implausible", o.reason = r.quality.errors.front();
-    fs::remove(failed);
+    std::error_code ec;
+    fs::remove(failed, ec);            // an old failure note of this image; a report now stands
   } catch (const std::exception& e) {  // InputError, DiskPipelineError: recorded, the run goes on
     o.status = "failed";
     o.reason = e.what();
-    OutputFiles outputs({{"failure note", failed}}, {});
-    outputs.WriteText(failed, o.reason + "\n", "failure note");
-    outputs.Commit();
+    try {
+      OutputFiles outputs({{"failure note", failed}}, {});
+      outputs.WriteText(failed, o.reason + "\n", "failure note");
+      outputs.Commit();
+    } catch (const std::exception& note) {  // the run ends with exit 2 naming it, after the others
+      o.note_lost = note.what();
+    }
   }
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return o;
@@ -252,6 +269,8 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
   std::vector<std::pair<std::string, std::string>> failures;
   for (const auto& d : dirs)
     for (const auto& e : fs::directory_iterator(d)) {
+      std::error_code ec;
+      if (!e.is_regular_file(ec)) continue;  // a folder or a FIFO under a report's name is no result
       const std::string name = e.path().filename().string();
       if (name.size() > 12 && name.substr(name.size() - 12) == ".report.json") reports.push_back(e.path().string());
       if (name.size() > 11 && name.substr(name.size() - 11) == ".failed.txt")
@@ -423,7 +442,7 @@ int RunBatch(const BatchOptions& o) {
       const bool done = Done(report) &&
                         (!o.extra.points || fs::exists(fs::path(o.out) / (images[i].id + ".points.csv"))) &&
                         (!o.extra.screenshots || fs::exists(fs::path(o.out) / (images[i].id + ".qa.png")));
-      const Outcome r = done ? Outcome{images[i].id, "skipped", "report present", 0.0}
+      const Outcome r = done ? Outcome{images[i].id, "skipped", "report present", 0.0, ""}
                              : ProcessImage(images[i], o.out, o.pipeline, o.extra, &buffers);
       std::lock_guard<std::mutex> g(lock);
       outcomes.push_back(r);
@@ -443,12 +462,18 @@ int RunBatch(const BatchOptions& o) {
   for (auto& t : pool) t.join();
   if (tty) std::fprintf(stderr, "\n");
   WriteSummary({fs::path(o.out)}, o.out, shard);
+  int lost = 0;
+  for (const auto& r : outcomes)
+    if (!r.note_lost.empty())
+      ++lost, std::cerr << "limbus batch: error: " << r.id << " failed (" << r.reason.substr(0, r.reason.find('\n'))
+                        << ") and its failure note could not be written: " << r.note_lost << "\n";
   int failed = 0, implausible = 0, skipped = 0;
   for (const auto& r : outcomes)
     failed += r.status == "failed", implausible += r.status == "implausible", skipped += r.status == "skipped";
   std::cout << images.size() << " images: " << images.size() - failed - implausible - skipped << " done, " << skipped
             << " already done, " << implausible << " implausible, " << failed << " failed; summary in "
             << (fs::path(o.out) / "summary.csv").string() << "\n";
+  if (lost > 0) return 2;  // the summary lacks those images: the output folder is the problem
   return failed + implausible > 0 ? 3 : 0;
 }
 
