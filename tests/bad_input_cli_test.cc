@@ -262,6 +262,15 @@ TEST_F(BadInput, AFifoIsRefusedNotWaitedFor) {
       RunLimbus("view " + Path("r_fifo.json") + " --screenshot " + Path("v.png"), true, "", "timeout 20");
   EXPECT_NE(v.exit_status, 124) << v.output;  // 124: timeout's, a hang
   EXPECT_TRUE(Contains(v.output, regular)) << v.output;
+  // S3: a points file past the JSON files' limit (sparse: no disk used) is refused by its size.
+  {
+    std::ofstream(Path("big.csv")) << "";
+    fs::resize_file(Path("big.csv"), (256ull << 20) + 1);
+  }
+  report.replace(report.find(fifo), fifo.size(), Path("big.csv"));
+  std::ofstream(Path("r_big.json")) << report;
+  const RunResult big = RunLimbus("view " + Path("r_big.json") + " --screenshot " + Path("v2.png"), true);
+  EXPECT_TRUE(Contains(big.output, "the points file is 256 MiB, more than the 256 MiB limit")) << big.output;
 }
 
 // Issue 39, D1: the SEVIRI prologue limbus finds beside the segments is an
@@ -312,6 +321,18 @@ TEST_F(BadInput, ALongNameOrALostFailureNoteNeverAbortsABatch) {
       << lost.output;
   EXPECT_TRUE(fs::exists(dir_ / "out2" / "summary.csv"));
   EXPECT_TRUE(Contains(ReadAll(dir_ / "out2" / "summary.csv"), "short.png,"));
+  // S4: a cell that a spreadsheet would evaluate (= + - @) gets a leading ' in
+  // summary.csv: an id "-x.png", and a reason that starts with a relative input
+  // name "=2+3.png" (its missing sidecar's).
+  fs::create_directories(dir_ / "in3");
+  fs::copy_file(image_, dir_ / "in3" / "-x.png");  // no sidecar: a failed row
+  RunLimbus("batch " + (dir_ / "in3").string() + " --out " + Path("out3"));
+  EXPECT_TRUE(Contains(ReadAll(dir_ / "out3" / "summary.csv"), "\n'-x.png,")) << ReadAll(dir_ / "out3" / "summary.csv");
+  fs::copy_file(image_, dir_ / "=2+3.png");
+  RunLimbus("batch =2+3.png --out out4", false, "", "cd " + dir_.string() + " &&");
+  const std::string csv = ReadAll(dir_ / "out4" / "summary.csv");
+  EXPECT_TRUE(Contains(csv, ",failed,'=2+3.meta.json: cannot open")) << csv;
+  EXPECT_FALSE(Contains(csv, ",=")) << csv;
 }
 
 TEST_F(BadInput, HugeOrTinyInputsAreRefusedWithTheirSize) {

@@ -302,6 +302,12 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   const std::string geos = "GEOS(+000.0)", far_geos = "GEOS(+500.7)";
   std::copy(far_geos.begin(), far_geos.end(), std::search(far.begin(), far.end(), geos.begin(), geos.end()));
   ExpectInputError({Write("far_projection", far)}, "longitude +500.7 is outside -180 to 360 deg");
+  // U2: segments whose lines overlap (record 2's LOFF) were "segment ? missing".
+  auto overlapping = Bytes(kMsg5);
+  const std::int32_t loff_overlap = 100;  // segment 5's LOFF is 0: now its rows start 100 lines into segment 4's
+  for (int k = 0; k < 4; ++k)
+    overlapping[nav + 3 + 32 + 12 + k] = static_cast<unsigned char>(loff_overlap >> (24 - 8 * k));
+  ExpectInputError({RealFile(kMsg4), Write(kMsg5, overlapping)}, "overlap by 100 lines");
   // W11: a segment of another channel (record 128) among the image's.
   auto other_channel = Bytes(kMsg5);
   ASSERT_EQ(other_channel[seg_record + 3 + 2], 9);  // IR_108

@@ -241,7 +241,11 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
   return o;
 }
 
+// A text cell, quoted where it holds a comma, a quote or a line break, and
+// with a leading ' where it starts as a spreadsheet formula does (= + - @):
+// an input named "=2+3" must not be evaluated when the summary is opened.
 std::string CsvField(std::string s) {
+  if (!s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@')) s.insert(0, "'");
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);

@@ -209,6 +209,12 @@ void WritePointsCsv(const DiskReport& r, const std::filesystem::path& path) {
 
 std::vector<EdgePointRecord> ReadPointsCsv(const std::filesystem::path& path) {
   RequireRegularFile(path, "points file");
+  // The JSON files' limit: 256 MiB is some four million points, more than any image gives.
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxTextFileBytes)
+    throw InputError(path.string() + ": the points file is " + std::to_string(size >> 20) + " MiB, more than the " +
+                     std::to_string(kMaxTextFileBytes >> 20) + " MiB limit (is it the right file?)");
   std::ifstream csv(path, std::ios::binary);
   if (!csv) throw InputError(path.string() + ": cannot open the points file");
   return ParsePointsCsv(csv, path.string());

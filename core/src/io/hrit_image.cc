@@ -79,6 +79,11 @@ void OrderSegments(std::vector<Segment>* segments) {
     if ((*segments)[i].start_row == (*segments)[i - 1].start_row)
       throw InputError("segment " + std::to_string(next.segment) + " is given twice: " + prev.source + " and " +
                        next.source);
+    if ((*segments)[i].start_row < expected)
+      throw InputError(prev.source + " (segment " + std::to_string(prev.segment) + ") and " + next.source +
+                       " (segment " + std::to_string(next.segment) + ") overlap by " +
+                       std::to_string(expected - (*segments)[i].start_row) +
+                       " lines (record 2's LOFF): give segments of one image, each once");
     if ((*segments)[i].start_row != expected) {
       std::string missing;
       for (int k = std::min(prev.segment, next.segment) + 1; k < std::max(prev.segment, next.segment); ++k)
