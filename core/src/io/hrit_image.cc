@@ -307,7 +307,10 @@ ImageMetadata BuildMetadata(const std::vector<Segment>& segments, const std::opt
            ", loff " + Fixed(p.loff, 1) + " (0-based)",
        std::string("navigation record 2 (COFF - 1; LOFF ") +
            (h.agency == HritAgency::kJma ? "- first line of record 128" : "- 1 of the first segment") + ")" +
-           offset_from + "; sweep y (CGMS 03)"});
+           offset_from + "; sweep y (CGMS 03); limbus's " + ToString(*h.agency) +
+           " HRIT reader, lines and columns counted alike as CGMS 4.4.4 defines them" +
+           (h.agency == HritAgency::kJma ? " (satpy 0.39's ahi_hrit puts each row one line north: docs/formats.md)"
+                                         : "")});
   SetSatellite(h, prologue, &m, out);
   return m;
 }
