@@ -352,7 +352,7 @@ void CheckHrvWindows(const std::vector<Segment>& segments, const SeviriHrvCovera
 }
 
 // EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
-// the second field names the disseminating mission, the seventh the image time.
+// the third field names the disseminating mission, the seventh the image time.
 std::vector<std::string> NameFields(const std::string& annotation) {
   std::vector<std::string> fields;
   std::stringstream in(annotation);
