@@ -160,9 +160,15 @@ TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
   EXPECT_EQ(drift.exit_status, 2) << drift.output;
   EXPECT_TRUE(Contains(drift.output, "--pitch-drift: expected a number in [-3600, 3600], got nan")) << drift.output;
   EXPECT_FALSE(fs::exists(Path("day")));
-  const RunResult seed = RunLimbus("targets simulate --table 1 --variants 1 --seed=-1");
-  EXPECT_EQ(seed.exit_status, 2) << seed.output;
-  EXPECT_TRUE(Contains(seed.output, "--seed")) << seed.output;
+  // Issue 39, U9: the range is said plainly (CLI11's NonNegativeNumber wrote DBL_MAX in 309 digits).
+  for (const std::string& args : {std::string("targets simulate --table 1 --variants 1 --seed=-1"),
+                                  "simulate-disk --scenario " + Path("s_scenario.json") + " --image " + Path("x.png") +
+                                      " --meta " + Path("x.json") + " --truth " + Path("x.t.json") + " --seed 1.5"}) {
+    const RunResult seed = RunLimbus(args);
+    EXPECT_EQ(seed.exit_status, 2) << seed.output;
+    EXPECT_TRUE(Contains(seed.output, "--seed: expected a whole number >= 0, got ")) << seed.output;
+    EXPECT_LT(seed.output.size(), 300u) << seed.output;
+  }
 }
 
 // An option that cannot act on this input is refused, not ignored: a channel

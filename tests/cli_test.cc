@@ -460,6 +460,14 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
     EXPECT_EQ(edited.exit_status, 2) << edited.output;
     EXPECT_NE(edited.output.find("field 'shard.n': expected a whole number"), std::string::npos) << edited.output;
   }
+  // Issue 39, U5: a folder that does not exist, or a file, is said as such (not "the run did not finish").
+  const RunResult none = RunLimbus("batch --merge " + (dir / "nowhere").string() + " --out " + (dir / "m2").string());
+  EXPECT_EQ(none.exit_status, 2) << none.output;
+  EXPECT_NE(none.output.find("nowhere: no such folder to merge"), std::string::npos) << none.output;
+  const RunResult file =
+      RunLimbus("batch --merge " + (dir / "all" / "summary.csv").string() + " --out " + (dir / "m3").string());
+  EXPECT_EQ(file.exit_status, 2) << file.output;
+  EXPECT_NE(file.output.find("a file, not the output folder of a batch run"), std::string::npos) << file.output;
   std::filesystem::remove(dir / "shard2" / "summary.json");  // as a shard killed before it finished
   const RunResult killed = RunLimbus("batch --merge" + merge_dirs + " --out " + (dir / "bad").string());
   EXPECT_EQ(killed.exit_status, 2) << killed.output;

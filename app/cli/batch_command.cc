@@ -342,6 +342,9 @@ void CheckShards(const std::vector<fs::path>& dirs) {
   int n = 0;
   bool any_plain = false;
   for (const auto& d : dirs) {
+    std::error_code ec;
+    if (!fs::exists(d, ec)) throw InputError(d.string() + ": no such folder to merge");
+    if (!fs::is_directory(d, ec)) throw InputError(d.string() + ": a file, not the output folder of a batch run");
     const fs::path summary = d / "summary.json";
     if (!fs::exists(summary)) {
       throw InputError(d.string() +

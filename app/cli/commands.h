@@ -56,6 +56,10 @@ void AddChannelOption(CLI::App* sub, ReadOptions* options);
 // "--flag: expected a number in [lo, hi], got nan".
 CLI::Validator FiniteRange(double lo, double hi);
 
+// 0, 1, 2, ... up to 19 digits, without sign or point: "expected a whole
+// number >= 0, got -1" (CLI::NonNegativeNumber printed its range in 309 digits).
+CLI::Validator WholeNumber();
+
 // "A,B" -> two finite numbers; `what` names the option in the message.
 std::pair<double, double> ParseNumberPair(const std::string& text, const std::string& what);
 

@@ -1,4 +1,5 @@
 // Option checks shared by the subcommands (commands.h).
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -16,6 +17,16 @@ CLI::Validator FiniteRange(double lo, double hi) {
         return "expected a number in " + r + ", got " + text;
       },
       "NUMBER in " + range.str());
+}
+
+CLI::Validator WholeNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 19 &&
+                            std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        return digits ? std::string() : "expected a whole number >= 0, got " + text;
+      },
+      "WHOLE NUMBER >= 0");
 }
 
 }  // namespace limbus::app

@@ -182,7 +182,7 @@ Command RegisterSimulateDisk(CLI::App& app) {
   sub->add_option("--meta", o->meta, "Output nominal metadata JSON (what the pipeline is given)")->required();
   sub->add_option("--truth", o->truth, "Output truth JSON")->required();
   sub->add_option("--seed", o->seed, "Random seed, a whole number >= 0 (overrides the scenario's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(WholeNumber());
   sub->add_option("--roll-arcsec", o->roll_arcsec, "True roll error, arcsec");
   sub->add_option("--pitch-arcsec", o->pitch_arcsec, "True pitch error, arcsec");
   sub->add_option("--yaw-arcsec", o->yaw_arcsec, "True yaw error, arcsec");

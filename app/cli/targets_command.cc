@@ -377,7 +377,7 @@ Command RegisterTargets(CLI::App& app) {
   sim->add_option("--table", s->table, "Paper table: 1 (star tracker 5, 5, 12 arcsec) or 2 (1, 1, 20)")
       ->check(CLI::IsMember({1, 2}));
   sim->add_option("--variants", s->variants, "Monte Carlo variants (default 100)")->check(CLI::Range(1, 1000000));
-  sim->add_option("--seed", s->seed, "Random seed, a whole number >= 0")->check(CLI::NonNegativeNumber);
+  sim->add_option("--seed", s->seed, "Random seed, a whole number >= 0")->check(WholeNumber());
   sim->add_option("--report", s->report, "Output report JSON (areas.A|B.collinearity|sines|optimal.sigma_x|y|z)");
   const std::map<std::string, CalibrationMode> calibrations = {{"given", CalibrationMode::kGiven},
                                                                {"simulated", CalibrationMode::kSimulated}};
