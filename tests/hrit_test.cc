@@ -453,5 +453,40 @@ TEST(Hrit, HrvSegmentsOfTheLowerWindowReadWithTheirWindow) {
   ExpectInputError({dir / seg12}, "need their image's epilogue");
 }
 
+// A set as users give it (dir/*): one channel chosen with --channel, the
+// others set aside with a note; several channels without it are mixed images
+// whose error says --channel, and a channel that is not there is named.
+TEST(Hrit, ChannelChoosesTheSegmentsOfOneChannelAmongTheFiles) {
+  const std::vector<std::filesystem::path> all = {
+      RealFile(kMsg4),
+      RealFile(kMsg5),
+      RealFile("H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__"),
+      RealFile("H-000-MSG2__-MSG2________-HRV______-000013___-201010111400-__"),
+      RealFile(kMsgPro),
+      RealFile("H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__")};
+  ReadOptions ir;
+  ir.channel = "IR_108";
+  const ImageInput a = ReadImageInput(all, ir);
+  EXPECT_EQ(a.image.cols, 3712);
+  EXPECT_EQ(a.image.rows, 928);
+  EXPECT_EQ(a.channel, "IR_108");
+  bool noted = false;
+  for (const auto& n : a.notes) noted |= n == "2 segments of HRV set aside: --channel IR_108";
+  EXPECT_TRUE(noted);
+  ReadOptions hrv;
+  hrv.channel = "HRV";
+  EXPECT_EQ(ReadImageInput(all, hrv).image.cols, 5568);
+  ExpectInputError(all, "chooses one channel's among them");
+  try {
+    ReadOptions vis;
+    vis.channel = "VIS006";
+    ReadImageInput(all, vis);
+    ADD_FAILURE() << "no error for a channel not among the files";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--channel VIS006: no segment of that channel"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace limbus

@@ -11,7 +11,8 @@ namespace limbus::app {
 
 void AddChannelOption(CLI::App* sub, ReadOptions* options) {
   sub->add_option("--channel", options->channel,
-                  "SEVIRI native files: the VIS/IR channel to read (VIS006 ... IR_134; default IR_108)");
+                  "SEVIRI native files: the VIS/IR channel to read (VIS006 ... IR_134; default IR_108); HRIT "
+                  "files of several channels: the one whose segments to read (IR_108, HRV, B11, ...)");
 }
 
 namespace {

@@ -46,10 +46,37 @@ void CheckSegmentHeaders(const HritHeader& h) {
                      ", expected 1 or more");
 }
 
+// EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
+// the third field names the disseminating mission, the seventh the image time.
+std::vector<std::string> NameFieldsBy(const std::string& annotation, char separator) {
+  std::vector<std::string> fields;
+  std::stringstream in(annotation);
+  for (std::string field; std::getline(in, field, separator);) fields.push_back(field);
+  return fields;
+}
+
+std::vector<std::string> NameFields(const std::string& annotation) { return NameFieldsBy(annotation, '-'); }
+
+// The channel a segment holds, from its name: EUMETSAT's fifth field
+// ("IR_108___" -> "IR_108"), JMA's band ("IMG_DK01B11_..." -> "B11").
+std::string ChannelOf(const HritHeader& h) {
+  if (h.agency == HritAgency::kJma) {
+    const auto fields = NameFieldsBy(h.annotation, '_');
+    return fields.size() >= 2 && fields[1].size() > 4 ? fields[1].substr(4) : "";
+  }
+  const auto fields = NameFields(h.annotation);
+  if (fields.size() < 8) return "";
+  std::string c = fields[4];
+  c.erase(c.find_last_not_of('_') + 1);
+  return c;
+}
+
 void CheckSameImage(const HritHeader& a, const HritHeader& b) {
   auto fail = [&](const std::string& what, const std::string& va, const std::string& vb) {
+    const bool channels = ChannelOf(a) != ChannelOf(b);
     throw InputError("mixed images in one call: " + a.source + " and " + b.source + " differ in " + what + " (" + va +
-                     " and " + vb + "); give the segments of one image");
+                     " and " + vb + "); give the segments of one image" +
+                     (channels ? " (--channel " + ChannelOf(a) + " chooses one channel's among them)" : ""));
   };
   if (a.agency != b.agency) fail("agency", ToString(*a.agency), ToString(*b.agency));
   if (a.ImageKey() != b.ImageKey()) fail("annotation", a.annotation, b.annotation);
@@ -351,21 +378,35 @@ void CheckHrvWindows(const std::vector<Segment>& segments, const SeviriHrvCovera
                        "); record 2's COFF places the segments in it");
 }
 
-// EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
-// the third field names the disseminating mission, the seventh the image time.
-std::vector<std::string> NameFields(const std::string& annotation) {
-  std::vector<std::string> fields;
-  std::stringstream in(annotation);
-  for (std::string field; std::getline(in, field, '-');) fields.push_back(field);
-  return fields;
-}
-
 std::string DisseminatingMission(const std::string& annotation) {
   const auto fields = NameFields(annotation);
   if (fields.size() < 8) return "";
   std::string m = fields[2];
   m.erase(m.find_last_not_of('_') + 1);
   return m;
+}
+
+// A set as users give it (dir/*) may hold several channels' segments: with
+// `channel` those of that channel are kept, the others set aside with a note.
+void SelectChannel(const std::string& channel, std::vector<Segment>* segments, ImageInput* out) {
+  std::vector<std::string> found;
+  for (const Segment& s : *segments)
+    if (const std::string c = ChannelOf(s.file.header); std::find(found.begin(), found.end(), c) == found.end())
+      found.push_back(c);
+  std::string names;
+  for (const auto& c : found) names += (names.empty() ? "" : ", ") + c;
+  if (channel.empty()) return;  // several images' segments are then named by CheckSameImage
+  const std::size_t before = segments->size();
+  std::erase_if(*segments, [&](const Segment& s) { return ChannelOf(s.file.header) != channel; });
+  if (segments->empty())
+    throw InputError("--channel " + channel + ": no segment of that channel among the files (they hold " + names + ")");
+  std::string others;
+  for (const auto& c : found)
+    if (c != channel) others += (others.empty() ? "" : ", ") + c;
+  if (segments->size() < before)
+    out->notes.push_back(std::to_string(before - segments->size()) + " segments of " + others +
+                         " set aside: --channel " + channel);
+  out->channel = channel;
 }
 
 // A prologue of another satellite or another image would navigate these
@@ -384,7 +425,7 @@ void CheckPrologueBelongs(const HritHeader& segment, const std::string& prologue
 
 }  // namespace
 
-ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
+ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const std::string& channel) {
   ImageInput out;
   std::vector<Segment> segments;
   std::optional<SeviriPrologue> prologue;
@@ -418,6 +459,7 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths) {
     }
   }
   if (segments.empty()) throw InputError(paths.front().string() + ": no image segment among the files given");
+  SelectChannel(channel, &segments, &out);
   for (const Segment& s : segments) CheckSameImage(segments.front().file.header, s.file.header);
   const HritHeader& first = segments.front().file.header;
   if (!prologue && first.agency == HritAgency::kEumetsat) {

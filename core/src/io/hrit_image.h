@@ -11,7 +11,9 @@
 
 namespace limbus::internal {
 
-ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths);
+// `channel`: the channel's segments among the files (EUMETSAT "IR_108", "HRV";
+// JMA "B11"); empty: the files must hold one channel's.
+ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const std::string& channel = "");
 
 // Shared with the SEVIRI native reader. From a Level 1.5 header: the Earth
 // model, the sub-satellite longitude at 42164 km, and the actual orbit as a

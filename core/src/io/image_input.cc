@@ -105,18 +105,19 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
   }
   // Only a native file holds several channels: a channel asked of any other
   // would be silently some other one.
-  if (!options.channel.empty() && formats.front() != ImageFormat::kSeviriNative)
+  if (!options.channel.empty() && formats.front() != ImageFormat::kSeviriNative &&
+      formats.front() != ImageFormat::kHrit)
     throw InputError("--channel " + options.channel + ": " + files.front().string() + " is " +
                      ToString(formats.front()) +
                      ", which holds one channel (--channel selects one of a SEVIRI native "
-                     "file's); give that channel's file instead");
+                     "file's, or the segments of one channel among HRIT files); give that channel's file instead");
   if (formats.front() != ImageFormat::kHrit && files.size() != 1)
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
                      " file is one image; only HRIT segments are given several at a time");
   ImageInput in;
   switch (formats.front()) {
     case ImageFormat::kHrit:
-      in = internal::ReadHritImage(files);
+      in = internal::ReadHritImage(files, options.channel);
       break;
     case ImageFormat::kNetcdf:
       in = internal::ReadGoesNetcdf(files.front(), options);
