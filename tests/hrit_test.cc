@@ -488,5 +488,17 @@ TEST(Hrit, ChannelChoosesTheSegmentsOfOneChannelAmongTheFiles) {
   }
 }
 
+// SEVIRI's grid starts in the south-east (negative CFAC and LFAC): north down,
+// east left in the stored image; JMA's in the north-west.
+TEST(Hrit, OrientationOfTheStoredImageFollowsTheGrid) {
+  const ImageInput msg = ReadImageInput({RealFile(kMsg4), RealFile(kMsg5)});
+  const ImageOrientation m = OrientationOf(*msg.metadata);
+  EXPECT_FALSE(m.north_up);
+  EXPECT_FALSE(m.east_right);
+  const ImageOrientation h = OrientationOf(*ReadImageInput({RealFile(kB11)}).metadata);
+  EXPECT_TRUE(h.north_up);
+  EXPECT_TRUE(h.east_right);
+}
+
 }  // namespace
 }  // namespace limbus

@@ -392,5 +392,25 @@ TEST(DiskScene, AResultInMemoryNamesTheFormatItWasReadFrom) {
   for (const auto& line : plain.text_lines) EXPECT_EQ(line.find("source: JMA"), std::string::npos);
 }
 
+// Issue 40: a SEVIRI image (north down, east left as stored) is drawn half a
+// turn round, north up, and says so; position angles are as drawn.
+TEST(DiskScene, ASeviriImageIsDrawnNorthUpAndItsAnglesAsDrawn) {
+  const ImageInput in = ReadImageInput({test::RealFile(test::kMsg4), test::RealFile(test::kMsg5)});
+  DiskPipelineOptions o;
+  o.estimate = SizeParameter::kLimbHeight;
+  const DiskReport r = RunDiskPipeline(in.image, *in.metadata, o);
+  const DiskSceneInput scene = SceneInputFromReport(r, o, in.image, in.files.front(), &in);
+  EXPECT_TRUE(scene.half_turn);
+  bool said = false;
+  for (const auto& line : scene.text_lines) said |= line == "drawn north up: the stored image turned half a turn";
+  EXPECT_TRUE(said);
+  const ImageInput b11 = ReadImageInput({test::RealFile(test::kB11)});
+  EXPECT_FALSE(SceneInputFromReport(RunDiskPipeline(b11.image, *b11.metadata, o), o, b11.image, "b11", &b11).half_turn);
+  // +column (stored) is drawn to the left, half a turn round: 180 deg; line 0 up is 90 deg as stored.
+  EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({1.0, 0.0}, true)), 180.0, 1e-12);
+  EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({0.0, -1.0}, false)), 90.0, 1e-12);
+  EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({0.0, -1.0}, true)), -90.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace limbus::app

@@ -177,7 +177,7 @@ std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
   std::vector<Eigen::Vector2d> kept, any;
   for (const auto& p : in.points) (p.flag == "kept" ? kept : any).push_back(p.pixel);
   std::vector<DiskScene::Inset> insets;
-  for (const InsetSpot& s : SpreadInsets(kept.empty() ? any : kept, in.fitted_px.centre, 4))
+  for (const InsetSpot& s : SpreadInsets(kept.empty() ? any : kept, in.fitted_px.centre, 4, in.half_turn))
     insets.push_back({s.label, s.centre_px});
   const ScenePoint* worst = nullptr;
   for (const auto& p : in.points)

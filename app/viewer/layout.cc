@@ -145,15 +145,17 @@ int FitTextToRect(const std::vector<std::string>& lines, const PixelRect& rect, 
   return 7;
 }
 
+double DrawnPositionAngleRad(const Eigen::Vector2d& offset_px, bool half_turn) {
+  // Line 0 at the top: counter-clockwise as drawn is -y; half a turn round, +y and -x.
+  return half_turn ? std::atan2(offset_px.y(), -offset_px.x()) : std::atan2(-offset_px.y(), offset_px.x());
+}
+
 std::vector<InsetSpot> SpreadInsets(const std::vector<Eigen::Vector2d>& kept_px, const Eigen::Vector2d& centre_px,
-                                    int count) {
+                                    int count, bool half_turn) {
   const std::size_t n = kept_px.size();
   if (n == 0 || count <= 0) return {};
   std::vector<double> angle(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d d = kept_px[i] - centre_px;
-    angle[i] = std::atan2(-d.y(), d.x());  // counter-clockwise as drawn (line 0 at the top)
-  }
+  for (std::size_t i = 0; i < n; ++i) angle[i] = DrawnPositionAngleRad(kept_px[i] - centre_px, half_turn);
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return angle[a] < angle[b]; });

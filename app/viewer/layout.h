@@ -77,6 +77,12 @@ struct InsetSpot {
   Eigen::Vector2d centre_px;
 };
 std::vector<InsetSpot> SpreadInsets(const std::vector<Eigen::Vector2d>& kept_px, const Eigen::Vector2d& centre_px,
-                                    int count);
+                                    int count, bool half_turn = false);
+
+// The position angle of a point `offset_px` from the centre as drawn:
+// counter-clockwise from the drawn +column axis, in (-pi, pi]; `half_turn`: the
+// image drawn half a turn round (DiskSceneInput::half_turn), so as drawn is
+// the stored offset turned by pi.
+double DrawnPositionAngleRad(const Eigen::Vector2d& offset_px, bool half_turn);
 
 }  // namespace limbus::app

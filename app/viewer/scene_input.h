@@ -29,6 +29,9 @@ struct DiskSceneInput {
   Ellipse fitted_px, reference_px;
   std::vector<ScenePoint> points;
   std::vector<std::string> text_lines;
+  // The stored image's north is down and its east left (SEVIRI Level 1.5):
+  // drawn half a turn round, north up and east right, overlays with it.
+  bool half_turn = false;
 };
 
 struct TargetSceneInput {

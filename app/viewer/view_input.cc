@@ -55,6 +55,8 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
       "source: " + summary.source_format + (summary.source_channel.empty() ? "" : " " + summary.source_channel) + ",";
   for (const auto& f : summary.image_files) source += " " + std::filesystem::path(f).filename().string();
   in.text_lines.push_back(source);
+  in.half_turn = !summary.orientation.north_up && !summary.orientation.east_right;
+  if (in.half_turn) in.text_lines.push_back("drawn north up: the stored image turned half a turn");
   for (const auto& line : CorrectionTextLines(summary)) in.text_lines.push_back(line);
   return in;
 }

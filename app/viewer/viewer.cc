@@ -64,7 +64,7 @@ vtkSmartPointer<vtkRenderer> ResidualChartRenderer(const DiskSceneInput& input, 
     for (const auto& p : input.points) {
       if (p.flag != style.flag) continue;
       const Eigen::Vector2d d = p.pixel - input.fitted_px.centre;
-      x->InsertNextValue(static_cast<float>(DegFromRad(std::atan2(-d.y(), d.x()))));
+      x->InsertNextValue(static_cast<float>(DegFromRad(DrawnPositionAngleRad(d, input.half_turn))));
       y->InsertNextValue(static_cast<float>(std::clamp(p.residual_m, -range, range)));
     }
     if (x->GetNumberOfTuples() == 0) continue;
@@ -191,20 +191,21 @@ int ShowTargetScene(const TargetSceneInput& input, const ViewOptions& o) {
 
 namespace {
 
-// A parallel-projection camera looking down -z at a world point.
-void AimParallel(vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height) {
+// A parallel-projection camera looking down -z at a world point; `half_turn`:
+// the view turned half a turn about it (the image's last row at the top).
+void AimParallel(vtkRenderer* r, const Eigen::Vector2d& centre_world, double half_height, bool half_turn = false) {
   vtkCamera* camera = r->GetActiveCamera();
   camera->ParallelProjectionOn();
   camera->SetFocalPoint(centre_world.x(), centre_world.y(), 0.0);
   camera->SetPosition(centre_world.x(), centre_world.y(), 1000.0);
-  camera->SetViewUp(0, 1, 0);
+  camera->SetViewUp(0, half_turn ? -1 : 1, 0);
   camera->SetParallelScale(half_height);
   r->ResetCameraClippingRange();
 }
 
 // The magnified limb insets, each in its rectangle of the layout (the scene's actors at pixel scale).
-void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const ViewLayout& layout,
-                       const ViewOptions& o) {
+void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const ViewLayout& layout, const ViewOptions& o,
+                       bool half_turn) {
   for (std::size_t i = 0; i < scene.insets.size(); ++i) {
     const PixelRect* rect = layout.Find("inset" + std::to_string(i));
     if (!rect) continue;
@@ -222,7 +223,7 @@ void AddInsetRenderers(vtkRenderWindow* window, const DiskScene& scene, const Vi
     r->AddActor2D(label);
     const Eigen::Vector2d c = scene.insets[i].centre_px;
     // +-6 px tall: pixels, points and both ellipses at pixel scale.
-    AimParallel(r, {c.x(), -c.y()}, 6.0);
+    AimParallel(r, {c.x(), -c.y()}, 6.0, half_turn);
     window->AddRenderer(r);  // the window keeps a reference
   }
 }
@@ -355,7 +356,8 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   scene.renderer->SetViewport(vp[0], vp[1], vp[2], vp[3]);
   window->AddRenderer(scene.renderer);
   const double aspect = static_cast<double>(image_rect.width()) / image_rect.height();
-  AimParallel(scene.renderer, {0.5 * (cols - 1), -0.5 * (rows - 1)}, 0.5 * std::max<double>(rows, cols / aspect));
+  AimParallel(scene.renderer, {0.5 * (cols - 1), -0.5 * (rows - 1)}, 0.5 * std::max<double>(rows, cols / aspect),
+              input.half_turn);
   // Text, legend and the residual chart in their own panels, never over the image.
   // The text: what the text lines say (the lines already end with the plugins' own lines).
   std::string text = scene.text->GetInput() ? scene.text->GetInput() : "";
@@ -371,7 +373,7 @@ int ShowDiskScene(const DiskSceneInput& input, const ViewOptions& o) {
   const auto cvp = layout.Find("chart")->VtkViewport(o.width_px, o.height_px);
   chart_renderer->SetViewport(cvp[0], cvp[1], cvp[2], cvp[3]);
   window->AddRenderer(chart_renderer);
-  AddInsetRenderers(window, scene, layout, o);
+  AddInsetRenderers(window, scene, layout, o, input.half_turn);
   if (!o.layout_to.empty()) WriteLayout(o.layout_to, LayoutJson(layout, o.width_px, o.height_px));
   if (!o.screenshot.empty()) return WriteScreenshot(window, o, display);
 

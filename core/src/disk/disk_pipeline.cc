@@ -233,6 +233,7 @@ DiskReport RunDiskPipeline(const cv::Mat& image, const ImageMetadata& meta, cons
   const ImagingGeometry geometry = meta.Geometry();
   const PipelineContext ctx = MakeContext(image, meta, o, geometry);
   report.reference = ReferenceEllipse::Compute(ctx.apparent, ctx.p0);
+  report.orientation = OrientationOf(meta);
   CheckLimbInFrame(ctx, report.reference);
   const Segmentation seg =
       SegmentDiskAndSpace(image, meta, ctx.geometry, ctx.apparent, SegmentationOptionsFor(ctx, report.reference));

@@ -2,6 +2,9 @@
 
 #include <stdexcept>
 
+#include "limbus/conventions.h"
+#include "limbus/geometry/image_metadata.h"
+
 namespace limbus {
 
 ImagingGeometry::ImagingGeometry(BodyEllipsoid body, SatelliteState satellite,
@@ -73,6 +76,22 @@ PixelLookup ImagingGeometry::PixelFromGroundPoint(const Eigen::Vector3d& g) cons
 
 PixelLookup ImagingGeometry::PixelFromGeodetic(const Geodetic& geodetic) const {
   return PixelFromGroundPoint(body_.EcefFromGeodetic({geodetic.lon_rad, geodetic.lat_rad, 0.0}));
+}
+
+ImageOrientation OrientationOf(const ImageMetadata& metadata) {
+  const ImagingGeometry g = metadata.Geometry();
+  Geodetic at = metadata.body.GeodeticFromEcef(metadata.satellite.position_in_ecef_m);
+  at.height_m = 0.0;
+  Geodetic north = at, east = at;
+  north.lat_rad += RadFromDeg(1.0);
+  east.lon_rad += RadFromDeg(1.0);
+  const PixelLookup c = g.PixelFromGeodetic(at), n = g.PixelFromGeodetic(north), e = g.PixelFromGeodetic(east);
+  ImageOrientation o;
+  if (c.visibility == Visibility::kVisible && n.visibility == Visibility::kVisible)
+    o.north_up = n.pixel.y() < c.pixel.y();
+  if (c.visibility == Visibility::kVisible && e.visibility == Visibility::kVisible)
+    o.east_right = e.pixel.x() > c.pixel.x();
+  return o;
 }
 
 }  // namespace limbus

@@ -182,6 +182,8 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["paper_corrections"] = {
       {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
+  j["image_orientation"] = {{"north", r.orientation.north_up ? "up" : "down"},
+                            {"east", r.orientation.east_right ? "right" : "left"}};
   j["polynomial"] = PolynomialJson(r.polynomial);
   nlohmann::ordered_json timing;
   double total = 0;
@@ -281,6 +283,7 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
   s.edge = ToString(r.edge.edge);
   s.fitted_image_px = r.fitted_image_px;
   s.reference_image_px = r.reference_image_px;
+  s.orientation = r.orientation;
   return s;
 }
 
@@ -371,6 +374,10 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   ReadEstimateSummary(r, doc, &s);
   s.fitted_image_px = ImageEllipseFromJson(r.Child("fitted_ellipse_image"));
   s.reference_image_px = ImageEllipseFromJson(r.Child("reference_ellipse_image"));
+  if (const auto o = r.OptionalChild("image_orientation")) {
+    s.orientation.north_up = o->String("north", {"up", "down"}) == "up";
+    s.orientation.east_right = o->String("east", {"right", "left"}) == "right";
+  }
   return s;
 }
 

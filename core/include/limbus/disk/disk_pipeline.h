@@ -153,6 +153,7 @@ struct DiskReport {
   EdgeClassification edge;      // the physical limb or a provider's mask
   ResultQuality quality;        // !ok: implausible, exit 3 (the report is still written)
   GeoreferencingPolynomial polynomial;
+  ImageOrientation orientation;     // of the stored image (the QA view turns a north-down one)
   long long twilight_points = 0;    // visible bands: edge points set aside on a twilight limb
   double limb_texture_share = 0.0;  // LimbEdgePoints::texture_share (area mode with the profile; else 0)
   std::vector<std::pair<std::string, double>> stage_ms;

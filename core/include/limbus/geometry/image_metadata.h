@@ -47,6 +47,15 @@ struct ImageMetadata {
   }
 };
 
+// Which way north and east point in the stored image, at the sub-satellite
+// point: SEVIRI's Level 1.5 grid starts in the south-east (north down, east
+// left: negative CFAC and LFAC), JMA's and GOES-R's in the north-west. The QA
+// view turns a north-down, east-left image half a turn.
+struct ImageOrientation {
+  bool north_up = true, east_right = true;
+};
+ImageOrientation OrientationOf(const ImageMetadata& metadata);
+
 // One image line's wanted pixels: up to two column spans [begin, end).
 struct LineSpans {
   std::array<std::pair<int, int>, 2> spans{};

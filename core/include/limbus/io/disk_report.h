@@ -61,6 +61,7 @@ struct DiskReportSummary {
   std::string edge = "limb";
   double coverage_deg = 360.0;  // position angle the kept points cover
   Ellipse fitted_image_px, reference_image_px;
+  ImageOrientation orientation;  // up/right for a report written before the key existed
 };
 
 // `source`: what was read (its format, files and channel); without it, a PNG/TIFF.
