@@ -423,14 +423,17 @@ void CheckPrologueBelongs(const HritHeader& segment, const std::string& prologue
                      " (record 128): give the prologue of the segments' satellite");
 }
 
-}  // namespace
-
-ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const std::string& channel) {
-  ImageInput out;
+// The files given, by type: image segments, at most one SEVIRI prologue (one
+// of another mission is set aside with a note), a SEVIRI epilogue.
+struct HritFileSet {
   std::vector<Segment> segments;
   std::optional<SeviriPrologue> prologue;
   std::string prologue_annotation;
   std::optional<std::filesystem::path> epilogue_path;
+};
+
+HritFileSet SortHritFiles(const std::vector<std::filesystem::path>& paths, ImageInput* out) {
+  HritFileSet set;
   for (const auto& path : paths) {
     HritFile f = ReadHritFile(path);
     if (f.header.file_type == 128) {
@@ -438,26 +441,38 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const 
       // Meteosat first generation, Elektro-L): set aside, not misread.
       const std::string mission = DisseminatingMission(f.header.annotation);
       if (mission.rfind("MSG", 0) != 0) {
-        out.notes.push_back(path.string() + ": a prologue of " + (mission.empty() ? "an unnamed mission" : mission) +
-                            " (annotation \"" + f.header.annotation +
-                            "\"), not a SEVIRI one: set aside, its navigation not read");
+        out->notes.push_back(path.string() + ": a prologue of " + (mission.empty() ? "an unnamed mission" : mission) +
+                             " (annotation \"" + f.header.annotation +
+                             "\"), not a SEVIRI one: set aside, its navigation not read");
         continue;
       }
-      if (prologue)
-        throw InputError(path.string() + ": a second SEVIRI prologue (" + prologue->source +
+      if (set.prologue)
+        throw InputError(path.string() + ": a second SEVIRI prologue (" + set.prologue->source +
                          " was given too): give the one of the segments' image");
-      prologue = ParseSeviriPrologue(f);
-      prologue_annotation = f.header.annotation;
+      set.prologue = ParseSeviriPrologue(f);
+      set.prologue_annotation = f.header.annotation;
     } else if (f.header.file_type == 0) {
       CheckSegmentHeaders(f.header);
-      segments.push_back({std::move(f), 0});
+      set.segments.push_back({std::move(f), 0});
     } else if (f.header.file_type == 129) {
-      if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0) epilogue_path = path;
+      if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0) set.epilogue_path = path;
     } else {
       throw InputError(path.string() + ": HRIT file type " + std::to_string(f.header.file_type) +
                        " is neither an image (0) nor a SEVIRI prologue (128) or epilogue (129)");
     }
   }
+  return set;
+}
+
+}  // namespace
+
+ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const std::string& channel) {
+  ImageInput out;
+  HritFileSet set = SortHritFiles(paths, &out);
+  std::vector<Segment>& segments = set.segments;
+  std::optional<SeviriPrologue>& prologue = set.prologue;
+  std::string& prologue_annotation = set.prologue_annotation;
+  std::optional<std::filesystem::path>& epilogue_path = set.epilogue_path;
   if (segments.empty()) throw InputError(paths.front().string() + ": no image segment among the files given");
   SelectChannel(channel, &segments, &out);
   for (const Segment& s : segments) CheckSameImage(segments.front().file.header, s.file.header);
