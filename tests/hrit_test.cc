@@ -308,6 +308,21 @@ TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {
   for (int k = 0; k < 4; ++k)
     overlapping[nav + 3 + 32 + 12 + k] = static_cast<unsigned char>(loff_overlap >> (24 - 8 * k));
   ExpectInputError({RealFile(kMsg4), Write(kMsg5, overlapping)}, "overlap by 100 lines");
+  // W4: line times (record 129: per line its number, CDS days and ms, quality) a day later in one
+  // segment, or after 2100, are errors naming the file; the Meteosat-9 segments' times agree within minutes.
+  auto later = Bytes(kMsg5);
+  const std::size_t times = seg_record + 13 + 3;  // record 129's body, after record 128 (13 bytes)
+  ASSERT_EQ(later[seg_record + 13], 129);
+  const std::size_t lines_in_record = 464;
+  for (std::size_t k = 0; k < lines_in_record; ++k) {
+    const std::size_t at = times + 13 * k + 4;  // CDS days, big-endian
+    const int days = (later[at] << 8 | later[at + 1]) + 1;
+    later[at] = static_cast<unsigned char>(days >> 8), later[at + 1] = static_cast<unsigned char>(days & 0xff);
+  }
+  ExpectInputError({RealFile(kMsg4), Write(kMsg5, later)}, "the line times span 24.1 h");
+  auto far_future = Bytes(kMsg5);
+  far_future[times + 4] = 0xff, far_future[times + 5] = 0xff;  // day 65535 of 1958: 2137
+  ExpectInputError({RealFile(kMsg4), Write(kMsg5, far_future)}, "'s time is after 2100-01-01");
   // W11: a segment of another channel (record 128) among the image's.
   auto other_channel = Bytes(kMsg5);
   ASSERT_EQ(other_channel[seg_record + 3 + 2], 9);  // IR_108

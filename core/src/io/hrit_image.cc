@@ -205,14 +205,37 @@ void AddJmaCompensationNotes(const std::vector<Segment>& segments, ImageInput* o
                          "errors of that size are expected");
 }
 
-std::optional<double> MidScanTime(const std::vector<Segment>& segments) {
+// The middle of the scan from the line times: those before 1977 (the first
+// geostationary imager; unset lines hold zeros) are left out with a note; one
+// after 2100, or times spread over more than an hour (no full disk takes
+// that long: segments of different images), are errors naming the file.
+std::optional<double> MidScanTime(const std::vector<Segment>& segments, const char* record, ImageInput* out) {
+  constexpr double kEarliestUnixS = 220924800.0, kLatestUnixS = 4102444800.0;  // 1977-01-01, 2100-01-01
   double first = HUGE_VAL, last = -HUGE_VAL;
+  const HritHeader* first_in = nullptr;
+  const HritHeader* last_in = nullptr;
+  long long unset = 0;
   for (const Segment& s : segments)
     for (const HritLineTime& t : s.file.header.line_times) {
-      first = std::min(first, t.unix_s);
-      last = std::max(last, t.unix_s);
+      if (!(t.unix_s >= kEarliestUnixS)) {
+        ++unset;
+        continue;
+      }
+      if (t.unix_s > kLatestUnixS)
+        throw InputError(s.file.header.source + ": " + record + ": line " + std::to_string(t.line) +
+                         "'s time is after 2100-01-01: not a time of this image");
+      if (t.unix_s < first) first = t.unix_s, first_in = &s.file.header;
+      if (t.unix_s > last) last = t.unix_s, last_in = &s.file.header;
     }
+  if (unset > 0)
+    out->notes.push_back(std::to_string(unset) + " line times before 1977 in " + record + " (unset) left out");
   if (!(first <= last)) return std::nullopt;
+  if (last - first > 3600.0)
+    throw InputError(last_in->source + ": " + record + ": the line times span " + Fixed((last - first) / 3600.0, 1) +
+                     " h, from " + UtcTime::FromUnixSeconds(first).ToIso8601() + " (" + first_in->source + ") to " +
+                     UtcTime::FromUnixSeconds(last).ToIso8601() +
+                     ": a full disk takes under an hour; segments of "
+                     "different images?");
   return 0.5 * (first + last);
 }
 
@@ -220,7 +243,7 @@ void SetTime(const std::vector<Segment>& segments, ImageMetadata* m, ImageInput*
   const HritHeader& h = segments.front().file.header;
   const char* record = h.agency == HritAgency::kJma ? "record 131 (observation time per line)"
                                                     : "record 129 (line mean acquisition times)";
-  if (const auto mid = MidScanTime(segments)) {
+  if (const auto mid = MidScanTime(segments, record, out)) {
     m->utc = UtcTime::FromUnixSeconds(*mid);
     out->navigation.push_back({"image.utc", m->utc.ToIso8601(), std::string("mid-scan of ") + record});
   } else if (h.time_stamp) {
