@@ -41,6 +41,7 @@ inline void Record(std::vector<unsigned char>* b, const std::string& name, const
 struct NativeFile {
   std::string bands = "--------X---";  // IR_108 only
   int south = 1393, east = 1;
+  std::string south_text;         // when not empty, the header's SouthLineSelectedRectangle as written
   int corrupt_line_channel = -1;  // a line whose record names channel 1 instead
   std::size_t truncate_to = 0;
 };
@@ -65,7 +66,7 @@ inline void WriteNative(const std::filesystem::path& path, const NativeFile& f, 
       {"QDLP", ""},
       {"QQAI", ""},
       {"SelectedBandIDs", f.bands},
-      {"SouthLineSelectedRectangle", std::to_string(f.south)},
+      {"SouthLineSelectedRectangle", f.south_text.empty() ? std::to_string(f.south) : f.south_text},
       {"NorthLineSelectedRectangle", std::to_string(f.south + lines - 1)},
       {"EastColumnSelectedRectangle", std::to_string(f.east)},
       {"WestColumnSelectedRectangle", std::to_string(f.east + columns - 1)},

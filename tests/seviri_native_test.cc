@@ -217,6 +217,10 @@ TEST(SeviriNative, AMissingChannelHrvARecordOutOfPlaceAndATruncatedFileAreErrors
   NativeFile cut;
   cut.truncate_to = 450400 + 10 * (65 + 4640);
   ExpectError(WriteTempNative("cut.nat", cut, ir), {}, "truncated");
+  // Issue 39, U4: "1393abc" read as 1393 (then a mismatch of lines); now the field and its text are named.
+  NativeFile text;
+  text.south_text = "1393abc";
+  ExpectError(WriteTempNative("text.nat", text, ir), {}, "SouthLineSelectedRectangle is \"1393abc\": expected");
 }
 
 }  // namespace

@@ -85,7 +85,9 @@ int IntField(const std::map<std::string, std::string>& h, const std::string& nam
   if (it == h.end()) throw InputError(source + ": 15_SECONDARY_PRODUCT_HEADER has no '" + name + "'");
   int v = 0;
   std::istringstream in(it->second);
-  if (!(in >> v) || v < lo || v > hi)
+  // The whole value, spaces either side allowed: "12abc" is not 12.
+  const bool whole = static_cast<bool>(in >> v) && (in >> std::ws).eof();
+  if (!whole || v < lo || v > hi)
     throw InputError(source + ": 15_SECONDARY_PRODUCT_HEADER " + name + " is \"" + it->second + "\": expected " +
                      std::to_string(lo) + " to " + std::to_string(hi));
   return v;
