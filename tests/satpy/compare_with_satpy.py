@@ -37,53 +37,44 @@ STEP = 37  # every 37th column and line: about 10^4 pixels of a 3712-column segm
 # segment's lines from the south (loff - (segments - segment - 1) lines),
 # which puts the equator on line 1376 where the columns' centre is 1375: one
 # line south of the specification's. docs/formats.md, "Himawari HRIT lines".
+def seviri(name, satellite, channel, segments, slot, grid_shift=None):
+    """A SEVIRI HRIT case: the channel's segments of one slot, with its prologue and epilogue."""
+    prefix = "H-000-%s__-%s________-" % (satellite, satellite)
+    files = [prefix + "%s-%06d___-%s-__" % (channel.ljust(9, "_"), k, slot) for k in segments]
+    files += [prefix + "_________-%s______-%s-__" % (kind, slot) for kind in ("PRO", "EPI")]
+    case = {"name": name, "reader": "seviri_l1b_hrit", "dataset": channel, "files": files,
+            "value": lambda counts: counts, "limbus_line_shift": 0}
+    if grid_shift:
+        case["satpy_grid_shift_m"] = grid_shift
+    return case
+
+
 CASES = [
     {"name": "Himawari-8 B11 segment 10 (JMA HRIT, bzip2)", "reader": "ahi_hrit", "dataset": "B11",
      "files": ["IMG_DK01B11_202009201110_010.hrit.bz2"],
      # satpy finds JMA HRIT files by their JMA names (no .hrit before .bz2).
      "satpy_names": {"IMG_DK01B11_202009201110_010.hrit.bz2": "IMG_DK01B11_202009201110_010.bz2"},
      "value": lambda counts: 1023 - counts, "limbus_line_shift": 1},
-    {"name": "Meteosat-9 IR_108 segments 4+5 (EUMETSAT HRIT)", "reader": "seviri_l1b_hrit", "dataset": "IR_108",
-     "files": ["H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__",
-               "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__",
-               "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__",
-               "H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__"],
-     "value": lambda counts: counts, "limbus_line_shift": 0,
-     # Processed before December 2017 (TypeOfEarthModel 1): the image lies
-     # half a pixel north and west of the nominal grid. EUMETSAT's notice of
-     # the correction gives that as "1.5 km North and 1.5 km West" observed
-     # against coastlines; satpy moves the grid by exactly 1500 m, limbus by
-     # half a pixel (1500.2 m): the two differ by 0.2 m at the sub-satellite
-     # point, which the notice's 0.1 km does not decide. satpy's grid is moved
-     # by that 0.2 m before comparing. docs/formats.md, "SEVIRI before 2017".
-     "satpy_grid_shift_m": lambda pixel_m: pixel_m / 2.0 - 1500.0},
+    # Processed before December 2017 (TypeOfEarthModel 1): the image lies
+    # half a pixel north and west of the nominal grid. EUMETSAT's notice of
+    # the correction gives that as "1.5 km North and 1.5 km West" observed
+    # against coastlines; satpy moves the grid by exactly 1500 m, limbus by
+    # half a pixel (1500.2 m): the two differ by 0.2 m at the sub-satellite
+    # point, which the notice's 0.1 km does not decide. satpy's grid is moved
+    # by that 0.2 m before comparing. docs/formats.md, "SEVIRI before 2017".
+    seviri("Meteosat-9 IR_108 segments 4+5 (EUMETSAT HRIT)", "MSG2", "IR_108", (4, 5), "201010111400",
+           lambda pixel_m: pixel_m / 2.0 - 1500.0),
 ] + [
-    {"name": "Meteosat-11 VIS006 segment 4 at %s (EUMETSAT HRIT)" % t, "reader": "seviri_l1b_hrit",
-     "dataset": "VIS006",
-     "files": ["H-000-MSG4__-MSG4________-VIS006___-000004___-20210526%s-__" % t,
-               "H-000-MSG4__-MSG4________-_________-PRO______-20210526%s-__" % t,
-               "H-000-MSG4__-MSG4________-_________-EPI______-20210526%s-__" % t],
-     "value": lambda counts: counts, "limbus_line_shift": 0}
+    seviri("Meteosat-11 VIS006 segment 4 at %s (EUMETSAT HRIT)" % t, "MSG4", "VIS006", (4,), "20210526" + t)
     for t in ("0000", "0600")
 ] + [
     # HRV: the lower window, whose columns record 2's COFF places (the 2010
     # slot's window starts at column 1413 from the east, the 2021 one's at 1);
     # the 2010 grid moved by 1.5 km as the other channels, 1.5 HRV pixels.
-    {"name": "Meteosat-9 HRV segments 12+13 (EUMETSAT HRIT, 2010)", "reader": "seviri_l1b_hrit", "dataset": "HRV",
-     "files": ["H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__",
-               "H-000-MSG2__-MSG2________-HRV______-000013___-201010111400-__",
-               "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__",
-               "H-000-MSG2__-MSG2________-_________-EPI______-201010111400-__"],
-     "value": lambda counts: counts, "limbus_line_shift": 0,
-     "satpy_grid_shift_m": lambda pixel_m: 1.5 * pixel_m - 1500.0},
-    {"name": "Meteosat-11 HRV segment 12 at 0600 (EUMETSAT HRIT, 2021)", "reader": "seviri_l1b_hrit",
-     "dataset": "HRV",
-     "files": ["H-000-MSG4__-MSG4________-HRV______-000012___-202105260600-__",
-               "H-000-MSG4__-MSG4________-_________-PRO______-202105260600-__",
-               "H-000-MSG4__-MSG4________-_________-EPI______-202105260600-__"],
-     "value": lambda counts: counts, "limbus_line_shift": 0},
+    seviri("Meteosat-9 HRV segments 12+13 (EUMETSAT HRIT, 2010)", "MSG2", "HRV", (12, 13), "201010111400",
+           lambda pixel_m: 1.5 * pixel_m - 1500.0),
+    seviri("Meteosat-11 HRV segment 12 at 0600 (EUMETSAT HRIT, 2021)", "MSG4", "HRV", (12,), "202105260600"),
 ]
-
 
 def satpy_dataset(case, data_dir, work):
     """satpy's counts and lon/lat of the case's segments (not padded to the full disk)."""
