@@ -2,7 +2,8 @@
 #   libeigen3-dev 3.4, libopencv-dev 4.6, libgeographiclib-dev 2.1,
 #   libceres-dev 2.1, nlohmann-json3-dev, libcli11-dev, libvtk9-dev 9.1,
 #   libgtest-dev, libbenchmark-dev, libproj-dev (tests only); libbz2-dev and
-#   libnetcdf-dev for the real formats (bzip2 HRIT, GOES-R ABI netCDF).
+#   libnetcdf-dev for the real formats (bzip2 HRIT, GOES-R ABI netCDF);
+#   libgmt-dev 6.4 and gmt-gshhg-high for the shorelines of the landmarks.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Ceres 2.1 REQUIRED)
@@ -10,6 +11,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+
+# GMT 6.4 (libgmt-dev) reads the GSHHG shorelines (gmt-gshhg-high) for the
+# landmarks; Debian ships no pkg-config or CMake file for it.
+find_path(GMT_INCLUDE_DIR gmt/gmt.h REQUIRED)
+find_library(GMT_LIBRARY gmt REQUIRED)
+add_library(limbus_gmt INTERFACE IMPORTED)
+set_target_properties(limbus_gmt PROPERTIES INTERFACE_LINK_LIBRARIES "${GMT_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${GMT_INCLUDE_DIR}")
 
 # GeographicLib 2.1 on Debian ships a find module, not a config package.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

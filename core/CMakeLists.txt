@@ -25,6 +25,8 @@ add_library(limbus_core SHARED
   src/disk/disk_pipeline_options.cc
   src/disk/correction_stage.cc
   src/targets/target_geolocation.cc
+  src/landmarks/shoreline_chips.cc
+  src/landmarks/landmark_solution.cc
   src/jobs/disk_job.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc
@@ -38,6 +40,7 @@ add_library(limbus_core SHARED
   src/io/limits.cc
   src/io/metadata.cc
   src/io/output_files.cc
+  src/io/shorelines.cc
   src/io/target_observations.cc
   src/simulation/disk_series.cc
   src/simulation/disk_simulator.cc
@@ -64,7 +67,7 @@ target_include_directories(limbus_core
 # library only, privately, so nothing downstream links it a second time.
 target_link_libraries(limbus_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF
+  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF limbus_gmt
           ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:limbus_warnings>)
 
 # OpenCV's image codecs in a module of their own, loaded by the core on the

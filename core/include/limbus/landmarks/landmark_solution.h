@@ -1,0 +1,81 @@
+// limbus/landmarks/landmark_solution.h -- pitch, roll and yaw from the
+// accepted chips (shoreline_chips.h), and one estimate from the limb and the
+// landmarks together (issue 41).
+//
+// Each accepted chip k says s_k = J_k dtheta + e_k, s_k its shift (px),
+// dtheta = (pitch, roll, yaw) the attitude correction in radians ("true minus
+// nominal", conventions.h), J_k the derivative of the chip's predicted pixel
+// by the attitude (numerical, through the image's navigation), e_k of
+// information W_k (the chip's). The solution is the weighted least squares
+// with the same Gaussian priors as the limb estimate, made robust by Huber
+// weights and the rejection of chips whose e_k^T W_k e_k exceeds the chi-square
+// (2 dof) 0.999 quantile (13.8): flagged "outlier". The chips' scatter checks
+// their sigmas: when chi-square per degree of freedom about the fit exceeds 1,
+// the data's information is divided by it (the Birge ratio), so the sigma
+// never claims more than the chips' agreement shows.
+//
+// A correction is `estimated` when the chips halve its prior sigma, `prior`
+// otherwise (with the reason: too few chips, all along one coast direction,
+// too short a lever arm for the yaw).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limbus/disk/correction_estimate.h"
+#include "limbus/geometry/image_metadata.h"
+#include "limbus/landmarks/shoreline_chips.h"
+
+namespace limbus {
+
+struct LandmarkPriors {
+  double pointing_sigma_rad = RadFromArcsec(200.0);  // pitch and roll, 1-sigma
+  double yaw_sigma_rad = RadFromArcsec(600.0);
+  int min_chips = 6;  // accepted chips needed for any estimate, [1, 10^6]
+};
+
+struct LandmarkSolution {
+  bool measured = false;  // false: `why` says why (then every status is prior)
+  std::string why;
+  int chips_total = 0, chips_accepted = 0, chips_outliers = 0;
+  // pitch, roll, yaw in arcsec (kCorrectionNames' first three), 1-sigma, status, prior.
+  std::array<double, 3> value_arcsec{}, sigma_arcsec{}, prior_sigma_arcsec{};
+  std::array<ParameterStatus, 3> status{ParameterStatus::kPrior, ParameterStatus::kPrior, ParameterStatus::kPrior};
+  std::array<std::string, 3> not_determined_why;  // for a status prior
+  double chi2_per_dof = 0.0;                      // of the accepted chips about the solution
+  double birge_ratio = 1.0;                       // max(1, chi2_per_dof): the data's information was divided by it
+  double rms_across_px = 0.0;  // of the accepted chips' shifts across their coast, about the solution
+  // The data alone (no prior): information and information-weighted mean, rad^-2 and rad^-1.
+  Eigen::Matrix3d data_information = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d data_vector = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance_rad2 = Eigen::Matrix3d::Zero();  // posterior, with the prior
+};
+
+// Flags the outliers among `chips` (kAccepted -> kOutlier) and solves.
+LandmarkSolution SolveLandmarkAttitude(std::vector<LandmarkChip>* chips, const ImageMetadata& metadata,
+                                       const LandmarkPriors& priors = {});
+
+// Which measurement determined a correction of the fused estimate.
+enum class DeterminedBy { kLimb, kLandmarks, kBoth, kPrior, kFixed };
+std::string ToString(DeterminedBy by);  // "limb", "landmarks", "both", "prior", "fixed"
+
+struct FusedEstimate {
+  CorrectionEstimate estimate;                  // the limb's, with pitch, roll and yaw fused
+  std::array<DeterminedBy, 6> determined_by{};  // per correction (kCorrectionNames)
+  // Limb-only versus landmarks-only on the corrections both determine:
+  // chi-square, its degrees of freedom and the probability of a larger one.
+  int consistency_dof = 0;
+  double consistency_chi2 = 0.0, consistency_p = 1.0;
+  bool consistent = true;  // p >= 0.01 (or nothing to compare)
+};
+
+// The limb's posterior (diagonal: its sigmas) for pitch, roll and yaw where
+// the limb estimated them, else the landmarks' prior, multiplied by the
+// chips' likelihood. The altitude, scale and limb height stay the limb's.
+FusedEstimate FuseLimbAndLandmarks(const CorrectionEstimate& limb, const LandmarkSolution& landmarks,
+                                   const LandmarkPriors& priors);
+
+}  // namespace limbus

@@ -1,0 +1,562 @@
+#include "limbus/landmarks/shoreline_chips.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <Eigen/Dense>
+
+#include "limbus/common/errors.h"
+#include "limbus/geometry/sun.h"
+
+namespace limbus {
+
+namespace {
+
+constexpr double kSqrtHalf = 0.70710678118654752440;
+constexpr double kInvSqrt2Pi = 0.39894228040143267794;
+
+double NormalCdf(double u) { return 0.5 * std::erfc(-u * kSqrtHalf); }
+double NormalPdf(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
+
+void CheckRange(const char* name, double value, double lo, double hi, bool open_lo = false) {
+  const bool ok = std::isfinite(value) && (open_lo ? value > lo : value >= lo) && value <= hi;
+  if (!ok)
+    throw InputError(std::string("landmarks: ") + name + " must be in " + (open_lo ? "(" : "[") + std::to_string(lo) +
+                     ", " + std::to_string(hi) + "], got " + std::to_string(value));
+}
+
+// A coast in pixels, resampled every pixel along its length, with the
+// longitude/latitude of each sample.
+struct PixelRun {
+  std::vector<Eigen::Vector2d> px, lon_lat_deg;
+  bool closed = false;
+  int level = 1;
+};
+
+// The shoreline's visible, in-image stretches as pixel runs (a run breaks
+// where a vertex is hidden, off the sensor, off the image or a jump away).
+void ProjectShoreline(const Shoreline& shore, const ImagingGeometry& geometry, const ImageMetadata& meta,
+                      double margin_px, std::vector<PixelRun>* runs) {
+  std::vector<Eigen::Vector2d> px, ll;
+  const auto flush = [&](bool closed) {
+    if (px.size() >= 2) {
+      PixelRun run;
+      run.closed = closed;
+      run.level = shore.level;
+      run.px.push_back(px.front());
+      run.lon_lat_deg.push_back(ll.front());
+      double carry = 0.0;  // arc length since the last sample
+      for (size_t i = 1; i < px.size(); ++i) {
+        const Eigen::Vector2d d = px[i] - px[i - 1];
+        const double len = d.norm();
+        double at = 1.0 - carry;
+        while (at <= len) {
+          const double t = at / len;
+          run.px.push_back(px[i - 1] + t * d);
+          run.lon_lat_deg.push_back(ll[i - 1] + t * (ll[i] - ll[i - 1]));
+          at += 1.0;
+        }
+        carry = len - (at - 1.0);
+      }
+      if (run.px.size() >= 2) runs->push_back(std::move(run));
+    }
+    px.clear();
+    ll.clear();
+  };
+  bool broken = false;
+  for (const Eigen::Vector2d& v : shore.lon_lat_deg) {
+    const PixelLookup look = geometry.PixelFromGeodetic({RadFromDeg(v.x()), RadFromDeg(v.y()), 0.0});
+    const Eigen::Vector2d& p = look.pixel;
+    const bool inside = look.visibility == Visibility::kVisible && p.x() >= -margin_px && p.y() >= -margin_px &&
+                        p.x() <= meta.width_px - 1 + margin_px && p.y() <= meta.height_px - 1 + margin_px;
+    if (!inside || (!px.empty() && (p - px.back()).norm() > 20.0)) {
+      broken = true;
+      flush(false);
+      if (!inside) continue;
+    }
+    px.push_back(p);
+    ll.push_back(v);
+  }
+  flush(shore.closed && !broken);
+}
+
+// The nearest point of a polyline's segments [first, last) to q (indices
+// taken modulo the segment count for a closed coast): signed distance
+// (positive on the left of the run, the side of normal (-t_y, t_x)), the unit
+// gradient of the distance, and the segment.
+struct Nearest {
+  double distance = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+  int segment = -1;
+};
+
+// The offset of q from segment j's nearest point, and that segment's unit normal.
+inline double SegmentOffset(const std::vector<Eigen::Vector2d>& poly, int j, const Eigen::Vector2d& q,
+                            Eigen::Vector2d* off, Eigen::Vector2d* normal) {
+  const Eigen::Vector2d e = poly[static_cast<size_t>(j) + 1] - poly[static_cast<size_t>(j)];
+  const double len2 = e.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((q - poly[static_cast<size_t>(j)]).dot(e) / len2, 0.0, 1.0) : 0.0;
+  *off = q - (poly[static_cast<size_t>(j)] + t * e);
+  *normal = len2 > 0 ? Eigen::Vector2d(-e.y(), e.x()) / std::sqrt(len2) : Eigen::Vector2d(0, 1);
+  return off->squaredNorm();
+}
+
+Nearest NearestOnPolyline(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& q, int first, int last,
+                          bool closed) {
+  const int segments = static_cast<int>(poly.size()) - 1;
+  if (!closed) first = std::max(first, 0), last = std::min(last, segments);
+  if (closed && last - first >= segments) first = 0, last = segments;
+  Nearest best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d best_off, best_normal, off, normal;
+  for (int i = first; i < last; ++i) {
+    const int j = closed ? ((i % segments) + segments) % segments : i;
+    const double d2 = SegmentOffset(poly, j, q, &off, &normal);
+    if (d2 < best_d2) best_d2 = d2, best.segment = j, best_off = off, best_normal = normal;
+  }
+  if (best.segment < 0) return best;
+  const double side = best_off.dot(best_normal) >= 0.0 ? 1.0 : -1.0;
+  best.distance = side * std::sqrt(best_d2);
+  best.gradient = best_d2 > 1e-18 ? Eigen::Vector2d(side * best_off / std::sqrt(best_d2)) : best_normal;
+  return best;
+}
+
+// The signed distance to a chip's coast and the nearest segment at each whole
+// pixel of a box, for cells within `reach` of the coast (others: infinite):
+// each segment rasterised over its own neighbourhood.
+struct DistanceField {
+  Eigen::Vector2i lo = Eigen::Vector2i::Zero();
+  int w = 0, h = 0;
+  std::vector<double> distance;
+  std::vector<int> segment;
+
+  DistanceField(const std::vector<Eigen::Vector2d>& coast, double reach) {
+    Eigen::Vector2d bl = coast.front(), bh = bl;
+    for (const Eigen::Vector2d& c : coast) bl = bl.cwiseMin(c), bh = bh.cwiseMax(c);
+    lo = Eigen::Vector2i(static_cast<int>(std::floor(bl.x() - reach)), static_cast<int>(std::floor(bl.y() - reach)));
+    w = static_cast<int>(std::ceil(bh.x() + reach)) - lo.x() + 1;
+    h = static_cast<int>(std::ceil(bh.y() + reach)) - lo.y() + 1;
+    distance.assign(static_cast<size_t>(w) * h, std::numeric_limits<double>::infinity());
+    segment.assign(static_cast<size_t>(w) * h, -1);
+    std::vector<double> d2(distance.size(), std::numeric_limits<double>::infinity());
+    Eigen::Vector2d off, normal;
+    for (int j = 0; j + 1 < static_cast<int>(coast.size()); ++j) {
+      const Eigen::Vector2d a = coast[static_cast<size_t>(j)].cwiseMin(coast[static_cast<size_t>(j) + 1]);
+      const Eigen::Vector2d b = coast[static_cast<size_t>(j)].cwiseMax(coast[static_cast<size_t>(j) + 1]);
+      for (int y = std::max(0, static_cast<int>(std::floor(a.y() - reach)) - lo.y());
+           y <= std::min(h - 1, static_cast<int>(std::ceil(b.y() + reach)) - lo.y()); ++y)
+        for (int x = std::max(0, static_cast<int>(std::floor(a.x() - reach)) - lo.x());
+             x <= std::min(w - 1, static_cast<int>(std::ceil(b.x() + reach)) - lo.x()); ++x) {
+          const size_t at = static_cast<size_t>(y) * w + x;
+          const double dd = SegmentOffset(coast, j, Eigen::Vector2d(lo.x() + x, lo.y() + y), &off, &normal);
+          if (dd < d2[at]) {
+            d2[at] = dd;
+            segment[at] = j;
+            distance[at] = (off.dot(normal) >= 0.0 ? 1.0 : -1.0) * std::sqrt(dd);
+          }
+        }
+    }
+  }
+  size_t At(const Eigen::Vector2i& p) const { return static_cast<size_t>(p.y() - lo.y()) * w + (p.x() - lo.x()); }
+};
+
+struct ChipPixels {
+  std::vector<Eigen::Vector2d> px;
+  std::vector<double> value;
+  std::vector<Eigen::Vector2i> at;
+  std::vector<int> hint;  // the nearest segment at the last evaluation
+};
+
+// The fit of one chip's step (see the header), on its pixels and its coast.
+struct StepFit {
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  double a = 0.0, b = 0.0, blur = 1.0;
+  double rms = 0.0, r2 = 0.0, correlation = 1.0;
+  Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+  bool converged = false;
+  // The coarse search's best R^2 and contrast-to-noise; `fitted` false: too
+  // low for a fit (half the acceptance thresholds).
+  double coarse_r2 = 0.0, coarse_snr = 0.0;
+  bool fitted = false;
+};
+
+struct ChipCoast {
+  std::vector<Eigen::Vector2d> points;
+  bool closed = false;
+};
+
+// Residuals, Jacobian (rows: d model / d (sx, sy, a, b, blur)) and cost at x;
+// each pixel's nearest segment looked for near its last one.
+double Evaluate(ChipPixels* pix, const ChipCoast& coast, const Eigen::Matrix<double, 5, 1>& x,
+                Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian) {
+  const size_t n = pix->px.size();
+  residual->resize(static_cast<Eigen::Index>(n));
+  jacobian->resize(static_cast<Eigen::Index>(n), 5);
+  const Eigen::Vector2d s(x[0], x[1]);
+  const int window = 6 + static_cast<int>(std::ceil(s.norm()));
+  double cost = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const int hint = pix->hint[i];
+    const Nearest near =
+        NearestOnPolyline(coast.points, pix->px[i] - s, hint - window, hint + window + 1, coast.closed);
+    pix->hint[i] = near.segment;
+    const double u = near.distance / x[4];
+    const double cdf = NormalCdf(u), pdf = NormalPdf(u);
+    const double r = pix->value[i] - x[2] - x[3] * cdf;
+    (*residual)[static_cast<Eigen::Index>(i)] = r;
+    cost += r * r;
+    const double k = -x[3] * pdf / x[4];
+    jacobian->row(static_cast<Eigen::Index>(i)) << k * near.gradient.x(), k * near.gradient.y(), 1.0, cdf, k * u;
+  }
+  return cost;
+}
+
+// Whole-pixel shifts within the window, the step's R^2 at each (blur 1 px)
+// from the distance field; a faint pull toward no shift picks one point of a
+// straight coast's ridge.
+struct Coarse {
+  Eigen::Vector2i shift = Eigen::Vector2i::Zero();
+  double r2 = 0.0, snr = 0.0;  // at that shift
+};
+
+Coarse CoarseShift(const ChipPixels& pix, const DistanceField& field, int search) {
+  double sum_i = 0.0, sum_ii = 0.0;
+  for (double v : pix.value) sum_i += v, sum_ii += v * v;
+  const double n = static_cast<double>(pix.value.size());
+  const double var_i = sum_ii - sum_i * sum_i / n;
+  std::vector<double> cdf(field.distance.size());
+  for (size_t i = 0; i < cdf.size(); ++i) cdf[i] = NormalCdf(std::clamp(field.distance[i], -50.0, 50.0));
+  double best = -1.0;
+  Coarse coarse;
+  for (int sy = -search; sy <= search; ++sy)
+    for (int sx = -search; sx <= search; ++sx) {
+      double sm = 0.0, smm = 0.0, sim = 0.0;
+      for (size_t i = 0; i < pix.at.size(); ++i) {
+        const double m = cdf[field.At(pix.at[i] - Eigen::Vector2i(sx, sy))];
+        sm += m, smm += m * m, sim += pix.value[i] * m;
+      }
+      const double var_m = smm - sm * sm / n, cov = sim - sum_i * sm / n;
+      const double r2 = var_m > 1e-12 && var_i > 0 ? cov * cov / (var_m * var_i) : 0.0;
+      const double score = r2 - 1e-3 * (sx * sx + sy * sy) / (search * search);
+      if (score > best) {
+        best = score;
+        coarse.shift = Eigen::Vector2i(sx, sy);
+        coarse.r2 = r2;
+        coarse.snr = var_m > 1e-12 && r2 < 1.0 ? std::abs(cov / var_m) / std::sqrt(var_i * (1.0 - r2) / n) : 0.0;
+      }
+    }
+  return coarse;
+}
+
+// The correlation of neighbouring residuals along lines and along columns,
+// as the factor by which it inflates the variance of a mean.
+double CorrelationInflation(const ChipPixels& pix, const Eigen::VectorXd& r) {
+  Eigen::Vector2i lo = pix.at.front(), hi = pix.at.front();
+  for (const Eigen::Vector2i& a : pix.at) lo = lo.cwiseMin(a), hi = hi.cwiseMax(a);
+  const int w = hi.x() - lo.x() + 2, h = hi.y() - lo.y() + 2;
+  std::vector<int> index(static_cast<size_t>(w) * h, -1);
+  for (size_t i = 0; i < pix.at.size(); ++i)
+    index[static_cast<size_t>(pix.at[i].y() - lo.y()) * w + (pix.at[i].x() - lo.x())] = static_cast<int>(i);
+  double factor = 1.0;
+  for (const Eigen::Vector2i& step : {Eigen::Vector2i(1, 0), Eigen::Vector2i(0, 1)}) {
+    double sab = 0.0, saa = 0.0, sbb = 0.0;
+    for (size_t i = 0; i < pix.at.size(); ++i) {
+      const Eigen::Vector2i q = pix.at[i] - lo + step;
+      const int j = index[static_cast<size_t>(q.y()) * w + q.x()];
+      if (j < 0) continue;
+      sab += r[static_cast<Eigen::Index>(i)] * r[j];
+      saa += r[static_cast<Eigen::Index>(i)] * r[static_cast<Eigen::Index>(i)];
+      sbb += r[j] * r[j];
+    }
+    const double rho = saa > 0 && sbb > 0 ? std::clamp(sab / std::sqrt(saa * sbb), 0.0, 0.9) : 0.0;
+    factor *= (1.0 + rho) / (1.0 - rho);
+  }
+  return factor;
+}
+
+StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& field, int search, double screen_r2,
+                double screen_snr) {
+  StepFit fit;
+  const Coarse coarse = CoarseShift(*pix, field, search);
+  fit.coarse_r2 = coarse.r2, fit.coarse_snr = coarse.snr;
+  if (coarse.r2 < screen_r2 || coarse.snr < screen_snr) return fit;  // not worth the fit
+  fit.fitted = true;
+  const Eigen::Vector2i s0 = coarse.shift;
+  pix->hint.resize(pix->at.size());
+  for (size_t i = 0; i < pix->at.size(); ++i) pix->hint[i] = field.segment[field.At(pix->at[i] - s0)];
+  Eigen::Matrix<double, 5, 1> x;
+  x << s0.x(), s0.y(), 0.0, 0.0, 1.0;
+  Eigen::VectorXd r, r_trial;
+  Eigen::MatrixXd jac, jac_trial;
+  {  // a and b by linear least squares at the coarse shift
+    Evaluate(pix, coast, x, &r, &jac);
+    Eigen::MatrixXd ab(jac.rows(), 2);
+    ab.col(0) = jac.col(2);
+    ab.col(1) = jac.col(3);
+    const Eigen::Vector2d coef = ab.colPivHouseholderQr().solve(
+        Eigen::Map<const Eigen::VectorXd>(pix->value.data(), static_cast<Eigen::Index>(pix->value.size())));
+    x[2] = coef[0], x[3] = coef[1];
+  }
+  double cost = Evaluate(pix, coast, x, &r, &jac);
+  double lambda = 1e-3;
+  for (int it = 0; it < 40; ++it) {
+    const Eigen::Matrix<double, 5, 5> jtj = jac.transpose() * jac;
+    Eigen::Matrix<double, 5, 5> damped = jtj;
+    damped.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-9);
+    const Eigen::Matrix<double, 5, 1> step = damped.ldlt().solve(jac.transpose() * r);
+    Eigen::Matrix<double, 5, 1> trial = x + step;
+    trial[4] = std::clamp(trial[4], 0.2, 25.0);
+    const double c_trial = Evaluate(pix, coast, trial, &r_trial, &jac_trial);
+    if (c_trial < cost) {
+      x = trial, cost = c_trial;
+      r.swap(r_trial), jac.swap(jac_trial);
+      lambda = std::max(lambda / 3.0, 1e-9);
+      if (step.head<2>().norm() < 1e-3) {
+        fit.converged = true;
+        break;
+      }
+    } else if ((lambda *= 4.0) > 1e6) {
+      fit.converged = true;  // no step lowers the cost: a minimum
+      break;
+    }
+  }
+  const double n = static_cast<double>(r.size());
+  fit.shift = x.head<2>();
+  fit.a = x[2], fit.b = x[3], fit.blur = x[4];
+  fit.rms = std::sqrt(cost / std::max(1.0, n - 5.0));
+  const Eigen::Map<const Eigen::VectorXd> v(pix->value.data(), static_cast<Eigen::Index>(pix->value.size()));
+  const double ss_tot = (v.array() - v.mean()).square().sum();
+  fit.r2 = ss_tot > 0 ? 1.0 - cost / ss_tot : 0.0;
+  fit.correlation = CorrelationInflation(*pix, r);
+  // The shift's information: the Schur complement of the nuisances (a, b, blur).
+  const Eigen::Matrix<double, 5, 5> jtj = jac.transpose() * jac;
+  const Eigen::Matrix3d nn = jtj.bottomRightCorner<3, 3>();
+  const Eigen::Matrix<double, 2, 3> sn = jtj.topRightCorner<2, 3>();
+  const Eigen::Matrix2d schur = jtj.topLeftCorner<2, 2>() - sn * nn.ldlt().solve(sn.transpose());
+  fit.information = schur / (fit.rms * fit.rms * fit.correlation);
+  return fit;
+}
+
+// Cuts a run into [begin, end) index ranges about chip_length long.
+std::vector<std::pair<int, int>> CutRun(int samples, double chip_length) {
+  std::vector<std::pair<int, int>> pieces;
+  const int len = std::max(2, static_cast<int>(std::lround(chip_length)));
+  const int count = std::max(1, static_cast<int>(std::lround(static_cast<double>(samples) / len)));
+  for (int k = 0; k < count; ++k) pieces.emplace_back(k * samples / count, (k + 1) * samples / count);
+  return pieces;
+}
+
+struct ChipContext {
+  const cv::Mat& image;  // CV_32F
+  const ImageMetadata& meta;
+  const ImagingGeometry& geometry;
+  const LandmarkOptions& options;
+  Eigen::Vector3d sun_in_ecef;
+};
+
+ChipFlag FlagOfFit(const LandmarkChip& chip, const StepFit& fit, const LandmarkOptions& options) {
+  if (!fit.converged) return ChipFlag::kNotConverged;
+  if (std::abs(chip.ShiftAcrossPx()) > options.search_px - 0.5 ||
+      fit.shift.cwiseAbs().maxCoeff() > options.search_px + 0.5)
+    return ChipFlag::kPeakAtEdge;
+  if (chip.snr < options.min_contrast_snr) return ChipFlag::kWeakContrast;
+  if (fit.blur > options.max_blur_px) return ChipFlag::kBlurred;
+  if (fit.r2 < options.min_fit_r2) return ChipFlag::kIncoherent;
+  return ChipFlag::kAccepted;
+}
+
+// The chip's pixels: within band_px of its coast, nearest to its own part of
+// it; true when one of them is a fill value or off the image.
+bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_begin, int core_end, ChipPixels* pix) {
+  bool masked = false;
+  for (int y = 0; y < field.h; ++y)
+    for (int x = 0; x < field.w; ++x) {
+      const size_t at = static_cast<size_t>(y) * field.w + x;
+      const int seg = field.segment[at];
+      if (!(std::abs(field.distance[at]) <= ctx.options.band_px) || seg < core_begin || seg >= core_end) continue;
+      const int col = field.lo.x() + x, line = field.lo.y() + y;
+      if (col < 0 || line < 0 || col >= ctx.meta.width_px || line >= ctx.meta.height_px) {
+        masked = true;
+        continue;
+      }
+      const float value = ctx.image.at<float>(line, col);
+      if (value == 0.0f) masked = true;
+      pix->px.emplace_back(col, line);
+      pix->at.emplace_back(col, line);
+      pix->value.push_back(static_cast<double>(value));
+    }
+  return masked;
+}
+
+LandmarkChip MeasureChip(const ChipContext& ctx, const PixelRun& run, int begin, int end, bool island) {
+  LandmarkChip chip;
+  chip.island = island;
+  chip.level = run.level;
+  const int n = static_cast<int>(run.px.size());
+  const int ext = static_cast<int>(std::ceil(ctx.options.band_px + ctx.options.search_px)) + 2;
+  // The coast the step follows: the chip's and, beyond its ends, its neighbours'.
+  ChipCoast coast;
+  int core_begin = 0;
+  if (island) {
+    coast.points = run.px;
+    coast.points.push_back(run.px.front());
+    coast.closed = true;
+  } else {
+    const int lo = run.closed ? begin - ext : std::max(0, begin - ext);
+    const int hi = run.closed ? end + ext : std::min(n, end + ext);
+    for (int i = lo; i < hi; ++i) coast.points.push_back(run.px[static_cast<size_t>(((i % n) + n) % n)]);
+    core_begin = begin - lo;
+  }
+  const std::vector<Eigen::Vector2d>& pts = coast.points;
+  const int core_end = island ? static_cast<int>(pts.size()) - 1 : core_begin + (end - begin) - 1;
+  const int mid = (begin + end) / 2;
+  chip.centre_px = run.px[static_cast<size_t>(mid % n)];
+  chip.lon_lat_deg = run.lon_lat_deg[static_cast<size_t>(mid % n)];
+  chip.length_px = island ? static_cast<double>(n) : static_cast<double>(end - begin);
+  Eigen::Vector2d tangent = Eigen::Vector2d::Zero();
+  for (int i = core_begin; i < core_end; ++i)
+    tangent += (pts[static_cast<size_t>(i) + 1] - pts[static_cast<size_t>(i)]).normalized();
+  chip.normal_px = tangent.norm() > 1e-9 ? Eigen::Vector2d(-tangent.y(), tangent.x()).normalized()
+                                         : Eigen::Vector2d(0.0, 1.0);  // a whole island: no one direction
+
+  const DistanceField field(pts, ctx.options.band_px + 1.5 * ctx.options.search_px + 2.0);
+  ChipPixels pix;
+  const bool masked = GatherPixels(ctx, field, core_begin, core_end, &pix);
+  chip.pixels = static_cast<int>(pix.px.size());
+  if (masked || chip.pixels < 30) return chip;  // kMasked
+  if (ctx.meta.band == Band::kVisible) {
+    const Eigen::Vector3d ground =
+        ctx.meta.body.EcefFromGeodetic({RadFromDeg(chip.lon_lat_deg.x()), RadFromDeg(chip.lon_lat_deg.y()), 0.0});
+    const double cos_zenith = ctx.meta.body.Normal(ground).normalized().dot(ctx.sun_in_ecef);
+    if (std::acos(std::clamp(cos_zenith, -1.0, 1.0)) > ctx.options.max_solar_zenith_rad) {
+      chip.flag = ChipFlag::kNight;
+      return chip;
+    }
+  }
+  const int search = static_cast<int>(std::lround(ctx.options.search_px));
+  const StepFit fit =
+      FitStep(&pix, coast, field, search, 0.5 * ctx.options.min_fit_r2, 0.5 * ctx.options.min_contrast_snr);
+  if (!fit.fitted) {
+    chip.snr = fit.coarse_snr;
+    chip.fit_r2 = fit.coarse_r2;
+    chip.flag = fit.coarse_snr < 0.5 * ctx.options.min_contrast_snr ? ChipFlag::kWeakContrast : ChipFlag::kIncoherent;
+    return chip;
+  }
+  chip.shift_px = fit.shift;
+  chip.information_px = fit.information;
+  chip.contrast = fit.b;
+  chip.snr = fit.rms > 0 ? std::abs(fit.b) / fit.rms : std::numeric_limits<double>::infinity();
+  chip.blur_px = fit.blur;
+  chip.fit_r2 = fit.r2;
+  chip.correlation = fit.correlation;
+  chip.flag = FlagOfFit(chip, fit, ctx.options);
+  return chip;
+}
+
+}  // namespace
+
+void LandmarkOptions::Check() const {
+  CheckRange("chip_length_px", chip_length_px, 8.0, 500.0);
+  CheckRange("search_px", search_px, 1.0, 50.0);
+  CheckRange("band_px", band_px, 2.0, 20.0);
+  CheckRange("min_contrast_snr", min_contrast_snr, 0.0, 1000.0);
+  CheckRange("max_blur_px", max_blur_px, 0.3, 20.0, true);
+  CheckRange("min_fit_r2", min_fit_r2, 0.0, 1.0);
+  CheckRange("max_solar_zenith_rad", max_solar_zenith_rad, 0.0, kPi);
+}
+
+std::string ToString(ChipFlag flag) {
+  switch (flag) {
+    case ChipFlag::kAccepted:
+      return "accepted";
+    case ChipFlag::kMasked:
+      return "masked";
+    case ChipFlag::kNight:
+      return "night";
+    case ChipFlag::kWeakContrast:
+      return "weak";
+    case ChipFlag::kBlurred:
+      return "blurred";
+    case ChipFlag::kIncoherent:
+      return "incoherent";
+    case ChipFlag::kPeakAtEdge:
+      return "peak-at-edge";
+    case ChipFlag::kNotConverged:
+      return "not-converged";
+    case ChipFlag::kOutlier:
+      return "outlier";
+  }
+  return "unknown";
+}
+
+double LandmarkChip::SigmaAcrossPx() const {
+  const Eigen::Matrix2d cov = information_px.completeOrthogonalDecomposition().pseudoInverse();
+  return std::sqrt(std::max(0.0, normal_px.dot(cov * normal_px)));
+}
+
+double LandmarkChip::SigmaAlongPx() const {
+  const Eigen::Vector2d along(-normal_px.y(), normal_px.x());
+  const double info =
+      along.dot(information_px * along) -
+      std::pow(along.dot(information_px * normal_px), 2) / std::max(1e-300, normal_px.dot(information_px * normal_px));
+  return info > 0 ? 1.0 / std::sqrt(info) : kNaN;
+}
+
+std::vector<LandmarkChip> MeasureLandmarkChips(const cv::Mat& image, const ImageMetadata& metadata,
+                                               const std::vector<Shoreline>& shorelines,
+                                               const LandmarkOptions& options) {
+  options.Check();
+  if (image.channels() != 1 || image.cols != metadata.width_px || image.rows != metadata.height_px)
+    throw InputError(metadata.source + ": the image is " + std::to_string(image.cols) + " x " +
+                     std::to_string(image.rows) + " with " + std::to_string(image.channels()) +
+                     " channels, the metadata says " + std::to_string(metadata.width_px) + " x " +
+                     std::to_string(metadata.height_px) + " with one");
+  cv::Mat values;
+  image.convertTo(values, CV_32F);
+  const ImagingGeometry geometry = metadata.Geometry();
+  const ChipContext ctx{values, metadata, geometry, options, SunDirectionInEcef(metadata.utc).normalized()};
+  std::vector<PixelRun> runs;
+  for (const Shoreline& shore : shorelines)
+    ProjectShoreline(shore, geometry, metadata, options.band_px + options.search_px, &runs);
+  std::vector<LandmarkChip> chips;
+  for (const PixelRun& run : runs) {
+    const int samples = static_cast<int>(run.px.size());
+    if (run.closed && samples < 2.0 * options.chip_length_px) {
+      if (samples >= 8) chips.push_back(MeasureChip(ctx, run, 0, samples, true));
+      continue;
+    }
+    if (samples < options.chip_length_px / 2) continue;
+    for (const auto& [begin, end] : CutRun(samples, options.chip_length_px))
+      chips.push_back(MeasureChip(ctx, run, begin, end, false));
+  }
+  return chips;
+}
+
+Eigen::Vector4d GeographicFootprintDeg(const ImageMetadata& metadata, int step_px, double margin_deg) {
+  const ImagingGeometry geometry = metadata.Geometry();
+  const Eigen::Vector3d& sat = metadata.satellite.position_in_ecef_m;
+  const double lon0 = DegFromRad(std::atan2(sat.y(), sat.x()));
+  Eigen::Vector4d box(1e9, -1e9, 1e9, -1e9);
+  const auto add = [&](double x, double y) {
+    const std::optional<Geodetic> g = geometry.GeodeticFromPixel(Eigen::Vector2d(x, y));
+    if (!g) return;
+    double rel = std::remainder(DegFromRad(g->lon_rad) - lon0, 360.0);
+    box[0] = std::min(box[0], rel), box[1] = std::max(box[1], rel);
+    box[2] = std::min(box[2], DegFromRad(g->lat_rad)), box[3] = std::max(box[3], DegFromRad(g->lat_rad));
+  };
+  const int w = metadata.width_px, h = metadata.height_px;
+  for (int y = 0;; y = std::min(y + step_px, h - 1)) {
+    for (int x = 0;; x = std::min(x + step_px, w - 1)) {
+      add(x, y);
+      if (x == w - 1) break;
+    }
+    if (y == h - 1) break;
+  }
+  if (box[0] > box[1]) return box;
+  box[0] += lon0 - margin_deg, box[1] += lon0 + margin_deg;
+  box[2] = std::max(-90.0, box[2] - margin_deg), box[3] = std::min(90.0, box[3] + margin_deg);
+  return box;
+}
+
+}  // namespace limbus
