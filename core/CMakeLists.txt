@@ -45,6 +45,7 @@ add_library(limbus_core SHARED
   src/simulation/disk_series.cc
   src/simulation/disk_simulator.cc
   src/simulation/earth_surface.cc
+  src/simulation/land_scene.cc
   src/simulation/target_simulation.cc
   src/version.cc
 )

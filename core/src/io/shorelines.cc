@@ -126,25 +126,29 @@ std::vector<Shoreline> ReadShorelines(const ShorelineQuery& query) {
 }
 
 bool LandMask::IsLand(double lon_deg, double lat_deg) const {
-  const long i = std::lround((lon_deg - lon0_deg) / step_deg), j = std::lround((lat_deg - lat0_deg) / step_deg);
+  // The longitude within the grid's turn [lon0 - step / 2, lon0 + 360 - step / 2).
+  lon_deg = lon0_deg - 0.5 * lon_step_deg +
+            std::fmod(std::fmod(lon_deg - lon0_deg + 0.5 * lon_step_deg, 360.0) + 360.0, 360.0);
+  const long i = std::lround((lon_deg - lon0_deg) / lon_step_deg), j = std::lround((lat_deg - lat0_deg) / lat_step_deg);
   if (i < 0 || j < 0 || i >= cols || j >= rows) return false;
   return land[static_cast<size_t>(j) * static_cast<size_t>(cols) + static_cast<size_t>(i)] != 0;
 }
 
-LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double step_deg, char resolution) {
-  if (!(step_deg > 0.0)) throw InputError("land mask: the grid step must be > 0 degrees");
+LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double lon_step_deg, double lat_step_deg, char resolution) {
+  if (!(lon_step_deg > 0.0) || !(lat_step_deg > 0.0)) throw InputError("land mask: the grid steps must be > 0 degrees");
   std::lock_guard<std::mutex> lock(gmt_mutex);
   GmtSession gmt;
   std::ostringstream args;
   args.precision(10);
   // Pixel registration; water 0, land 1, lake 0, island in a lake 1, pond 0.
-  args << Region(box_deg) << " -I" << step_deg << " -r -D" << resolution << " -N0/1/0/1/0";
+  args << Region(box_deg) << " -I" << lon_step_deg << "/" << lat_step_deg << " -r -D" << resolution << " -N0/1/0/1/0";
   auto* grid = static_cast<GMT_GRID*>(gmt.Run("grdlandmask", args.str(), GMT_IS_GRID, GMT_IS_SURFACE));
   const GMT_GRID_HEADER* h = grid->header;
   LandMask mask;
   mask.cols = static_cast<int>(h->n_columns);
   mask.rows = static_cast<int>(h->n_rows);
-  mask.step_deg = h->inc[0];
+  mask.lon_step_deg = h->inc[0];
+  mask.lat_step_deg = h->inc[1];
   mask.lon0_deg = h->wesn[0] + 0.5 * h->inc[0];
   mask.lat0_deg = h->wesn[2] + 0.5 * h->inc[1];
   mask.land.resize(static_cast<size_t>(mask.cols) * static_cast<size_t>(mask.rows));

@@ -12,6 +12,9 @@ namespace {
 
 constexpr double kOutlierChi2 = 13.8155;  // chi-square, 2 dof, 0.999 quantile
 constexpr double kHuber = 2.5;            // Mahalanobis distance where the Huber weight starts to fall
+// Chi-square per degree of freedom above which the solution warns: the
+// Monte Carlo's chips (clouds pasted on) reach 1.5-2.3 with honest sigmas.
+constexpr double kScatterWarning = 3.0;
 
 // Probability that a chi-square of `dof` (1 to 3) degrees of freedom exceeds x.
 double ChiSquareSurvival(double x, int dof) {
@@ -68,9 +71,11 @@ std::string NotDeterminedWhy(int index, const std::vector<LandmarkChip>& chips) 
 // Huber-weighted least squares with the prior, the chips beyond the
 // outlier bound flagged (from the third pass on, once the start is robust).
 Eigen::Vector3d FitRobustly(std::vector<LandmarkChip>* chips, const std::vector<Eigen::Matrix<double, 2, 3>>& jac,
-                            const Eigen::Matrix3d& prior_info, Eigen::Matrix3d* h_out, Eigen::Vector3d* b_out) {
+                            const Eigen::Matrix3d& prior_info, Eigen::Matrix3d* h_out, Eigen::Vector3d* b_out,
+                            std::vector<double>* weights) {
   Eigen::Vector3d theta = Eigen::Vector3d::Zero();
-  std::vector<double> weight(chips->size(), 1.0);
+  std::vector<double>& weight = *weights;
+  weight.assign(chips->size(), 1.0);
   Eigen::Matrix3d& h_data = *h_out;
   Eigen::Vector3d& b_data = *b_out;
   for (int pass = 0; pass < 8; ++pass) {
@@ -130,7 +135,8 @@ LandmarkSolution SolveLandmarkAttitude(std::vector<LandmarkChip>* chips, const I
   for (int j = 0; j < 3; ++j) prior_info(j, j) = 1.0 / (prior_sigma[j] * prior_sigma[j]);
   Eigen::Matrix3d h_data;
   Eigen::Vector3d b_data;
-  const Eigen::Vector3d theta = FitRobustly(chips, jac, prior_info, &h_data, &b_data);
+  std::vector<double> weight;
+  const Eigen::Vector3d theta = FitRobustly(chips, jac, prior_info, &h_data, &b_data, &weight);
   double chi2 = 0.0, across2 = 0.0;
   int dof = -3;
   for (size_t k = 0; k < chips->size(); ++k) {
@@ -139,7 +145,7 @@ LandmarkSolution SolveLandmarkAttitude(std::vector<LandmarkChip>* chips, const I
     if (c.flag != ChipFlag::kAccepted) continue;
     ++sol.chips_accepted;
     const Eigen::Vector2d e = c.shift_px - jac[k] * theta;
-    chi2 += e.dot(c.information_px * e);
+    chi2 += weight[k] * e.dot(c.information_px * e);  // as the fit weighed it
     across2 += std::pow(e.dot(c.normal_px), 2);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(c.information_px);
     dof += eig.eigenvalues()[0] > 1e-3 * eig.eigenvalues()[1] ? 2 : 1;  // a straight coast measures one component
@@ -153,8 +159,12 @@ LandmarkSolution SolveLandmarkAttitude(std::vector<LandmarkChip>* chips, const I
   sol.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
   sol.birge_ratio = std::max(1.0, sol.chi2_per_dof);
   sol.rms_across_px = std::sqrt(across2 / sol.chips_accepted);
-  sol.data_information = h_data / sol.birge_ratio;
-  sol.data_vector = b_data / sol.birge_ratio;
+  sol.data_information = h_data;
+  sol.data_vector = b_data;
+  if (sol.chi2_per_dof > kScatterWarning)
+    sol.warning = "the chips scatter more than their sigmas say (chi-square per degree of freedom " +
+                  std::to_string(sol.chi2_per_dof).substr(0, 4) + "): the sigmas may be low by up to " +
+                  std::to_string(std::sqrt(sol.chi2_per_dof)).substr(0, 4) + " times";
   sol.covariance_rad2 = (sol.data_information + prior_info).inverse();
   for (int j = 0; j < 3; ++j) {
     const size_t i = static_cast<size_t>(j);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <unordered_map>
 
 #include <Eigen/Dense>
 
@@ -46,18 +47,23 @@ void ProjectShoreline(const Shoreline& shore, const ImagingGeometry& geometry, c
       run.level = shore.level;
       run.px.push_back(px.front());
       run.lon_lat_deg.push_back(ll.front());
-      double carry = 0.0;  // arc length since the last sample
+      // Samples 1 px apart as the crow flies (a divider walked along the
+      // coast): wiggles under a pixel, which the image averages, are cut
+      // across instead of followed.
       for (size_t i = 1; i < px.size(); ++i) {
         const Eigen::Vector2d d = px[i] - px[i - 1];
-        const double len = d.norm();
-        double at = 1.0 - carry;
-        while (at <= len) {
-          const double t = at / len;
+        const double dd = d.squaredNorm();
+        if (dd == 0.0) continue;
+        for (double t_from = 0.0;;) {
+          const Eigen::Vector2d f = px[i - 1] - run.px.back();
+          const double b = f.dot(d), c = f.squaredNorm() - 1.0, disc = b * b - dd * c;
+          if (disc < 0.0) break;
+          const double t = (-b + std::sqrt(disc)) / dd;  // where the walk leaves the unit circle
+          if (t < t_from || t > 1.0) break;
           run.px.push_back(px[i - 1] + t * d);
           run.lon_lat_deg.push_back(ll[i - 1] + t * (ll[i] - ll[i - 1]));
-          at += 1.0;
+          t_from = t;
         }
-        carry = len - (at - 1.0);
       }
       if (run.px.size() >= 2) runs->push_back(std::move(run));
     }
@@ -275,6 +281,20 @@ double CorrelationInflation(const ChipPixels& pix, const Eigen::VectorXd& r) {
   return factor;
 }
 
+// The step model's own bias budget added to the shift's covariance in the
+// directions the chip measures: on a hand-made straight coast without noise
+// the fitted edge moves by up to 0.025 px with the coast's sub-pixel phase at
+// a blur of 0.7 px (an erf for a pixel-integrated Gaussian edge), 0.012 px at
+// 1.5 px.
+constexpr double kStepBiasPx = 0.02;
+
+Eigen::Matrix2d WithFloor(const Eigen::Matrix2d& information) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(information);
+  Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
+  for (int i = 0; i < 2; ++i) lambda[i] = lambda[i] / (1.0 + lambda[i] * kStepBiasPx * kStepBiasPx);
+  return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+}
+
 StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& field, int search, double screen_r2,
                 double screen_snr) {
   StepFit fit;
@@ -304,7 +324,13 @@ StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& fi
     const Eigen::Matrix<double, 5, 5> jtj = jac.transpose() * jac;
     Eigen::Matrix<double, 5, 5> damped = jtj;
     damped.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-9);
-    const Eigen::Matrix<double, 5, 1> step = damped.ldlt().solve(jac.transpose() * r);
+    // A faint pull to the coarse shift holds what the chip does not
+    // determine (the shift along a straight coast) where the search put it.
+    const double pull = 1e-6 * (jtj(0, 0) + jtj(1, 1));
+    damped.topLeftCorner<2, 2>().diagonal().array() += pull;
+    Eigen::Matrix<double, 5, 1> gradient = jac.transpose() * r;
+    gradient.head<2>() -= pull * (x.head<2>() - s0.cast<double>());
+    const Eigen::Matrix<double, 5, 1> step = damped.ldlt().solve(gradient);
     Eigen::Matrix<double, 5, 1> trial = x + step;
     trial[4] = std::clamp(trial[4], 0.2, 25.0);
     const double c_trial = Evaluate(pix, coast, trial, &r_trial, &jac_trial);
@@ -334,7 +360,7 @@ StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& fi
   const Eigen::Matrix3d nn = jtj.bottomRightCorner<3, 3>();
   const Eigen::Matrix<double, 2, 3> sn = jtj.topRightCorner<2, 3>();
   const Eigen::Matrix2d schur = jtj.topLeftCorner<2, 2>() - sn * nn.ldlt().solve(sn.transpose());
-  fit.information = schur / (fit.rms * fit.rms * fit.correlation);
+  fit.information = WithFloor(schur / (fit.rms * fit.rms * fit.correlation));
   return fit;
 }
 
@@ -347,18 +373,81 @@ std::vector<std::pair<int, int>> CutRun(int samples, double chip_length) {
   return pieces;
 }
 
+// An island smaller than this (px^2) is no chip (it keeps its neighbours'
+// pixels out of theirs all the same).
+constexpr double kMinIslandPx2 = 12.0;
+
+double EnclosedAreaPx2(const std::vector<Eigen::Vector2d>& ring) {
+  double twice = 0.0;
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const Eigen::Vector2d& a = ring[i];
+    const Eigen::Vector2d& b = ring[(i + 1) % ring.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * twice;
+}
+
+// How far the step's coast runs beyond a chip's ends, samples (px): the
+// band and the search window.
+int CoastExtension(const LandmarkOptions& options) {
+  return static_cast<int>(std::ceil(options.band_px + options.search_px)) + 2;
+}
+
+// Every run's samples in buckets of 16 x 16 px, to find the coasts near a pixel.
+class CoastIndex {
+ public:
+  explicit CoastIndex(const std::vector<PixelRun>& runs) : runs_(runs) {
+    for (int r = 0; r < static_cast<int>(runs.size()); ++r)
+      for (int i = 0; i < static_cast<int>(runs[static_cast<size_t>(r)].px.size()); ++i)
+        buckets_[Key(runs[static_cast<size_t>(r)].px[static_cast<size_t>(i)])].emplace_back(r, i);
+  }
+  // True when a sample of another coast than run `run`'s samples [lo, hi)
+  // (modulo its length when closed) lies within `reach` of p.
+  bool OtherCoastNear(const Eigen::Vector2d& p, double reach, int run, int lo, int hi) const {
+    const int n = static_cast<int>(runs_[static_cast<size_t>(run)].px.size());
+    const bool closed = runs_[static_cast<size_t>(run)].closed;
+    for (int by = -1; by <= 1; ++by)
+      for (int bx = -1; bx <= 1; ++bx) {
+        const auto it = buckets_.find(Key(p + kBucket * Eigen::Vector2d(bx, by)));
+        if (it == buckets_.end()) continue;
+        for (const auto& [r, i] : it->second) {
+          if (r == run && (closed ? (((i - lo) % n) + n) % n < hi - lo : i >= lo && i < hi)) continue;
+          if ((runs_[static_cast<size_t>(r)].px[static_cast<size_t>(i)] - p).squaredNorm() < reach * reach) return true;
+        }
+      }
+    return false;
+  }
+
+ private:
+  static constexpr double kBucket = 16.0;
+  static long long Key(const Eigen::Vector2d& p) {
+    return (static_cast<long long>(std::floor(p.y() / kBucket)) << 32) ^
+           static_cast<long long>(static_cast<unsigned>(static_cast<int>(std::floor(p.x() / kBucket))));
+  }
+  const std::vector<PixelRun>& runs_;
+  std::unordered_map<long long, std::vector<std::pair<int, int>>> buckets_;
+};
+
 struct ChipContext {
   const cv::Mat& image;  // CV_32F
   const ImageMetadata& meta;
   const ImagingGeometry& geometry;
   const LandmarkOptions& options;
   Eigen::Vector3d sun_in_ecef;
+  const CoastIndex& coasts;
+};
+
+// The samples of a run a chip's coast is made of, [lo, hi) (past the ends for a closed run).
+struct CoastSpan {
+  int run = 0, lo = 0, hi = 0;
 };
 
 ChipFlag FlagOfFit(const LandmarkChip& chip, const StepFit& fit, const LandmarkOptions& options) {
   if (!fit.converged) return ChipFlag::kNotConverged;
+  const double sigma_along = chip.SigmaAlongPx();
+  const bool along_measured = std::isfinite(sigma_along) && sigma_along < options.search_px;
   if (std::abs(chip.ShiftAcrossPx()) > options.search_px - 0.5 ||
-      fit.shift.cwiseAbs().maxCoeff() > options.search_px + 0.5)
+      (along_measured && std::abs(chip.ShiftAlongPx()) > options.search_px - 0.5))
     return ChipFlag::kPeakAtEdge;
   if (chip.snr < options.min_contrast_snr) return ChipFlag::kWeakContrast;
   if (fit.blur > options.max_blur_px) return ChipFlag::kBlurred;
@@ -368,14 +457,19 @@ ChipFlag FlagOfFit(const LandmarkChip& chip, const StepFit& fit, const LandmarkO
 
 // The chip's pixels: within band_px of its coast, nearest to its own part of
 // it; true when one of them is a fill value or off the image.
-bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_begin, int core_end, ChipPixels* pix) {
+bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_begin, int core_end,
+                  const CoastSpan& span, ChipPixels* pix) {
   bool masked = false;
+  // Pixels near another coast (an island off this one, the far side of an
+  // estuary) see two steps: they are left out.
+  const double other_reach = ctx.options.band_px + 2.0;
   for (int y = 0; y < field.h; ++y)
     for (int x = 0; x < field.w; ++x) {
       const size_t at = static_cast<size_t>(y) * field.w + x;
       const int seg = field.segment[at];
       if (!(std::abs(field.distance[at]) <= ctx.options.band_px) || seg < core_begin || seg >= core_end) continue;
       const int col = field.lo.x() + x, line = field.lo.y() + y;
+      if (ctx.coasts.OtherCoastNear(Eigen::Vector2d(col, line), other_reach, span.run, span.lo, span.hi)) continue;
       if (col < 0 || line < 0 || col >= ctx.meta.width_px || line >= ctx.meta.height_px) {
         masked = true;
         continue;
@@ -389,24 +483,27 @@ bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_b
   return masked;
 }
 
-LandmarkChip MeasureChip(const ChipContext& ctx, const PixelRun& run, int begin, int end, bool island) {
+LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& runs, int run_index, int begin, int end,
+                         bool island) {
+  const PixelRun& run = runs[static_cast<size_t>(run_index)];
   LandmarkChip chip;
   chip.island = island;
   chip.level = run.level;
   const int n = static_cast<int>(run.px.size());
-  const int ext = static_cast<int>(std::ceil(ctx.options.band_px + ctx.options.search_px)) + 2;
+  const int ext = CoastExtension(ctx.options);
   // The coast the step follows: the chip's and, beyond its ends, its neighbours'.
   ChipCoast coast;
+  CoastSpan span{run_index, 0, n};
   int core_begin = 0;
   if (island) {
     coast.points = run.px;
     coast.points.push_back(run.px.front());
     coast.closed = true;
   } else {
-    const int lo = run.closed ? begin - ext : std::max(0, begin - ext);
-    const int hi = run.closed ? end + ext : std::min(n, end + ext);
-    for (int i = lo; i < hi; ++i) coast.points.push_back(run.px[static_cast<size_t>(((i % n) + n) % n)]);
-    core_begin = begin - lo;
+    span.lo = run.closed ? begin - ext : std::max(0, begin - ext);
+    span.hi = run.closed ? end + ext : std::min(n, end + ext);
+    for (int i = span.lo; i < span.hi; ++i) coast.points.push_back(run.px[static_cast<size_t>(((i % n) + n) % n)]);
+    core_begin = begin - span.lo;
   }
   const std::vector<Eigen::Vector2d>& pts = coast.points;
   const int core_end = island ? static_cast<int>(pts.size()) - 1 : core_begin + (end - begin) - 1;
@@ -422,9 +519,13 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const PixelRun& run, int begin,
 
   const DistanceField field(pts, ctx.options.band_px + 1.5 * ctx.options.search_px + 2.0);
   ChipPixels pix;
-  const bool masked = GatherPixels(ctx, field, core_begin, core_end, &pix);
+  const bool masked = GatherPixels(ctx, field, core_begin, core_end, span, &pix);
   chip.pixels = static_cast<int>(pix.px.size());
-  if (masked || chip.pixels < 30) return chip;  // kMasked
+  if (masked) return chip;  // kMasked
+  if (chip.pixels < 30) {
+    chip.flag = ChipFlag::kCrowded;
+    return chip;
+  }
   if (ctx.meta.band == Band::kVisible) {
     const Eigen::Vector3d ground =
         ctx.meta.body.EcefFromGeodetic({RadFromDeg(chip.lon_lat_deg.x()), RadFromDeg(chip.lon_lat_deg.y()), 0.0});
@@ -486,6 +587,8 @@ std::string ToString(ChipFlag flag) {
       return "not-converged";
     case ChipFlag::kOutlier:
       return "outlier";
+    case ChipFlag::kCrowded:
+      return "crowded";
   }
   return "unknown";
 }
@@ -515,20 +618,28 @@ std::vector<LandmarkChip> MeasureLandmarkChips(const cv::Mat& image, const Image
   cv::Mat values;
   image.convertTo(values, CV_32F);
   const ImagingGeometry geometry = metadata.Geometry();
-  const ChipContext ctx{values, metadata, geometry, options, SunDirectionInEcef(metadata.utc).normalized()};
   std::vector<PixelRun> runs;
   for (const Shoreline& shore : shorelines)
     ProjectShoreline(shore, geometry, metadata, options.band_px + options.search_px, &runs);
+  const CoastIndex index(runs);
+  const ChipContext ctx{values, metadata, geometry, options, SunDirectionInEcef(metadata.utc).normalized(), index};
   std::vector<LandmarkChip> chips;
-  for (const PixelRun& run : runs) {
+  for (int r = 0; r < static_cast<int>(runs.size()); ++r) {
+    const PixelRun& run = runs[static_cast<size_t>(r)];
     const int samples = static_cast<int>(run.px.size());
     if (run.closed && samples < 2.0 * options.chip_length_px) {
-      if (samples >= 8) chips.push_back(MeasureChip(ctx, run, 0, samples, true));
+      if (std::abs(EnclosedAreaPx2(run.px)) >= kMinIslandPx2)
+        chips.push_back(MeasureChip(ctx, runs, r, 0, samples, true));
       continue;
     }
-    if (samples < options.chip_length_px / 2) continue;
-    for (const auto& [begin, end] : CutRun(samples, options.chip_length_px))
-      chips.push_back(MeasureChip(ctx, run, begin, end, false));
+    // An open run's ends are kept out of the chips: there the step's coast
+    // stops, and a model coast that stops measures a shift along it that
+    // the image does not show.
+    const int ext = run.closed ? 0 : CoastExtension(options);
+    const int usable = samples - 2 * ext;
+    if (usable < options.chip_length_px / 2) continue;
+    for (const auto& [begin, end] : CutRun(usable, options.chip_length_px))
+      chips.push_back(MeasureChip(ctx, runs, r, begin + ext, end + ext, false));
   }
   return chips;
 }

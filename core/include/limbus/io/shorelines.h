@@ -27,16 +27,17 @@ struct ShorelineQuery {
 // with GMT's own message.
 std::vector<Shoreline> ReadShorelines(const ShorelineQuery& query);
 
-// A land mask on a longitude/latitude grid (cell centres at lon0 + i step,
-// lat0 + j step), from grdlandmask: 1 land (GSHHG levels 1 and 3), 0 water.
+// A land mask on a longitude/latitude grid (cell centres at lon0 + i
+// lon_step, lat0 + j lat_step), from grdlandmask: 1 land (GSHHG levels 1 and
+// 3), 0 water.
 struct LandMask {
-  double lon0_deg = 0.0, lat0_deg = 0.0, step_deg = 0.0;
+  double lon0_deg = 0.0, lat0_deg = 0.0, lon_step_deg = 0.0, lat_step_deg = 0.0;
   int cols = 0, rows = 0;
   std::vector<std::uint8_t> land;  // row-major, rows from lat0 upward
   // The nearest cell's value; water outside the grid.
   bool IsLand(double lon_deg, double lat_deg) const;
 };
-LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double step_deg, char resolution = 'h');
+LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double lon_step_deg, double lat_step_deg, char resolution = 'h');
 
 // "GSHHG <version> (<resolution>) through GMT <version>", for reports.
 std::string ShorelineSourceDescription(char resolution);

@@ -9,10 +9,12 @@
 // information W_k (the chip's). The solution is the weighted least squares
 // with the same Gaussian priors as the limb estimate, made robust by Huber
 // weights and the rejection of chips whose e_k^T W_k e_k exceeds the chi-square
-// (2 dof) 0.999 quantile (13.8): flagged "outlier". The chips' scatter checks
-// their sigmas: when chi-square per degree of freedom about the fit exceeds 1,
-// the data's information is divided by it (the Birge ratio), so the sigma
-// never claims more than the chips' agreement shows.
+// (2 dof) 0.999 quantile (13.8): flagged "outlier". The sigmas are the
+// fit's covariance: in the GSHHG Monte Carlo (tests/landmarks) its error /
+// sigma has an RMS of 0.85-1.23 by geometry, where dividing the information
+// by the Birge ratio (chi-square per degree of freedom, 1.5-2.3 there) made
+// it 0.56-0.91, too cautious. The ratio is reported, and above 3 a warning
+// says the sigmas may be low.
 //
 // A correction is `estimated` when the chips halve its prior sigma, `prior`
 // otherwise (with the reason: too few chips, all along one coast direction,
@@ -45,8 +47,9 @@ struct LandmarkSolution {
   std::array<double, 3> value_arcsec{}, sigma_arcsec{}, prior_sigma_arcsec{};
   std::array<ParameterStatus, 3> status{ParameterStatus::kPrior, ParameterStatus::kPrior, ParameterStatus::kPrior};
   std::array<std::string, 3> not_determined_why;  // for a status prior
-  double chi2_per_dof = 0.0;                      // of the accepted chips about the solution
-  double birge_ratio = 1.0;                       // max(1, chi2_per_dof): the data's information was divided by it
+  double chi2_per_dof = 0.0;                      // of the accepted chips about the solution, Huber-weighted as fitted
+  double birge_ratio = 1.0;                       // max(1, chi2_per_dof), reported (not applied)
+  std::string warning;                            // the chips scatter more than their sigmas say: empty when not
   double rms_across_px = 0.0;  // of the accepted chips' shifts across their coast, about the solution
   // The data alone (no prior): information and information-weighted mean, rad^-2 and rad^-1.
   Eigen::Matrix3d data_information = Eigen::Matrix3d::Zero();

@@ -10,7 +10,8 @@
 //   I(p) = a + b Phi(d(p - s) / sigma_blur),
 // d the signed distance to the projected coast (pixels), Phi the normal CDF.
 // A coarse search over whole-pixel shifts within search_px, then Levenberg-
-// Marquardt in (s, a, b, sigma_blur). The shift is "where the image's coast
+// Marquardt in (s, a, b, sigma_blur). Pixels within band_px + 2 of another
+// coast (an island off this one, the far side of an estuary) are left out. The shift is "where the image's coast
 // is minus where the navigation puts it", in pixels (column, line); its
 // information matrix (inverse covariance) comes from the fit's Jacobian and
 // residuals, inflated by the residuals' correlation between neighbouring
@@ -65,9 +66,10 @@ enum class ChipFlag {
   kPeakAtEdge,    // the best shift lies on the search window's edge
   kNotConverged,  // the fit did not settle
   kOutlier,       // accepted, then rejected by the solution's robust fit
+  kCrowded,       // under 30 pixels near this coast and no other (archipelagos, estuaries, a coast off the image)
 };
 std::string ToString(ChipFlag flag);  // "accepted", "masked", "night", "weak", "blurred", ...
-inline constexpr int kChipFlagCount = 9;
+inline constexpr int kChipFlagCount = 10;
 
 struct LandmarkChip {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
