@@ -49,6 +49,7 @@ add_executable(limbus
   cli/main.cc
   cli/disk_command.cc
   cli/geo_command.cc
+  cli/landmarks_command.cc
   cli/meta_command.cc
   cli/options.cc
   cli/batch_command.cc

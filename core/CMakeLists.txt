@@ -28,6 +28,7 @@ add_library(limbus_core SHARED
   src/landmarks/shoreline_chips.cc
   src/landmarks/landmark_solution.cc
   src/jobs/disk_job.cc
+  src/jobs/landmark_job.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc
   src/io/seviri_native.cc
@@ -41,6 +42,7 @@ add_library(limbus_core SHARED
   src/io/metadata.cc
   src/io/output_files.cc
   src/io/shorelines.cc
+  src/io/landmark_files.cc
   src/io/target_observations.cc
   src/simulation/disk_series.cc
   src/simulation/disk_simulator.cc

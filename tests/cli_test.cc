@@ -226,18 +226,20 @@ TEST(Cli, DiskReadsANetcdfsLimbBandAloneAndTheWholeFileWhenTheBandMissesTheLimb)
     return nlohmann::json::parse(in)["corrections"];
   };
   const std::string band_report = (dir / "band.json").string(), whole_report = (dir / "whole.json").string();
-  const RunResult band = RunLimbus("disk " + file + " --report " + band_report);
+  // The limb alone: the landmarks (the default for a product) need the whole image.
+  const RunResult band = RunLimbus("disk " + file + " --measure limb --report " + band_report);
   ASSERT_EQ(band.exit_status, 0) << band.output;
   EXPECT_NE(band.output.find("read only the wanted pixels' chunks"), std::string::npos) << band.output;
-  const RunResult whole =
-      RunLimbus("disk " + file + " --report " + whole_report + " --screenshot " + (dir / "whole.png").string(), true);
+  const RunResult whole = RunLimbus(
+      "disk " + file + " --measure limb --report " + whole_report + " --screenshot " + (dir / "whole.png").string(),
+      true);
   ASSERT_EQ(whole.exit_status, 0) << whole.output;
   EXPECT_EQ(whole.output.find("read only the wanted pixels' chunks"), std::string::npos) << whole.output;
   EXPECT_EQ(corrections(band_report), corrections(whole_report));
 
   g.x_offset += RadFromDeg(0.5);  // the navigation now puts the disk 39 px off where it was drawn
   const std::string off = test::WriteAbiFile("cli_off", g, dir).string();
-  const RunResult missed = RunLimbus("disk " + off + " --report " + (dir / "off.json").string());
+  const RunResult missed = RunLimbus("disk " + off + " --measure limb --report " + (dir / "off.json").string());
   EXPECT_TRUE(missed.exit_status == 0 || missed.exit_status == 3) << missed.output;
   EXPECT_NE(missed.output.find("read the whole image: the limb band read first did not do"), std::string::npos)
       << missed.output;

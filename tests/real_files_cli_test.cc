@@ -207,11 +207,12 @@ TEST(RealFilesCli, HimawariB11SegmentGivesPointingWithinItsSigmaOfThe1PxNavigati
 }
 
 // The Meteosat segments' edge is the provider's mask, drawn on the image grid:
-// it says where EUMETSAT put the mask, not where the Earth is, so nothing is
-// claimed as a correction and no polynomial maps the mask onto the limb.
+// it says where EUMETSAT put the mask, not where the Earth is, so the limb
+// alone claims nothing as a correction and no polynomial maps the mask onto
+// the limb.
 TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeThatMeasuresNoCorrection) {
   RunResult r;
-  const auto j = RunDiskReport(kMsg, "msg", &r);
+  const auto j = RunDiskReport(kMsg + " --measure limb", "msg", &r);
   ASSERT_TRUE(r.exit_status == 0 || r.exit_status == 3) << r.output;
   ASSERT_FALSE(j.is_null()) << r.output;
   EXPECT_EQ(j["quality"]["edge"], "masked");
@@ -225,6 +226,38 @@ TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeThatMeasuresNoCorrection) {
   for (const char* name : {"pitch_arcsec", "roll_arcsec"})
     EXPECT_LE(std::fabs(j["estimate"]["mask_centre"][name].get<double>()), 17.3) << name;
   EXPECT_NE(r.output.find("not measured by a masked edge"), std::string::npos) << r.output;
+  EXPECT_FALSE(j.contains("landmarks"));
+}
+
+// By default the coasts measure what the masked limb cannot: pitch, roll and
+// yaw estimated, each said to come from the landmarks, the limb-only result
+// kept beside them, and a chips file written.
+TEST(RealFilesCli, OnTheMaskedMeteosatSegmentsTheLandmarksMeasureTheAttitude) {
+  RunResult r;
+  const auto dir = TempDir("msg_landmarks");
+  const std::string chips = (dir / "chips.csv").string();
+  const auto j = RunDiskReport(kMsg + " --chips " + chips, "msg_landmarks", &r);
+  ASSERT_FALSE(j.is_null()) << r.output;
+  EXPECT_EQ(j["landmarks"]["measure"], "both");
+  for (const char* name : {"pitch_arcsec", "roll_arcsec", "yaw_arcsec"}) {
+    EXPECT_EQ(j["status"][name], "estimated") << name;
+    EXPECT_EQ(j["landmarks"]["determined_by"][name], "landmarks") << name;
+    EXPECT_EQ(j["landmarks"]["limb_only"][name]["status"], "prior") << name;
+    // The limb adds nothing here: the fused value is the landmarks' (to rounding).
+    EXPECT_NEAR(j["corrections"][name].get<double>(), j["landmarks"]["solution"][name]["value"].get<double>(), 1e-6)
+        << name;
+  }
+  ExpectWithinNavigation(j, "pitch_arcsec", 17.3);  // one IR pixel
+  ExpectWithinNavigation(j, "roll_arcsec", 17.3);
+  EXPECT_EQ(j["landmarks"]["determined_by"]["altitude_m"], "prior");
+  std::ifstream csv(chips);
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("lon_deg,lat_deg,column,line,", 0), 0u) << header;
+  long long rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, j["landmarks"]["chips"]["total"].get<long long>());
+  EXPECT_NE(r.output.find("landmarks pitch_arcsec"), std::string::npos) << r.output;
 }
 
 TEST(RealFilesCli, HimawariNightBandsAreNightOrSayHowLittleTheySee) {
@@ -301,6 +334,15 @@ TEST(Docs, ReportReferenceNamesEveryKeyOfTheReports) {
     std::ifstream in(dir / report);
     CollectKeys(nlohmann::json::parse(in), "", &keys);
   }
+  // The landmarks' own report and the chips file, on the HRV window (no limb).
+  const std::string chips = (dir / "chips.csv").string();
+  const RunResult lm = RunLimbus("landmarks " + Real("H-000-MSG2__-MSG2________-HRV______-000012___-201010111400-__") +
+                                 " " + Real("H-000-MSG2__-MSG2________-HRV______-000013___-201010111400-__") +
+                                 " --report " + (dir / "lm.json").string() + " --chips " + chips);
+  ASSERT_TRUE(lm.exit_status == 0 || lm.exit_status == 3) << lm.output;
+  std::ifstream lm_in(dir / "lm.json");
+  CollectKeys(nlohmann::json::parse(lm_in), "", &keys);
+  ASSERT_TRUE(keys.count("landmarks.determined_by.pitch_arcsec") && keys.count("landmarks.solution.yaw_arcsec.value"));
   ASSERT_TRUE(keys.count("estimate.mask_centre.pitch_arcsec") && keys.count("source.navigation[].field"));
   for (const auto& k : keys) EXPECT_TRUE(named.count(k)) << "docs/report.md does not name the report key " << k;
   std::ifstream csv(points);
@@ -309,6 +351,11 @@ TEST(Docs, ReportReferenceNamesEveryKeyOfTheReports) {
   std::stringstream columns(header);
   for (std::string c; std::getline(columns, c, ',');)
     EXPECT_TRUE(named.count(c)) << "docs/report.md does not name the points column " << c;
+  std::ifstream chips_csv(chips);
+  std::getline(chips_csv, header);
+  std::stringstream chip_columns(header);
+  for (std::string c; std::getline(chip_columns, c, ',');)
+    EXPECT_TRUE(named.count(c)) << "docs/report.md does not name the chips column " << c;
 }
 
 // Where the size measures the limb height (the default for HRIT), a

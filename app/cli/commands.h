@@ -40,6 +40,7 @@ Command RegisterTargets(CLI::App& app);
 Command RegisterPlugins(CLI::App& app);
 Command RegisterMeta(CLI::App& app);
 Command RegisterBatch(CLI::App& app);
+Command RegisterLandmarks(CLI::App& app);
 std::string VersionReport();
 
 // Runs the target estimators (`method`: collinearity, sines, optimal or all)

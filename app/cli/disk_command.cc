@@ -2,12 +2,14 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_input.h"
+#include "limbus/io/landmark_files.h"
 #include "limbus/io/output_files.h"
 #include "limbus/jobs/disk_job.h"
 #include "viewer/viewer.h"
@@ -19,10 +21,11 @@ struct DiskOptions {
   std::vector<std::string> images;
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
-  std::string meta, report, points, screenshot, layout, size = "1024x1024";
-  DiskPipelineOptions pipeline;  // filled by CLI11's checked transformers and ranges
-  ViewOptions view;              // --overlay, --no-default-overlays
-  ReadOptions read;              // --channel
+  std::string meta, report, points, chips, screenshot, layout, size = "1024x1024";
+  std::optional<Measure> measure;  // --measure; nullopt: DefaultMeasure
+  DiskPipelineOptions pipeline;    // filled by CLI11's checked transformers and ranges
+  ViewOptions view;                // --overlay, --no-default-overlays
+  ReadOptions read;                // --channel
 };
 
 // Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
@@ -32,21 +35,35 @@ void PrintSource(const ImageInput& input) {
   for (const std::string& note : input.notes) std::cout << "  note: " << note << "\n";
 }
 
+// Exit 3: the pipeline could not geo-reference the image (and what may).
+int PrintFailure(const DiskRun& run, const std::string& first_image) {
+  std::cerr << "limbus disk: cannot geo-reference " << run.input.files.front() << ": " << run.failure << "\n";
+  if (run.measure != Measure::kLimb)
+    std::cerr << "limbus disk: the landmarks alone: limbus landmarks " << first_image << " ... --report R.json\n";
+  return 3;
+}
+
 int RunDisk(DiskOptions o) {
   o.pipeline.max_limb_solar_zenith_rad = RadFromDeg(o.max_limb_sun_zenith_deg);
   o.pipeline.Check();
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  OutputFiles outputs(
-      {{"--report", o.report}, {"--points", o.points}, {"--screenshot", o.screenshot}, {"--layout", o.layout}}, inputs);
+  OutputFiles outputs({{"--report", o.report},
+                       {"--points", o.points},
+                       {"--chips", o.chips},
+                       {"--screenshot", o.screenshot},
+                       {"--layout", o.layout}},
+                      inputs);
   DiskJob job;
   job.files = {o.images.begin(), o.images.end()};
   job.metadata = o.meta;
   job.read = o.read;
   job.pipeline = o.pipeline;
   job.estimate_given = o.estimate_given;
-  // Without a sidecar or a QA view (which shows the whole image), the limb band may be all that is read.
-  job.band_only = o.meta.empty() && o.screenshot.empty();
+  job.measure = o.measure;
+  // Without a sidecar, a QA view (which shows the whole image) or the
+  // landmarks, the limb band may be all that is read.
+  job.band_only = o.meta.empty() && o.screenshot.empty() && o.measure == Measure::kLimb;
   DiskRun run = RunDiskJob(job);
   std::vector<NamedPath> read;  // with what the reader found beside the images (a SEVIRI prologue)
   for (const std::string& f : run.input.files) read.push_back({"file read", f});
@@ -57,13 +74,16 @@ int RunDisk(DiskOptions o) {
   DiskReport& report = run.report;
   const cv::Mat& image = input.image;
   PrintSource(input);
-  if (!run.failure.empty()) {
-    std::cerr << "limbus disk: cannot geo-reference " << input.files.front() << ": " << run.failure << "\n";
-    return 3;
-  }
+  if (!run.failure.empty()) return PrintFailure(run, o.images.front());
   const std::string& image_path = input.files.front();
-  outputs.WriteText(o.report, DiskReportToJson(report, meta, po, image_path, o.points, &input), "report");
+  const LandmarkReport* marks = run.landmarks ? &*run.landmarks : nullptr;
+  if (!o.chips.empty() && !marks)
+    throw UsageError("--chips: the landmarks were not measured (" + ToString(run.measure) + ", " + run.measure_why +
+                     "): give --measure both or landmarks");
+  outputs.WriteText(o.report, DiskReportToJson(report, meta, po, image_path, o.points, &input, marks, o.chips),
+                    "report");
   if (!o.points.empty()) outputs.WriteText(o.points, PointsCsv(report), "points file");
+  if (!o.chips.empty()) outputs.WriteText(o.chips, ChipsCsv(marks->chips), "chips file");
 
   std::cout << std::fixed << std::setprecision(2) << "points: " << report.points.size() << " found, "
             << report.counts[PointFlag::kKept] << " kept; fit " << ToString(report.fit.method) << ", rms "
@@ -71,6 +91,10 @@ int RunDisk(DiskOptions o) {
             << ToString(report.estimate.size) << (o.estimate_given ? "" : " (" + run.estimate_why + ")") << "\n";
   if (!report.segmentation.region_note.empty())
     std::cout << "  note: segmented the full frame; " << report.segmentation.region_note << "\n";
+  if (marks) {
+    for (const std::string& line : LandmarkTextLines(*marks)) std::cout << "  " << line << "\n";
+    std::cout << "  " << DeterminedByLine(*marks) << "\n";
+  }
   const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points, &input);
   for (const std::string& line : EstimateTextLines(summary)) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
@@ -112,6 +136,11 @@ Command RegisterDisk(CLI::App& app) {
                   "the navigation read from the file");
   sub->add_option("--report", o->report, "Output report JSON")->required();
   sub->add_option("--points", o->points, "Output CSV of every edge point with its flag and residual");
+  sub->add_option("--measure", o->measure,
+                  "What measures the corrections: limb, landmarks (GSHHG coasts) or both, fused. Default: both for "
+                  "HRIT, native and netCDF products (their limb is usually masked), limb for a PNG/TIFF with --meta")
+      ->transform(CLI::CheckedTransformer(MeasureNames(), CLI::ignore_case));
+  sub->add_option("--chips", o->chips, "Output CSV of every landmark chip with its shift, sigma and flag");
   sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
       ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
   sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")

@@ -13,9 +13,10 @@ int main(int argc, char** argv) {
   app.add_flag("--version", show_version, "Print limbus's version and the versions of its libraries");
 
   const std::vector<limbus::app::Command> commands = {
-      limbus::app::RegisterGeo(app),     limbus::app::RegisterSimulateDisk(app), limbus::app::RegisterSimulateDay(app),
-      limbus::app::RegisterDisk(app),    limbus::app::RegisterView(app),         limbus::app::RegisterTargets(app),
-      limbus::app::RegisterPlugins(app), limbus::app::RegisterMeta(app),         limbus::app::RegisterBatch(app)};
+      limbus::app::RegisterGeo(app),      limbus::app::RegisterSimulateDisk(app), limbus::app::RegisterSimulateDay(app),
+      limbus::app::RegisterDisk(app),     limbus::app::RegisterView(app),         limbus::app::RegisterTargets(app),
+      limbus::app::RegisterPlugins(app),  limbus::app::RegisterMeta(app),         limbus::app::RegisterBatch(app),
+      limbus::app::RegisterLandmarks(app)};
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,10 @@ add_executable(limbus_bench_pipeline pipeline_bench.cc)
 target_compile_definitions(limbus_bench_pipeline PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(limbus_bench_pipeline PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} limbus_warnings)
 
+add_executable(limbus_bench_landmarks landmarks_bench.cc)
+target_compile_definitions(limbus_bench_landmarks PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(limbus_bench_landmarks PRIVATE limbus::core benchmark::benchmark ${OpenCV_LIBS} limbus_warnings)
+
 add_executable(limbus_bench_targets targets_bench.cc)
 target_link_libraries(limbus_bench_targets PRIVATE limbus::core benchmark::benchmark limbus_warnings)
 

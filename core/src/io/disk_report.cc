@@ -11,6 +11,7 @@
 
 #include "io/json_reader.h"
 #include "io/json_writer.h"
+#include "io/landmarks_json.h"
 #include "limbus/conventions.h"
 #include "limbus/io/limits.h"
 #include "limbus/version.h"
@@ -119,7 +120,8 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
 }  // namespace
 
 std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
-                             const std::string& image_path, const std::string& points_path, const ImageInput* source) {
+                             const std::string& image_path, const std::string& points_path, const ImageInput* source,
+                             const LandmarkReport* landmarks, const std::string& chips_path) {
   nlohmann::ordered_json j;
   j["format"] = "limbus-disk-report";
   j["version"] = 1;
@@ -185,6 +187,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["image_orientation"] = {{"north", r.orientation.north_up ? "up" : "down"},
                             {"east", r.orientation.east_right ? "right" : "left"}};
   j["polynomial"] = PolynomialJson(r.polynomial);
+  if (landmarks) j["landmarks"] = internal::LandmarksJson(*landmarks, chips_path, true);
   nlohmann::ordered_json timing;
   double total = 0;
   for (const auto& [stage, ms] : r.stage_ms) timing[stage] = ms, total += ms;

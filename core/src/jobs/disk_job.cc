@@ -49,14 +49,29 @@ void ReadAndRun(const DiskJob& job, const ReadOptions& read, DiskRun* run) {
   }
 }
 
-}  // namespace
+// The measure chosen and noted.
+void ChooseMeasure(const DiskJob& job, DiskRun* run) {
+  if (job.measure) {
+    run->measure = *job.measure;
+    run->measure_why = "--measure";
+  } else {
+    run->measure =
+        DefaultMeasure(job.metadata.empty() && run->input.container != ImageFormat::kPngOrTiff, &run->measure_why);
+  }
+  run->input.notes.push_back(
+      "the corrections are measured by the " +
+      std::string(run->measure == Measure::kBoth ? "limb and the landmarks" : ToString(run->measure)) + " (" +
+      run->measure_why + ")");
+}
 
-DiskRun RunDiskJob(const DiskJob& job) {
+// The limb pipeline on the job (read the band first where it may, then the
+// whole image when the band did not hold the limb).
+DiskRun RunLimbJob(const DiskJob& job) {
   DiskRun run;
   run.options = job.pipeline;
   if (job.estimate_given) run.estimate_why = "--estimate";
   ReadOptions band = job.read;
-  if (job.band_only && job.metadata.empty() && job.pipeline.limb_band) {
+  if (job.band_only && job.metadata.empty() && job.pipeline.limb_band && job.measure == Measure::kLimb) {
     const DiskPipelineOptions po = job.pipeline;  // the band does not depend on the estimate
     band.wanted = [po](const ImageMetadata& m) -> std::optional<std::vector<LineSpans>> {
       try {
@@ -71,6 +86,42 @@ DiskRun RunDiskJob(const DiskJob& job) {
   const std::string why = run.failure.empty() ? "the limb was not in the band" : run.failure;
   ReadAndRun(job, job.read, &run);
   run.input.notes.push_back("read the whole image: the limb band read first did not do (" + why + ")");
+  return run;
+}
+
+// The landmarks measured and fused into the run's report.
+void AddLandmarks(const DiskJob& job, DiskRun* run) {
+  const LandmarkPriors priors = LandmarkPriorsFrom(run->options);
+  LandmarkReport marks = MeasureLandmarks(run->input.image, run->meta, job.landmarks, priors);
+  marks.measure = run->measure;
+  FuseWithLimb(run->report.estimate, priors, &marks);
+  run->report.estimate = marks.fused.estimate;
+  run->report.corrections.pitch_arcsec = marks.fused.estimate.value[0];
+  run->report.corrections.roll_arcsec = marks.fused.estimate.value[1];
+  run->report.corrections.yaw_arcsec = marks.fused.estimate.value[2];
+  run->report.stage_ms.emplace_back("landmarks", marks.time_ms);
+  if (!marks.fused.consistent)
+    run->report.quality.warnings.push_back(
+        "the limb and the landmarks disagree: chi-square " + std::to_string(marks.fused.consistency_chi2).substr(0, 5) +
+        " for " + std::to_string(marks.fused.consistency_dof) + " degrees of freedom (p < 0.01)");
+  if (!marks.solution.warning.empty()) run->report.quality.warnings.push_back("landmarks: " + marks.solution.warning);
+  if (marks.solution.measured)  // the masked edge's warning says what the limb alone gives
+    for (std::string& w : run->report.quality.warnings) {
+      const std::string said = "the corrections are their priors";
+      const size_t at = w.find(said);
+      if (at != std::string::npos)
+        w.replace(at, said.size(), "the limb gives no correction (the landmarks measure pitch, roll and yaw)");
+    }
+  run->landmarks = std::move(marks);
+}
+
+}  // namespace
+
+DiskRun RunDiskJob(const DiskJob& job) {
+  DiskRun run = RunLimbJob(job);
+  ChooseMeasure(job, &run);
+  if (run.measure == Measure::kLimb || !run.failure.empty()) return run;
+  AddLandmarks(job, &run);
   return run;
 }
 

@@ -193,6 +193,14 @@ std::string ToString(DeterminedBy by) {
   return "unknown";
 }
 
+std::string ToString(Measure measure) {
+  return measure == Measure::kLimb ? "limb" : measure == Measure::kLandmarks ? "landmarks" : "both";
+}
+
+std::vector<std::pair<std::string, Measure>> MeasureNames() {
+  return {{"limb", Measure::kLimb}, {"landmarks", Measure::kLandmarks}, {"both", Measure::kBoth}};
+}
+
 FusedEstimate FuseLimbAndLandmarks(const CorrectionEstimate& limb, const LandmarkSolution& landmarks,
                                    const LandmarkPriors& priors) {
   FusedEstimate fused;

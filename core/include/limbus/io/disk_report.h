@@ -17,14 +17,18 @@
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
+#include "limbus/landmarks/landmark_solution.h"
 
 namespace limbus {
 
 // `source`, when given, adds the report's "source" block: the format, the
-// files read and where each navigation value came from.
+// files read and where each navigation value came from; `landmarks` the
+// "landmarks" block (the report's corrections are then the fused ones:
+// io/landmark_files.h, jobs/landmark_job.h).
 std::string DiskReportToJson(const DiskReport& report, const ImageMetadata& metadata,
                              const DiskPipelineOptions& options, const std::string& image_path,
-                             const std::string& points_path = "", const ImageInput* source = nullptr);
+                             const std::string& points_path = "", const ImageInput* source = nullptr,
+                             const LandmarkReport* landmarks = nullptr, const std::string& chips_path = "");
 void WritePointsCsv(const DiskReport& report, const std::filesystem::path& path);
 std::string PointsCsv(const DiskReport& report);  // the text WritePointsCsv writes
 

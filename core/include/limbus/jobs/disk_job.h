@@ -7,11 +7,13 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
+#include "limbus/jobs/landmark_job.h"
 
 namespace limbus {
 
@@ -21,6 +23,10 @@ struct DiskJob {
   ReadOptions read;                          // the channel; `wanted` is set by the job when band_only
   DiskPipelineOptions pipeline;
   bool estimate_given = false;  // pipeline.estimate as given; false: DefaultEstimate chooses
+  // What measures the corrections; nullopt: DefaultMeasure chooses. With the
+  // landmarks the whole image is read (band_only is ignored).
+  std::optional<Measure> measure;
+  LandmarkOptions landmarks;
   // Let a reader that can read only the limb band's pixels (the GOES-R
   // netCDF and SEVIRI native readers): for a caller that neither gives a
   // sidecar nor shows the whole image.
@@ -36,8 +42,11 @@ struct DiskRun {
   ImageMetadata meta;
   DiskPipelineOptions options;  // the job's, with the estimate chosen
   std::string estimate_why;     // why that estimate ("--estimate" when given)
-  DiskReport report;
-  std::string failure;  // DiskPipelineError's message; empty when the report is there
+  DiskReport report;            // with the landmarks: its estimate and corrections are the fused ones
+  std::string failure;          // DiskPipelineError's message; empty when the report is there
+  Measure measure = Measure::kLimb;
+  std::string measure_why;                  // why that measure ("--measure" when given)
+  std::optional<LandmarkReport> landmarks;  // when the measure includes them and the limb pipeline ran
 };
 
 // Reads and runs the job. InputError (bad files, metadata or options) is

@@ -23,6 +23,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -80,5 +81,22 @@ struct FusedEstimate {
 // chips' likelihood. The altitude, scale and limb height stay the limb's.
 FusedEstimate FuseLimbAndLandmarks(const CorrectionEstimate& limb, const LandmarkSolution& landmarks,
                                    const LandmarkPriors& priors);
+
+// What measures the corrections (`--measure`).
+enum class Measure { kLimb, kLandmarks, kBoth };
+std::string ToString(Measure measure);  // "limb", "landmarks", "both"
+std::vector<std::pair<std::string, Measure>> MeasureNames();
+
+// The landmark measurement of one image as a report carries it.
+struct LandmarkReport {
+  Measure measure = Measure::kBoth;
+  std::string shorelines;  // where they came from (ShorelineSourceDescription)
+  int shorelines_read = 0;
+  std::vector<LandmarkChip> chips;
+  LandmarkSolution solution;
+  CorrectionEstimate limb;  // the limb's own estimate (its pitch, roll and yaw not used with kLandmarks)
+  FusedEstimate fused;      // what the report's corrections are
+  double time_ms = 0.0;     // shorelines, chips and solution
+};
 
 }  // namespace limbus
