@@ -235,22 +235,31 @@ Coarse CoarseShift(const ChipPixels& pix, const DistanceField& field, int search
   for (size_t i = 0; i < cdf.size(); ++i) cdf[i] = NormalCdf(std::clamp(field.distance[i], -50.0, 50.0));
   double best = -1.0;
   Coarse coarse;
-  for (int sy = -search; sy <= search; ++sy)
-    for (int sx = -search; sx <= search; ++sx) {
-      double sm = 0.0, smm = 0.0, sim = 0.0;
-      for (size_t i = 0; i < pix.at.size(); ++i) {
-        const double m = cdf[field.At(pix.at[i] - Eigen::Vector2i(sx, sy))];
-        sm += m, smm += m * m, sim += pix.value[i] * m;
-      }
-      const double var_m = smm - sm * sm / n, cov = sim - sum_i * sm / n;
-      const double r2 = var_m > 1e-12 && var_i > 0 ? cov * cov / (var_m * var_i) : 0.0;
-      const double score = r2 - 1e-3 * (sx * sx + sy * sy) / (search * search);
-      if (score > best) {
-        best = score;
-        coarse.shift = Eigen::Vector2i(sx, sy);
-        coarse.r2 = r2;
-        coarse.snr = var_m > 1e-12 && r2 < 1.0 ? std::abs(cov / var_m) / std::sqrt(var_i * (1.0 - r2) / n) : 0.0;
-      }
+  const auto try_shift = [&](int sx, int sy) {
+    double sm = 0.0, smm = 0.0, sim = 0.0;
+    for (size_t i = 0; i < pix.at.size(); ++i) {
+      const double m = cdf[field.At(pix.at[i] - Eigen::Vector2i(sx, sy))];
+      sm += m, smm += m * m, sim += pix.value[i] * m;
+    }
+    const double var_m = smm - sm * sm / n, cov = sim - sum_i * sm / n;
+    const double r2 = var_m > 1e-12 && var_i > 0 ? cov * cov / (var_m * var_i) : 0.0;
+    const double score = r2 - 1e-3 * (sx * sx + sy * sy) / (search * search);
+    if (score > best) {
+      best = score;
+      coarse.shift = Eigen::Vector2i(sx, sy);
+      coarse.r2 = r2;
+      coarse.snr = var_m > 1e-12 && r2 < 1.0 ? std::abs(cov / var_m) / std::sqrt(var_i * (1.0 - r2) / n) : 0.0;
+    }
+  };
+  // Every second pixel, then the best one's neighbours: the step's R^2 is a
+  // hill some 3 px wide (the model's blur of 1 px and the image's).
+  for (int sy = -search; sy <= search; sy += 2)
+    for (int sx = -search; sx <= search; sx += 2) try_shift(sx, sy);
+  const Eigen::Vector2i centre = coarse.shift;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const Eigen::Vector2i s2 = centre + Eigen::Vector2i(dx, dy);
+      if ((dx != 0 || dy != 0) && s2.cwiseAbs().maxCoeff() <= search) try_shift(s2.x(), s2.y());
     }
   return coarse;
 }
