@@ -17,6 +17,7 @@
 #include <vtkContextActor.h>
 #include <vtkContextScene.h>
 #include <vtkDataArray.h>
+#include <vtkMapper.h>
 #include <vtkPlot.h>
 #include <vtkPropCollection.h>
 #include <vtkProperty.h>
@@ -91,6 +92,35 @@ TEST(DiskScene, EachFlagHasItsPointsColourAndLegendEntry) {
   EXPECT_NE(s.legend_entries[3].find("(50)"), std::string::npos);
   // The correction vector is magnified to a tenth of the radius: 15 px from a 2.5 px shift.
   EXPECT_NEAR(s.correction_magnification, 15.0 / std::hypot(2.0, 1.5), 1e-9);
+}
+
+// The landmark chips: accepted and other coasts in their own layers, and
+// each accepted chip's shift as a segment 20 times its length from its centre.
+TEST(DiskScene, ChipsDrawTheirCoastsAndTheAcceptedOnesMagnifiedShifts) {
+  DiskSceneInput in = KnownInput();
+  SceneChip a;
+  a.coast_px = {{100, 100}, {101, 100}, {102, 100}};
+  a.centre_px = {101, 100};
+  a.shift_px = {0.25, -0.5};
+  a.accepted = true;
+  SceneChip b = a;
+  b.accepted = false;
+  b.centre_px = {300, 300};
+  in.chips = {a, b, a};
+  const DiskScene s = BuildDiskScene(in);
+  const auto lines = [&](const std::string& layer) {
+    return vtkPolyData::SafeDownCast(s.layer_actors.at(layer)->GetMapper()->GetInput());
+  };
+  EXPECT_EQ(lines("coasts_accepted")->GetNumberOfLines(), 2);
+  EXPECT_EQ(lines("coasts_rejected")->GetNumberOfLines(), 1);
+  vtkPolyData* shifts = lines("chip_shifts");
+  ASSERT_EQ(shifts->GetNumberOfLines(), 2);
+  double p0[3], p1[3];
+  shifts->GetPoint(0, p0);
+  shifts->GetPoint(1, p1);
+  EXPECT_NEAR(p1[0] - p0[0], 20.0 * 0.25, 1e-4);
+  EXPECT_NEAR(p1[1] - p0[1], -20.0 * -0.5, 1e-4);  // line n is drawn at y = -n
+  EXPECT_NE(s.legend_entries.back().find("chip shift x20"), std::string::npos);
 }
 
 TEST(DiskScene, InsetsSitOnKeptPointsAndAtTheWorstPoint) {

@@ -110,7 +110,7 @@ int RunDisk(DiskOptions o) {
     v.write_to = outputs.Staging(o.screenshot);
     if (!o.layout.empty()) v.layout_to = outputs.Staging(o.layout);
     ParseSize(o.size, &v);
-    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path, &input), v);
+    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path, &input, marks), v);
     if (status != 0) return status;
   }
   outputs.Commit();

@@ -171,6 +171,45 @@ void AddPointLayers(const DiskSceneInput& in, DiskScene* out) {
   }
 }
 
+// The landmark chips: each coast through the corrected navigation (accepted
+// in green, the others in grey) and each accepted chip's measured shift as
+// an arrow magnified kChipMagnification times.
+constexpr double kChipMagnification = 20.0;
+
+void AddChips(const DiskSceneInput& in, DiskScene* out) {
+  if (in.chips.empty()) return;
+  for (const bool accepted : {false, true}) {
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (const SceneChip& c : in.chips) {
+      if (c.accepted != accepted || c.coast_px.size() < 2) continue;
+      lines->InsertNextCell(static_cast<vtkIdType>(c.coast_px.size()));
+      for (const Eigen::Vector2d& p : c.coast_px) {
+        const Eigen::Vector2d w = World(p);
+        lines->InsertCellPoint(points->InsertNextPoint(w.x(), w.y(), 0.15));
+      }
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    const std::string name = accepted ? "coasts_accepted" : "coasts_rejected";
+    out->layer_actors[name] =
+        FlatActor(poly, accepted ? SceneColour{0.3, 1.0, 0.45} : SceneColour{0.55, 0.55, 0.55}, accepted ? 2.0 : 1.0);
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  for (const SceneChip& c : in.chips) {
+    if (!c.accepted) continue;
+    const Eigen::Vector2d a = World(c.centre_px), b = World(c.centre_px + kChipMagnification * c.shift_px);
+    const vtkIdType ids[2] = {points->InsertNextPoint(a.x(), a.y(), 0.25), points->InsertNextPoint(b.x(), b.y(), 0.25)};
+    lines->InsertNextCell(2, ids);
+  }
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  out->layer_actors["chip_shifts"] = FlatActor(poly, {1.0, 0.3, 0.9}, 2.0);
+}
+
 // Insets: four kept points spread along the arc the points cover (labelled by
 // position angle), and the worst kept point.
 std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
@@ -203,6 +242,16 @@ void AddLegendAndText(const DiskSceneInput& in, DiskScene* out) {
                   static_cast<long long>(scene.points[style.flag]->GetNumberOfPoints()));
     entries.push_back({buf, style.colour});
   }
+  if (!in.chips.empty()) {
+    long long accepted = 0;
+    for (const SceneChip& c : in.chips) accepted += c.accepted ? 1 : 0;
+    std::snprintf(buf, sizeof buf, "coasts, corrected navigation: accepted chips (%lld)", accepted);
+    entries.push_back({buf, {0.3, 1.0, 0.45}});
+    std::snprintf(buf, sizeof buf, "other chips (%lld)", static_cast<long long>(in.chips.size()) - accepted);
+    entries.push_back({buf, {0.55, 0.55, 0.55}});
+    std::snprintf(buf, sizeof buf, "chip shift x%.0f", kChipMagnification);
+    entries.push_back({buf, {1.0, 0.3, 0.9}});
+  }
   scene.legend = MakeLegend(entries, 0.02, 0.02, 0.96, 0.96);  // fills its own panel (ShowDiskScene)
   for (const auto& e : entries) scene.legend_entries.push_back(e.text);
 
@@ -225,6 +274,7 @@ DiskScene BuildDiskScene(const DiskSceneInput& in) {
   AddImage(in.image, &scene);
   AddEllipses(in, &scene);
   AddPointLayers(in, &scene);
+  AddChips(in, &scene);
   for (const auto& [name, actor] : scene.layer_actors) scene.renderer->AddActor(actor);
   scene.insets = Insets(in);
   AddLegendAndText(in, &scene);

@@ -24,6 +24,14 @@ struct ScenePoint {
   double residual_m = 0.0;
 };
 
+// A landmark chip as the view draws it: its coast through the corrected
+// navigation and its measured shift.
+struct SceneChip {
+  std::vector<Eigen::Vector2d> coast_px;  // through the corrected navigation
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero(), shift_px = Eigen::Vector2d::Zero();
+  bool accepted = false;
+};
+
 struct DiskSceneInput {
   cv::Mat image;  // 8- or 16-bit grey
   Ellipse fitted_px, reference_px;
@@ -32,6 +40,7 @@ struct DiskSceneInput {
   // The stored image's north is down and its east left (SEVIRI Level 1.5):
   // drawn half a turn round, north up and east right, overlays with it.
   bool half_turn = false;
+  std::vector<SceneChip> chips;  // empty: no landmarks measured
 };
 
 struct TargetSceneInput {

@@ -12,6 +12,7 @@
 #include "limbus/common/errors.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_input.h"
+#include "limbus/io/landmark_files.h"
 #include "limbus/io/limits.h"
 #include "viewer/viewer.h"
 
@@ -64,8 +65,22 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
 }  // namespace
 
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title, const ImageInput* source) {
-  return SceneInput(SummariseDiskReport(report, options, title, "", source), report.points, image, title);
+                                    const std::string& title, const ImageInput* source,
+                                    const LandmarkReport* landmarks) {
+  DiskSceneInput in = SceneInput(SummariseDiskReport(report, options, title, "", source), report.points, image, title);
+  if (!landmarks) return in;
+  for (const LandmarkChip& c : landmarks->chips) {
+    if (c.coast_px.empty() || !c.centre_px.allFinite()) continue;
+    SceneChip chip;
+    const Eigen::Vector2d moved = c.predicted_shift_px.allFinite() ? c.predicted_shift_px : Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& p : c.coast_px) chip.coast_px.push_back(p + moved);
+    chip.centre_px = c.centre_px;
+    chip.accepted = c.flag == ChipFlag::kAccepted;
+    chip.shift_px = chip.accepted ? c.shift_px : Eigen::Vector2d::Zero();
+    in.chips.push_back(std::move(chip));
+  }
+  for (const std::string& line : LandmarkTextLines(*landmarks)) in.text_lines.push_back(line);
+  return in;
 }
 
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {

@@ -14,6 +14,7 @@
 #include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/output_files.h"
+#include "limbus/landmarks/landmark_solution.h"
 #include "viewer/scene_input.h"
 
 namespace limbus::app {
@@ -38,7 +39,8 @@ void ParseSize(const std::string& text, ViewOptions* options);
 // The scene of a result in memory (`limbus disk --screenshot`), with the same
 // text a report's view shows; `source` is what was read (its format and files).
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title, const ImageInput* source = nullptr);
+                                    const std::string& title, const ImageInput* source = nullptr,
+                                    const LandmarkReport* landmarks = nullptr);
 // A JSON file; InputError naming the file (and `what` it should be) otherwise.
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
 // A report written by `limbus disk` (read from `report_path`), and the image

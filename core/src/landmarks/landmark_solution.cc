@@ -24,7 +24,7 @@ double ChiSquareSurvival(double x, int dof) {
   return std::erfc(std::sqrt(x / 2.0)) + std::sqrt(2.0 * x / kPi) * std::exp(-x / 2.0);
 }
 
-// d pixel / d (pitch, roll, yaw) at each accepted chip's coast point, px/rad.
+// d pixel / d (pitch, roll, yaw) at each chip's coast point, px/rad.
 std::vector<Eigen::Matrix<double, 2, 3>> AttitudeJacobians(const std::vector<LandmarkChip>& chips,
                                                            const ImageMetadata& metadata) {
   constexpr double h = 1e-6;
@@ -36,7 +36,7 @@ std::vector<Eigen::Matrix<double, 2, 3>> AttitudeJacobians(const std::vector<Lan
   const std::array<ImagingGeometry, 3> moved{perturbed[0].Geometry(), perturbed[1].Geometry(), perturbed[2].Geometry()};
   std::vector<Eigen::Matrix<double, 2, 3>> jacobians(chips.size(), Eigen::Matrix<double, 2, 3>::Zero());
   for (size_t k = 0; k < chips.size(); ++k) {
-    if (chips[k].flag != ChipFlag::kAccepted) continue;
+    if (!chips[k].lon_lat_deg.allFinite()) continue;
     const Geodetic g{RadFromDeg(chips[k].lon_lat_deg.x()), RadFromDeg(chips[k].lon_lat_deg.y()), 0.0};
     const Eigen::Vector2d base = nominal.PixelFromGeodetic(g).pixel;
     for (int j = 0; j < 3; ++j)
@@ -156,6 +156,7 @@ LandmarkSolution SolveLandmarkAttitude(std::vector<LandmarkChip>* chips, const I
     return sol;
   }
   sol.measured = true;
+  for (size_t k = 0; k < chips->size(); ++k) (*chips)[k].predicted_shift_px = jac[k] * theta;
   sol.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
   sol.birge_ratio = std::max(1.0, sol.chi2_per_dof);
   sol.rms_across_px = std::sqrt(across2 / sol.chips_accepted);

@@ -520,6 +520,7 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& ru
   chip.centre_px = run.px[static_cast<size_t>(mid % n)];
   chip.lon_lat_deg = run.lon_lat_deg[static_cast<size_t>(mid % n)];
   chip.length_px = island ? static_cast<double>(n) : static_cast<double>(end - begin);
+  chip.coast_px.assign(pts.begin() + core_begin, pts.begin() + core_end + 1);
   Eigen::Vector2d tangent = Eigen::Vector2d::Zero();
   for (int i = core_begin; i < core_end; ++i)
     tangent += (pts[static_cast<size_t>(i) + 1] - pts[static_cast<size_t>(i)]).normalized();

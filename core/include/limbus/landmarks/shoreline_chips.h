@@ -90,6 +90,11 @@ struct LandmarkChip {
   double fit_r2 = kNaN;      // share of the variance explained
   double correlation = 1.0;  // the sigma inflation from correlated residuals (>= 1)
   ChipFlag flag = ChipFlag::kMasked;
+  std::vector<Eigen::Vector2d> coast_px;  // the chip's coast as the navigation puts it, 1 px apart
+  // The shift the attitude solution predicts here (landmark_solution.h), px;
+  // NaN before a solution: the coast through the corrected navigation is
+  // coast_px + predicted_shift_px (to first order).
+  Eigen::Vector2d predicted_shift_px = Eigen::Vector2d::Constant(kNaN);
 
   // The shift across and along the coast (across: along normal_px), px, and
   // their 1-sigma; along: NaN sigma when the chip does not determine it
