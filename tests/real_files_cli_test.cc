@@ -296,6 +296,32 @@ TEST(RealFilesCli, BadRealInputsExitTwoNamingTheFile) {
   }
 }
 
+// limbus batch runs the same job: a masked Meteosat pair's report carries the
+// landmarks block its fused corrections come from; --measure limb leaves it out.
+TEST(RealFilesCli, BatchReportsCarryTheLandmarksTheirCorrectionsComeFrom) {
+  const auto in = TempDir("batch_landmarks_in");
+  for (const char* name : {"H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__",
+                           "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__",
+                           "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__"})
+    std::filesystem::copy_file(Real(name), in / name);
+  for (const std::string measure : {"", "limb"}) {
+    const auto out = TempDir("batch_landmarks_out" + measure);
+    const RunResult r =
+        RunLimbus("batch " + in.string() + " --out " + out.string() + (measure.empty() ? "" : " --measure " + measure));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    std::ifstream report(out / "H-000-MSG2__-MSG2________-IR_108___-_-201010111400-__.report.json");
+    ASSERT_TRUE(report) << r.output;
+    const auto j = nlohmann::json::parse(report);
+    if (measure.empty()) {
+      EXPECT_EQ(j["landmarks"]["determined_by"]["pitch_arcsec"], "landmarks");
+      EXPECT_EQ(j["status"]["pitch_arcsec"], "estimated");
+    } else {
+      EXPECT_FALSE(j.contains("landmarks"));
+      EXPECT_EQ(j["status"]["pitch_arcsec"], "prior");
+    }
+  }
+}
+
 // docs/report.md is the reference of the report's keys: every key a report
 // carries (arrays' elements as `name[].key`) must be named there in backticks,
 // and every points-file column too. Real files, since their reports carry the

@@ -168,11 +168,12 @@ bool Done(const fs::path& report) {
   }
 }
 
-// What a run writes per image besides the report.
+// What a run writes per image besides the report, and what measures.
 struct ExtraOutputs {
   bool points = false;       // ID.points.csv
   bool screenshots = false;  // ID.qa.png, the QA view
   std::string size = "1024x1024";
+  std::optional<Measure> measure;  // --measure; nullopt: DefaultMeasure per image
 };
 
 // VTK renders one window at a time per process (and the display guard may set
@@ -203,15 +204,17 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     job.metadata = im.meta;
     job.pipeline = base;
     job.read.buffers = buffers;
+    job.measure = extra.measure;
     job.band_only = !extra.screenshots;
     const DiskRun run = RunDiskJob(job);
+    const LandmarkReport* marks = run.landmarks ? &*run.landmarks : nullptr;
     if (!run.failure.empty()) throw DiskPipelineError(run.failure);
     const DiskPipelineOptions& po = run.options;
     const ImageInput& input = run.input;
     const ImageMetadata& meta = run.meta;
     const DiskReport& r = run.report;
     const std::string points_name = extra.points ? points.filename().string() : "";
-    outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), points_name, &input), "report");
+    outputs.WriteText(report, DiskReportToJson(r, meta, po, input.files.front(), points_name, &input, marks), "report");
     if (extra.points) outputs.WriteText(points, PointsCsv(r), "points file");
     if (extra.screenshots) {
       ViewOptions v;
@@ -219,7 +222,7 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
       v.write_to = outputs.Staging(qa);
       ParseSize(extra.size, &v);
       std::lock_guard<std::mutex> g(RenderLock());
-      if (ShowDiskScene(SceneInputFromReport(r, po, input.image, input.files.front(), &input), v) != 0)
+      if (ShowDiskScene(SceneInputFromReport(r, po, input.image, input.files.front(), &input, marks), v) != 0)
         throw InputError(qa.string() + ": the QA view could not be rendered");
     }
     outputs.Commit();
@@ -499,6 +502,10 @@ Command RegisterBatch(CLI::App& app) {
   sub->add_option("--merge", o->merge, "Join the summaries of these output folders into --out instead")
       ->expected(1, -1);
   sub->add_flag("--points", o->extra.points, "Also write ID.points.csv (every edge point with its flag)");
+  sub->add_option("--measure", o->extra.measure,
+                  "What measures the corrections: limb, landmarks or both (default: both for HRIT, native and "
+                  "netCDF products, limb for PNG/TIFF with a sidecar)")
+      ->transform(CLI::CheckedTransformer(MeasureNames(), CLI::ignore_case));
   CLI::Option* shots = sub->add_flag(
       "--screenshots", o->extra.screenshots,
       "Also render each image's QA view to ID.qa.png (offscreen; Xvfb is started when there is no display)");
