@@ -258,6 +258,8 @@ TEST(RealFilesCli, OnTheMaskedMeteosatSegmentsTheLandmarksMeasureTheAttitude) {
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, j["landmarks"]["chips"]["total"].get<long long>());
   EXPECT_NE(r.output.find("landmarks pitch_arcsec"), std::string::npos) << r.output;
+  // GMT writes gmt.history into the working directory unless told not to: limbus writes only what it is asked to.
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::current_path() / "gmt.history"));
 }
 
 TEST(RealFilesCli, HimawariNightBandsAreNightOrSayHowLittleTheySee) {

@@ -30,8 +30,10 @@ class GmtSession {
  public:
   GmtSession() {
     gmt_messages.clear();
+    // NOHISTORY: GMT would otherwise write gmt.history into the working directory.
     api_ = GMT_Create_Session("limbus", GMT_PAD_DEFAULT,
-                              GMT_SESSION_EXTERNAL | GMT_SESSION_NOEXIT | GMT_SESSION_COLMAJOR, CollectMessage);
+                              GMT_SESSION_EXTERNAL | GMT_SESSION_NOEXIT | GMT_SESSION_COLMAJOR | GMT_SESSION_NOHISTORY,
+                              CollectMessage);
     if (!api_) throw InputError("GMT: cannot start a session (libgmt): " + gmt_messages);
   }
   ~GmtSession() { GMT_Destroy_Session(api_); }
