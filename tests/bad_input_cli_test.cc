@@ -189,6 +189,16 @@ TEST_F(BadInput, OptionsThatWouldBeIgnoredAreRefused) {
   const RunResult batch = RunLimbus("batch --out " + Path("b") + " --size 800x800 " + image_);
   EXPECT_EQ(batch.exit_status, 2) << batch.output;
   EXPECT_TRUE(Contains(batch.output, "--size requires --screenshots")) << batch.output;
+  // A chips file asks for the landmarks: with --measure limb, or where the default is the limb (a PNG with a
+  // sidecar), there are none to write.
+  for (const std::string& measure : {std::string(" --measure limb"), std::string()}) {
+    const RunResult chips = RunLimbus(disk + " --chips " + Path("c.csv") + measure);
+    EXPECT_EQ(chips.exit_status, 2) << chips.output;
+    EXPECT_TRUE(Contains(chips.output, "--chips: ")) << chips.output;
+  }
+  const RunResult measure = RunLimbus(disk + " --measure coasts");
+  EXPECT_EQ(measure.exit_status, 2) << measure.output;
+  EXPECT_TRUE(Contains(measure.output, "--measure")) << measure.output;
   ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
 }
 

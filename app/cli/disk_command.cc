@@ -54,6 +54,8 @@ int RunDisk(DiskOptions o) {
                        {"--screenshot", o.screenshot},
                        {"--layout", o.layout}},
                       inputs);
+  if (!o.chips.empty() && o.measure == Measure::kLimb)
+    throw UsageError("--chips: --measure limb measures no landmarks: give --measure both or landmarks");
   DiskJob job;
   job.files = {o.images.begin(), o.images.end()};
   job.metadata = o.meta;
