@@ -154,6 +154,7 @@ struct McResult {
   std::vector<double> chip_z;  // (measured - true) / sigma across the coast, accepted chips
   std::vector<double> pitch_err_px, roll_err_px, pitch_sigma_px;  // scan-angle pixels
   std::vector<double> solution_z;                                 // pitch and roll, (estimate - truth) / sigma
+  std::vector<double> yaw_z;                                      // the yaw's, where estimated
   int trials = 0, measured = 0, accepted_chips = 0;
 };
 
@@ -198,6 +199,10 @@ McResult RunMonteCarlo(const McCase& c, int trials, std::uint64_t seed) {
     result.pitch_sigma_px.push_back(sol.sigma_arcsec[0] / px_arcsec);
     result.solution_z.push_back(pitch_err / sol.sigma_arcsec[0]);
     result.solution_z.push_back(roll_err / sol.sigma_arcsec[1]);
+    if (sol.status[2] == ParameterStatus::kEstimated) {  // the yaw, where the chips' spread determines it
+      const double yaw_err = sol.value_arcsec[2] - ArcsecFromRad(truth.satellite.attitude.yaw_rad);
+      result.yaw_z.push_back(yaw_err / sol.sigma_arcsec[2]);
+    }
   }
   return result;
 }
@@ -233,14 +238,15 @@ TEST(Landmarks, TheGshhgLandMaskInTheSharedGeometriesGivesTheAttitudeWithHonestS
        CropImage(b11.image, 800, 0, 1000, b11.metadata->height_px), 0.005, true},
       {"Meteosat full disk at 12 km", disk, cv::Mat(), 0.025},
   };
-  std::vector<double> chip_z, solution_z;
+  std::vector<double> chip_z, solution_z, yaw_z;
   for (size_t i = 0; i < cases.size(); ++i) {
     const McResult r = RunMonteCarlo(cases[i], 6, 1000 + 100 * i);
     std::printf(
         "%s: %d of %d trials measured, %d accepted chips, pitch error %.3f px RMS, roll %.3f px RMS, "
-        "chip error/sigma RMS %.2f, solution's %.2f\n",
+        "chip error/sigma RMS %.2f, solution's %.2f, yaw's %.2f (%zu estimated)\n",
         cases[i].name.c_str(), r.measured, r.trials, r.accepted_chips, Rms(r.pitch_err_px), Rms(r.roll_err_px),
-        Rms(r.chip_z), Rms(r.solution_z));
+        Rms(r.chip_z), Rms(r.solution_z), Rms(r.yaw_z), r.yaw_z.size());
+    yaw_z.insert(yaw_z.end(), r.yaw_z.begin(), r.yaw_z.end());
     EXPECT_EQ(r.measured, r.trials) << cases[i].name;
     if (cases[i].pitch_weak) {
       // Antarctica's coasts in the polar segment run east-west: they measure
@@ -258,6 +264,9 @@ TEST(Landmarks, TheGshhgLandMaskInTheSharedGeometriesGivesTheAttitudeWithHonestS
   EXPECT_LE(Rms(chip_z), 1.25);
   EXPECT_GE(Rms(solution_z), 0.8);
   EXPECT_LE(Rms(solution_z), 1.25);
+  // The yaw's sign and sigma (the full disk's chips span it): truth 30" RMS, so a wrong sign would be ~10 sigma.
+  ASSERT_GE(yaw_z.size(), 6u);
+  EXPECT_LE(Rms(yaw_z), 1.5);
 }
 
 }  // namespace
