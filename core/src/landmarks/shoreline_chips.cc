@@ -168,9 +168,8 @@ struct DistanceField {
 };
 
 struct ChipPixels {
-  std::vector<Eigen::Vector2d> px;
+  std::vector<Eigen::Vector2i> at;  // (column, line)
   std::vector<double> value;
-  std::vector<Eigen::Vector2i> at;
   std::vector<int> hint;  // the nearest segment at the last evaluation
 };
 
@@ -196,7 +195,7 @@ struct ChipCoast {
 // each pixel's nearest segment looked for near its last one.
 double Evaluate(ChipPixels* pix, const ChipCoast& coast, const Eigen::Matrix<double, 5, 1>& x,
                 Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian) {
-  const size_t n = pix->px.size();
+  const size_t n = pix->at.size();
   residual->resize(static_cast<Eigen::Index>(n));
   jacobian->resize(static_cast<Eigen::Index>(n), 5);
   const Eigen::Vector2d s(x[0], x[1]);
@@ -205,7 +204,7 @@ double Evaluate(ChipPixels* pix, const ChipCoast& coast, const Eigen::Matrix<dou
   for (size_t i = 0; i < n; ++i) {
     const int hint = pix->hint[i];
     const Nearest near =
-        NearestOnPolyline(coast.points, pix->px[i] - s, hint - window, hint + window + 1, coast.closed);
+        NearestOnPolyline(coast.points, pix->at[i].cast<double>() - s, hint - window, hint + window + 1, coast.closed);
     pix->hint[i] = near.segment;
     const double u = near.distance / x[4];
     const double cdf = NormalCdf(u), pdf = NormalPdf(u);
@@ -485,7 +484,6 @@ bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_b
       }
       const float value = ctx.image.at<float>(line, col);
       if (value == 0.0f) masked = true;
-      pix->px.emplace_back(col, line);
       pix->at.emplace_back(col, line);
       pix->value.push_back(static_cast<double>(value));
     }
@@ -530,7 +528,7 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& ru
   const DistanceField field(pts, ctx.options.band_px + 1.5 * ctx.options.search_px + 2.0);
   ChipPixels pix;
   const bool masked = GatherPixels(ctx, field, core_begin, core_end, span, &pix);
-  chip.pixels = static_cast<int>(pix.px.size());
+  chip.pixels = static_cast<int>(pix.at.size());
   if (masked) return chip;  // kMasked
   if (chip.pixels < 30) {
     chip.flag = ChipFlag::kCrowded;

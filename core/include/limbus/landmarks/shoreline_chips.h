@@ -117,7 +117,7 @@ std::vector<LandmarkChip> MeasureLandmarkChips(const cv::Mat& image, const Image
 // The longitude/latitude box of the image's Earth pixels, degrees (lon_min,
 // lon_max, lat_min, lat_max), sampled every `step_px` and on the borders,
 // widened by margin_deg; longitudes may run past 180 (an image across the
-// antimeridian). nullopt-like: an empty box (min > max) when no pixel sees the Earth.
+// antimeridian). An empty box (min > max) when no pixel sees the Earth.
 Eigen::Vector4d GeographicFootprintDeg(const ImageMetadata& metadata, int step_px = 16, double margin_deg = 0.5);
 
 }  // namespace limbus
