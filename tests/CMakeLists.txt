@@ -25,6 +25,7 @@ add_executable(limbus_core_tests
   target_simulation_test.cc
   jobs/disk_job_test.cc
   landmarks/landmarks_test.cc
+  landmarks/normal_table_test.cc
   landmarks/real_landmarks_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # simd_test.cc pins a private kernel's order of summation (core/src/disk/local_arc_gather.h).

@@ -7,18 +7,13 @@
 
 #include <Eigen/Dense>
 
+#include "landmarks/normal_table.h"
 #include "limbus/common/errors.h"
 #include "limbus/geometry/sun.h"
 
 namespace limbus {
 
 namespace {
-
-constexpr double kSqrtHalf = 0.70710678118654752440;
-constexpr double kInvSqrt2Pi = 0.39894228040143267794;
-
-double NormalCdf(double u) { return 0.5 * std::erfc(-u * kSqrtHalf); }
-double NormalPdf(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
 
 void CheckRange(const char* name, double value, double lo, double hi, bool open_lo = false) {
   const bool ok = std::isfinite(value) && (open_lo ? value > lo : value >= lo) && value <= hi;
@@ -87,90 +82,163 @@ void ProjectShoreline(const Shoreline& shore, const ImagingGeometry& geometry, c
   flush(shore.closed && !broken);
 }
 
-// The nearest point of a polyline's segments [first, last) to q (indices
-// taken modulo the segment count for a closed coast): signed distance
-// (positive on the left of the run, the side of normal (-t_y, t_x)), the unit
-// gradient of the distance, and the segment.
+// A chip's coast as segments, each kept as its start, unit tangent and
+// length: the distance searches need no division or root per segment.
+class Segments {
+ public:
+  Segments(const std::vector<Eigen::Vector2d>& poly, bool closed) : closed_(closed) {
+    for (size_t j = 0; j + 1 < poly.size(); ++j) {
+      const Eigen::Vector2d e = poly[j + 1] - poly[j];
+      const double len = e.norm();
+      start_.push_back(poly[j]);
+      tangent_.push_back(len > 0 ? Eigen::Vector2d(e / len) : Eigen::Vector2d(1, 0));
+      length_.push_back(len);
+    }
+  }
+  int size() const { return static_cast<int>(start_.size()); }
+  bool closed() const { return closed_; }
+  Eigen::Vector2d Lo(int j) const { return start_[Index(j)].cwiseMin(End(j)); }
+  Eigen::Vector2d Hi(int j) const { return start_[Index(j)].cwiseMax(End(j)); }
+  // The offset of q from segment j's nearest point; returns its squared length.
+  double Offset(int j, const Eigen::Vector2d& q, Eigen::Vector2d* off) const {
+    const size_t k = Index(j);
+    const Eigen::Vector2d rel = q - start_[k];
+    *off = rel - std::clamp(rel.dot(tangent_[k]), 0.0, length_[k]) * tangent_[k];
+    return off->squaredNorm();
+  }
+  // +1 when an offset from segment j lies on its left (the side of the normal (-t_y, t_x)), else -1.
+  double Side(int j, const Eigen::Vector2d& off) const {
+    const Eigen::Vector2d& t = tangent_[Index(j)];
+    return t.x() * off.y() - t.y() * off.x() >= 0.0 ? 1.0 : -1.0;
+  }
+  Eigen::Vector2d Normal(int j) const { return {-tangent_[Index(j)].y(), tangent_[Index(j)].x()}; }
+
+ private:
+  size_t Index(int j) const { return static_cast<size_t>(j); }
+  Eigen::Vector2d End(int j) const { return start_[Index(j)] + length_[Index(j)] * tangent_[Index(j)]; }
+  std::vector<Eigen::Vector2d> start_, tangent_;
+  std::vector<double> length_;
+  bool closed_ = false;
+};
+
+// The nearest point of segments [first, last) to q (indices taken modulo
+// the segment count for a closed coast): signed distance (positive on the
+// left of the run), the unit gradient of the distance, and the segment.
 struct Nearest {
   double distance = std::numeric_limits<double>::infinity();
   Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
   int segment = -1;
 };
 
-// The offset of q from segment j's nearest point, and that segment's unit normal.
-inline double SegmentOffset(const std::vector<Eigen::Vector2d>& poly, int j, const Eigen::Vector2d& q,
-                            Eigen::Vector2d* off, Eigen::Vector2d* normal) {
-  const Eigen::Vector2d e = poly[static_cast<size_t>(j) + 1] - poly[static_cast<size_t>(j)];
-  const double len2 = e.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((q - poly[static_cast<size_t>(j)]).dot(e) / len2, 0.0, 1.0) : 0.0;
-  *off = q - (poly[static_cast<size_t>(j)] + t * e);
-  *normal = len2 > 0 ? Eigen::Vector2d(-e.y(), e.x()) / std::sqrt(len2) : Eigen::Vector2d(0, 1);
-  return off->squaredNorm();
-}
-
-Nearest NearestOnPolyline(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& q, int first, int last,
-                          bool closed) {
-  const int segments = static_cast<int>(poly.size()) - 1;
-  if (!closed) first = std::max(first, 0), last = std::min(last, segments);
-  if (closed && last - first >= segments) first = 0, last = segments;
+Nearest NearestOnPolyline(const Segments& segs, const Eigen::Vector2d& q, int first, int last) {
+  const int segments = segs.size();
+  if (!segs.closed()) first = std::max(first, 0), last = std::min(last, segments);
+  if (segs.closed() && last - first >= segments) first = 0, last = segments;
   Nearest best;
   double best_d2 = std::numeric_limits<double>::infinity();
-  Eigen::Vector2d best_off, best_normal, off, normal;
+  Eigen::Vector2d best_off, off;
   for (int i = first; i < last; ++i) {
-    const int j = closed ? ((i % segments) + segments) % segments : i;
-    const double d2 = SegmentOffset(poly, j, q, &off, &normal);
-    if (d2 < best_d2) best_d2 = d2, best.segment = j, best_off = off, best_normal = normal;
+    const int j = segs.closed() ? ((i % segments) + segments) % segments : i;
+    const double d2 = segs.Offset(j, q, &off);
+    if (d2 < best_d2) best_d2 = d2, best.segment = j, best_off = off;
   }
   if (best.segment < 0) return best;
-  const double side = best_off.dot(best_normal) >= 0.0 ? 1.0 : -1.0;
+  const double side = segs.Side(best.segment, best_off);
   best.distance = side * std::sqrt(best_d2);
-  best.gradient = best_d2 > 1e-18 ? Eigen::Vector2d(side * best_off / std::sqrt(best_d2)) : best_normal;
+  best.gradient = best_d2 > 1e-18 ? Eigen::Vector2d(side * best_off / std::sqrt(best_d2)) : segs.Normal(best.segment);
   return best;
 }
 
 // The signed distance to a chip's coast and the nearest segment at each whole
-// pixel of a box, for cells within `reach` of the coast (others: infinite):
-// each segment rasterised over its own neighbourhood.
+// pixel of a box around it: exact within `exact_reach` of the coast (each
+// segment rasterised over its own neighbourhood); farther out only the side
+// of a near segment (distance +-infinity, no segment), the segment handed
+// on from the exact band outwards. The coarse search's step of 1 px blur is
+// flat there (Phi(4.5) = 1 - 3e-6).
 struct DistanceField {
   Eigen::Vector2i lo = Eigen::Vector2i::Zero();
   int w = 0, h = 0;
   std::vector<double> distance;
   std::vector<int> segment;
 
-  DistanceField(const std::vector<Eigen::Vector2d>& coast, double reach) {
-    Eigen::Vector2d bl = coast.front(), bh = bl;
-    for (const Eigen::Vector2d& c : coast) bl = bl.cwiseMin(c), bh = bh.cwiseMax(c);
+  DistanceField(const Segments& coast, double exact_reach, double reach, int depth) {
+    Eigen::Vector2d bl = coast.Lo(0), bh = coast.Hi(0);
+    for (int j = 1; j < coast.size(); ++j) bl = bl.cwiseMin(coast.Lo(j)), bh = bh.cwiseMax(coast.Hi(j));
     lo = Eigen::Vector2i(static_cast<int>(std::floor(bl.x() - reach)), static_cast<int>(std::floor(bl.y() - reach)));
     w = static_cast<int>(std::ceil(bh.x() + reach)) - lo.x() + 1;
     h = static_cast<int>(std::ceil(bh.y() + reach)) - lo.y() + 1;
-    distance.assign(static_cast<size_t>(w) * h, std::numeric_limits<double>::infinity());
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    distance.assign(static_cast<size_t>(w) * h, kInf);
     segment.assign(static_cast<size_t>(w) * h, -1);
-    std::vector<double> d2(distance.size(), std::numeric_limits<double>::infinity());
-    Eigen::Vector2d off, normal;
-    for (int j = 0; j + 1 < static_cast<int>(coast.size()); ++j) {
-      const Eigen::Vector2d a = coast[static_cast<size_t>(j)].cwiseMin(coast[static_cast<size_t>(j) + 1]);
-      const Eigen::Vector2d b = coast[static_cast<size_t>(j)].cwiseMax(coast[static_cast<size_t>(j) + 1]);
-      for (int y = std::max(0, static_cast<int>(std::floor(a.y() - reach)) - lo.y());
-           y <= std::min(h - 1, static_cast<int>(std::ceil(b.y() + reach)) - lo.y()); ++y)
-        for (int x = std::max(0, static_cast<int>(std::floor(a.x() - reach)) - lo.x());
-             x <= std::min(w - 1, static_cast<int>(std::ceil(b.x() + reach)) - lo.x()); ++x) {
+    std::vector<double> d2(distance.size(), kInf);
+    Eigen::Vector2d off;
+    for (int j = 0; j < coast.size(); ++j) {
+      const Eigen::Vector2d a = coast.Lo(j), b = coast.Hi(j);
+      for (int y = std::max(0, static_cast<int>(std::ceil(a.y() - exact_reach)) - lo.y());
+           y <= std::min(h - 1, static_cast<int>(std::floor(b.y() + exact_reach)) - lo.y()); ++y)
+        for (int x = std::max(0, static_cast<int>(std::ceil(a.x() - exact_reach)) - lo.x());
+             x <= std::min(w - 1, static_cast<int>(std::floor(b.x() + exact_reach)) - lo.x()); ++x) {
           const size_t at = static_cast<size_t>(y) * w + x;
-          const double dd = SegmentOffset(coast, j, Eigen::Vector2d(lo.x() + x, lo.y() + y), &off, &normal);
+          const double dd = coast.Offset(j, Eigen::Vector2d(lo.x() + x, lo.y() + y), &off);
           if (dd < d2[at]) {
             d2[at] = dd;
             segment[at] = j;
-            distance[at] = (off.dot(normal) >= 0.0 ? 1.0 : -1.0) * std::sqrt(dd);
+            distance[at] = coast.Side(j, off);  // the root once, below
           }
         }
     }
+    for (size_t at = 0; at < d2.size(); ++at)
+      if (d2[at] <= exact_reach * exact_reach) distance[at] *= std::sqrt(d2[at]);
+    SpreadSides(coast, d2, exact_reach * exact_reach, depth);
   }
   size_t At(const Eigen::Vector2i& p) const { return static_cast<size_t>(p.y() - lo.y()) * w + (p.x() - lo.x()); }
+
+ private:
+  // Cells farther than the exact reach from every segment that looked at them
+  // may have another nearest segment: each takes the segment of the exact
+  // band's cell it is reached from (breadth first, 4-connected, up to
+  // `depth` steps) and the side of that segment's line, which beyond an end
+  // of the coast continues it. Cells not reached stay +infinity.
+  void SpreadSides(const Segments& coast, const std::vector<double>& d2, double exact_reach2, int depth) {
+    std::vector<int> label(segment);
+    std::vector<Eigen::Vector2i> queue;  // (x, y) in the box
+    queue.reserve(distance.size());
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const size_t at = static_cast<size_t>(y) * w + x;
+        if (d2[at] <= exact_reach2)
+          queue.emplace_back(x, y);
+        else
+          label[at] = -1, segment[at] = -1;
+      }
+    Eigen::Vector2d off;
+    size_t head = 0;
+    for (int step = 0; step < depth && head < queue.size(); ++step) {
+      for (const size_t layer_end = queue.size(); head < layer_end; ++head) {
+        const Eigen::Vector2i c = queue[head];
+        const int from = label[static_cast<size_t>(c.y()) * w + c.x()];
+        const auto visit = [&](int xx, int yy) {
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) return;
+          const size_t n = static_cast<size_t>(yy) * w + xx;
+          if (label[n] >= 0) return;
+          label[n] = from;
+          coast.Offset(from, Eigen::Vector2d(lo.x() + xx, lo.y() + yy), &off);
+          distance[n] = coast.Side(from, off) * std::numeric_limits<double>::infinity();
+          queue.emplace_back(xx, yy);
+        };
+        visit(c.x() - 1, c.y()), visit(c.x() + 1, c.y()), visit(c.x(), c.y() - 1), visit(c.x(), c.y() + 1);
+      }
+    }
+    for (size_t at = 0; at < label.size(); ++at)
+      if (label[at] < 0) distance[at] = std::numeric_limits<double>::infinity();
+  }
 };
 
 struct ChipPixels {
   std::vector<Eigen::Vector2i> at;  // (column, line)
   std::vector<double> value;
-  std::vector<int> hint;  // the nearest segment at the last evaluation
+  std::vector<int> hint;                                 // the nearest segment at the last evaluation
+  Eigen::Vector2d hint_shift = Eigen::Vector2d::Zero();  // that evaluation's shift
 };
 
 // The fit of one chip's step (see the header), on its pixels and its coast.
@@ -186,28 +254,26 @@ struct StepFit {
   bool fitted = false;
 };
 
-struct ChipCoast {
-  std::vector<Eigen::Vector2d> points;
-  bool closed = false;
-};
-
 // Residuals, Jacobian (rows: d model / d (sx, sy, a, b, blur)) and cost at x;
-// each pixel's nearest segment looked for near its last one.
-double Evaluate(ChipPixels* pix, const ChipCoast& coast, const Eigen::Matrix<double, 5, 1>& x,
-                Eigen::VectorXd* residual, Eigen::MatrixXd* jacobian) {
+// each pixel's nearest segment looked for near its last one, within twice
+// the shift's change (1 px segments) and 3 more.
+double Evaluate(ChipPixels* pix, const Segments& coast, const Eigen::Matrix<double, 5, 1>& x, Eigen::VectorXd* residual,
+                Eigen::MatrixXd* jacobian) {
   const size_t n = pix->at.size();
   residual->resize(static_cast<Eigen::Index>(n));
   jacobian->resize(static_cast<Eigen::Index>(n), 5);
   const Eigen::Vector2d s(x[0], x[1]);
-  const int window = 6 + static_cast<int>(std::ceil(s.norm()));
+  const NormalTable& normal = NormalTable::Get();
+  const int window = 3 + static_cast<int>(std::ceil(2.0 * (s - pix->hint_shift).norm()));
+  pix->hint_shift = s;
   double cost = 0.0;
   for (size_t i = 0; i < n; ++i) {
     const int hint = pix->hint[i];
-    const Nearest near =
-        NearestOnPolyline(coast.points, pix->at[i].cast<double>() - s, hint - window, hint + window + 1, coast.closed);
+    const Nearest near = NearestOnPolyline(coast, pix->at[i].cast<double>() - s, hint - window, hint + window + 1);
     pix->hint[i] = near.segment;
     const double u = near.distance / x[4];
-    const double cdf = NormalCdf(u), pdf = NormalPdf(u);
+    double cdf, pdf;
+    normal.At(u, &cdf, &pdf);
     const double r = pix->value[i] - x[2] - x[3] * cdf;
     (*residual)[static_cast<Eigen::Index>(i)] = r;
     cost += r * r;
@@ -230,8 +296,13 @@ Coarse CoarseShift(const ChipPixels& pix, const DistanceField& field, int search
   for (double v : pix.value) sum_i += v, sum_ii += v * v;
   const double n = static_cast<double>(pix.value.size());
   const double var_i = sum_ii - sum_i * sum_i / n;
+  const NormalTable& normal = NormalTable::Get();
   std::vector<double> cdf(field.distance.size());
-  for (size_t i = 0; i < cdf.size(); ++i) cdf[i] = NormalCdf(std::clamp(field.distance[i], -50.0, 50.0));
+  for (size_t i = 0; i < cdf.size(); ++i) {
+    const double d = field.distance[i];
+    double unused;
+    normal.At(d, &cdf[i], &unused);
+  }
   double best = -1.0;
   Coarse coarse;
   const auto try_shift = [&](int sx, int sy) {
@@ -303,7 +374,7 @@ Eigen::Matrix2d WithFloor(const Eigen::Matrix2d& information) {
   return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
 }
 
-StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& field, int search, double screen_r2,
+StepFit FitStep(ChipPixels* pix, const Segments& coast, const DistanceField& field, int search, double screen_r2,
                 double screen_snr) {
   StepFit fit;
   const Coarse coarse = CoarseShift(*pix, field, search);
@@ -311,8 +382,6 @@ StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& fi
   if (coarse.r2 < screen_r2 || coarse.snr < screen_snr) return fit;  // not worth the fit
   fit.fitted = true;
   const Eigen::Vector2i s0 = coarse.shift;
-  pix->hint.resize(pix->at.size());
-  for (size_t i = 0; i < pix->at.size(); ++i) pix->hint[i] = field.segment[field.At(pix->at[i] - s0)];
   Eigen::Matrix<double, 5, 1> x;
   x << s0.x(), s0.y(), 0.0, 0.0, 1.0;
   Eigen::VectorXd r, r_trial;
@@ -338,7 +407,10 @@ StepFit FitStep(ChipPixels* pix, const ChipCoast& coast, const DistanceField& fi
     damped.topLeftCorner<2, 2>().diagonal().array() += pull;
     Eigen::Matrix<double, 5, 1> gradient = jac.transpose() * r;
     gradient.head<2>() -= pull * (x.head<2>() - s0.cast<double>());
-    const Eigen::Matrix<double, 5, 1> step = damped.ldlt().solve(gradient);
+    Eigen::Matrix<double, 5, 1> step = damped.ldlt().solve(gradient);
+    // A trust region of 1 px for the shift: along a nearly straight coast
+    // the damping hardly holds it, and the step would run down the coast.
+    if (const double moved = step.head<2>().norm(); moved > 1.0) step /= moved;
     Eigen::Matrix<double, 5, 1> trial = x + step;
     trial[4] = std::clamp(trial[4], 0.2, 25.0);
     const double c_trial = Evaluate(pix, coast, trial, &r_trial, &jac_trial);
@@ -409,21 +481,31 @@ class CoastIndex {
       for (int i = 0; i < static_cast<int>(runs[static_cast<size_t>(r)].px.size()); ++i)
         buckets_[Key(runs[static_cast<size_t>(r)].px[static_cast<size_t>(i)])].emplace_back(r, i);
   }
-  // True when a sample of another coast than run `run`'s samples [lo, hi)
-  // (modulo its length when closed) lies within `reach` of p.
-  bool OtherCoastNear(const Eigen::Vector2d& p, double reach, int run, int lo, int hi) const {
+  // The samples of other coasts than run `run`'s samples [lo, hi) (modulo
+  // its length when closed) within the box [box_lo, box_hi] widened by `reach`.
+  std::vector<Eigen::Vector2d> OtherCoastSamples(const Eigen::Vector2d& box_lo, const Eigen::Vector2d& box_hi,
+                                                 double reach, int run, int lo, int hi) const {
     const int n = static_cast<int>(runs_[static_cast<size_t>(run)].px.size());
     const bool closed = runs_[static_cast<size_t>(run)].closed;
-    for (int by = -1; by <= 1; ++by)
-      for (int bx = -1; bx <= 1; ++bx) {
-        const auto it = buckets_.find(Key(p + kBucket * Eigen::Vector2d(bx, by)));
+    const Eigen::Vector2d a = box_lo.array() - reach, b = box_hi.array() + reach;
+    std::vector<Eigen::Vector2d> found;
+    for (double by = std::floor(a.y() / kBucket); by <= std::floor(b.y() / kBucket); ++by)
+      for (double bx = std::floor(a.x() / kBucket); bx <= std::floor(b.x() / kBucket); ++bx) {
+        const auto it = buckets_.find(Key(kBucket * Eigen::Vector2d(bx, by)));
         if (it == buckets_.end()) continue;
         for (const auto& [r, i] : it->second) {
-          if (r == run && (closed ? (((i - lo) % n) + n) % n < hi - lo : i >= lo && i < hi)) continue;
-          if ((runs_[static_cast<size_t>(r)].px[static_cast<size_t>(i)] - p).squaredNorm() < reach * reach) return true;
+          const Eigen::Vector2d& q = runs_[static_cast<size_t>(r)].px[static_cast<size_t>(i)];
+          if (!(q.array() >= a.array()).all() || !(q.array() <= b.array()).all()) continue;
+          if (r == run) {
+            int k = i - lo;  // lo > -n for a closed run
+            if (closed && k < 0) k += n;
+            if (closed && k >= n) k -= n;
+            if (k >= 0 && k < hi - lo) continue;
+          }
+          found.push_back(q);
         }
       }
-    return false;
+    return found;
   }
 
  private:
@@ -465,19 +547,36 @@ ChipFlag FlagOfFit(const LandmarkChip& chip, const StepFit& fit, const LandmarkO
 
 // The chip's pixels: within band_px of its coast, nearest to its own part of
 // it; true when one of them is a fill value or off the image.
-bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_begin, int core_end,
-                  const CoastSpan& span, ChipPixels* pix) {
+bool GatherPixels(const ChipContext& ctx, const DistanceField& field, const std::vector<Eigen::Vector2d>& core,
+                  int core_begin, int core_end, const CoastSpan& span, ChipPixels* pix) {
   bool masked = false;
   // Pixels near another coast (an island off this one, the far side of an
   // estuary) see two steps: they are left out.
   const double other_reach = ctx.options.band_px + 2.0;
+  const Eigen::Vector2d box_lo = field.lo.cast<double>();
+  std::vector<Eigen::Vector2d> others = ctx.coasts.OtherCoastSamples(
+      box_lo, box_lo + Eigen::Vector2d(field.w - 1, field.h - 1), other_reach, span.run, span.lo, span.hi);
+  // Only those that can reach a pixel within band_px of the chip's own coast.
+  const double keep = ctx.options.band_px + other_reach + 1.0;
+  others.erase(std::remove_if(others.begin(), others.end(),
+                              [&](const Eigen::Vector2d& q) {
+                                for (const Eigen::Vector2d& c : core)
+                                  if ((q - c).squaredNorm() < keep * keep) return false;
+                                return true;
+                              }),
+               others.end());
+  const auto other_coast_near = [&](const Eigen::Vector2d& p) {
+    for (const Eigen::Vector2d& q : others)
+      if ((q - p).squaredNorm() < other_reach * other_reach) return true;
+    return false;
+  };
   for (int y = 0; y < field.h; ++y)
     for (int x = 0; x < field.w; ++x) {
       const size_t at = static_cast<size_t>(y) * field.w + x;
       const int seg = field.segment[at];
       if (!(std::abs(field.distance[at]) <= ctx.options.band_px) || seg < core_begin || seg >= core_end) continue;
       const int col = field.lo.x() + x, line = field.lo.y() + y;
-      if (ctx.coasts.OtherCoastNear(Eigen::Vector2d(col, line), other_reach, span.run, span.lo, span.hi)) continue;
+      if (other_coast_near(Eigen::Vector2d(col, line))) continue;
       if (col < 0 || line < 0 || col >= ctx.meta.width_px || line >= ctx.meta.height_px) {
         masked = true;
         continue;
@@ -486,6 +585,7 @@ bool GatherPixels(const ChipContext& ctx, const DistanceField& field, int core_b
       if (value == 0.0f) masked = true;
       pix->at.emplace_back(col, line);
       pix->value.push_back(static_cast<double>(value));
+      pix->hint.push_back(seg);
     }
   return masked;
 }
@@ -499,20 +599,19 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& ru
   const int n = static_cast<int>(run.px.size());
   const int ext = CoastExtension(ctx.options);
   // The coast the step follows: the chip's and, beyond its ends, its neighbours'.
-  ChipCoast coast;
+  std::vector<Eigen::Vector2d> pts;
   CoastSpan span{run_index, 0, n};
   int core_begin = 0;
   if (island) {
-    coast.points = run.px;
-    coast.points.push_back(run.px.front());
-    coast.closed = true;
+    pts = run.px;
+    pts.push_back(run.px.front());
   } else {
     span.lo = run.closed ? begin - ext : std::max(0, begin - ext);
     span.hi = run.closed ? end + ext : std::min(n, end + ext);
-    for (int i = span.lo; i < span.hi; ++i) coast.points.push_back(run.px[static_cast<size_t>(((i % n) + n) % n)]);
+    for (int i = span.lo; i < span.hi; ++i) pts.push_back(run.px[static_cast<size_t>(((i % n) + n) % n)]);
     core_begin = begin - span.lo;
   }
-  const std::vector<Eigen::Vector2d>& pts = coast.points;
+  const Segments coast(pts, island);
   const int core_end = island ? static_cast<int>(pts.size()) - 1 : core_begin + (end - begin) - 1;
   const int mid = (begin + end) / 2;
   chip.centre_px = run.px[static_cast<size_t>(mid % n)];
@@ -525,9 +624,12 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& ru
   chip.normal_px = tangent.norm() > 1e-9 ? Eigen::Vector2d(-tangent.y(), tangent.x()).normalized()
                                          : Eigen::Vector2d(0.0, 1.0);  // a whole island: no one direction
 
-  const DistanceField field(pts, ctx.options.band_px + 1.5 * ctx.options.search_px + 2.0);
+  // Every pixel within band_px of the coast (in the exact band) moved by a
+  // whole shift searched lies in the box and within 2 search_px steps of it.
+  const int search = static_cast<int>(std::lround(ctx.options.search_px));
+  const DistanceField field(coast, ctx.options.band_px + 0.5, ctx.options.band_px + search + 1.0, 2 * search);
   ChipPixels pix;
-  const bool masked = GatherPixels(ctx, field, core_begin, core_end, span, &pix);
+  const bool masked = GatherPixels(ctx, field, chip.coast_px, core_begin, core_end, span, &pix);
   chip.pixels = static_cast<int>(pix.at.size());
   if (masked) return chip;  // kMasked
   if (chip.pixels < 30) {
@@ -543,7 +645,6 @@ LandmarkChip MeasureChip(const ChipContext& ctx, const std::vector<PixelRun>& ru
       return chip;
     }
   }
-  const int search = static_cast<int>(std::lround(ctx.options.search_px));
   const StepFit fit =
       FitStep(&pix, coast, field, search, 0.5 * ctx.options.min_fit_r2, 0.5 * ctx.options.min_contrast_snr);
   if (!fit.fitted) {
@@ -623,8 +724,8 @@ std::vector<LandmarkChip> MeasureLandmarkChips(const cv::Mat& image, const Image
                      std::to_string(image.rows) + " with " + std::to_string(image.channels()) +
                      " channels, the metadata says " + std::to_string(metadata.width_px) + " x " +
                      std::to_string(metadata.height_px) + " with one");
-  cv::Mat values;
-  image.convertTo(values, CV_32F);
+  cv::Mat values = image;  // no copy of a float image (55 MB for a full disk)
+  if (image.type() != CV_32F) image.convertTo(values, CV_32F);
   const ImagingGeometry geometry = metadata.Geometry();
   std::vector<PixelRun> runs;
   for (const Shoreline& shore : shorelines)
