@@ -40,6 +40,7 @@ add_library(limbus_core SHARED
   src/io/image_input.cc
   src/io/limits.cc
   src/io/metadata.cc
+  src/io/navigation_out.cc
   src/io/output_files.cc
   src/io/shorelines.cc
   src/io/landmark_files.cc

@@ -98,3 +98,10 @@ add_test(NAME satpy.readers_agree_with_satpy
                  $<TARGET_FILE:limbus_dump_navigation> ${CMAKE_CURRENT_SOURCE_DIR}/data/realdata
                  ${CMAKE_CURRENT_BINARY_DIR}/satpy_compare)
 set_tests_properties(satpy.readers_agree_with_satpy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The navigation out (limbus meta/disk --area, --corrected-meta) against
+# pyresample's get_lonlats() and PROJ; skipped (77) without pyresample.
+add_test(NAME pyresample.area_matches_navigation
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/satpy/area_matches_navigation.py $<TARGET_FILE:limbus>
+                 $<TARGET_FILE:limbus_dump_navigation> ${CMAKE_CURRENT_SOURCE_DIR}/data/realdata
+                 ${CMAKE_CURRENT_BINARY_DIR}/area_compare)
+set_tests_properties(pyresample.area_matches_navigation PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -202,6 +202,21 @@ TEST_F(BadInput, OptionsThatWouldBeIgnoredAreRefused) {
   ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
 }
 
+// The navigation out: a frame camera is no CGMS fixed grid, and a sidecar is read only for an area.
+TEST_F(BadInput, AnAreaOfAFrameCameraOrASidecarWithoutOneIsRefused) {
+  const RunResult frame = RunLimbus("meta " + meta_ + " --area " + Path("a.yaml"));
+  EXPECT_EQ(frame.exit_status, 2) << frame.output;
+  EXPECT_TRUE(Contains(frame.output, "is not a CGMS geos grid")) << frame.output;
+  const RunResult disk = RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") +
+                                   " --corrected-meta " + Path("c.json") + " --area " + Path("a.yaml"));
+  EXPECT_EQ(disk.exit_status, 2) << disk.output;
+  EXPECT_TRUE(Contains(disk.output, "is not a CGMS geos grid")) << disk.output;
+  const RunResult bare = RunLimbus("meta " + meta_);
+  EXPECT_EQ(bare.exit_status, 2) << bare.output;
+  EXPECT_TRUE(Contains(bare.output, "a sidecar is read for --area")) << bare.output;
+  ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});  // nothing half-written
+}
+
 // A PNG whose header is read back by hand: 8-bit grey, the given size, one tiny IDAT.
 void WritePngHeader(const std::string& path, std::uint32_t width, std::uint32_t height) {
   auto be32 = [](std::uint32_t v) {

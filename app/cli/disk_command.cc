@@ -10,6 +10,8 @@
 #include "limbus/io/disk_report.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/landmark_files.h"
+#include "limbus/io/metadata.h"
+#include "limbus/io/navigation_out.h"
 #include "limbus/io/output_files.h"
 #include "limbus/jobs/disk_job.h"
 #include "viewer/viewer.h"
@@ -22,10 +24,11 @@ struct DiskOptions {
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
   std::string meta, report, points, chips, screenshot, layout, size = "1024x1024";
-  std::optional<Measure> measure;  // --measure; nullopt: DefaultMeasure
-  DiskPipelineOptions pipeline;    // filled by CLI11's checked transformers and ranges
-  ViewOptions view;                // --overlay, --no-default-overlays
-  ReadOptions read;                // --channel
+  std::string corrected_meta, area;  // the corrected navigation out (io/navigation_out.h)
+  std::optional<Measure> measure;    // --measure; nullopt: DefaultMeasure
+  DiskPipelineOptions pipeline;      // filled by CLI11's checked transformers and ranges
+  ViewOptions view;                  // --overlay, --no-default-overlays
+  ReadOptions read;                  // --channel
 };
 
 // Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
@@ -43,17 +46,56 @@ int PrintFailure(const DiskRun& run, const std::string& first_image) {
   return 3;
 }
 
+// The INR line, and the corrected sidecar and pyresample area when asked for.
+void WriteNavigationOut(const DiskOptions& o, const DiskRun& run, OutputFiles* outputs) {
+  const InrShift inr = InrShiftOf(run.report.estimate, run.meta);
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "INR, the Earth's shift (true minus nominal): east %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, "
+                "%s; north %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, %s",
+                inr.east_px, inr.east_km, inr.east_urad, inr.east_sigma_px, inr.east_status.c_str(), inr.north_px,
+                inr.north_km, inr.north_urad, inr.north_sigma_px, inr.north_status.c_str());
+  std::cout << "  " << line << "\n";
+  if (o.corrected_meta.empty() && o.area.empty()) return;
+  const CorrectedNavigation nav = CorrectNavigation(run.meta, run.report.estimate);
+  std::string comment =
+      "the navigation of " + run.input.files.front() + " corrected by limbus disk (" + o.report + "); applied:";
+  for (const std::string& a : nav.applied) comment += " " + a + ";";
+  if (nav.applied.empty()) comment += " nothing (no correction estimated);";
+  for (const std::string& n : nav.not_applied) comment += " not applied: " + n + ";";
+  std::cout << "  corrected navigation: applied " << (nav.applied.empty() ? "nothing" : "") << "\n";
+  for (const std::string& a : nav.applied) std::cout << "    " << a << "\n";
+  for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
+  if (!o.corrected_meta.empty())
+    outputs->WriteText(o.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
+  if (o.area.empty()) return;
+  const FixedGrid grid = FitFixedGrid(nav.metadata);
+  char fit[200];
+  std::snprintf(fit, sizeof fit, "the fixed grid closest to the corrected navigation: %.5f px RMS, %.5f px at most",
+                grid.rms_residual_px, grid.max_residual_px);
+  std::cout << "  area: " << fit << "\n";
+  outputs->WriteText(o.area, PyresampleAreaYaml(grid, nav.metadata, "limbus_corrected", std::string("limbus: ") + fit),
+                     "area file");
+}
+
+// Every output of the command, checked against its inputs and each other.
+OutputFiles DiskOutputs(const DiskOptions& o) {
+  std::vector<NamedPath> inputs = {{"--meta", o.meta}};
+  for (const std::string& image : o.images) inputs.push_back({"image", image});
+  return OutputFiles({{"--report", o.report},
+                      {"--points", o.points},
+                      {"--chips", o.chips},
+                      {"--corrected-meta", o.corrected_meta},
+                      {"--area", o.area},
+                      {"--screenshot", o.screenshot},
+                      {"--layout", o.layout}},
+                     inputs);
+}
+
 int RunDisk(DiskOptions o) {
   o.pipeline.max_limb_solar_zenith_rad = RadFromDeg(o.max_limb_sun_zenith_deg);
   o.pipeline.Check();
-  std::vector<NamedPath> inputs = {{"--meta", o.meta}};
-  for (const std::string& image : o.images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--report", o.report},
-                       {"--points", o.points},
-                       {"--chips", o.chips},
-                       {"--screenshot", o.screenshot},
-                       {"--layout", o.layout}},
-                      inputs);
+  OutputFiles outputs = DiskOutputs(o);
   if (!o.chips.empty() && o.measure == Measure::kLimb)
     throw UsageError("--chips: --measure limb measures no landmarks: give --measure both or landmarks");
   DiskJob job;
@@ -102,6 +144,7 @@ int RunDisk(DiskOptions o) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
     (alarm ? std::cerr : std::cout) << (alarm ? "limbus disk: " : "  ") << line << "\n";
   }
+  WriteNavigationOut(o, run, &outputs);
   double total = 0;
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
   std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report
@@ -143,6 +186,12 @@ Command RegisterDisk(CLI::App& app) {
                   "HRIT, native and netCDF products (their limb is usually masked), limb for a PNG/TIFF with --meta")
       ->transform(CLI::CheckedTransformer(MeasureNames(), CLI::ignore_case));
   sub->add_option("--chips", o->chips, "Output CSV of every landmark chip with its shift, sigma and flag");
+  sub->add_option("--corrected-meta", o->corrected_meta,
+                  "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
+                  "applied: give it to limbus geo, disk or view as --meta");
+  sub->add_option("--area", o->area,
+                  "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
+                  "corrected navigation; the fit's residual is printed and written in its description");
   sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
       ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
   sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")

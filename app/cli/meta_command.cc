@@ -4,6 +4,8 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "limbus/io/metadata.h"
+#include "limbus/io/navigation_out.h"
 #include "limbus/io/output_files.h"
 #include "limbus/jobs/disk_job.h"
 
@@ -24,12 +26,53 @@ std::string Comment(const ImageInput& input) {
   return c;
 }
 
+// The navigation as the pyresample area of its closest CGMS fixed grid.
+std::string AreaOf(const ImageMetadata& meta, const std::string& from) {
+  const FixedGrid grid = FitFixedGrid(meta);
+  char fit[160];
+  std::snprintf(fit, sizeof fit, "%.5f px RMS, %.5f px at most", grid.rms_residual_px, grid.max_residual_px);
+  std::cerr << "area: the fixed grid closest to the navigation: " << fit << "\n";
+  return PyresampleAreaYaml(grid, meta, "limbus", "limbus meta, " + from + "; the grid's residual " + fit);
+}
+
+int RunMeta(const std::vector<std::string>& images, const std::string& out, const std::string& area,
+            const ReadOptions& read_options) {
+  std::vector<NamedPath> inputs;
+  for (const std::string& image : images) inputs.push_back({"image", image});
+  OutputFiles outputs({{"--out", out}, {"--area", area}}, inputs);
+  // A sidecar alone (limbus disk --corrected-meta's, say): its navigation as an area.
+  if (images.size() == 1 && std::filesystem::path(images.front()).extension() == ".json") {
+    const ImageMetadata meta = LoadImageMetadata(images.front());
+    if (area.empty()) throw UsageError(images.front() + ": a sidecar is read for --area; give --area OUT.yaml");
+    outputs.WriteText(area, AreaOf(meta, "the sidecar " + images.front()), "area file");
+    outputs.Commit();
+    return 0;
+  }
+  ImageInput input = ReadImageInput({images.begin(), images.end()}, read_options);
+  std::vector<NamedPath> read;  // with a SEVIRI prologue found beside the segments
+  for (const std::string& f : input.files) read.push_back({"file read", f});
+  outputs.CheckAgainst(read);
+  const ImageMetadata meta = MetadataFor("", &input);
+  const std::string json = ImageMetadataToJson(meta, Comment(input));
+  for (const NavigationSource& n : input.navigation)
+    std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
+  for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
+  if (!area.empty()) outputs.WriteText(area, AreaOf(meta, input.format + " " + input.files.front()), "area file");
+  if (out.empty()) {
+    std::cout << json;
+  } else {
+    outputs.WriteText(out, json, "metadata file");
+  }
+  outputs.Commit();
+  return 0;
+}
+
 }  // namespace
 
 Command RegisterMeta(CLI::App& app) {
   struct Options {
     std::vector<std::string> images;
-    std::string out;
+    std::string out, area;
     ReadOptions read;
   };
   auto o = std::make_shared<Options>();
@@ -38,28 +81,11 @@ Command RegisterMeta(CLI::App& app) {
                                      "netCDF, SEVIRI native) as a sidecar JSON");
   sub->add_option("images", o->images, "The image's files, as limbus disk takes them")->required();
   sub->add_option("--out", o->out, "Write the sidecar JSON here instead of printing it");
+  sub->add_option("--area", o->area,
+                  "Also write the navigation as a pyresample area definition (satpy's areas.yaml format): the CGMS "
+                  "fixed grid closest to it, its residual in the description. The image may be a sidecar JSON");
   AddChannelOption(sub, &o->read);
-  return {sub, [o] {
-            std::vector<NamedPath> inputs;
-            for (const std::string& image : o->images) inputs.push_back({"image", image});
-            OutputFiles outputs({{"--out", o->out}}, inputs);
-            ImageInput input = ReadImageInput({o->images.begin(), o->images.end()}, o->read);
-            std::vector<NamedPath> read;  // with a SEVIRI prologue found beside the segments
-            for (const std::string& f : input.files) read.push_back({"file read", f});
-            outputs.CheckAgainst(read);
-            const ImageMetadata meta = MetadataFor("", &input);
-            const std::string json = ImageMetadataToJson(meta, Comment(input));
-            for (const NavigationSource& n : input.navigation)
-              std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
-            for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
-            if (o->out.empty()) {
-              std::cout << json;
-              return 0;
-            }
-            outputs.WriteText(o->out, json, "metadata file");
-            outputs.Commit();
-            return 0;
-          }};
+  return {sub, [o] { return RunMeta(o->images, o->out, o->area, o->read); }};
 }
 
 }  // namespace limbus::app

@@ -14,6 +14,7 @@
 #include "io/landmarks_json.h"
 #include "limbus/conventions.h"
 #include "limbus/io/limits.h"
+#include "limbus/io/navigation_out.h"
 #include "limbus/version.h"
 
 namespace limbus {
@@ -117,6 +118,29 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
         {"means", "where the provider's mask is centred from the navigated disk centre; not a correction"}};
 }
 
+// The pitch and roll as the Earth's shift at the sub-satellite point (io/navigation_out.h).
+nlohmann::ordered_json InrJson(const InrShift& s) {
+  const auto axis = [](double px, double km, double urad, double sigma_px, double sigma_km, double sigma_urad,
+                       const std::string& status) {
+    return nlohmann::ordered_json{{"px", px},
+                                  {"km", km},
+                                  {"urad", urad},
+                                  {"sigma_px", sigma_px},
+                                  {"sigma_km", sigma_km},
+                                  {"sigma_urad", sigma_urad},
+                                  {"status", status}};
+  };
+  return {{"means",
+           "the Earth's apparent shift in the image, true minus nominal navigation, at the sub-satellite "
+           "point: east and north positive (-pitch, -roll)"},
+          {"east",
+           axis(s.east_px, s.east_km, s.east_urad, s.east_sigma_px, s.east_sigma_km, s.east_sigma_urad, s.east_status)},
+          {"north", axis(s.north_px, s.north_km, s.north_urad, s.north_sigma_px, s.north_sigma_km, s.north_sigma_urad,
+                         s.north_status)},
+          {"image_shift_px", {s.image_shift_px.x(), s.image_shift_px.y()}},
+          {"image_sigma_px", {s.image_sigma_px.x(), s.image_sigma_px.y()}}};
+}
+
 }  // namespace
 
 std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, const DiskPipelineOptions& o,
@@ -184,6 +208,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   j["paper_corrections"] = {
       {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
+  j["inr"] = InrJson(InrShiftOf(r.estimate, meta));
   j["image_orientation"] = {{"north", r.orientation.north_up ? "up" : "down"},
                             {"east", r.orientation.east_right ? "right" : "left"}};
   j["polynomial"] = PolynomialJson(r.polynomial);

@@ -1,0 +1,194 @@
+#include "limbus/io/navigation_out.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "limbus/common/errors.h"
+#include "limbus/conventions.h"
+#include "limbus/geometry/sensor_model.h"
+
+namespace limbus {
+
+namespace {
+
+constexpr double kTwoPow16 = 65536.0;
+
+// The sub-satellite point (on the body's surface below the satellite).
+Geodetic SubsatellitePoint(const ImageMetadata& m) {
+  const Eigen::Vector3d& p = m.satellite.position_in_ecef_m;
+  return {std::atan2(p.y(), p.x()), std::asin(p.z() / p.norm()), 0.0};
+}
+
+// d pixel / d (the Earth's east, north shift angle) at the sub-satellite
+// point, px/rad: a pitch moves the Earth west, a roll south (conventions.h).
+Eigen::Matrix2d PixelPerShiftAngle(const ImageMetadata& nominal) {
+  constexpr double h = 1e-6;
+  const Geodetic ssp = SubsatellitePoint(nominal);
+  ImageMetadata pitched = nominal, rolled = nominal;
+  pitched.satellite.attitude.pitch_rad += h;
+  rolled.satellite.attitude.roll_rad += h;
+  const Eigen::Vector2d p0 = nominal.Geometry().PixelFromGeodetic(ssp).pixel;
+  Eigen::Matrix2d j;
+  j.col(0) = -(pitched.Geometry().PixelFromGeodetic(ssp).pixel - p0) / h;
+  j.col(1) = -(rolled.Geometry().PixelFromGeodetic(ssp).pixel - p0) / h;
+  return j;
+}
+
+std::string Signed(double v, int decimals) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%+.*f", decimals, v);
+  return b;
+}
+
+}  // namespace
+
+InrShift InrShiftOf(const CorrectionEstimate& est, const ImageMetadata& nominal) {
+  InrShift s;
+  s.east_status = ToString(est.status[0]);
+  s.north_status = ToString(est.status[1]);
+  const double east_rad = -RadFromArcsec(est.value[0]), north_rad = -RadFromArcsec(est.value[1]);
+  const double east_sigma_rad = RadFromArcsec(est.sigma[0]), north_sigma_rad = RadFromArcsec(est.sigma[1]);
+  s.east_urad = 1e6 * east_rad, s.north_urad = 1e6 * north_rad;
+  s.east_sigma_urad = 1e6 * east_sigma_rad, s.north_sigma_urad = 1e6 * north_sigma_rad;
+  // On the ground at the sub-satellite point an angle subtends the height above it.
+  const double height_km = (nominal.satellite.distance_m() - nominal.body.equatorial_radius_m()) / 1000.0;
+  s.east_km = east_rad * height_km, s.north_km = north_rad * height_km;
+  s.east_sigma_km = east_sigma_rad * height_km, s.north_sigma_km = north_sigma_rad * height_km;
+  const Eigen::Matrix2d j = PixelPerShiftAngle(nominal);
+  const double px_east = j.col(0).norm(), px_north = j.col(1).norm();
+  s.east_px = east_rad * px_east, s.north_px = north_rad * px_north;
+  s.east_sigma_px = east_sigma_rad * px_east, s.north_sigma_px = north_sigma_rad * px_north;
+  s.image_shift_px = j * Eigen::Vector2d(east_rad, north_rad);
+  const Eigen::Matrix2d spread = j * Eigen::Vector2d(east_sigma_rad, north_sigma_rad).asDiagonal();
+  s.image_sigma_px = spread.rowwise().norm();
+  return s;
+}
+
+CorrectedNavigation CorrectNavigation(const ImageMetadata& nominal, const CorrectionEstimate& est) {
+  CorrectedNavigation out;
+  out.metadata = nominal;
+  const auto estimated = [&](size_t k) { return est.status[k] == ParameterStatus::kEstimated; };
+  const auto line = [&](size_t k, int decimals) {
+    return std::string(kCorrectionNames[k]) + " " + Signed(est.value[k], decimals) + " (+- " +
+           Signed(est.sigma[k], decimals).substr(1) + ")";
+  };
+  RollPitchYaw& att = out.metadata.satellite.attitude;
+  double* angles[3] = {&att.pitch_rad, &att.roll_rad, &att.yaw_rad};
+  for (size_t k = 0; k < 3; ++k) {
+    if (!estimated(k)) continue;
+    *angles[k] += RadFromArcsec(est.value[k]);
+    out.applied.push_back(line(k, 3));
+  }
+  if (estimated(3)) {
+    const double d = nominal.satellite.distance_m();
+    out.metadata.satellite.position_in_ecef_m *= (d + est.value[3]) / d;
+    out.applied.push_back(line(3, 1));
+  }
+  if (estimated(4))
+    out.not_applied.push_back(line(4, 8) +
+                              ": the sidecar's sensor has no scale of its own (apply it with the polynomial)");
+  if (estimated(5))
+    out.not_applied.push_back(line(5, 1) +
+                              ": a property of the limb (limbus disk --limb-height-m), not of the navigation");
+  return out;
+}
+
+std::string FixedGrid::Proj() const {
+  std::ostringstream s;
+  s.precision(12);
+  s << "+proj=geos +lon_0=" << lon0_deg << " +h=" << height_m << " +a=" << a_m << " +b=" << b_m
+    << " +sweep=" << (sweep_y ? "y" : "x") << " +units=m +no_defs";
+  return s.str();
+}
+
+Eigen::Vector4d FixedGrid::ExtentM(int width_px, int height_px) const {
+  const auto x = [&](double c) { return RadFromDeg((c - coff) * kTwoPow16 / cfac) * height_m; };
+  const auto y = [&](double l) { return -RadFromDeg((l - loff) * kTwoPow16 / lfac) * height_m; };  // scan y runs south
+  return {x(-0.5), y(height_px - 0.5), x(width_px - 0.5), y(-0.5)};
+}
+
+FixedGrid FitFixedGrid(const ImageMetadata& nav) {
+  const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(nav.sensor.get());
+  if (!cgms)
+    throw InputError(nav.source + ": the navigation is not a CGMS geos grid (" +
+                     (nav.sensor ? nav.sensor->Describe() : std::string("no sensor")) +
+                     "): PROJ's geos projection cannot draw it");
+  FixedGrid g;
+  const Geodetic ssp = SubsatellitePoint(nav);
+  g.lon0_deg = DegFromRad(ssp.lon_rad);
+  g.a_m = nav.body.equatorial_radius_m();
+  g.b_m = nav.body.polar_radius_m();
+  g.height_m = nav.satellite.distance_m() - g.a_m;
+  g.sweep_y = cgms->parameters().sweep == Sweep::kY;
+  // PROJ's satellite: on the equator, no attitude, no mounting.
+  ImageMetadata ideal = nav;
+  ideal.satellite = SatelliteState::FromSubsatellitePoint(ssp.lon_rad, nav.satellite.distance_m());
+  const ImagingGeometry seen = nav.Geometry(), drawn = ideal.Geometry();
+  std::vector<Eigen::Vector2d> pixel, scan_deg;
+  const int step_x = std::max(1, nav.width_px / 48), step_y = std::max(1, nav.height_px / 48);
+  for (int l = 0; l < nav.height_px; l += step_y)
+    for (int c = 0; c < nav.width_px; c += step_x) {
+      const std::optional<Geodetic> ground = seen.GeodeticFromPixel(Eigen::Vector2d(c, l));
+      if (!ground) continue;
+      const PixelLookup look = drawn.PixelFromGeodetic(*ground);
+      if (look.visibility != Visibility::kVisible) continue;
+      pixel.emplace_back(c, l);
+      const Eigen::Vector2d s = cgms->ScanAnglesFromPixel(look.pixel);
+      scan_deg.emplace_back(DegFromRad(s.x()), DegFromRad(s.y()));
+    }
+  g.samples = static_cast<int>(pixel.size());
+  if (g.samples < 3) throw InputError(nav.source + ": no pixel of the image sees the Earth: no fixed grid to fit");
+  // Per axis: scan angle = slope (pixel - offset); a yaw would need the other axis too.
+  Eigen::MatrixXd a(g.samples, 2);
+  Eigen::VectorXd sx(g.samples), sy(g.samples);
+  std::array<Eigen::Vector2d, 2> fit;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (int i = 0; i < g.samples; ++i) {
+      a(i, 0) = 1.0, a(i, 1) = pixel[static_cast<size_t>(i)][axis];
+      (axis == 0 ? sx : sy)[i] = scan_deg[static_cast<size_t>(i)][axis];
+    }
+    fit[static_cast<size_t>(axis)] = a.colPivHouseholderQr().solve(axis == 0 ? sx : sy);
+  }
+  g.cfac = kTwoPow16 / fit[0][1], g.coff = -fit[0][0] / fit[0][1];
+  g.lfac = kTwoPow16 / fit[1][1], g.loff = -fit[1][0] / fit[1][1];
+  double sum2 = 0.0;
+  for (int i = 0; i < g.samples; ++i) {
+    const Eigen::Vector2d& p = pixel[static_cast<size_t>(i)];
+    const Eigen::Vector2d r((sx[i] - fit[0][0] - fit[0][1] * p.x()) / fit[0][1],
+                            (sy[i] - fit[1][0] - fit[1][1] * p.y()) / fit[1][1]);
+    sum2 += r.squaredNorm();
+    g.max_residual_px = std::max(g.max_residual_px, r.norm());
+  }
+  g.rms_residual_px = std::sqrt(sum2 / g.samples);
+  return g;
+}
+
+std::string PyresampleAreaYaml(const FixedGrid& g, const ImageMetadata& nav, const std::string& area_id,
+                               const std::string& description) {
+  const Eigen::Vector4d e = g.ExtentM(nav.width_px, nav.height_px);
+  std::ostringstream s;
+  s.precision(15);
+  s << area_id << ":\n"
+    << "  description: \"" << description << "\"\n"
+    << "  projection:\n"
+    << "    proj: geos\n"
+    << "    lon_0: " << g.lon0_deg << "\n"
+    << "    h: " << g.height_m << "\n"
+    << "    a: " << g.a_m << "\n"
+    << "    b: " << g.b_m << "\n"
+    << "    sweep: " << (g.sweep_y ? "y" : "x") << "\n"
+    << "    units: m\n"
+    << "  shape:\n"
+    << "    height: " << nav.height_px << "\n"
+    << "    width: " << nav.width_px << "\n"
+    << "  area_extent:\n"
+    << "    lower_left_xy: [" << e[0] << ", " << e[1] << "]\n"
+    << "    upper_right_xy: [" << e[2] << ", " << e[3] << "]\n"
+    << "    units: m\n";
+  return s.str();
+}
+
+}  // namespace limbus
