@@ -11,6 +11,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+# GDAL 3.6 (libgdal-dev) writes the GeoTIFF of a corrected navigation.
+pkg_check_modules(GDAL REQUIRED IMPORTED_TARGET gdal)
 
 # GMT 6.4 (libgmt-dev) reads the GSHHG shorelines (gmt-gshhg-high) for the
 # landmarks; Debian ships no pkg-config or CMake file for it.

@@ -41,6 +41,7 @@ add_library(limbus_core SHARED
   src/io/limits.cc
   src/io/metadata.cc
   src/io/navigation_out.cc
+  src/io/geotiff.cc
   src/io/output_files.cc
   src/io/shorelines.cc
   src/io/landmark_files.cc
@@ -71,7 +72,7 @@ target_include_directories(limbus_core
 # library only, privately, so nothing downstream links it a second time.
 target_link_libraries(limbus_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF limbus_gmt
+  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json BZip2::BZip2 PkgConfig::NETCDF PkgConfig::GDAL limbus_gmt
           ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:limbus_warnings>)
 
 # OpenCV's image codecs in a module of their own, loaded by the core on the

@@ -24,13 +24,14 @@ add_executable(limbus_core_tests
   target_geolocation_test.cc
   target_simulation_test.cc
   jobs/disk_job_test.cc
+  geotiff_test.cc
   landmarks/landmarks_test.cc
   landmarks/normal_table_test.cc
   landmarks/real_landmarks_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # simd_test.cc pins a private kernel's order of summation (core/src/disk/local_arc_gather.h).
 target_include_directories(limbus_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF
+target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF PkgConfig::GDAL
                       nlohmann_json::nlohmann_json limbus_warnings)
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 

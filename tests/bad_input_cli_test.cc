@@ -202,7 +202,7 @@ TEST_F(BadInput, OptionsThatWouldBeIgnoredAreRefused) {
   ExpectOnly({"d.png", "d.meta.json", "t.json", "s_scenario.json"});
 }
 
-// The navigation out: a frame camera is no CGMS fixed grid, and a sidecar is read only for an area.
+// The navigation out: a frame camera is no CGMS fixed grid, and a sidecar is read only for an area (no GeoTIFF).
 TEST_F(BadInput, AnAreaOfAFrameCameraOrASidecarWithoutOneIsRefused) {
   const RunResult frame = RunLimbus("meta " + meta_ + " --area " + Path("a.yaml"));
   EXPECT_EQ(frame.exit_status, 2) << frame.output;
@@ -211,6 +211,13 @@ TEST_F(BadInput, AnAreaOfAFrameCameraOrASidecarWithoutOneIsRefused) {
                                    " --corrected-meta " + Path("c.json") + " --area " + Path("a.yaml"));
   EXPECT_EQ(disk.exit_status, 2) << disk.output;
   EXPECT_TRUE(Contains(disk.output, "is not a CGMS geos grid")) << disk.output;
+  const RunResult tiff =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --geotiff " + Path("g.tif"));
+  EXPECT_EQ(tiff.exit_status, 2) << tiff.output;
+  EXPECT_TRUE(Contains(tiff.output, "is not a CGMS geos grid")) << tiff.output;
+  const RunResult side = RunLimbus("meta " + meta_ + " --area " + Path("a.yaml") + " --geotiff " + Path("g.tif"));
+  EXPECT_EQ(side.exit_status, 2) << side.output;
+  EXPECT_TRUE(Contains(side.output, "a GeoTIFF needs the image")) << side.output;
   const RunResult bare = RunLimbus("meta " + meta_);
   EXPECT_EQ(bare.exit_status, 2) << bare.output;
   EXPECT_TRUE(Contains(bare.output, "a sidecar is read for --area")) << bare.output;

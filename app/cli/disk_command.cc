@@ -8,6 +8,7 @@
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/disk_report.h"
+#include "limbus/io/geotiff.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/landmark_files.h"
 #include "limbus/io/metadata.h"
@@ -24,11 +25,11 @@ struct DiskOptions {
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
   std::string meta, report, points, chips, screenshot, layout, size = "1024x1024";
-  std::string corrected_meta, area;  // the corrected navigation out (io/navigation_out.h)
-  std::optional<Measure> measure;    // --measure; nullopt: DefaultMeasure
-  DiskPipelineOptions pipeline;      // filled by CLI11's checked transformers and ranges
-  ViewOptions view;                  // --overlay, --no-default-overlays
-  ReadOptions read;                  // --channel
+  std::string corrected_meta, area, geotiff;  // the corrected navigation out (io/navigation_out.h, io/geotiff.h)
+  std::optional<Measure> measure;             // --measure; nullopt: DefaultMeasure
+  DiskPipelineOptions pipeline;               // filled by CLI11's checked transformers and ranges
+  ViewOptions view;                           // --overlay, --no-default-overlays
+  ReadOptions read;                           // --channel
 };
 
 // Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
@@ -56,7 +57,7 @@ void WriteNavigationOut(const DiskOptions& o, const DiskRun& run, OutputFiles* o
                 inr.east_px, inr.east_km, inr.east_urad, inr.east_sigma_px, inr.east_status.c_str(), inr.north_px,
                 inr.north_km, inr.north_urad, inr.north_sigma_px, inr.north_status.c_str());
   std::cout << "  " << line << "\n";
-  if (o.corrected_meta.empty() && o.area.empty()) return;
+  if (o.corrected_meta.empty() && o.area.empty() && o.geotiff.empty()) return;
   const CorrectedNavigation nav = CorrectNavigation(run.meta, run.report.estimate);
   std::string comment =
       "the navigation of " + run.input.files.front() + " corrected by limbus disk (" + o.report + "); applied:";
@@ -68,6 +69,14 @@ void WriteNavigationOut(const DiskOptions& o, const DiskRun& run, OutputFiles* o
   for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
   if (!o.corrected_meta.empty())
     outputs->WriteText(o.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
+  if (!o.geotiff.empty()) {
+    std::vector<std::string> notes = {comment};
+    const GeoTransformFit fit = WriteGeoTiff(run.input.image, nav.metadata, outputs->Staging(o.geotiff), notes);
+    std::snprintf(line, sizeof line,
+                  "the GeoTransform closest to the corrected navigation: %.5f px RMS, %.5f px at most",
+                  fit.rms_residual_px, fit.max_residual_px);
+    std::cout << "  geotiff: " << line << "\n";
+  }
   if (o.area.empty()) return;
   const FixedGrid grid = FitFixedGrid(nav.metadata);
   char fit[200];
@@ -87,6 +96,7 @@ OutputFiles DiskOutputs(const DiskOptions& o) {
                       {"--chips", o.chips},
                       {"--corrected-meta", o.corrected_meta},
                       {"--area", o.area},
+                      {"--geotiff", o.geotiff},
                       {"--screenshot", o.screenshot},
                       {"--layout", o.layout}},
                      inputs);
@@ -107,7 +117,7 @@ int RunDisk(DiskOptions o) {
   job.measure = o.measure;
   // Without a sidecar, a QA view (which shows the whole image) or the
   // landmarks, the limb band may be all that is read.
-  job.band_only = o.meta.empty() && o.screenshot.empty() && o.measure == Measure::kLimb;
+  job.band_only = o.meta.empty() && o.screenshot.empty() && o.geotiff.empty() && o.measure == Measure::kLimb;
   DiskRun run = RunDiskJob(job);
   std::vector<NamedPath> read;  // with what the reader found beside the images (a SEVIRI prologue)
   for (const std::string& f : run.input.files) read.push_back({"file read", f});
@@ -192,6 +202,9 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--area", o->area,
                   "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
                   "corrected navigation; the fit's residual is printed and written in its description");
+  sub->add_option("--geotiff", o->geotiff,
+                  "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to the "
+                  "corrected navigation; the fit's residual is printed and in the file's metadata");
   sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
       ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
   sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "limbus/io/geotiff.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/navigation_out.h"
 #include "limbus/io/output_files.h"
@@ -36,14 +37,15 @@ std::string AreaOf(const ImageMetadata& meta, const std::string& from) {
 }
 
 int RunMeta(const std::vector<std::string>& images, const std::string& out, const std::string& area,
-            const ReadOptions& read_options) {
+            const std::string& geotiff, const ReadOptions& read_options) {
   std::vector<NamedPath> inputs;
   for (const std::string& image : images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--out", out}, {"--area", area}}, inputs);
+  OutputFiles outputs({{"--out", out}, {"--area", area}, {"--geotiff", geotiff}}, inputs);
   // A sidecar alone (limbus disk --corrected-meta's, say): its navigation as an area.
   if (images.size() == 1 && std::filesystem::path(images.front()).extension() == ".json") {
     const ImageMetadata meta = LoadImageMetadata(images.front());
     if (area.empty()) throw UsageError(images.front() + ": a sidecar is read for --area; give --area OUT.yaml");
+    if (!geotiff.empty()) throw UsageError("--geotiff: " + images.front() + " is a sidecar: a GeoTIFF needs the image");
     outputs.WriteText(area, AreaOf(meta, "the sidecar " + images.front()), "area file");
     outputs.Commit();
     return 0;
@@ -58,6 +60,11 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
     std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
   for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
   if (!area.empty()) outputs.WriteText(area, AreaOf(meta, input.format + " " + input.files.front()), "area file");
+  if (!geotiff.empty()) {
+    const GeoTransformFit fit = WriteGeoTiff(input.image, meta, outputs.Staging(geotiff), {Comment(input)});
+    std::cerr << "geotiff: the GeoTransform closest to the navigation: " << fit.rms_residual_px << " px RMS, "
+              << fit.max_residual_px << " px at most\n";
+  }
   if (out.empty()) {
     std::cout << json;
   } else {
@@ -72,7 +79,7 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
 Command RegisterMeta(CLI::App& app) {
   struct Options {
     std::vector<std::string> images;
-    std::string out, area;
+    std::string out, area, geotiff;
     ReadOptions read;
   };
   auto o = std::make_shared<Options>();
@@ -84,8 +91,11 @@ Command RegisterMeta(CLI::App& app) {
   sub->add_option("--area", o->area,
                   "Also write the navigation as a pyresample area definition (satpy's areas.yaml format): the CGMS "
                   "fixed grid closest to it, its residual in the description. The image may be a sidecar JSON");
+  sub->add_option("--geotiff", o->geotiff,
+                  "Also write the image as a GeoTIFF (through GDAL) with PROJ's geos CRS and the GeoTransform closest "
+                  "to its navigation");
   AddChannelOption(sub, &o->read);
-  return {sub, [o] { return RunMeta(o->images, o->out, o->area, o->read); }};
+  return {sub, [o] { return RunMeta(o->images, o->out, o->area, o->geotiff, o->read); }};
 }
 
 }  // namespace limbus::app

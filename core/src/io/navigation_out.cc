@@ -110,24 +110,30 @@ Eigen::Vector4d FixedGrid::ExtentM(int width_px, int height_px) const {
   return {x(-0.5), y(height_px - 0.5), x(width_px - 0.5), y(-0.5)};
 }
 
-FixedGrid FitFixedGrid(const ImageMetadata& nav) {
+namespace {
+
+// On-Earth pixels on a 48 x 48 grid and the scan angles (deg) PROJ's
+// satellite (on the equator at the navigation's distance, no attitude, no
+// mounting) sees their ground at; `g` gets the projection's parameters.
+struct GridSamples {
+  std::vector<Eigen::Vector2d> pixel, scan_deg;
+};
+GridSamples SampleFixedGrid(const ImageMetadata& nav, FixedGrid* g) {
   const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(nav.sensor.get());
   if (!cgms)
     throw InputError(nav.source + ": the navigation is not a CGMS geos grid (" +
                      (nav.sensor ? nav.sensor->Describe() : std::string("no sensor")) +
                      "): PROJ's geos projection cannot draw it");
-  FixedGrid g;
   const Geodetic ssp = SubsatellitePoint(nav);
-  g.lon0_deg = DegFromRad(ssp.lon_rad);
-  g.a_m = nav.body.equatorial_radius_m();
-  g.b_m = nav.body.polar_radius_m();
-  g.height_m = nav.satellite.distance_m() - g.a_m;
-  g.sweep_y = cgms->parameters().sweep == Sweep::kY;
-  // PROJ's satellite: on the equator, no attitude, no mounting.
+  g->lon0_deg = DegFromRad(ssp.lon_rad);
+  g->a_m = nav.body.equatorial_radius_m();
+  g->b_m = nav.body.polar_radius_m();
+  g->height_m = nav.satellite.distance_m() - g->a_m;
+  g->sweep_y = cgms->parameters().sweep == Sweep::kY;
   ImageMetadata ideal = nav;
   ideal.satellite = SatelliteState::FromSubsatellitePoint(ssp.lon_rad, nav.satellite.distance_m());
   const ImagingGeometry seen = nav.Geometry(), drawn = ideal.Geometry();
-  std::vector<Eigen::Vector2d> pixel, scan_deg;
+  GridSamples s;
   const int step_x = std::max(1, nav.width_px / 48), step_y = std::max(1, nav.height_px / 48);
   for (int l = 0; l < nav.height_px; l += step_y)
     for (int c = 0; c < nav.width_px; c += step_x) {
@@ -135,35 +141,72 @@ FixedGrid FitFixedGrid(const ImageMetadata& nav) {
       if (!ground) continue;
       const PixelLookup look = drawn.PixelFromGeodetic(*ground);
       if (look.visibility != Visibility::kVisible) continue;
-      pixel.emplace_back(c, l);
-      const Eigen::Vector2d s = cgms->ScanAnglesFromPixel(look.pixel);
-      scan_deg.emplace_back(DegFromRad(s.x()), DegFromRad(s.y()));
+      s.pixel.emplace_back(c, l);
+      const Eigen::Vector2d a = cgms->ScanAnglesFromPixel(look.pixel);
+      s.scan_deg.emplace_back(DegFromRad(a.x()), DegFromRad(a.y()));
     }
-  g.samples = static_cast<int>(pixel.size());
-  if (g.samples < 3) throw InputError(nav.source + ": no pixel of the image sees the Earth: no fixed grid to fit");
+  g->samples = static_cast<int>(s.pixel.size());
+  if (g->samples < 3) throw InputError(nav.source + ": no pixel of the image sees the Earth: no fixed grid to fit");
+  return s;
+}
+
+}  // namespace
+
+FixedGrid FitFixedGrid(const ImageMetadata& nav) {
+  FixedGrid g;
+  const GridSamples s = SampleFixedGrid(nav, &g);
   // Per axis: scan angle = slope (pixel - offset); a yaw would need the other axis too.
   Eigen::MatrixXd a(g.samples, 2);
-  Eigen::VectorXd sx(g.samples), sy(g.samples);
+  std::array<Eigen::VectorXd, 2> angle{Eigen::VectorXd(g.samples), Eigen::VectorXd(g.samples)};
   std::array<Eigen::Vector2d, 2> fit;
   for (int axis = 0; axis < 2; ++axis) {
     for (int i = 0; i < g.samples; ++i) {
-      a(i, 0) = 1.0, a(i, 1) = pixel[static_cast<size_t>(i)][axis];
-      (axis == 0 ? sx : sy)[i] = scan_deg[static_cast<size_t>(i)][axis];
+      a(i, 0) = 1.0, a(i, 1) = s.pixel[static_cast<size_t>(i)][axis];
+      angle[static_cast<size_t>(axis)][i] = s.scan_deg[static_cast<size_t>(i)][axis];
     }
-    fit[static_cast<size_t>(axis)] = a.colPivHouseholderQr().solve(axis == 0 ? sx : sy);
+    fit[static_cast<size_t>(axis)] = a.colPivHouseholderQr().solve(angle[static_cast<size_t>(axis)]);
   }
   g.cfac = kTwoPow16 / fit[0][1], g.coff = -fit[0][0] / fit[0][1];
   g.lfac = kTwoPow16 / fit[1][1], g.loff = -fit[1][0] / fit[1][1];
   double sum2 = 0.0;
   for (int i = 0; i < g.samples; ++i) {
-    const Eigen::Vector2d& p = pixel[static_cast<size_t>(i)];
-    const Eigen::Vector2d r((sx[i] - fit[0][0] - fit[0][1] * p.x()) / fit[0][1],
-                            (sy[i] - fit[1][0] - fit[1][1] * p.y()) / fit[1][1]);
+    const Eigen::Vector2d& p = s.pixel[static_cast<size_t>(i)];
+    const Eigen::Vector2d r((angle[0][i] - fit[0][0] - fit[0][1] * p.x()) / fit[0][1],
+                            (angle[1][i] - fit[1][0] - fit[1][1] * p.y()) / fit[1][1]);
     sum2 += r.squaredNorm();
     g.max_residual_px = std::max(g.max_residual_px, r.norm());
   }
   g.rms_residual_px = std::sqrt(sum2 / g.samples);
   return g;
+}
+
+GeoTransformFit FitGeoTransform(const ImageMetadata& nav) {
+  GeoTransformFit out;
+  out.grid = FitFixedGrid(nav);
+  const GridSamples s = SampleFixedGrid(nav, &out.grid);
+  const int n = out.grid.samples;
+  Eigen::MatrixXd a(n, 3);
+  Eigen::MatrixXd xy(n, 2);  // projection metres: the scan angle times h; PROJ's y runs north, the scan's south
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = s.pixel[static_cast<size_t>(i)];
+    a.row(i) << 1.0, p.x() + 0.5, p.y() + 0.5;
+    xy.row(i) << RadFromDeg(s.scan_deg[static_cast<size_t>(i)].x()) * out.grid.height_m,
+        -RadFromDeg(s.scan_deg[static_cast<size_t>(i)].y()) * out.grid.height_m;
+  }
+  const Eigen::MatrixXd coef = a.colPivHouseholderQr().solve(xy);  // 3 x 2
+  out.geo_transform = {coef(0, 0), coef(1, 0), coef(2, 0), coef(0, 1), coef(1, 1), coef(2, 1)};
+  Eigen::Matrix2d m;
+  m << coef(1, 0), coef(2, 0), coef(1, 1), coef(2, 1);  // metres per (pixel, line)
+  const Eigen::Matrix2d px_per_m = m.inverse();
+  const Eigen::MatrixXd residual_m = xy - a * coef;
+  double sum2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double r = (px_per_m * residual_m.row(i).transpose()).norm();
+    sum2 += r * r;
+    out.max_residual_px = std::max(out.max_residual_px, r);
+  }
+  out.rms_residual_px = std::sqrt(sum2 / n);
+  return out;
 }
 
 std::string PyresampleAreaYaml(const FixedGrid& g, const ImageMetadata& nav, const std::string& area_id,

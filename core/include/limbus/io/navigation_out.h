@@ -9,6 +9,7 @@
 // positive EAST and NORTH.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,18 @@ struct FixedGrid {
   Eigen::Vector4d ExtentM(int width_px, int height_px) const;
 };
 FixedGrid FitFixedGrid(const ImageMetadata& navigation);
+
+// The affine map from a pixel (GDAL's: (0, 0) the top-left corner of the
+// first pixel, limbus's pixel centre c at c + 0.5) to the projection metres
+// of the fixed grid's PROJ geos, closest to a navigation by least squares
+// over its on-Earth pixels: a GDAL GeoTransform. Its rotation terms take up
+// most of a yaw, which a grid cannot. Throws as FitFixedGrid.
+struct GeoTransformFit {
+  FixedGrid grid;                         // its PROJ parameters (and the grid's own fit)
+  std::array<double, 6> geo_transform{};  // GDAL's order: x0, dx/dP, dx/dL, y0, dy/dP, dy/dL
+  double max_residual_px = 0.0, rms_residual_px = 0.0;
+};
+GeoTransformFit FitGeoTransform(const ImageMetadata& navigation);
 
 // A pyresample area definition (satpy's areas.yaml format) for the grid.
 std::string PyresampleAreaYaml(const FixedGrid& grid, const ImageMetadata& navigation, const std::string& area_id,

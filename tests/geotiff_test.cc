@@ -1,0 +1,103 @@
+// The GeoTIFF of a navigation (io/geotiff.h) read back by GDAL, an
+// implementation independent of limbus: GDAL's GeoTransform and CRS, through
+// PROJ to longitude/latitude, against limbus's own geolocation of the same
+// navigation, on a grid of pixels of the shared Meteosat and Himawari files.
+#include "limbus/io/geotiff.h"
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include <cpl_conv.h>
+#include <gdal.h>
+#include <gtest/gtest.h>
+#include <ogr_srs_api.h>
+#include <unistd.h>
+
+#include "limbus/conventions.h"
+#include "limbus/io/image_input.h"
+#include "test_util.h"
+
+namespace limbus {
+namespace {
+
+struct Comparison {
+  int pixels = 0;
+  double max_px = 0.0;
+  double stated_max_px = 0.0;
+  bool values_equal = true;
+};
+
+// Writes the GeoTIFF, opens it with GDAL and compares every 37th pixel.
+Comparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, const std::string& name) {
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / (name + ".tif");
+  WriteGeoTiff(image, nav, path, {"a test"});
+  GDALAllRegister();
+  std::unique_ptr<void, void (*)(GDALDatasetH)> ds(GDALOpen(path.string().c_str(), GA_ReadOnly),
+                                                   [](GDALDatasetH d) { GDALClose(d); });
+  EXPECT_NE(ds, nullptr);
+  Comparison out;
+  if (!ds) return out;
+  double gt[6];
+  EXPECT_EQ(GDALGetGeoTransform(ds.get(), gt), CE_None);
+  OGRSpatialReferenceH file_srs = OSRNewSpatialReference(GDALGetProjectionRef(ds.get()));
+  OGRSpatialReferenceH wgs84 = OSRNewSpatialReference(nullptr);
+  OSRImportFromEPSG(wgs84, 4326);
+  OSRSetAxisMappingStrategy(wgs84, OAMS_TRADITIONAL_GIS_ORDER);
+  OSRSetAxisMappingStrategy(file_srs, OAMS_TRADITIONAL_GIS_ORDER);
+  OGRCoordinateTransformationH to_lonlat = OCTNewCoordinateTransformation(file_srs, wgs84);
+  EXPECT_NE(to_lonlat, nullptr);
+  out.stated_max_px = std::atof(GDALGetMetadataItem(ds.get(), "LIMBUS_GEOTRANSFORM_MAX_PX", nullptr));
+  const ImagingGeometry geometry = nav.Geometry();
+  std::vector<std::uint16_t> row(static_cast<size_t>(image.cols));
+  for (int l = 0; l < image.rows; l += 37) {
+    EXPECT_EQ(GDALRasterIO(GDALGetRasterBand(ds.get(), 1), GF_Read, 0, l, image.cols, 1, row.data(), image.cols, 1,
+                           GDT_UInt16, 0, 0),
+              CE_None);
+    for (int c = 0; c < image.cols; c += 37) {
+      out.values_equal = out.values_equal && row[static_cast<size_t>(c)] == image.at<std::uint16_t>(l, c);
+      if (!geometry.GeodeticFromPixel(Eigen::Vector2d(c, l))) continue;
+      double x = gt[0] + (c + 0.5) * gt[1] + (l + 0.5) * gt[2], y = gt[3] + (c + 0.5) * gt[4] + (l + 0.5) * gt[5];
+      if (!OCTTransform(to_lonlat, 1, &x, &y, nullptr)) continue;
+      const PixelLookup back = geometry.PixelFromGeodetic({RadFromDeg(x), RadFromDeg(y), 0.0});
+      out.max_px = std::max(out.max_px, (back.pixel - Eigen::Vector2d(c, l)).norm());
+      ++out.pixels;
+    }
+  }
+  OCTDestroyCoordinateTransformation(to_lonlat);
+  OSRDestroySpatialReference(file_srs);
+  OSRDestroySpatialReference(wgs84);
+  ds.reset();
+  std::filesystem::remove(path);
+  return out;
+}
+
+TEST(GeoTiff, GdalPlacesEveryPixelWhereLimbusDoes) {
+  const ImageInput msg =
+      ReadImageInput({test::RealFile(test::kMsg4), test::RealFile(test::kMsg5), test::RealFile(test::kMsgPro)});
+  const ImageInput b11 = ReadImageInput({test::RealFile(test::kB11)});
+  for (const ImageInput* in : {&msg, &b11}) {
+    for (const char* axis : {"own navigation", "pitch", "roll", "yaw"}) {
+      ImageMetadata nav = *in->metadata;
+      RollPitchYaw& a = nav.satellite.attitude;
+      const double turn = RadFromArcsec(30.0);
+      if (std::string(axis) == "pitch") a.pitch_rad += turn;
+      if (std::string(axis) == "roll") a.roll_rad += turn;
+      if (std::string(axis) == "yaw") a.yaw_rad += turn;
+      const Comparison r = WriteAndReadBack(in->image, nav, "limbus_geotiff_" + std::to_string(::getpid()));
+      std::printf("%s, %s%s: %d pixels, GDAL vs limbus %.2e px at most, stated %.5f px\n", in->format.c_str(), axis,
+                  std::string(axis) == "own navigation" ? "" : " 30\"", r.pixels, r.max_px, r.stated_max_px);
+      EXPECT_GT(r.pixels, 100);
+      EXPECT_TRUE(r.values_equal);
+      // The file's own grid and a pitch (a shift of the sweep-y grid) are exact: the issue's 1e-3 px.
+      if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") EXPECT_LT(r.max_px, 1e-3) << axis;
+      // A roll or yaw is not affine in the projection's metres: what GDAL does is what the file says.
+      EXPECT_LT(r.max_px, r.stated_max_px + 1e-3) << axis;
+      // The GeoTransform's rotation takes up most of a yaw (a fixed grid alone leaves 0.26 px over the Meteosat pair).
+      if (std::string(axis) == "yaw") EXPECT_LT(r.stated_max_px, 0.05);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace limbus
