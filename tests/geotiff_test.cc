@@ -26,6 +26,8 @@ struct Comparison {
   double max_px = 0.0;
   double stated_max_px = 0.0;
   bool values_equal = true;
+  bool read_back = false;  // limbus read a CGMS grid back from the file
+  double read_back_max_px = 0.0;
 };
 
 // Writes the GeoTIFF, opens it with GDAL and compares every 37th pixel.
@@ -64,6 +66,17 @@ Comparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, cons
       ++out.pixels;
     }
   }
+  // limbus reads the file's navigation back (ReadGeoTiffNavigation): a grid when the GeoTransform has no rotation.
+  const GeoTiffNavigation back = ReadGeoTiffNavigation(path);
+  out.read_back = back.metadata.has_value();
+  if (back.metadata) {
+    const ImagingGeometry read = back.metadata->Geometry();
+    for (int l = 0; l < image.rows; l += 37)
+      for (int c = 0; c < image.cols; c += 37)
+        if (const auto g = geometry.GeodeticFromPixel(Eigen::Vector2d(c, l)))
+          out.read_back_max_px =
+              std::max(out.read_back_max_px, (read.PixelFromGeodetic(*g).pixel - Eigen::Vector2d(c, l)).norm());
+  }
   OCTDestroyCoordinateTransformation(to_lonlat);
   OSRDestroySpatialReference(file_srs);
   OSRDestroySpatialReference(wgs84);
@@ -93,6 +106,12 @@ TEST(GeoTiff, GdalPlacesEveryPixelWhereLimbusDoes) {
       if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") EXPECT_LT(r.max_px, 1e-3) << axis;
       // A roll or yaw is not affine in the projection's metres: what GDAL does is what the file says.
       EXPECT_LT(r.max_px, r.stated_max_px + 1e-3) << axis;
+      // Read back by limbus: the grid of a file's own navigation or a pitch; a yaw's rotation terms are no grid.
+      if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") {
+        EXPECT_TRUE(r.read_back) << axis;
+        EXPECT_LT(r.read_back_max_px, 1e-3) << axis;
+      }
+      if (std::string(axis) == "yaw") EXPECT_FALSE(r.read_back);
       // The GeoTransform's rotation takes up most of a yaw (a fixed grid alone leaves 0.26 px over the Meteosat pair).
       if (std::string(axis) == "yaw") EXPECT_LT(r.stated_max_px, 0.05);
     }

@@ -13,7 +13,8 @@ taken in pixels through PROJ (pyproj) in the area's projection:
   (RMS within 10 %: the fit samples another grid of pixels).
 Then `limbus disk --corrected-meta` on the masked Meteosat-9 pair carries
 the report's estimated corrections, and the INR image shift agrees with the
-fitted grid's COFF/LOFF shift.
+fitted grid's COFF/LOFF shift. Last, a GeoTIFF satpy 0.39 writes (through
+rasterio) is read by limbus with satpy's area, within 1e-3 px.
 
 Usage: area_matches_navigation.py LIMBUS DUMP_EXE DATA_DIR WORK_DIR
 Exit 0: all agree; 1: a difference (printed); 77: pyresample is not installed.
@@ -136,6 +137,32 @@ allowed = stated_px("no_yaw.yaml")[1]
 print("INR image shift %s px, the fitted grid's %s px (its residual %.4f px)" % (inr, grid_shift, allowed))
 if max(abs(inr[0] - grid_shift[0]), abs(inr[1] - grid_shift[1])) > allowed:
     failures.append("INR image shift %s px, the fitted grid moved %s px" % (inr, grid_shift))
+
+# A GeoTIFF satpy writes (its geotiff writer, through rasterio) navigates
+# itself in limbus: limbus's geolocation of it against satpy's own area.
+import warnings
+warnings.filterwarnings("ignore")
+from satpy import Scene
+scn = Scene(reader="seviri_l1b_hrit", filenames=msg)
+scn.load(["IR_108"], calibration="counts")
+scn.save_dataset("IR_108", filename="satpy.tif", writer="geotiff", dtype=np.uint16, enhance=False)
+run(DUMP, STEP, "satpy_nav.json", "satpy.tif")
+nav = json.load(open("satpy_nav.json"))
+area = scn["IR_108"].attrs["area"]
+lons, lats = area.get_lonlats()
+proj = pyproj.Proj(area.crs)
+worst, n = 0.0, 0
+for p in nav["pixels"]:
+    if p["lon"] is None or not np.isfinite(lons[p["line"], p["column"]]):
+        continue
+    x1, y1 = proj(p["lon"], p["lat"])
+    x2, y2 = proj(lons[p["line"], p["column"]], lats[p["line"], p["column"]])
+    worst = max(worst, math.hypot((x1 - x2) / area.pixel_size_x, (y1 - y2) / area.pixel_size_y))
+    n += 1
+print("satpy's GeoTIFF read by limbus: %d pixels, %.2e px from satpy's area at most (format %s)"
+      % (n, worst, nav["format"]))
+if n < 1000 or worst > 1e-3 or nav["format"] != "GeoTIFF (geos)":
+    failures.append("satpy's GeoTIFF: %d pixels, %.2e px apart, read as %s" % (n, worst, nav["format"]))
 
 for f in failures:
     print("FAIL:", f)

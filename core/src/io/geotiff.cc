@@ -1,5 +1,7 @@
 #include "limbus/io/geotiff.h"
 
+#include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <mutex>
 
@@ -7,10 +9,10 @@
 #include <cpl_error.h>
 #include <cpl_string.h>
 #include <gdal.h>
-#include <gdal_frmts.h>
 #include <ogr_srs_api.h>
 
 #include "limbus/common/errors.h"
+#include "limbus/conventions.h"
 
 namespace limbus {
 
@@ -47,7 +49,106 @@ std::string WktOf(const std::string& proj) {
   return out;
 }
 
+// "+key=value" of a PROJ string; empty when absent.
+std::string ProjValue(const std::string& proj, const std::string& key) {
+  const std::string token = "+" + key + "=";
+  const size_t at = proj.find(token);
+  if (at == std::string::npos) return "";
+  const size_t end = proj.find(' ', at);
+  return proj.substr(at + token.size(), end == std::string::npos ? std::string::npos : end - at - token.size());
+}
+
+using Dataset = std::unique_ptr<void, void (*)(GDALDatasetH)>;
+
+// The CGMS grid a geos GeoTransform draws (pixel centre c at GDAL's c + 0.5):
+// x metres = h x_scan, y metres = -h y_scan (the scan's y runs south).
+CgmsParameters GridOf(const double gt[6], double h, bool sweep_y) {
+  constexpr double k = 65536.0 * kPi / 180.0;  // 2^16 per degree, as per radian
+  CgmsParameters p;
+  p.cfac = k * h / gt[1];
+  p.coff = -gt[0] / gt[1] - 0.5;
+  p.lfac = -k * h / gt[5];
+  p.loff = -gt[3] / gt[5] - 0.5;
+  p.sweep = sweep_y ? Sweep::kY : Sweep::kX;
+  return p;
+}
+
+// The file's time from TIFFTAG_DATETIME ("YYYY:MM:DD HH:MM:SS", taken as UTC).
+std::optional<UtcTime> TiffTime(GDALDatasetH ds) {
+  const char* t = GDALGetMetadataItem(ds, "TIFFTAG_DATETIME", nullptr);
+  if (!t || std::string(t).size() != 19) return std::nullopt;
+  std::string iso(t);
+  iso[4] = iso[7] = '-', iso[10] = 'T';
+  try {
+    return UtcTime::Parse(iso + "Z");
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
 }  // namespace
+
+GeoTiffNavigation ReadGeoTiffNavigation(const std::filesystem::path& path) {
+  GeoTiffNavigation out;
+  static std::once_flag registered;
+  std::call_once(registered, [] { GDALAllRegister(); });
+  CPLPushErrorHandler(CPLQuietErrorHandler);  // a plain TIFF is no error
+  Dataset ds(GDALOpen(path.string().c_str(), GA_ReadOnly), [](GDALDatasetH d) { GDALClose(d); });
+  CPLPopErrorHandler();
+  double gt[6];
+  const char* wkt = ds ? GDALGetProjectionRef(ds.get()) : nullptr;
+  if (!ds || !wkt || !*wkt || GDALGetGeoTransform(ds.get(), gt) != CE_None) return out;  // no georeferencing
+  std::unique_ptr<void, void (*)(OGRSpatialReferenceH)> srs(OSRNewSpatialReference(wkt), OSRDestroySpatialReference);
+  char* proj_c = nullptr;
+  if (!srs || OSRExportToProj4(srs.get(), &proj_c) != OGRERR_NONE) {
+    CPLFree(proj_c);
+    out.notes.push_back("its CRS cannot be read (" + GdalError() + "): its georeferencing is not used");
+    return out;
+  }
+  const std::string proj = proj_c ? proj_c : "";
+  CPLFree(proj_c);
+  if (ProjValue(proj, "proj") != "geos") {
+    out.notes.push_back("its CRS is not PROJ's geos (" + proj + "): its georeferencing is not used");
+    return out;
+  }
+  // Rotation terms under 1e-8 of a pixel's size move no pixel by 1e-4 px across 10^4 of them.
+  const bool rotated = !(std::abs(gt[2]) <= 1e-8 * std::abs(gt[5]) && std::abs(gt[4]) <= 1e-8 * std::abs(gt[1]));
+  const bool offset =
+      std::atof(ProjValue(proj, "x_0").c_str()) != 0.0 || std::atof(ProjValue(proj, "y_0").c_str()) != 0.0;
+  if (rotated || offset || gt[1] == 0.0 || gt[5] == 0.0) {
+    out.notes.push_back("its GeoTransform is rotated or offset (" + proj +
+                        "): not a CGMS grid, its georeferencing is not used");
+    return out;
+  }
+  OGRErr err = OGRERR_NONE;
+  const double a = OSRGetSemiMajor(srs.get(), &err), b = OSRGetSemiMinor(srs.get(), &err);
+  const double h = std::atof(ProjValue(proj, "h").c_str()), lon0 = std::atof(ProjValue(proj, "lon_0").c_str());
+  if (!(a > 6.0e6 && a < 7.0e6 && b > 6.0e6 && b <= a && h > 1.0e7 && h < 1.0e8 && std::fabs(lon0) <= 360.0))
+    throw InputError(path.string() + ": its geos CRS (" + proj +
+                     ") has semi axes, a height or a longitude out of range (expected an Earth ellipsoid and a "
+                     "geostationary height)");
+  ImageMetadata m;
+  m.source = path.string();
+  m.width_px = GDALGetRasterXSize(ds.get());
+  m.height_px = GDALGetRasterYSize(ds.get());
+  m.body = BodyEllipsoid(a, b, "GeoTIFF geos ellipsoid");
+  m.satellite = SatelliteState::FromSubsatellitePoint(RadFromDeg(lon0), a + h);
+  const CgmsParameters p = GridOf(gt, h, ProjValue(proj, "sweep") != "x");
+  m.sensor = std::make_shared<CgmsGeosSensor>(p);
+  m.band = Band::kInfrared;
+  const std::optional<UtcTime> utc = TiffTime(ds.get());
+  if (utc) m.utc = *utc;
+  out.sources = {{"satellite, body", proj, "the GeoTIFF's CRS"},
+                 {"sensor",
+                  "cfac " + std::to_string(p.cfac) + ", lfac " + std::to_string(p.lfac) + ", coff " +
+                      std::to_string(p.coff) + ", loff " + std::to_string(p.loff),
+                  "the GeoTIFF's GeoTransform"}};
+  out.notes.push_back("the navigation is the GeoTIFF's geos CRS and GeoTransform; the band is taken as infrared" +
+                      std::string(utc ? ", the time from TIFFTAG_DATETIME" : "; the file gives no time") +
+                      " (a sidecar, --meta, says otherwise)");
+  out.metadata = m;
+  return out;
+}
 
 GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
                              const std::vector<std::string>& notes) {
@@ -65,7 +166,7 @@ GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, con
   CPLErrorReset();
   const std::string wkt = WktOf(fit.grid.Proj());
   static std::once_flag registered;
-  std::call_once(registered, [] { GDALRegister_GTiff(); });
+  std::call_once(registered, [] { GDALAllRegister(); });
   GDALDriverH driver = GDALGetDriverByName("GTiff");
   if (!driver) throw InputError(path.string() + ": GDAL has no GTiff driver");
   char** options = CSLSetNameValue(nullptr, "COMPRESS", "DEFLATE");

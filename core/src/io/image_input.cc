@@ -11,6 +11,7 @@
 #include "io/hrit_image.h"
 #include "io/seviri_native.h"
 #include "limbus/common/errors.h"
+#include "limbus/io/geotiff.h"
 #include "limbus/io/hrit.h"
 #include "limbus/io/image_file.h"
 #include "limbus/io/limits.h"
@@ -125,10 +126,19 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
     case ImageFormat::kSeviriNative:
       in = internal::ReadSeviriNative(files.front(), options);
       break;
-    default:
+    default: {
       in.image = ReadGreyImage(files.front());
       in.format = "PNG/TIFF";
       in.files = {files.front().string()};
+      GeoTiffNavigation nav = ReadGeoTiffNavigation(files.front());  // a geos GeoTIFF navigates itself
+      in.notes = nav.notes;
+      for (const auto& [field, value, from] : nav.sources) in.navigation.push_back({field, value, from});
+      if (nav.metadata && (nav.metadata->width_px != in.image.cols || nav.metadata->height_px != in.image.rows))
+        throw InputError(files.front().string() + ": GDAL reads it as " + std::to_string(nav.metadata->width_px) +
+                         " x " + std::to_string(nav.metadata->height_px) + " px, the image is " +
+                         std::to_string(in.image.cols) + " x " + std::to_string(in.image.rows));
+      if (nav.metadata) in.metadata = std::move(nav.metadata), in.format = "GeoTIFF (geos)";
+    }
   }
   in.container = formats.front();
   return in;

@@ -15,9 +15,12 @@ ImageMetadata MetadataFor(const std::filesystem::path& sidecar, ImageInput* inpu
       input->notes.push_back("the navigation read from the file is replaced by --meta " + sidecar.string());
     return meta;
   }
-  if (!input->metadata)
+  if (!input->metadata) {
+    std::string why;
+    for (const std::string& note : input->notes) why += "; " + note;
     throw InputError(input->files.front() + ": a " + input->format +
-                     " file carries no navigation: give --meta META.json (docs/metadata.md)");
+                     " file carries no navigation: give --meta META.json (docs/metadata.md)" + why);
+  }
   return *input->metadata;
 }
 

@@ -3,7 +3,9 @@
 // to the navigation (io/navigation_out.h), so that GDAL and QGIS place it.
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,5 +24,19 @@ namespace limbus {
 // GDAL cannot write the file (its message).
 GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& navigation, const std::filesystem::path& path,
                              const std::vector<std::string>& notes);
+
+// The navigation of a GeoTIFF (any raster GDAL reads) drawn in PROJ's geos
+// projection with a GeoTransform without rotation terms: the CGMS grid it
+// is (satpy's and GDAL's GeoTIFFs of geostationary images, limbus's own).
+// nullopt when the file has no CRS or GeoTransform (a plain TIFF), or one
+// limbus cannot use; `notes` then says which and why. The band is taken as
+// infrared and the time from TIFFTAG_DATETIME (UTC) when the file has one;
+// both are in `notes`, each value's origin in `sources` (field, value, from).
+struct GeoTiffNavigation {
+  std::optional<ImageMetadata> metadata;
+  std::vector<std::array<std::string, 3>> sources;
+  std::vector<std::string> notes;
+};
+GeoTiffNavigation ReadGeoTiffNavigation(const std::filesystem::path& path);
 
 }  // namespace limbus
