@@ -410,6 +410,29 @@ std::string FileText(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// Issue 42: `batch --channel` keeps one channel's HRIT segments of a folder,
+// and an image given in a manifest has the id it has in a folder, so that a
+// run resumes the other's.
+TEST(Cli, BatchChannelAndOneIdHoweverTheImageIsGiven) {
+  const auto real = test::SourceDir() / "tests" / "data" / "realdata";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_bchan_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const RunResult ir =
+      RunLimbus("batch " + real.string() + " --channel IR_108 --measure limb --out " + (dir / "ir").string());
+  EXPECT_EQ(ir.exit_status, 0) << ir.output;
+  EXPECT_NE(ir.output.find("1 images: 1 done"), std::string::npos) << ir.output;  // the Meteosat-9 pair alone
+  EXPECT_NE(FileText(dir / "ir" / "summary.csv").find(",Meteosat-9 (MSG2),IR_108,"), std::string::npos);
+  const std::string b11 = (real / "IMG_DK01B11_202009201110_010.hrit.bz2").string();
+  const RunResult folder = RunLimbus("batch " + b11 + " --measure limb --out " + (dir / "b").string());
+  EXPECT_EQ(folder.exit_status, 0) << folder.output;
+  std::ofstream(dir / "list.txt") << b11 << "  # the same image, in a manifest\n";
+  const RunResult manifest =
+      RunLimbus("batch " + (dir / "list.txt").string() + " --measure limb --out " + (dir / "b").string());
+  EXPECT_NE(manifest.output.find("1 already done"), std::string::npos) << manifest.output;
+  std::filesystem::remove_all(dir);
+}
+
 // Issue 13: `limbus batch` over the real files (nine images: four
 // geo-referenced, the Meteosat-11 HRV window with its east limb among them;
 // five failing with their reasons: the wavelet-compressed one, the
@@ -427,8 +450,32 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
   EXPECT_NE(first.output.find("9 images: 4 done, 0 already done, 0 implausible, 5 failed"), std::string::npos)
       << first.output;
   const std::string summary = FileText(dir / "all" / "summary.csv");
-  for (const char* text : {"IMG_DK01B11_202009201110,2020-09-20T11:19:", ",failed,", "xRITDecompress", "night"})
+  for (const char* text : {"IMG_DK01B11_202009201110,ok,,JMA (Himawari/MTSAT) at 140.70E,B11,2020-09-20T11:19:",
+                           ",failed,", "xRITDecompress", "night", ",Meteosat-9 (MSG2),IR_108,"})
     EXPECT_NE(summary.find(text), std::string::npos) << text << " not in\n" << summary;
+  // Issue 42: every row as wide as the header (a failed one too); one group per platform and channel, each
+  // mean over at least one estimate or none (null), never one over zero images.
+  std::istringstream rows(summary);
+  std::string header, row;
+  std::getline(rows, header);
+  const auto fields = [](const std::string& line) {
+    int n = 1;
+    bool quoted = false;
+    for (char c : line) quoted = c == '"' ? !quoted : quoted, n += (c == ',' && !quoted);
+    return n;
+  };
+  while (std::getline(rows, row)) EXPECT_EQ(fields(row), fields(header)) << row;
+  const auto json = nlohmann::json::parse(std::ifstream(dir / "all" / "summary.json"));
+  std::set<std::pair<std::string, std::string>> keys;
+  std::size_t grouped = 0;
+  for (const auto& g : json["groups"]) {
+    EXPECT_TRUE(keys.insert({g["platform"].get<std::string>(), g["channel"].get<std::string>()}).second) << g.dump();
+    grouped += g["reports"].get<std::size_t>();
+    for (auto m = g["means"].begin(); m != g["means"].end(); ++m)
+      EXPECT_TRUE(m->is_null() || (*m)["n"].get<int>() >= 1) << m.key();
+  }
+  EXPECT_EQ(grouped, json["reports"].get<std::size_t>());
+  EXPECT_GE(keys.size(), 3u);  // Himawari-8 B11, Meteosat-9 IR_108, Meteosat-11 HRV at least
   const RunResult again = RunLimbus("batch " + real.string() + " --out " + all + " --threads 1");
   EXPECT_NE(again.output.find("4 already done"), std::string::npos) << again.output;
   EXPECT_EQ(FileText(dir / "all" / "summary.csv"), summary);
@@ -559,7 +606,8 @@ TEST(Cli, ASimulatedDayScoresAgainstEachImagesTruth) {
   double truth_mean = 0;
   for (int k = 0; k < 12; ++k) truth_mean += 1.0 + 2e-6 * 2.0 * k;
   truth_mean /= 12;
-  const auto& eps = summary["means"]["scale_epsilon"];
+  ASSERT_EQ(summary["groups"].size(), 1u);  // one simulated imager, one channel: one group
+  const auto& eps = summary["groups"][0]["means"]["scale_epsilon"];
   EXPECT_EQ(eps["n"].get<int>(), 12);
   EXPECT_LT(std::abs(eps["weighted_mean"].get<double>() - truth_mean), 3.0 * eps["sigma"].get<double>());
   std::printf("[ day     ] daily epsilon %.8f +- %.1e, truth %.8f\n", eps["weighted_mean"].get<double>(),

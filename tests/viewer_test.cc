@@ -416,7 +416,7 @@ TEST(DiskScene, AResultInMemoryNamesTheFormatItWasReadFrom) {
   const DiskReport r = RunDiskPipeline(in.image, *in.metadata, o);
   const DiskSceneInput scene = SceneInputFromReport(r, o, in.image, in.files.front(), &in);
   bool named = false;
-  for (const auto& line : scene.text_lines) named |= line == "source: JMA HRIT, " + test::kB11;
+  for (const auto& line : scene.text_lines) named |= line == "source: JMA HRIT B11, " + test::kB11;
   EXPECT_TRUE(named) << scene.text_lines.front();
   const DiskSceneInput plain = SceneInputFromReport(r, o, in.image, in.files.front());
   for (const auto& line : plain.text_lines) EXPECT_EQ(line.find("source: JMA"), std::string::npos);

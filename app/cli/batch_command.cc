@@ -49,7 +49,8 @@ namespace fs = std::filesystem;
 struct BatchImage {
   std::string id;
   std::vector<fs::path> files;
-  fs::path meta;  // a PNG/TIFF's sidecar, <stem>.meta.json beside it
+  fs::path meta;        // a PNG/TIFF's sidecar, <stem>.meta.json beside it
+  std::string channel;  // a SEVIRI native file's channel to read (--channel), else empty
 };
 
 bool IsSidecarOrAncillary(const fs::path& p) {
@@ -98,18 +99,38 @@ std::string SafeId(std::string key) {
   return key.substr(0, kKept) + suffix;
 }
 
+// An HRIT segment's channel from its name: EUMETSAT's fifth field
+// ("IR_108___" -> "IR_108"), JMA's band ("IMG_DK01B11_..." -> "B11").
+std::string HritChannelOfName(const fs::path& p) {
+  const std::string name = p.filename().string();
+  std::vector<std::string> fields;
+  std::stringstream in(name);
+  const char sep = name.rfind("IMG_", 0) == 0 ? '_' : '-';
+  for (std::string f; std::getline(in, f, sep);) fields.push_back(f);
+  if (sep == '_') return fields.size() >= 2 && fields[1].size() > 4 ? fields[1].substr(4) : "";
+  if (fields.size() < 8) return "";
+  std::string c = fields[4];
+  c.erase(c.find_last_not_of('_') + 1);
+  return c;
+}
+
 // Files, folders (every image file in them) and manifests (a text file,
 // one image per line: its files separated by spaces; '#' starts a comment).
-std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs) {
+// An image's id is its files' key however it was given, so that a run
+// resumes another's. `channel`: only HRIT segments of that channel.
+std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs, const std::string& channel) {
   std::map<std::string, BatchImage> by_key;
-  auto add_file = [&](const fs::path& p, const std::string& forced_key) {
+  auto add_file = [&](const fs::path& p, const std::string& line_key) {
     if (IsSidecarOrAncillary(p) || IsProEpi(p)) return;
     const ImageFormat f = DetectImageFormat(p);
     if (f == ImageFormat::kUnknown) return;
-    const std::string key = forced_key.empty() ? ImageKey(p, f) : forced_key;
+    if (!channel.empty() && f == ImageFormat::kHrit && HritChannelOfName(p) != channel) return;
+    const std::string key = line_key.empty() ? ImageKey(p, f) : line_key;
     BatchImage& im = by_key[key];
     im.id = SafeId(key);
+    if (std::find(im.files.begin(), im.files.end(), p) != im.files.end()) return;  // given twice
     im.files.push_back(p);
+    if (f == ImageFormat::kSeviriNative) im.channel = channel;  // the one of its channels to read
     if (f == ImageFormat::kPngOrTiff) im.meta = p.parent_path() / (p.stem().string() + ".meta.json");
   };
   for (const std::string& given : inputs) {
@@ -136,7 +157,10 @@ std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs) {
         for (const auto& f : files) {
           const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : p.parent_path() / f;
           if (!fs::exists(fp)) throw InputError(given + ": line " + std::to_string(n) + ": no such file " + f);
-          add_file(fp, given + ":" + std::to_string(n) + ":" + fs::path(files.front()).filename().string());
+          // A line's files are one image, keyed as its first file would be in a folder.
+          const fs::path first =
+              fs::path(files.front()).is_absolute() ? fs::path(files.front()) : p.parent_path() / files.front();
+          add_file(fp, ImageKey(first, DetectImageFormat(first)));
         }
       }
     }
@@ -204,6 +228,7 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
     job.metadata = im.meta;
     job.pipeline = base;
     job.read.buffers = buffers;
+    job.read.channel = im.channel;
     job.measure = extra.measure;
     job.band_only = !extra.screenshots;
     const DiskRun run = RunDiskJob(job);
@@ -269,6 +294,26 @@ struct ShardRecord {
   std::size_t images = 0;
 };
 
+// Each (platform, channel) group's inverse-variance means: never pooled
+// across satellites or channels, and none (null) of no estimate.
+nlohmann::ordered_json GroupMeans(const std::map<std::pair<std::string, std::string>, SeriesInput>& groups) {
+  nlohmann::ordered_json group_means = nlohmann::ordered_json::array();
+  for (const auto& [key, group] : groups) {
+    nlohmann::ordered_json means;
+    for (std::size_t k = 0; k < 5; ++k) {
+      const SeriesMean m = WeightedMean(group, k);
+      // No mean of no estimate: null, never "0 +- 0".
+      means[kCorrectionNames[k]] =
+          m.n == 0
+              ? nlohmann::ordered_json()
+              : nlohmann::ordered_json{{"weighted_mean", m.mean}, {"sigma", m.sigma}, {"spread", m.spread}, {"n", m.n}};
+    }
+    group_means.push_back(
+        {{"platform", key.first}, {"channel", key.second}, {"reports", group.points.size()}, {"means", means}});
+  }
+  return group_means;
+}
+
 // Returns the number of failed images.
 std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir,
                          const std::optional<ShardRecord>& shard = std::nullopt) {
@@ -287,21 +332,30 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
             [](const auto& a, const auto& b) { return fs::path(a).filename() < fs::path(b).filename(); });
   std::sort(failures.begin(), failures.end());
   std::ostringstream csv;
-  csv << std::setprecision(10) << "id,image_utc,status,quality,source_format,edge,coverage_deg,points_kept";
-  for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n;
+  // Every row the same columns; a failed image's are empty after its reason.
+  csv << std::setprecision(10)
+      << "id,status,reason,platform,channel,image_utc,quality,source_format,edge,coverage_deg,points_kept";
+  int columns = 11;
+  for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n, columns += 3;
   csv << "\n";
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
   SeriesInput series = reports.empty() ? SeriesInput{} : SeriesFromReports(reports);
+  // The run's images by (platform, channel): means are never pooled across satellites or channels.
+  std::map<std::pair<std::string, std::string>, SeriesInput> groups;
   for (const SeriesPoint& p : series.points) {
     const std::string id = fs::path(p.report).filename().string();
     const std::string short_id = id.substr(0, id.size() - 12);
     const DiskReportSummary s = ParseDiskReport(ReadTextFile(p.report, "report"), p.report);
+    groups[{s.source_platform, s.source_channel}].points.push_back(p);
     const std::string utc = UtcTime::FromUnixSeconds(p.unix_s).ToIso8601();
-    csv << CsvField(short_id) << "," << utc << ",ok," << (s.quality_ok ? "ok" : "implausible") << ","
-        << CsvField(s.source_format) << "," << s.edge << "," << s.coverage_deg << "," << s.points_kept;
+    csv << CsvField(short_id) << ",ok,," << CsvField(s.source_platform) << "," << CsvField(s.source_channel) << ","
+        << utc << "," << (s.quality_ok ? "ok" : "implausible") << "," << CsvField(s.source_format) << "," << s.edge
+        << "," << s.coverage_deg << "," << s.points_kept;
     nlohmann::ordered_json j = {{"id", short_id},
-                                {"image_utc", utc},
                                 {"status", "ok"},
+                                {"platform", s.source_platform},
+                                {"channel", s.source_channel},
+                                {"image_utc", utc},
                                 {"quality_ok", s.quality_ok},
                                 {"source_format", s.source_format},
                                 {"edge", s.edge},
@@ -318,17 +372,14 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
     images.push_back(j);
   }
   for (const auto& [id, reason] : failures) {
-    csv << CsvField(id) << ",,failed," << CsvField(reason.substr(0, reason.find('\n'))) << ",,,,\n";
+    csv << CsvField(id) << ",failed," << CsvField(reason.substr(0, reason.find('\n'))) << std::string(columns - 3, ',')
+        << "\n";
     images.push_back({{"id", id}, {"status", "failed"}, {"reason", reason.substr(0, reason.find('\n'))}});
   }
-  nlohmann::ordered_json means;
-  for (std::size_t k = 0; k < 5; ++k) {
-    const SeriesMean m = series.points.empty() ? SeriesMean{} : WeightedMean(series, k);
-    means[kCorrectionNames[k]] = {{"weighted_mean", m.mean}, {"sigma", m.sigma}, {"spread", m.spread}, {"n", m.n}};
-  }
+  const nlohmann::ordered_json group_means = GroupMeans(groups);
   nlohmann::ordered_json summary = {
-      {"format", "limbus-batch-summary"}, {"version", 1},  {"images", images}, {"reports", series.points.size()},
-      {"failed", failures.size()},        {"means", means}};
+      {"format", "limbus-batch-summary"}, {"version", 2},         {"images", images}, {"reports", series.points.size()},
+      {"failed", failures.size()},        {"groups", group_means}};
   if (shard) summary["shard"] = {{"k", shard->k}, {"n", shard->n}, {"images", shard->images}};
   OutputFiles outputs({{"summary.csv", out_dir / "summary.csv"}, {"summary.json", out_dir / "summary.json"}}, {});
   outputs.WriteText(out_dir / "summary.csv", csv.str(), "summary");
@@ -392,7 +443,7 @@ void CheckShards(const std::vector<fs::path>& dirs) {
 
 struct BatchOptions {
   std::vector<std::string> inputs, merge;
-  std::string out, shard;
+  std::string out, shard, channel;
   int threads = 0;
   DiskPipelineOptions pipeline;
   ExtraOutputs extra;
@@ -418,7 +469,7 @@ int RunBatch(const BatchOptions& o) {
               << failed << " failed images\n";
     return failed > 0 ? 3 : 0;
   }
-  std::vector<BatchImage> images = CollectImages(o.inputs);
+  std::vector<BatchImage> images = CollectImages(o.inputs, o.channel);
   std::optional<ShardRecord> shard;
   if (!o.shard.empty()) {  // a deterministic share: every N-th image of the sorted list
     const auto [k, n] = ParseShard(o.shard);
@@ -502,6 +553,9 @@ Command RegisterBatch(CLI::App& app) {
   sub->add_option("--merge", o->merge, "Join the summaries of these output folders into --out instead")
       ->expected(1, -1);
   sub->add_flag("--points", o->extra.points, "Also write ID.points.csv (every edge point with its flag)");
+  sub->add_option("--channel", o->channel,
+                  "Only this channel: HRIT segments by their names (IR_108, HRV, B11, ...), the channel read from a "
+                  "SEVIRI native file (default IR_108); other files are taken as they are");
   sub->add_option("--measure", o->extra.measure,
                   "What measures the corrections: limb, landmarks or both (default: both for HRIT, native and "
                   "netCDF products, limb for PNG/TIFF with a sidecar)")

@@ -64,13 +64,14 @@ void WriteNavigationOut(const DiskOptions& o, const DiskRun& run, OutputFiles* o
   for (const std::string& a : nav.applied) comment += " " + a + ";";
   if (nav.applied.empty()) comment += " nothing (no correction estimated);";
   for (const std::string& n : nav.not_applied) comment += " not applied: " + n + ";";
-  std::cout << "  corrected navigation: applied " << (nav.applied.empty() ? "nothing" : "") << "\n";
+  std::cout << "  corrected navigation, applied:" << (nav.applied.empty() ? " nothing" : "") << "\n";
   for (const std::string& a : nav.applied) std::cout << "    " << a << "\n";
   for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
   if (!o.corrected_meta.empty())
     outputs->WriteText(o.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
   if (!o.geotiff.empty()) {
-    std::vector<std::string> notes = {comment};
+    std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
+    notes.insert(notes.end(), run.input.notes.begin(), run.input.notes.end());
     const GeoTransformFit fit = WriteGeoTiff(run.input.image, nav.metadata, outputs->Staging(o.geotiff), notes);
     std::snprintf(line, sizeof line,
                   "the GeoTransform closest to the corrected navigation: %.5f px RMS, %.5f px at most",

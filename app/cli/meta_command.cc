@@ -61,7 +61,9 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
   for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
   if (!area.empty()) outputs.WriteText(area, AreaOf(meta, input.format + " " + input.files.front()), "area file");
   if (!geotiff.empty()) {
-    const GeoTransformFit fit = WriteGeoTiff(input.image, meta, outputs.Staging(geotiff), {Comment(input)});
+    std::vector<std::string> notes = {Comment(input)};
+    notes.insert(notes.end(), input.notes.begin(), input.notes.end());
+    const GeoTransformFit fit = WriteGeoTiff(input.image, meta, outputs.Staging(geotiff), notes);
     std::cerr << "geotiff: the GeoTransform closest to the navigation: " << fit.rms_residual_px << " px RMS, "
               << fit.max_residual_px << " px at most\n";
   }

@@ -126,7 +126,7 @@ for way in slurm parallel; do
 done
 rows=$(($(wc -l <"$work/single/summary.csv") - 1))
 [ "$rows" = 24 ] || { echo "FAIL: the summary has $rows rows, expected 24"; fail=1; }
-grep -q "day-010.png,,failed,.*grazing incidence" "$work/single/summary.csv" ||
+grep -q "day-010.png,failed,.*grazing incidence" "$work/single/summary.csv" ||
   { echo "FAIL: the noon image's failure and its reason are not in the summary"; fail=1; }
 [ $fail = 0 ] && echo "PASS: single, Slurm array (3 tasks) and GNU parallel (3) summaries agree: $rows images"
 exit $fail

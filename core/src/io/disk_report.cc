@@ -80,6 +80,7 @@ nlohmann::ordered_json SourceJson(const ImageInput& in) {
   j["format"] = in.format;
   j["files"] = in.files;
   if (!in.channel.empty()) j["channel"] = in.channel;
+  if (!in.platform.empty()) j["platform"] = in.platform;
   nlohmann::ordered_json nav = nlohmann::ordered_json::array();
   for (const NavigationSource& n : in.navigation)
     nav.push_back({{"field", n.field}, {"value", n.value}, {"from", n.from}});
@@ -287,6 +288,7 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
   if (source) {
     s.source_format = source->format;
     s.source_channel = source->channel;
+    s.source_platform = source->platform;
     if (!source->files.empty()) s.image_files = source->files;
   }
   s.points_path = points_path;
@@ -383,6 +385,7 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
       src->FailMessage("files", "expected a non-empty array of file names");
     s.image_files = files.get<std::vector<std::string>>();
     s.source_channel = src->StringOr("channel", "");
+    s.source_platform = src->StringOr("platform", "");
   }
   s.points_path = r.StringOr("points_file", "");
   s.fit_method = r.Child("fit").String("method");

@@ -9,7 +9,9 @@
 #include "io/goes_netcdf.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
@@ -240,6 +242,11 @@ void ReadProjection(const NetcdfFile& f, const Axis& x, const Axis& y, ImageMeta
 }
 
 void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
+  if (const auto id = f.ScalarNumber("band_id"); id && *id >= 1 && *id <= 16) {
+    char name[8];
+    std::snprintf(name, sizeof name, "C%02d", static_cast<int>(std::lround(*id)));
+    out->channel = name;  // ABI's channel names, C01 .. C16
+  }
   if (const auto w = f.ScalarNumber("band_wavelength")) {
     m->band = *w < 3.0 ? Band::kVisible : Band::kInfrared;
     out->navigation.push_back({"image.band", ToString(m->band),
@@ -393,6 +400,12 @@ ImageInput Read(const NetcdfFile& f, const ReadOptions& options) {
   ImageInput out;
   out.format = "GOES-R ABI netCDF";
   out.files = {f.source()};
+  // platform_ID "G16" .. "G19" (PUG 5.0.2); kept as given when it is another.
+  const std::string id = f.TextAttribute(NC_GLOBAL, "platform_ID");
+  out.platform = id.size() == 3 && id[0] == 'G' && std::isdigit(static_cast<unsigned char>(id[1])) &&
+                         std::isdigit(static_cast<unsigned char>(id[2]))
+                     ? "GOES-" + id.substr(1)
+                     : id.substr(0, 64);
   ImageMetadata m;
   m.source = f.source();
   const char* data_name = f.FindVariable("Rad") ? "Rad" : "CMI";

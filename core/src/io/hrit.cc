@@ -209,6 +209,12 @@ std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const s
 
 std::string ToString(HritAgency agency) { return agency == HritAgency::kJma ? "JMA" : "EUMETSAT"; }
 
+std::string MsgPlatform(int id) {
+  if (id == 0) return "";
+  if (id >= 321 && id <= 324) return "Meteosat-" + std::to_string(id - 313) + " (MSG" + std::to_string(id - 320) + ")";
+  return "MSG, spacecraft " + std::to_string(id);
+}
+
 std::string HritHeader::ImageKey() const {
   std::string key = annotation;
   if (agency == HritAgency::kEumetsat) {  // fields separated by '-': the sixth (index 4 after "H") is the segment

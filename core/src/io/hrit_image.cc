@@ -520,6 +520,11 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const 
   OrderSegments(&segments);
   const HritHeader& top = segments.front().file.header;
   out.format = ToString(*top.agency) + " HRIT";
+  if (out.channel.empty()) out.channel = ChannelOf(top);  // the segments' names: IR_108, HRV, B11, ...
+  out.platform =
+      top.agency == HritAgency::kJma
+          ? "JMA (Himawari/MTSAT) at " + Fixed(top.projection_lon_deg, 2) + "E"
+          : MsgPlatform(top.spacecraft_id != 0 ? top.spacecraft_id : (prologue ? prologue->satellite_id : 0));
   int height = 0;
   for (const Segment& s : segments) height += s.file.header.lines;
   out.image = cv::Mat(height, top.columns, CV_16UC1);

@@ -332,6 +332,7 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   const int index = ChannelIndex(channel, l, source);
   ImageInput out;
   out.format = "SEVIRI native";
+  out.platform = MsgPlatform(p.satellite_id);
   out.files = {source};
   out.channel = kChannels[static_cast<std::size_t>(index)];
   ChannelLines lines = ReadChannelLines(in, l, index, options.buffers);

@@ -43,7 +43,8 @@ struct DiskReportSummary {
   std::string image_path;                // as written (relative to the working directory of limbus disk)
   std::vector<std::string> image_files;  // every file of the image (HRIT segments, prologue); image_path first
   std::string source_format;             // e.g. "JMA HRIT"; "PNG/TIFF" for a report without a source block
-  std::string source_channel;            // the channel of a multi-channel file (SEVIRI native), else empty
+  std::string source_channel;            // the channel read (source.channel), empty for PNG/TIFF
+  std::string source_platform;           // the satellite as the file names it (source.platform), else empty
   std::optional<UtcTime> image_utc;      // the image's time (a report before it was written has none)
   std::string points_path;               // empty when the report names none
   std::string fit_method, edge_mode;

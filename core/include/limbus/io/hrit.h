@@ -43,6 +43,10 @@ namespace limbus {
 
 enum class HritAgency { kJma, kEumetsat };
 std::string ToString(HritAgency agency);
+// The MSG satellite of EUMETSAT's spacecraft id (record 128, the prologue's
+// SatelliteId): 321 "Meteosat-8 (MSG1)" ... 324 "Meteosat-11 (MSG4)";
+// "MSG, spacecraft N" for another id, "" for 0 (none given).
+std::string MsgPlatform(int spacecraft_id);
 
 struct HritLineTime {
   int line = 0;         // 1-based line of the full-disk grid

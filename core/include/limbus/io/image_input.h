@@ -58,11 +58,15 @@ class ReadBuffers {
 };
 
 struct ImageInput {
-  cv::Mat image;                                           // CV_8U or CV_16U, disk brighter than space
-  std::optional<ImageMetadata> metadata;                   // derived from the file; nullopt for PNG/TIFF
-  ImageFormat container = ImageFormat::kUnknown;           // the kind of file read
-  std::string format;                                      // in detail: "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
-  std::string channel;                                     // the channel read from a multi-channel file, else empty
+  cv::Mat image;                                  // CV_8U or CV_16U, disk brighter than space
+  std::optional<ImageMetadata> metadata;          // derived from the file; nullopt for PNG/TIFF
+  ImageFormat container = ImageFormat::kUnknown;  // the kind of file read
+  std::string format;                             // in detail: "JMA HRIT", "EUMETSAT HRIT", "PNG/TIFF"
+  std::string channel;                            // the channel read from a multi-channel file, else empty
+  // The satellite as the file names it: "Meteosat-9 (MSG2)" (EUMETSAT's
+  // spacecraft id), "GOES-16" (platform_ID); for JMA HRIT, which names none,
+  // "JMA (Himawari/MTSAT) at 140.70E". Empty for PNG/TIFF and GeoTIFF.
+  std::string platform;
   std::vector<std::string> files;                          // the files read, in line order
   std::vector<NavigationSource> navigation;                // where each derived value came from
   std::vector<std::string> notes;                          // what was applied, assumed or left out
