@@ -451,7 +451,8 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
       << first.output;
   const std::string summary = FileText(dir / "all" / "summary.csv");
   for (const char* text : {"IMG_DK01B11_202009201110,ok,,JMA (Himawari/MTSAT) at 140.70E,B11,2020-09-20T11:19:",
-                           ",failed,", "xRITDecompress", "night", ",Meteosat-9 (MSG2),IR_108,"})
+                           ",failed,", "xRITDecompress", "night", ",Meteosat-9 (MSG2),IR_108,",
+                           ",inr_east_px,sigma_inr_east_px,inr_east_km,inr_east_urad,inr_north_px,"})
     EXPECT_NE(summary.find(text), std::string::npos) << text << " not in\n" << summary;
   // Issue 42: every row as wide as the header (a failed one too); one group per platform and channel, each
   // mean over at least one estimate or none (null), never one over zero images.

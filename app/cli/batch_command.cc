@@ -337,6 +337,9 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
       << "id,status,reason,platform,channel,image_utc,quality,source_format,edge,coverage_deg,points_kept";
   int columns = 11;
   for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n, columns += 3;
+  for (const char* axis : {"east", "north"})  // the report's inr block: the Earth's shift, east and north positive
+    csv << ",inr_" << axis << "_px,sigma_inr_" << axis << "_px,inr_" << axis << "_km,inr_" << axis << "_urad",
+        columns += 4;
   csv << "\n";
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
   SeriesInput series = reports.empty() ? SeriesInput{} : SeriesFromReports(reports);
@@ -365,6 +368,11 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
       csv << "," << p.value[k] << "," << p.sigma[k] << "," << p.status[k];
       j[kCorrectionNames[k]] = {{"value", p.value[k]}, {"sigma", p.sigma[k]}, {"status", p.status[k]}};
     }
+    for (const auto* v : {&s.inr_east, &s.inr_north})
+      for (double x : *v) {
+        csv << ",";
+        if (std::isfinite(x)) csv << x;
+      }
     csv << "\n";
     j["quality_errors"] = s.quality_errors;
     j["quality_warnings"] = s.quality_warnings;

@@ -405,6 +405,14 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   ReadEstimateSummary(r, doc, &s);
   s.fitted_image_px = ImageEllipseFromJson(r.Child("fitted_ellipse_image"));
   s.reference_image_px = ImageEllipseFromJson(r.Child("reference_ellipse_image"));
+  if (const auto inr = r.OptionalChild("inr")) {  // reports before issue 42 have none: NaN
+    for (const char* axis : {"east", "north"}) {
+      const auto a = inr->Child(axis);
+      auto& v = std::string(axis) == "east" ? s.inr_east : s.inr_north;
+      v = {a.Number("px", internal::AnyFinite()), a.Number("sigma_px", internal::NonNegative()),
+           a.Number("km", internal::AnyFinite()), a.Number("urad", internal::AnyFinite())};
+    }
+  }
   if (const auto o = r.OptionalChild("image_orientation")) {
     s.orientation.north_up = o->String("north", {"up", "down"}) == "up";
     s.orientation.east_right = o->String("east", {"right", "left"}) == "right";

@@ -65,6 +65,9 @@ struct DiskReportSummary {
   std::vector<std::string> quality_errors, quality_warnings;
   std::string edge = "limb";
   double coverage_deg = 360.0;  // position angle the kept points cover
+  // The report's inr block: the Earth's shift east and north (px, its sigma, km, urad); NaN when it has none.
+  std::array<double, 4> inr_east{kUnknown, kUnknown, kUnknown, kUnknown},
+      inr_north{kUnknown, kUnknown, kUnknown, kUnknown};
   Ellipse fitted_image_px, reference_image_px;
   ImageOrientation orientation;  // up/right for a report written before the key existed
 };
