@@ -199,7 +199,7 @@ Command RegisterDisk(CLI::App& app) {
   sub->add_option("--chips", o->chips, "Output CSV of every landmark chip with its shift, sigma and flag");
   sub->add_option("--corrected-meta", o->corrected_meta,
                   "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
-                  "applied: give it to limbus geo, disk or view as --meta");
+                  "applied: give it to limbus geo or limbus disk as --meta");
   sub->add_option("--area", o->area,
                   "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
                   "corrected navigation; the fit's residual is printed and written in its description");
