@@ -120,6 +120,7 @@ std::string HritChannelOfName(const fs::path& p) {
 // resumes another's. `channel`: only HRIT segments of that channel.
 std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs, const std::string& channel) {
   std::map<std::string, BatchImage> by_key;
+  std::map<std::string, std::string> line_keys;  // a manifest image's key -> its line
   auto add_file = [&](const fs::path& p, const std::string& line_key) {
     if (IsSidecarOrAncillary(p) || IsProEpi(p)) return;
     const ImageFormat f = DetectImageFormat(p);
@@ -154,13 +155,18 @@ std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs, co
         std::istringstream words(line);
         std::vector<std::string> files{std::istream_iterator<std::string>(words), {}};
         if (files.empty()) continue;
+        // A line's files are one image, keyed as its first file would be in a folder;
+        // another line's image of the same name (x.png of two folders) keeps its own.
+        const fs::path first =
+            fs::path(files.front()).is_absolute() ? fs::path(files.front()) : p.parent_path() / files.front();
+        std::string key = ImageKey(first, DetectImageFormat(first));
+        const std::string line_of = given + ":" + std::to_string(n);
+        if (const auto [at, fresh] = line_keys.emplace(key, line_of); !fresh && at->second != line_of)
+          key += "~" + std::to_string(n);
         for (const auto& f : files) {
           const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : p.parent_path() / f;
           if (!fs::exists(fp)) throw InputError(given + ": line " + std::to_string(n) + ": no such file " + f);
-          // A line's files are one image, keyed as its first file would be in a folder.
-          const fs::path first =
-              fs::path(files.front()).is_absolute() ? fs::path(files.front()) : p.parent_path() / files.front();
-          add_file(fp, ImageKey(first, DetectImageFormat(first)));
+          add_file(fp, key);
         }
       }
     }
