@@ -15,6 +15,7 @@
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
+#include "limbus/io/output_files.h"
 #include "limbus/io/target_observations.h"
 
 namespace limbus::app {
@@ -51,6 +52,20 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 // --channel NAME on a subcommand that reads image files: the SEVIRI native
 // channel to read (ReadOptions::channel).
 void AddChannelOption(CLI::App* sub, ReadOptions* options);
+
+// The corrected navigation out (io/navigation_out.h, io/geotiff.h), on
+// limbus disk and limbus landmarks: --corrected-meta, --area, --geotiff.
+struct NavigationOutPaths {
+  std::string corrected_meta, area, geotiff;
+  bool Any() const { return !corrected_meta.empty() || !area.empty() || !geotiff.empty(); }
+};
+void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths);
+// Prints the INR line and writes what `paths` asks for (declared outputs of
+// `outputs`) from `estimate` applied to `nominal`; `report` and `command`
+// name the run in the sidecar's comment and the GeoTIFF's notes.
+void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimate& estimate,
+                        const ImageMetadata& nominal, const ImageInput& input, const std::string& command,
+                        const std::string& report, OutputFiles* outputs);
 
 // A number from lo to hi. CLI::Range lets NaN through (every comparison with
 // it is false) and infinities too when a bound is one; this one does not:

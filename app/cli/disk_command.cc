@@ -25,11 +25,11 @@ struct DiskOptions {
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
   std::string meta, report, points, chips, screenshot, layout, size = "1024x1024";
-  std::string corrected_meta, area, geotiff;  // the corrected navigation out (io/navigation_out.h, io/geotiff.h)
-  std::optional<Measure> measure;             // --measure; nullopt: DefaultMeasure
-  DiskPipelineOptions pipeline;               // filled by CLI11's checked transformers and ranges
-  ViewOptions view;                           // --overlay, --no-default-overlays
-  ReadOptions read;                           // --channel
+  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff
+  std::optional<Measure> measure;     // --measure; nullopt: DefaultMeasure
+  DiskPipelineOptions pipeline;       // filled by CLI11's checked transformers and ranges
+  ViewOptions view;                   // --overlay, --no-default-overlays
+  ReadOptions read;                   // --channel
 };
 
 // Prints the format, the files and what the reader noted (compensation, calibration direction, ...).
@@ -47,47 +47,6 @@ int PrintFailure(const DiskRun& run, const std::string& first_image) {
   return 3;
 }
 
-// The INR line, and the corrected sidecar and pyresample area when asked for.
-void WriteNavigationOut(const DiskOptions& o, const DiskRun& run, OutputFiles* outputs) {
-  const InrShift inr = InrShiftOf(run.report.estimate, run.meta);
-  char line[320];
-  std::snprintf(line, sizeof line,
-                "INR, the Earth's shift (true minus nominal): east %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, "
-                "%s; north %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, %s",
-                inr.east_px, inr.east_km, inr.east_urad, inr.east_sigma_px, inr.east_status.c_str(), inr.north_px,
-                inr.north_km, inr.north_urad, inr.north_sigma_px, inr.north_status.c_str());
-  std::cout << "  " << line << "\n";
-  if (o.corrected_meta.empty() && o.area.empty() && o.geotiff.empty()) return;
-  const CorrectedNavigation nav = CorrectNavigation(run.meta, run.report.estimate);
-  std::string comment =
-      "the navigation of " + run.input.files.front() + " corrected by limbus disk (" + o.report + "); applied:";
-  for (const std::string& a : nav.applied) comment += " " + a + ";";
-  if (nav.applied.empty()) comment += " nothing (no correction estimated);";
-  for (const std::string& n : nav.not_applied) comment += " not applied: " + n + ";";
-  std::cout << "  corrected navigation, applied:" << (nav.applied.empty() ? " nothing" : "") << "\n";
-  for (const std::string& a : nav.applied) std::cout << "    " << a << "\n";
-  for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
-  if (!o.corrected_meta.empty())
-    outputs->WriteText(o.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
-  if (!o.geotiff.empty()) {
-    std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
-    notes.insert(notes.end(), run.input.notes.begin(), run.input.notes.end());
-    const GeoTransformFit fit = WriteGeoTiff(run.input.image, nav.metadata, outputs->Staging(o.geotiff), notes);
-    std::snprintf(line, sizeof line,
-                  "the GeoTransform closest to the corrected navigation: %.5f px RMS, %.5f px at most",
-                  fit.rms_residual_px, fit.max_residual_px);
-    std::cout << "  geotiff: " << line << "\n";
-  }
-  if (o.area.empty()) return;
-  const FixedGrid grid = FitFixedGrid(nav.metadata);
-  char fit[200];
-  std::snprintf(fit, sizeof fit, "the fixed grid closest to the corrected navigation: %.5f px RMS, %.5f px at most",
-                grid.rms_residual_px, grid.max_residual_px);
-  std::cout << "  area: " << fit << "\n";
-  outputs->WriteText(o.area, PyresampleAreaYaml(grid, nav.metadata, "limbus_corrected", std::string("limbus: ") + fit),
-                     "area file");
-}
-
 // Every output of the command, checked against its inputs and each other.
 OutputFiles DiskOutputs(const DiskOptions& o) {
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
@@ -95,9 +54,9 @@ OutputFiles DiskOutputs(const DiskOptions& o) {
   return OutputFiles({{"--report", o.report},
                       {"--points", o.points},
                       {"--chips", o.chips},
-                      {"--corrected-meta", o.corrected_meta},
-                      {"--area", o.area},
-                      {"--geotiff", o.geotiff},
+                      {"--corrected-meta", o.navigation_out.corrected_meta},
+                      {"--area", o.navigation_out.area},
+                      {"--geotiff", o.navigation_out.geotiff},
                       {"--screenshot", o.screenshot},
                       {"--layout", o.layout}},
                      inputs);
@@ -118,7 +77,8 @@ int RunDisk(DiskOptions o) {
   job.measure = o.measure;
   // Without a sidecar, a QA view (which shows the whole image) or the
   // landmarks, the limb band may be all that is read.
-  job.band_only = o.meta.empty() && o.screenshot.empty() && o.geotiff.empty() && o.measure == Measure::kLimb;
+  job.band_only =
+      o.meta.empty() && o.screenshot.empty() && o.navigation_out.geotiff.empty() && o.measure == Measure::kLimb;
   DiskRun run = RunDiskJob(job);
   std::vector<NamedPath> read;  // with what the reader found beside the images (a SEVIRI prologue)
   for (const std::string& f : run.input.files) read.push_back({"file read", f});
@@ -155,7 +115,7 @@ int RunDisk(DiskOptions o) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
     (alarm ? std::cerr : std::cout) << (alarm ? "limbus disk: " : "  ") << line << "\n";
   }
-  WriteNavigationOut(o, run, &outputs);
+  WriteNavigationOut(o.navigation_out, run.report.estimate, run.meta, run.input, "limbus disk", o.report, &outputs);
   double total = 0;
   for (const auto& [stage, ms] : report.stage_ms) total += ms;
   std::cout << std::setprecision(1) << "time " << total << " ms; wrote " << o.report
@@ -179,6 +139,60 @@ int RunDisk(DiskOptions o) {
 
 }  // namespace
 
+void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths) {
+  sub->add_option("--corrected-meta", paths->corrected_meta,
+                  "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
+                  "applied: give it to limbus geo or limbus disk as --meta");
+  sub->add_option("--area", paths->area,
+                  "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
+                  "corrected navigation; the fit's residual is printed and written in its description");
+  sub->add_option("--geotiff", paths->geotiff,
+                  "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to the "
+                  "corrected navigation; the fit's residual is printed and in the file's metadata");
+}
+
+void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimate& estimate,
+                        const ImageMetadata& nominal, const ImageInput& input, const std::string& command,
+                        const std::string& report, OutputFiles* outputs) {
+  const InrShift inr = InrShiftOf(estimate, nominal);
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "INR, the Earth's shift (true minus nominal): east %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, "
+                "%s; north %+.3f px (%+.2f km, %+.2f urad) +- %.3f px, %s",
+                inr.east_px, inr.east_km, inr.east_urad, inr.east_sigma_px, inr.east_status.c_str(), inr.north_px,
+                inr.north_km, inr.north_urad, inr.north_sigma_px, inr.north_status.c_str());
+  std::cout << "  " << line << "\n";
+  if (!paths.Any()) return;
+  const CorrectedNavigation nav = CorrectNavigation(nominal, estimate);
+  std::string comment =
+      "the navigation of " + input.files.front() + " corrected by " + command + " (" + report + "); applied:";
+  for (const std::string& a : nav.applied) comment += " " + a + ";";
+  if (nav.applied.empty()) comment += " nothing (no correction estimated);";
+  for (const std::string& n : nav.not_applied) comment += " not applied: " + n + ";";
+  std::cout << "  corrected navigation, applied:" << (nav.applied.empty() ? " nothing" : "") << "\n";
+  for (const std::string& a : nav.applied) std::cout << "    " << a << "\n";
+  for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
+  if (!paths.corrected_meta.empty())
+    outputs->WriteText(paths.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
+  if (!paths.geotiff.empty()) {
+    std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
+    notes.insert(notes.end(), input.notes.begin(), input.notes.end());
+    const GeoTransformFit fit = WriteGeoTiff(input.image, nav.metadata, outputs->Staging(paths.geotiff), notes);
+    std::snprintf(line, sizeof line,
+                  "the GeoTransform closest to the corrected navigation: %.5f px RMS, %.5f px at most",
+                  fit.rms_residual_px, fit.max_residual_px);
+    std::cout << "  geotiff: " << line << "\n";
+  }
+  if (paths.area.empty()) return;
+  const FixedGrid grid = FitFixedGrid(nav.metadata);
+  std::snprintf(line, sizeof line, "the fixed grid closest to the corrected navigation: %.5f px RMS, %.5f px at most",
+                grid.rms_residual_px, grid.max_residual_px);
+  std::cout << "  area: " << line << "\n";
+  outputs->WriteText(paths.area,
+                     PyresampleAreaYaml(grid, nav.metadata, "limbus_corrected", std::string("limbus: ") + line),
+                     "area file");
+}
+
 Command RegisterDisk(CLI::App& app) {
   auto o = std::make_shared<DiskOptions>();
   CLI::App* sub = app.add_subcommand("disk", "Geo-reference a full-disk image from its limb");
@@ -197,15 +211,7 @@ Command RegisterDisk(CLI::App& app) {
                   "HRIT, native and netCDF products (their limb is usually masked), limb for a PNG/TIFF with --meta")
       ->transform(CLI::CheckedTransformer(MeasureNames(), CLI::ignore_case));
   sub->add_option("--chips", o->chips, "Output CSV of every landmark chip with its shift, sigma and flag");
-  sub->add_option("--corrected-meta", o->corrected_meta,
-                  "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
-                  "applied: give it to limbus geo or limbus disk as --meta");
-  sub->add_option("--area", o->area,
-                  "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
-                  "corrected navigation; the fit's residual is printed and written in its description");
-  sub->add_option("--geotiff", o->geotiff,
-                  "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to the "
-                  "corrected navigation; the fit's residual is printed and in the file's metadata");
+  AddNavigationOutOptions(sub, &o->navigation_out);
   sub->add_option("--fit", o->pipeline.fit_method, "Ellipse fit (default geometric)")
       ->transform(CLI::CheckedTransformer(FitMethodNames(), CLI::ignore_case));
   sub->add_option("--edge-mode", o->pipeline.edge_mode, "Edge points (default area)")

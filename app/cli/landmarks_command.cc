@@ -15,14 +15,31 @@ namespace {
 struct LandmarksOptions {
   std::vector<std::string> images;
   std::string meta, report, chips;
+  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff
   ReadOptions read;
   DiskPipelineOptions priors;  // the pointing and yaw priors, as limbus disk has them
 };
 
+// The coasts' pitch, roll and yaw as a correction estimate; the distance,
+// scale and limb height are not theirs to measure (fixed: never applied).
+CorrectionEstimate CoastsEstimate(const LandmarkSolution& s) {
+  CorrectionEstimate e;
+  for (size_t k = 0; k < 3; ++k)
+    e.value[k] = s.value_arcsec[k], e.sigma[k] = s.sigma_arcsec[k], e.status[k] = s.status[k];
+  for (size_t k = 3; k < 6; ++k) e.status[k] = ParameterStatus::kFixed;
+  e.value[4] = 1.0;  // epsilon's nominal
+  return e;
+}
+
 int RunLandmarks(const LandmarksOptions& o) {
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--report", o.report}, {"--chips", o.chips}}, inputs);
+  OutputFiles outputs({{"--report", o.report},
+                       {"--chips", o.chips},
+                       {"--corrected-meta", o.navigation_out.corrected_meta},
+                       {"--area", o.navigation_out.area},
+                       {"--geotiff", o.navigation_out.geotiff}},
+                      inputs);
   ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
   std::vector<NamedPath> read;
   for (const std::string& f : input.files) read.push_back({"file read", f});
@@ -36,6 +53,8 @@ int RunLandmarks(const LandmarksOptions& o) {
   outputs.WriteText(o.report, LandmarkReportToJson(report, meta, input.files.front(), o.chips, &input), "report");
   if (!o.chips.empty()) outputs.WriteText(o.chips, ChipsCsv(report.chips), "chips file");
   for (const std::string& line : LandmarkTextLines(report)) std::cout << "  " << line << "\n";
+  WriteNavigationOut(o.navigation_out, CoastsEstimate(report.solution), meta, input, "limbus landmarks", o.report,
+                     &outputs);
   std::cout << "time " << static_cast<long long>(report.time_ms) << " ms; wrote " << o.report
             << (o.chips.empty() ? "" : ", " + o.chips) << "\n";
   outputs.Commit();
@@ -57,6 +76,7 @@ Command RegisterLandmarks(CLI::App& app) {
   sub->add_option("--meta", o->meta, "Image metadata JSON (docs/metadata.md): required for PNG/TIFF");
   sub->add_option("--report", o->report, "Output report JSON (limbus-landmarks-report, docs/report.md)")->required();
   sub->add_option("--chips", o->chips, "Output CSV of every chip with its shift, sigma and flag");
+  AddNavigationOutOptions(sub, &o->navigation_out);
   return {sub, [o] { return RunLandmarks(*o); }};
 }
 

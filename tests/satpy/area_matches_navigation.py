@@ -116,6 +116,18 @@ for k in ("pitch_arcsec", "roll_arcsec", "yaw_arcsec"):
         failures.append("corrected sidecar %s %r, the report's %r" % (k, corrected["satellite"]["attitude"][k], want))
 check("Meteosat-9 IR_108 4+5, corrected by limbus disk", "corrected.json", "corrected.yaml", False)
 
+# limbus landmarks writes the same outputs from the coasts alone (the HRV window, no limb).
+hrv = sorted(glob.glob(os.path.join(DATA, "H-000-MSG2__-MSG2________-*-201010111400-__")))
+hrv = [f for f in hrv if "HRV" in f or "PRO" in f or "EPI" in f]
+run(LIMBUS, "landmarks", *hrv, "--report", "hrv.json", "--corrected-meta", "hrv_nav.json", "--area", "hrv.yaml")
+solution, hrv_nav = json.load(open("hrv.json"))["landmarks"]["solution"], json.load(open("hrv_nav.json"))
+for k in ("pitch_arcsec", "roll_arcsec", "yaw_arcsec"):
+    want = solution[k]["value"] if solution[k]["status"] == "estimated" else 0.0
+    if abs(hrv_nav["satellite"]["attitude"][k] - want) > 1e-9:
+        failures.append("limbus landmarks' sidecar %s %r, its solution's %r" % (k, hrv_nav["satellite"]["attitude"][k],
+                                                                              want))
+check("Meteosat-9 HRV 12+13, corrected by limbus landmarks", "hrv_nav.json", "hrv.yaml", False)
+
 # The INR image shift is where the grid moves: the grid fitted to the
 # corrected navigation without its yaw, against the file's own grid.
 att = corrected["satellite"]["attitude"]
