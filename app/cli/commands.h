@@ -60,6 +60,16 @@ struct NavigationOutPaths {
   bool Any() const { return !corrected_meta.empty() || !area.empty() || !geotiff.empty(); }
 };
 void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths);
+// --area and --geotiff alone (limbus meta: a file's own navigation); `what`
+// names the navigation in their help ("the corrected navigation").
+void AddGridOutOptions(CLI::App* sub, std::string* area, std::string* geotiff, const std::string& what);
+// Writes the pyresample area and the GeoTIFF of `navigation` (declared
+// outputs of `outputs`; `image` null: no GeoTIFF asked for), each fit's
+// residual printed to `log` and kept in the file; `notes` go into the
+// GeoTIFF's metadata; `what` and `area_id` name the navigation and the area.
+void WriteGridOutputs(const std::string& area, const std::string& geotiff, const ImageMetadata& navigation,
+                      const cv::Mat* image, const std::vector<std::string>& notes, const std::string& what,
+                      const std::string& area_id, std::ostream& log, OutputFiles* outputs);
 // Prints the INR line and writes what `paths` asks for (declared outputs of
 // `outputs`) from `estimate` applied to `nominal`; `report` and `command`
 // name the run in the sidecar's comment and the GeoTIFF's notes.

@@ -139,16 +139,38 @@ int RunDisk(DiskOptions o) {
 
 }  // namespace
 
+void AddGridOutOptions(CLI::App* sub, std::string* area, std::string* geotiff, const std::string& what) {
+  sub->add_option("--area", *area,
+                  "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to " +
+                      what + "; the fit's residual is printed and written in its description");
+  sub->add_option("--geotiff", *geotiff,
+                  "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to " +
+                      what + "; the fit's residual is printed and in the file's metadata");
+}
+
 void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths) {
   sub->add_option("--corrected-meta", paths->corrected_meta,
                   "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
                   "applied: give it to limbus geo or limbus disk as --meta");
-  sub->add_option("--area", paths->area,
-                  "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to the "
-                  "corrected navigation; the fit's residual is printed and written in its description");
-  sub->add_option("--geotiff", paths->geotiff,
-                  "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to the "
-                  "corrected navigation; the fit's residual is printed and in the file's metadata");
+  AddGridOutOptions(sub, &paths->area, &paths->geotiff, "the corrected navigation");
+}
+
+void WriteGridOutputs(const std::string& area, const std::string& geotiff, const ImageMetadata& nav,
+                      const cv::Mat* image, const std::vector<std::string>& notes, const std::string& what,
+                      const std::string& area_id, std::ostream& log, OutputFiles* outputs) {
+  char line[200];
+  if (!geotiff.empty()) {
+    const GeoTransformFit fit = WriteGeoTiff(*image, nav, outputs->Staging(geotiff), notes);
+    std::snprintf(line, sizeof line, "the GeoTransform closest to %s: %.5f px RMS, %.5f px at most", what.c_str(),
+                  fit.rms_residual_px, fit.max_residual_px);
+    log << "  geotiff: " << line << "\n";
+  }
+  if (area.empty()) return;
+  const FixedGrid grid = FitFixedGrid(nav);
+  std::snprintf(line, sizeof line, "the fixed grid closest to %s: %.5f px RMS, %.5f px at most", what.c_str(),
+                grid.rms_residual_px, grid.max_residual_px);
+  log << "  area: " << line << "\n";
+  outputs->WriteText(area, PyresampleAreaYaml(grid, nav, area_id, std::string("limbus: ") + line), "area file");
 }
 
 void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimate& estimate,
@@ -174,23 +196,10 @@ void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimat
   for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
   if (!paths.corrected_meta.empty())
     outputs->WriteText(paths.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
-  if (!paths.geotiff.empty()) {
-    std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
-    notes.insert(notes.end(), input.notes.begin(), input.notes.end());
-    const GeoTransformFit fit = WriteGeoTiff(input.image, nav.metadata, outputs->Staging(paths.geotiff), notes);
-    std::snprintf(line, sizeof line,
-                  "the GeoTransform closest to the corrected navigation: %.5f px RMS, %.5f px at most",
-                  fit.rms_residual_px, fit.max_residual_px);
-    std::cout << "  geotiff: " << line << "\n";
-  }
-  if (paths.area.empty()) return;
-  const FixedGrid grid = FitFixedGrid(nav.metadata);
-  std::snprintf(line, sizeof line, "the fixed grid closest to the corrected navigation: %.5f px RMS, %.5f px at most",
-                grid.rms_residual_px, grid.max_residual_px);
-  std::cout << "  area: " << line << "\n";
-  outputs->WriteText(paths.area,
-                     PyresampleAreaYaml(grid, nav.metadata, "limbus_corrected", std::string("limbus: ") + line),
-                     "area file");
+  std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
+  notes.insert(notes.end(), input.notes.begin(), input.notes.end());
+  WriteGridOutputs(paths.area, paths.geotiff, nav.metadata, &input.image, notes, "the corrected navigation",
+                   "limbus_corrected", std::cout, outputs);
 }
 
 Command RegisterDisk(CLI::App& app) {

@@ -4,9 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "limbus/io/geotiff.h"
 #include "limbus/io/metadata.h"
-#include "limbus/io/navigation_out.h"
 #include "limbus/io/output_files.h"
 #include "limbus/jobs/disk_job.h"
 
@@ -27,15 +25,6 @@ std::string Comment(const ImageInput& input) {
   return c;
 }
 
-// The navigation as the pyresample area of its closest CGMS fixed grid.
-std::string AreaOf(const ImageMetadata& meta, const std::string& from) {
-  const FixedGrid grid = FitFixedGrid(meta);
-  char fit[160];
-  std::snprintf(fit, sizeof fit, "%.5f px RMS, %.5f px at most", grid.rms_residual_px, grid.max_residual_px);
-  std::cerr << "area: the fixed grid closest to the navigation: " << fit << "\n";
-  return PyresampleAreaYaml(grid, meta, "limbus", "limbus meta, " + from + "; the grid's residual " + fit);
-}
-
 int RunMeta(const std::vector<std::string>& images, const std::string& out, const std::string& area,
             const std::string& geotiff, const ReadOptions& read_options) {
   std::vector<NamedPath> inputs;
@@ -46,7 +35,7 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
     const ImageMetadata meta = LoadImageMetadata(images.front());
     if (area.empty()) throw UsageError(images.front() + ": a sidecar is read for --area; give --area OUT.yaml");
     if (!geotiff.empty()) throw UsageError("--geotiff: " + images.front() + " is a sidecar: a GeoTIFF needs the image");
-    outputs.WriteText(area, AreaOf(meta, "the sidecar " + images.front()), "area file");
+    WriteGridOutputs(area, "", meta, nullptr, {}, "the navigation", "limbus", std::cerr, &outputs);
     outputs.Commit();
     return 0;
   }
@@ -59,14 +48,9 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
   for (const NavigationSource& n : input.navigation)
     std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
   for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
-  if (!area.empty()) outputs.WriteText(area, AreaOf(meta, input.format + " " + input.files.front()), "area file");
-  if (!geotiff.empty()) {
-    std::vector<std::string> notes = {Comment(input)};
-    notes.insert(notes.end(), input.notes.begin(), input.notes.end());
-    const GeoTransformFit fit = WriteGeoTiff(input.image, meta, outputs.Staging(geotiff), notes);
-    std::cerr << "geotiff: the GeoTransform closest to the navigation: " << fit.rms_residual_px << " px RMS, "
-              << fit.max_residual_px << " px at most\n";
-  }
+  std::vector<std::string> notes = {Comment(input)};
+  notes.insert(notes.end(), input.notes.begin(), input.notes.end());
+  WriteGridOutputs(area, geotiff, meta, &input.image, notes, "the navigation", "limbus", std::cerr, &outputs);
   if (out.empty()) {
     std::cout << json;
   } else {
@@ -90,12 +74,7 @@ Command RegisterMeta(CLI::App& app) {
                                      "netCDF, SEVIRI native) as a sidecar JSON");
   sub->add_option("images", o->images, "The image's files, as limbus disk takes them")->required();
   sub->add_option("--out", o->out, "Write the sidecar JSON here instead of printing it");
-  sub->add_option("--area", o->area,
-                  "Also write the navigation as a pyresample area definition (satpy's areas.yaml format): the CGMS "
-                  "fixed grid closest to it, its residual in the description. The image may be a sidecar JSON");
-  sub->add_option("--geotiff", o->geotiff,
-                  "Also write the image as a GeoTIFF (through GDAL) with PROJ's geos CRS and the GeoTransform closest "
-                  "to its navigation");
+  AddGridOutOptions(sub, &o->area, &o->geotiff, "its navigation (for --area the image may be a sidecar JSON)");
   AddChannelOption(sub, &o->read);
   return {sub, [o] { return RunMeta(o->images, o->out, o->area, o->geotiff, o->read); }};
 }
