@@ -42,6 +42,7 @@ add_library(limbus_core SHARED
   src/io/metadata.cc
   src/io/navigation_out.cc
   src/io/geotiff.cc
+  src/io/cf_netcdf.cc
   src/io/output_files.cc
   src/io/shorelines.cc
   src/io/landmark_files.cc

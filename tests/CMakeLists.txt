@@ -25,6 +25,8 @@ add_executable(limbus_core_tests
   target_simulation_test.cc
   jobs/disk_job_test.cc
   geotiff_test.cc
+  cf_netcdf_test.cc
+  navigation_out_test.cc
   landmarks/landmarks_test.cc
   landmarks/normal_table_test.cc
   landmarks/real_landmarks_test.cc)

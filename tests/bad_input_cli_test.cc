@@ -217,7 +217,14 @@ TEST_F(BadInput, AnAreaOfAFrameCameraOrASidecarWithoutOneIsRefused) {
   EXPECT_TRUE(Contains(tiff.output, "is not a CGMS geos grid")) << tiff.output;
   const RunResult side = RunLimbus("meta " + meta_ + " --area " + Path("a.yaml") + " --geotiff " + Path("g.tif"));
   EXPECT_EQ(side.exit_status, 2) << side.output;
-  EXPECT_TRUE(Contains(side.output, "a GeoTIFF needs the image")) << side.output;
+  EXPECT_TRUE(Contains(side.output, "is a sidecar: the file needs the image")) << side.output;
+  const RunResult cf = RunLimbus("meta " + meta_ + " --area " + Path("a.yaml") + " --netcdf " + Path("g.nc"));
+  EXPECT_EQ(cf.exit_status, 2) << cf.output;
+  EXPECT_TRUE(Contains(cf.output, "--netcdf: ")) << cf.output;
+  const RunResult cf_frame =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --netcdf " + Path("g.nc"));
+  EXPECT_EQ(cf_frame.exit_status, 2) << cf_frame.output;
+  EXPECT_TRUE(Contains(cf_frame.output, "is not a CGMS geos grid")) << cf_frame.output;
   const RunResult bare = RunLimbus("meta " + meta_);
   EXPECT_EQ(bare.exit_status, 2) << bare.output;
   EXPECT_TRUE(Contains(bare.output, "a sidecar is read for --area")) << bare.output;

@@ -10,6 +10,7 @@
 
 #include <cpl_conv.h>
 #include <gdal.h>
+#include <gdal_alg.h>
 #include <gtest/gtest.h>
 #include <ogr_srs_api.h>
 #include <unistd.h>
@@ -28,6 +29,45 @@ struct Comparison {
   bool values_equal = true;
   bool read_back = false;  // limbus read a CGMS grid back from the file
   double read_back_max_px = 0.0;
+  int gcps = 0, gcp_order = 0;  // ground control points instead of a GeoTransform, and their stated order
+};
+
+// Pixel (GDAL's corner origin) to the file's projection metres: its
+// GeoTransform, or GDAL's own polynomial through its ground control points
+// at the order the file states.
+class FileTransform {
+ public:
+  explicit FileTransform(GDALDatasetH ds) {
+    if (GDALGetGCPCount(ds) > 0) {
+      const char* order = GDALGetMetadataItem(ds, "LIMBUS_GCP_POLYNOMIAL_ORDER", nullptr);
+      order_ = order ? std::atoi(order) : 0;
+      gcp_ = GDALCreateGCPTransformer(GDALGetGCPCount(ds), GDALGetGCPs(ds), order_, FALSE);
+      EXPECT_NE(gcp_, nullptr);
+    } else {
+      EXPECT_EQ(GDALGetGeoTransform(ds, gt_), CE_None);
+    }
+  }
+  ~FileTransform() {
+    if (gcp_) GDALDestroyGCPTransformer(gcp_);
+  }
+  FileTransform(const FileTransform&) = delete;
+  FileTransform& operator=(const FileTransform&) = delete;
+  bool Apply(double pixel, double line, double* x, double* y) const {
+    if (!gcp_) {
+      *x = gt_[0] + pixel * gt_[1] + line * gt_[2], *y = gt_[3] + pixel * gt_[4] + line * gt_[5];
+      return true;
+    }
+    double z = 0.0;
+    int ok = 0;
+    *x = pixel, *y = line;
+    return GDALGCPTransform(gcp_, FALSE, 1, x, y, &z, &ok) && ok;
+  }
+  int order() const { return order_; }
+
+ private:
+  void* gcp_ = nullptr;
+  double gt_[6] = {};
+  int order_ = 0;
 };
 
 // Writes the GeoTIFF, opens it with GDAL and compares every 37th pixel.
@@ -40,9 +80,11 @@ Comparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, cons
   EXPECT_NE(ds, nullptr);
   Comparison out;
   if (!ds) return out;
-  double gt[6];
-  EXPECT_EQ(GDALGetGeoTransform(ds.get(), gt), CE_None);
-  OGRSpatialReferenceH file_srs = OSRNewSpatialReference(GDALGetProjectionRef(ds.get()));
+  out.gcps = GDALGetGCPCount(ds.get());
+  const FileTransform to_metres(ds.get());
+  out.gcp_order = to_metres.order();
+  OGRSpatialReferenceH file_srs =
+      OSRNewSpatialReference(out.gcps > 0 ? GDALGetGCPProjection(ds.get()) : GDALGetProjectionRef(ds.get()));
   OGRSpatialReferenceH wgs84 = OSRNewSpatialReference(nullptr);
   OSRImportFromEPSG(wgs84, 4326);
   OSRSetAxisMappingStrategy(wgs84, OAMS_TRADITIONAL_GIS_ORDER);
@@ -59,8 +101,8 @@ Comparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, cons
     for (int c = 0; c < image.cols; c += 37) {
       out.values_equal = out.values_equal && row[static_cast<size_t>(c)] == image.at<std::uint16_t>(l, c);
       if (!geometry.GeodeticFromPixel(Eigen::Vector2d(c, l))) continue;
-      double x = gt[0] + (c + 0.5) * gt[1] + (l + 0.5) * gt[2], y = gt[3] + (c + 0.5) * gt[4] + (l + 0.5) * gt[5];
-      if (!OCTTransform(to_lonlat, 1, &x, &y, nullptr)) continue;
+      double x = 0.0, y = 0.0;
+      if (!to_metres.Apply(c + 0.5, l + 0.5, &x, &y) || !OCTTransform(to_lonlat, 1, &x, &y, nullptr)) continue;
       const PixelLookup back = geometry.PixelFromGeodetic({RadFromDeg(x), RadFromDeg(y), 0.0});
       out.max_px = std::max(out.max_px, (back.pixel - Eigen::Vector2d(c, l)).norm());
       ++out.pixels;
@@ -90,28 +132,35 @@ TEST(GeoTiff, GdalPlacesEveryPixelWhereLimbusDoes) {
       ReadImageInput({test::RealFile(test::kMsg4), test::RealFile(test::kMsg5), test::RealFile(test::kMsgPro)});
   const ImageInput b11 = ReadImageInput({test::RealFile(test::kB11)});
   for (const ImageInput* in : {&msg, &b11}) {
-    for (const char* axis : {"own navigation", "pitch", "roll", "yaw"}) {
+    // A 30" error of each axis, and a yaw ten times larger (a GeoTransform's rotation no longer within 1e-3 px).
+    for (const char* axis : {"own navigation", "pitch", "roll", "yaw", "yaw 300\""}) {
       ImageMetadata nav = *in->metadata;
       RollPitchYaw& a = nav.satellite.attitude;
       const double turn = RadFromArcsec(30.0);
       if (std::string(axis) == "pitch") a.pitch_rad += turn;
       if (std::string(axis) == "roll") a.roll_rad += turn;
       if (std::string(axis) == "yaw") a.yaw_rad += turn;
+      if (std::string(axis) == "yaw 300\"") a.yaw_rad += 10.0 * turn;
       const Comparison r = WriteAndReadBack(in->image, nav, "limbus_geotiff_" + std::to_string(::getpid()));
-      std::printf("%s, %s%s: %d pixels, GDAL vs limbus %.2e px at most, stated %.5f px\n", in->format.c_str(), axis,
-                  std::string(axis) == "own navigation" ? "" : " 30\"", r.pixels, r.max_px, r.stated_max_px);
+      std::printf(
+          "%s, %s%s: %d pixels, GDAL vs limbus %.2e px at most; the GeoTransform's stated %.5f px%s\n",
+          in->format.c_str(), axis, std::string(axis) == "own navigation" || axis[3] ? "" : " 30\"", r.pixels, r.max_px,
+          r.stated_max_px,
+          r.gcps > 0 ? (", " + std::to_string(r.gcps) + " GCPs, order " + std::to_string(r.gcp_order)).c_str() : "");
       EXPECT_GT(r.pixels, 100);
       EXPECT_TRUE(r.values_equal);
-      // The file's own grid and a pitch (a shift of the sweep-y grid) are exact: the issue's 1e-3 px.
-      if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") EXPECT_LT(r.max_px, 1e-3) << axis;
-      // A roll or yaw is not affine in the projection's metres: what GDAL does is what the file says.
-      EXPECT_LT(r.max_px, r.stated_max_px + 1e-3) << axis;
-      // Read back by limbus: the grid of a file's own navigation or a pitch; a yaw's rotation terms are no grid.
-      if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") {
+      // Whatever the correction, GDAL places every pixel where limbus does: the issue's 1e-3 px.
+      EXPECT_LT(r.max_px, kExactGridPx) << axis;
+      // A GeoTransform where one is within 1e-3 px (the file's own grid, a pitch), ground control points otherwise.
+      EXPECT_EQ(r.gcps > 0, r.stated_max_px > kExactGridPx) << axis;
+      if (std::string(axis) == "own navigation" || std::string(axis) == "pitch") EXPECT_EQ(r.gcps, 0) << axis;
+      // Read back by limbus: the grid of a file's own navigation or a pitch; GCPs are no grid.
+      if (r.gcps == 0 && std::string(axis) != "yaw") {
         EXPECT_TRUE(r.read_back) << axis;
-        EXPECT_LT(r.read_back_max_px, 1e-3) << axis;
+        EXPECT_LT(r.read_back_max_px, kExactGridPx) << axis;
       }
-      if (std::string(axis) == "yaw") EXPECT_FALSE(r.read_back);
+      if (r.gcps > 0 || std::string(axis).rfind("yaw", 0) == 0) EXPECT_FALSE(r.read_back) << axis;
+      if (std::string(axis) == "yaw 300\"") EXPECT_GT(r.gcps, 0);
       // The GeoTransform's rotation takes up most of a yaw (a fixed grid alone leaves 0.26 px over the Meteosat pair).
       if (std::string(axis) == "yaw") EXPECT_LT(r.stated_max_px, 0.05);
     }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <netcdf.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -232,11 +233,43 @@ TEST(RealFilesCli, MeteosatSegmentsAreAMaskedEdgeThatMeasuresNoCorrection) {
 // By default the coasts measure what the masked limb cannot: pitch, roll and
 // yaw estimated, each said to come from the landmarks, the limb-only result
 // kept beside them, and a chips file written.
+// The CF netCDF of limbus disk --netcdf carries the report's corrections
+// and INR shift as variables, and lat/lon exactly where its fixed grid is
+// further than 1e-3 px from the corrected navigation.
+void ExpectCorrectionsInNetcdf(const nlohmann::json& j, const std::string& path) {
+  int nc = 0, var = 0;
+  ASSERT_EQ(nc_open(path.c_str(), NC_NOWRITE, &nc), NC_NOERR) << path;
+  const auto text = [&](const char* name) {
+    size_t n = 0;
+    nc_inq_attlen(nc, var, name, &n);
+    std::string t(n, '\0');
+    nc_get_att_text(nc, var, name, t.data());
+    return t;
+  };
+  double v = 0.0;
+  for (const char* name : {"pitch", "roll", "yaw"}) {
+    const std::string key = std::string(name) + "_arcsec";
+    ASSERT_EQ(nc_inq_varid(nc, (std::string(name) + "_correction").c_str(), &var), NC_NOERR) << name;
+    nc_get_var_double(nc, var, &v);
+    EXPECT_NEAR(v, j["corrections"][key].get<double>(), 1e-9) << name;
+    EXPECT_EQ(text("status"), j["status"][key].get<std::string>()) << name;
+    EXPECT_EQ(text("applied_to_the_grid"), j["status"][key] == "estimated" ? "yes" : "no") << name;
+  }
+  ASSERT_EQ(nc_inq_varid(nc, "inr_east_pixels", &var), NC_NOERR);
+  nc_get_var_double(nc, var, &v);
+  EXPECT_NEAR(v, j["inr"]["east"]["px"].get<double>(), 1e-6);
+  double grid_max_px = 0.0;
+  ASSERT_EQ(nc_inq_varid(nc, "geostationary", &var), NC_NOERR);
+  nc_get_att_double(nc, var, "limbus_grid_max_residual_px", &grid_max_px);
+  EXPECT_EQ(nc_inq_varid(nc, "lat", &var) == NC_NOERR, grid_max_px > 1e-3) << grid_max_px;
+  nc_close(nc);
+}
+
 TEST(RealFilesCli, OnTheMaskedMeteosatSegmentsTheLandmarksMeasureTheAttitude) {
   RunResult r;
   const auto dir = TempDir("msg_landmarks");
-  const std::string chips = (dir / "chips.csv").string();
-  const auto j = RunDiskReport(kMsg + " --chips " + chips, "msg_landmarks", &r);
+  const std::string chips = (dir / "chips.csv").string(), netcdf = (dir / "corrected.nc").string();
+  const auto j = RunDiskReport(kMsg + " --chips " + chips + " --netcdf " + netcdf, "msg_landmarks", &r);
   ASSERT_FALSE(j.is_null()) << r.output;
   EXPECT_EQ(j["landmarks"]["measure"], "both");
   for (const char* name : {"pitch_arcsec", "roll_arcsec", "yaw_arcsec"}) {
@@ -258,6 +291,7 @@ TEST(RealFilesCli, OnTheMaskedMeteosatSegmentsTheLandmarksMeasureTheAttitude) {
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, j["landmarks"]["chips"]["total"].get<long long>());
   EXPECT_NE(r.output.find("landmarks pitch_arcsec"), std::string::npos) << r.output;
+  ExpectCorrectionsInNetcdf(j, netcdf);
   // GMT writes gmt.history into the working directory unless told not to: limbus writes only what it is asked to.
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::current_path() / "gmt.history"));
 }

@@ -13,6 +13,7 @@
 
 #include "limbus/disk/correction_estimate.h"
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/cf_netcdf.h"
 #include "limbus/io/image_input.h"
 #include "limbus/io/metadata.h"
 #include "limbus/io/output_files.h"
@@ -53,23 +54,45 @@ TargetReport SolveTargetObservations(const std::string& obs_path, const std::str
 // channel to read (ReadOptions::channel).
 void AddChannelOption(CLI::App* sub, ReadOptions* options);
 
-// The corrected navigation out (io/navigation_out.h, io/geotiff.h), on
-// limbus disk and limbus landmarks: --corrected-meta, --area, --geotiff.
+// A navigation out as a grid (io/navigation_out.h, io/geotiff.h,
+// io/cf_netcdf.h): --area, --geotiff, --netcdf.
+struct GridOutPaths {
+  std::string area, geotiff, netcdf;
+  bool Any() const { return !area.empty() || !geotiff.empty() || !netcdf.empty(); }
+  bool NeedsImage() const { return !geotiff.empty() || !netcdf.empty(); }
+  std::vector<NamedPath> Declared() const { return {{"--area", area}, {"--geotiff", geotiff}, {"--netcdf", netcdf}}; }
+};
+// The corrected navigation out, on limbus disk and limbus landmarks:
+// --corrected-meta and the grid's.
 struct NavigationOutPaths {
-  std::string corrected_meta, area, geotiff;
-  bool Any() const { return !corrected_meta.empty() || !area.empty() || !geotiff.empty(); }
+  std::string corrected_meta;
+  GridOutPaths grid;
+  bool Any() const { return !corrected_meta.empty() || grid.Any(); }
+  std::vector<NamedPath> Declared() const {
+    std::vector<NamedPath> d = grid.Declared();
+    d.push_back({"--corrected-meta", corrected_meta});
+    return d;
+  }
 };
 void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths);
-// --area and --geotiff alone (limbus meta: a file's own navigation); `what`
+// The grid's options alone (limbus meta: a file's own navigation); `what`
 // names the navigation in their help ("the corrected navigation").
-void AddGridOutOptions(CLI::App* sub, std::string* area, std::string* geotiff, const std::string& what);
-// Writes the pyresample area and the GeoTIFF of `navigation` (declared
-// outputs of `outputs`; `image` null: no GeoTIFF asked for), each fit's
-// residual printed to `log` and kept in the file; `notes` go into the
-// GeoTIFF's metadata; `what` and `area_id` name the navigation and the area.
-void WriteGridOutputs(const std::string& area, const std::string& geotiff, const ImageMetadata& navigation,
-                      const cv::Mat* image, const std::vector<std::string>& notes, const std::string& what,
-                      const std::string& area_id, std::ostream& log, OutputFiles* outputs);
+void AddGridOutOptions(CLI::App* sub, GridOutPaths* paths, const std::string& what);
+// What goes into the grid outputs beside the navigation: the image (null:
+// none asked for that needs it), the notes (GeoTIFF metadata, netCDF global
+// attributes), the corrections as netCDF variables; `what` and `area_id`
+// name the navigation and the area.
+struct GridOutContent {
+  const cv::Mat* image = nullptr;
+  std::vector<std::string> notes;
+  std::vector<CfScalar> scalars;
+  std::string what, area_id, title;
+};
+// Writes the pyresample area, the GeoTIFF and the CF netCDF of `navigation`
+// that `paths` asks for (declared outputs of `outputs`), each fit's
+// residual printed to `log` and kept in the file.
+void WriteGridOutputs(const GridOutPaths& paths, const ImageMetadata& navigation, const GridOutContent& content,
+                      std::ostream& log, OutputFiles* outputs);
 // Prints the INR line and writes what `paths` asks for (declared outputs of
 // `outputs`) from `estimate` applied to `nominal`; `report` and `command`
 // name the run in the sidecar's comment and the GeoTIFF's notes.

@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/io/cf_netcdf.h"
 #include "limbus/io/disk_report.h"
 #include "limbus/io/geotiff.h"
 #include "limbus/io/image_input.h"
@@ -25,7 +26,7 @@ struct DiskOptions {
   bool estimate_given = false;
   double max_limb_sun_zenith_deg = 75.0;
   std::string meta, report, points, chips, screenshot, layout, size = "1024x1024";
-  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff
+  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff, --netcdf
   std::optional<Measure> measure;     // --measure; nullopt: DefaultMeasure
   DiskPipelineOptions pipeline;       // filled by CLI11's checked transformers and ranges
   ViewOptions view;                   // --overlay, --no-default-overlays
@@ -51,15 +52,13 @@ int PrintFailure(const DiskRun& run, const std::string& first_image) {
 OutputFiles DiskOutputs(const DiskOptions& o) {
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  return OutputFiles({{"--report", o.report},
-                      {"--points", o.points},
-                      {"--chips", o.chips},
-                      {"--corrected-meta", o.navigation_out.corrected_meta},
-                      {"--area", o.navigation_out.area},
-                      {"--geotiff", o.navigation_out.geotiff},
-                      {"--screenshot", o.screenshot},
-                      {"--layout", o.layout}},
-                     inputs);
+  std::vector<NamedPath> outputs = {{"--report", o.report},
+                                    {"--points", o.points},
+                                    {"--chips", o.chips},
+                                    {"--screenshot", o.screenshot},
+                                    {"--layout", o.layout}};
+  for (const NamedPath& p : o.navigation_out.Declared()) outputs.push_back(p);
+  return OutputFiles(outputs, inputs);
 }
 
 int RunDisk(DiskOptions o) {
@@ -78,7 +77,7 @@ int RunDisk(DiskOptions o) {
   // Without a sidecar, a QA view (which shows the whole image) or the
   // landmarks, the limb band may be all that is read.
   job.band_only =
-      o.meta.empty() && o.screenshot.empty() && o.navigation_out.geotiff.empty() && o.measure == Measure::kLimb;
+      o.meta.empty() && o.screenshot.empty() && !o.navigation_out.grid.NeedsImage() && o.measure == Measure::kLimb;
   DiskRun run = RunDiskJob(job);
   std::vector<NamedPath> read;  // with what the reader found beside the images (a SEVIRI prologue)
   for (const std::string& f : run.input.files) read.push_back({"file read", f});
@@ -139,38 +138,60 @@ int RunDisk(DiskOptions o) {
 
 }  // namespace
 
-void AddGridOutOptions(CLI::App* sub, std::string* area, std::string* geotiff, const std::string& what) {
-  sub->add_option("--area", *area,
+void AddGridOutOptions(CLI::App* sub, GridOutPaths* paths, const std::string& what) {
+  sub->add_option("--area", paths->area,
                   "Output pyresample area definition (satpy's areas.yaml format) of the CGMS fixed grid closest to " +
                       what + "; the fit's residual is printed and written in its description");
-  sub->add_option("--geotiff", *geotiff,
+  sub->add_option("--geotiff", paths->geotiff,
                   "Output GeoTIFF (through GDAL) of the image with PROJ's geos CRS and the GeoTransform closest to " +
-                      what + "; the fit's residual is printed and in the file's metadata");
+                      what +
+                      " (ground control points where no GeoTransform is within 0.001 px); the fit's residual "
+                      "is printed and in the file's metadata");
+  sub->add_option("--netcdf", paths->netcdf,
+                  "Output CF-1.8 netCDF of the image with the geostationary grid mapping and x/y (rad) of the fixed "
+                  "grid closest to " +
+                      what + " (lat/lon too where no grid is within 0.001 px), the corrections as variables");
 }
 
 void AddNavigationOutOptions(CLI::App* sub, NavigationOutPaths* paths) {
   sub->add_option("--corrected-meta", paths->corrected_meta,
                   "Output sidecar JSON (docs/metadata.md) of the image's navigation with every estimated correction "
                   "applied: give it to limbus geo or limbus disk as --meta");
-  AddGridOutOptions(sub, &paths->area, &paths->geotiff, "the corrected navigation");
+  AddGridOutOptions(sub, &paths->grid, "the corrected navigation");
 }
 
-void WriteGridOutputs(const std::string& area, const std::string& geotiff, const ImageMetadata& nav,
-                      const cv::Mat* image, const std::vector<std::string>& notes, const std::string& what,
-                      const std::string& area_id, std::ostream& log, OutputFiles* outputs) {
-  char line[200];
-  if (!geotiff.empty()) {
-    const GeoTransformFit fit = WriteGeoTiff(*image, nav, outputs->Staging(geotiff), notes);
-    std::snprintf(line, sizeof line, "the GeoTransform closest to %s: %.5f px RMS, %.5f px at most", what.c_str(),
-                  fit.rms_residual_px, fit.max_residual_px);
+void WriteGridOutputs(const GridOutPaths& paths, const ImageMetadata& nav, const GridOutContent& content,
+                      std::ostream& log, OutputFiles* outputs) {
+  char line[240];
+  const char* what = content.what.c_str();
+  if (!paths.geotiff.empty()) {
+    const GeoTiffWritten tif = WriteGeoTiff(*content.image, nav, outputs->Staging(paths.geotiff), content.notes);
+    const GeoTransformFit& fit = tif.geo_transform;
+    if (tif.gcps)
+      std::snprintf(line, sizeof line,
+                    "%zu ground control points (no GeoTransform is within 0.001 px of %s: %.5f px at most); "
+                    "polynomial order %d reproduces it within %.5f px (gdalwarp -order %d)",
+                    tif.gcps->points.size(), what, fit.max_residual_px, tif.gcps->polynomial_order,
+                    tif.gcps->max_residual_px, tif.gcps->polynomial_order);
+    else
+      std::snprintf(line, sizeof line, "the GeoTransform closest to %s: %.5f px RMS, %.5f px at most", what,
+                    fit.rms_residual_px, fit.max_residual_px);
     log << "  geotiff: " << line << "\n";
   }
-  if (area.empty()) return;
+  if (!paths.netcdf.empty()) {
+    const CfContent cf{content.title, content.what, content.title, content.scalars, content.notes};
+    const CfNetcdfWritten nc = WriteCfNetcdf(*content.image, nav, outputs->Staging(paths.netcdf), cf);
+    std::snprintf(line, sizeof line, "CF-1.8, the fixed grid closest to %s (%.5f px at most)%s", what,
+                  nc.grid.max_residual_px, nc.lat_lon ? " and each pixel's lat/lon" : "");
+    log << "  netcdf: " << line << "\n";
+  }
+  if (paths.area.empty()) return;
   const FixedGrid grid = FitFixedGrid(nav);
-  std::snprintf(line, sizeof line, "the fixed grid closest to %s: %.5f px RMS, %.5f px at most", what.c_str(),
+  std::snprintf(line, sizeof line, "the fixed grid closest to %s: %.5f px RMS, %.5f px at most", what,
                 grid.rms_residual_px, grid.max_residual_px);
   log << "  area: " << line << "\n";
-  outputs->WriteText(area, PyresampleAreaYaml(grid, nav, area_id, std::string("limbus: ") + line), "area file");
+  outputs->WriteText(paths.area, PyresampleAreaYaml(grid, nav, content.area_id, std::string("limbus: ") + line),
+                     "area file");
 }
 
 void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimate& estimate,
@@ -196,10 +217,15 @@ void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimat
   for (const std::string& n : nav.not_applied) std::cout << "    not applied: " << n << "\n";
   if (!paths.corrected_meta.empty())
     outputs->WriteText(paths.corrected_meta, ImageMetadataToJson(nav.metadata, comment), "corrected sidecar");
-  std::vector<std::string> notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
-  notes.insert(notes.end(), input.notes.begin(), input.notes.end());
-  WriteGridOutputs(paths.area, paths.geotiff, nav.metadata, &input.image, notes, "the corrected navigation",
-                   "limbus_corrected", std::cout, outputs);
+  GridOutContent content;
+  content.image = &input.image;
+  content.notes = {comment};  // and what the reader did to the pixels (JMA's counts turned round)
+  content.notes.insert(content.notes.end(), input.notes.begin(), input.notes.end());
+  content.scalars = CorrectionScalars(estimate, inr, nav);
+  content.what = "the corrected navigation";
+  content.area_id = "limbus_corrected";
+  content.title = input.platform + " " + input.channel + " (" + input.format + "), navigation corrected by " + command;
+  WriteGridOutputs(paths.grid, nav.metadata, content, std::cout, outputs);
 }
 
 Command RegisterDisk(CLI::App& app) {

@@ -15,7 +15,7 @@ namespace {
 struct LandmarksOptions {
   std::vector<std::string> images;
   std::string meta, report, chips;
-  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff
+  NavigationOutPaths navigation_out;  // --corrected-meta, --area, --geotiff, --netcdf
   ReadOptions read;
   DiskPipelineOptions priors;  // the pointing and yaw priors, as limbus disk has them
 };
@@ -34,12 +34,9 @@ CorrectionEstimate CoastsEstimate(const LandmarkSolution& s) {
 int RunLandmarks(const LandmarksOptions& o) {
   std::vector<NamedPath> inputs = {{"--meta", o.meta}};
   for (const std::string& image : o.images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--report", o.report},
-                       {"--chips", o.chips},
-                       {"--corrected-meta", o.navigation_out.corrected_meta},
-                       {"--area", o.navigation_out.area},
-                       {"--geotiff", o.navigation_out.geotiff}},
-                      inputs);
+  std::vector<NamedPath> declared = {{"--report", o.report}, {"--chips", o.chips}};
+  for (const NamedPath& p : o.navigation_out.Declared()) declared.push_back(p);
+  OutputFiles outputs(declared, inputs);
   ImageInput input = ReadImageInput({o.images.begin(), o.images.end()}, o.read);
   std::vector<NamedPath> read;
   for (const std::string& f : input.files) read.push_back({"file read", f});

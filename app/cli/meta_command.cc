@@ -25,17 +25,24 @@ std::string Comment(const ImageInput& input) {
   return c;
 }
 
-int RunMeta(const std::vector<std::string>& images, const std::string& out, const std::string& area,
-            const std::string& geotiff, const ReadOptions& read_options) {
+int RunMeta(const std::vector<std::string>& images, const std::string& out, const GridOutPaths& grid,
+            const ReadOptions& read_options) {
   std::vector<NamedPath> inputs;
   for (const std::string& image : images) inputs.push_back({"image", image});
-  OutputFiles outputs({{"--out", out}, {"--area", area}, {"--geotiff", geotiff}}, inputs);
+  std::vector<NamedPath> declared = grid.Declared();
+  declared.push_back({"--out", out});
+  OutputFiles outputs(declared, inputs);
+  GridOutContent content;
+  content.what = "the navigation";
+  content.area_id = "limbus";
   // A sidecar alone (limbus disk --corrected-meta's, say): its navigation as an area.
   if (images.size() == 1 && std::filesystem::path(images.front()).extension() == ".json") {
     const ImageMetadata meta = LoadImageMetadata(images.front());
-    if (area.empty()) throw UsageError(images.front() + ": a sidecar is read for --area; give --area OUT.yaml");
-    if (!geotiff.empty()) throw UsageError("--geotiff: " + images.front() + " is a sidecar: a GeoTIFF needs the image");
-    WriteGridOutputs(area, "", meta, nullptr, {}, "the navigation", "limbus", std::cerr, &outputs);
+    if (grid.area.empty()) throw UsageError(images.front() + ": a sidecar is read for --area; give --area OUT.yaml");
+    if (grid.NeedsImage())
+      throw UsageError(std::string(grid.geotiff.empty() ? "--netcdf" : "--geotiff") + ": " + images.front() +
+                       " is a sidecar: the file needs the image");
+    WriteGridOutputs(grid, meta, content, std::cerr, &outputs);
     outputs.Commit();
     return 0;
   }
@@ -48,9 +55,11 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
   for (const NavigationSource& n : input.navigation)
     std::cerr << n.field << " = " << n.value << "  (" << n.from << ")\n";
   for (const std::string& note : input.notes) std::cerr << "note: " << note << "\n";
-  std::vector<std::string> notes = {Comment(input)};
-  notes.insert(notes.end(), input.notes.begin(), input.notes.end());
-  WriteGridOutputs(area, geotiff, meta, &input.image, notes, "the navigation", "limbus", std::cerr, &outputs);
+  content.image = &input.image;
+  content.notes = {Comment(input)};
+  content.notes.insert(content.notes.end(), input.notes.begin(), input.notes.end());
+  content.title = input.platform + " " + input.channel + " (" + input.format + "), its own navigation";
+  WriteGridOutputs(grid, meta, content, std::cerr, &outputs);
   if (out.empty()) {
     std::cout << json;
   } else {
@@ -65,7 +74,8 @@ int RunMeta(const std::vector<std::string>& images, const std::string& out, cons
 Command RegisterMeta(CLI::App& app) {
   struct Options {
     std::vector<std::string> images;
-    std::string out, area, geotiff;
+    std::string out;
+    GridOutPaths grid;
     ReadOptions read;
   };
   auto o = std::make_shared<Options>();
@@ -74,9 +84,9 @@ Command RegisterMeta(CLI::App& app) {
                                      "netCDF, SEVIRI native) as a sidecar JSON");
   sub->add_option("images", o->images, "The image's files, as limbus disk takes them")->required();
   sub->add_option("--out", o->out, "Write the sidecar JSON here instead of printing it");
-  AddGridOutOptions(sub, &o->area, &o->geotiff, "its navigation (for --area the image may be a sidecar JSON)");
+  AddGridOutOptions(sub, &o->grid, "its navigation (for --area the image may be a sidecar JSON)");
   AddChannelOption(sub, &o->read);
-  return {sub, [o] { return RunMeta(o->images, o->out, o->area, o->geotiff, o->read); }};
+  return {sub, [o] { return RunMeta(o->images, o->out, o->grid, o->read); }};
 }
 
 }  // namespace limbus::app

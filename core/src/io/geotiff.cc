@@ -97,6 +97,11 @@ GeoTiffNavigation ReadGeoTiffNavigation(const std::filesystem::path& path) {
   CPLPopErrorHandler();
   double gt[6];
   const char* wkt = ds ? GDALGetProjectionRef(ds.get()) : nullptr;
+  if (ds && GDALGetGCPCount(ds.get()) > 0) {
+    out.notes.push_back("its georeferencing is " + std::to_string(GDALGetGCPCount(ds.get())) +
+                        " ground control points, not a CGMS grid: it is not used");
+    return out;
+  }
   if (!ds || !wkt || !*wkt || GDALGetGeoTransform(ds.get(), gt) != CE_None) return out;  // no georeferencing
   std::unique_ptr<void, void (*)(OGRSpatialReferenceH)> srs(OSRNewSpatialReference(wkt), OSRDestroySpatialReference);
   char* proj_c = nullptr;
@@ -150,8 +155,34 @@ GeoTiffNavigation ReadGeoTiffNavigation(const std::filesystem::path& path) {
   return out;
 }
 
-GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
-                             const std::vector<std::string>& notes) {
+namespace {
+
+// The fit's ground control points in the dataset, with the order to use them at.
+bool SetGcps(GDALDatasetH ds, const GcpFit& fit, const std::string& wkt) {
+  std::vector<GDAL_GCP> gcps(fit.points.size());
+  std::vector<std::string> ids(fit.points.size());
+  for (size_t i = 0; i < gcps.size(); ++i) {
+    ids[i] = std::to_string(i + 1);
+    gcps[i] = GDAL_GCP{const_cast<char*>(ids[i].c_str()),
+                       const_cast<char*>(""),
+                       fit.points[i].pixel,
+                       fit.points[i].line,
+                       fit.points[i].x_m,
+                       fit.points[i].y_m,
+                       0.0};
+  }
+  return GDALSetGCPs(ds, static_cast<int>(gcps.size()), gcps.data(), wkt.c_str()) == CE_None &&
+         GDALSetMetadataItem(ds, "LIMBUS_GCP_POLYNOMIAL_ORDER", std::to_string(fit.polynomial_order).c_str(),
+                             nullptr) == CE_None &&
+         GDALSetMetadataItem(ds, "LIMBUS_GCP_RMS_PX", std::to_string(fit.rms_residual_px).c_str(), nullptr) ==
+             CE_None &&
+         GDALSetMetadataItem(ds, "LIMBUS_GCP_MAX_PX", std::to_string(fit.max_residual_px).c_str(), nullptr) == CE_None;
+}
+
+}  // namespace
+
+GeoTiffWritten WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
+                            const std::vector<std::string>& notes) {
   const GDALDataType type = GdalType(image.depth());
   if (image.channels() != 1 || type == GDT_Unknown)
     throw InputError(path.string() +
@@ -162,7 +193,10 @@ GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, con
     throw InputError(path.string() + ": the image is " + std::to_string(image.cols) + " x " +
                      std::to_string(image.rows) + ", its navigation " + std::to_string(nav.width_px) + " x " +
                      std::to_string(nav.height_px));
-  const GeoTransformFit fit = FitGeoTransform(nav);
+  GeoTiffWritten out;
+  out.geo_transform = FitGeoTransform(nav);
+  const GeoTransformFit& fit = out.geo_transform;
+  if (fit.max_residual_px > kExactGridPx) out.gcps = FitGcps(nav);
   CPLErrorReset();
   const std::string wkt = WktOf(fit.grid.Proj());
   static std::once_flag registered;
@@ -177,7 +211,9 @@ GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, con
   if (!ds) throw InputError(path.string() + ": GDAL cannot create the GeoTIFF: " + GdalError());
   double gt[6];
   std::copy(fit.geo_transform.begin(), fit.geo_transform.end(), gt);
-  bool ok = GDALSetGeoTransform(ds.get(), gt) == CE_None && GDALSetProjection(ds.get(), wkt.c_str()) == CE_None;
+  bool ok = out.gcps
+                ? SetGcps(ds.get(), *out.gcps, wkt)
+                : GDALSetGeoTransform(ds.get(), gt) == CE_None && GDALSetProjection(ds.get(), wkt.c_str()) == CE_None;
   ok = ok && GDALSetMetadataItem(ds.get(), "LIMBUS_GEOTRANSFORM_RMS_PX", std::to_string(fit.rms_residual_px).c_str(),
                                  nullptr) == CE_None;
   ok = ok && GDALSetMetadataItem(ds.get(), "LIMBUS_GEOTRANSFORM_MAX_PX", std::to_string(fit.max_residual_px).c_str(),
@@ -191,7 +227,7 @@ GeoTransformFit WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, con
   if (!ok) throw InputError(path.string() + ": GDAL cannot write the GeoTIFF: " + GdalError());
   ds.reset();  // GDALClose writes the file out
   if (CPLGetLastErrorType() == CE_Failure) throw InputError(path.string() + ": GDAL failed closing it: " + GdalError());
-  return fit;
+  return out;
 }
 
 }  // namespace limbus

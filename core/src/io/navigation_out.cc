@@ -87,9 +87,22 @@ CorrectedNavigation CorrectNavigation(const ImageMetadata& nominal, const Correc
     out.metadata.satellite.position_in_ecef_m *= (d + est.value[3]) / d;
     out.applied.push_back(line(3, 1));
   }
-  if (estimated(4))
-    out.not_applied.push_back(line(4, 8) +
-                              ": the sidecar's sensor has no scale of its own (apply it with the polynomial)");
+  // Epsilon multiplies the scan direction's y (SPEC 1.8); a CGMS grid's LFAC / epsilon scales the scan angle
+  // instead: atan(tan(t) / eps) - t / eps = (t - sin(2t) / 2)(eps - 1) ~ (2/3) t^3 (eps - 1) apart at angle t.
+  const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(nominal.sensor.get());
+  if (estimated(4) && cgms && est.value[4] > 0.0) {
+    CgmsParameters p = cgms->parameters();
+    p.lfac /= est.value[4];
+    out.metadata.sensor = std::make_shared<CgmsGeosSensor>(p);
+    const double edge_rad = std::asin(nominal.body.equatorial_radius_m() / nominal.satellite.distance_m());
+    const double bound_px =
+        2.0 / 3.0 * std::pow(edge_rad, 3) * std::abs(est.value[4] - 1.0) / RadFromDeg(kTwoPow16 / std::abs(p.lfac));
+    char bound[96];
+    std::snprintf(bound, sizeof bound, " as LFAC / epsilon (within %.4f px of the scaled scan direction)", bound_px);
+    out.applied.push_back(line(4, 8) + bound);
+  } else if (estimated(4)) {
+    out.not_applied.push_back(line(4, 8) + ": a frame camera's sensor has one focal length, no line scale of its own");
+  }
   if (estimated(5))
     out.not_applied.push_back(line(5, 1) +
                               ": a property of the limb (limbus disk --limb-height-m), not of the navigation");
@@ -112,13 +125,14 @@ Eigen::Vector4d FixedGrid::ExtentM(int width_px, int height_px) const {
 
 namespace {
 
-// On-Earth pixels on a 48 x 48 grid and the scan angles (deg) PROJ's
-// satellite (on the equator at the navigation's distance, no attitude, no
-// mounting) sees their ground at; `g` gets the projection's parameters.
+// On-Earth pixels on a `per_axis` x `per_axis` grid and the scan angles
+// (deg) PROJ's satellite (on the equator at the navigation's distance, no
+// attitude, no mounting) sees their ground at; `g` gets the projection's
+// parameters.
 struct GridSamples {
   std::vector<Eigen::Vector2d> pixel, scan_deg;
 };
-GridSamples SampleFixedGrid(const ImageMetadata& nav, FixedGrid* g) {
+GridSamples SampleFixedGrid(const ImageMetadata& nav, FixedGrid* g, int per_axis = 48) {
   const auto* cgms = dynamic_cast<const CgmsGeosSensor*>(nav.sensor.get());
   if (!cgms)
     throw InputError(nav.source + ": the navigation is not a CGMS geos grid (" +
@@ -134,9 +148,10 @@ GridSamples SampleFixedGrid(const ImageMetadata& nav, FixedGrid* g) {
   ideal.satellite = SatelliteState::FromSubsatellitePoint(ssp.lon_rad, nav.satellite.distance_m());
   const ImagingGeometry seen = nav.Geometry(), drawn = ideal.Geometry();
   GridSamples s;
-  const int step_x = std::max(1, nav.width_px / 48), step_y = std::max(1, nav.height_px / 48);
-  for (int l = 0; l < nav.height_px; l += step_y)
-    for (int c = 0; c < nav.width_px; c += step_x) {
+  const int step_x = std::max(1, nav.width_px / per_axis), step_y = std::max(1, nav.height_px / per_axis);
+  // Offset by half a step: pixels between the fit's, when a coarser grid is checked against a finer one.
+  for (int l = step_y / 2; l < nav.height_px; l += step_y)
+    for (int c = step_x / 2; c < nav.width_px; c += step_x) {
       const std::optional<Geodetic> ground = seen.GeodeticFromPixel(Eigen::Vector2d(c, l));
       if (!ground) continue;
       const PixelLookup look = drawn.PixelFromGeodetic(*ground);
@@ -206,6 +221,66 @@ GeoTransformFit FitGeoTransform(const ImageMetadata& nav) {
     out.max_residual_px = std::max(out.max_residual_px, r);
   }
   out.rms_residual_px = std::sqrt(sum2 / n);
+  return out;
+}
+
+namespace {
+
+// The monomials u^i v^j, i + j <= order, in GDAL's order (1, u, v, u^2, uv, v^2, u^3, u^2 v, u v^2, v^3).
+Eigen::VectorXd Monomials(int order, double u, double v) {
+  Eigen::VectorXd t((order + 1) * (order + 2) / 2);
+  int k = 0;
+  for (int degree = 0; degree <= order; ++degree)
+    for (int j = 0; j <= degree; ++j) t[k++] = std::pow(u, degree - j) * std::pow(v, j);
+  return t;
+}
+
+}  // namespace
+
+GcpFit FitGcps(const ImageMetadata& nav) {
+  GcpFit out;
+  out.grid = FitFixedGrid(nav);
+  FixedGrid scratch;
+  const GridSamples gcp = SampleFixedGrid(nav, &scratch, 16);
+  const GridSamples check = SampleFixedGrid(nav, &scratch, 48);
+  const double h = out.grid.height_m;
+  const auto metres = [h](const Eigen::Vector2d& scan_deg) {
+    return Eigen::Vector2d(RadFromDeg(scan_deg.x()) * h, -RadFromDeg(scan_deg.y()) * h);
+  };
+  for (size_t i = 0; i < gcp.pixel.size(); ++i) {
+    const Eigen::Vector2d m = metres(gcp.scan_deg[i]);
+    out.points.push_back({gcp.pixel[i].x() + 0.5, gcp.pixel[i].y() + 0.5, m.x(), m.y()});
+  }
+  // Centred and scaled pixel coordinates keep the cubic's normal equations well conditioned; the fitted map is the
+  // same.
+  const double cu = 0.5 * nav.width_px, cv = 0.5 * nav.height_px, scale = 0.5 * std::max(nav.width_px, nav.height_px);
+  const double metres_per_px = std::abs(RadFromDeg(kTwoPow16 / out.grid.cfac)) * h;
+  for (int order = 1; order <= 3; ++order) {
+    const int terms = (order + 1) * (order + 2) / 2;
+    if (static_cast<int>(out.points.size()) < 2 * terms) break;
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(out.points.size()), terms);
+    Eigen::MatrixXd xy(a.rows(), 2);
+    for (Eigen::Index i = 0; i < a.rows(); ++i) {
+      const GroundControlPoint& p = out.points[static_cast<size_t>(i)];
+      a.row(i) = Monomials(order, (p.pixel - cu) / scale, (p.line - cv) / scale).transpose();
+      xy.row(i) << p.x_m, p.y_m;
+    }
+    const Eigen::MatrixXd coef = a.colPivHouseholderQr().solve(xy);
+    double sum2 = 0.0, worst = 0.0;
+    for (size_t i = 0; i < check.pixel.size(); ++i) {
+      const Eigen::Vector2d fitted =
+          (Monomials(order, (check.pixel[i].x() + 0.5 - cu) / scale, (check.pixel[i].y() + 0.5 - cv) / scale)
+               .transpose() *
+           coef)
+              .transpose();
+      const double r = (fitted - metres(check.scan_deg[i])).norm() / metres_per_px;
+      sum2 += r * r, worst = std::max(worst, r);
+    }
+    out.polynomial_order = order;
+    out.rms_residual_px = std::sqrt(sum2 / static_cast<double>(check.pixel.size()));
+    out.max_residual_px = worst;
+    if (worst <= kExactGridPx) break;
+  }
   return out;
 }
 

@@ -32,9 +32,10 @@ struct InrShift {
 InrShift InrShiftOf(const CorrectionEstimate& estimate, const ImageMetadata& nominal);
 
 // The nominal navigation with every estimated correction applied (the
-// attitude; the distance for an altitude), and what could not be: the scale
-// epsilon (no place in a sidecar's sensor) and the limb height (a property of
-// the limb, not of the navigation), each when estimated.
+// attitude; the distance for an altitude; the scale epsilon as a CGMS grid's
+// LFAC / epsilon), and what could not be: epsilon on a frame camera (one
+// focal length) and the limb height (a property of the limb, not of the
+// navigation), each when estimated.
 struct CorrectedNavigation {
   ImageMetadata metadata;
   std::vector<std::string> applied, not_applied;  // "pitch_arcsec +1.23 (+- 0.40)", "scale_epsilon ...: why"
@@ -72,6 +73,29 @@ struct GeoTransformFit {
   double max_residual_px = 0.0, rms_residual_px = 0.0;
 };
 GeoTransformFit FitGeoTransform(const ImageMetadata& navigation);
+
+// Two tools agree on a pixel's place when they are within this: issue 42's
+// criterion for a written navigation, 1e-3 px. A GeoTransform or a fixed
+// grid further from the navigation than this is not written as exact.
+constexpr double kExactGridPx = 1e-3;
+
+// Ground control points where no GeoTransform is within kExactGridPx (a roll
+// on a sweep-y imager, a yaw): a 16 x 16 grid of on-Earth pixels in GDAL's
+// pixel/line (corner origin) and the projection metres of the closest fixed
+// grid's PROJ geos; and the lowest polynomial order (1 to 3, GDAL's
+// GCP_POLYNOMIAL: least squares over the points) that reproduces the
+// navigation within kExactGridPx on a 48 x 48 grid of other pixels, or 3,
+// with that polynomial's residual there. Throws as FitFixedGrid.
+struct GroundControlPoint {
+  double pixel = 0.0, line = 0.0, x_m = 0.0, y_m = 0.0;
+};
+struct GcpFit {
+  FixedGrid grid;
+  std::vector<GroundControlPoint> points;
+  int polynomial_order = 1;
+  double max_residual_px = 0.0, rms_residual_px = 0.0;
+};
+GcpFit FitGcps(const ImageMetadata& navigation);
 
 // A pyresample area definition (satpy's areas.yaml format) for the grid.
 std::string PyresampleAreaYaml(const FixedGrid& grid, const ImageMetadata& navigation, const std::string& area_id,
