@@ -36,6 +36,7 @@ struct Grid {
   int chunk = 0;              // > 0: Rad stored in chunk x chunk blocks (real files: 226 x 226), deflated
   double scale_rad = 5.6e-5;  // the scan angle step (x; y is its negative); 5.6e-5 rad is the 2 km grid's
   const cv::Mat* pixels = nullptr;  // CV_16UC1 rows x columns: Rad instead of 500 (the corner still the fill value)
+  std::string time_coverage_start;  // the global attribute, when not empty (real files: "2017-09-28T11:55:21.7Z")
 };
 
 inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g,
@@ -86,6 +87,8 @@ inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g
     nc_put_att_double(nc, proj, "longitude_of_projection_origin", NC_DOUBLE, 1, &lon);
     nc_put_att_text(nc, proj, "sweep_angle_axis", 1, "x");
   }
+  if (!g.time_coverage_start.empty())
+    nc_put_att_text(nc, NC_GLOBAL, "time_coverage_start", g.time_coverage_start.size(), g.time_coverage_start.c_str());
   nc_def_var(nc, "band_wavelength", NC_FLOAT, 0, nullptr, &wl);
   nc_def_var(nc, "t", NC_DOUBLE, 0, nullptr, &t);
   Check(nc_enddef(nc));

@@ -422,7 +422,10 @@ TEST(Cli, BatchChannelAndOneIdHoweverTheImageIsGiven) {
       RunLimbus("batch " + real.string() + " --channel IR_108 --measure limb --out " + (dir / "ir").string());
   EXPECT_EQ(ir.exit_status, 0) << ir.output;
   EXPECT_NE(ir.output.find("1 images: 1 done"), std::string::npos) << ir.output;  // the Meteosat-9 pair alone
-  EXPECT_NE(FileText(dir / "ir" / "summary.csv").find(",Meteosat-9 (MSG2),IR_108,"), std::string::npos);
+  // Platform, channel, instrument and the slot the segments' names file them under (14:00; mid-scan is 14:06).
+  EXPECT_NE(FileText(dir / "ir" / "summary.csv").find(",Meteosat-9 (MSG2),IR_108,SEVIRI,2010-10-11T14:00:00Z,"),
+            std::string::npos)
+      << FileText(dir / "ir" / "summary.csv");
   const std::string b11 = (real / "IMG_DK01B11_202009201110_010.hrit.bz2").string();
   const RunResult folder = RunLimbus("batch " + b11 + " --measure limb --out " + (dir / "b").string());
   EXPECT_EQ(folder.exit_status, 0) << folder.output;
@@ -450,9 +453,10 @@ TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
   EXPECT_NE(first.output.find("9 images: 4 done, 0 already done, 0 implausible, 5 failed"), std::string::npos)
       << first.output;
   const std::string summary = FileText(dir / "all" / "summary.csv");
-  for (const char* text : {"IMG_DK01B11_202009201110,ok,,JMA (Himawari/MTSAT) at 140.70E,B11,2020-09-20T11:19:",
-                           ",failed,", "xRITDecompress", "night", ",Meteosat-9 (MSG2),IR_108,",
-                           ",inr_east_px,sigma_inr_east_px,inr_east_km,inr_east_urad,inr_north_px,"})
+  for (const char* text :
+       {"IMG_DK01B11_202009201110,ok,,JMA (Himawari/MTSAT) at 140.70E,B11,AHI,2020-09-20T11:10:00Z,2020-09-20T11:19:",
+        ",failed,", "xRITDecompress", "night", ",Meteosat-9 (MSG2),IR_108,",
+        ",inr_east_px,sigma_inr_east_px,inr_east_km,inr_east_urad,inr_north_px,"})
     EXPECT_NE(summary.find(text), std::string::npos) << text << " not in\n" << summary;
   // Issue 42: every row as wide as the header (a failed one too); one group per platform and channel, each
   // mean over at least one estimate or none (null), never one over zero images.

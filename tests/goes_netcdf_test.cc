@@ -27,8 +27,13 @@ using test::Grid;
 using test::WriteAbiFile;
 
 TEST(GoesNetcdf, NavigationReproducesThePugWorkedExample) {
-  const ImageInput in = ReadImageInput({WriteAbiFile("pug", Grid{})});
+  Grid grid;
+  grid.time_coverage_start = "2017-09-28T11:55:21.7Z";
+  const ImageInput in = ReadImageInput({WriteAbiFile("pug", grid)});
   EXPECT_EQ(in.format, "GOES-R ABI netCDF");
+  EXPECT_EQ(in.instrument, "ABI");
+  ASSERT_TRUE(in.slot_utc);  // the scan's start, as the file names it; utc below is its mid-scan t
+  EXPECT_EQ(in.slot_utc->ToIso8601(), "2017-09-28T11:55:21.700Z");
   ASSERT_TRUE(in.metadata);
   const ImageMetadata& m = *in.metadata;
   EXPECT_EQ(m.width_px, 512);

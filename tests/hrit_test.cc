@@ -91,6 +91,13 @@ TEST(Hrit, ImageTimesComeFromTheLineTimesOfTheHeaders) {
   const double m = msg.metadata->utc.UnixSeconds();
   EXPECT_GT(m, UnixOf(2010, 10, 11, 14, 4, 57.761));
   EXPECT_LT(m, UnixOf(2010, 10, 11, 14, 15, 0));
+  // The slot each is filed under is the nominal one its names give; the platform and imager are the names' too.
+  ASSERT_TRUE(him.slot_utc && msg.slot_utc);
+  EXPECT_EQ(him.slot_utc->UnixSeconds(), UnixOf(2020, 9, 20, 11, 10, 0));
+  EXPECT_EQ(msg.slot_utc->UnixSeconds(), UnixOf(2010, 10, 11, 14, 0, 0));
+  EXPECT_EQ(him.instrument, "AHI");
+  EXPECT_EQ(msg.instrument, "SEVIRI");
+  EXPECT_EQ(msg.platform, "Meteosat-9 (MSG2)");  // spacecraft id 322 (the realdata README)
 }
 
 TEST(Hrit, MsgSegmentsStackTo3712x928WithTheZeroBasedLineOffsetInAnyOrder) {

@@ -74,6 +74,10 @@ TEST(SeviriNative, ReadsAndNavigatesTheImageAsTheHritSegmentsOfIt) {
   EXPECT_TRUE(half_pixel_noted);
   // Line times 14:00:00 + 0.3 s per line: mid-scan at line 463.5.
   EXPECT_NEAR(nat.metadata->utc.UnixSeconds() - (1286805600.0 + 0.3 * 463.5), 0.0, 1e-3);
+  // The slot: the prologue's repeat cycle start to the minute, 2010-10-11 14:00 as the HRIT names say.
+  ASSERT_TRUE(nat.slot_utc);
+  EXPECT_EQ(nat.slot_utc->UnixSeconds(), 1286805600.0);
+  EXPECT_EQ(nat.instrument, "SEVIRI");
 }
 
 TEST(SeviriNative, ACropOfTheGridKeepsItsPlaceAndTheChannelIsChosen) {

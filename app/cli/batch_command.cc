@@ -320,6 +320,20 @@ nlohmann::ordered_json GroupMeans(const std::map<std::pair<std::string, std::str
   return group_means;
 }
 
+// summary.csv's header; returns its number of columns.
+int WriteSummaryCsvHeader(std::ostream& csv) {
+  csv << std::setprecision(10)
+      << "id,status,reason,platform,channel,instrument,slot_utc,image_utc,quality,source_format,edge,coverage_deg,"
+         "points_kept";
+  int columns = 13;
+  for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n, columns += 3;
+  for (const char* axis : {"east", "north"})  // the report's inr block: the Earth's shift, east and north positive
+    csv << ",inr_" << axis << "_px,sigma_inr_" << axis << "_px,inr_" << axis << "_km,inr_" << axis << "_urad",
+        columns += 4;
+  csv << "\n";
+  return columns;
+}
+
 // Returns the number of failed images.
 std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir,
                          const std::optional<ShardRecord>& shard = std::nullopt) {
@@ -339,14 +353,7 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
   std::sort(failures.begin(), failures.end());
   std::ostringstream csv;
   // Every row the same columns; a failed image's are empty after its reason.
-  csv << std::setprecision(10)
-      << "id,status,reason,platform,channel,image_utc,quality,source_format,edge,coverage_deg,points_kept";
-  int columns = 11;
-  for (const char* n : kCorrectionNames) csv << "," << n << ",sigma_" << n << ",status_" << n, columns += 3;
-  for (const char* axis : {"east", "north"})  // the report's inr block: the Earth's shift, east and north positive
-    csv << ",inr_" << axis << "_px,sigma_inr_" << axis << "_px,inr_" << axis << "_km,inr_" << axis << "_urad",
-        columns += 4;
-  csv << "\n";
+  const int columns = WriteSummaryCsvHeader(csv);
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
   SeriesInput series = reports.empty() ? SeriesInput{} : SeriesFromReports(reports);
   // The run's images by (platform, channel): means are never pooled across satellites or channels.
@@ -358,12 +365,15 @@ std::size_t WriteSummary(const std::vector<fs::path>& dirs, const fs::path& out_
     groups[{s.source_platform, s.source_channel}].points.push_back(p);
     const std::string utc = UtcTime::FromUnixSeconds(p.unix_s).ToIso8601();
     csv << CsvField(short_id) << ",ok,," << CsvField(s.source_platform) << "," << CsvField(s.source_channel) << ","
-        << utc << "," << (s.quality_ok ? "ok" : "implausible") << "," << CsvField(s.source_format) << "," << s.edge
-        << "," << s.coverage_deg << "," << s.points_kept;
+        << CsvField(s.source_instrument) << "," << s.source_slot_utc << "," << utc << ","
+        << (s.quality_ok ? "ok" : "implausible") << "," << CsvField(s.source_format) << "," << s.edge << ","
+        << s.coverage_deg << "," << s.points_kept;
     nlohmann::ordered_json j = {{"id", short_id},
                                 {"status", "ok"},
                                 {"platform", s.source_platform},
                                 {"channel", s.source_channel},
+                                {"instrument", s.source_instrument},
+                                {"slot_utc", s.source_slot_utc},
                                 {"image_utc", utc},
                                 {"quality_ok", s.quality_ok},
                                 {"source_format", s.source_format},

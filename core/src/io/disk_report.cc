@@ -81,6 +81,8 @@ nlohmann::ordered_json SourceJson(const ImageInput& in) {
   j["files"] = in.files;
   if (!in.channel.empty()) j["channel"] = in.channel;
   if (!in.platform.empty()) j["platform"] = in.platform;
+  if (!in.instrument.empty()) j["instrument"] = in.instrument;
+  if (in.slot_utc) j["slot_utc"] = in.slot_utc->ToIso8601();
   nlohmann::ordered_json nav = nlohmann::ordered_json::array();
   for (const NavigationSource& n : in.navigation)
     nav.push_back({{"field", n.field}, {"value", n.value}, {"from", n.from}});
@@ -289,6 +291,8 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
     s.source_format = source->format;
     s.source_channel = source->channel;
     s.source_platform = source->platform;
+    s.source_instrument = source->instrument;
+    if (source->slot_utc) s.source_slot_utc = source->slot_utc->ToIso8601();
     if (!source->files.empty()) s.image_files = source->files;
   }
   s.points_path = points_path;
@@ -386,6 +390,8 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
     s.image_files = files.get<std::vector<std::string>>();
     s.source_channel = src->StringOr("channel", "");
     s.source_platform = src->StringOr("platform", "");
+    s.source_instrument = src->StringOr("instrument", "");
+    s.source_slot_utc = src->StringOr("slot_utc", "");
   }
   s.points_path = r.StringOr("points_file", "");
   s.fit_method = r.Child("fit").String("method");

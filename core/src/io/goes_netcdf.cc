@@ -406,6 +406,12 @@ ImageInput Read(const NetcdfFile& f, const ReadOptions& options) {
                          std::isdigit(static_cast<unsigned char>(id[2]))
                      ? "GOES-" + id.substr(1)
                      : id.substr(0, 64);
+  out.instrument = "ABI";
+  try {  // the slot: the scan's start, as the file names it (nothing when the attribute is absent or no time)
+    const std::string start = f.TextAttribute(NC_GLOBAL, "time_coverage_start");
+    if (!start.empty()) out.slot_utc = UtcTime::Parse(start);
+  } catch (const std::invalid_argument&) {
+  }
   ImageMetadata m;
   m.source = f.source();
   const char* data_name = f.FindVariable("Rad") ? "Rad" : "CMI";

@@ -3,6 +3,7 @@
 #include "io/hrit_image.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iomanip>
 #include <map>
@@ -56,6 +57,31 @@ std::vector<std::string> NameFieldsBy(const std::string& annotation, char separa
 }
 
 std::vector<std::string> NameFields(const std::string& annotation) { return NameFieldsBy(annotation, '-'); }
+
+// The slot a segment's name files it under: EUMETSAT's seventh field
+// ("201010111400", the repeat cycle start), JMA's third ("202009201110");
+// nullopt when the name has none.
+std::optional<UtcTime> SlotOf(const HritHeader& h) {
+  const auto fields = h.agency == HritAgency::kJma ? NameFieldsBy(h.annotation, '_') : NameFields(h.annotation);
+  const size_t at = h.agency == HritAgency::kJma ? 2 : 6;
+  if (fields.size() <= at) return std::nullopt;
+  const std::string& t = fields[at];
+  if (t.size() != 12 || t.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  try {
+    return UtcTime::Parse(t.substr(0, 4) + "-" + t.substr(4, 2) + "-" + t.substr(6, 2) + "T" + t.substr(8, 2) + ":" +
+                          t.substr(10, 2) + ":00Z");
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
+// The imager: SEVIRI on an MSG spacecraft, AHI for JMA's bands B01-B16 (MTSAT's are VIS, IR1-IR4).
+std::string InstrumentOf(const HritHeader& h, const std::string& platform, const std::string& channel) {
+  if (h.agency == HritAgency::kJma)
+    return channel.size() == 3 && channel[0] == 'B' && std::isdigit(static_cast<unsigned char>(channel[1])) ? "AHI"
+                                                                                                            : "";
+  return platform.rfind("Meteosat-", 0) == 0 ? "SEVIRI" : "";
+}
 
 // The channel a segment holds, from its name: EUMETSAT's fifth field
 // ("IR_108___" -> "IR_108"), JMA's band ("IMG_DK01B11_..." -> "B11").
@@ -525,6 +551,8 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const 
       top.agency == HritAgency::kJma
           ? "JMA (Himawari/MTSAT) at " + Fixed(top.projection_lon_deg, 2) + "E"
           : MsgPlatform(top.spacecraft_id != 0 ? top.spacecraft_id : (prologue ? prologue->satellite_id : 0));
+  out.instrument = InstrumentOf(top, out.platform, out.channel);
+  out.slot_utc = SlotOf(top);
   int height = 0;
   for (const Segment& s : segments) height += s.file.header.lines;
   out.image = cv::Mat(height, top.columns, CV_16UC1);

@@ -333,6 +333,9 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   ImageInput out;
   out.format = "SEVIRI native";
   out.platform = MsgPlatform(p.satellite_id);
+  out.instrument = "SEVIRI";
+  // The slot: the repeat cycle's true start (seconds after the nominal one) to the minute.
+  out.slot_utc = UtcTime::FromUnixSeconds(std::floor(p.repeat_cycle_start.UnixSeconds() / 60.0) * 60.0);
   out.files = {source};
   out.channel = kChannels[static_cast<std::size_t>(index)];
   ChannelLines lines = ReadChannelLines(in, l, index, options.buffers);

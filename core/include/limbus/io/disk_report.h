@@ -45,6 +45,8 @@ struct DiskReportSummary {
   std::string source_format;             // e.g. "JMA HRIT"; "PNG/TIFF" for a report without a source block
   std::string source_channel;            // the channel read (source.channel), empty for PNG/TIFF
   std::string source_platform;           // the satellite as the file names it (source.platform), else empty
+  std::string source_instrument;         // the imager the file implies (source.instrument), else empty
+  std::string source_slot_utc;           // the slot it is filed under (source.slot_utc, ISO 8601), else empty
   std::optional<UtcTime> image_utc;      // the image's time (a report before it was written has none)
   std::string points_path;               // empty when the report names none
   std::string fit_method, edge_mode;

@@ -67,6 +67,14 @@ struct ImageInput {
   // spacecraft id), "GOES-16" (platform_ID); for JMA HRIT, which names none,
   // "JMA (Himawari/MTSAT) at 140.70E". Empty for PNG/TIFF and GeoTIFF.
   std::string platform;
+  // The imager the file implies: "SEVIRI" (an MSG spacecraft), "ABI" (GOES-R
+  // L1b), "AHI" (JMA's bands B01-B16); empty when the file does not tell.
+  std::string instrument;
+  // The nominal time the file is filed under (a fleet's slot): SEVIRI's
+  // repeat cycle start (HRIT name; native TrueRepeatCycleStart to the
+  // minute), JMA's observation slot (HRIT name), GOES-R's
+  // time_coverage_start; nullopt when the file has none.
+  std::optional<UtcTime> slot_utc;
   std::vector<std::string> files;                          // the files read, in line order
   std::vector<NavigationSource> navigation;                // where each derived value came from
   std::vector<std::string> notes;                          // what was applied, assumed or left out
