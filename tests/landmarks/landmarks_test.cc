@@ -6,6 +6,7 @@
 // pixels pasted on as cloud.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -156,7 +157,20 @@ struct McResult {
   std::vector<double> solution_z;                                 // pitch and roll, (estimate - truth) / sigma
   std::vector<double> yaw_z;                                      // the yaw's, where estimated
   int trials = 0, measured = 0, accepted_chips = 0;
+  std::vector<std::string> refusals;  // the trials not measured: why
 };
+
+// `image` moved right by dx and down by dy, what leaves one edge coming in at the other.
+cv::Mat Rolled(const cv::Mat& image, int dx, int dy) {
+  cv::Mat out(image.size(), image.type());
+  for (int r = 0; r < image.rows; ++r) {
+    const cv::Mat src = image.row(r);
+    cv::Mat dst = out.row((r + dy) % image.rows);
+    src.colRange(0, image.cols - dx).copyTo(dst.colRange(dx, image.cols));
+    if (dx > 0) src.colRange(image.cols - dx, image.cols).copyTo(dst.colRange(0, dx));
+  }
+  return out;
+}
 
 McResult RunMonteCarlo(const McCase& c, int trials, std::uint64_t seed) {
   McResult result;
@@ -180,7 +194,13 @@ McResult RunMonteCarlo(const McCase& c, int trials, std::uint64_t seed) {
     scene.noise_sigma = 10.0;  // land-sea step 300: a contrast-to-noise of 30
     scene.blur_sigma_px = blur(rng);
     scene.seed = seed + static_cast<std::uint64_t>(t);
-    scene.clouds = c.clouds;
+    // The real clouds moved by a random whole-pixel offset (wrapping round) each trial: one fixed cloud field
+    // biases every trial alike (its yaw error / sigma RMS was 1.42 over 30 Gulf trials, 1.03 without clouds),
+    // so the Monte Carlo would measure one cloud field's error, not the spread over cloud fields.
+    if (!c.clouds.empty()) {
+      std::uniform_int_distribution<int> dx(0, c.clouds.cols - 1), dy(0, c.clouds.rows - 1);
+      scene.clouds = Rolled(c.clouds, dx(rng), dy(rng));
+    }
     const cv::Mat image = RenderLandScene(truth, mask, scene);
     std::vector<LandmarkChip> chips = MeasureLandmarkChips(image, c.meta, shores);
     const LandmarkSolution sol = SolveLandmarkAttitude(&chips, c.meta);
@@ -190,7 +210,10 @@ McResult RunMonteCarlo(const McCase& c, int trials, std::uint64_t seed) {
         ++result.accepted_chips;
         result.chip_z.push_back((k.ShiftAcrossPx() - TrueShift(k, truth, c.meta).dot(k.normal_px)) / k.SigmaAcrossPx());
       }
-    if (!sol.measured) continue;
+    if (!sol.measured) {
+      result.refusals.push_back(sol.why);
+      continue;
+    }
     ++result.measured;
     const double pitch_err = sol.value_arcsec[0] - ArcsecFromRad(truth.satellite.attitude.pitch_rad);
     const double roll_err = sol.value_arcsec[1] - ArcsecFromRad(truth.satellite.attitude.roll_rad);
@@ -239,15 +262,25 @@ TEST(Landmarks, TheGshhgLandMaskInTheSharedGeometriesGivesTheAttitudeWithHonestS
       {"Meteosat full disk at 12 km", disk, cv::Mat(), 0.025},
   };
   std::vector<double> chip_z, solution_z, yaw_z;
+  // LIMBUS_MC_TRIALS and LIMBUS_MC_SEED run a longer Monte Carlo with other seeds (docs/accuracy.md's figures).
+  const int trials = std::getenv("LIMBUS_MC_TRIALS") ? std::atoi(std::getenv("LIMBUS_MC_TRIALS")) : 6;
+  const std::uint64_t seed =
+      std::getenv("LIMBUS_MC_SEED") ? std::strtoull(std::getenv("LIMBUS_MC_SEED"), nullptr, 10) : 1000;
   for (size_t i = 0; i < cases.size(); ++i) {
-    const McResult r = RunMonteCarlo(cases[i], 6, 1000 + 100 * i);
+    const McResult r = RunMonteCarlo(cases[i], trials, seed + 100 * i);
     std::printf(
         "%s: %d of %d trials measured, %d accepted chips, pitch error %.3f px RMS, roll %.3f px RMS, "
         "chip error/sigma RMS %.2f, solution's %.2f, yaw's %.2f (%zu estimated)\n",
         cases[i].name.c_str(), r.measured, r.trials, r.accepted_chips, Rms(r.pitch_err_px), Rms(r.roll_err_px),
         Rms(r.chip_z), Rms(r.solution_z), Rms(r.yaw_z), r.yaw_z.size());
     yaw_z.insert(yaw_z.end(), r.yaw_z.begin(), r.yaw_z.end());
-    EXPECT_EQ(r.measured, r.trials) << cases[i].name;
+    if (cases[i].pitch_weak) {
+      // The polar segment's few coasts can all lie under the clouds: such a trial is refused, saying so.
+      EXPECT_GE(2 * r.measured, r.trials) << cases[i].name;
+      for (const std::string& why : r.refusals) EXPECT_NE(why.find("clear chips"), std::string::npos) << why;
+    } else {
+      EXPECT_EQ(r.measured, r.trials) << cases[i].name;
+    }
     if (cases[i].pitch_weak) {
       // Antarctica's coasts in the polar segment run east-west: they measure
       // the roll (north-south) to 0.05 px but the pitch only to several

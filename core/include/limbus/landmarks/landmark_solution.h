@@ -11,7 +11,8 @@
 // weights and the rejection of chips whose e_k^T W_k e_k exceeds the chi-square
 // (2 dof) 0.999 quantile (13.8): flagged "outlier". The sigmas are the
 // fit's covariance: in the GSHHG Monte Carlo (tests/landmarks) its error /
-// sigma has an RMS of 0.84-1.13 by geometry, where dividing the information
+// sigma has an RMS of 0.98-1.15 by geometry (0.61-0.79, cautious, where
+// east-west coasts leave the pitch weak), where dividing the information
 // by the Birge ratio (chi-square per degree of freedom, 1.5-2.3 there) made
 // it 0.56-0.91, too cautious. The ratio is reported, and above 3 a warning
 // says the sigmas may be low.
