@@ -27,6 +27,8 @@
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/geometry/ellipsoid.h"
 #include "limbus/io/disk_report.h"
+#include "limbus/io/landmark_files.h"
+#include "limbus/jobs/disk_job.h"
 #include "limbus/simulation/disk_simulator.h"
 #include "small_scenarios.h"
 #include "test_util.h"
@@ -440,6 +442,61 @@ TEST(DiskScene, ASeviriImageIsDrawnNorthUpAndItsAnglesAsDrawn) {
   EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({1.0, 0.0}, true)), 180.0, 1e-12);
   EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({0.0, -1.0}, false)), 90.0, 1e-12);
   EXPECT_NEAR(DegFromRad(DrawnPositionAngleRad({0.0, -1.0}, true)), -90.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace limbus::app
+
+namespace limbus::app {
+namespace {
+
+// `limbus view REPORT.json` draws the chips the run drew (from the report's
+// chips file): the same chips accepted, each coast through the report's
+// corrected navigation where the run put it (the chip's centre moved by the
+// landmark solution: on the masked Meteosat pair the fused estimate is the
+// landmarks' to 1e-6"), and the same shifts (8 significant digits in the file).
+TEST(DiskScene, AReportsChipsAreDrawnWhereTheRunDrewThem) {
+  DiskJob job;
+  job.files = {test::RealFile(test::kMsg4), test::RealFile(test::kMsg5), test::RealFile(test::kMsgPro)};
+  job.measure = Measure::kBoth;
+  const DiskRun run = RunDiskJob(job);
+  ASSERT_TRUE(run.failure.empty()) << run.failure;
+  ASSERT_TRUE(run.landmarks.has_value());
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_view_chips_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string report = (dir / "r.json").string(), chips = (dir / "c.csv").string();
+  std::ofstream(report) << DiskReportToJson(run.report, run.meta, run.options, run.input.files.front(), "", &run.input,
+                                            &*run.landmarks, chips);
+  std::ofstream(chips) << ChipsCsv(run.landmarks->chips);
+  std::ifstream in(report);
+  const DiskSceneInput back = SceneInputFromReportJson(nlohmann::json::parse(in), report);
+  std::map<std::pair<double, double>, const LandmarkChip*> by_centre;
+  int accepted = 0;
+  for (const LandmarkChip& c : run.landmarks->chips) {
+    by_centre[{c.centre_px.x(), c.centre_px.y()}] = &c;
+    accepted += c.flag == ChipFlag::kAccepted ? 1 : 0;
+  }
+  int drawn_accepted = 0;
+  double worst_place_px = 0.0, worst_shift_px = 0.0;
+  for (const SceneChip& s : back.chips) {
+    const LandmarkChip* c = nullptr;  // the run's chip at that centre (8 significant digits: within 1e-4 px)
+    for (auto it = by_centre.lower_bound({s.centre_px.x() - 1e-3, -1e9}); it != by_centre.end(); ++it)
+      if ((Eigen::Vector2d(it->first.first, it->first.second) - s.centre_px).norm() < 1e-3) c = it->second;
+    ASSERT_NE(c, nullptr) << s.centre_px.transpose();
+    EXPECT_EQ(s.accepted, c->flag == ChipFlag::kAccepted);
+    if (!s.accepted) continue;
+    ++drawn_accepted;
+    const Eigen::Vector2d middle = 0.5 * (s.coast_px.front() + s.coast_px.back());
+    worst_place_px = std::max(worst_place_px, (middle - (c->centre_px + c->predicted_shift_px)).norm());
+    worst_shift_px = std::max(worst_shift_px, (s.shift_px - c->shift_px).norm());
+  }
+  std::printf("%d of %zu chips accepted; drawn %.2e px at most from the run's place, shifts within %.1e px\n",
+              drawn_accepted, back.chips.size(), worst_place_px, worst_shift_px);
+  EXPECT_EQ(drawn_accepted, accepted);
+  EXPECT_GT(accepted, 10);
+  EXPECT_LT(worst_place_px, 1e-3);
+  EXPECT_LT(worst_shift_px, 1e-5);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 #include "limbus/io/image_input.h"
 #include "limbus/io/landmark_files.h"
 #include "limbus/io/limits.h"
+#include "limbus/io/metadata.h"
+#include "limbus/io/navigation_out.h"
 #include "viewer/viewer.h"
 
 namespace limbus::app {
@@ -111,6 +113,66 @@ std::string LocateBesideReport(const std::string& file, const std::string& repor
   return (std::filesystem::path(report_path).parent_path() / given).string();
 }
 
+// The report's estimate as CorrectNavigation takes it: values, sigmas and
+// statuses (a status other than estimated leaves the value out).
+CorrectionEstimate EstimateOf(const DiskReportSummary& s) {
+  CorrectionEstimate e;
+  const Corrections& c = s.corrections;
+  e.value = {c.pitch_arcsec, c.roll_arcsec, c.yaw_arcsec, c.altitude_m, c.scale_epsilon, s.limb_height_m};
+  e.sigma = s.sigma;
+  for (size_t k = 0; k < 6; ++k)
+    e.status[k] = s.status[k] == "estimated" ? ParameterStatus::kEstimated
+                  : s.status[k] == "fixed"   ? ParameterStatus::kFixed
+                                             : ParameterStatus::kPrior;
+  return e;
+}
+
+// The report's chips (from its chips file) as the view draws them: each
+// chip's coast a straight piece of its length through its centre along the
+// coast, moved from the nominal to the report's corrected navigation (the
+// chips file keeps no polylines), and each accepted chip's measured shift.
+// Appends what cannot be drawn to `missing`.
+std::vector<SceneChip> ChipsOfReport(const nlohmann::json& r, const std::string& path, const DiskReportSummary& summary,
+                                     const ImageInput* input, std::vector<std::string>* missing) {
+  const auto marks = r.find("landmarks");
+  if (marks == r.end() || !marks->is_object()) return {};
+  if (!marks->contains("chips_file") || !(*marks)["chips_file"].is_string()) {
+    missing->push_back("the landmarks were measured without --chips (limbus disk ... --chips C.csv): no chips drawn");
+    return {};
+  }
+  const std::vector<LandmarkChip> chips = ReadChipsCsv(LocateBesideReport((*marks)["chips_file"], path));
+  const std::string meta = r.value("metadata", "");
+  std::optional<ImageMetadata> nominal;
+  if (std::filesystem::path(meta).extension() == ".json")
+    nominal = LoadImageMetadata(LocateBesideReport(meta, path));
+  else if (input)
+    nominal = input->metadata;
+  if (!nominal) {
+    missing->push_back("the report's navigation cannot be read: the chips are drawn where the nominal one puts them");
+  }
+  const std::optional<ImageMetadata> corrected =
+      nominal ? std::optional(CorrectNavigation(*nominal, EstimateOf(summary)).metadata) : std::nullopt;
+  std::vector<SceneChip> out;
+  for (const LandmarkChip& c : chips) {
+    if (!c.normal_px.allFinite()) continue;
+    SceneChip chip;
+    Eigen::Vector2d moved = Eigen::Vector2d::Zero();
+    if (corrected) {
+      const Geodetic g{RadFromDeg(c.lon_lat_deg.x()), RadFromDeg(c.lon_lat_deg.y()), 0.0};
+      const PixelLookup a = nominal->Geometry().PixelFromGeodetic(g), b = corrected->Geometry().PixelFromGeodetic(g);
+      if (a.visibility == Visibility::kVisible && b.visibility == Visibility::kVisible) moved = b.pixel - a.pixel;
+    }
+    const Eigen::Vector2d along(-c.normal_px.y(), c.normal_px.x());
+    const double half = 0.5 * (std::isfinite(c.length_px) ? c.length_px : 10.0);
+    chip.coast_px = {c.centre_px - half * along + moved, c.centre_px + half * along + moved};
+    chip.centre_px = c.centre_px;
+    chip.accepted = c.flag == ChipFlag::kAccepted;
+    chip.shift_px = chip.accepted && c.shift_px.allFinite() ? c.shift_px : Eigen::Vector2d::Zero();
+    out.push_back(std::move(chip));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::string& path) {
@@ -120,6 +182,8 @@ std::vector<NamedPath> DiskReportInputs(const nlohmann::json& r, const std::stri
     inputs.push_back({"the report's image", LocateBesideReport(file, path)});
   if (!summary.points_path.empty())
     inputs.push_back({"the report's points file", LocateBesideReport(summary.points_path, path)});
+  if (r.contains("landmarks") && r["landmarks"].is_object() && r["landmarks"].value("chips_file", "") != "")
+    inputs.push_back({"the report's chips file", LocateBesideReport(r["landmarks"]["chips_file"], path)});
   return inputs;
 }
 
@@ -145,13 +209,21 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
   for (const std::string& file : summary.image_files) files.push_back(LocateBesideReport(file, path));
   ReadOptions read;
   read.channel = summary.source_channel;
-  cv::Mat image;
+  std::optional<ImageInput> input;
   try {
-    image = ReadImagePixels(files, read);
+    input = ReadImageInput(files, read);
   } catch (const InputError& e) {
     missing.push_back(std::string("the image cannot be read: ") + e.what() + "; drawing without it");
   }
-  DiskSceneInput in = SceneInput(summary, points, image, summary.image_path);
+  DiskSceneInput in = SceneInput(summary, points, input ? input->image : cv::Mat(), summary.image_path);
+  in.chips = ChipsOfReport(r, path, summary, input ? &*input : nullptr, &missing);
+  if (!in.chips.empty()) {
+    long long accepted = 0;
+    for (const SceneChip& c : in.chips) accepted += c.accepted ? 1 : 0;
+    in.text_lines.push_back("landmarks: " + std::to_string(accepted) + " accepted of " +
+                            std::to_string(in.chips.size()) +
+                            " chips (the chips file's; each coast drawn straight through its chip)");
+  }
   for (const auto& m : missing) {
     std::cerr << "limbus view: " << m << "\n";
     in.text_lines.push_back("warning: " + m);

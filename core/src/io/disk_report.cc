@@ -12,6 +12,7 @@
 #include "io/json_reader.h"
 #include "io/json_writer.h"
 #include "io/landmarks_json.h"
+#include "io/number_text.h"
 #include "limbus/conventions.h"
 #include "limbus/io/limits.h"
 #include "limbus/io/navigation_out.h"
@@ -21,20 +22,11 @@ namespace limbus {
 namespace {
 
 using DiskReportReader = internal::JsonReader<InputError>;
+using internal::CsvNumber;
 
 Ellipse ImageEllipseFromJson(const DiskReportReader& r) {
   return {r.Vector2("centre_px", internal::AnyFinite()), r.Number("semi_major_px", internal::NonNegative()),
           r.Number("semi_minor_px", internal::NonNegative()), RadFromDeg(r.Number("tilt_deg", internal::AnyFinite()))};
-}
-
-// One CSV cell as a finite number; InputError naming the file, line and column otherwise.
-double CsvNumber(const std::string& cell, const std::string& where, const char* column) {
-  double v = 0.0;
-  const char* end = cell.data() + cell.size();
-  const auto [ptr, ec] = std::from_chars(cell.data(), end, v);
-  if (ec != std::errc() || ptr != end || !std::isfinite(v))
-    throw InputError(where + ": column '" + column + "': expected a finite number, got \"" + cell + "\"");
-  return v;
 }
 
 nlohmann::ordered_json FitJson(const EllipseFit& f) {

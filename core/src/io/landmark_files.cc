@@ -1,10 +1,14 @@
 #include "limbus/io/landmark_files.h"
 
+#include <cmath>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "io/landmarks_json.h"
+#include "io/number_text.h"
+#include "limbus/io/limits.h"
 #include "limbus/version.h"
 
 namespace limbus {
@@ -76,6 +80,62 @@ std::string ChipsCsv(const std::vector<LandmarkChip>& chips) {
         << ',' << (c.island ? 1 : 0) << ',' << c.level << ',' << ToString(c.flag) << '\n';
   }
   return out.str();
+}
+
+namespace {
+
+std::optional<ChipFlag> ChipFlagOf(const std::string& name) {
+  for (int k = 0; k < kChipFlagCount; ++k)
+    if (ToString(static_cast<ChipFlag>(k)) == name) return static_cast<ChipFlag>(k);
+  return std::nullopt;
+}
+
+// One row of the chips CSV (22 cells) as the view needs it.
+LandmarkChip ChipFromRow(const std::vector<std::string>& cells, const std::string& where) {
+  using internal::CsvNumber;
+  const auto number = [&](size_t i, const char* column, bool nan_allowed) {
+    return CsvNumber(cells[i], where, column, nan_allowed);
+  };
+  LandmarkChip c;
+  c.lon_lat_deg = {number(0, "lon_deg", false), number(1, "lat_deg", false)};
+  c.centre_px = {number(2, "column", false), number(3, "line", false)};
+  c.normal_px = {number(4, "normal_column", true), number(5, "normal_line", true)};
+  c.shift_px = {number(6, "shift_column_px", true), number(7, "shift_line_px", true)};
+  c.length_px = number(17, "length_px", true);
+  c.island = cells[19] == "1";
+  c.level = static_cast<int>(number(20, "level", false));
+  const std::optional<ChipFlag> flag = ChipFlagOf(cells[21]);
+  if (!flag)
+    throw InputError(where + ": column 'flag': expected accepted, masked, night, ... (docs/report.md), got \"" +
+                     cells[21] + "\"");
+  c.flag = *flag;
+  if (std::abs(c.lon_lat_deg.x()) > 360.0 || std::abs(c.lon_lat_deg.y()) > 90.0)
+    throw InputError(where + ": columns 'lon_deg', 'lat_deg': expected a longitude and a latitude in degrees");
+  return c;
+}
+
+}  // namespace
+
+std::vector<LandmarkChip> ReadChipsCsv(const std::filesystem::path& path) {
+  const std::string text = ReadTextFile(path, "chips file");  // a regular file, bounded: limbus/io/limits.h
+  std::istringstream csv(text);
+  std::string line;
+  std::getline(csv, line);
+  const std::string header = ChipsCsv({});
+  if (line + "\n" != header)
+    throw InputError(path.string() + ": line 1: expected the chips file's header " + header.substr(0, 40) +
+                     "... (limbus disk --chips)");
+  std::vector<LandmarkChip> out;
+  for (long long number = 2; std::getline(csv, line); ++number) {
+    const std::string where = path.string() + ": line " + std::to_string(number);
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (cells.size() != 22)
+      throw InputError(where + ": expected 22 comma-separated cells, got " + std::to_string(cells.size()));
+    out.push_back(ChipFromRow(cells, where));
+  }
+  return out;
 }
 
 std::string LandmarkReportToJson(const LandmarkReport& report, const ImageMetadata& metadata,

@@ -5,6 +5,7 @@
 // every key.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,12 @@ namespace limbus {
 // sigma_across_px,shift_along_px,sigma_along_px,contrast,snr,blur_px,fit_r2,correlation,length_px,pixels,
 // island,level,flag (NaN where a chip was not fitted; sigma_along_px NaN where the chip does not measure it).
 std::string ChipsCsv(const std::vector<LandmarkChip>& chips);
+// That file read back (the view draws a report's chips from it): the
+// position, normal, shift, length, island, level and flag of each chip (the
+// quality numbers are not kept); InputError naming the file, the line and the
+// column otherwise (a regular file within kMaxTextFileBytes, its header as
+// ChipsCsv writes it).
+std::vector<LandmarkChip> ReadChipsCsv(const std::filesystem::path& path);
 
 // The report of `limbus landmarks`: the image, its source, the landmark block
 // (with the solution as the corrections) and the chips file's name.
