@@ -164,3 +164,33 @@ TEST(ImageFileIo, OnlyPngAndTiffReachADecoder) {
 
 }  // namespace
 }  // namespace limbus
+
+namespace limbus {
+namespace {
+
+// The verdict an analyst reads first (issue 40), from the statuses, the
+// quality and the INR shift: east = -pitch, north = -roll (conventions.h).
+TEST(ReportIo, TheVerdictSaysWhatWasMeasuredAndWhereTheEarthLies) {
+  DiskReportSummary s;
+  s.status = {"estimated", "estimated", "prior", "prior", "prior", "prior"};
+  s.inr_east = {-0.58, 0.05, -1.74, -48.5};
+  s.inr_north = {0.35, 0.11, 1.05, 29.3};
+  EXPECT_EQ(VerdictLine(s),
+            "VERDICT: MEASURED (pitch, roll): the Earth lies 0.35 +- 0.11 px (1.05 km) north and 0.58 +- 0.05 px "
+            "(1.74 km) west of the nominal navigation at the sub-satellite point");
+  s.status[1] = "prior";  // the roll not measured: only the east-west shift is said
+  EXPECT_EQ(VerdictLine(s),
+            "VERDICT: PARTLY MEASURED (pitch): the Earth lies 0.58 +- 0.05 px (1.74 km) west of the nominal "
+            "navigation at the sub-satellite point");
+  EXPECT_TRUE(ShiftMeasured(s));
+  s.status[0] = "prior";
+  s.edge = "masked";
+  EXPECT_EQ(VerdictLine(s).rfind("VERDICT: NOT MEASURED: the edge is the provider's mask", 0), 0u) << VerdictLine(s);
+  EXPECT_FALSE(ShiftMeasured(s));
+  s.quality_ok = false;
+  s.quality_errors = {"the disk is 40 % larger than the reference"};
+  EXPECT_EQ(VerdictLine(s), "VERDICT: IMPLAUSIBLE: the disk is 40 % larger than the reference");
+}
+
+}  // namespace
+}  // namespace limbus

@@ -90,7 +90,7 @@ TEST(DiskScene, EachFlagHasItsPointsColourAndLegendEntry) {
   }
   EXPECT_EQ(colours.size(), PointLayerStyles().size());
   ASSERT_EQ(s.legend_entries.size(), 3 + PointLayerStyles().size());
-  EXPECT_EQ(s.legend_entries[0], "fitted ellipse");
+  EXPECT_EQ(s.legend_entries[0], "estimated limb (the corrections, priors included)");
   EXPECT_NE(s.legend_entries[3].find("(50)"), std::string::npos);
   // The correction vector is magnified to a tenth of the radius: 15 px from a 2.5 px shift.
   EXPECT_NEAR(s.correction_magnification, 15.0 / std::hypot(2.0, 1.5), 1e-9);
@@ -494,9 +494,78 @@ TEST(DiskScene, AReportsChipsAreDrawnWhereTheRunDrewThem) {
               drawn_accepted, back.chips.size(), worst_place_px, worst_shift_px);
   EXPECT_EQ(drawn_accepted, accepted);
   EXPECT_GT(accepted, 10);
+  EXPECT_EQ(back.geometric_fit_limb_px.size(), 720u);  // the limbs' curves come back from the report too
   EXPECT_LT(worst_place_px, 1e-3);
   EXPECT_LT(worst_shift_px, 1e-5);
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace limbus::app
+
+namespace limbus::app {
+namespace {
+
+// The signed distance (outward positive) of `p` from a closed curve drawn
+// through `curve` (VTK's points of the drawn polyline, y = -line), px.
+double SideOfDrawnCurve(vtkPolyData* curve, const Eigen::Vector2d& p, const Eigen::Vector2d& centre) {
+  const vtkIdType n = curve->GetNumberOfPoints();
+  double best = 1e300, side = 0.0;
+  for (vtkIdType i = 0; i < n; ++i) {
+    double a3[3], b3[3];
+    curve->GetPoint(i, a3);
+    curve->GetPoint((i + 1) % n, b3);
+    const Eigen::Vector2d a(a3[0], -a3[1]), b(b3[0], -b3[1]);
+    const Eigen::Vector2d t = (b - a).normalized();
+    const double s = std::clamp((p - a).dot(t), 0.0, (b - a).norm());
+    const double d = (p - (a + s * t)).norm();
+    if (d >= best) continue;
+    best = d;
+    Eigen::Vector2d normal(t.y(), -t.x());
+    if (normal.dot(a - centre) < 0.0) normal = -normal;
+    side = (p - a).dot(normal);
+  }
+  return side;
+}
+
+// Issue 40: one story from the whiskers, the chart, the CSV and the picture.
+// The residuals (whiskers, chart, points CSV) measure from the geometric fit;
+// the view draws that fit's limb as its own curve, and at every kept point
+// further than 0.05 px from it (its 720 chords' sag is 0.013 px at a 1366 px
+// radius) the point lies on the side its residual's sign says. The ellipse
+// fitted to that limb is up to 0.67 px off it on the Himawari segment: drawn
+// instead, 572 of its 1311 kept points (44 %) lay on the wrong side.
+TEST(DiskScene, EveryKeptPointLiesOnTheSideOfTheDrawnFitItsResidualSays) {
+  const std::vector<std::vector<std::filesystem::path>> images = {
+      {test::RealFile(test::kB11)},
+      {test::RealFile(test::kMsg4), test::RealFile(test::kMsg5), test::RealFile(test::kMsgPro)}};
+  for (const auto& files : images) {
+    DiskJob job;
+    job.files = files;
+    job.measure = Measure::kLimb;
+    const DiskRun run = RunDiskJob(job);
+    ASSERT_TRUE(run.failure.empty()) << run.failure;
+    const DiskSceneInput in =
+        SceneInputFromReport(run.report, run.options, run.input.image, "t", &run.input, nullptr, &run.meta);
+    ASSERT_TRUE(in.geometric_fit_px.has_value());
+    ASSERT_EQ(in.geometric_fit_limb_px.size(), 720u);
+    const DiskScene s = BuildDiskScene(in);
+    ASSERT_TRUE(s.geometric_fit_curve);
+    ASSERT_EQ(s.geometric_fit_curve->GetNumberOfPoints(), 720);
+    int kept = 0, judged = 0, wrong = 0;
+    for (const ScenePoint& p : in.points) {
+      if (p.flag != "kept") continue;
+      ++kept;
+      const double side = SideOfDrawnCurve(s.geometric_fit_curve, p.pixel, in.geometric_fit_px->centre);
+      if (std::abs(side) <= 0.05) continue;
+      ++judged;
+      wrong += (side > 0.0) != (p.residual_m > 0.0) ? 1 : 0;
+    }
+    std::printf("%s: %d kept points, %d further than 0.05 px from the drawn fit, %d on the wrong side\n",
+                run.input.format.c_str(), kept, judged, wrong);
+    EXPECT_GT(judged, kept / 2);  // not a vacuous test: most points are judged
+    EXPECT_EQ(wrong, 0);
+  }
 }
 
 }  // namespace

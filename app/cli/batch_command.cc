@@ -253,7 +253,7 @@ Outcome ProcessImage(const BatchImage& im, const fs::path& out_dir, const DiskPi
       v.write_to = outputs.Staging(qa);
       ParseSize(extra.size, &v);
       std::lock_guard<std::mutex> g(RenderLock());
-      if (ShowDiskScene(SceneInputFromReport(r, po, input.image, input.files.front(), &input, marks), v) != 0)
+      if (ShowDiskScene(SceneInputFromReport(r, po, input.image, input.files.front(), &input, marks, &meta), v) != 0)
         throw InputError(qa.string() + ": the QA view could not be rendered");
     }
     outputs.Commit();

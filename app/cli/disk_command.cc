@@ -109,7 +109,8 @@ int RunDisk(DiskOptions o) {
     for (const std::string& line : LandmarkTextLines(*marks)) std::cout << "  " << line << "\n";
     std::cout << "  " << DeterminedByLine(*marks) << "\n";
   }
-  const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points, &input);
+  const DiskReportSummary summary = SummariseDiskReport(report, po, image_path, o.points, &input, &meta);
+  std::cout << "  " << VerdictLine(summary) << "\n";
   for (const std::string& line : EstimateTextLines(summary)) {
     const bool alarm = line.rfind("IMPLAUSIBLE", 0) == 0 || line.rfind("warning", 0) == 0;
     (alarm ? std::cerr : std::cout) << (alarm ? "limbus disk: " : "  ") << line << "\n";
@@ -125,7 +126,7 @@ int RunDisk(DiskOptions o) {
     v.write_to = outputs.Staging(o.screenshot);
     if (!o.layout.empty()) v.layout_to = outputs.Staging(o.layout);
     ParseSize(o.size, &v);
-    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path, &input, marks), v);
+    const int status = ShowDiskScene(SceneInputFromReport(report, po, image, image_path, &input, marks, &meta), v);
     if (status != 0) return status;
   }
   outputs.Commit();

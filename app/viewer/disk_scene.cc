@@ -115,19 +115,21 @@ void AddImage(const cv::Mat& image, DiskScene* out) {
   scene.renderer->AddActor(scene.image_actor);
 }
 
-// Ellipses (fitted solid yellow, reference dashed cyan), their centres and
-// the correction vector (reference -> fitted), magnified to a tenth of the
-// disk radius so that a sub-pixel shift can be seen.
-void AddEllipses(const DiskSceneInput& in, DiskScene* out) {
-  DiskScene& scene = *out;
-  scene.fitted_ellipse = Polyline(EllipsePixels(in.fitted_px), true);
-  scene.reference_ellipse = Polyline(EllipsePixels(in.reference_px), true, 6);
-  scene.layer_actors["fitted"] = FlatActor(scene.fitted_ellipse, {1.0, 0.9, 0.1}, 2.0);
-  scene.layer_actors["reference"] = FlatActor(scene.reference_ellipse, {0.2, 0.85, 1.0}, 2.0);
+constexpr SceneColour kEstimateColour{1.0, 0.9, 0.1}, kGeometricColour{1.0, 0.55, 0.8},
+    kReferenceColour{0.2, 0.85, 1.0};
 
+// The correction vector (reference -> estimate's centre), magnified to a
+// tenth of the disk radius so that a sub-pixel shift can be seen, with its
+// 1-sigma ellipse round the tip; nothing where the shift was not measured.
+void AddCorrectionVector(const DiskSceneInput& in, DiskScene* out) {
+  DiskScene& scene = *out;
   const Eigen::Vector2d shift = in.fitted_px.centre - in.reference_px.centre;
   const double target = 0.1 * in.reference_px.semi_major;
   scene.correction_magnification = shift.norm() > 1e-9 ? std::max(1.0, target / shift.norm()) : 1.0;
+  if (!in.shift_measured) {
+    scene.correction_vector = Polyline({}, false);
+    return;
+  }
   const Eigen::Vector2d tip = in.reference_px.centre + scene.correction_magnification * shift;
   const Eigen::Vector2d dir = shift.norm() > 1e-9 ? Eigen::Vector2d(shift.normalized()) : Eigen::Vector2d(1, 0);
   const Eigen::Vector2d side(-dir.y(), dir.x());
@@ -136,6 +138,32 @@ void AddEllipses(const DiskSceneInput& in, DiskScene* out) {
                                         tip - head * (dir - 0.5 * side)};
   scene.correction_vector = Polyline(arrow, false);
   scene.layer_actors["correction"] = FlatActor(scene.correction_vector, {1.0, 1.0, 1.0}, 2.0);
+  const Eigen::Vector2d sigma = scene.correction_magnification * in.shift_sigma_px;
+  if (sigma.minCoeff() > 0.0) {
+    const Ellipse one_sigma{tip, std::max(sigma.x(), sigma.y()), std::min(sigma.x(), sigma.y()),
+                            sigma.x() >= sigma.y() ? 0.0 : kPi / 2.0};
+    scene.layer_actors["correction_sigma"] = FlatActor(Polyline(EllipsePixels(one_sigma), true), {1.0, 1.0, 1.0}, 1.0);
+  }
+}
+
+// Ellipses (the estimate's limb solid yellow, the geometric fit's pink, the
+// reference dashed cyan), their centres and the correction vector.
+void AddEllipses(const DiskSceneInput& in, DiskScene* out) {
+  DiskScene& scene = *out;
+  // The report's curves where it has them: an ellipse fitted to a limb is up to a pixel off it.
+  const auto curve = [](const std::vector<Eigen::Vector2d>& px, const Ellipse& e) {
+    return px.size() >= 3 ? px : EllipsePixels(e);
+  };
+  scene.fitted_ellipse = Polyline(curve(in.estimate_limb_px, in.fitted_px), true);
+  scene.reference_ellipse = Polyline(curve(in.reference_limb_px, in.reference_px), true, 6);
+  scene.layer_actors["fitted"] = FlatActor(scene.fitted_ellipse, kEstimateColour, 2.0);
+  scene.layer_actors["reference"] = FlatActor(scene.reference_ellipse, kReferenceColour, 2.0);
+  if (in.geometric_fit_px) {
+    scene.geometric_fit_curve = Polyline(curve(in.geometric_fit_limb_px, *in.geometric_fit_px), true);
+    scene.layer_actors["geometric_fit"] = FlatActor(scene.geometric_fit_curve, kGeometricColour, 1.0);
+  }
+  AddCorrectionVector(in, out);
+
   const double cross = 0.02 * in.reference_px.semi_major;
   for (const auto& [name, c, colour] :
        {std::tuple{"fitted_centre", in.fitted_px.centre, SceneColour{1.0, 0.9, 0.1}},
@@ -232,10 +260,15 @@ std::vector<DiskScene::Inset> Insets(const DiskSceneInput& in) {
 // Legend: the two ellipses, the vector, then each point layer with its count; the text panel.
 void AddLegendAndText(const DiskSceneInput& in, DiskScene* out) {
   DiskScene& scene = *out;
-  std::vector<LegendEntry> entries = {{"fitted ellipse", {1.0, 0.9, 0.1}},
-                                      {"reference ellipse (dashed)", {0.2, 0.85, 1.0}}};
+  std::vector<LegendEntry> entries = {{"estimated limb (the corrections, priors included)", kEstimateColour}};
+  if (in.geometric_fit_px)
+    entries.push_back({"geometric fit (residuals and whiskers measure from it)", kGeometricColour});
+  entries.push_back({"reference ellipse (dashed)", kReferenceColour});
   char buf[160];
-  std::snprintf(buf, sizeof buf, "correction vector x%.0f", scene.correction_magnification);
+  if (in.shift_measured)
+    std::snprintf(buf, sizeof buf, "correction vector x%.0f, its 1-sigma ellipse", scene.correction_magnification);
+  else
+    std::snprintf(buf, sizeof buf, "correction vector: not drawn (the shift is not measured)");
   entries.push_back({buf, {1.0, 1.0, 1.0}});
   for (const auto& style : PointLayerStyles()) {
     std::snprintf(buf, sizeof buf, "%s (%lld)", style.label.c_str(),

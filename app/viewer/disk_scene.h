@@ -43,6 +43,7 @@ struct DiskScene {
   vtkSmartPointer<vtkImageActor> image_actor;
   double window = 1.0, level = 0.5;  // grey mapping
   vtkSmartPointer<vtkPolyData> fitted_ellipse, reference_ellipse, correction_vector;
+  vtkSmartPointer<vtkPolyData> geometric_fit_curve;  // null: the report has no geometric fit's ellipse
   double correction_magnification = 1.0;
   std::map<std::string, vtkSmartPointer<vtkPolyData>> points;     // by flag
   std::map<std::string, vtkSmartPointer<vtkActor>> layer_actors;  // "fitted", "reference", "correction", flags

@@ -41,6 +41,16 @@ struct DiskSceneInput {
   // drawn half a turn round, north up and east right, overlays with it.
   bool half_turn = false;
   std::vector<SceneChip> chips;  // empty: no landmarks measured
+  // The geometric fit's ellipse, the curve the points' residuals measure
+  // from (an older report has none: not drawn).
+  std::optional<Ellipse> geometric_fit_px;
+  // The limbs as the report's curves (drawn instead of the ellipses, which
+  // are only the closest ellipses to them); empty: the ellipses are drawn.
+  std::vector<Eigen::Vector2d> estimate_limb_px, geometric_fit_limb_px, reference_limb_px;
+  // The correction vector is drawn only where the shift was measured, with
+  // its 1-sigma (column, line) as an ellipse round its tip.
+  bool shift_measured = true;
+  Eigen::Vector2d shift_sigma_px = Eigen::Vector2d::Zero();
 };
 
 struct TargetSceneInput {

@@ -1,6 +1,7 @@
 // The views' inputs from results and reports, their options and their
 // layout file: what the program does before it draws (no VTK; the drawing is
 // in the render module, viewer/render_module.h).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -52,7 +53,16 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
   in.image = image;
   in.fitted_px = summary.fitted_image_px;
   in.reference_px = summary.reference_image_px;
+  in.geometric_fit_px = summary.geometric_fit_image_px;
+  in.estimate_limb_px = summary.estimate_limb_px;
+  in.geometric_fit_limb_px = summary.geometric_fit_limb_px;
+  in.reference_limb_px = summary.reference_limb_px;
+  in.shift_measured = ShiftMeasured(summary);
+  // The INR sigmas at the sub-satellite point, east-west along the columns and north-south along the lines.
+  if (std::isfinite(summary.inr_east[1]) && std::isfinite(summary.inr_north[1]))
+    in.shift_sigma_px = {summary.inr_east[1], summary.inr_north[1]};
   for (const auto& p : points) in.points.push_back({p.pixel, ToString(p.flag), p.residual_m});
+  in.text_lines.push_back(VerdictLine(summary));
   in.text_lines.push_back(title);
   std::string source =
       "source: " + summary.source_format + (summary.source_channel.empty() ? "" : " " + summary.source_channel) + ",";
@@ -67,9 +77,10 @@ DiskSceneInput SceneInput(const DiskReportSummary& summary, const std::vector<Ed
 }  // namespace
 
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
-                                    const std::string& title, const ImageInput* source,
-                                    const LandmarkReport* landmarks) {
-  DiskSceneInput in = SceneInput(SummariseDiskReport(report, options, title, "", source), report.points, image, title);
+                                    const std::string& title, const ImageInput* source, const LandmarkReport* landmarks,
+                                    const ImageMetadata* navigation) {
+  DiskSceneInput in =
+      SceneInput(SummariseDiskReport(report, options, title, "", source, navigation), report.points, image, title);
   if (!landmarks) return in;
   for (const LandmarkChip& c : landmarks->chips) {
     if (c.coast_px.empty() || !c.centre_px.allFinite()) continue;

@@ -291,14 +291,15 @@ int RunDiskInteractor(vtkRenderWindow* window, DiskScene& scene, const DiskScene
     auto* c = static_cast<Context*>(data);
     auto* iren = static_cast<vtkRenderWindowInteractor*>(caller);
     const std::string key = iren->GetKeySym() ? iren->GetKeySym() : "";
-    static const std::map<std::string, std::vector<std::string>> layers = {{"1", {"fitted", "fitted_centre"}},
-                                                                           {"2", {"reference", "reference_centre"}},
-                                                                           {"3", {"correction"}},
-                                                                           {"4", {"kept"}},
-                                                                           {"5", {"segmentation"}},
-                                                                           {"6", {"radius16"}},
-                                                                           {"7", {"circle17"}},
-                                                                           {"8", {"fourier18"}}};
+    static const std::map<std::string, std::vector<std::string>> layers = {
+        {"1", {"fitted", "fitted_centre", "geometric_fit"}},
+        {"2", {"reference", "reference_centre"}},
+        {"3", {"correction", "correction_sigma"}},
+        {"4", {"kept"}},
+        {"5", {"segmentation"}},
+        {"6", {"radius16"}},
+        {"7", {"circle17"}},
+        {"8", {"fourier18"}}};
     if (const auto it = layers.find(key); it != layers.end()) {
       for (const auto& name : it->second) {
         auto& a = c->scene->layer_actors.at(name);

@@ -37,10 +37,12 @@ void AddLayoutOption(CLI::App* command, std::string* path);
 void ParseSize(const std::string& text, ViewOptions* options);
 
 // The scene of a result in memory (`limbus disk --screenshot`), with the same
-// text a report's view shows; `source` is what was read (its format and files).
+// text a report's view shows; `source` is what was read (its format and
+// files), `navigation` the nominal navigation (for the INR shift).
 DiskSceneInput SceneInputFromReport(const DiskReport& report, const DiskPipelineOptions& options, const cv::Mat& image,
                                     const std::string& title, const ImageInput* source = nullptr,
-                                    const LandmarkReport* landmarks = nullptr);
+                                    const LandmarkReport* landmarks = nullptr,
+                                    const ImageMetadata* navigation = nullptr);
 // A JSON file; InputError naming the file (and `what` it should be) otherwise.
 nlohmann::json ReadJsonFile(const std::string& path, const std::string& what);
 // A report written by `limbus disk` (read from `report_path`), and the image

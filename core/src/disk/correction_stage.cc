@@ -25,17 +25,28 @@ void ReferenceImageEllipse(const PipelineContext& ctx, DiskReport* report) {
     if (px) ref_px.push_back(*px);
   }
   if (const auto re = FitImageEllipse(ref_px)) report->reference_image_px = *re;
+  report->reference_limb_px = std::move(ref_px);
 }
 
-// The estimate's limb in pixels (720 points of its auxiliary-plane ellipse
-// through the nominal geometry: on a short arc a fit to the kept pixels alone
-// would extrapolate) and its centre's shift from the reference's.
-void EstimateImageEllipse(const PipelineContext& ctx, DiskReport* report) {
-  std::vector<Eigen::Vector2d> px;
+// An auxiliary-plane ellipse in pixels: 720 of its points through the
+// nominal geometry, fitted with an ellipse (on a short arc a fit to the kept
+// pixels alone would extrapolate).
+std::optional<Ellipse> ImageEllipseOfAux(const PipelineContext& ctx, const Ellipse& aux_m,
+                                         std::vector<Eigen::Vector2d>* curve) {
+  std::vector<Eigen::Vector2d>& px = *curve;
+  px.clear();
   for (int k = 0; k < 720; ++k)
-    if (const auto p = ctx.geometry.PixelFromAux(report->estimate.ellipse_aux_m.PointAt(k * kPi / 360.0)))
-      px.push_back(*p);
-  if (const auto fe = FitImageEllipse(px)) report->fitted_image_px = *fe;
+    if (const auto p = ctx.geometry.PixelFromAux(aux_m.PointAt(k * kPi / 360.0))) px.push_back(*p);
+  return FitImageEllipse(px);
+}
+
+// The estimate's limb and the geometric fit's in pixels, and the estimate's
+// centre's shift from the reference's.
+void EstimateImageEllipse(const PipelineContext& ctx, DiskReport* report) {
+  if (const auto fe = ImageEllipseOfAux(ctx, report->estimate.ellipse_aux_m, &report->estimate_limb_px))
+    report->fitted_image_px = *fe;
+  if (const auto ge = ImageEllipseOfAux(ctx, report->fit.ellipse, &report->geometric_fit_limb_px))
+    report->geometric_fit_image_px = *ge;
   report->corrections.centre_shift_px = (report->fitted_image_px.centre - report->reference_image_px.centre).norm();
 }
 

@@ -114,6 +114,31 @@ void AddEstimateJson(const CorrectionEstimate& est, nlohmann::ordered_json* out)
 }
 
 // The pitch and roll as the Earth's shift at the sub-satellite point (io/navigation_out.h).
+// A curve's points, [column, line] to a thousandth of a pixel (the view's need; the file stays small).
+nlohmann::ordered_json CurveJson(const std::vector<Eigen::Vector2d>& px) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const Eigen::Vector2d& p : px) a.push_back({std::round(p.x() * 1e3) / 1e3, std::round(p.y() * 1e3) / 1e3});
+  return a;
+}
+
+// Each curve of limb_curves_image: at most 4096 points of finite [column, line]; empty when absent.
+std::vector<Eigen::Vector2d> CurveFromJson(const nlohmann::json& doc, const char* name, const std::string& source) {
+  std::vector<Eigen::Vector2d> out;
+  const auto curves = doc.find("limb_curves_image");
+  if (curves == doc.end() || !curves->is_object() || !curves->contains(name)) return out;
+  const nlohmann::json& a = (*curves)[name];
+  const std::string field = std::string("limb_curves_image.") + name;
+  if (!a.is_array() || a.size() > 4096)
+    throw InputError(source + ": field '" + field + "': expected an array of at most 4096 [column, line] points");
+  for (const auto& p : a) {
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+        !std::isfinite(p[0].get<double>()) || !std::isfinite(p[1].get<double>()))
+      throw InputError(source + ": field '" + field + "': expected [column, line] points of finite numbers");
+    out.emplace_back(p[0].get<double>(), p[1].get<double>());
+  }
+  return out;
+}
+
 nlohmann::ordered_json InrJson(const InrShift& s) {
   const auto axis = [](double px, double km, double urad, double sigma_px, double sigma_km, double sigma_urad,
                        const std::string& status) {
@@ -134,6 +159,20 @@ nlohmann::ordered_json InrJson(const InrShift& s) {
                          s.north_status)},
           {"image_shift_px", {s.image_shift_px.x(), s.image_shift_px.y()}},
           {"image_sigma_px", {s.image_sigma_px.x(), s.image_sigma_px.y()}}};
+}
+
+// The ellipses on the auxiliary plane and in the image, and the limbs' curves.
+void AddEllipsesJson(const DiskReport& r, nlohmann::ordered_json* out) {
+  nlohmann::ordered_json& j = *out;
+  j["fitted_ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
+  j["reference_ellipse_aux"] = internal::EllipseJson(
+      Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
+  j["fitted_ellipse_image"] = internal::EllipseJson(r.fitted_image_px, "px");
+  j["reference_ellipse_image"] = internal::EllipseJson(r.reference_image_px, "px");
+  j["geometric_fit_ellipse_image"] = internal::EllipseJson(r.geometric_fit_image_px, "px");
+  j["limb_curves_image"] = {{"estimate", CurveJson(r.estimate_limb_px)},
+                            {"geometric_fit", CurveJson(r.geometric_fit_limb_px)},
+                            {"reference", CurveJson(r.reference_limb_px)}};
 }
 
 }  // namespace
@@ -182,11 +221,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
   for (PointFlag f : kAllPointFlags) counts[ToString(f)] = r.counts.count(f) ? r.counts.at(f) : 0;
   j["points"] = counts;
   j["fit"] = FitJson(r.fit);
-  j["fitted_ellipse_aux"] = internal::EllipseJson(r.fit.ellipse, "m");
-  j["reference_ellipse_aux"] = internal::EllipseJson(
-      Ellipse{Eigen::Vector2d::Zero(), r.reference.semi_major_m, r.reference.semi_minor_m, 0.0}, "m");
-  j["fitted_ellipse_image"] = internal::EllipseJson(r.fitted_image_px, "px");
-  j["reference_ellipse_image"] = internal::EllipseJson(r.reference_image_px, "px");
+  AddEllipsesJson(r, &j);
   const auto& c = r.corrections;
   j["corrections"] = {{"pitch_arcsec", c.pitch_arcsec},
                       {"roll_arcsec", c.roll_arcsec},
@@ -274,8 +309,14 @@ std::vector<EdgePointRecord> ParsePointsCsv(std::istream& csv, const std::string
 }
 
 DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOptions& o, const std::string& image_path,
-                                      const std::string& points_path, const ImageInput* source) {
+                                      const std::string& points_path, const ImageInput* source,
+                                      const ImageMetadata* navigation) {
   DiskReportSummary s;
+  if (navigation) {
+    const InrShift inr = InrShiftOf(r.estimate, *navigation);
+    s.inr_east = {inr.east_px, inr.east_sigma_px, inr.east_km, inr.east_urad};
+    s.inr_north = {inr.north_px, inr.north_sigma_px, inr.north_km, inr.north_urad};
+  }
   s.image_path = image_path;
   s.image_files = {image_path};
   s.source_format = "PNG/TIFF";
@@ -309,6 +350,10 @@ DiskReportSummary SummariseDiskReport(const DiskReport& r, const DiskPipelineOpt
   s.edge = ToString(r.edge.edge);
   s.fitted_image_px = r.fitted_image_px;
   s.reference_image_px = r.reference_image_px;
+  s.geometric_fit_image_px = r.geometric_fit_image_px;
+  s.estimate_limb_px = r.estimate_limb_px;
+  s.geometric_fit_limb_px = r.geometric_fit_limb_px;
+  s.reference_limb_px = r.reference_limb_px;
   s.orientation = r.orientation;
   return s;
 }
@@ -403,6 +448,12 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
   ReadEstimateSummary(r, doc, &s);
   s.fitted_image_px = ImageEllipseFromJson(r.Child("fitted_ellipse_image"));
   s.reference_image_px = ImageEllipseFromJson(r.Child("reference_ellipse_image"));
+  // A report from before the geometric fit's ellipse was written: none (the view draws what it has).
+  if (r.Has("geometric_fit_ellipse_image"))
+    s.geometric_fit_image_px = ImageEllipseFromJson(r.Child("geometric_fit_ellipse_image"));
+  s.estimate_limb_px = CurveFromJson(doc, "estimate", source);
+  s.geometric_fit_limb_px = CurveFromJson(doc, "geometric_fit", source);
+  s.reference_limb_px = CurveFromJson(doc, "reference", source);
   if (const auto inr = r.OptionalChild("inr")) {  // reports before issue 42 have none: NaN
     for (const char* axis : {"east", "north"}) {
       const auto a = inr->Child(axis);
@@ -455,6 +506,54 @@ std::vector<std::string> EstimateTextLines(const DiskReportSummary& s) {
   for (const auto& e : s.quality_errors) lines.push_back("IMPLAUSIBLE: " + e);
   for (const auto& w : s.quality_warnings) lines.push_back("warning: " + w);
   return lines;
+}
+
+bool ShiftMeasured(const DiskReportSummary& s) {
+  const auto counts = [&](size_t k) { return s.status[k] == "estimated" || s.status[k] == "unknown"; };
+  return counts(0) || counts(1);
+}
+
+namespace {
+
+// "0.35 +- 0.11 px (1.05 km) south" of one INR axis (px, sigma px, km, urad).
+std::string ShiftPhrase(const std::array<double, 4>& inr, const char* positive, const char* negative) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f +- %.2f px (%.2f km) %s", std::abs(inr[0]), inr[1], std::abs(inr[2]),
+                inr[0] >= 0.0 ? positive : negative);
+  return b;
+}
+
+std::string NotMeasuredWhy(const DiskReportSummary& s) {
+  if (s.edge == "masked")
+    return "the edge is the provider's mask, not the Earth, and no landmark measured it (--measure both)";
+  if (s.points_kept < 20) return "too few kept edge points (" + std::to_string(s.points_kept) + ")";
+  char b[96];
+  std::snprintf(b, sizeof b, "%.0f deg of limb halve no correction's prior", s.coverage_deg);
+  return b;
+}
+
+}  // namespace
+
+std::string VerdictLine(const DiskReportSummary& s) {
+  static const char* const kLabel[6] = {"pitch", "roll", "yaw", "altitude", "scale epsilon", "limb height"};
+  if (!s.quality_ok)
+    return "VERDICT: IMPLAUSIBLE: " + (s.quality_errors.empty() ? "the quality checks failed" : s.quality_errors[0]);
+  if (s.status[0] == "unknown" && s.status[1] == "unknown")
+    return "VERDICT: NOT KNOWN: the report is older than the corrections' statuses (run limbus disk again)";
+  std::string measured;
+  for (size_t k = 0; k < 6; ++k)
+    if (s.status[k] == "estimated") measured += (measured.empty() ? "" : ", ") + std::string(kLabel[k]);
+  if (measured.empty()) return "VERDICT: NOT MEASURED: " + NotMeasuredWhy(s);
+  const bool pitch = s.status[0] == "estimated", roll = s.status[1] == "estimated";
+  std::string line =
+      std::string("VERDICT: ") + (pitch && roll ? "MEASURED" : "PARTLY MEASURED") + " (" + measured + ")";
+  std::vector<std::string> parts;
+  if (roll && std::isfinite(s.inr_north[0])) parts.push_back(ShiftPhrase(s.inr_north, "north", "south"));
+  if (pitch && std::isfinite(s.inr_east[0])) parts.push_back(ShiftPhrase(s.inr_east, "east", "west"));
+  if (parts.empty()) return line;
+  line += ": the Earth lies " + parts[0] + (parts.size() > 1 ? " and " + parts[1] : "") +
+          " of the nominal navigation at the sub-satellite point";
+  return line;
 }
 
 std::vector<std::string> CorrectionTextLines(const DiskReportSummary& s) {

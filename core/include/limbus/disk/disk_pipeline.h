@@ -144,10 +144,15 @@ std::optional<std::vector<LineSpans>> PipelineWantedPixels(const ImageMetadata& 
 struct DiskReport {
   SegmentationSummary segmentation;
   std::vector<EdgePointRecord> points;
-  std::map<PointFlag, long long> counts;  // every flag, 0 included
-  EllipseFit fit;                         // on the auxiliary plane: ellipse in metres
-  ReferenceEllipse reference;             // with the limb height
-  Ellipse fitted_image_px, reference_image_px;
+  std::map<PointFlag, long long> counts;        // every flag, 0 included
+  EllipseFit fit;                               // on the auxiliary plane: ellipse in metres
+  ReferenceEllipse reference;                   // with the limb height
+  Ellipse fitted_image_px, reference_image_px;  // the estimate's limb (priors included) and the reference's
+  Ellipse geometric_fit_image_px;               // the fit's: the ellipse the points' residuals measure from
+  // The same three limbs as curves: 720 points each through the nominal
+  // geometry (the ellipses above are the closest ellipses to them; the scan's
+  // projection bends a limb off an ellipse by up to a pixel over a full disk).
+  std::vector<Eigen::Vector2d> estimate_limb_px, geometric_fit_limb_px, reference_limb_px;
   Corrections corrections;      // the estimate's values (the fit's are in `fit`, the paper's beside them)
   CorrectionEstimate estimate;  // every correction with its sigma and status
   EdgeClassification edge;      // the physical limb or a provider's mask

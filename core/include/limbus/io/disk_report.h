@@ -71,13 +71,18 @@ struct DiskReportSummary {
   std::array<double, 4> inr_east{kUnknown, kUnknown, kUnknown, kUnknown},
       inr_north{kUnknown, kUnknown, kUnknown, kUnknown};
   Ellipse fitted_image_px, reference_image_px;
+  std::optional<Ellipse> geometric_fit_image_px;  // the residuals' ellipse; none in an older report
+  // The limbs as curves (DiskReport's, limb_curves_image); empty in an older report.
+  std::vector<Eigen::Vector2d> estimate_limb_px, geometric_fit_limb_px, reference_limb_px;
   ImageOrientation orientation;  // up/right for a report written before the key existed
 };
 
 // `source`: what was read (its format, files and channel); without it, a PNG/TIFF.
+// `navigation`: the nominal navigation the report measured against, for the
+// INR shift (NaN without it).
 DiskReportSummary SummariseDiskReport(const DiskReport& report, const DiskPipelineOptions& options,
                                       const std::string& image_path, const std::string& points_path = "",
-                                      const ImageInput* source = nullptr);
+                                      const ImageInput* source = nullptr, const ImageMetadata* navigation = nullptr);
 // The report JSON's text; InputError naming `source` and the field otherwise.
 DiskReportSummary ParseDiskReport(const std::string& json_text, const std::string& source);
 
@@ -86,6 +91,16 @@ DiskReportSummary ParseDiskReport(const std::string& json_text, const std::strin
 // 600.00")"), then the
 // quality errors and warnings. What limbus disk prints and the view shows.
 std::vector<std::string> EstimateTextLines(const DiskReportSummary& summary);
+// The verdict an analyst reads first: "VERDICT: MEASURED (pitch, roll,
+// yaw): the Earth lies 0.35 +- 0.11 px (1.05 km) south and 0.58 +- 0.05 px
+// (1.74 km) west of the nominal navigation", PARTLY MEASURED (which), NOT
+// MEASURED (why: a masked edge, too few points, an arc too short) or
+// IMPLAUSIBLE (the first quality error); NOT KNOWN for a report older than
+// the statuses. Measured means pitch and roll estimated; the shift is the
+// report's INR block at the sub-satellite point.
+std::string VerdictLine(const DiskReportSummary& summary);
+// Whether the Earth's shift was measured (pitch or roll estimated, or a report without statuses).
+bool ShiftMeasured(const DiskReportSummary& summary);
 // The lines of text a view shows for a result (fit, corrections, counts).
 std::vector<std::string> CorrectionTextLines(const DiskReportSummary& summary);
 
