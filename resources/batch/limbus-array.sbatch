@@ -34,4 +34,5 @@ out=$1
 shift
 k=$SLURM_ARRAY_TASK_ID
 n=$SLURM_ARRAY_TASK_COUNT
-exec "${LIMBUS:-limbus}" batch "$@" --out "$out/shard-$k" --shard "$k/$n" --threads "${SLURM_CPUS_PER_TASK:-1}"
+# --: an input may start with '-' (it is a file name, not an option).
+exec "${LIMBUS:-limbus}" batch --out "$out/shard-$k" --shard "$k/$n" --threads "${SLURM_CPUS_PER_TASK:-1}" -- "$@"

@@ -110,6 +110,38 @@ status=0
 "$src/resources/batch/run-parallel" "$work/parallel" 3 "$work/day" 2>/dev/null || status=$?
 [ "$status" = 3 ] || { echo "FAIL: run-parallel exited $status, expected 3"; exit 1; }
 
+# Hostile file names (issue 39, S1) reach limbus as file names through both
+# scripts: no shell runs them, spaces do not split them, a leading '-' is no
+# option, {} is not replaced.
+evil=$work/evil
+mkdir -p "$evil"
+names=('x;touch PWNED;' '$(touch PWNED)' 'a b' '-n' 'c{}d')
+for name in "${names[@]}"; do
+  cp "$work/day/day-001.png" "$evil/$name.png"
+  cp "$work/day/day-001.meta.json" "$evil/$name.meta.json"
+done
+evil_inputs=()
+for name in "${names[@]}"; do evil_inputs+=("$evil/$name.png"); done
+status=0
+(cd "$evil" && "$src/resources/batch/run-parallel" "$work/evil-parallel" 2 "${evil_inputs[@]}" 2>/dev/null) || status=$?
+[ "$status" = 0 ] || { echo "FAIL: run-parallel on hostile names exited $status, expected 0"; exit 1; }
+status=0
+(cd "$evil" && "$src/resources/batch/submit-slurm" --wait "$work/evil-slurm" 2 "${evil_inputs[@]}" >/dev/null) ||
+  status=$?
+[ "$status" = 0 ] || { echo "FAIL: submit-slurm on hostile names exited $status; logs:"; cat "$work"/evil-slurm/logs/*; exit 1; }
+if find "$work" "$evil" /tmp -maxdepth 1 -name PWNED | grep -q .; then
+  echo "FAIL: a file name was run as a command (PWNED exists)"
+  exit 1
+fi
+for way in evil-parallel evil-slurm; do
+  rows=$(($(wc -l <"$work/$way/merged/summary.csv") - 1))
+  [ "$rows" = 5 ] || { echo "FAIL: $way: $rows rows for 5 images"; cat "$work/$way/merged/summary.csv"; exit 1; }
+done
+status=0
+"$src/resources/batch/submit-slurm" --partition 2>/dev/null || status=$?
+[ "$status" = 2 ] || { echo "FAIL: submit-slurm --partition without a name exited $status, expected 2"; exit 1; }
+echo "PASS: hostile file names ran as images through run-parallel and submit-slurm, nothing else ran"
+
 fail=0
 for way in slurm parallel; do
   if ! cmp -s "$work/single/summary.csv" "$work/$way/merged/summary.csv"; then
