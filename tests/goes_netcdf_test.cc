@@ -180,6 +180,29 @@ TEST(GoesNetcdf, AClassicCdf5FileReadsAsTheNetcdf4One) {
   EXPECT_NEAR(p.pixel.y(), 241.0, 1e-3);
 }
 
+// Issue 39, W1: a classic or CDF-5 file cut in half read with exit 0, libnetcdf
+// giving zeros past the end (80 deg of limb instead of 360). Its variables'
+// values no longer fit in the file: an error naming the file and both sizes.
+TEST(GoesNetcdf, AClassicFileCutShortIsAClearError) {
+  for (const int mode : {NC_64BIT_DATA, 0}) {
+    Grid g;
+    g.mode = mode;  // CDF-5, and the classic format (mode 0)
+    const auto path = WriteAbiFile(mode == 0 ? "classic_cut" : "cdf5_cut", g);
+    const auto whole = std::filesystem::file_size(path);
+    EXPECT_NO_THROW(ReadImageInput({path}));
+    std::filesystem::resize_file(path, whole / 2);
+    try {
+      ReadImageInput({path});
+      ADD_FAILURE() << "a file cut to half its " << whole << " bytes was read";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(path.string()), std::string::npos) << m;
+      EXPECT_NE(m.find("cut short"), std::string::npos) << m;
+      EXPECT_NE(m.find(std::to_string(whole / 2) + " bytes"), std::string::npos) << m;
+    }
+  }
+}
+
 // A grid step or an angle no fixed grid has (the Earth spans +-0.152 rad)
 // is an error naming the variable and the range, not a sensor with
 // infinite CFAC.

@@ -35,10 +35,14 @@ class NetcdfFile {
  public:
   explicit NetcdfFile(const std::filesystem::path& path) : source_(path.string()) {
     Check(nc_open(source_.c_str(), NC_NOWRITE, &id_), "cannot open as netCDF");
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (!ec) CheckClassicSize(bytes);
   }
   // libnetcdf reads `bytes` in place; they must outlive the file.
   NetcdfFile(std::vector<unsigned char>& bytes, std::string source) : source_(std::move(source)) {
     Check(nc_open_mem(source_.c_str(), NC_NOWRITE, bytes.size(), bytes.data(), &id_), "cannot open as netCDF");
+    CheckClassicSize(bytes.size());
   }
   ~NetcdfFile() { nc_close(id_); }
   NetcdfFile(const NetcdfFile&) = delete;
@@ -172,6 +176,26 @@ class NetcdfFile {
  private:
   void Check(int status, const std::string& what) const {
     if (status != NC_NOERR) throw InputError(source_ + ": " + what + " (" + nc_strerror(status) + ")");
+  }
+  // A classic, 64-bit-offset or CDF-5 file holds every variable's values
+  // after its header: shorter, it was cut (libnetcdf reads zeros past the
+  // end, so the image would lose its lower part without a word). netCDF-4
+  // (HDF5) checks itself.
+  void CheckClassicSize(std::uintmax_t file_bytes) const {
+    int format = 0, vars = 0;
+    if (nc_inq_format(id_, &format) != NC_NOERR || format == NC_FORMAT_NETCDF4 || format == NC_FORMAT_NETCDF4_CLASSIC ||
+        nc_inq_nvars(id_, &vars) != NC_NOERR)
+      return;
+    long double needed = 0.0L;
+    for (int var = 0; var < vars; ++var) {
+      std::size_t size = 0;
+      if (nc_inq_type(id_, Type(var), nullptr, &size) != NC_NOERR) continue;
+      needed += static_cast<long double>(Count(var)) * static_cast<long double>(size);
+    }
+    if (needed > static_cast<long double>(file_bytes))
+      throw InputError(source_ + ": the file is " + std::to_string(file_bytes) + " bytes, its variables' values " +
+                       std::to_string(static_cast<unsigned long long>(needed)) +
+                       " bytes: it was cut short (an incomplete download or copy?)");
   }
   std::string source_;
   int id_ = -1;
