@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -498,6 +499,52 @@ TEST_F(BadRays, ManyRaysAreSolvedInLinearTimeAndTheQuadraticMethodSaysSo) {
   EXPECT_TRUE(Contains(r.output, "20004 rays")) << r.output.substr(0, 2000);
   EXPECT_TRUE(Contains(r.output, "more than the limit of")) << r.output.substr(0, 2000);
   EXPECT_TRUE(Contains(r.output, "collinearity  x")) << r.output.substr(0, 2000);
+}
+
+}  // namespace
+}  // namespace limbus
+
+namespace limbus {
+namespace {
+
+// Issue 39, D4/D5: batch ids never collide and a report is "done" only for
+// its own image. "a b.png" and "a_b.png" (and "ä.png", "ö.png") were one id:
+// 4 images, 2 rows; a second day's folder into the first day's --out was
+// skipped as done, its summary the first day's; x.png of two folders in one
+// run was one two-file image.
+TEST_F(BadInput, BatchIdsNeverMixTwoImages) {
+  const fs::path in = dir_ / "in";
+  fs::create_directories(in);
+  for (const char* name : {"a b", "a_b", "\xC3\xA4", "\xC3\xB6"}) {  // a b, a_b, ä, ö
+    fs::copy_file(image_, in / (std::string(name) + ".png"));
+    fs::copy_file(meta_, in / (std::string(name) + ".meta.json"));
+  }
+  const RunResult four = RunLimbus("batch " + in.string() + " --out " + Path("out"));
+  EXPECT_EQ(four.exit_status, 0) << four.output;
+  EXPECT_TRUE(Contains(four.output, "4 images: 4 done")) << four.output;
+  std::istringstream csv(ReadAll(dir_ / "out" / "summary.csv"));
+  int rows = -1;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 4);
+  // Run again: the same images are done.
+  const RunResult again = RunLimbus("batch " + in.string() + " --out " + Path("out"));
+  EXPECT_TRUE(Contains(again.output, "4 images: 0 done, 4 already done")) << again.output;
+  // Another day's folder of the same file names into the same --out: refused, nothing replaced.
+  const fs::path day2 = dir_ / "day2";
+  fs::create_directories(day2);
+  fs::copy_file(image_, day2 / "a_b.png");
+  fs::copy_file(meta_, day2 / "a_b.meta.json");
+  const std::string before = ReadAll(dir_ / "out" / "a_b.png.report.json");
+  const RunResult other = RunLimbus("batch " + day2.string() + " --out " + Path("out"));
+  EXPECT_EQ(other.exit_status, 2) << other.output;
+  EXPECT_TRUE(Contains(other.output, "a_b.png.report.json is the report of") &&
+              Contains(other.output, "give another --out"))
+      << other.output;
+  EXPECT_EQ(ReadAll(dir_ / "out" / "a_b.png.report.json"), before);
+  // The two folders in one run: x.png of each would be one image.
+  const RunResult both = RunLimbus("batch " + in.string() + " " + day2.string() + " --out " + Path("out5"));
+  EXPECT_EQ(both.exit_status, 2) << both.output;
+  EXPECT_TRUE(Contains(both.output, "would be one image under the id a_b.png")) << both.output;
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -84,19 +85,24 @@ bool IsProEpi(const fs::path& p) {
   return name.find("-PRO______-") != std::string::npos || name.find("-EPI______-") != std::string::npos;
 }
 
-// A file-name-safe id. A long one keeps its first 180 characters and a hash of
-// the whole key: its outputs' names (with ".report.json", or a staging
-// name's ".limbus-PID-N") must stay under NAME_MAX, 255 bytes.
+// A file-name-safe id. A key whose characters had to be replaced (other
+// than the '*' of an HRIT set's segment field) carries a hash of the key as
+// given, so that "a b.png" and "a_b.png", or "ä.png" and "ö.png", stay two
+// ids. A long one keeps its first 180 characters and the hash: its outputs'
+// names (with ".report.json", or a staging name's ".limbus-PID-N") must stay
+// under NAME_MAX, 255 bytes.
 std::string SafeId(std::string key) {
   constexpr std::size_t kMaxId = 200, kKept = 180;
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a of the key as given
   for (unsigned char c : key) hash = (hash ^ c) * 1099511628211ull;
+  bool replaced = false;
   for (char& c : key)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
-  if (key.size() <= kMaxId) return key;
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'))
+      replaced = replaced || c != '*', c = '_';
   char suffix[20];
   std::snprintf(suffix, sizeof suffix, "-%016llx", static_cast<unsigned long long>(hash));
-  return key.substr(0, kKept) + suffix;
+  if (key.size() > kMaxId) return key.substr(0, kKept) + suffix;
+  return replaced ? key + std::string(suffix).substr(0, 9) : key;
 }
 
 // An HRIT segment's channel from its name: EUMETSAT's fifth field
@@ -130,6 +136,11 @@ std::vector<BatchImage> CollectImages(const std::vector<std::string>& inputs, co
     BatchImage& im = by_key[key];
     im.id = SafeId(key);
     if (std::find(im.files.begin(), im.files.end(), p) != im.files.end()) return;  // given twice
+    // Two files of one name from two folders (another day's x.png, the same segment twice) are not one image.
+    for (const fs::path& other : im.files)
+      if (line_key.empty() && (f != ImageFormat::kHrit || other.filename() == p.filename()))
+        throw InputError(other.string() + " and " + p.string() + " would be one image under the id " + im.id +
+                         " (their file name): give each folder its own run and --out, or list them in a manifest");
     im.files.push_back(p);
     if (f == ImageFormat::kSeviriNative) im.channel = channel;  // the one of its channels to read
     if (f == ImageFormat::kPngOrTiff) im.meta = p.parent_path() / (p.stem().string() + ".meta.json");
@@ -186,16 +197,33 @@ struct Outcome {
   std::string note_lost;  // why a failed image's note could not be written (no space, no permission)
 };
 
-// A report already in DIR that parses is done.
-bool Done(const fs::path& report) {
+// A report already in DIR that parses, of this image's files, is done. One
+// of other files under the same id (another folder's x.png) is an
+// InputError: running would replace it, skipping would show its results.
+bool Done(const fs::path& report, const BatchImage& im) {
   std::error_code ec;
   if (!fs::exists(report, ec)) return false;
+  DiskReportSummary s;
   try {
-    ParseDiskReport(ReadTextFile(report.string(), "report"), report.string());
-    return true;
+    s = ParseDiskReport(ReadTextFile(report.string(), "report"), report.string());
   } catch (const InputError&) {
     return false;
   }
+  const auto canonical = [](const fs::path& p) {
+    std::error_code e;
+    const fs::path c = fs::weakly_canonical(p, e);
+    return e ? p.lexically_normal() : c;
+  };
+  std::set<fs::path> mine, theirs;
+  for (const fs::path& f : im.files) mine.insert(canonical(f));
+  for (const std::string& f : s.image_files)  // the prologue and epilogue the reader found beside are extra
+    if (!IsProEpi(f)) theirs.insert(canonical(f));
+  if (mine == theirs) return true;
+  std::string listed;
+  for (const std::string& f : s.image_files) listed += (listed.empty() ? "" : ", ") + f;
+  throw InputError(report.string() + " is the report of " + listed + ", not of " + im.files.front().string() +
+                   (im.files.size() > 1 ? " (and its other files)" : "") +
+                   ": another image under the same id; give another --out, or remove that report to redo it");
 }
 
 // What a run writes per image besides the report, and what measures.
@@ -482,6 +510,18 @@ std::pair<int, int> ParseShard(const std::string& text) {
   return {k, n};
 }
 
+// Which images are done, before any runs: a parsable report of this image
+// and the extra outputs asked for this time. A report of another image under
+// one's id stops the run (InputError, exit 2).
+std::vector<char> DoneImages(const std::vector<BatchImage>& images, const BatchOptions& o) {
+  std::vector<char> done(images.size(), 0);
+  for (std::size_t i = 0; i < images.size(); ++i)
+    done[i] = Done(fs::path(o.out) / (images[i].id + ".report.json"), images[i]) &&
+              (!o.extra.points || fs::exists(fs::path(o.out) / (images[i].id + ".points.csv"))) &&
+              (!o.extra.screenshots || fs::exists(fs::path(o.out) / (images[i].id + ".qa.png")));
+  return done;
+}
+
 int RunBatch(const BatchOptions& o) {
   if (o.out.empty()) throw InputError("--out DIR is required");
   fs::create_directories(o.out);
@@ -514,6 +554,7 @@ int RunBatch(const BatchOptions& o) {
   // (docs/performance.md, "Batch").
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  const std::vector<char> done = DoneImages(images, o);
   std::atomic<std::size_t> next{0};
   std::mutex lock;
   std::vector<Outcome> outcomes;
@@ -522,13 +563,9 @@ int RunBatch(const BatchOptions& o) {
   auto worker = [&] {
     ReadBuffers buffers;
     for (std::size_t i; (i = next++) < images.size();) {
-      const fs::path report = fs::path(o.out) / (images[i].id + ".report.json");
-      // Done: a parsable report, and the extra outputs asked for this time.
-      const bool done = Done(report) &&
-                        (!o.extra.points || fs::exists(fs::path(o.out) / (images[i].id + ".points.csv"))) &&
-                        (!o.extra.screenshots || fs::exists(fs::path(o.out) / (images[i].id + ".qa.png")));
-      const Outcome r = done ? Outcome{images[i].id, "skipped", "report present", 0.0, ""}
-                             : ProcessImage(images[i], o.out, o.pipeline, o.extra, &buffers);
+      // Done: a parsable report of this image, and the extra outputs asked for this time.
+      const Outcome r = done[i] ? Outcome{images[i].id, "skipped", "report present", 0.0, ""}
+                                : ProcessImage(images[i], o.out, o.pipeline, o.extra, &buffers);
       std::lock_guard<std::mutex> g(lock);
       outcomes.push_back(r);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
