@@ -359,7 +359,14 @@ TEST(Cli, ViewSaysWhatIsMissingAndDrawsTheRest) {
       {"nopoints", "no points file: the report was written without --points", [](auto& r) { r.erase("points_file"); }},
       {"otherpoints", "not this report's points?",
        [&](auto& r) { r["points_file"] = (data / "strip_points.csv").string(); }},
-      {"noimage", "the image cannot be read", [](auto& r) { r["image"] = "/nonexistent/limbus.png"; }}};
+      {"noimage", "the image cannot be read", [](auto& r) { r["image"] = "/nonexistent/limbus.png"; }},
+      // Issue 39, U8: a points file deleted since, or one that is no points file, is said; the rest is drawn.
+      {"deletedpoints", "the points file cannot be read",
+       [](auto& r) { r["points_file"] = "/nonexistent/limbus_points.csv"; }},
+      {"dotpoints", "the points file cannot be read", [](auto& r) { r["points_file"] = "."; }},
+      {"nochips", "the chips file cannot be read", [](auto& r) {
+         r["landmarks"] = {{"chips_file", "/nonexistent/limbus_chips.csv"}};
+       }}};
   for (const Case& c : cases) {
     nlohmann::json r = base;
     r["image"] = (data / "disk_input.png").string();

@@ -124,6 +124,14 @@ std::string LocateBesideReport(const std::string& file, const std::string& repor
   return (std::filesystem::path(report_path).parent_path() / given).string();
 }
 
+// Why `path` is no file to read ("does not exist", "is not a regular file":
+// a folder, a FIFO), or empty when it is one.
+std::string NotThere(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) return "";
+  return std::filesystem::exists(path, ec) ? "is not a regular file" : "does not exist";
+}
+
 // The report's estimate as CorrectNavigation takes it: values, sigmas and
 // statuses (a status other than estimated leaves the value out).
 CorrectionEstimate EstimateOf(const DiskReportSummary& s) {
@@ -151,7 +159,12 @@ std::vector<SceneChip> ChipsOfReport(const nlohmann::json& r, const std::string&
     missing->push_back("the landmarks were measured without --chips (limbus disk ... --chips C.csv): no chips drawn");
     return {};
   }
-  const std::vector<LandmarkChip> chips = ReadChipsCsv(LocateBesideReport((*marks)["chips_file"], path));
+  const std::string located = LocateBesideReport((*marks)["chips_file"], path);
+  if (const std::string why = NotThere(located); !why.empty()) {
+    missing->push_back("the chips file cannot be read: " + located + " " + why + "; no chips drawn");
+    return {};
+  }
+  const std::vector<LandmarkChip> chips = ReadChipsCsv(located);
   const std::string meta = r.value("metadata", "");
   std::optional<ImageMetadata> nominal;
   if (std::filesystem::path(meta).extension() == ".json")
@@ -203,15 +216,27 @@ DiskSceneInput SceneInputFromReportJson(const nlohmann::json& r, const std::stri
   // What cannot be drawn is said, in the view and on stderr; the rest is drawn.
   std::vector<std::string> missing;
   std::vector<EdgePointRecord> points;
+  // A points file that is not there (deleted since, or not a file) is said and the rest drawn; one that is
+  // there but malformed is an error naming its line and column.
+  bool points_read = false;
   if (!summary.points_path.empty()) {
-    points = ReadPointsCsv(LocateBesideReport(summary.points_path, path));
+    const std::string located = LocateBesideReport(summary.points_path, path);
+    const std::string why = NotThere(located);
+    if (why.empty()) {
+      points = ReadPointsCsv(located);
+      points_read = true;
+    } else {
+      missing.push_back("the points file cannot be read: " + located + " " + why + "; drawing the ellipses only");
+    }
+  }
+  if (points_read) {
     long long found = static_cast<long long>(points.size()), kept = 0;
     for (const auto& p : points) kept += p.flag == PointFlag::kKept ? 1 : 0;
     if (found != summary.points_found || kept != summary.points_kept)
       missing.push_back("the points file " + summary.points_path + " holds " + std::to_string(found) + " points, " +
                         std::to_string(kept) + " kept; the report says " + std::to_string(summary.points_found) + ", " +
                         std::to_string(summary.points_kept) + ": not this report's points?");
-  } else {
+  } else if (summary.points_path.empty()) {
     missing.push_back(
         "no points file: the report was written without --points (limbus disk ... --points P.csv); "
         "drawing the ellipses only");
