@@ -44,6 +44,8 @@ struct NativeFile {
   std::string south_text;         // when not empty, the header's SouthLineSelectedRectangle as written
   int corrupt_line_channel = -1;  // a line whose record names channel 1 instead
   std::size_t truncate_to = 0;
+  int blank_lines = 0;              // the first lines' records all zeros (missing lines)
+  std::uint16_t last_line_day = 0;  // when not 0, the last line's CDS day (the others 19276: 2010-10-11)
 };
 
 // Counts pattern for a channel other than IR_108: its own value per line.
@@ -85,14 +87,15 @@ inline void WriteNative(const std::filesystem::path& path, const NativeFile& f, 
   for (int r = 0; r < lines; ++r) {
     for (int ch = 1; ch <= 11; ++ch) {
       if (f.bands[static_cast<std::size_t>(ch - 1)] != 'X') continue;
+      const std::size_t record_start = b.size();
       b.resize(b.size() + 38, 0);
       b.push_back(1);
       Put(&b, 322, 2);
       b.resize(b.size() + 10, 0);
       Put(&b, static_cast<std::uint64_t>(f.south + r), 4);
       b.push_back(static_cast<unsigned char>(r == f.corrupt_line_channel ? 1 : ch));
-      Put(&b, 19276, 2);                                           // 2010-10-11
-      Put(&b, static_cast<std::uint64_t>(50400000 + r * 300), 4);  // 14:00:00 + 0.3 s per line
+      Put(&b, r == lines - 1 && f.last_line_day != 0 ? f.last_line_day : 19276, 2);  // 2010-10-11
+      Put(&b, static_cast<std::uint64_t>(50400000 + r * 300), 4);                    // 14:00:00 + 0.3 s per line
       b.insert(b.end(), {1, 1, 1});
       std::uint64_t acc = 0;
       int bits = 0;
@@ -102,6 +105,7 @@ inline void WriteNative(const std::filesystem::path& path, const NativeFile& f, 
         bits += 10;
         while (bits >= 8) b.push_back(static_cast<unsigned char>((acc >> (bits -= 8)) & 0xff));
       }
+      if (r < f.blank_lines) std::fill(b.begin() + static_cast<std::ptrdiff_t>(record_start), b.end(), 0);
     }
   }
   if (f.truncate_to > 0) b.resize(f.truncate_to);

@@ -229,3 +229,42 @@ TEST(SeviriNative, AMissingChannelHrvARecordOutOfPlaceAndATruncatedFileAreErrors
 
 }  // namespace
 }  // namespace limbus
+
+namespace limbus {
+namespace {
+
+// Issue 39, W10 and W4: blank line records read as zeros with no word, and
+// line times on day 65535 (2137) or spread over weeks read with exit 0.
+TEST(SeviriNative, BlankLinesAreNotedAndImpossibleLineTimesRefused) {
+  const ImageInput& hrit = Hrit();
+  NativeFile blank;
+  blank.blank_lines = 200;
+  const ImageInput part = ReadImageInput({WriteTempNative("blank200.nat", blank, hrit.image)});
+  bool noted = false;
+  for (const std::string& n : part.notes) noted |= n.find("200 of 928 lines of IR_108 are blank records") == 0;
+  EXPECT_TRUE(noted);
+  EXPECT_EQ(cv::countNonZero(part.image.rowRange(0, 200)), 0);
+  EXPECT_GT(cv::countNonZero(part.image.rowRange(200, 928)), 0);
+  const auto expect_refused = [&](const NativeFile& f, const std::string& name, const std::string& says) {
+    const auto path = WriteTempNative(name, f, hrit.image);
+    try {
+      ReadImageInput({path});
+      ADD_FAILURE() << name << " was read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  NativeFile all = blank;
+  all.blank_lines = 928;
+  expect_refused(all, "blank_all.nat", "is blank: no line of the image is in the file");
+  NativeFile late;
+  late.last_line_day = 19276 + 20;  // the last line three weeks after the others
+  expect_refused(late, "late_line.nat", "the line times span 480 h");
+  NativeFile future;
+  future.last_line_day = 65535;  // 2137
+  expect_refused(future, "day65535.nat", "is after 2100-01-01");
+}
+
+}  // namespace
+}  // namespace limbus

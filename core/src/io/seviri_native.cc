@@ -215,6 +215,9 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index, ReadB
                   "line " + std::to_string(l.south + r));
   }
   out.present.assign(lines, 0);
+  // As the HRIT reader: a time before 1977 (the first geostationary imager) is
+  // unset; one after 2100 is no time of this image.
+  constexpr double kEarliestUnixS = 220924800.0, kLatestUnixS = 4102444800.0;
   double first = 0.0, last = 0.0;
   for (int r = 0; r < l.Lines(); ++r) {
     const std::size_t begin = out.line_bytes * static_cast<std::size_t>(r);
@@ -230,14 +233,36 @@ ChannelLines ReadChannelLines(NativeBytes& in, const Layout& l, int index, ReadB
                        std::to_string(channel) + ", line " + std::to_string(line) + " where the header's layout puts " +
                        kChannels[static_cast<std::size_t>(index)] + " (" + std::to_string(index + 1) + "), line " +
                        std::to_string(l.south + r) + ": not the native format limbus reads, or a damaged file");
-    if (acquired > 0.0) {
+    if (acquired > kLatestUnixS)
+      throw InputError(source + ": line " + std::to_string(line) + "'s acquisition time " +
+                       UtcTime::FromUnixSeconds(acquired).ToIso8601() +
+                       " is after 2100-01-01: not a time of this image");
+    if (acquired >= kEarliestUnixS) {
       first = first == 0.0 ? acquired : std::min(first, acquired);
       last = std::max(last, acquired);
     }
     out.present[static_cast<std::size_t>(r)] = 1;
   }
+  if (last - first > 3600.0)
+    throw InputError(source + ": the line times span " +
+                     std::to_string(static_cast<long long>((last - first) / 3600.0)) + " h, from " +
+                     UtcTime::FromUnixSeconds(first).ToIso8601() + " to " + UtcTime::FromUnixSeconds(last).ToIso8601() +
+                     ": a SEVIRI scan takes 12 min; a damaged file?");
   out.mid_unix_s = 0.5 * (first + last);
   return out;
+}
+
+// Blank line records are missing lines: their pixels stay 0 (a fill value,
+// never an edge point), and a note says so; all blank is an InputError.
+void NoteBlankLines(const ChannelLines& lines, int index, const std::string& source, ImageInput* out) {
+  const auto blank = std::count(lines.present.begin(), lines.present.end(), 0);
+  if (blank == static_cast<std::ptrdiff_t>(lines.present.size()))
+    throw InputError(source + ": every one of the " + std::to_string(blank) + " line records of " +
+                     kChannels[static_cast<std::size_t>(index)] + " is blank: no line of the image is in the file");
+  if (blank > 0)
+    out->notes.push_back(std::to_string(blank) + " of " + std::to_string(lines.present.size()) + " lines of " +
+                         kChannels[static_cast<std::size_t>(index)] +
+                         " are blank records (missing lines): their pixels are 0, a fill value");
 }
 
 // The counts, every pixel or only the wanted spans of each line (the rest 0):
@@ -340,6 +365,7 @@ ImageInput Read(NativeBytes& in, const ReadOptions& options) {
   out.channel = kChannels[static_cast<std::size_t>(index)];
   ChannelLines lines = ReadChannelLines(in, l, index, options.buffers);
   const double mid_unix_s = lines.mid_unix_s;
+  NoteBlankLines(lines, index, source, &out);
   ImageMetadata m;
   m.source = source;
   m.width_px = l.Columns();
