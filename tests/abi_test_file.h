@@ -37,6 +37,7 @@ struct Grid {
   double scale_rad = 5.6e-5;  // the scan angle step (x; y is its negative); 5.6e-5 rad is the 2 km grid's
   const cv::Mat* pixels = nullptr;  // CV_16UC1 rows x columns: Rad instead of 500 (the corner still the fill value)
   std::string time_coverage_start;  // the global attribute, when not empty (real files: "2017-09-28T11:55:21.7Z")
+  double t_j2000 = 559872000.5;     // the variable t: 2017-09-28T12:00:00.5Z
 };
 
 inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g,
@@ -114,9 +115,8 @@ inline std::filesystem::path WriteAbiFile(const std::string& name, const Grid& g
   Check(nc_put_var_short(nc, vx, index.data()));
   Check(nc_put_var_short(nc, vy, index.data()));
   const float wavelength_um = 10.33f;
-  const double t_j2000 = 559872000.5;  // 2017-09-28T12:00:00.5Z
   nc_put_var_float(nc, wl, &wavelength_um);
-  nc_put_var_double(nc, t, &t_j2000);
+  nc_put_var_double(nc, t, &g.t_j2000);
   Check(nc_close(nc));
   return path;
 }

@@ -261,6 +261,17 @@ TEST(GoesNetcdf, ATimeOutOfRangeIsAnErrorNamingTheVariable) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("variable 't'"), std::string::npos) << e.what();
   }
+  // Issue 39, U3: t = NaN said "no variable 't'": it is there, and not a time.
+  Grid g;
+  g.t_j2000 = std::nan("");
+  try {
+    ReadImageInput({WriteAbiFile("t_nan", g)});
+    ADD_FAILURE() << "t = NaN was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 't' is nan: expected seconds since 2000-01-01T12:00:00Z"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

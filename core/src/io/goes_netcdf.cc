@@ -68,6 +68,15 @@ class NetcdfFile {
     if (!v) throw InputError(source_ + ": variable '" + var_name + "': no finite numeric attribute '" + name + "'");
     return *v;
   }
+  // A variable's first value as stored, NaN included; nullopt when there is no such variable or value.
+  std::optional<double> FirstValue(const char* name) const {
+    const auto var = FindVariable(name);
+    if (!var || Count(*var) < 1) return std::nullopt;
+    const std::vector<std::size_t> start(Shape(*var).size(), 0);
+    double v = 0.0;
+    if (nc_get_var1_double(id_, *var, start.data(), &v) != NC_NOERR) return std::nullopt;
+    return v;
+  }
   // A variable's first value (a scalar such as band_wavelength or t).
   std::optional<double> ScalarNumber(const char* name) const {
     const auto var = FindVariable(name);
@@ -294,6 +303,10 @@ void ReadBandAndTime(const NetcdfFile& f, ImageMetadata* m, ImageInput* out) {
     out->navigation.push_back({"image.utc", m->utc.ToIso8601(), "variable t (mid-scan, seconds since J2000)"});
     return;
   }
+  // A variable t that is there but no number (NaN, or not one value) is its own error, not "no variable t".
+  if (const auto t = f.FirstValue("t"))
+    throw InputError(f.source() + ": variable 't' is " + Significant(*t, 6) +
+                     ": expected seconds since 2000-01-01T12:00:00Z, 0 to 3.16e9 (this century)");
   const std::string start = f.TextAttribute(NC_GLOBAL, "time_coverage_start");
   try {
     m->utc = UtcTime::Parse(start);
