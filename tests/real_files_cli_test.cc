@@ -246,6 +246,9 @@ void ExpectCorrectionsInNetcdf(const nlohmann::json& j, const std::string& path)
     nc_get_att_text(nc, var, name, t.data());
     return t;
   };
+  var = NC_GLOBAL;
+  EXPECT_EQ(text("history").rfind("written by limbus ", 0), 0u) << text("history");
+  EXPECT_NE(text("title").find("Meteosat-9 (MSG2) IR_108"), std::string::npos) << text("title");
   double v = 0.0;
   for (const char* name : {"pitch", "roll", "yaw"}) {
     const std::string key = std::string(name) + "_arcsec";

@@ -16,6 +16,7 @@
 #include "limbus/io/navigation_out.h"
 #include "limbus/io/output_files.h"
 #include "limbus/jobs/disk_job.h"
+#include "limbus/version.h"
 #include "viewer/viewer.h"
 
 namespace limbus::app {
@@ -180,7 +181,9 @@ void WriteGridOutputs(const GridOutPaths& paths, const ImageMetadata& nav, const
     log << "  geotiff: " << line << "\n";
   }
   if (!paths.netcdf.empty()) {
-    const CfContent cf{content.title, content.what, content.title, content.scalars, content.notes};
+    // CF's history: what wrote the file, from what.
+    const CfContent cf{content.title, "written by limbus " + Version() + ": " + content.title, content.title,
+                       content.scalars, content.notes};
     const CfNetcdfWritten nc = WriteCfNetcdf(*content.image, nav, outputs->Staging(paths.netcdf), cf);
     std::snprintf(line, sizeof line, "CF-1.8, the fixed grid closest to %s (%.5f px at most)%s", what,
                   nc.grid.max_residual_px, nc.lat_lon ? " and each pixel's lat/lon" : "");
