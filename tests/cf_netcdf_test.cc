@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "limbus/conventions.h"
+#include "limbus/io/geotiff.h"
 #include "limbus/io/image_input.h"
 #include "test_util.h"
 
@@ -212,6 +213,26 @@ TEST(CfNetcdf, TheCorrectionsAreVariablesWithUnitsSigmaAndStatus) {
   EXPECT_EQ(TextAttribute(nc, var, "applied_to_the_grid"), "no");
   nc_close(nc);
   std::filesystem::remove(path);
+}
+
+// Both writers take one channel of the navigation's size, and say so naming the file.
+TEST(CfNetcdf, AnImageEitherWriterCannotTakeIsAnInputErrorNamingTheFile) {
+  const ImageInput b11 = ReadImageInput({test::RealFile(test::kB11)});
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / "limbus_raster_out_refused";
+  const cv::Mat colour(b11.image.rows, b11.image.cols, CV_8UC3, cv::Scalar(1, 2, 3));
+  const cv::Mat small = b11.image(cv::Rect(0, 0, 10, 10)).clone();
+  for (const auto& [image, says] : {std::pair{&colour, std::string("of one 8- or 16-bit unsigned or float channel")},
+                                    std::pair{&small, std::string("the image is 10 x 10, its navigation")}}) {
+    EXPECT_THROW(
+        try { WriteCfNetcdf(*image, *b11.metadata, path, {}); } catch (const InputError& e) {
+          EXPECT_NE(std::string(e.what()).find(path.string() + ": "), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+          throw;
+        },
+        InputError);
+    EXPECT_THROW(WriteGeoTiff(*image, *b11.metadata, path, {}), InputError);
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));  // refused before anything is written
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <netcdf.h>
 
+#include "io/raster_out.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 
@@ -170,16 +171,8 @@ std::vector<CfScalar> CorrectionScalars(const CorrectionEstimate& est, const Inr
 
 CfNetcdfWritten WriteCfNetcdf(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
                               const CfContent& content) {
+  internal::CheckRasterForNavigation(image, nav, path, "a netCDF");
   const nc_type type = NetcdfType(image.depth());
-  if (image.channels() != 1 || type == NC_NAT)
-    throw InputError(path.string() +
-                     ": a netCDF of one 8- or 16-bit unsigned or float channel is written; the image "
-                     "has " +
-                     std::to_string(image.channels()) + " channels of depth " + std::to_string(image.depth()));
-  if (image.cols != nav.width_px || image.rows != nav.height_px)
-    throw InputError(path.string() + ": the image is " + std::to_string(image.cols) + " x " +
-                     std::to_string(image.rows) + ", its navigation " + std::to_string(nav.width_px) + " x " +
-                     std::to_string(nav.height_px));
   CfNetcdfWritten out;
   out.grid = FitFixedGrid(nav);
   out.lat_lon = out.grid.max_residual_px > kExactGridPx;

@@ -11,6 +11,7 @@
 #include <gdal.h>
 #include <ogr_srs_api.h>
 
+#include "io/raster_out.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 
@@ -183,16 +184,8 @@ bool SetGcps(GDALDatasetH ds, const GcpFit& fit, const std::string& wkt) {
 
 GeoTiffWritten WriteGeoTiff(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
                             const std::vector<std::string>& notes) {
+  internal::CheckRasterForNavigation(image, nav, path, "a GeoTIFF");
   const GDALDataType type = GdalType(image.depth());
-  if (image.channels() != 1 || type == GDT_Unknown)
-    throw InputError(path.string() +
-                     ": a GeoTIFF of one 8- or 16-bit unsigned or float channel is written; the "
-                     "image has " +
-                     std::to_string(image.channels()) + " channels of depth " + std::to_string(image.depth()));
-  if (image.cols != nav.width_px || image.rows != nav.height_px)
-    throw InputError(path.string() + ": the image is " + std::to_string(image.cols) + " x " +
-                     std::to_string(image.rows) + ", its navigation " + std::to_string(nav.width_px) + " x " +
-                     std::to_string(nav.height_px));
   GeoTiffWritten out;
   out.geo_transform = FitGeoTransform(nav);
   const GeoTransformFit& fit = out.geo_transform;
