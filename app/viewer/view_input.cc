@@ -174,16 +174,20 @@ std::vector<SceneChip> ChipsOfReport(const nlohmann::json& r, const std::string&
   if (!nominal) {
     missing->push_back("the report's navigation cannot be read: the chips are drawn where the nominal one puts them");
   }
-  const std::optional<ImageMetadata> corrected =
-      nominal ? std::optional(CorrectNavigation(*nominal, EstimateOf(summary)).metadata) : std::nullopt;
+  // The two geometries once, not per chip.
+  std::optional<ImagingGeometry> seen, fixed;
+  if (nominal) {
+    seen.emplace(nominal->Geometry());
+    fixed.emplace(CorrectNavigation(*nominal, EstimateOf(summary)).metadata.Geometry());
+  }
   std::vector<SceneChip> out;
   for (const LandmarkChip& c : chips) {
     if (!c.normal_px.allFinite()) continue;
     SceneChip chip;
     Eigen::Vector2d moved = Eigen::Vector2d::Zero();
-    if (corrected) {
+    if (seen) {
       const Geodetic g{RadFromDeg(c.lon_lat_deg.x()), RadFromDeg(c.lon_lat_deg.y()), 0.0};
-      const PixelLookup a = nominal->Geometry().PixelFromGeodetic(g), b = corrected->Geometry().PixelFromGeodetic(g);
+      const PixelLookup a = seen->PixelFromGeodetic(g), b = fixed->PixelFromGeodetic(g);
       if (a.visibility == Visibility::kVisible && b.visibility == Visibility::kVisible) moved = b.pixel - a.pixel;
     }
     const Eigen::Vector2d along(-c.normal_px.y(), c.normal_px.x());
