@@ -10,13 +10,13 @@ add_library(limbus_core SHARED
   src/geometry/sensor_model.cc
   src/geometry/sun.cc
   src/geometry/utc_time.cc
+  src/kernels/kernels.cc
+  src/kernels/kernels_portable.cc
   src/common/normal_equations.cc
-  src/common/simd.cc
   src/common/statistics.cc
   src/disk/segmentation.cc
   src/disk/limb_edge_points.cc
   src/disk/outlier_rules.cc
-  src/disk/local_arc_gather.cc
   src/disk/result_quality.cc
   src/disk/ellipse_fit.cc
   src/disk/correction_estimate.cc
@@ -55,6 +55,18 @@ add_library(limbus_core SHARED
   src/version.cc
 )
 add_library(limbus::core ALIAS limbus_core)
+# The kernels' vector levels (src/kernels/kernels.h): SSE2 and AVX2 on x86-64
+# with GCC or clang, the AVX2 file alone built for AVX2 (without FMA: the same
+# bits as the other levels), each with the fused multiply-adds off.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/kernels/kernels_portable.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    target_sources(limbus_core PRIVATE src/kernels/kernels_sse2.cc src/kernels/kernels_avx2.cc)
+    set_source_files_properties(src/kernels/kernels_sse2.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+    set_source_files_properties(src/kernels/kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+    target_compile_definitions(limbus_core PRIVATE LIMBUS_KERNELS_SSE2=1 LIMBUS_KERNELS_AVX2=1)
+  endif()
+endif()
 set_target_properties(limbus_core PROPERTIES
   EXPORT_NAME core
   OUTPUT_NAME limbus_core

@@ -19,6 +19,7 @@ add_executable(limbus_core_tests
   sensor_model_test.cc
   seviri_native_test.cc
   simd_test.cc
+  kernels/kernels_test.cc
   statistics_test.cc
   sun_test.cc
   target_geolocation_test.cc
@@ -31,7 +32,7 @@ add_executable(limbus_core_tests
   landmarks/normal_table_test.cc
   landmarks/real_landmarks_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# simd_test.cc pins a private kernel's order of summation (core/src/disk/local_arc_gather.h).
+# kernels/kernels_test.cc tests the core's private kernels (core/src/kernels/kernels.h).
 target_include_directories(limbus_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF PkgConfig::GDAL
                       nlohmann_json::nlohmann_json limbus_warnings)

@@ -24,7 +24,7 @@
 namespace limbus {
 namespace {
 
-struct Comparison {
+struct CfComparison {
   int pixels = 0;
   double gdal_max_px = 0.0;    // GDAL's GeoTransform and CRS against limbus
   double latlon_max_px = 0.0;  // the file's lat/lon against limbus
@@ -69,9 +69,9 @@ double ErrorPx(const ImagingGeometry& g, const Geodetic& ground, int c, int l) {
   return (g.PixelFromGeodetic(ground).pixel - Eigen::Vector2d(c, l)).norm();
 }
 
-Comparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, const CfContent& content,
-                            const std::filesystem::path& path) {
-  Comparison out;
+CfComparison WriteAndReadBack(const cv::Mat& image, const ImageMetadata& nav, const CfContent& content,
+                              const std::filesystem::path& path) {
+  CfComparison out;
   out.lat_lon = WriteCfNetcdf(image, nav, path, content).lat_lon;
   GDALAllRegister();
   const std::string name = "NETCDF:\"" + path.string() + "\":image";
@@ -140,7 +140,7 @@ TEST(CfNetcdf, GdalPlacesEveryPixelWhereLimbusDoes) {
       if (std::string(axis) == "pitch") a.pitch_rad += RadFromArcsec(30.0);
       if (std::string(axis) == "roll") a.roll_rad += RadFromArcsec(30.0);
       if (std::string(axis) == "yaw") a.yaw_rad += RadFromArcsec(30.0);
-      const Comparison r = WriteAndReadBack(in->image, nav, {"a test", "", "counts", {}, {"a note"}}, path);
+      const CfComparison r = WriteAndReadBack(in->image, nav, {"a test", "", "counts", {}, {"a note"}}, path);
       std::printf("%s, %s: %d pixels, GDAL vs limbus %.2e px at most (the grid's stated %.5f)%s %.2e px\n",
                   in->format.c_str(), axis, r.pixels, r.gdal_max_px, r.stated_max_px,
                   r.lat_lon ? "; the file's lat/lon" : "", r.latlon_max_px);

@@ -1,8 +1,7 @@
-// The hand-written kernels' two levels (limbus/common/simd.h): SSE2 and AVX2
-// give the same bits. The rule (17) gather sums in the order its header fixes
-// (lane i % 4, lanes (0 + 2) + (1 + 3)), tested against that order written
-// out one value at a time, and the disk pipeline gives the same report either way.
-#include "limbus/common/simd.h"
+// The kernels' levels (limbus/simd.h): portable, SSE2 and AVX2 give the same
+// ranks, distances and disk report to the bit (each kernel against its scalar
+// loop: tests/kernels/kernels_test.cc).
+#include "limbus/simd.h"
 
 #include <algorithm>
 #include <bit>
@@ -14,7 +13,6 @@
 
 #include <gtest/gtest.h>
 
-#include "disk/local_arc_gather.h"
 #include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/geometry/conic.h"
@@ -31,85 +29,21 @@ struct SimdLevelGuard {
 };
 
 std::vector<SimdLevel> SupportedLevels() {
-  std::vector<SimdLevel> levels{SimdLevel::kBaseline};
+  std::vector<SimdLevel> levels{SimdLevel::kPortable, SimdLevel::kBaseline};
   if (SupportedSimdLevel() == SimdLevel::kAvx2) levels.push_back(SimdLevel::kAvx2);
   return levels;
 }
 
+bool SameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
 TEST(SimdLevel, SetNeverAsksForMoreThanTheProcessorHas) {
   SimdLevelGuard guard;
+  SetSimdLevel(SimdLevel::kPortable);
+  EXPECT_EQ(ActiveSimdLevel(), SimdLevel::kPortable);
   SetSimdLevel(SimdLevel::kBaseline);
   EXPECT_EQ(ActiveSimdLevel(), SimdLevel::kBaseline);
   SetSimdLevel(SimdLevel::kAvx2);
   EXPECT_EQ(ActiveSimdLevel(), SupportedSimdLevel());
-}
-
-// The gather's terms for one neighbour, as local_arc_gather.h defines them.
-struct Terms {
-  double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  double t = 0, n = 0;
-  bool inside = false;
-};
-
-Terms TermsOf(double x, double y, const internal::NeighbourFrame& f) {
-  Terms out;
-  const double dx = x - f.cx, dy = y - f.cy;
-  out.t = f.tx * dx + f.ty * dy, out.n = f.nx * dx + f.ny * dy;
-  out.inside = dx * dx + dy * dy < f.r_o2;
-  if (!out.inside) return out;  // +0 terms, as the kernels' masks give
-  const double t2 = out.t * out.t;
-  const double v[8] = {out.t, t2, t2 * out.t, t2 * t2, out.n, out.n * out.t, out.n * t2, 1.0};
-  for (int k = 0; k < 8; ++k) out.v[k] = v[k];
-  return out;
-}
-
-bool SameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-
-TEST(LocalArcGather, SumsInTheOrderTheHeaderFixes) {
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> spread(-1.3e5, 1.3e5);  // metres about the point: some beyond r_o
-  const double r_o = 1.0e5;
-  for (std::size_t m = 0; m <= 70; ++m) {
-    const double angle = 0.1 * static_cast<double>(m);
-    const double cx = 6.4e6 * std::cos(angle), cy = 6.4e6 * std::sin(angle);
-    const internal::NeighbourFrame f{
-        cx, cy, r_o * r_o, std::sin(angle) / r_o, -std::cos(angle) / r_o, std::cos(angle) / r_o, std::sin(angle) / r_o};
-    std::vector<double> x(m), y(m);
-    for (std::size_t i = 0; i < m; ++i) x[i] = cx + spread(rng), y[i] = cy + spread(rng);
-    if (m > 9) x[5] = std::numeric_limits<double>::quiet_NaN();  // a NaN neighbour is outside
-    // The order written out: lane i % 4 from 0, then (0 + 2) + (1 + 3).
-    const std::size_t m4 = m - m % 4;
-    double lane[4][8] = {};
-    bool all_expected = true;
-    for (std::size_t i = 0; i < m4; ++i) {
-      const Terms terms = TermsOf(x[i], y[i], f);
-      all_expected = all_expected && terms.inside;
-      for (int k = 0; k < 8; ++k) lane[i % 4][k] += terms.v[k];
-    }
-    for (SimdLevel level : SupportedLevels()) {
-      std::vector<double> t(m), n(m);
-      std::vector<std::uint8_t> inside(m);
-      double sums[8];
-      bool all_inside = false;
-      const std::size_t done =
-          internal::GatherFour(level, x.data(), y.data(), m, f, t.data(), n.data(), inside.data(), sums, &all_inside);
-#if defined(__SSE2__)
-      ASSERT_EQ(done, m4) << m;
-      EXPECT_EQ(all_inside, all_expected) << m;
-      for (int k = 0; k < 8; ++k)
-        EXPECT_TRUE(SameBits(sums[k], (lane[0][k] + lane[2][k]) + (lane[1][k] + lane[3][k])))
-            << "sum " << k << " of " << m << " neighbours at level " << static_cast<int>(level);
-      for (std::size_t i = 0; i < m4; ++i) {
-        const Terms terms = TermsOf(x[i], y[i], f);
-        const double t_want = terms.inside ? terms.t : 0.0, n_want = terms.inside ? terms.n : 0.0;
-        EXPECT_TRUE(SameBits(t[i], t_want) && SameBits(n[i], n_want)) << i << " of " << m;
-        EXPECT_EQ(inside[i] != 0, terms.inside) << i << " of " << m;
-      }
-#else
-      EXPECT_EQ(done, 0u);  // the caller sums them all
-#endif
-    }
-  }
 }
 
 // RankValue from a guess (rule (17)'s medians) takes passes over the values
@@ -168,31 +102,33 @@ TEST(SimdLevel, SampsonDistancesAndGradientsAreTheSameAtEitherLevel) {
 }
 
 // Everything the report holds that the kernels feed: the points, their flags
-// and residuals, the fit and the corrections, to the bit.
-TEST(SimdLevel, DiskPipelineGivesTheSameReportAtEitherLevel) {
-  if (SupportedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "this processor has no AVX2: one level only";
+// and residuals, the fit and the corrections, to the bit at each level.
+TEST(SimdLevel, DiskPipelineGivesTheSameReportAtEachLevel) {
   SimdLevelGuard guard;
   DiskScenario sc = test::SmallScenario();
   sc.noise.impulse_share = 2e-3;  // impulse pixels on the limb: rule (17)'s refits have something to reject
   const SimulatedDisk sim = SimulateDisk(sc);
-  SetSimdLevel(SimdLevel::kBaseline);
-  const DiskReport baseline = RunDiskPipeline(sim.image, sim.metadata);
-  SetSimdLevel(SimdLevel::kAvx2);
-  const DiskReport avx2 = RunDiskPipeline(sim.image, sim.metadata);
-  ASSERT_EQ(baseline.points.size(), avx2.points.size());
-  ASSERT_GT(baseline.counts.at(PointFlag::kLocalCircle17), 0) << "rule (17) rejected nothing: a weak test";
-  for (std::size_t i = 0; i < baseline.points.size(); ++i) {
-    const EdgePointRecord &a = baseline.points[i], &b = avx2.points[i];
-    EXPECT_EQ(a.flag, b.flag) << i;
-    EXPECT_TRUE(SameBits(a.pixel.x(), b.pixel.x()) && SameBits(a.pixel.y(), b.pixel.y())) << i;
-    EXPECT_TRUE(SameBits(a.residual_m, b.residual_m)) << i;
+  SetSimdLevel(SimdLevel::kPortable);
+  const DiskReport portable = RunDiskPipeline(sim.image, sim.metadata);
+  ASSERT_GT(portable.counts.at(PointFlag::kLocalCircle17), 0) << "rule (17) rejected nothing: a weak test";
+  for (SimdLevel level : SupportedLevels()) {
+    if (level == SimdLevel::kPortable) continue;
+    SetSimdLevel(level);
+    const DiskReport other = RunDiskPipeline(sim.image, sim.metadata);
+    ASSERT_EQ(portable.points.size(), other.points.size());
+    for (std::size_t i = 0; i < portable.points.size(); ++i) {
+      const EdgePointRecord &a = portable.points[i], &b = other.points[i];
+      EXPECT_EQ(a.flag, b.flag) << i;
+      EXPECT_TRUE(SameBits(a.pixel.x(), b.pixel.x()) && SameBits(a.pixel.y(), b.pixel.y())) << i;
+      EXPECT_TRUE(SameBits(a.residual_m, b.residual_m)) << i;
+    }
+    const Corrections &ca = portable.corrections, &cb = other.corrections;
+    EXPECT_TRUE(SameBits(ca.pitch_arcsec, cb.pitch_arcsec)) << static_cast<int>(level);
+    EXPECT_TRUE(SameBits(ca.roll_arcsec, cb.roll_arcsec));
+    EXPECT_TRUE(SameBits(ca.yaw_arcsec, cb.yaw_arcsec));
+    EXPECT_TRUE(SameBits(ca.altitude_m, cb.altitude_m));
+    EXPECT_TRUE(SameBits(ca.scale_epsilon, cb.scale_epsilon));
   }
-  const Corrections &ca = baseline.corrections, &cb = avx2.corrections;
-  EXPECT_TRUE(SameBits(ca.pitch_arcsec, cb.pitch_arcsec));
-  EXPECT_TRUE(SameBits(ca.roll_arcsec, cb.roll_arcsec));
-  EXPECT_TRUE(SameBits(ca.yaw_arcsec, cb.yaw_arcsec));
-  EXPECT_TRUE(SameBits(ca.altitude_m, cb.altitude_m));
-  EXPECT_TRUE(SameBits(ca.scale_epsilon, cb.scale_epsilon));
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <ceres/version.h>
 #include <opencv2/core/version.hpp>
 
-#include "limbus/common/simd.h"
+#include "limbus/simd.h"
 #include "limbus_config.h"
 
 #define LIMBUS_STR2(x) #x

@@ -27,9 +27,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "limbus/common/normal_equations.h"
-#include "limbus/common/simd.h"
 #include "limbus/common/statistics.h"
 #include "limbus/disk/disk_pipeline.h"
+#include "limbus/simd.h"
 #include "limbus/simulation/disk_simulator.h"
 
 namespace {
@@ -63,7 +63,7 @@ void BM_DiskPipeline_Default(benchmark::State& state) {
 BENCHMARK(BM_DiskPipeline_Default)->Unit(benchmark::kMillisecond);
 
 // The default pipeline with the kernels at SSE2 where the processor has AVX2
-// (limbus/common/simd.h; the same report): what AVX2 saves, and the speed on a
+// (limbus/simd.h; the same report): what AVX2 saves, and the speed on a
 // processor without it. The label says which level ran.
 void BM_DiskPipeline_BaselineSimd(benchmark::State& state) {
   const limbus::SimdLevel before = limbus::ActiveSimdLevel();

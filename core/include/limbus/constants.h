@@ -22,5 +22,8 @@ inline constexpr double kTropicalYear_days = 365.2422;
 inline constexpr double kSecondsPerDay = 86400.0;
 // The nodal precession rate of a Sun-synchronous orbit, rad/s.
 inline constexpr double kSunSynchronousNodalRate_rad_per_s = 2.0 * kPi / (kTropicalYear_days * kSecondsPerDay);
+// 2^16, the CGMS image navigation's scaling of CFAC and LFAC (CGMS LRIT/HRIT
+// Global Specification 4.4.4: column = COFF + nint(x 2^-16 CFAC), x in degrees).
+inline constexpr double kCgmsTwoPow16 = 65536.0;
 
 }  // namespace limbus

@@ -12,7 +12,7 @@ std::string Version();
 // The instruction set the core was built for: the compiler's default, or the
 // LIMBUS_ARCH it was configured with (the numbers of two such builds agree to
 // about 1e-7 relative, not to the bit), and ", AVX2 kernels" where the
-// hand-written kernels run with AVX2 (limbus/common/simd.h: the same bits).
+// hand-written kernels run with AVX2 (limbus/simd.h: the same bits).
 std::string InstructionSet();
 // (library name, version) pairs for the core's dependencies, in a fixed order.
 std::vector<std::pair<std::string, std::string>> CoreDependencyVersions();

@@ -11,11 +11,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "limbus/common/simd.h"
-
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
+#include "kernels/kernels.h"
+#include "limbus/simd.h"
 
 namespace limbus {
 
@@ -149,95 +146,6 @@ void SortValues(std::vector<double>& values) {
 
 namespace {
 
-#if defined(__SSE2__)
-// SSE2's two lanes of doubles, for RankNearGuess's passes: its compares and
-// selects written as masks, because clang-14 turns the scalar ones into
-// branches on the data (docs/performance.md, "Kernels").
-double Min2(__m128d x) { return _mm_cvtsd_f64(_mm_min_sd(x, _mm_unpackhi_pd(x, x))); }
-double Max2(__m128d x) { return _mm_cvtsd_f64(_mm_max_sd(x, _mm_unpackhi_pd(x, x))); }
-std::size_t Count2(__m128i c) {  // the lanes' counts: each lane subtracted its masks (-1 where true)
-  return static_cast<std::size_t>(_mm_cvtsi128_si64(c) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(c, c)));
-}
-__m128d Select2(__m128d mask, __m128d x, __m128d y) { return _mm_or_pd(_mm_and_pd(mask, x), _mm_andnot_pd(mask, y)); }
-
-// The statistics of one pass over v[0, n) about a value t.
-struct PassAbout {
-  std::size_t below = 0, equal = 0;     // values < t, == t
-  double below_max = 0, above_min = 0;  // the largest < t (-inf if none), the smallest > t (+inf if none)
-  bool nan = false;
-  void Add(double x, double t) {  // one value more, one at a time
-    nan = nan || std::isnan(x);
-    below += x < t, equal += x == t;
-    if (x < t) below_max = std::max(below_max, x);
-    if (x > t) above_min = std::min(above_min, x);
-  }
-};
-
-// `kSplit`: all of PassAbout; otherwise `equal` and, `kUp`, above_min or, not, below_max.
-template <bool kSplit, bool kUp>
-PassAbout PassOver(const double* v, std::size_t n, double t) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const __m128d inf = _mm_set1_pd(kInf), minus_inf = _mm_set1_pd(-kInf), at = _mm_set1_pd(t);
-  __m128d lo = minus_inf, hi = inf, nan = _mm_setzero_pd();
-  __m128i below = _mm_setzero_si128(), equal = _mm_setzero_si128();
-  const std::size_t pairs = n & ~std::size_t{1};
-  for (std::size_t i = 0; i < pairs; i += 2) {
-    const __m128d x = _mm_loadu_pd(v + i);
-    equal = _mm_sub_epi64(equal, _mm_castpd_si128(_mm_cmpeq_pd(x, at)));
-    if (kSplit || !kUp) {
-      const __m128d b = _mm_cmplt_pd(x, at);
-      lo = _mm_max_pd(lo, Select2(b, x, minus_inf));
-      if (kSplit) below = _mm_sub_epi64(below, _mm_castpd_si128(b)), nan = _mm_or_pd(nan, _mm_cmpunord_pd(x, x));
-    }
-    if (kSplit || kUp) hi = _mm_min_pd(hi, Select2(_mm_cmpgt_pd(x, at), x, inf));
-  }
-  PassAbout out{Count2(below), Count2(equal), Max2(lo), Min2(hi), _mm_movemask_pd(nan) != 0};
-  if (pairs < n) out.Add(v[n - 1], t);  // the last of an odd count
-  return out;
-}
-
-#if LIMBUS_HAVE_AVX2_KERNELS
-// PassOver four values a step (simd.h): counts, the largest below and the
-// smallest above are the same whatever the order (ties between -0 and +0
-// aside, which compare equal wherever the rank is used).
-template <bool kSplit, bool kUp>
-LIMBUS_AVX2_KERNEL PassAbout PassOverAvx2(const double* v, std::size_t n, double t) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const __m256d inf = _mm256_set1_pd(kInf), minus_inf = _mm256_set1_pd(-kInf), at = _mm256_set1_pd(t);
-  __m256d lo = minus_inf, hi = inf, nan = _mm256_setzero_pd();
-  __m256i below = _mm256_setzero_si256(), equal = _mm256_setzero_si256();
-  const std::size_t quads = n & ~std::size_t{3};
-  for (std::size_t i = 0; i < quads; i += 4) {
-    const __m256d x = _mm256_loadu_pd(v + i);
-    equal = _mm256_sub_epi64(equal, _mm256_castpd_si256(_mm256_cmp_pd(x, at, _CMP_EQ_OQ)));
-    if (kSplit || !kUp) {
-      const __m256d b = _mm256_cmp_pd(x, at, _CMP_LT_OQ);
-      lo = _mm256_max_pd(lo, _mm256_blendv_pd(minus_inf, x, b));
-      if (kSplit)
-        below = _mm256_sub_epi64(below, _mm256_castpd_si256(b)),
-        nan = _mm256_or_pd(nan, _mm256_cmp_pd(x, x, _CMP_UNORD_Q));
-    }
-    if (kSplit || kUp) hi = _mm256_min_pd(hi, _mm256_blendv_pd(inf, x, _mm256_cmp_pd(x, at, _CMP_GT_OQ)));
-  }
-  const __m128i below2 = _mm_add_epi64(_mm256_castsi256_si128(below), _mm256_extracti128_si256(below, 1));
-  const __m128i equal2 = _mm_add_epi64(_mm256_castsi256_si128(equal), _mm256_extracti128_si256(equal, 1));
-  const __m128d lo2 = _mm_max_pd(_mm256_castpd256_pd128(lo), _mm256_extractf128_pd(lo, 1));
-  const __m128d hi2 = _mm_min_pd(_mm256_castpd256_pd128(hi), _mm256_extractf128_pd(hi, 1));
-  PassAbout out{Count2(below2), Count2(equal2), Max2(lo2), Min2(hi2), _mm256_movemask_pd(nan) != 0};
-  for (std::size_t i = quads; i < n; ++i) out.Add(v[i], t);  // the last n % 4
-  return out;
-}
-#endif
-
-template <bool kSplit, bool kUp>
-PassAbout PassAt(SimdLevel level, const double* v, std::size_t n, double t) {
-#if LIMBUS_HAVE_AVX2_KERNELS
-  if (level == SimdLevel::kAvx2) return PassOverAvx2<kSplit, kUp>(v, n, t);
-#endif
-  (void)level;
-  return PassOver<kSplit, kUp>(v, n, t);
-}
-
 // The value of rank k among v[0, n) from a guess g near it, without moving a
 // value: one pass about g counts the values below it (c of them, ranks 0 to
 // c - 1) and finds the largest of them and the smallest of the rest, of ranks
@@ -248,9 +156,10 @@ PassAbout PassAt(SimdLevel level, const double* v, std::size_t n, double t) {
 // limbus_bench_pipeline: 141 ns by the partitions, 67 with this). nullopt with
 // a NaN among them, or more than kSteps steps away (RankValue then partitions).
 std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t k, double g) {
+  using kernels::Pass;
   constexpr int kSteps = 8;
   const SimdLevel level = ActiveSimdLevel();
-  const PassAbout split = PassAt<true, true>(level, v, n, g);
+  const kernels::PassAbout split = kernels::PassOver(level, Pass::kAll, v, n, g);
   if (split.nan) return std::nullopt;
   const std::size_t c = split.below;
   if (k >= c) {  // upward from the smallest value >= g, of rank c
@@ -259,7 +168,7 @@ std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t 
     for (int step = 0;; ++step) {
       if (k == first_rank) return at;
       if (step == kSteps) return std::nullopt;
-      const PassAbout pass = PassAt<false, true>(level, v, n, at);
+      const kernels::PassAbout pass = kernels::PassOver(level, Pass::kUp, v, n, at);
       if (k < first_rank + pass.equal) return at;
       first_rank += pass.equal, at = pass.above_min;
     }
@@ -269,14 +178,11 @@ std::optional<double> RankNearGuess(const double* v, std::size_t n, std::size_t 
   for (int step = 0;; ++step) {
     if (k == last_rank) return at;
     if (step == kSteps) return std::nullopt;
-    const PassAbout pass = PassAt<false, false>(level, v, n, at);
+    const kernels::PassAbout pass = kernels::PassOver(level, Pass::kDown, v, n, at);
     if (k + pass.equal > last_rank) return at;
     last_rank -= pass.equal, at = pass.below_max;
   }
 }
-#else
-std::optional<double> RankNearGuess(const double*, std::size_t, std::size_t, double) { return std::nullopt; }
-#endif
 
 // RankValue by partitions (the first about `first_pivot` when it is finite),
 // then by counting among the last kSmall values.
@@ -287,12 +193,11 @@ double RankByPartition(double* v, std::size_t n, std::size_t k, double first_piv
 // sample (Comm. ACM 18, 1975): the values 3 standard deviations of rank
 // either side of k's in an evenly spaced sample of kSample bound it; one pass
 // counts the values below the lower bound and copies those between the two
-// (SSE2, two at a time, without a branch on them), and the rank is taken
+// (kernels.h, four at a time, without a branch on them), and the rank is taken
 // among those, a seventh of them. nullopt with a NaN among them, or when k's
 // value is not between the bounds (RankValue then partitions v). Faster than
 // the partitions alone (BM_RankValueMedian).
 std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k) {
-#if defined(__SSE2__)
   constexpr std::size_t kSample = 512;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   thread_local std::vector<double> sample, between;  // kept: no allocation a call
@@ -308,35 +213,9 @@ std::optional<double> RankBySample(const double* v, std::size_t n, std::size_t k
   const double hi =
       hi_rank >= kSample ? kInf : RankByPartition(sample.data(), kSample, static_cast<std::size_t>(hi_rank), none);
   if (between.size() < n) between.resize(n);
-  double* out = between.data();
-  std::size_t count = 0, i = 0;
-  const __m128d low = _mm_set1_pd(lo), high = _mm_set1_pd(hi);
-  __m128i below_lanes = _mm_setzero_si128();
-  __m128d nan_lanes = _mm_setzero_pd();
-  for (; i + 2 <= n; i += 2) {
-    const __m128d x = _mm_loadu_pd(v + i);
-    below_lanes = _mm_sub_epi64(below_lanes, _mm_castpd_si128(_mm_cmplt_pd(x, low)));
-    nan_lanes = _mm_or_pd(nan_lanes, _mm_cmpunord_pd(x, x));
-    const int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(x, low), _mm_cmple_pd(x, high)));
-    // Both stored, kept by the count: a branch on them is mispredicted on fresh values.
-    _mm_store_sd(out + count, x);
-    count += static_cast<std::size_t>(in & 1);
-    _mm_storeh_pd(out + count, x);
-    count += static_cast<std::size_t>(in >> 1);
-  }
-  std::size_t below = Count2(below_lanes);
-  bool nan = _mm_movemask_pd(nan_lanes) != 0;
-  if (i < n) {  // the last of an odd count
-    const double x = v[i];
-    below += x < lo, nan = nan || std::isnan(x);
-    if (x >= lo && x <= hi) out[count++] = x;
-  }
-  if (nan || k < below || k >= below + count) return std::nullopt;
-  return RankByPartition(out, count, k - below, std::numeric_limits<double>::quiet_NaN());
-#else
-  (void)v, (void)n, (void)k;
-  return std::nullopt;
-#endif
+  const kernels::Between in = kernels::CopyBetween(ActiveSimdLevel(), v, n, lo, hi, between.data());
+  if (in.nan || k < in.below || k >= in.below + in.copied) return std::nullopt;
+  return RankByPartition(between.data(), in.copied, k - in.below, none);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "kernels/prefetch.h"
 #include "limbus/common/enum_names.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
@@ -78,7 +79,7 @@ void ForEachLevelCrossingOf(const cv::Mat& image, const Segmentation& seg, const
   const double min_contrast = o.min_local_contrast * (seg.summary.limb_level - seg.summary.space_level);
   for (int n = 0; n < h; ++n) {
     // LocalLevels and AreaEdge look up to 5 px along the radius: 8 lines on.
-    PrefetchSpans(image, region, n + 8);
+    kernels::PrefetchSpans(image, region, n + 8);
     // The lower neighbours' line, once a line: whether it is in the same scan
     // (a division), and its spans, searched as PixelRegion::Index searches them
     // but without the frame checks the line already passed (seg.NearBoundary
@@ -548,7 +549,7 @@ void RefineAreaEdges(LimbEdgePoints& edges, const cv::Mat& image, const Segmenta
   for (size_t k = 0; k < order.size(); ++k) {
     if (k + kAhead < order.size()) {  // RefineOneEdge's window
       const AreaWindow& win = edges.windows[order[k + kAhead].second];
-      for (int j = win.first; j <= win.last; ++j) PrefetchPixel(image, win.m + j * win.dm, win.n + j * win.dn);
+      for (int j = win.first; j <= win.last; ++j) kernels::PrefetchPixel(image, win.m + j * win.dm, win.n + j * win.dn);
     }
     const size_t i = order[k].second;
     EdgePointRecord& p = edges.points[i];

@@ -6,17 +6,13 @@
 #include <limits>
 #include <optional>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 
-#include "disk/local_arc_gather.h"
-#include "limbus/common/simd.h"
+#include "kernels/kernels.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
+#include "limbus/simd.h"
 
 namespace limbus {
 
@@ -145,10 +141,9 @@ struct ArcSums {
 // The points of (x, y)[lo, hi) within r_o of c in the (t, n) frame of
 // LocalArc (t along the tangent, n along the outward radius, over r_o), with
 // their ArcSums: gathered once for both fits and the residuals between them,
-// in one pass four neighbours a step (local_arc_gather.h: AVX2 where the
-// processor has it, else SSE2, the same bits either way): one neighbour at a
-// time, the gather and the sums were most of the rule's time
-// (docs/performance.md, "Kernels"). A neighbour beyond r_o (few: the window is the
+// in one pass four neighbours a step (kernels.h, the same bits at every
+// level): one neighbour at a time, the gather and the sums were most of the
+// rule's time (docs/performance.md, "Kernels"). A neighbour beyond r_o (few: the window is the
 // r_o disk's angular extent) adds zeros, and the points are compacted
 // afterwards only when there is one.
 void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>& y, std::size_t lo, std::size_t hi,
@@ -164,13 +159,13 @@ void GatherArcNeighbours(const std::vector<double>& x, const std::vector<double>
   std::uint8_t* inside = local->inside.data();
   double four[8];  // st, st2, st3, st4, sn, snt, snt2, count
   bool all_inside = true;
-  const internal::NeighbourFrame frame{c.x(), c.y(), r_o2, t_x, t_y, n_x, n_y};
-  std::size_t i = internal::GatherFour(level, x.data() + lo, y.data() + lo, m, frame, t, n, inside, four, &all_inside);
+  const kernels::NeighbourFrame frame{c.x(), c.y(), r_o2, t_x, t_y, n_x, n_y};
+  std::size_t i = kernels::GatherFour(level, x.data() + lo, y.data() + lo, m, frame, t, n, inside, four, &all_inside);
   ArcSums& out = *sums;
   out.count = static_cast<int>(four[7]);
   out.st = four[0], out.st2 = four[1], out.st3 = four[2], out.st4 = four[3];
   out.sn = four[4], out.snt = four[5], out.snt2 = four[6];
-  for (; i < m; ++i) {  // the last m % 4, in order (all of them without SSE2)
+  for (; i < m; ++i) {  // the last m % 4, in order
     const double dx = x[lo + i] - c.x(), dy = y[lo + i] - c.y();
     t[i] = t_x * dx + t_y * dy, n[i] = n_x * dx + n_y * dy;
     inside[i] = dx * dx + dy * dy < r_o2;
@@ -222,61 +217,20 @@ struct ResidualScale {
   double centre = 0.0, limit = 0.0;
 };
 
-#if LIMBUS_HAVE_AVX2_KERNELS
-// AdmittedSums' band test four neighbours a step (simd.h), the points outside
-// taken out in order; returns how many it tested.
-LIMBUS_AVX2_KERNEL std::size_t RemoveOutsideAvx2(const LocalPoints& local, const ResidualBand& band,
-                                                 ArcSums* admitted) {
-  const double* t = local.t.data();
-  const double* n = local.n.data();
-  const __m256d s0 = _mm256_set1_pd(band.arc.solution[0]), s1 = _mm256_set1_pd(band.arc.solution[1]),
-                s2 = _mm256_set1_pd(band.arc.solution[2]);
-  const __m256d low = _mm256_set1_pd(band.low), high = _mm256_set1_pd(band.high);
-  std::size_t i = 0;
-  for (; i + 4 <= local.size; i += 4) {
-    const __m256d tt = _mm256_loadu_pd(t + i);
-    const __m256d fitted = _mm256_add_pd(s0, _mm256_mul_pd(tt, _mm256_add_pd(s1, _mm256_mul_pd(tt, s2))));
-    const __m256d r = _mm256_sub_pd(_mm256_loadu_pd(n + i), fitted);
-    const int out = _mm256_movemask_pd(
-        _mm256_or_pd(_mm256_cmp_pd(r, low, _CMP_NGE_UQ), _mm256_cmp_pd(r, high, _CMP_NLE_UQ)));  // NaN: out
-    if (out == 0) continue;
-    for (std::size_t k = 0; k < 4; ++k)
-      if (out & (1 << k)) admitted->Remove(t[i + k], n[i + k]);
-  }
-  return i;
-}
-#endif
-
 // The sums of the points of `local` the band admits: those of all of them
-// less the others', taken out in the order of the points (SSE2 on x86-64
-// tests two points a step, with the same operations Admits makes, and leaves
-// the branch to the pairs holding one outside: few, outliers); four a step
-// with AVX2 where the processor has it (RemoveOutsideAvx2, the same
-// operations).
+// less the others', taken out in the order of the points (kernels.h tests
+// four points a step with the same operations Admits makes; few are outside,
+// outliers).
 ArcSums AdmittedSums(const LocalPoints& local, const ResidualBand& band, const ArcSums& all_points, SimdLevel level) {
   ArcSums admitted = all_points;
   const double* t = local.t.data();
   const double* n = local.n.data();
+  thread_local std::vector<std::uint32_t> outside;  // reused: no allocation per point
+  if (outside.size() < local.size) outside.resize(local.size);
   std::size_t i = 0;
-#if LIMBUS_HAVE_AVX2_KERNELS
-  if (level == SimdLevel::kAvx2) i = RemoveOutsideAvx2(local, band, &admitted);
-#else
-  (void)level;
-#endif
-#if defined(__SSE2__)
-  const __m128d s0 = _mm_set1_pd(band.arc.solution[0]), s1 = _mm_set1_pd(band.arc.solution[1]),
-                s2 = _mm_set1_pd(band.arc.solution[2]);
-  const __m128d low = _mm_set1_pd(band.low), high = _mm_set1_pd(band.high);
-  for (; i + 2 <= local.size; i += 2) {
-    const __m128d tt = _mm_loadu_pd(t + i);
-    const __m128d r =
-        _mm_sub_pd(_mm_loadu_pd(n + i), _mm_add_pd(s0, _mm_mul_pd(tt, _mm_add_pd(s1, _mm_mul_pd(tt, s2)))));
-    const int out = _mm_movemask_pd(_mm_or_pd(_mm_cmpnge_pd(r, low), _mm_cmpnle_pd(r, high)));  // NaN: out
-    if (out == 0) continue;
-    if (out & 1) admitted.Remove(t[i], n[i]);
-    if (out & 2) admitted.Remove(t[i + 1], n[i + 1]);
-  }
-#endif
+  const std::size_t count =
+      kernels::OutsideBand(level, t, n, local.size, band.arc.solution.data(), band.low, band.high, outside.data(), &i);
+  for (std::size_t k = 0; k < count; ++k) admitted.Remove(t[outside[k]], n[outside[k]]);
   for (; i < local.size; ++i)
     if (!band.Admits(t[i], n[i])) admitted.Remove(t[i], n[i]);
   return admitted;

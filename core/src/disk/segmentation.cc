@@ -12,6 +12,7 @@
 #include <sstream>
 #include <vector>
 
+#include "kernels/prefetch.h"
 #include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/reference_ellipse.h"
@@ -312,7 +313,7 @@ void CountRegion(const cv::Mat& image, const PixelRegion& r, const SurePixels* s
     return static_cast<long long>(std::max(0, b - a));
   };
   for (int n = 0; n < r.height(); ++n) {
-    PrefetchSpans(image, r, n + kPrefetchLines);
+    kernels::PrefetchSpans(image, r, n + kPrefetchLines);
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < r.SpanCount(n); ++k) {
       const auto& sp = r.SpanAt(n, k);
@@ -474,7 +475,7 @@ void AppendRuns(const cv::Mat& image, const PixelRegion& region, double threshol
   rc->runs.reserve(8 * static_cast<std::size_t>(region.height()));  // a band line holds about 8 (28 600 on SEVIRI's)
   for (int n = 0; n < region.height(); ++n) {
     rc->line_begin[static_cast<std::size_t>(n)] = rc->runs.size();
-    PrefetchSpans(image, region, n + kPrefetchLines);
+    kernels::PrefetchSpans(image, region, n + kPrefetchLines);
     const T* row = image.ptr<T>(n);
     for (int k = 0; k < region.SpanCount(n); ++k) {
       const auto& sp = region.SpanAt(n, k);
@@ -666,7 +667,7 @@ void BoundaryLevelsAndBand(const cv::Mat& image, const std::vector<BoundaryPair>
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     if (i + kAhead < pairs.size()) {
       const auto [mi, ni, mo, no] = samples(pairs[i + kAhead]);
-      PrefetchPixel(image, mi, ni), PrefetchPixel(image, mo, no);
+      kernels::PrefetchPixel(image, mi, ni), kernels::PrefetchPixel(image, mo, no);
     }
     const auto [mi, ni, mo, no] = samples(pairs[i]);
     const long long in = seg->region.Index(mi, ni), out = seg->region.Index(mo, no);

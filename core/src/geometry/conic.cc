@@ -4,8 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "limbus/common/simd.h"
+#include "kernels/kernels.h"
 #include "limbus/conventions.h"
+#include "limbus/simd.h"
 
 namespace limbus {
 
@@ -154,7 +155,7 @@ namespace {
 
 // The loops of SampsonDistances and SampsonDistancesAndGradients, each value
 // on its own (no sum across points): inlined where they are called and into
-// an AVX2 copy (simd.h), which the compiler vectorises two and four points a step
+// an AVX2 copy (kernels/kernels.h), which the compiler vectorises two and four points a step
 // with the same operations on each value, so the same bits.
 [[gnu::always_inline]] inline void DistancesLoop(const SampsonFrame& frame, const Eigen::Vector2d* points,
                                                  std::size_t count, double* out, double scale) {
@@ -189,13 +190,13 @@ namespace {
   }
 }
 
-#if LIMBUS_HAVE_AVX2_KERNELS
-LIMBUS_AVX2_KERNEL void DistancesAvx2(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out,
-                                      double scale) {
+#if LIMBUS_KERNELS_AVX2
+LIMBUS_AVX2_FUNCTION void DistancesAvx2(const SampsonFrame& f, const Eigen::Vector2d* p, std::size_t n, double* out,
+                                        double scale) {
   DistancesLoop(f, p, n, out, scale);
 }
-LIMBUS_AVX2_KERNEL void GradientsAvx2(const SampsonFrame& f, double dia2, double dib2, const Eigen::Vector2d* p,
-                                      std::size_t n, double* out, double* gradient, double scale) {
+LIMBUS_AVX2_FUNCTION void GradientsAvx2(const SampsonFrame& f, double dia2, double dib2, const Eigen::Vector2d* p,
+                                        std::size_t n, double* out, double* gradient, double scale) {
   GradientsLoop(f, dia2, dib2, p, n, out, gradient, scale);
 }
 #endif
@@ -204,7 +205,7 @@ LIMBUS_AVX2_KERNEL void GradientsAvx2(const SampsonFrame& f, double dia2, double
 
 void SampsonDistances(const Ellipse& e, const std::vector<Eigen::Vector2d>& points, double* out, double scale) {
   const SampsonFrame frame(e);
-#if LIMBUS_HAVE_AVX2_KERNELS
+#if LIMBUS_KERNELS_AVX2
   if (ActiveSimdLevel() == SimdLevel::kAvx2) return DistancesAvx2(frame, points.data(), points.size(), out, scale);
 #endif
   DistancesLoop(frame, points.data(), points.size(), out, scale);
@@ -215,7 +216,7 @@ void SampsonDistancesAndGradients(const Ellipse& e, const std::vector<Eigen::Vec
   const SampsonFrame f(e);
   // d(1/a^2)/da and d(1/b^2)/db.
   const double dia2 = -2.0 * f.ia2 / e.semi_major, dib2 = -2.0 * f.ib2 / e.semi_minor;
-#if LIMBUS_HAVE_AVX2_KERNELS
+#if LIMBUS_KERNELS_AVX2
   if (ActiveSimdLevel() == SimdLevel::kAvx2)
     return GradientsAvx2(f, dia2, dib2, points.data(), points.size(), out, gradient, scale);
 #endif

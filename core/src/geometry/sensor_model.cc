@@ -5,12 +5,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "limbus/constants.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
 namespace {
-
-constexpr double kTwoPow16 = 65536.0;
 
 void RequireFinite(double value, const char* field) {
   if (!std::isfinite(value)) {
@@ -36,14 +35,14 @@ void CgmsParameters::Check() const {
 CgmsGeosSensor::CgmsGeosSensor(const CgmsParameters& parameters) : p_(parameters) { p_.Check(); }
 
 Eigen::Vector2d CgmsGeosSensor::ScanAnglesFromPixel(const Eigen::Vector2d& pixel) const {
-  const double x_deg = (pixel.x() - p_.coff) * kTwoPow16 / p_.cfac;
-  const double y_deg = (pixel.y() - p_.loff) * kTwoPow16 / p_.lfac;
+  const double x_deg = (pixel.x() - p_.coff) * kCgmsTwoPow16 / p_.cfac;
+  const double y_deg = (pixel.y() - p_.loff) * kCgmsTwoPow16 / p_.lfac;
   return {RadFromDeg(x_deg), RadFromDeg(y_deg)};
 }
 
 Eigen::Vector2d CgmsGeosSensor::PixelFromScanAngles(const Eigen::Vector2d& scan_rad) const {
-  return {p_.coff + DegFromRad(scan_rad.x()) * p_.cfac / kTwoPow16,
-          p_.loff + DegFromRad(scan_rad.y()) * p_.lfac / kTwoPow16};
+  return {p_.coff + DegFromRad(scan_rad.x()) * p_.cfac / kCgmsTwoPow16,
+          p_.loff + DegFromRad(scan_rad.y()) * p_.lfac / kCgmsTwoPow16};
 }
 
 Eigen::Vector3d CgmsGeosSensor::ViewDirectionFromScanAngles(const Eigen::Vector2d& scan) const {

@@ -9,13 +9,12 @@
 
 #include "io/raster_out.h"
 #include "limbus/common/errors.h"
+#include "limbus/constants.h"
 #include "limbus/conventions.h"
 
 namespace limbus {
 
 namespace {
-
-constexpr double kTwoPow16 = 65536.0;
 
 // libnetcdf's status as an InputError naming the file and what was being written.
 class Writer {
@@ -94,7 +93,7 @@ std::vector<double> Axis(const FixedGrid& g, int n, bool x) {
   std::vector<double> v(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i)
     v[static_cast<size_t>(i)] =
-        x ? RadFromDeg((i - g.coff) * kTwoPow16 / g.cfac) : -RadFromDeg((i - g.loff) * kTwoPow16 / g.lfac);
+        x ? RadFromDeg((i - g.coff) * kCgmsTwoPow16 / g.cfac) : -RadFromDeg((i - g.loff) * kCgmsTwoPow16 / g.lfac);
   return v;
 }
 

@@ -7,14 +7,13 @@
 #include <Eigen/Dense>
 
 #include "limbus/common/errors.h"
+#include "limbus/constants.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/sensor_model.h"
 
 namespace limbus {
 
 namespace {
-
-constexpr double kTwoPow16 = 65536.0;
 
 // The sub-satellite point (on the body's surface below the satellite).
 Geodetic SubsatellitePoint(const ImageMetadata& m) {
@@ -96,7 +95,7 @@ CorrectedNavigation CorrectNavigation(const ImageMetadata& nominal, const Correc
     out.metadata.sensor = std::make_shared<CgmsGeosSensor>(p);
     const double edge_rad = std::asin(nominal.body.equatorial_radius_m() / nominal.satellite.distance_m());
     const double bound_px =
-        2.0 / 3.0 * std::pow(edge_rad, 3) * std::abs(est.value[4] - 1.0) / RadFromDeg(kTwoPow16 / std::abs(p.lfac));
+        2.0 / 3.0 * std::pow(edge_rad, 3) * std::abs(est.value[4] - 1.0) / RadFromDeg(kCgmsTwoPow16 / std::abs(p.lfac));
     char bound[96];
     std::snprintf(bound, sizeof bound, " as LFAC / epsilon (within %.4f px of the scaled scan direction)", bound_px);
     out.applied.push_back(line(4, 8) + bound);
@@ -118,8 +117,10 @@ std::string FixedGrid::Proj() const {
 }
 
 Eigen::Vector4d FixedGrid::ExtentM(int width_px, int height_px) const {
-  const auto x = [&](double c) { return RadFromDeg((c - coff) * kTwoPow16 / cfac) * height_m; };
-  const auto y = [&](double l) { return -RadFromDeg((l - loff) * kTwoPow16 / lfac) * height_m; };  // scan y runs south
+  const auto x = [&](double c) { return RadFromDeg((c - coff) * kCgmsTwoPow16 / cfac) * height_m; };
+  const auto y = [&](double l) {
+    return -RadFromDeg((l - loff) * kCgmsTwoPow16 / lfac) * height_m;
+  };  // scan y runs south
   return {x(-0.5), y(height_px - 0.5), x(width_px - 0.5), y(-0.5)};
 }
 
@@ -181,8 +182,8 @@ FixedGrid FitFixedGrid(const ImageMetadata& nav) {
     }
     fit[static_cast<size_t>(axis)] = a.colPivHouseholderQr().solve(angle[static_cast<size_t>(axis)]);
   }
-  g.cfac = kTwoPow16 / fit[0][1], g.coff = -fit[0][0] / fit[0][1];
-  g.lfac = kTwoPow16 / fit[1][1], g.loff = -fit[1][0] / fit[1][1];
+  g.cfac = kCgmsTwoPow16 / fit[0][1], g.coff = -fit[0][0] / fit[0][1];
+  g.lfac = kCgmsTwoPow16 / fit[1][1], g.loff = -fit[1][0] / fit[1][1];
   double sum2 = 0.0;
   for (int i = 0; i < g.samples; ++i) {
     const Eigen::Vector2d& p = s.pixel[static_cast<size_t>(i)];
@@ -254,7 +255,7 @@ GcpFit FitGcps(const ImageMetadata& nav) {
   // Centred and scaled pixel coordinates keep the cubic's normal equations well conditioned; the fitted map is the
   // same.
   const double cu = 0.5 * nav.width_px, cv = 0.5 * nav.height_px, scale = 0.5 * std::max(nav.width_px, nav.height_px);
-  const double metres_per_px = std::abs(RadFromDeg(kTwoPow16 / out.grid.cfac)) * h;
+  const double metres_per_px = std::abs(RadFromDeg(kCgmsTwoPow16 / out.grid.cfac)) * h;
   for (int order = 1; order <= 3; ++order) {
     const int terms = (order + 1) * (order + 2) / 2;
     if (static_cast<int>(out.points.size()) < 2 * terms) break;

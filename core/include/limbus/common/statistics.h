@@ -26,9 +26,8 @@ double Median(std::vector<double> sample);
 // time, which takes two medians of 80 residuals every fourth point). k < n.
 // `first_pivot`, when finite, is a guess at the value (the last
 // neighbourhood's median): from up to 8 distinct values either side of it the
-// value is found by passes that step from the guess (on x86-64, by SSE2, or
-// AVX2 where the processor has it: limbus/common/simd.h) and
-// leave the values where they are; farther, it is the first partition's pivot
+// value is found by passes that step from the guess (vector kernels at the
+// level of limbus/simd.h) and leave the values where they are; farther, it is the first partition's pivot
 // in place of the median of three. Without a guess, from 4096 values the rank
 // is taken among those between two ranks of an evenly spaced sample (Floyd and
 // Rivest), v left as it is unless those miss it. The value found is the same
