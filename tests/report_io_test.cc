@@ -72,6 +72,34 @@ TEST(DiskReportIo, ReportAndPointsRoundTrip) {
   EXPECT_EQ(CorrectionTextLines(parsed), CorrectionTextLines(written));
 }
 
+// Version 2 names the keys version 1 took from the paper's symbols
+// (docs/report.md, "Version 1 names"), and a version 1 report still reads.
+TEST(DiskReportIo, VersionTwoHasPlainNamesAndVersionOneStillReads) {
+  const SimulatedDisk sim = SimulateDisk(test::SmallScenario());
+  const DiskPipelineOptions options;
+  const DiskReport report = RunDiskPipeline(sim.image, sim.metadata, options);
+  const auto j = nlohmann::json::parse(DiskReportToJson(report, sim.metadata, options, "disk.png", "p.csv"));
+  EXPECT_EQ(j["version"], 2);
+  for (const char* key : {"space_share_model", "space_share_used", "share_margin", "bracket_low", "bracket_high"})
+    EXPECT_TRUE(j["segmentation"].contains(key)) << key;
+  for (const char* key : {"eta_model", "eta_used", "epsilon", "b_min", "b_max"})
+    EXPECT_FALSE(j["segmentation"].contains(key)) << key;
+  EXPECT_TRUE(j.contains("closed_form_corrections"));
+  EXPECT_FALSE(j.contains("paper_corrections"));
+  EXPECT_DOUBLE_EQ(j["segmentation"]["space_share_model"].get<double>(), report.segmentation.eta_model);
+
+  const auto old_path =
+      std::filesystem::path(LIMBUS_SOURCE_DIR) / "tests/fuzz/corpus/disk_report/seviri_ir.report.json";
+  std::ifstream in(old_path);
+  ASSERT_TRUE(in) << old_path;
+  const std::string old_json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(nlohmann::json::parse(old_json)["version"], 1);
+  ASSERT_TRUE(nlohmann::json::parse(old_json).contains("paper_corrections"));
+  const DiskReportSummary old = ParseDiskReport(old_json, old_path.string());
+  EXPECT_GT(old.points_found, 0);
+  EXPECT_GT(old.fitted_image_px.semi_major, 0.0);
+}
+
 TEST(DiskReportIo, BadPointsCsvNamesFileLineAndColumn) {
   const std::string header = "column,line,aux_x_m,aux_y_m,flag,residual_m\n";
   const auto nan_row = TempFile("nan.csv", header + "1,2,3,4,kept,5\nnan,2,3,4,kept,5\n");

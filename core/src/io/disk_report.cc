@@ -182,7 +182,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                              const LandmarkReport* landmarks, const std::string& chips_path) {
   nlohmann::ordered_json j;
   j["format"] = "limbus-disk-report";
-  j["version"] = 1;
+  j["version"] = 2;  // 2: plain names (docs/report.md, "Version 1 names")
   j["limbus_version"] = Version();
   j["limbus_instruction_set"] = InstructionSet();  // two such builds' numbers differ in their last digits
   j["image"] = image_path;
@@ -199,12 +199,12 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                   {"limb_height_m", o.limb_height_m},
                   {"polynomial_degree", o.polynomial_degree}};
   const auto& s = r.segmentation;
-  j["segmentation"] = {{"eta_model", s.eta_model},
-                       {"eta_used", s.eta_used},
+  j["segmentation"] = {{"space_share_model", s.eta_model},
+                       {"space_share_used", s.eta_used},
                        {"lit_share_model", s.lit_share_model},
-                       {"epsilon", s.epsilon},
-                       {"b_min", s.b_min},
-                       {"b_max", s.b_max},
+                       {"share_margin", s.epsilon},
+                       {"bracket_low", s.b_min},
+                       {"bracket_high", s.b_max},
                        {"threshold", s.threshold},
                        {"threshold_source", s.threshold_source},
                        {"space_level", s.space_level},
@@ -235,7 +235,7 @@ std::string DiskReportToJson(const DiskReport& r, const ImageMetadata& meta, con
                   {"masked_share", r.edge.masked_share},
                   {"errors", r.quality.errors},
                   {"warnings", r.quality.warnings}};
-  j["paper_corrections"] = {
+  j["closed_form_corrections"] = {
       {"pitch_arcsec", c.pitch_paper_arcsec}, {"roll_arcsec", c.roll_paper_arcsec}, {"altitude_m", c.altitude_paper_m}};
   j["centre_shift_px"] = c.centre_shift_px;
   j["inr"] = InrJson(InrShiftOf(r.estimate, meta));
