@@ -1,36 +1,37 @@
 include(GoogleTest)
 
 add_executable(limbus_core_tests
-  conic_test.cc
   conventions_test.cc
-  correction_estimate_test.cc
-  disk_pipeline_test.cc
-  disk_end_to_end_test.cc
-  disk_simulator_test.cc
-  ellipse_fit_test.cc
-  goes_netcdf_test.cc
-  hrit_test.cc
-  report_io_test.cc
-  imaging_geometry_test.cc
-  metadata_test.cc
-  normal_equations_test.cc
-  reference_ellipse_test.cc
-  segmentation_test.cc
-  sensor_model_test.cc
-  seviri_native_test.cc
-  simd_test.cc
-  kernels/kernels_test.cc
-  statistics_test.cc
-  sun_test.cc
-  target_geolocation_test.cc
-  target_simulation_test.cc
+  common/normal_equations_test.cc
+  common/statistics_test.cc
+  disk/correction_estimate_test.cc
+  disk/disk_end_to_end_test.cc
+  disk/disk_pipeline_test.cc
+  disk/outlier_rules_test.cc
+  disk/ellipse_fit_test.cc
+  disk/segmentation_test.cc
+  geometry/conic_test.cc
+  geometry/imaging_geometry_test.cc
+  geometry/reference_ellipse_test.cc
+  geometry/sensor_model_test.cc
+  geometry/sun_test.cc
+  io/cf_netcdf_test.cc
+  io/geotiff_test.cc
+  io/goes_netcdf_test.cc
+  io/hrit_test.cc
+  io/metadata_test.cc
+  io/navigation_out_test.cc
+  io/report_io_test.cc
+  io/seviri_native_test.cc
   jobs/disk_job_test.cc
-  geotiff_test.cc
-  cf_netcdf_test.cc
-  navigation_out_test.cc
+  kernels/kernels_test.cc
+  kernels/simd_test.cc
   landmarks/landmarks_test.cc
   landmarks/normal_table_test.cc
-  landmarks/real_landmarks_test.cc)
+  landmarks/real_landmarks_test.cc
+  simulation/disk_simulator_test.cc
+  simulation/target_simulation_test.cc
+  targets/target_geolocation_test.cc)
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # kernels/kernels_test.cc tests the core's private kernels (core/src/kernels/kernels.h).
 target_include_directories(limbus_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR})
@@ -39,10 +40,11 @@ target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main $
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 
 if(LIMBUS_BUILD_APP)
-  add_executable(limbus_cli_tests cli_test.cc bad_input_cli_test.cc real_files_cli_test.cc)
+  add_executable(limbus_cli_tests cli/cli_test.cc cli/bad_input_cli_test.cc cli/real_files_cli_test.cc)
   target_compile_definitions(limbus_cli_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
                              LIMBUS_EXE="$<TARGET_FILE:limbus>" $<$<OR:$<BOOL:${LIMBUS_SANITIZE}>,$<BOOL:${LIMBUS_FUZZ}>>:LIMBUS_SANITIZE_BUILD>)
+  target_include_directories(limbus_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(limbus_cli_tests PRIVATE limbus::core GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS}
                         PkgConfig::NETCDF limbus_warnings)
   add_dependencies(limbus_cli_tests limbus)
@@ -81,12 +83,13 @@ if(LIMBUS_BUILD_APP)
   endforeach()
   file(WRITE ${TEST_PLUGIN_DIR}/not_a_library.so "This is a text file with a .so name.\n")
 
-  add_executable(limbus_viewer_tests viewer_test.cc)
+  add_executable(limbus_viewer_tests viewer/viewer_test.cc)
   target_compile_definitions(limbus_viewer_tests PRIVATE TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
                              LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              EXAMPLE_PLUGIN_DIR="$<TARGET_FILE_DIR:limbus_example_plugin>")
   add_dependencies(limbus_viewer_tests limbus_test_abi_mismatch limbus_test_missing_symbol limbus_test_failing
                    limbus_example_plugin)
+  target_include_directories(limbus_viewer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(limbus_viewer_tests PRIVATE limbus_viewer GTest::gtest_main limbus_warnings)
   vtk_module_autoinit(TARGETS limbus_viewer_tests MODULES ${VTK_LIBRARIES})
   gtest_discover_tests(limbus_viewer_tests DISCOVERY_MODE PRE_TEST)

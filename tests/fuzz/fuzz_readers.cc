@@ -73,7 +73,7 @@ void FuzzHrit(const std::uint8_t* data, size_t size) {
 // signs), the pixel values; then the ABI reader reads it. The bytes of the
 // format itself are libnetcdf's and HDF5's to parse, and fuzzing them finds
 // their allocations sized from header counts (two kept as regression seeds,
-// read in Release by tests/goes_netcdf_test.cc); this harness fuzzes what
+// read in Release by tests/io/goes_netcdf_test.cc); this harness fuzzes what
 // limbus does with whatever a netCDF file may hold.
 class Choices {
  public:

@@ -4,7 +4,7 @@
 // doubles a step in one register instead of two. Each kernel is written once
 // and every level makes the same operations on each value and adds every sum's
 // terms in the same order (no fused multiply-adds), so results are the same to
-// the bit whichever runs (tests/kernels/kernels_test.cc; tests/simd_test.cc
+// the bit whichever runs (tests/kernels/kernels_test.cc; tests/kernels/simd_test.cc
 // runs the disk pipeline at each level).
 #pragma once
 

@@ -8,7 +8,7 @@
 //    where (21) needs tan(2 phi); limbus uses the exact closed form
 //    c = (sin^2 + k^2 cos^2)/(cos^2 + k^2 sin^2), g = (1 - k^2) sin 2phi /
 //    (cos^2 + k^2 sin^2), which satisfies (25) and g = (1 - c) tan 2phi
-//    (tests/ellipse_fit_test.cc). The tilt is fixed to 0 when the points cover
+//    (tests/disk/ellipse_fit_test.cc). The tilt is fixed to 0 when the points cover
 //    less than `min_coverage_for_tilt_rad` of position angle around the centre;
 //  - kHalirFlusser: the numerically stable direct least-squares ellipse fit
 //    (Halir & Flusser 1998, after Fitzgibbon et al.), always an ellipse;

@@ -5,7 +5,7 @@
 //   lon/lat -> ground point -> visibility -> sensor direction -> pixel.
 // The paper writes M M0 on the satellite position in (11); M0 rotates
 // directions only, so the position goes into the plane as M P0 (SPEC 1.3,
-// derived and tested in tests/imaging_geometry_test.cc).
+// derived and tested in tests/geometry/imaging_geometry_test.cc).
 // Accuracy shown by the tests: pixel -> ground -> pixel within 1e-6 px over
 // the whole disk for both sensor models with non-zero attitude.
 #pragma once

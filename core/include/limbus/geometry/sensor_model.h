@@ -3,7 +3,7 @@
 //
 // Two models share one interface:
 //  - CgmsGeosSensor: the CGMS 03 normalized geostationary projection, in both
-//    sweep conventions; tests/sensor_model_test.cc checks it against PROJ's
+//    sweep conventions; tests/geometry/sensor_model_test.cc checks it against PROJ's
 //    +proj=geos on 20 000 points (agreement better than 1e-6 px);
 //  - FrameCamera: a pinhole camera with focal length and principal point in
 //    pixels.

@@ -4,7 +4,7 @@
 // "Sun: low precision formulae"): good to about 0.01 deg in direction for
 // 1950-2050, plenty for lighting a disk. The Earth-fixed direction uses the
 // Greenwich mean sidereal time (IAU 1982 expression), ignoring polar motion
-// and nutation (< 0.005 deg). tests/sun_test.cc pins it at the 2024 March
+// and nutation (< 0.005 deg). tests/geometry/sun_test.cc pins it at the 2024 March
 // equinox and June solstice.
 #pragma once
 

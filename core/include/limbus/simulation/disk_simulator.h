@@ -15,7 +15,7 @@
 // side. Smooth regions take one sample at the centre unless
 // `supersample_everywhere` asks for the N x N grid there too; a texture or
 // clouds ask for it within 16 px of the limb (where the edge is measured).
-// tests/disk_simulator_test.cc measures the 50 % edge crossing of a flat disk
+// tests/simulation/disk_simulator_test.cc measures the 50 % edge crossing of a flat disk
 // against the true limb all around.
 //
 // Scene: the body ellipsoid raised by the atmosphere's limb height (the

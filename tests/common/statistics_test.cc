@@ -321,5 +321,82 @@ TEST(Statistics, RobustCentreAndScaleOfAKnownSample) {
   EXPECT_DOUBLE_EQ(cs.scale, 1.4826);
 }
 
+// The texture statistic of the edge points: structure (here levels constant
+// over runs of 50, like a limb's texture over many neighbouring points) is
+// counted, white noise is not.
+TEST(Statistics, RobustVarianceAboveNoiseCountsStructureNotNoise) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> level(0.0, 0.2), noise(0.0, 0.05);
+  std::vector<double> structured, white, levels;
+  for (int block = 0; block < 1000; ++block) {
+    levels.push_back(level(rng));
+    for (int k = 0; k < 50; ++k) {
+      structured.push_back(levels.back() + noise(rng));
+      white.push_back(noise(rng));
+    }
+  }
+  const CentreAndScale truth = MeanAndDeviationOfFinite(levels);
+  const double v = RobustVarianceAboveNoise(structured, 4), w = RobustVarianceAboveNoise(white, 4);
+  std::printf("[ texture  ] structure variance %.5f (levels drawn: %.5f), white noise %.6f (its variance 0.0025)\n", v,
+              truth.scale * truth.scale, w);
+  // 8 % of the lag-4 differences straddle a level change (the robust scale
+  // sets them aside), and the robust variance of a Gaussian sample of 50 000
+  // is good to ~1 %: within 5 % (measured 1.4 %).
+  EXPECT_NEAR(v, truth.scale * truth.scale, 0.05 * truth.scale * truth.scale);
+  EXPECT_LT(w, 0.1 * 0.0025);
+  EXPECT_EQ(RobustVarianceAboveNoise({1.0, 2.0, 3.0}, 4), 0.0);
+  // The scale it hands back is the values' own robust scale, NaN when it took none.
+  double scale = 0.0;
+  EXPECT_EQ(RobustVarianceAboveNoise(structured, 4, &scale), v);
+  EXPECT_EQ(scale, RobustCentreAndScale(structured, {}).scale);
+  RobustVarianceAboveNoise({1.0, 2.0, 3.0}, 4, &scale);
+  EXPECT_TRUE(std::isnan(scale));
+}
+
+// The run length of the texture term against sequences whose run is known: a
+// structure constant over blocks of L values (each block's level drawn
+// anew, so a mean over many blocks has the variance tau^2 L / N + noise / N:
+// the run is L) plus white noise, and white noise over independent levels (L
+// = 1). 16384 values; the batch-means estimate from B-value blocks has a
+// relative standard error of sqrt(2 / (N / B)) (0.18 at B = 256, 0.36 at 1024)
+// and the estimator takes the largest over B = 16 ... 2048 of those at or past L:
+// within a factor 0.45-2.1 of L (3 standard errors of the 1024-value blocks up,
+// of the 256-value ones down). The autocorrelation's first zero alone gives L
+// for such blocks too; on the two-scale sequence (blocks of 1024 under blocks
+// of 16 four times as strong) it gives less (printed, not asserted: 0.57 of the
+// run with this seed, the block means 0.71).
+TEST(Statistics, StructureRunLengthRecoversTheBlockLength) {
+  std::mt19937 rng(20261216);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  auto blocks = [&](int run, double tau, double noise) {
+    std::vector<double> q;
+    double level = 0.0;
+    for (int i = 0; i < 16384; ++i) {
+      if (i % run == 0) level = tau * unit(rng);
+      q.push_back(level + noise * unit(rng));
+    }
+    return q;
+  };
+  for (const int run : {1, 64, 256}) {
+    const double tau = 1.0, noise = 0.5;
+    const double got = StructureRunLength(blocks(run, tau, noise), tau * tau, tau * tau + noise * noise);
+    std::printf("[ runs     ] blocks of %d: run %.1f\n", run, got);
+    EXPECT_GE(got, 0.45 * run) << run;
+    EXPECT_LE(got, 2.1 * run) << run;
+  }
+  // Two scales: short blocks of 16 (variance 0.8) over long ones of 1024
+  // (variance 0.2): the run is (0.8 x 16 + 0.2 x 1024) / 1 = 217.6.
+  std::vector<double> two = blocks(16, std::sqrt(0.8), 0.0), slow = blocks(1024, std::sqrt(0.2), 0.0);
+  const std::vector<double> noise = blocks(1, 0.5, 0.0);
+  for (std::size_t i = 0; i < two.size(); ++i) two[i] += slow[i] + noise[i];
+  const double expected = 0.8 * 16 + 0.2 * 1024;
+  const double got = StructureRunLength(two, 1.0, 1.25);
+  const double first_zero_only = static_cast<double>(two.size()) / EffectivePointCount(two);
+  std::printf("[ runs     ] two scales: run %.1f (expected %.1f; first zero only %.1f)\n", got, expected,
+              first_zero_only);
+  EXPECT_GE(got, 0.45 * expected);
+  EXPECT_LE(got, 2.1 * expected);
+}
+
 }  // namespace
 }  // namespace limbus
