@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "limbus/common/option_range.h"
 #include "limbus/disk/correction_estimate.h"
 #include "limbus/disk/disk_pipeline.h"
 #include "limbus/io/cf_netcdf.h"
@@ -104,6 +105,10 @@ void WriteNavigationOut(const NavigationOutPaths& paths, const CorrectionEstimat
 // it is false) and infinities too when a bound is one; this one does not:
 // "--flag: expected a number in [lo, hi], got nan".
 CLI::Validator FiniteRange(double lo, double hi);
+// The same for a library option's range (limbus/common/option_range.h), its
+// values times `scale` in `unit` (nullptr: the range's own): the CLI and the
+// library check one range.
+CLI::Validator FiniteRange(const OptionRange& range, double scale = 1.0, const char* unit = nullptr);
 
 // 0, 1, 2, ... up to 19 digits, without sign or point: "expected a whole
 // number >= 0, got -1" (CLI::NonNegativeNumber printed its range in 309 digits).

@@ -263,13 +263,13 @@ Command RegisterDisk(CLI::App& app) {
                   "Edge level per point from the pixels either side (default: visible bands only)")
       ->transform(CLI::CheckedTransformer(LocalLevelNames(), CLI::ignore_case));
   sub->add_option("--limb-height-m", o->pipeline.limb_height_m,
-                  "Apparent limb height of the atmosphere, 0 to 200000 m: compensated when the size measures the "
+                  "Apparent limb height of the atmosphere, m: compensated when the size measures the "
                   "altitude; the limb height's prior mean when it measures the limb height")
-      ->check(FiniteRange(0.0, 200e3));
+      ->check(FiniteRange(disk_option_ranges::kLimbHeight));
   sub->add_option("--max-limb-sun-zenith-deg", o->max_limb_sun_zenith_deg,
                   "Visible bands: edge points where the Sun is further than this from the zenith at the limb are "
-                  "twilight and not used, 0 to 180 (default 75)")
-      ->check(FiniteRange(0.0, 180.0));
+                  "twilight and not used (default 75)")
+      ->check(FiniteRange(disk_option_ranges::kMaxLimbSolarZenith, DegFromRad(1.0), " deg"));
   sub->add_option("--estimate", o->pipeline.estimate,
                   "What the disk's size measures: altitude (the distance is uncertain) or limb-height (the "
                   "distance is known). Default: limb-height for HRIT and netCDF products (fixed projection), "
@@ -283,9 +283,8 @@ Command RegisterDisk(CLI::App& app) {
   // What shapes the QA view means nothing without one: say so rather than ignore it.
   for (const char* name : {"--layout", "--size", "--overlay", "--no-default-overlays"})
     sub->get_option(name)->needs(shot);
-  sub->add_option("--degree", o->pipeline.polynomial_degree,
-                  "Degree of the geo-referencing polynomial, 1 to 5 (default 1)")
-      ->check(CLI::Range(1, 5));
+  sub->add_option("--degree", o->pipeline.polynomial_degree, "Degree of the geo-referencing polynomial (default 1)")
+      ->check(FiniteRange(disk_option_ranges::kPolynomialDegree));
   return {sub, [o] { return RunDisk(*o); }};
 }
 

@@ -7,17 +7,18 @@
 
 namespace limbus::app {
 
-CLI::Validator FiniteRange(double lo, double hi) {
-  std::ostringstream range;
-  range << "[" << lo << ", " << hi << "]";
+CLI::Validator FiniteRange(const OptionRange& range, double scale, const char* unit) {
+  std::string text = range.Text(scale, unit);  // "a number in [lo, hi] unit"
   return CLI::Validator(
-      [lo, hi, r = range.str()](std::string& text) -> std::string {
+      [range, scale, text](std::string& arg) -> std::string {
         double v = 0.0;
-        if (CLI::detail::lexical_cast(text, v) && std::isfinite(v) && v >= lo && v <= hi) return {};
-        return "expected a number in " + r + ", got " + text;
+        if (CLI::detail::lexical_cast(arg, v) && std::isfinite(v) && range.Contains(v / scale)) return {};
+        return "expected " + text + ", got " + arg;
       },
-      "NUMBER in " + range.str());
+      "NUMBER in " + text.substr(std::string("a number in ").size()));
 }
+
+CLI::Validator FiniteRange(double lo, double hi) { return FiniteRange(OptionRange{"", lo, hi}); }
 
 CLI::Validator WholeNumber() {
   return CLI::Validator(

@@ -15,6 +15,8 @@
 #include <sys/stat.h>
 
 #include "cli_util.h"
+#include "limbus/common/errors.h"
+#include "limbus/disk/disk_pipeline.h"
 
 namespace limbus {
 namespace {
@@ -142,19 +144,40 @@ TEST_F(BadInput, AWindowWithoutADisplayIsRefusedNotWaitedFor) {
   EXPECT_TRUE(Contains(r.output, "--screenshot")) << r.output;
 }
 
+// The CLI's range of a pipeline option is the library's (disk_option_ranges):
+// the same text in both refusals, and the same bound (a degree of 5 runs).
+TEST_F(BadInput, TheCliChecksThePipelinesOwnRanges) {
+  const RunResult cli =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --degree 6");
+  EXPECT_EQ(cli.exit_status, 2) << cli.output;
+  const std::string text = disk_option_ranges::kPolynomialDegree.Text();  // "a number in [1, 5]"
+  EXPECT_TRUE(Contains(cli.output, "--degree: expected " + text + ", got 6")) << cli.output;
+  DiskPipelineOptions o;
+  o.polynomial_degree = 6;
+  try {
+    o.Check();
+    ADD_FAILURE() << "Check() let a degree of 6 through";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(Contains(e.what(), "'polynomial_degree': expected " + text + ", got 6")) << e.what();
+  }
+  const RunResult five =
+      RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r5.json") + " --degree 5");
+  EXPECT_NE(five.exit_status, 2) << five.output;
+}
+
 // Row 8: out-of-range numbers on the command line.
 TEST_F(BadInput, NotANumberAndNegativeSeedsAreRefused) {
   const RunResult nan =
       RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " --limb-height-m nan");
   EXPECT_EQ(nan.exit_status, 2) << nan.output;
-  EXPECT_TRUE(Contains(nan.output, "--limb-height-m: expected a number in [0, 200000], got nan")) << nan.output;
+  EXPECT_TRUE(Contains(nan.output, "--limb-height-m: expected a number in [0, 200000] m, got nan")) << nan.output;
   EXPECT_FALSE(fs::exists(Path("r.json")));
   // CLI11's own Range lets NaN through (every comparison with it is false): each such option names itself.
   for (const char* bad : {"--max-limb-sun-zenith-deg nan", "--max-limb-sun-zenith-deg inf"}) {
     const RunResult r =
         RunLimbus("disk " + image_ + " --meta " + meta_ + " --report " + Path("r.json") + " " + std::string(bad));
     EXPECT_EQ(r.exit_status, 2) << bad << "\n" << r.output;
-    EXPECT_TRUE(Contains(r.output, "--max-limb-sun-zenith-deg: expected a number in [0, 180], got")) << r.output;
+    EXPECT_TRUE(Contains(r.output, "--max-limb-sun-zenith-deg: expected a number in [0, 180] deg, got")) << r.output;
   }
   const RunResult drift = RunLimbus("simulate-day --scenario " + Path("s_scenario.json") + " --out " + Path("day") +
                                     " --images 2 --pitch-drift nan");

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "limbus/common/option_range.h"
 #include "limbus/conventions.h"
 #include "limbus/disk/correction_estimate.h"
 #include "limbus/disk/corrections.h"
@@ -32,48 +33,73 @@
 
 namespace limbus {
 
+// The admissible range of each numeric option of DiskPipelineOptions, as
+// DiskPipelineOptions::Check() and the CLI apply them.
+namespace disk_option_ranges {
+inline constexpr OptionRange kMinLocalContrast{"min_local_contrast", 0.0, 1.0};
+inline constexpr OptionRange kAprioriPointing{"apriori_pointing_rad", 0.0, 0.1, true, false, " rad"};
+inline constexpr OptionRange kDistanceUncertainty{"distance_uncertainty_m", 0.0, 1e7, false, false, " m"};
+inline constexpr OptionRange kNeighbourhood{"neighbourhood_px", 3.0, 1000.0, false, false, " px"};
+inline constexpr OptionRange kFourierTerms{"fourier_terms", 1, 20};
+inline constexpr OptionRange kFourierPasses{"fourier_passes", 0, 20};
+inline constexpr OptionRange kLimbHeight{"limb_height_m", 0.0, 200e3, false, false, " m"};
+inline constexpr OptionRange kLimbBandMargin{"limb_band_margin_m", 0.0, 1e6, false, false, " m"};
+inline constexpr OptionRange kSegmentationEpsilon{"segmentation_epsilon", 0.0, 0.5, false, true};
+inline constexpr OptionRange kMinCoverageForTilt{"min_coverage_for_tilt_rad", 0.0, 2 * kPi, false, false, " rad"};
+inline constexpr OptionRange kAprioriYaw{"apriori_yaw_rad", 0.0, 0.1, true, false, " rad"};
+inline constexpr OptionRange kScaleEpsilonSigma{"scale_epsilon_sigma", 0.0, 0.1, true, false};
+inline constexpr OptionRange kEdgeRadialSigma{"edge_radial_sigma_px", 0.0, 10.0, false, false, " px"};
+inline constexpr OptionRange kLimbHeightPriorMean{"limb_height_prior_mean_m", -10e3, 100e3, false, false, " m"};
+inline constexpr OptionRange kLimbHeightPriorSigma{"limb_height_prior_sigma_m", 0.0, 100e3, true, false, " m"};
+inline constexpr OptionRange kMaxLimbSolarZenith{"max_limb_solar_zenith_rad", 0.0, kPi, false, false, " rad"};
+inline constexpr OptionRange kPolynomialDegree{"polynomial_degree", 1, 5};
+inline constexpr OptionRange kMinLitShare{"min_lit_share", 0.0, 1.0};
+inline constexpr OptionRange kMinPoints{"min_points", 6, 1e7};
+}  // namespace disk_option_ranges
+
+// Each numeric option's range is in disk_option_ranges above.
 struct DiskPipelineOptions {
   EdgeMode edge_mode = EdgeMode::kArea;
   LocalLevel local_level = LocalLevel::kVisibleOnly;
   // With local levels, a point whose local disk-space contrast is below this
   // share of the image's (median limb minus median space) is not a limb point
-  // (a terminator, a dim cusp): flagged as segmentation. [0, 1].
+  // (a terminator, a dim cusp): flagged as segmentation.
   double min_local_contrast = 0.5;
   // Area mode: normalise each window by the limb's brightness profile
   // A + B sqrt(depth) (RefineAreaEdges).
   bool limb_profile = true;
   FitMethod fit_method = FitMethod::kGeometric;
-  // (16): admissible centre offset R_c = D tan(apriori_pointing_rad), (0, 0.1] rad;
-  // radius range [b_ref (1 - dD/D), a_ref (1 + dD/D)] with dD = distance_uncertainty_m, [0, 1e7] m.
+  // (16): admissible centre offset R_c = D tan(apriori_pointing_rad);
+  // radius range [b_ref (1 - dD/D), a_ref (1 + dD/D)] with dD = distance_uncertainty_m.
   double apriori_pointing_rad = RadFromArcsec(600.0);  // 10 arcmin
   double distance_uncertainty_m = 50e3;
   // (17): neighbourhood radius r_o, in pixels at the limb (converted to
-  // metres), [3, 1000]. The local circle only tells the limb's curvature from
+  // metres). The local circle only tells the limb's curvature from
   // noise when its sagitta r_o^2 / 2R is well above the point noise: at GEO
   // with 0.1 px of noise that needs r_o > ~20 px, hence 40.
   double neighbourhood_px = 40.0;
-  // (18): Fourier terms L of r(phi), [1, 20], and how many passes, [0, 20].
+  // (18): Fourier terms L of r(phi), and how many passes.
   int fourier_terms = 4;
   int fourier_passes = 3;
   // (17) and (18) as the paper gives them (a local circle; 3 standard
   // deviations about the mean) instead of limbus's (a local quadratic; 3
   // robust sigmas about the median): outlier_rules.h.
   bool paper_outlier_tests = false;
-  // Apparent limb height of the atmosphere, [0, 200e3] m: the reference
+  // Apparent limb height of the atmosphere, m: the reference
   // ellipse and the limb band are computed for the body raised by it. With
   // estimate kAltitude it compensates the altitude's bias (the limb height is
   // held there); with kLimbHeight, above 0, it is the limb height's prior mean
   // unless limb_height_prior_mean_m says otherwise.
   double limb_height_m = 0.0;
-  // Segmentation epsilon (share of pixels), [0, 0.5); 0: a 2-pixel band along the model limb.
+  // Segmentation epsilon (share of pixels); 0: a 2-pixel band along the model limb.
   double segmentation_epsilon = 0.0;
   // Segment only the limb band (segmentation.h): the annulus (16) admits, the
   // centre offset R_c and the radius range, widened by limb_band_margin_m for
   // the atmosphere and by the edge locator's reach (12 px); false: the full
   // frame, as the paper does. Either way the report says which was used.
   bool limb_band = true;
-  double limb_band_margin_m = 60e3;  // [0, 1e6] m, on top of the limb height
-  // Below this position-angle coverage, [0, 2 pi], the fit holds the tilt (yaw) at 0.
+  double limb_band_margin_m = 60e3;  // m, on top of the limb height
+  // Below this position-angle coverage, rad, the fit holds the tilt (yaw) at 0.
   double min_coverage_for_tilt_rad = kPi;
   // What the disk's size measures (disk/correction_estimate.h): the altitude
   // (the distance is uncertain) or the apparent limb height (the distance is
@@ -82,24 +108,24 @@ struct DiskPipelineOptions {
   SizeParameter estimate = SizeParameter::kAltitude;
   // Priors of the estimate. Pitch and roll: apriori_pointing_rad is their
   // 3-sigma; the altitude: distance_uncertainty_m is its 3-sigma; the yaw:
-  // apriori_yaw_rad, (0, 0.1] rad, is its 3-sigma; epsilon: 1-sigma in (0, 0.1],
+  // apriori_yaw_rad is its 3-sigma; epsilon: its 1-sigma,
   // 1e-4 by default: the sensor scale drifts slowly (the paper averages it over
   // a day), and 1e-4 is 0.2 px across a 3712 px disk.
   double apriori_yaw_rad = RadFromArcsec(1800.0);  // 0.5 deg
   double scale_epsilon_sigma = 1e-4;
   // The limb height's prior when it is estimated, m; NaN: the band's default
-  // (LimbHeightPrior below). Mean in [-10e3, 100e3], sigma in (0, 100e3].
-  // The edge locator's radial bias budget, px at the limb, [0, 10]; NaN: the
+  // (LimbHeightPrior below).
+  // The edge locator's radial bias budget, px at the limb; NaN: the
   // band's default (EdgeRadialSigmaPx below).
   double edge_radial_sigma_px = std::numeric_limits<double>::quiet_NaN();
   double limb_height_prior_mean_m = std::numeric_limits<double>::quiet_NaN();
   double limb_height_prior_sigma_m = std::numeric_limits<double>::quiet_NaN();
   // Visible bands: an edge point whose limb has the Sun further than this from
-  // the zenith is a twilight point, not used (flagged segmentation), [0, pi].
+  // the zenith is a twilight point, not used (flagged segmentation).
   double max_limb_solar_zenith_rad = RadFromDeg(75.0);
-  int polynomial_degree = 1;    // [1, 5]
-  double min_lit_share = 0.03;  // visible images less lit than this are "night", [0, 1]
-  int min_points = 100;         // kept points needed, [6, 10^7]
+  int polynomial_degree = 1;
+  double min_lit_share = 0.03;  // visible images less lit than this are "night"
+  int min_points = 100;         // kept points needed
 
   // InputError naming the field, its range and the value, for the first field out of range.
   void Check() const;
