@@ -29,6 +29,8 @@ add_library(limbus_core SHARED
   src/landmarks/landmark_solution.cc
   src/jobs/disk_job.cc
   src/jobs/landmark_job.cc
+  src/jobs/report_series.cc
+  src/jobs/batch.cc
   src/io/disk_report.cc
   src/io/goes_netcdf.cc
   src/io/seviri_native.cc
@@ -52,6 +54,7 @@ add_library(limbus_core SHARED
   src/simulation/earth_surface.cc
   src/simulation/land_scene.cc
   src/simulation/target_simulation.cc
+  src/simulation/target_simulation_report.cc
   src/version.cc
 )
 add_library(limbus::core ALIAS limbus_core)

@@ -23,6 +23,7 @@ add_executable(limbus_core_tests
   io/navigation_out_test.cc
   io/report_io_test.cc
   io/seviri_native_test.cc
+  jobs/batch_test.cc
   jobs/disk_job_test.cc
   kernels/kernels_test.cc
   kernels/simd_test.cc

@@ -8,14 +8,13 @@
 #include <memory>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/ellipsoid.h"
 #include "limbus/io/output_files.h"
 #include "limbus/io/target_observations.h"
 #include "limbus/simulation/target_simulation.h"
+#include "limbus/simulation/target_simulation_report.h"
 #include "limbus/targets/target_geolocation.h"
 #include "viewer/viewer.h"
 
@@ -40,20 +39,6 @@ struct SimulateTargetsOptions {
 struct SolveOptions {
   std::string obs, report, method = "all", screenshot, layout, size = "1024x512";
 };
-
-nlohmann::json MatrixJson(const Eigen::Matrix4d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
-  return rows;
-}
-nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json TableJson(const TargetSigmaTable& t) {
-  return {{"sigma_x", MatrixJson(t.sigma_m[0])},
-          {"sigma_y", MatrixJson(t.sigma_m[1])},
-          {"sigma_z", MatrixJson(t.sigma_m[2])},
-          {"total", MatrixJson(t.Total())}};
-}
 
 const char* kAxis[3] = {"sigma_x", "sigma_y", "sigma_z"};
 
@@ -117,29 +102,8 @@ void PrintSetUp(std::ostream& os, int table, const TargetSimulationConfig& c, co
        << " % per variant\n";
 }
 
-nlohmann::json ConfigJson(const TargetSimulationConfig& c, const TargetSimulationResult& result) {
-  return {{"altitude_m", c.altitude_m},
-          {"inclination_deg", result.inclination_deg},
-          {"area_lat_deg", c.area_lat_deg},
-          {"area_lon_deg", c.area_lon_deg},
-          {"exposures", c.exposures},
-          {"interval_s", result.interval_s},
-          {"schedule", c.schedule == ExposureSchedule::kKeepPitch ? "keep-pitch" : "keep-interval"},
-          {"focal_length_m", c.focal_length_m},
-          {"pixel_pitch_m", c.pixel_pitch_m},
-          {"tracker_sigma_arcsec", Vector3Json(c.tracker_sigma_arcsec)},
-          {"tracker_draw", c.tracker_draw == ErrorDraw::kPerExposure ? "per-exposure" : "per-variant"},
-          {"calibration", c.calibration == CalibrationMode::kGiven ? "given" : "simulated"},
-          {"calibration_rms_arcsec", Vector3Json(result.calibration_rms_arcsec)},
-          {"calibration_model_arcsec", Vector3Json(result.calibration_predicted_arcsec)},
-          {"gps_sigma_m", c.gps_sigma_m},
-          {"focal_length_rel_sigma", c.focal_length_rel_sigma}};
-}
-
-// One area: the three estimators' tables beside the paper's, a summary, and
-// its part of the report; appends the area's 16 total-error ratios sines/paper.
-nlohmann::json ReportArea(std::ostream& os, int paper_table, const AreaResult& ar, const TargetSigmaTable& paper,
-                          std::vector<double>* ratios) {
+// One area: the three estimators' tables beside the paper's and a summary.
+void PrintArea(std::ostream& os, int paper_table, const AreaResult& ar, const TargetSigmaTable& paper) {
   const std::pair<const char*, const TargetSigmaTable*> estimators[] = {
       {"collinearity", &ar.collinearity}, {"sines", &ar.sines}, {"optimal", &ar.optimal}};
   for (const auto& [name, table] : estimators) {
@@ -149,43 +113,15 @@ nlohmann::json ReportArea(std::ostream& os, int paper_table, const AreaResult& a
     PrintComparison(os, *table, paper);
   }
   const Eigen::Matrix4d total_sines = ar.sines.Total(), total_paper = paper.Total();
-  const Eigen::Matrix4d total_ratio = total_sines.cwiseQuotient(total_paper);
-  ratios->insert(ratios->end(), total_ratio.data(), total_ratio.data() + 16);
-  const double estimator_gap = (ar.collinearity.Total().cwiseQuotient(total_sines).array() - 1.0).abs().maxCoeff();
   os << std::setprecision(1) << "Area " << ar.geometry.name << " at target 7, sqrt(sx^2+sy^2+sz^2): collinearity "
      << ar.collinearity.Total()(2, 1) << " m, sines " << total_sines(2, 1) << " m, optimal " << ar.optimal.Total()(2, 1)
      << " m (its own sigma " << ar.optimal_predicted.Total()(2, 1) << ", Cramer-Rao " << ar.cramer_rao.Total()(2, 1)
      << "), paper " << total_paper(2, 1) << " m; far corner (target 13): sines " << total_sines(0, 3) << " m, paper "
      << total_paper(0, 3) << " m\n";
-  os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * estimator_gap
+  os << "  collinearity and sines differ by at most " << std::setprecision(1) << 100.0 * CollinearitySinesGap(ar)
      << " % (total error, over the 16 targets)\n";
   os << "  sines pairs per target " << ar.sines_pairs_per_target << ", degenerate pairs skipped "
      << ar.sines_degenerate_pairs << ", rays the optimal estimator rejected " << ar.optimal_rejected_rays << "\n";
-
-  nlohmann::json a;
-  a["side_m"] = ar.geometry.side_m;
-  a["collinearity_sines_max_relative_difference"] = estimator_gap;
-  a["collinearity"] = TableJson(ar.collinearity);
-  a["sines"] = TableJson(ar.sines);
-  a["optimal"] = TableJson(ar.optimal);
-  a["optimal_predicted"] = TableJson(ar.optimal_predicted);
-  a["cramer_rao"] = TableJson(ar.cramer_rao);
-  a["paper"] = TableJson(paper);
-  a["sines_pairs_per_target"] = ar.sines_pairs_per_target;
-  a["sines_degenerate_pairs"] = ar.sines_degenerate_pairs;
-  a["optimal_rejected_rays"] = ar.optimal_rejected_rays;
-  a["first_last_ray_angle_deg"] = ar.geometry.first_last_angle_deg;
-  nlohmann::json targets = nlohmann::json::array();
-  for (const auto& t : ar.geometry.targets_m) targets.push_back(Vector3Json(t));
-  a["targets_m"] = targets;
-  nlohmann::json exposures = nlohmann::json::array();
-  for (const auto& e : ar.geometry.exposures)
-    exposures.push_back({{"time_s", e.time_s},
-                         {"pitch_deg", e.pitch_deg},
-                         {"roll_deg", e.roll_deg},
-                         {"camera_position_m", Vector3Json(e.camera_position_m)}});
-  a["exposures"] = exposures;
-  return a;
 }
 
 void WriteObservationFile(const SimulateTargetsOptions& o, const TargetSimulationConfig& c,
@@ -218,24 +154,10 @@ int RunSimulateTargets(const SimulateTargetsOptions& o) {
 
   std::ostream& os = std::cout;
   PrintSetUp(os, o.table, c, result, seconds);
-  nlohmann::json report;
-  report["table"] = o.table;
-  report["variants"] = c.variants;
-  report["seed"] = c.seed;
-  report["seconds"] = seconds;
-  report["units"] = "metres; sigma_* are RMS errors in J (ECEF) over the variants; [r][c] is target 4c + r + 1";
-  report["config"] = ConfigJson(c, result);
-  std::vector<double> ratios;  // total error, law of sines / paper, both areas
-  for (int area = 0; area < 2; ++area) {
-    const AreaResult& ar = result.areas[area];
-    report["areas"][ar.geometry.name] = ReportArea(os, o.table, ar, PaperSigmaTable(o.table, area), &ratios);
-  }
-  std::sort(ratios.begin(), ratios.end());
-  const double median_ratio = 0.5 * (ratios[15] + ratios[16]);
+  for (int area = 0; area < 2; ++area) PrintArea(os, o.table, result.areas[area], PaperSigmaTable(o.table, area));
   os << "\nMedian ratio limbus/paper over the 32 targets (total error, law of sines): " << std::setprecision(2)
-     << median_ratio << "\n";
-  report["median_ratio_sines_to_paper"] = median_ratio;
-  if (!o.report.empty()) outputs.WriteText(o.report, report.dump(2) + "\n", "report");
+     << MedianSinesToPaperRatio(result, o.table) << "\n";
+  if (!o.report.empty()) outputs.WriteText(o.report, TargetSimulationReportJson(result, o.table, seconds), "report");
   if (!o.write_obs.empty()) WriteObservationFile(o, c, outputs);
   outputs.Commit();
   if (!o.report.empty()) os << "\nwrote " << o.report << "\n";

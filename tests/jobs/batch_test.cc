@@ -1,0 +1,109 @@
+// A batch as a library user runs it (limbus/jobs/batch.h): two simulated disks
+// in a folder, a report each and one summary; a second run resumes (skips
+// both); shares and a merge of the shares give the plain run's summary rows.
+#include "limbus/jobs/batch.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "limbus/common/errors.h"
+#include "limbus/io/metadata.h"
+#include "limbus/simulation/disk_simulator.h"
+#include "small_scenarios.h"
+
+namespace limbus {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Two PNG disks with their sidecars (<stem>.meta.json beside each), a different seed each.
+fs::path TwoDisks(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  for (int i = 0; i < 2; ++i) {
+    DiskScenario sc = test::SmallScenario();
+    sc.seed += static_cast<unsigned>(i);
+    const SimulatedDisk sim = SimulateDisk(sc);
+    const std::string stem = "disk" + std::to_string(i);
+    EXPECT_TRUE(cv::imwrite((dir / "in" / (stem + ".png")).string(), sim.image));
+    SaveImageMetadata(sim.metadata, dir / "in" / (stem + ".meta.json"));
+  }
+  return dir;
+}
+
+TEST(Batch, ALibraryUserRunsAFolderAndResumesIt) {
+  const fs::path dir = TwoDisks("limbus_batch_job");
+  BatchJob job;
+  job.images = CollectBatchImages({(dir / "in").string()}, "");
+  ASSERT_EQ(job.images.size(), 2u);  // the sidecars are not images
+  EXPECT_EQ(job.images[0].id, "disk0.png");
+  EXPECT_EQ(job.images[0].meta, dir / "in" / "disk0.meta.json");
+  job.out = dir / "out";
+  job.threads = 2;
+  int calls = 0;
+  job.progress = [&](const BatchOutcome&, std::size_t finished, std::size_t total) {
+    ++calls;
+    EXPECT_LE(finished, total);
+  };
+  const std::vector<BatchOutcome> first = RunBatch(job);
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_EQ(calls, 2);
+  for (const auto& o : first) EXPECT_TRUE(o.status == "ok" || o.status == "implausible") << o.id << ": " << o.reason;
+  EXPECT_TRUE(fs::exists(job.out / "disk0.png.report.json"));
+  const auto summary = nlohmann::json::parse(Text(job.out / "summary.json"));
+  EXPECT_EQ(summary["format"], "limbus-batch-summary");
+  EXPECT_EQ(summary["reports"], 2);
+  const std::string csv = Text(job.out / "summary.csv");
+  EXPECT_NE(csv.find("\ndisk0.png,ok,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\ndisk1.png,ok,"), std::string::npos) << csv;
+  // Run again: both reports are there, nothing is redone, the summary is the same.
+  const std::vector<BatchOutcome> second = RunBatch(job);
+  ASSERT_EQ(second.size(), 2u);
+  for (const auto& o : second) EXPECT_EQ(o.status, "skipped") << o.id;
+  EXPECT_EQ(Text(job.out / "summary.csv"), csv);
+}
+
+TEST(Batch, TwoSharesMergedGiveThePlainRunsRows) {
+  const fs::path dir = TwoDisks("limbus_batch_shards");
+  const std::vector<BatchImage> all = CollectBatchImages({(dir / "in").string()}, "");
+  std::vector<fs::path> dirs;
+  for (const char* text : {"1/2", "2/2"}) {
+    ShardRecord shard = ParseShard(text);
+    BatchJob job;
+    job.images = ShareOf(all, &shard);
+    EXPECT_EQ(shard.images, 1u) << text;
+    job.shard = shard;
+    job.out = dir / ("shard" + std::string(1, text[0]));
+    RunBatch(job);
+    dirs.push_back(job.out);
+  }
+  // Only one share: refused, naming the missing one.
+  try {
+    CheckBatchShards({dirs[0]});
+    ADD_FAILURE() << "one of two shares was merged";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("shard 2/2 is missing"), std::string::npos) << e.what();
+  }
+  CheckBatchShards(dirs);
+  EXPECT_EQ(WriteBatchSummary(dirs, dir / "merged"), 0u);
+  const std::string csv = Text(dir / "merged" / "summary.csv");
+  EXPECT_NE(csv.find("\ndisk0.png,ok,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\ndisk1.png,ok,"), std::string::npos) << csv;
+  for (const char* bad : {"0/2", "3/2", "1/0", "a/b", "1/2x"}) EXPECT_THROW(ParseShard(bad), InputError) << bad;
+}
+
+}  // namespace
+}  // namespace limbus
