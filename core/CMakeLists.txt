@@ -47,6 +47,7 @@ add_library(limbus_core SHARED
   src/io/cf_netcdf.cc
   src/io/output_files.cc
   src/io/shorelines.cc
+  src/io/netcdf_thread.cc
   src/io/landmark_files.cc
   src/io/target_observations.cc
   src/simulation/disk_series.cc

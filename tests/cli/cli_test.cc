@@ -443,6 +443,29 @@ TEST(Cli, BatchChannelAndOneIdHoweverTheImageIsGiven) {
   std::filesystem::remove_all(dir);
 }
 
+// Two images measured by their coasts at once (the Meteosat-11 06:00 VIS006
+// and HRV segments, --threads 2): every netCDF and GMT call runs on one thread
+// (io/netcdf_thread.h). Before, libnetcdf (not thread-safe) was entered from
+// both workers, and HDF5 printed 66 "HDF5-DIAG: Error detected" stacks for the
+// attributes libnetcdf probes, from the thread it had not been quietened on.
+TEST(Cli, BatchOfTwoLandmarkImagesOnTwoThreadsPrintsNoHdf5Diagnostics) {
+  const auto real = test::SourceDir() / "tests" / "data" / "realdata";
+  const auto dir = std::filesystem::temp_directory_path() / ("limbus_bnc_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream list(dir / "list.txt");
+  for (const char* channel : {"VIS006___-000004", "HRV______-000012"})
+    list << (real / ("H-000-MSG4__-MSG4________-" + std::string(channel) + "___-202105260600-__")).string() << " "
+         << (real / "H-000-MSG4__-MSG4________-_________-PRO______-202105260600-__").string() << " "
+         << (real / "H-000-MSG4__-MSG4________-_________-EPI______-202105260600-__").string() << "\n";
+  list.close();
+  const RunResult r =
+      RunLimbus("batch " + (dir / "list.txt").string() + " --threads 2 --out " + (dir / "out").string());
+  EXPECT_NE(r.output.find("2 images: 2 done"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << r.output.substr(0, 2000);
+  std::filesystem::remove_all(dir);
+}
+
 // Issue 13: `limbus batch` over the real files (nine images: four
 // geo-referenced, the Meteosat-11 HRV window with its east limb among them;
 // five failing with their reasons: the wavelet-compressed one, the

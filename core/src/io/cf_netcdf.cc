@@ -7,6 +7,7 @@
 
 #include <netcdf.h>
 
+#include "io/netcdf_thread.h"
 #include "io/raster_out.h"
 #include "limbus/common/errors.h"
 #include "limbus/constants.h"
@@ -168,8 +169,10 @@ std::vector<CfScalar> CorrectionScalars(const CorrectionEstimate& est, const Inr
   return out;
 }
 
-CfNetcdfWritten WriteCfNetcdf(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
-                              const CfContent& content) {
+namespace {
+
+CfNetcdfWritten WriteOnThisThread(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
+                                  const CfContent& content) {
   internal::CheckRasterForNavigation(image, nav, path, "a netCDF");
   const nc_type type = NetcdfType(image.depth());
   CfNetcdfWritten out;
@@ -229,6 +232,13 @@ CfNetcdfWritten WriteCfNetcdf(const cv::Mat& image, const ImageMetadata& nav, co
     w.Check(nc_put_var_double(w.id(), scalars[k], &content.scalars[k].value), "writing " + content.scalars[k].name);
   w.Close();
   return out;
+}
+
+}  // namespace
+
+CfNetcdfWritten WriteCfNetcdf(const cv::Mat& image, const ImageMetadata& nav, const std::filesystem::path& path,
+                              const CfContent& content) {
+  return internal::OnNetcdfThread([&] { return WriteOnThisThread(image, nav, path, content); });
 }
 
 }  // namespace limbus

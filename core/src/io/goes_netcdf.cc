@@ -18,6 +18,7 @@
 #include <netcdf.h>
 #include <netcdf_mem.h>
 
+#include "io/netcdf_thread.h"
 #include "io/number_text.h"
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
@@ -475,11 +476,11 @@ ImageInput Read(const NetcdfFile& f, const ReadOptions& options) {
 }  // namespace
 
 ImageInput ReadGoesNetcdf(const std::filesystem::path& path, const ReadOptions& options) {
-  return Read(NetcdfFile(path), options);
+  return OnNetcdfThread([&] { return Read(NetcdfFile(path), options); });
 }
 
 ImageInput ReadGoesNetcdfMemory(std::vector<unsigned char> bytes, const std::string& source) {
-  return Read(NetcdfFile(bytes, source), {});
+  return OnNetcdfThread([&] { return Read(NetcdfFile(bytes, source), {}); });
 }
 
 }  // namespace limbus::internal

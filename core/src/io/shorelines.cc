@@ -6,19 +6,18 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
-#include <mutex>
 #include <sstream>
 
 #include <gmt/gmt.h>
 
+#include "io/netcdf_thread.h"
 #include "limbus/common/errors.h"
 
 namespace limbus {
 
 namespace {
 
-// GMT's sessions share state: one at a time.
-std::mutex gmt_mutex;
+// GMT's messages of the session running (on the netCDF thread: io/netcdf_thread.h).
 thread_local std::string gmt_messages;
 
 int CollectMessage(FILE*, const char* message) {
@@ -104,10 +103,7 @@ std::vector<Shoreline> JoinPieces(std::vector<Shoreline> pieces) {
   return joined;
 }
 
-}  // namespace
-
-std::vector<Shoreline> ReadShorelines(const ShorelineQuery& query) {
-  std::lock_guard<std::mutex> lock(gmt_mutex);
+std::vector<Shoreline> ReadShorelinesOnThisThread(const ShorelineQuery& query) {
   GmtSession gmt;
   std::ostringstream args;
   args << Region(query.box_deg) << " -D" << query.resolution << " -W -M -A" << query.min_area_km2 << "/1/"
@@ -127,18 +123,9 @@ std::vector<Shoreline> ReadShorelines(const ShorelineQuery& query) {
   return JoinPieces(std::move(pieces));
 }
 
-bool LandMask::IsLand(double lon_deg, double lat_deg) const {
-  // The longitude within the grid's turn [lon0 - step / 2, lon0 + 360 - step / 2).
-  lon_deg = lon0_deg - 0.5 * lon_step_deg +
-            std::fmod(std::fmod(lon_deg - lon0_deg + 0.5 * lon_step_deg, 360.0) + 360.0, 360.0);
-  const long i = std::lround((lon_deg - lon0_deg) / lon_step_deg), j = std::lround((lat_deg - lat0_deg) / lat_step_deg);
-  if (i < 0 || j < 0 || i >= cols || j >= rows) return false;
-  return land[static_cast<size_t>(j) * static_cast<size_t>(cols) + static_cast<size_t>(i)] != 0;
-}
-
-LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double lon_step_deg, double lat_step_deg, char resolution) {
+LandMask ReadLandMaskOnThisThread(const Eigen::Vector4d& box_deg, double lon_step_deg, double lat_step_deg,
+                                  char resolution) {
   if (!(lon_step_deg > 0.0) || !(lat_step_deg > 0.0)) throw InputError("land mask: the grid steps must be > 0 degrees");
-  std::lock_guard<std::mutex> lock(gmt_mutex);
   GmtSession gmt;
   std::ostringstream args;
   args.precision(10);
@@ -164,11 +151,31 @@ LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double lon_step_deg, doubl
   return mask;
 }
 
+}  // namespace
+
+std::vector<Shoreline> ReadShorelines(const ShorelineQuery& query) {
+  return internal::OnNetcdfThread([&] { return ReadShorelinesOnThisThread(query); });
+}
+
+bool LandMask::IsLand(double lon_deg, double lat_deg) const {
+  // The longitude within the grid's turn [lon0 - step / 2, lon0 + 360 - step / 2).
+  lon_deg = lon0_deg - 0.5 * lon_step_deg +
+            std::fmod(std::fmod(lon_deg - lon0_deg + 0.5 * lon_step_deg, 360.0) + 360.0, 360.0);
+  const long i = std::lround((lon_deg - lon0_deg) / lon_step_deg), j = std::lround((lat_deg - lat0_deg) / lat_step_deg);
+  if (i < 0 || j < 0 || i >= cols || j >= rows) return false;
+  return land[static_cast<size_t>(j) * static_cast<size_t>(cols) + static_cast<size_t>(i)] != 0;
+}
+
 std::string ShorelineSourceDescription(char resolution) {
   unsigned major = 0, minor = 0, patch = 0;
   GMT_Get_Version(nullptr, &major, &minor, &patch);
   return std::string("GSHHG (resolution ") + resolution + ") through GMT " + std::to_string(major) + "." +
          std::to_string(minor) + "." + std::to_string(patch) + " coast/grdlandmask";
+}
+
+LandMask ReadLandMask(const Eigen::Vector4d& box_deg, double lon_step_deg, double lat_step_deg, char resolution) {
+  return internal::OnNetcdfThread(
+      [&] { return ReadLandMaskOnThisThread(box_deg, lon_step_deg, lat_step_deg, resolution); });
 }
 
 }  // namespace limbus
