@@ -35,6 +35,8 @@ add_library(limbus_core SHARED
   src/io/goes_netcdf.cc
   src/io/seviri_native.cc
   src/io/hrit.cc
+  src/io/bzip2.cc
+  src/io/himawari_hsd.cc
   src/io/hrit_image.cc
   src/common/modules.cc
   src/io/image_codecs.cc

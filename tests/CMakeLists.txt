@@ -18,6 +18,7 @@ add_executable(limbus_core_tests
   io/cf_netcdf_test.cc
   io/geotiff_test.cc
   io/goes_netcdf_test.cc
+  io/himawari_hsd_test.cc
   io/hrit_test.cc
   io/metadata_test.cc
   io/navigation_out_test.cc
@@ -36,7 +37,7 @@ add_executable(limbus_core_tests
 target_compile_definitions(limbus_core_tests PRIVATE LIMBUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # kernels/kernels_test.cc tests the core's private kernels (core/src/kernels/kernels.h).
 target_include_directories(limbus_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF PkgConfig::GDAL
+target_link_libraries(limbus_core_tests PRIVATE limbus::core GTest::gtest_main BZip2::BZip2 ${OpenCV_LIBS} PkgConfig::PROJ PkgConfig::NETCDF PkgConfig::GDAL
                       nlohmann_json::nlohmann_json limbus_warnings)
 gtest_discover_tests(limbus_core_tests DISCOVERY_MODE PRE_TEST)
 
@@ -100,11 +101,13 @@ endif()
 # values equal, lon/lat within 1e-6 deg or the difference docs/formats.md
 # decides. Debian's python3 (satpy is a Debian package); skipped (77) without satpy.
 add_executable(limbus_dump_navigation satpy/dump_navigation.cc)
+add_executable(limbus_write_hsd_files satpy/write_hsd_files.cc)
+target_include_directories(limbus_write_hsd_files PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(limbus_dump_navigation PRIVATE limbus::core nlohmann_json::nlohmann_json limbus_warnings)
 add_test(NAME satpy.readers_agree_with_satpy
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/satpy/compare_with_satpy.py
                  $<TARGET_FILE:limbus_dump_navigation> ${CMAKE_CURRENT_SOURCE_DIR}/data/realdata
-                 ${CMAKE_CURRENT_BINARY_DIR}/satpy_compare)
+                 ${CMAKE_CURRENT_BINARY_DIR}/satpy_compare $<TARGET_FILE:limbus_write_hsd_files>)
 set_tests_properties(satpy.readers_agree_with_satpy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # The navigation out (limbus meta/disk --area, --corrected-meta) against
 # pyresample's get_lonlats() and PROJ; skipped (77) without pyresample.

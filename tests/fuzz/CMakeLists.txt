@@ -7,7 +7,7 @@ target_compile_definitions(limbus_fuzz_harness PRIVATE LIMBUS_SOURCE_DIR="${PROJ
 target_link_libraries(limbus_fuzz_harness PRIVATE limbus::core PkgConfig::NETCDF)
 # The netCDF harness reads from memory through the reader's private entry.
 target_include_directories(limbus_fuzz_harness PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-foreach(target metadata scenario observations disk_report target_report points_csv image hrit netcdf seviri_native)
+foreach(target metadata scenario observations disk_report target_report points_csv image hrit netcdf seviri_native hsd)
   set(source ${CMAKE_CURRENT_BINARY_DIR}/fuzz_target_${target}.cc)
   file(CONFIGURE OUTPUT ${source} CONTENT "namespace limbus_fuzz {
 extern const char* const kTarget;

@@ -19,6 +19,7 @@
 #include <netcdf_mem.h>
 
 #include "io/goes_netcdf.h"  // private: the in-memory entries
+#include "io/himawari_hsd.h"
 #include "io/seviri_native.h"
 #include "limbus/common/errors.h"
 #include "limbus/disk/disk_pipeline.h"
@@ -248,6 +249,8 @@ void Fuzz(const std::uint8_t* data, size_t size) {
     FuzzNetcdf(data, size);
   } else if (target == "seviri_native") {
     FuzzSeviriNative(data, size);
+  } else if (target == "hsd") {
+    limbus::internal::ReadHimawariHsdMemory({data, data + size}, "fuzz.DAT");
   }
 }
 

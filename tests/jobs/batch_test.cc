@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/hsd_test_file.h"
 #include "limbus/common/errors.h"
 #include "limbus/io/metadata.h"
 #include "limbus/simulation/disk_simulator.h"
@@ -103,6 +104,28 @@ TEST(Batch, TwoSharesMergedGiveThePlainRunsRows) {
   EXPECT_NE(csv.find("\ndisk0.png,ok,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\ndisk1.png,ok,"), std::string::npos) << csv;
   for (const char* bad : {"0/2", "3/2", "1/0", "a/b", "1/2x"}) EXPECT_THROW(ParseShard(bad), InputError) << bad;
+}
+
+// Himawari Standard Data in a folder: a band's segments are one image (the
+// name less its _Sssnn field), another band another; --channel picks a band.
+TEST(Batch, AFoldersHimawariSegmentsAreOneImageABand) {
+  const fs::path dir = fs::temp_directory_path() / "limbus_batch_hsd";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto flat = [](int, int) { return std::uint16_t{2000}; };
+  test::HsdSpec b11;
+  test::WriteHsdSegment(dir, b11, 9, flat), test::WriteHsdSegment(dir, b11, 10, flat);
+  test::HsdSpec b13 = b11;
+  b13.band = 13;
+  test::WriteHsdSegment(dir, b13, 10, flat);
+  const std::vector<BatchImage> all = CollectBatchImages({dir.string()}, "");
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].id, "HS_H08_20200920_1110_B11_FLDK_R20");
+  EXPECT_EQ(all[0].files.size(), 2u);
+  EXPECT_EQ(all[1].id, "HS_H08_20200920_1110_B13_FLDK_R20");
+  const std::vector<BatchImage> b13_only = CollectBatchImages({dir.string()}, "B13");
+  ASSERT_EQ(b13_only.size(), 1u);
+  EXPECT_EQ(b13_only[0].files.size(), 1u);
 }
 
 }  // namespace

@@ -8,7 +8,10 @@ round, 1023 - count, so that the disk is bright), and the geodetic longitude
 and latitude must agree within 1e-6 deg, on the same pixel, except where
 docs/formats.md documents a decided difference (JMA HRIT lines, below).
 
-Usage: compare_with_satpy.py DUMP_EXE DATA_DIR WORK_DIR
+And Himawari Standard Data: segments 9 and 10 of an infrared disk that the
+tests write from JMA's guide (limbus_write_hsd_files), read by satpy's ahi_hsd.
+
+Usage: compare_with_satpy.py DUMP_EXE DATA_DIR WORK_DIR WRITE_HSD_EXE
 Exit 0: all agree; 1: a difference (printed); 77: satpy is not installed.
 """
 import json
@@ -75,6 +78,17 @@ CASES = [
            lambda pixel_m: 1.5 * pixel_m - 1500.0),
     seviri("Meteosat-11 HRV segment 12 at 0600 (EUMETSAT HRIT, 2021)", "MSG4", "HRV", (12,), "202105260600"),
 ]
+
+# Himawari Standard Data written from the guide: limbus turns the counts
+# round, (2^12 - 1) - count, where block 5's gain is negative (infrared), and
+# makes the error and outside-scan counts 0. Lines from block 7's first line,
+# as for JMA HRIT; here satpy puts them on the same lines (its ahi_hsd line
+# offset is LOFF - 1 - segment_index x lines, 0-based: the same numbering).
+CASES.append({"name": "Himawari-8 B11 segments 9+10 (Himawari Standard Data written from JMA's guide)",
+              "reader": "ahi_hsd", "dataset": "B11", "write_hsd": (9, 10),
+              "files": ["HS_H08_20200920_1110_B11_FLDK_R20_S%02d10.DAT" % k for k in (9, 10)],
+              "value": lambda counts: 4095 - counts if counts < 4096 else 0, "limbus_line_shift": 0})
+
 
 def satpy_dataset(case, data_dir, work):
     """satpy's counts and lon/lat of the case's segments (not padded to the full disk)."""
@@ -157,10 +171,15 @@ def report(case, problems, what="compared"):
 
 
 def main():
-    dump_exe, data_dir, work = sys.argv[1:4]
+    dump_exe, data_dir, work, write_hsd_exe = sys.argv[1:5]
     ok = True
     for k, case in enumerate(CASES):
-        ok &= compare(case, dump_exe, data_dir, os.path.join(work, "case%d" % k))
+        case_dir = data_dir
+        if "write_hsd" in case:  # files the tests write: into the case's own folder
+            case_dir = os.path.join(work, "case%d" % k, "files")
+            os.makedirs(case_dir, exist_ok=True)
+            subprocess.run([write_hsd_exe, case_dir] + [str(n) for n in case["write_hsd"]], check=True)
+        ok &= compare(case, dump_exe, case_dir, os.path.join(work, "case%d" % k))
     return 0 if ok else 1
 
 

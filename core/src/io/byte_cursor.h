@@ -17,8 +17,9 @@ namespace limbus::internal {
 
 inline constexpr long long kCdsEpochUnixDays = -4383;  // 1958-01-01 is 4383 days before 1970-01-01
 
-// Big-endian reads from [begin, end) of a buffer, each checked against the end;
-// `where` names the record in messages.
+// Big-endian reads (little-endian after SetLittleEndian: Himawari Standard
+// Data) from [begin, end) of a buffer, each checked against the end; `where`
+// names the record in messages.
 class ByteCursor {
  public:
   ByteCursor(const std::vector<unsigned char>& b, std::size_t begin, std::size_t end, std::string source,
@@ -27,9 +28,15 @@ class ByteCursor {
   std::uint64_t Unsigned(int bytes) {
     Need(static_cast<std::size_t>(bytes));
     std::uint64_t v = 0;
+    if (little_) {
+      for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | b_[at_ + static_cast<std::size_t>(i)];
+      at_ += static_cast<std::size_t>(bytes);
+      return v;
+    }
     for (int i = 0; i < bytes; ++i) v = (v << 8) | b_[at_++];
     return v;
   }
+  void SetLittleEndian() { little_ = true; }
   std::int32_t Int32() { return static_cast<std::int32_t>(static_cast<std::uint32_t>(Unsigned(4))); }
   double Float64() {
     const std::uint64_t bits = Unsigned(8);
@@ -66,6 +73,7 @@ class ByteCursor {
   const std::vector<unsigned char>& b_;
   std::size_t at_, end_;
   std::string source_, where_;
+  bool little_ = false;
 };
 
 // CCSDS day segmented time: days since 1958-01-01 (u16) and milliseconds of the day (u32).

@@ -7,9 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include <bzlib.h>
-
 #include "io/byte_cursor.h"
+#include "io/bzip2.h"
 #include "limbus/common/errors.h"
 #include "limbus/io/limits.h"
 
@@ -168,43 +167,6 @@ void ParseRecord(int type, ByteCursor& c, std::size_t body, HritHeader* h) {
   }
 }
 
-// One bzip2 stream from `s`; returns BZ_STREAM_END when it ended cleanly.
-int Bunzip2Stream(bz_stream* s, std::vector<unsigned char>* out, std::size_t limit) {
-  if (BZ2_bzDecompressInit(s, 0, 0) != BZ_OK) return BZ_CONFIG_ERROR;
-  int rc = BZ_OK;
-  std::vector<char> chunk(1 << 20);
-  while (rc == BZ_OK) {
-    s->next_out = chunk.data();
-    s->avail_out = static_cast<unsigned>(chunk.size());
-    rc = BZ2_bzDecompress(s);
-    out->insert(out->end(), chunk.data(), chunk.data() + (chunk.size() - s->avail_out));
-    if (out->size() > limit) rc = BZ_MEM_ERROR;
-    if (rc == BZ_OK && s->avail_in == 0 && s->avail_out != 0) rc = BZ_UNEXPECTED_EOF;
-  }
-  BZ2_bzDecompressEnd(s);
-  return rc;
-}
-
-// A bzip2 file, which may hold several concatenated streams (as JMA's do).
-std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const std::string& source) {
-  // At most one full Himawari 0.5 km segment and its header, decompressed: a
-  // "bzip2 bomb" stops there with an error instead of filling memory.
-  const std::size_t limit = 2 * static_cast<std::size_t>(kMaxImagePixels) + (16u << 20);
-  std::vector<unsigned char> out;
-  bz_stream s{};
-  s.next_in = reinterpret_cast<char*>(const_cast<unsigned char*>(in.data()));
-  s.avail_in = static_cast<unsigned>(in.size());
-  do {
-    const int rc = Bunzip2Stream(&s, &out, limit);
-    if (rc != BZ_STREAM_END)
-      throw InputError(source + ": bzip2 data are " +
-                       (rc == BZ_MEM_ERROR
-                            ? "larger than " + std::to_string(limit >> 20) + " MiB decompressed"
-                            : std::string("truncated or corrupt (bzip2 error ") + std::to_string(rc) + ")"));
-  } while (s.avail_in >= 3 && s.next_in[0] == 'B' && s.next_in[1] == 'Z' && s.next_in[2] == 'h');
-  return out;
-}
-
 }  // namespace
 
 std::string ToString(HritAgency agency) { return agency == HritAgency::kJma ? "JMA" : "EUMETSAT"; }
@@ -278,7 +240,8 @@ HritFile ReadHritFile(const std::filesystem::path& path) {
   std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
   in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
   if (!in) throw InputError(source + ": cannot read the file");
-  if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h') bytes = Bunzip2(bytes, source);
+  if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h')
+    bytes = internal::Bunzip2(bytes, source);
   return ParseHrit(std::move(bytes), source);
 }
 

@@ -7,7 +7,9 @@
 #include <cstring>
 #include <fstream>
 
+#include "io/bzip2.h"
 #include "io/goes_netcdf.h"
+#include "io/himawari_hsd.h"
 #include "io/hrit_image.h"
 #include "io/seviri_native.h"
 #include "limbus/common/errors.h"
@@ -21,7 +23,7 @@ namespace {
 
 const char* kKnownFormats =
     "PNG or TIFF (with --meta), HRIT/LRIT segments of JMA or EUMETSAT (plain or bzip2), GOES-R ABI netCDF, "
-    "SEVIRI native (.nat)";
+    "SEVIRI native (.nat), Himawari Standard Data (plain or bzip2)";
 
 bool StartsWith(const unsigned char* head, std::size_t n, const char* magic, std::size_t m) {
   return n >= m && std::memcmp(head, magic, m) == 0;
@@ -66,6 +68,8 @@ std::string ToString(ImageFormat format) {
       return "netCDF";
     case ImageFormat::kSeviriNative:
       return "SEVIRI native";
+    case ImageFormat::kHimawariHsd:
+      return "Himawari Standard Data";
     case ImageFormat::kUnknown:
       break;
   }
@@ -80,7 +84,18 @@ ImageFormat DetectImageFormat(const std::filesystem::path& path) {
   in.read(reinterpret_cast<char*>(head), sizeof head);
   const auto n = static_cast<std::size_t>(in.gcount());
   if (LooksLikePngOrTiff(head, n)) return ImageFormat::kPngOrTiff;
-  if (LooksLikeHrit(head, n) || StartsWith(head, n, "BZh", 3)) return ImageFormat::kHrit;
+  if (internal::LooksLikeHimawariHsd(head, n)) return ImageFormat::kHimawariHsd;
+  if (StartsWith(head, n, "BZh", 3)) {  // JMA's files: HRIT segments or Himawari Standard Data within
+    // bzip2 gives nothing of a block before the whole block is in: up to 900 kB compressed.
+    in.clear();
+    in.seekg(0);
+    std::vector<unsigned char> packed(1u << 20);
+    in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
+    packed.resize(static_cast<std::size_t>(in.gcount()));
+    const std::vector<unsigned char> inner = internal::Bunzip2Head(packed, sizeof head);
+    return internal::LooksLikeHimawariHsd(inner.data(), inner.size()) ? ImageFormat::kHimawariHsd : ImageFormat::kHrit;
+  }
+  if (LooksLikeHrit(head, n)) return ImageFormat::kHrit;
   if (StartsWith(head, n, "CDF\x01", 4) || StartsWith(head, n, "CDF\x02", 4) || StartsWith(head, n, "CDF\x05", 4) ||
       StartsWith(head, n, "\x89HDF\r\n\x1a\n", 8))
     return ImageFormat::kNetcdf;
@@ -107,14 +122,14 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
   // Only a native file holds several channels: a channel asked of any other
   // would be silently some other one.
   if (!options.channel.empty() && formats.front() != ImageFormat::kSeviriNative &&
-      formats.front() != ImageFormat::kHrit)
+      formats.front() != ImageFormat::kHrit && formats.front() != ImageFormat::kHimawariHsd)
     throw InputError("--channel " + options.channel + ": " + files.front().string() + " is " +
                      ToString(formats.front()) +
                      ", which holds one channel (--channel selects one of a SEVIRI native "
                      "file's, or the segments of one channel among HRIT files); give that channel's file instead");
-  if (formats.front() != ImageFormat::kHrit && files.size() != 1)
+  if (formats.front() != ImageFormat::kHrit && formats.front() != ImageFormat::kHimawariHsd && files.size() != 1)
     throw InputError(files[1].string() + ": one " + ToString(formats.front()) +
-                     " file is one image; only HRIT segments are given several at a time");
+                     " file is one image; only HRIT and Himawari Standard Data segments are given several at a time");
   ImageInput in;
   switch (formats.front()) {
     case ImageFormat::kHrit:
@@ -125,6 +140,9 @@ ImageInput ReadImageInput(const std::vector<std::filesystem::path>& files, const
       break;
     case ImageFormat::kSeviriNative:
       in = internal::ReadSeviriNative(files.front(), options);
+      break;
+    case ImageFormat::kHimawariHsd:
+      in = internal::ReadHimawariHsd(files, options);
       break;
     default: {
       in.image = ReadGreyImage(files.front());

@@ -42,6 +42,10 @@ bool IsSidecarOrAncillary(const fs::path& p) {
 // sixth field). Prologues and epilogues are found by the reader beside them.
 std::string ImageKey(const fs::path& p, ImageFormat format) {
   std::string name = p.filename().string();
+  if (format == ImageFormat::kHimawariHsd) {  // HS_H08_20200920_1110_B11_FLDK_R20_S0110.DAT: the last field
+    const auto u = name.rfind("_S");
+    return u == std::string::npos ? name : name.substr(0, u);
+  }
   if (format != ImageFormat::kHrit) return name;
   if (name.size() > 4 && name.substr(name.size() - 4) == ".bz2") name.erase(name.size() - 4);
   if (name.rfind("IMG_", 0) == 0) {
@@ -107,13 +111,17 @@ std::vector<BatchImage> CollectBatchImages(const std::vector<std::string>& input
     const ImageFormat f = DetectImageFormat(p);
     if (f == ImageFormat::kUnknown) return;
     if (!channel.empty() && f == ImageFormat::kHrit && HritChannelOfName(p) != channel) return;
+    if (!channel.empty() && f == ImageFormat::kHimawariHsd &&
+        p.filename().string().find("_" + channel + "_") == std::string::npos)
+      return;  // HS_H08_..._B11_FLDK_...: the band field
     const std::string key = line_key.empty() ? ImageKey(p, f) : line_key;
     BatchImage& im = by_key[key];
     im.id = SafeId(key);
     if (std::find(im.files.begin(), im.files.end(), p) != im.files.end()) return;  // given twice
     // Two files of one name from two folders (another day's x.png, the same segment twice) are not one image.
     for (const fs::path& other : im.files)
-      if (line_key.empty() && (f != ImageFormat::kHrit || other.filename() == p.filename()))
+      if (line_key.empty() &&
+          ((f != ImageFormat::kHrit && f != ImageFormat::kHimawariHsd) || other.filename() == p.filename()))
         throw InputError(other.string() + " and " + p.string() + " would be one image under the id " + im.id +
                          " (their file name): give each folder its own run and --out, or list them in a manifest");
     im.files.push_back(p);

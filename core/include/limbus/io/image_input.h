@@ -1,6 +1,7 @@
 // limbus/io/image_input.h -- any image limbus reads, recognised by its content:
 // PNG or TIFF (navigation from a sidecar), HRIT/LRIT segments of JMA or
-// EUMETSAT (plain or bzip2), GOES-R ABI netCDF, SEVIRI native (VIS/IR). For the operational formats
+// EUMETSAT (plain or bzip2), GOES-R ABI netCDF, SEVIRI native (VIS/IR),
+// Himawari Standard Data segments (plain or bzip2). For the operational formats
 // the navigation comes from the file and each value says where it came from.
 //
 // The pixels come out as an 8- or 16-bit grey image with the disk brighter
@@ -21,7 +22,7 @@
 
 namespace limbus {
 
-enum class ImageFormat { kPngOrTiff, kHrit, kNetcdf, kSeviriNative, kUnknown };
+enum class ImageFormat { kPngOrTiff, kHrit, kNetcdf, kSeviriNative, kHimawariHsd, kUnknown };
 std::string ToString(ImageFormat format);
 // From the first bytes (bzip2 is looked into), or the name ".nat" for a SEVIRI
 // native file without its ASCII archive header; kUnknown when nothing matches.
@@ -100,7 +101,8 @@ struct ReadOptions {
 };
 
 // Reads the image files of one image: one PNG/TIFF, one netCDF, one SEVIRI
-// native file, or the HRIT segments of one image in any order (with a SEVIRI
+// native file, the Himawari Standard Data segments of one band and time, or
+// the HRIT segments of one image in any order (with a SEVIRI
 // prologue and epilogue among them or beside them). InputError (exit 2)
 // naming the file and the reason for anything else: mixed images, a missing
 // segment between two given ones, a compressed segment, an unknown format.
