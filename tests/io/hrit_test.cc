@@ -455,6 +455,29 @@ TEST(Hrit, ProloguesAreOfTheSegmentsImageOrSetAsideOrRefused) {
       "the prologue is of the image of 202105260000");
 }
 
+// A folder of two slots given as dir/* (issue 38): the prologue and epilogue
+// of the segments' slot are used, the other slot's set aside with a note; the
+// segments of two slots are refused, pointing to limbus batch.
+TEST(Hrit, AnotherSlotsPrologueAndEpilogueAreSetAside) {
+  const std::string vis = "H-000-MSG4__-MSG4________-VIS006___-000004___-202105260600-__";
+  std::vector<std::filesystem::path> both{RealFile(vis)};
+  for (const char* kind : {"PRO", "EPI"})
+    for (const char* slot : {"202105260000", "202105260600"})
+      both.push_back(RealFile(std::string("H-000-MSG4__-MSG4________-_________-") + kind + "______-" + slot + "-__"));
+  const ImageInput in = ReadImageInput(both);
+  bool pro = false, epi = false;
+  for (const auto& n : in.notes) {
+    pro |= n == "1 SEVIRI prologues of other slots set aside (the segments' slot is 202105260600)";
+    epi |= n == "1 SEVIRI epilogues of other slots set aside";
+  }
+  EXPECT_TRUE(pro && epi);
+  const ImageInput own =
+      ReadImageInput({RealFile(vis), RealFile("H-000-MSG4__-MSG4________-_________-PRO______-202105260600-__")});
+  EXPECT_EQ(ImageMetadataToJson(*in.metadata), ImageMetadataToJson(*own.metadata));
+  ExpectInputError({RealFile(vis), RealFile("H-000-MSG4__-MSG4________-VIS006___-000004___-202105260000-__")},
+                   "they are of two slots (202105260600, 202105260000): limbus batch FOLDER runs each image");
+}
+
 // SEVIRI HRV: two segments of the lower window stack to 5568 x 928 at the
 // HRV grid's step (CFAC three times VIS/IR's) with the epilogue's window in a
 // note; satpy gives the same pixels and positions (tests/satpy/). Without the

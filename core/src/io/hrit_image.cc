@@ -100,9 +100,14 @@ std::string ChannelOf(const HritHeader& h) {
 void CheckSameImage(const HritHeader& a, const HritHeader& b) {
   auto fail = [&](const std::string& what, const std::string& va, const std::string& vb) {
     const bool channels = ChannelOf(a) != ChannelOf(b);
+    const auto fa = NameFields(a.annotation), fb = NameFields(b.annotation);
+    const bool slots = fa.size() >= 8 && fb.size() >= 8 && fa[6] != fb[6];
     throw InputError("mixed images in one call: " + a.source + " and " + b.source + " differ in " + what + " (" + va +
                      " and " + vb + "); give the segments of one image" +
-                     (channels ? " (--channel " + ChannelOf(a) + " chooses one channel's among them)" : ""));
+                     (channels ? " (--channel " + ChannelOf(a) + " chooses one channel's among them)" : "") +
+                     (slots ? "; they are of two slots (" + fa[6] + ", " + fb[6] +
+                                  "): limbus batch FOLDER runs each image of a folder"
+                            : ""));
   };
   if (a.agency != b.agency) fail("agency", ToString(*a.agency), ToString(*b.agency));
   if (a.ImageKey() != b.ImageKey()) fail("annotation", a.annotation, b.annotation);
@@ -472,10 +477,12 @@ void CheckPrologueBelongs(const HritHeader& segment, const std::string& prologue
                      " (record 128): give the prologue of the segments' satellite");
 }
 
-// The files given, by type: image segments, at most one SEVIRI prologue (one
-// of another mission is set aside with a note), a SEVIRI epilogue.
+// The files given, by type: image segments, the SEVIRI prologues (one of
+// another mission is set aside with a note) and epilogues with their annotations.
 struct HritFileSet {
   std::vector<Segment> segments;
+  std::vector<std::pair<SeviriPrologue, std::string>> prologues;
+  std::vector<std::pair<std::filesystem::path, std::string>> epilogues;
   std::optional<SeviriPrologue> prologue;
   std::string prologue_annotation;
   std::optional<std::filesystem::path> epilogue_path;
@@ -495,22 +502,54 @@ HritFileSet SortHritFiles(const std::vector<std::filesystem::path>& paths, Image
                              "\"), not a SEVIRI one: set aside, its navigation not read");
         continue;
       }
-      if (set.prologue)
-        throw InputError(path.string() + ": a second SEVIRI prologue (" + set.prologue->source +
-                         " was given too): give the one of the segments' image");
-      set.prologue = ParseSeviriPrologue(f);
-      set.prologue_annotation = f.header.annotation;
+      set.prologues.emplace_back(ParseSeviriPrologue(f), f.header.annotation);
     } else if (f.header.file_type == 0) {
       CheckSegmentHeaders(f.header);
       set.segments.push_back({std::move(f), 0});
     } else if (f.header.file_type == 129) {
-      if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0) set.epilogue_path = path;
+      if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0)
+        set.epilogues.emplace_back(path, f.header.annotation);
     } else {
       throw InputError(path.string() + ": HRIT file type " + std::to_string(f.header.file_type) +
                        " is neither an image (0) nor a SEVIRI prologue (128) or epilogue (129)");
     }
   }
   return set;
+}
+
+// The prologue and epilogue of the segments' image among those given: a set
+// given as dir/* holds other slots' too, set aside with a note. One given
+// alone is the one to use (CheckPrologueBelongs names a wrong one); two of
+// the segments' own slot are an error.
+void ChooseCompanions(const HritHeader& first, HritFileSet* set, ImageInput* out) {
+  const auto fields = NameFields(first.annotation);
+  const std::string slot = fields.size() >= 8 ? fields[6] : "";
+  const auto slot_of = [](const std::string& annotation) {
+    const auto f = NameFields(annotation);
+    return f.size() >= 8 ? f[6] : std::string();
+  };
+  std::vector<std::size_t> mine;
+  for (std::size_t i = 0; i < set->prologues.size(); ++i)
+    if (set->prologues.size() == 1 || slot_of(set->prologues[i].second) == slot) mine.push_back(i);
+  if (mine.size() > 1)
+    throw InputError(set->prologues[mine[1]].first.source + ": a second SEVIRI prologue of the segments' image (" +
+                     set->prologues[mine[0]].first.source + " was given too): give one");
+  if (!mine.empty()) {
+    set->prologue = set->prologues[mine[0]].first;
+    set->prologue_annotation = set->prologues[mine[0]].second;
+  }
+  if (set->prologues.size() > mine.size())
+    out->notes.push_back(std::to_string(set->prologues.size() - mine.size()) +
+                         " SEVIRI prologues of other slots set aside (the segments' slot is " + slot + ")");
+  std::size_t other_epilogues = 0;
+  for (const auto& [path, annotation] : set->epilogues) {
+    if (set->epilogues.size() == 1 || slot_of(annotation) == slot)
+      set->epilogue_path = path;
+    else
+      ++other_epilogues;
+  }
+  if (other_epilogues > 0)
+    out->notes.push_back(std::to_string(other_epilogues) + " SEVIRI epilogues of other slots set aside");
 }
 
 }  // namespace
@@ -526,6 +565,7 @@ ImageInput ReadHritImage(const std::vector<std::filesystem::path>& paths, const 
   SelectChannel(channel, &segments, &out);
   for (const Segment& s : segments) CheckSameImage(segments.front().file.header, s.file.header);
   const HritHeader& first = segments.front().file.header;
+  ChooseCompanions(first, &set, &out);
   if (!prologue && first.agency == HritAgency::kEumetsat) {
     if (const auto path = CompanionPath(first.source, "PRO______")) {
       const HritFile f = ReadHritFile(*path);
