@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include <bzlib.h>
 #include <gtest/gtest.h>
 
 #include "limbus/common/errors.h"
@@ -275,6 +276,57 @@ void ExpectInputError(const std::vector<std::filesystem::path>& files, const std
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
+}
+
+// Issue 39 S2: sizes come from the headers and bound what is inflated and
+// stacked, before any pixel is allocated: a 4 KB bzip2 segment declaring a
+// 1-bit 65535 x 65535 image, a bzip2 bomb under a header that declares 2 MB,
+// and three small files declaring 0.98e8 pixels each (2.9e8 together, above
+// the 2^28 of limits.h). Each was read whole (8.6 GB asked, 1.07 GB and 4.7 GB
+// reached) before it was refused.
+std::vector<unsigned char> Bzip2Of(const std::vector<unsigned char>& raw) {
+  std::vector<char> packed(raw.size() + raw.size() / 100 + 600);
+  unsigned n = static_cast<unsigned>(packed.size());
+  std::vector<char> in(raw.begin(), raw.end());
+  EXPECT_EQ(BZ2_bzBuffToBuffCompress(packed.data(), &n, in.data(), static_cast<unsigned>(in.size()), 9, 0, 0), BZ_OK);
+  return {packed.begin(), packed.begin() + n};
+}
+
+// Segment 4's headers with record 1 (type, length, bits, columns, lines) and the primary header's data bits set.
+std::vector<unsigned char> DeclaringHeader(int bits, int columns, int lines) {
+  std::vector<unsigned char> h = Bytes(kMsg4);
+  const std::uint32_t header_length =
+      (std::uint32_t{h[4]} << 24) | (std::uint32_t{h[5]} << 16) | (std::uint32_t{h[6]} << 8) | h[7];
+  h.resize(header_length);
+  const std::uint64_t data_bits =
+      static_cast<std::uint64_t>(bits) * static_cast<std::uint64_t>(columns) * static_cast<std::uint64_t>(lines);
+  for (int k = 0; k < 8; ++k) h[8 + k] = static_cast<unsigned char>(data_bits >> (56 - 8 * k));
+  h[19] = static_cast<unsigned char>(bits);
+  h[20] = static_cast<unsigned char>(columns >> 8), h[21] = static_cast<unsigned char>(columns);
+  h[22] = static_cast<unsigned char>(lines >> 8), h[23] = static_cast<unsigned char>(lines);
+  return h;
+}
+
+TEST(Hrit, DeclaredSizesBoundWhatIsInflatedAndStacked) {
+  std::vector<unsigned char> huge = DeclaringHeader(1, 65535, 65535);
+  huge.resize(huge.size() + 4096, 0);
+  const auto huge_bz = Write("H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__.bz2", Bzip2Of(huge));
+  ASSERT_LT(std::filesystem::file_size(huge_bz), 8192u);
+  ExpectInputError({huge_bz}, "header record 1: 65535 x 65535 pixels, more than limbus reads in an image (268435456)");
+  // A bomb: 64 MiB of zeros under headers that declare 3712 x 464 10-bit pixels (2.15 MB).
+  std::vector<unsigned char> bomb = DeclaringHeader(10, 3712, 464);
+  const std::size_t declared = bomb.size() + 3712u * 464u * 10u / 8u;
+  bomb.resize(bomb.size() + (64u << 20), 0);
+  const auto bomb_bz = Write("bomb.bz2", Bzip2Of(bomb));
+  ExpectInputError({bomb_bz}, "more than " + std::to_string(declared) + " bytes decompressed");
+  // Three files of 16384 x 6000 1-bit pixels each, data cut: refused at the third, before any is unpacked.
+  std::vector<std::filesystem::path> three;
+  for (int k = 1; k <= 3; ++k) {
+    std::vector<unsigned char> seg = DeclaringHeader(1, 16384, 6000);
+    seg.resize(seg.size() + 64, 0);
+    three.push_back(Write("stack" + std::to_string(k), seg));
+  }
+  ExpectInputError(three, "the segments given so far hold 294912000 pixels");
 }
 
 TEST(Hrit, BadFilesGiveAnInputErrorNamingTheFileAndTheReason) {

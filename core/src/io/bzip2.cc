@@ -1,5 +1,7 @@
 #include "io/bzip2.h"
 
+#include <algorithm>
+
 #include <bzlib.h>
 
 #include "limbus/common/errors.h"
@@ -17,8 +19,14 @@ int Bunzip2Stream(bz_stream* s, std::vector<unsigned char>* out, std::size_t lim
     s->next_out = chunk.data();
     s->avail_out = static_cast<unsigned>(chunk.size());
     rc = BZ2_bzDecompress(s);
-    out->insert(out->end(), chunk.data(), chunk.data() + (chunk.size() - s->avail_out));
-    if (out->size() > limit) rc = BZ_MEM_ERROR;
+    const std::size_t produced = chunk.size() - s->avail_out;
+    if (out->size() + produced > limit) {  // the next chunk would pass the limit: stop before growing past it
+      rc = BZ_MEM_ERROR;
+      break;
+    }
+    if (out->capacity() < out->size() + produced)  // doubling, but never past the limit
+      out->reserve(std::min(std::max(2 * out->capacity(), out->size() + produced), limit));
+    out->insert(out->end(), chunk.data(), chunk.data() + produced);
     if (rc == BZ_OK && s->avail_in == 0 && s->avail_out != 0) rc = BZ_UNEXPECTED_EOF;
   }
   BZ2_bzDecompressEnd(s);
@@ -27,10 +35,7 @@ int Bunzip2Stream(bz_stream* s, std::vector<unsigned char>* out, std::size_t lim
 
 }  // namespace
 
-std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const std::string& source) {
-  // At most one full Himawari 0.5 km segment and its header, decompressed: a
-  // "bzip2 bomb" stops there with an error instead of filling memory.
-  const std::size_t limit = 2 * static_cast<std::size_t>(kMaxImagePixels) + (16u << 20);
+std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const std::string& source, std::size_t limit) {
   std::vector<unsigned char> out;
   bz_stream s{};
   s.next_in = reinterpret_cast<char*>(const_cast<unsigned char*>(in.data()));
@@ -40,7 +45,7 @@ std::vector<unsigned char> Bunzip2(const std::vector<unsigned char>& in, const s
     if (rc != BZ_STREAM_END)
       throw InputError(source + ": bzip2 data are " +
                        (rc == BZ_MEM_ERROR
-                            ? "larger than " + std::to_string(limit >> 20) + " MiB decompressed"
+                            ? "more than " + std::to_string(limit) + " bytes decompressed (the limit for this file)"
                             : std::string("truncated or corrupt (bzip2 error ") + std::to_string(rc) + ")"));
   } while (s.avail_in >= 3 && s.next_in[0] == 'B' && s.next_in[1] == 'Z' && s.next_in[2] == 'h');
   return out;

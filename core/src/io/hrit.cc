@@ -240,8 +240,23 @@ HritFile ReadHritFile(const std::filesystem::path& path) {
   std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
   in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
   if (!in) throw InputError(source + ": cannot read the file");
-  if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h')
-    bytes = internal::Bunzip2(bytes, source);
+  if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h') {
+    // The primary header first: it declares the file's size, which bounds the rest before any is inflated.
+    const std::vector<unsigned char> head = internal::Bunzip2Head(bytes, 16);
+    std::size_t limit = internal::kMaxSegmentBytes;
+    if (head.size() == 16 && head[0] == 0 && head[1] == 0 && head[2] == 16) {
+      std::vector<unsigned char> h16(head);
+      internal::ByteCursor primary(h16, 4, 16, source, "primary header");
+      const std::uint64_t header_bytes = primary.Unsigned(4), data_bits = primary.Unsigned(8);
+      const std::uint64_t declared = header_bytes + (data_bits + 7) / 8;
+      if (declared > internal::kMaxSegmentBytes)
+        throw InputError(source + ": primary header: " + std::to_string(header_bytes) + " header bytes and " +
+                         std::to_string(data_bits) + " data bits, more than any HRIT segment holds (limit " +
+                         std::to_string(internal::kMaxSegmentBytes) + " bytes)");
+      limit = static_cast<std::size_t>(declared);
+    }
+    bytes = internal::Bunzip2(bytes, source, limit);
+  }
   return ParseHrit(std::move(bytes), source);
 }
 

@@ -45,6 +45,11 @@ void CheckSegmentHeaders(const HritHeader& h) {
   if (h.agency == HritAgency::kJma && h.first_line < 1)
     throw InputError(h.source + ": header record 128: first line " + std::to_string(h.first_line) +
                      ", expected 1 or more");
+  const std::uint64_t pixels =
+      static_cast<std::uint64_t>(std::max(h.columns, 0)) * static_cast<std::uint64_t>(std::max(h.lines, 0));
+  if (pixels > kMaxImagePixels)
+    throw InputError(h.source + ": header record 1: " + std::to_string(h.columns) + " x " + std::to_string(h.lines) +
+                     " pixels, more than limbus reads in an image (" + std::to_string(kMaxImagePixels) + ")");
 }
 
 // EUMETSAT's file names: H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__;
@@ -490,7 +495,15 @@ struct HritFileSet {
 
 HritFileSet SortHritFiles(const std::vector<std::filesystem::path>& paths, ImageInput* out) {
   HritFileSet set;
+  std::vector<std::filesystem::path> seen;  // one file named twice is read once: refused before reading it again
+  std::uint64_t pixels = 0;
   for (const auto& path : paths) {
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    for (const auto& other : seen)
+      if (!ec && other == canonical)
+        throw InputError(path.string() + ": given twice (the same file as an earlier argument)");
+    if (!ec) seen.push_back(canonical);
     HritFile f = ReadHritFile(path);
     if (f.header.file_type == 128) {
       // Relayed missions carry prologues of other layouts (GOES, MTSAT,
@@ -505,6 +518,10 @@ HritFileSet SortHritFiles(const std::vector<std::filesystem::path>& paths, Image
       set.prologues.emplace_back(ParseSeviriPrologue(f), f.header.annotation);
     } else if (f.header.file_type == 0) {
       CheckSegmentHeaders(f.header);
+      pixels += static_cast<std::uint64_t>(f.header.columns) * static_cast<std::uint64_t>(f.header.lines);
+      if (pixels > kMaxImagePixels)  // checked as the segments come, before the next is read
+        throw InputError(path.string() + ": the segments given so far hold " + std::to_string(pixels) +
+                         " pixels, more than limbus reads in an image (" + std::to_string(kMaxImagePixels) + ")");
       set.segments.push_back({std::move(f), 0});
     } else if (f.header.file_type == 129) {
       if (DisseminatingMission(f.header.annotation).rfind("MSG", 0) == 0)
