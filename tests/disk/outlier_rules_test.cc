@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <gtest/gtest.h>
 
+#include "limbus/common/statistics.h"
 #include "limbus/conventions.h"
 #include "limbus/geometry/conic.h"
 

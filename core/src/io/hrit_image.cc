@@ -13,6 +13,7 @@
 #include "limbus/common/errors.h"
 #include "limbus/conventions.h"
 #include "limbus/io/hrit.h"
+#include "limbus/io/limits.h"
 
 namespace limbus::internal {
 namespace {
