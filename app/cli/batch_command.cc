@@ -62,7 +62,7 @@ void PrintProgress(const BatchOutcome& r, std::size_t finished, std::size_t tota
 
 int MergeBatches(const BatchOptions& o) {
   std::vector<fs::path> dirs(o.merge.begin(), o.merge.end());
-  CheckBatchShards(dirs);
+  CheckBatchShards(dirs, o.out);
   fs::create_directories(o.out);
   const std::size_t failed = WriteBatchSummary(dirs, o.out);
   std::cout << "merged " << dirs.size() << " folders into " << (fs::path(o.out) / "summary.csv").string() << ", "

@@ -713,8 +713,14 @@ TEST(Cli, ABatchKilledPartWayResumesToTheSameSummary) {
   std::filesystem::create_directories(dir);
   const std::string manifest = (dir / "day.txt").string();
   {
+    // Sixteen images: copies of the segment (a manifest refuses one file on two lines).
     std::ofstream m(manifest);
-    for (int i = 0; i < 16; ++i) m << b11.string() << "\n";
+    for (int i = 0; i < 16; ++i) {
+      const auto copy = dir / "copies" / std::to_string(i) / b11.filename();
+      std::filesystem::create_directories(copy.parent_path());
+      std::filesystem::copy_file(b11, copy);
+      m << copy.string() << "\n";
+    }
   }
   RunLimbus("batch " + manifest + " --out " + (dir / "whole").string() + " --threads 2");
   const std::string whole = FileText(dir / "whole" / "summary.csv");

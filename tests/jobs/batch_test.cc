@@ -103,7 +103,41 @@ TEST(Batch, TwoSharesMergedGiveThePlainRunsRows) {
   const std::string csv = Text(dir / "merged" / "summary.csv");
   EXPECT_NE(csv.find("\ndisk0.png,ok,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\ndisk1.png,ok,"), std::string::npos) << csv;
-  for (const char* bad : {"0/2", "3/2", "1/0", "a/b", "1/2x"}) EXPECT_THROW(ParseShard(bad), InputError) << bad;
+  for (const char* bad : {"0/2", "3/2", "1/0", "a/b", "1/2x", "01/03", " 1/3", "1/ 3", "+1/3", "1/3/3"})
+    EXPECT_THROW(ParseShard(bad), InputError) << bad;
+  // Issue 39 W7, D3: a folder merged twice would count its images twice; --out among the folders merged would
+  // lose that shard's summary.
+  const auto refused = [&](const std::vector<fs::path>& folders, const fs::path& out, const std::string& needle) {
+    try {
+      CheckBatchShards(folders, out);
+      ADD_FAILURE() << "merged: " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  refused({dirs[0], dirs[1], dirs[0]}, dir / "merged", "given twice to --merge");
+  refused(dirs, dirs[0], "is one of the folders merged");
+}
+
+// Issue 39 W9: nothing on a manifest's line vanishes, nothing runs twice.
+TEST(Batch, AManifestLineOfANonImageAFolderOrARepeatIsNamed) {
+  const fs::path dir = TwoDisks("limbus_batch_manifest");
+  const auto refused = [&](const std::string& lines, const std::string& needle) {
+    std::ofstream(dir / "list.txt") << lines;
+    try {
+      CollectBatchImages({(dir / "list.txt").string()}, "");
+      ADD_FAILURE() << "accepted: " << lines;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  refused("in/disk0.png\nnotes.txt\n", "list.txt: line 2: no such file notes.txt");
+  std::ofstream(dir / "notes.txt") << "not an image\n";
+  refused("in/disk0.png\nnotes.txt\n", "list.txt: line 2: notes.txt is not an image file limbus reads");
+  refused("in\n", "list.txt: line 1: in is a folder");
+  refused("in/disk0.png\n# again\nin/../in/disk0.png\n", "line 3: in/../in/disk0.png is already the image of line 1");
+  std::ofstream(dir / "list.txt") << "in/disk0.png\nin/disk1.png  # with its sidecar beside it\n";
+  EXPECT_EQ(CollectBatchImages({(dir / "list.txt").string()}, "").size(), 2u);
 }
 
 // Himawari Standard Data in a folder: a band's segments are one image (the

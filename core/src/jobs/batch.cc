@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <iomanip>
 #include <iterator>
 #include <map>
@@ -101,11 +102,52 @@ std::string HritChannelOfName(const fs::path& p) {
   return c;
 }
 
+// A manifest's lines (one image each: its files; '#' starts a comment), as
+// images keyed by the first file's name; another line's image of the same
+// name (x.png of two folders) keeps its own key. A file that is not an image
+// limbus reads, or an image already on another line, is an InputError naming
+// the line: nothing on a line vanishes, nothing is run twice.
+void AddManifest(const std::string& given, const std::function<void(const fs::path&, const std::string&)>& add_file) {
+  const fs::path p(given);
+  const std::string text = ReadTextFile(given, "manifest");
+  std::istringstream lines(text);
+  std::map<std::string, std::string> line_keys;  // an image's key -> its line
+  std::map<fs::path, int> first_files;           // a line's first file -> its line number
+  int n = 0;
+  for (std::string line; std::getline(lines, line);) {
+    ++n;
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    std::vector<std::string> files{std::istream_iterator<std::string>(words), {}};
+    if (files.empty()) continue;
+    const std::string where = given + ": line " + std::to_string(n) + ": ";
+    const auto path_of = [&](const std::string& f) {
+      return fs::path(f).is_absolute() ? fs::path(f) : p.parent_path() / f;
+    };
+    for (const auto& f : files) {
+      const fs::path fp = path_of(f);
+      if (!fs::exists(fp)) throw InputError(where + "no such file " + f);
+      if (fs::is_directory(fp)) throw InputError(where + f + " is a folder: give a folder as an input of its own");
+      if (!IsSidecarOrAncillary(fp) && !IsProEpi(fp) && DetectImageFormat(fp) == ImageFormat::kUnknown)
+        throw InputError(where + f + " is not an image file limbus reads (a manifest lists image files only)");
+    }
+    const fs::path first = path_of(files.front());
+    std::error_code ec;
+    const fs::path same = fs::weakly_canonical(first, ec);
+    if (const auto [at, fresh] = first_files.emplace(ec ? first : same, n); !fresh)
+      throw InputError(where + files.front() + " is already the image of line " + std::to_string(at->second));
+    std::string key = ImageKey(first, DetectImageFormat(first));
+    const std::string line_of = given + ":" + std::to_string(n);
+    if (const auto [at, fresh] = line_keys.emplace(key, line_of); !fresh && at->second != line_of)
+      key += "~" + std::to_string(n);
+    for (const auto& f : files) add_file(path_of(f), key);
+  }
+}
+
 }  // namespace
 
 std::vector<BatchImage> CollectBatchImages(const std::vector<std::string>& inputs, const std::string& channel) {
   std::map<std::string, BatchImage> by_key;
-  std::map<std::string, std::string> line_keys;  // a manifest image's key -> its line
   auto add_file = [&](const fs::path& p, const std::string& line_key) {
     if (IsSidecarOrAncillary(p) || IsProEpi(p)) return;
     const ImageFormat f = DetectImageFormat(p);
@@ -139,30 +181,8 @@ std::vector<BatchImage> CollectBatchImages(const std::vector<std::string>& input
       for (const auto& f : files) add_file(f, "");
     } else if (DetectImageFormat(p) != ImageFormat::kUnknown) {
       add_file(p, "");
-    } else {  // a manifest
-      const std::string text = ReadTextFile(given, "manifest");
-      std::istringstream lines(text);
-      int n = 0;
-      for (std::string line; std::getline(lines, line);) {
-        ++n;
-        line = line.substr(0, line.find('#'));
-        std::istringstream words(line);
-        std::vector<std::string> files{std::istream_iterator<std::string>(words), {}};
-        if (files.empty()) continue;
-        // A line's files are one image, keyed as its first file would be in a folder;
-        // another line's image of the same name (x.png of two folders) keeps its own.
-        const fs::path first =
-            fs::path(files.front()).is_absolute() ? fs::path(files.front()) : p.parent_path() / files.front();
-        std::string key = ImageKey(first, DetectImageFormat(first));
-        const std::string line_of = given + ":" + std::to_string(n);
-        if (const auto [at, fresh] = line_keys.emplace(key, line_of); !fresh && at->second != line_of)
-          key += "~" + std::to_string(n);
-        for (const auto& f : files) {
-          const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : p.parent_path() / f;
-          if (!fs::exists(fp)) throw InputError(given + ": line " + std::to_string(n) + ": no such file " + f);
-          add_file(fp, key);
-        }
-      }
+    } else {
+      AddManifest(given, add_file);
     }
   }
   std::vector<BatchImage> images;
@@ -403,13 +423,22 @@ std::size_t WriteBatchSummary(const std::vector<fs::path>& dirs, const fs::path&
   return failures.size();
 }
 
-void CheckBatchShards(const std::vector<fs::path>& dirs) {
+void CheckBatchShards(const std::vector<fs::path>& dirs, const fs::path& out) {
   std::map<int, fs::path> seen;
+  std::map<fs::path, fs::path> folders;  // each folder once: a folder given twice would count its images twice
+  std::error_code out_ec;
+  const fs::path out_same = out.empty() ? out : fs::weakly_canonical(out, out_ec);
   int n = 0;
   bool any_plain = false;
   for (const auto& d : dirs) {
     std::error_code ec;
     if (!fs::exists(d, ec)) throw InputError(d.string() + ": no such folder to merge");
+    const fs::path same = fs::weakly_canonical(d, ec);
+    if (const auto [at, fresh] = folders.emplace(ec ? d : same, d); !fresh)
+      throw InputError(d.string() + ": given twice to --merge (also as " + at->second.string() + ")");
+    if (!out.empty() && !out_ec && !ec && same == out_same)
+      throw InputError("--out " + out.string() + " is one of the folders merged (" + d.string() +
+                       "): its summary would be replaced; give another --out");
     if (!fs::is_directory(d, ec)) throw InputError(d.string() + ": a file, not the output folder of a batch run");
     const fs::path summary = d / "summary.json";
     if (!fs::exists(summary)) {
@@ -454,10 +483,15 @@ void CheckBatchShards(const std::vector<fs::path>& dirs) {
 }
 
 ShardRecord ParseShard(const std::string& text) {
+  // Digits only, no sign, space or leading zero: "01/03" and " 1/3" would name a share another run's "1/3" does not.
+  const auto number = [](const std::string& t, int* v) {
+    if (t.empty() || t.size() > 6 || t[0] == '0' || !std::all_of(t.begin(), t.end(), ::isdigit)) return false;
+    *v = std::stoi(t);
+    return true;
+  };
+  const auto slash = text.find('/');
   int k = 0, n = 0;
-  char slash = 0;
-  std::istringstream in(text);
-  if (!(in >> k >> slash >> n) || slash != '/' || n < 1 || k < 1 || k > n || !in.eof())
+  if (slash == std::string::npos || !number(text.substr(0, slash), &k) || !number(text.substr(slash + 1), &n) || k > n)
     throw InputError("--shard: expected K/N with 1 <= K <= N, got \"" + text + "\"");
   return {k, n, 0};
 }

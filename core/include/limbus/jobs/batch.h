@@ -88,7 +88,9 @@ std::size_t WriteBatchSummary(const std::vector<std::filesystem::path>& dirs, co
 
 // Folders of one sharded run (each summary.json with a shard record) must be
 // all N shards, each once and complete; InputError naming the folder
-// otherwise. Folders without shard records (plain runs) are merged as they are.
-void CheckBatchShards(const std::vector<std::filesystem::path>& dirs);
+// otherwise. Folders without shard records (plain runs) are merged as they
+// are. `out`, where the merged summary goes, must not be one of them (its
+// shard summary would be replaced).
+void CheckBatchShards(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out = {});
 
 }  // namespace limbus
