@@ -52,6 +52,9 @@ void PrintProgress(const BatchOutcome& r, std::size_t finished, std::size_t tota
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double rate = static_cast<double>(finished) / std::max(elapsed, 1e-3);
   if (tty) {
+    if (r.status == "failed" || r.status == "implausible")  // the reason on screen, above the counter
+      std::fprintf(stderr, "\r%s %s: %s\n", r.id.c_str(), r.status.c_str(),
+                   r.reason.substr(0, r.reason.find('\n')).c_str());
     std::fprintf(stderr, "\r%zu/%zu images, %.2f/s, %.0f s left   ", finished, total, rate,
                  static_cast<double>(total - finished) / rate);
   } else {
@@ -64,7 +67,9 @@ int MergeBatches(const BatchOptions& o) {
   std::vector<fs::path> dirs(o.merge.begin(), o.merge.end());
   CheckBatchShards(dirs, o.out);
   fs::create_directories(o.out);
-  const std::size_t failed = WriteBatchSummary(dirs, o.out);
+  std::vector<std::string> notes;
+  const std::size_t failed = WriteBatchSummary(dirs, o.out, std::nullopt, &notes);
+  for (const auto& n : notes) std::cerr << "limbus batch: warning: " << n << "\n";
   std::cout << "merged " << dirs.size() << " folders into " << (fs::path(o.out) / "summary.csv").string() << ", "
             << failed << " failed images\n";
   return failed > 0 ? 3 : 0;
@@ -95,6 +100,7 @@ int RunBatchCommand(const BatchOptions& o) {
   job.progress = [&](const BatchOutcome& r, std::size_t finished, std::size_t total) {
     PrintProgress(r, finished, total, start, tty);
   };
+  job.note = [](const std::string& n) { std::cerr << "limbus batch: warning: " << n << "\n"; };
   // Freed blocks stay in the process for the next image: by glibc's defaults a
   // frame-size block (a 27.6 MB image, a native file's 17.9 MB of line records)
   // went back to the kernel now and then and was mapped and page-faulted anew

@@ -138,6 +138,33 @@ TEST(Batch, AManifestLineOfANonImageAFolderOrARepeatIsNamed) {
   refused("in/disk0.png\n# again\nin/../in/disk0.png\n", "line 3: in/../in/disk0.png is already the image of line 1");
   std::ofstream(dir / "list.txt") << "in/disk0.png\nin/disk1.png  # with its sidecar beside it\n";
   EXPECT_EQ(CollectBatchImages({(dir / "list.txt").string()}, "").size(), 2u);
+  // U6: a UTF-8 byte order mark, and a name with a space in double quotes.
+  fs::create_directories(dir / "day 2");
+  fs::copy_file(dir / "in" / "disk1.png", dir / "day 2" / "disk1.png");
+  fs::copy_file(dir / "in" / "disk1.meta.json", dir / "day 2" / "disk1.meta.json");
+  std::ofstream(dir / "list.txt") << "\xEF\xBB\xBFin/disk0.png\n\"day 2/disk1.png\"\n";
+  const std::vector<BatchImage> quoted = CollectBatchImages({(dir / "list.txt").string()}, "");
+  ASSERT_EQ(quoted.size(), 2u);
+  EXPECT_EQ(quoted[1].files.front(), dir / "day 2" / "disk1.png");
+}
+
+// Issue 39 W6: a report the summary cannot use is named, not dropped silently.
+TEST(Batch, AReportTheSummaryLeavesOutIsNamed) {
+  const fs::path dir = TwoDisks("limbus_batch_stray");
+  BatchJob job;
+  job.images = CollectBatchImages({(dir / "in").string()}, "");
+  job.out = dir / "out";
+  std::vector<std::string> said;
+  job.note = [&](const std::string& n) { said.push_back(n); };
+  fs::create_directories(job.out);
+  std::ofstream(job.out / "stray.report.json") << "{ not json";
+  RunBatch(job);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_NE(said[0].find("left out " + (job.out / "stray.report.json").string()), std::string::npos) << said[0];
+  const auto summary = nlohmann::json::parse(Text(job.out / "summary.json"));
+  ASSERT_EQ(summary["notes"].size(), 1u);
+  EXPECT_EQ(summary["notes"][0], said[0]);
+  EXPECT_EQ(summary["reports"], 2);
 }
 
 // Himawari Standard Data in a folder: a band's segments are one image (the

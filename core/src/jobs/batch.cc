@@ -109,7 +109,8 @@ std::string HritChannelOfName(const fs::path& p) {
 // the line: nothing on a line vanishes, nothing is run twice.
 void AddManifest(const std::string& given, const std::function<void(const fs::path&, const std::string&)>& add_file) {
   const fs::path p(given);
-  const std::string text = ReadTextFile(given, "manifest");
+  std::string text = ReadTextFile(given, "manifest");
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a UTF-8 byte order mark (editors on Windows)
   std::istringstream lines(text);
   std::map<std::string, std::string> line_keys;  // an image's key -> its line
   std::map<fs::path, int> first_files;           // a line's first file -> its line number
@@ -118,7 +119,8 @@ void AddManifest(const std::string& given, const std::function<void(const fs::pa
     ++n;
     line = line.substr(0, line.find('#'));
     std::istringstream words(line);
-    std::vector<std::string> files{std::istream_iterator<std::string>(words), {}};
+    std::vector<std::string> files;  // names with spaces in double quotes: "day 1/a.png"
+    for (std::string w; words >> std::quoted(w);) files.push_back(w);
     if (files.empty()) continue;
     const std::string where = given + ": line " + std::to_string(n) + ": ";
     const auto path_of = [&](const std::string& f) {
@@ -343,30 +345,42 @@ int WriteSummaryCsvHeader(std::ostream& csv) {
   return columns;
 }
 
-}  // namespace
-
-std::size_t WriteBatchSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir,
-                              const std::optional<ShardRecord>& shard) {
-  fs::create_directories(out_dir);
-  std::vector<std::string> reports;
-  std::vector<std::pair<std::string, std::string>> failures;
+// The folders' reports (by file name) and failure notes (id, text), sorted.
+void ListResults(const std::vector<fs::path>& dirs, std::vector<std::string>* reports,
+                 std::vector<std::pair<std::string, std::string>>* failures) {
   for (const auto& d : dirs)
     for (const auto& e : fs::directory_iterator(d)) {
       std::error_code ec;
       if (!e.is_regular_file(ec)) continue;  // a folder or a FIFO under a report's name is no result
       const std::string name = e.path().filename().string();
-      if (name.size() > 12 && name.substr(name.size() - 12) == ".report.json") reports.push_back(e.path().string());
+      if (name.size() > 12 && name.substr(name.size() - 12) == ".report.json") reports->push_back(e.path().string());
       if (name.size() > 11 && name.substr(name.size() - 11) == ".failed.txt")
-        failures.emplace_back(name.substr(0, name.size() - 11), ReadTextFile(e.path().string(), "failure note"));
+        failures->emplace_back(name.substr(0, name.size() - 11), ReadTextFile(e.path().string(), "failure note"));
     }
-  std::sort(reports.begin(), reports.end(),
+  std::sort(reports->begin(), reports->end(),
             [](const auto& a, const auto& b) { return fs::path(a).filename() < fs::path(b).filename(); });
-  std::sort(failures.begin(), failures.end());
+  std::sort(failures->begin(), failures->end());
+}
+
+}  // namespace
+
+std::size_t WriteBatchSummary(const std::vector<fs::path>& dirs, const fs::path& out_dir,
+                              const std::optional<ShardRecord>& shard, std::vector<std::string>* notes) {
+  fs::create_directories(out_dir);
+  std::vector<std::string> reports;
+  std::vector<std::pair<std::string, std::string>> failures;
+  ListResults(dirs, &reports, &failures);
   std::ostringstream csv;
   // Every row the same columns; a failed image's are empty after its reason.
   const int columns = WriteSummaryCsvHeader(csv);
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
-  SeriesInput series = reports.empty() ? SeriesInput{} : SeriesFromReports(reports);
+  SeriesInput series;
+  try {
+    if (!reports.empty()) series = SeriesFromReports(reports);
+  } catch (const InputError& e) {  // none of them usable: each is left out, the run's summary still written
+    series.notes.push_back(e.what());
+  }
+  if (notes) *notes = series.notes;
   // The run's images by (platform, channel): means are never pooled across satellites or channels.
   std::map<std::pair<std::string, std::string>, SeriesInput> groups;
   for (const SeriesPoint& p : series.points) {
@@ -416,6 +430,7 @@ std::size_t WriteBatchSummary(const std::vector<fs::path>& dirs, const fs::path&
       {"format", "limbus-batch-summary"}, {"version", 2},         {"images", images}, {"reports", series.points.size()},
       {"failed", failures.size()},        {"groups", group_means}};
   if (shard) summary["shard"] = {{"k", shard->k}, {"n", shard->n}, {"images", shard->images}};
+  summary["notes"] = series.notes;  // reports left out of the summary, and why
   OutputFiles outputs({{"summary.csv", out_dir / "summary.csv"}, {"summary.json", out_dir / "summary.json"}}, {});
   outputs.WriteText(out_dir / "summary.csv", csv.str(), "summary");
   outputs.WriteText(out_dir / "summary.json", summary.dump(2) + "\n", "summary");
@@ -540,7 +555,10 @@ std::vector<BatchOutcome> RunBatch(const BatchJob& job) {
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, job.threads); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  WriteBatchSummary({job.out}, job.out, job.shard);
+  std::vector<std::string> notes;
+  WriteBatchSummary({job.out}, job.out, job.shard, &notes);
+  if (job.note)
+    for (const auto& n : notes) job.note(n);
   return outcomes;
 }
 

@@ -74,6 +74,8 @@ struct BatchJob {
       screenshot;
   // Called after each image, one at a time, with how many are finished.
   std::function<void(const BatchOutcome& outcome, std::size_t finished, std::size_t total)> progress;
+  // Called with each report the summary left out and why (unparsable, no image time).
+  std::function<void(const std::string& note)> note;
 };
 
 // Runs every image not done yet and writes the summary; the outcomes in the
@@ -82,9 +84,12 @@ struct BatchJob {
 std::vector<BatchOutcome> RunBatch(const BatchJob& job);
 
 // summary.csv and summary.json in `out` (made if missing) from every report
-// and failure note in `dirs`; returns the number of failed images.
+// and failure note in `dirs`; returns the number of failed images. A report
+// left out (unparsable, no image time) is named in summary.json's `notes` and
+// in `notes`.
 std::size_t WriteBatchSummary(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out,
-                              const std::optional<ShardRecord>& shard = std::nullopt);
+                              const std::optional<ShardRecord>& shard = std::nullopt,
+                              std::vector<std::string>* notes = nullptr);
 
 // Folders of one sharded run (each summary.json with a shard record) must be
 // all N shards, each once and complete; InputError naming the folder
