@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <string>
 
 #include "io/byte_cursor.h"
@@ -210,18 +209,7 @@ HsdFile ParseHsd(std::vector<unsigned char> bytes, const std::string& source) {
 }
 
 HsdFile ReadFile(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  RequireRegularFile(path, "Himawari Standard Data file");
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(source + ": cannot open the file (" + ec.message() + ")");
-  if (size > 2 * kMaxImagePixels + (16u << 20))
-    throw InputError(source + ": the file is " + std::to_string(size >> 20) + " MiB, larger than any Himawari segment");
-  std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (!in) throw InputError(source + ": cannot read the file");
-  return ParseHsd(std::move(bytes), source);
+  return ParseHsd(ReadBinaryFile(path, "Himawari Standard Data file", kMaxSegmentBytes), path.string());
 }
 
 double UnixSecondsOfMjd(double mjd) { return (mjd - kMjdOfUnixEpoch) * 86400.0; }

@@ -4,7 +4,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "io/byte_cursor.h"
@@ -230,16 +229,7 @@ HritFile ParseHrit(std::vector<unsigned char> bytes, const std::string& source) 
 
 HritFile ReadHritFile(const std::filesystem::path& path) {
   const std::string source = path.string();
-  RequireRegularFile(path, "HRIT file");
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(source + ": cannot open the file (" + ec.message() + ")");
-  if (size > 2 * kMaxImagePixels + (16u << 20))
-    throw InputError(source + ": the file is " + std::to_string(size >> 20) + " MiB, larger than any HRIT segment");
-  std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (!in) throw InputError(source + ": cannot read the file");
+  std::vector<unsigned char> bytes = ReadBinaryFile(path, "HRIT file", internal::kMaxSegmentBytes);
   if (bytes.size() >= 3 && bytes[0] == 'B' && bytes[1] == 'Z' && bytes[2] == 'h') {
     // The primary header first: it declares the file's size, which bounds the rest before any is inflated.
     const std::vector<unsigned char> head = internal::Bunzip2Head(bytes, 16);

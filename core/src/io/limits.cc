@@ -35,4 +35,21 @@ std::string ReadTextFile(const std::filesystem::path& path, const std::string& w
   return text;
 }
 
+std::vector<unsigned char> ReadBinaryFile(const std::filesystem::path& path, const std::string& what,
+                                          std::uintmax_t max_bytes) {
+  const std::string source = path.string();
+  RequireRegularFile(path, what);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(source + ": cannot open the file (" + ec.message() + ")");
+  if (size > max_bytes)
+    throw InputError(source + ": the " + what + " is " + std::to_string(size >> 20) + " MiB, larger than any (limit " +
+                     std::to_string(max_bytes >> 20) + " MiB)");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  if (!in) throw InputError(source + ": cannot read the file");
+  return bytes;
+}
+
 }  // namespace limbus

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace limbus {
 
@@ -28,5 +29,10 @@ void RequireRegularFile(const std::filesystem::path& path, const std::string& wh
 // "<path>: the <what> is larger than ... (limit ...)".
 std::string ReadTextFile(const std::filesystem::path& path, const std::string& what,
                          std::uintmax_t max_bytes = kMaxTextFileBytes);
+
+// The whole file's bytes (a regular file); InputError "<path>: the <what> is N
+// MiB, larger than ..." before anything is read when it is over `max_bytes`.
+std::vector<unsigned char> ReadBinaryFile(const std::filesystem::path& path, const std::string& what,
+                                          std::uintmax_t max_bytes);
 
 }  // namespace limbus
