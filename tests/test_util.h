@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include "limbus/io/metadata.h"
 
 namespace limbus::test {
@@ -18,5 +20,13 @@ inline const std::string kB11 = "IMG_DK01B11_202009201110_010.hrit.bz2";  // Him
 inline const std::string kMsg4 = "H-000-MSG2__-MSG2________-IR_108___-000004___-201010111400-__";
 inline const std::string kMsg5 = "H-000-MSG2__-MSG2________-IR_108___-000005___-201010111400-__";
 inline const std::string kMsgPro = "H-000-MSG2__-MSG2________-_________-PRO______-201010111400-__";
+
+// An empty folder in the temporary directory, `prefix` and the process id its name (emptied if it was there).
+inline std::filesystem::path FreshDir(const std::string& prefix) {
+  const auto dir = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
 
 }  // namespace limbus::test

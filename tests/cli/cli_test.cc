@@ -422,9 +422,7 @@ std::string FileText(const std::filesystem::path& p) {
 // run resumes the other's.
 TEST(Cli, BatchChannelAndOneIdHoweverTheImageIsGiven) {
   const auto real = test::SourceDir() / "tests" / "data" / "realdata";
-  const auto dir = std::filesystem::temp_directory_path() / ("limbus_bchan_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::FreshDir("limbus_bchan_");
   const RunResult ir =
       RunLimbus("batch " + real.string() + " --channel IR_108 --measure limb --out " + (dir / "ir").string());
   EXPECT_EQ(ir.exit_status, 0) << ir.output;
@@ -450,9 +448,7 @@ TEST(Cli, BatchChannelAndOneIdHoweverTheImageIsGiven) {
 // attributes libnetcdf probes, from the thread it had not been quietened on.
 TEST(Cli, BatchOfTwoLandmarkImagesOnTwoThreadsPrintsNoHdf5Diagnostics) {
   const auto real = test::SourceDir() / "tests" / "data" / "realdata";
-  const auto dir = std::filesystem::temp_directory_path() / ("limbus_bnc_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::FreshDir("limbus_bnc_");
   std::ofstream list(dir / "list.txt");
   for (const char* channel : {"VIS006___-000004", "HRV______-000012"})
     list << (real / ("H-000-MSG4__-MSG4________-" + std::string(channel) + "___-202105260600-__")).string() << " "
@@ -474,9 +470,7 @@ TEST(Cli, BatchOfTwoLandmarkImagesOnTwoThreadsPrintsNoHdf5Diagnostics) {
 // 1/3, 2/3, 3/3 cover every image once and their merge is the single run's.
 TEST(Cli, BatchIsResumableShardableAndMergesToTheSingleRun) {
   const auto real = test::SourceDir() / "tests" / "data" / "realdata";
-  const auto dir = std::filesystem::temp_directory_path() / ("limbus_batch_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::FreshDir("limbus_batch_");
   const std::string all = (dir / "all").string();
   const RunResult first = RunLimbus("batch " + real.string() + " --out " + all + " --threads 2");
   EXPECT_EQ(first.exit_status, 3) << first.output;  // some images failed
@@ -708,9 +702,7 @@ TEST(Cli, AVisibleDayFromLitToUnlitFailsOnlyWhereTheLimbIsUnusable) {
 // reports, and run again it ends with the uninterrupted run's summary.
 TEST(Cli, ABatchKilledPartWayResumesToTheSameSummary) {
   const auto b11 = test::SourceDir() / "tests" / "data" / "realdata" / "IMG_DK01B11_202009201110_010.hrit.bz2";
-  const auto dir = std::filesystem::temp_directory_path() / ("limbus_batch_kill_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = test::FreshDir("limbus_batch_kill_");
   const std::string manifest = (dir / "day.txt").string();
   {
     // Sixteen images: copies of the segment (a manifest refuses one file on two lines).
